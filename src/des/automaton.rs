@@ -1,0 +1,699 @@
+//! The automaton G = (X, Σ, α, X0, Xm) and its builder.
+//!
+//! States and events are dense `u32` indices. Transitions are stored in
+//! compressed sparse row form: the outgoing edges of state `x` are
+//! `edges[offsets[x]..offsets[x + 1]]`, sorted by (event, target). That is
+//! 8 bytes per transition plus 4 per state, which is what lets the
+//! algorithms in this module tree run on millions of states, and the sorted
+//! rows make `successor` a binary search and composition a merge.
+//!
+//! The type can hold a nondeterministic transition relation (several targets
+//! for one state and event) because determinisation needs an input, and a
+//! set of initial states because the paper's plant starts in every detection
+//! state. Algorithms with language semantics deal with both explicitly (see
+//! `determinize::language_deterministic`).
+
+use rustc_hash::FxHashMap;
+use serde::Serialize;
+
+/// Index of a state in an [`Automaton`].
+pub type StateId = u32;
+/// Index of an event in an [`Alphabet`].
+pub type EventId = u32;
+
+/// An event with the attributes supervisory control needs.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Event {
+    pub name: String,
+    pub controllable: bool,
+    /// Kept for partial observation; every algorithm here assumes full observation.
+    pub observable: bool,
+}
+
+/// An interned set of events. Event ids are positions in insertion order,
+/// so an alphabet built in a deterministic order numbers its events the same
+/// way every time.
+#[derive(Clone, Debug, Default)]
+pub struct Alphabet {
+    events: Vec<Event>,
+    index: FxHashMap<String, EventId>,
+}
+
+impl Alphabet {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Interns `name`. An event that is already present keeps its id and
+    /// attributes.
+    pub fn insert(&mut self, name: &str, controllable: bool) -> EventId {
+        if let Some(&id) = self.index.get(name) {
+            return id;
+        }
+        let id = self.events.len() as EventId;
+        self.events.push(Event {
+            name: name.to_string(),
+            controllable,
+            observable: true,
+        });
+        self.index.insert(name.to_string(), id);
+        id
+    }
+
+    pub fn get(&self, name: &str) -> Option<EventId> {
+        self.index.get(name).copied()
+    }
+
+    pub fn event(&self, id: EventId) -> &Event {
+        &self.events[id as usize]
+    }
+
+    pub fn event_mut(&mut self, id: EventId) -> &mut Event {
+        &mut self.events[id as usize]
+    }
+
+    pub fn name(&self, id: EventId) -> &str {
+        &self.events[id as usize].name
+    }
+
+    pub fn is_controllable(&self, id: EventId) -> bool {
+        self.events[id as usize].controllable
+    }
+
+    pub fn len(&self) -> usize {
+        self.events.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.events.is_empty()
+    }
+
+    pub fn iter(&self) -> impl Iterator<Item = (EventId, &Event)> {
+        self.events
+            .iter()
+            .enumerate()
+            .map(|(i, e)| (i as EventId, e))
+    }
+
+    pub fn contains(&self, name: &str) -> bool {
+        self.index.contains_key(name)
+    }
+}
+
+/// One outgoing transition: the event and the target state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Edge {
+    pub event: EventId,
+    pub target: StateId,
+}
+
+/// A finite automaton over an [`Alphabet`], stored compactly (see the module
+/// header). Build one with [`AutomatonBuilder`].
+#[derive(Clone, Debug)]
+pub struct Automaton {
+    pub name: String,
+    alphabet: Alphabet,
+    /// Either empty (anonymous states, printed by index) or one name a state.
+    state_names: Vec<String>,
+    initial: Vec<StateId>,
+    marked: BitSet,
+    offsets: Vec<u32>,
+    edges: Vec<Edge>,
+}
+
+impl Automaton {
+    pub fn alphabet(&self) -> &Alphabet {
+        &self.alphabet
+    }
+
+    pub fn num_states(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    pub fn num_transitions(&self) -> usize {
+        self.edges.len()
+    }
+
+    /// Initial states, sorted and without duplicates.
+    pub fn initial(&self) -> &[StateId] {
+        &self.initial
+    }
+
+    pub fn is_marked(&self, x: StateId) -> bool {
+        self.marked.contains(x as usize)
+    }
+
+    pub fn marked_states(&self) -> impl Iterator<Item = StateId> + '_ {
+        (0..self.num_states() as StateId).filter(|&x| self.is_marked(x))
+    }
+
+    pub fn num_marked(&self) -> usize {
+        self.marked.count()
+    }
+
+    /// Outgoing edges of `x`, sorted by (event, target).
+    #[inline]
+    pub fn edges(&self, x: StateId) -> &[Edge] {
+        let lo = self.offsets[x as usize] as usize;
+        let hi = self.offsets[x as usize + 1] as usize;
+        &self.edges[lo..hi]
+    }
+
+    /// All transitions as (source, event, target), in storage order.
+    pub fn transitions(&self) -> impl Iterator<Item = (StateId, EventId, StateId)> + '_ {
+        (0..self.num_states() as StateId)
+            .flat_map(move |x| self.edges(x).iter().map(move |e| (x, e.event, e.target)))
+    }
+
+    /// The targets of `x` under `event` (a slice of edges, all with that event).
+    #[inline]
+    pub fn targets(&self, x: StateId, event: EventId) -> &[Edge] {
+        let row = self.edges(x);
+        let lo = row.partition_point(|e| e.event < event);
+        let hi = lo + row[lo..].partition_point(|e| e.event == event);
+        &row[lo..hi]
+    }
+
+    /// The target of `x` under `event`, when there is one. For a
+    /// nondeterministic automaton this is the smallest target.
+    #[inline]
+    pub fn successor(&self, x: StateId, event: EventId) -> Option<StateId> {
+        let row = self.edges(x);
+        // Short rows are the common case; a linear scan beats the branchy
+        // binary search there.
+        if row.len() <= 8 {
+            return row.iter().find(|e| e.event == event).map(|e| e.target);
+        }
+        let i = row.partition_point(|e| e.event < event);
+        row.get(i).filter(|e| e.event == event).map(|e| e.target)
+    }
+
+    pub fn has_state_names(&self) -> bool {
+        !self.state_names.is_empty()
+    }
+
+    /// The name of `x`: its given name, or its 1-based index for anonymous states
+    /// (libFAUDES numbers anonymous states from 1).
+    pub fn state_name(&self, x: StateId) -> String {
+        match self.state_names.get(x as usize) {
+            Some(n) => n.clone(),
+            None => (x + 1).to_string(),
+        }
+    }
+
+    pub fn find_state(&self, name: &str) -> Option<StateId> {
+        if self.state_names.is_empty() {
+            let k: u32 = name.parse().ok()?;
+            return (k >= 1 && (k as usize) <= self.num_states()).then(|| k - 1);
+        }
+        self.state_names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| i as StateId)
+    }
+
+    /// The first (state, event) with two or more targets, if any.
+    pub fn first_nondeterminism(&self) -> Option<(StateId, EventId)> {
+        (0..self.num_states() as StateId).find_map(|x| {
+            self.edges(x)
+                .windows(2)
+                .find(|w| w[0].event == w[1].event)
+                .map(|w| (x, w[0].event))
+        })
+    }
+
+    /// True when the transition relation is a function. Several initial
+    /// states are allowed (the paper's convention); libFAUDES additionally
+    /// demands one, see [`Automaton::is_language_deterministic`].
+    pub fn is_deterministic(&self) -> bool {
+        self.first_nondeterminism().is_none()
+    }
+
+    /// True when every string leads to at most one state: a deterministic
+    /// transition function and at most one initial state.
+    pub fn is_language_deterministic(&self) -> bool {
+        self.initial.len() <= 1 && self.is_deterministic()
+    }
+
+    /// The events that label at least one transition, as a bit set over the alphabet.
+    pub fn used_events(&self) -> BitSet {
+        let mut used = BitSet::new(self.alphabet.len());
+        for e in &self.edges {
+            used.insert(e.event as usize);
+        }
+        used
+    }
+
+    /// Approximate heap size in bytes, used by the benchmark's memory column.
+    pub fn heap_bytes(&self) -> usize {
+        self.edges.capacity() * std::mem::size_of::<Edge>()
+            + self.offsets.capacity() * 4
+            + self.initial.capacity() * 4
+            + self.marked.words.capacity() * 8
+            + self
+                .state_names
+                .iter()
+                .map(|s| s.capacity() + 24)
+                .sum::<usize>()
+    }
+
+    /// Rebuilds this automaton over a new alphabet that contains every event
+    /// of the old one (event ids are remapped by name).
+    pub fn with_alphabet(&self, alphabet: Alphabet) -> Automaton {
+        let map: Vec<EventId> = self
+            .alphabet
+            .iter()
+            .map(|(_, e)| alphabet.get(&e.name).expect("new alphabet lacks an event"))
+            .collect();
+        let mut edges = Vec::with_capacity(self.edges.len());
+        let mut offsets = Vec::with_capacity(self.offsets.len());
+        offsets.push(0);
+        for x in 0..self.num_states() as StateId {
+            let start = edges.len();
+            edges.extend(self.edges(x).iter().map(|e| Edge {
+                event: map[e.event as usize],
+                target: e.target,
+            }));
+            edges[start..].sort_unstable();
+            offsets.push(edges.len() as u32);
+        }
+        Automaton {
+            name: self.name.clone(),
+            alphabet,
+            state_names: self.state_names.clone(),
+            initial: self.initial.clone(),
+            marked: self.marked.clone(),
+            offsets,
+            edges,
+        }
+    }
+
+    /// Adds a self-loop at every state for each event of `extra` that this
+    /// automaton's alphabet lacks. This is how a specification over a smaller
+    /// alphabet is lifted to the plant's (libFAUDES and CIF do the same).
+    pub fn selfloop_missing(&self, extra: &Alphabet) -> Automaton {
+        let mut alphabet = self.alphabet.clone();
+        let mut added = Vec::new();
+        for (_, e) in extra.iter() {
+            if !alphabet.contains(&e.name) {
+                added.push(alphabet.insert(&e.name, e.controllable));
+            }
+        }
+        if added.is_empty() {
+            return self.clone();
+        }
+        let mut b = AutomatonBuilder::from_parts(
+            self.name.clone(),
+            alphabet,
+            self.state_names.clone(),
+            self.num_states(),
+        );
+        for (x, e, y) in self.transitions() {
+            b.add_transition(x, e, y);
+        }
+        for x in 0..self.num_states() as StateId {
+            for &e in &added {
+                b.add_transition(x, e, x);
+            }
+        }
+        for &x in &self.initial {
+            b.set_initial(x);
+        }
+        for x in self.marked_states() {
+            b.set_marked(x);
+        }
+        b.build()
+    }
+}
+
+/// Collects states, events and transitions, then packs them into an
+/// [`Automaton`]. Duplicate transitions are dropped; nondeterminism is kept
+/// and can be queried with [`Automaton::first_nondeterminism`].
+#[derive(Clone, Debug, Default)]
+pub struct AutomatonBuilder {
+    name: String,
+    alphabet: Alphabet,
+    state_names: Vec<String>,
+    name_index: FxHashMap<String, StateId>,
+    num_states: usize,
+    initial: Vec<StateId>,
+    marked: Vec<StateId>,
+    transitions: Vec<(StateId, Edge)>,
+}
+
+impl AutomatonBuilder {
+    pub fn new(name: impl Into<String>) -> Self {
+        AutomatonBuilder {
+            name: name.into(),
+            ..Default::default()
+        }
+    }
+
+    /// A builder that already holds `num_states` states (named by `state_names`
+    /// if that is non-empty) and the given alphabet.
+    pub fn from_parts(
+        name: String,
+        alphabet: Alphabet,
+        state_names: Vec<String>,
+        num_states: usize,
+    ) -> Self {
+        let name_index = state_names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (n.clone(), i as StateId))
+            .collect();
+        AutomatonBuilder {
+            name,
+            alphabet,
+            state_names,
+            name_index,
+            num_states,
+            ..Default::default()
+        }
+    }
+
+    pub fn alphabet(&self) -> &Alphabet {
+        &self.alphabet
+    }
+
+    pub fn alphabet_mut(&mut self) -> &mut Alphabet {
+        &mut self.alphabet
+    }
+
+    pub fn add_event(&mut self, name: &str, controllable: bool) -> EventId {
+        self.alphabet.insert(name, controllable)
+    }
+
+    /// Adds an anonymous state. Mixing named and anonymous states gives the
+    /// anonymous ones their 1-based index as name.
+    pub fn add_state(&mut self) -> StateId {
+        let id = self.num_states as StateId;
+        self.num_states += 1;
+        if !self.state_names.is_empty() {
+            let n = (id + 1).to_string();
+            self.name_index.insert(n.clone(), id);
+            self.state_names.push(n);
+        }
+        id
+    }
+
+    /// Returns the state called `name`, adding it if it is new.
+    pub fn state(&mut self, name: &str) -> StateId {
+        if let Some(&id) = self.name_index.get(name) {
+            return id;
+        }
+        if self.state_names.is_empty() && self.num_states > 0 {
+            self.state_names = (1..=self.num_states).map(|i| i.to_string()).collect();
+            for (i, n) in self.state_names.iter().enumerate() {
+                self.name_index.insert(n.clone(), i as StateId);
+            }
+            if let Some(&id) = self.name_index.get(name) {
+                return id;
+            }
+        }
+        let id = self.num_states as StateId;
+        self.num_states += 1;
+        self.state_names.push(name.to_string());
+        self.name_index.insert(name.to_string(), id);
+        id
+    }
+
+    pub fn find_state(&self, name: &str) -> Option<StateId> {
+        self.name_index.get(name).copied()
+    }
+
+    pub fn num_states(&self) -> usize {
+        self.num_states
+    }
+
+    pub fn add_transition(&mut self, source: StateId, event: EventId, target: StateId) {
+        self.transitions.push((source, Edge { event, target }));
+    }
+
+    pub fn set_initial(&mut self, x: StateId) {
+        self.initial.push(x);
+    }
+
+    pub fn set_marked(&mut self, x: StateId) {
+        self.marked.push(x);
+    }
+
+    /// Packs the collected parts. Runs in O(n + m log d) for maximum out-degree d.
+    pub fn build(self) -> Automaton {
+        let n = self.num_states;
+        let mut offsets = vec![0u32; n + 1];
+        for (x, _) in &self.transitions {
+            offsets[*x as usize + 1] += 1;
+        }
+        for i in 0..n {
+            offsets[i + 1] += offsets[i];
+        }
+        let mut fill = offsets.clone();
+        let mut edges = vec![
+            Edge {
+                event: 0,
+                target: 0
+            };
+            self.transitions.len()
+        ];
+        for (x, e) in self.transitions {
+            let slot = &mut fill[x as usize];
+            edges[*slot as usize] = e;
+            *slot += 1;
+        }
+        // Sort each row, then drop duplicates while compacting in place.
+        let mut write = 0usize;
+        let mut new_offsets = vec![0u32; n + 1];
+        for x in 0..n {
+            let (lo, hi) = (offsets[x] as usize, offsets[x + 1] as usize);
+            edges[lo..hi].sort_unstable();
+            let mut prev: Option<Edge> = None;
+            for i in lo..hi {
+                let e = edges[i];
+                if prev != Some(e) {
+                    edges[write] = e;
+                    write += 1;
+                    prev = Some(e);
+                }
+            }
+            new_offsets[x + 1] = write as u32;
+        }
+        edges.truncate(write);
+        edges.shrink_to_fit();
+        let mut initial = self.initial;
+        initial.sort_unstable();
+        initial.dedup();
+        let mut marked = BitSet::new(n);
+        for x in self.marked {
+            marked.insert(x as usize);
+        }
+        Automaton {
+            name: self.name,
+            alphabet: self.alphabet,
+            state_names: self.state_names,
+            initial,
+            marked,
+            offsets: new_offsets,
+            edges,
+        }
+    }
+}
+
+/// A fixed-size bit set; one bit a state keeps per-state flags at 1/8 byte.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct BitSet {
+    words: Vec<u64>,
+    len: usize,
+}
+
+impl BitSet {
+    pub fn new(len: usize) -> Self {
+        BitSet {
+            words: vec![0; len.div_ceil(64)],
+            len,
+        }
+    }
+
+    #[inline]
+    pub fn contains(&self, i: usize) -> bool {
+        i < self.len && self.words[i / 64] >> (i % 64) & 1 == 1
+    }
+
+    /// Sets bit `i`; returns true when it was not set before.
+    #[inline]
+    pub fn insert(&mut self, i: usize) -> bool {
+        let w = &mut self.words[i / 64];
+        let was = *w >> (i % 64) & 1 == 1;
+        *w |= 1 << (i % 64);
+        !was
+    }
+
+    #[inline]
+    pub fn remove(&mut self, i: usize) {
+        self.words[i / 64] &= !(1 << (i % 64));
+    }
+
+    pub fn count(&self) -> usize {
+        self.words.iter().map(|w| w.count_ones() as usize).sum()
+    }
+
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    pub fn iter(&self) -> impl Iterator<Item = usize> + '_ {
+        self.words.iter().enumerate().flat_map(|(wi, &w)| {
+            let mut w = w;
+            std::iter::from_fn(move || {
+                if w == 0 {
+                    return None;
+                }
+                let b = w.trailing_zeros() as usize;
+                w &= w - 1;
+                Some(wi * 64 + b)
+            })
+        })
+    }
+}
+
+/// Keeps only the states in `keep` (which must contain the initial states
+/// one wants to keep), renumbering them in increasing order. Transitions
+/// into dropped states are dropped.
+pub fn restrict(a: &Automaton, keep: &BitSet) -> Automaton {
+    let n = a.num_states();
+    let mut new_id = vec![u32::MAX; n];
+    let mut count = 0u32;
+    for x in keep.iter() {
+        new_id[x] = count;
+        count += 1;
+    }
+    let mut offsets = Vec::with_capacity(count as usize + 1);
+    offsets.push(0u32);
+    let mut edges = Vec::new();
+    let mut state_names = Vec::new();
+    let mut marked = BitSet::new(count as usize);
+    for x in keep.iter() {
+        for e in a.edges(x as StateId) {
+            let t = new_id[e.target as usize];
+            if t != u32::MAX {
+                edges.push(Edge {
+                    event: e.event,
+                    target: t,
+                });
+            }
+        }
+        offsets.push(edges.len() as u32);
+        if a.has_state_names() {
+            state_names.push(a.state_names[x].clone());
+        }
+        if a.is_marked(x as StateId) {
+            marked.insert(new_id[x] as usize);
+        }
+    }
+    let initial = a
+        .initial
+        .iter()
+        .filter_map(|&x| Some(new_id[x as usize]).filter(|&t| t != u32::MAX))
+        .collect();
+    Automaton {
+        name: a.name.clone(),
+        alphabet: a.alphabet.clone(),
+        state_names,
+        initial,
+        marked,
+        offsets,
+        edges,
+    }
+}
+
+/// Reverse adjacency in CSR form: for each state, the (event, source) pairs
+/// of its incoming edges. Backward searches (coaccessibility, supcon's
+/// pruning) use it.
+pub struct Reverse {
+    offsets: Vec<u32>,
+    edges: Vec<Edge>,
+}
+
+impl Reverse {
+    pub fn new(a: &Automaton) -> Self {
+        let n = a.num_states();
+        let mut offsets = vec![0u32; n + 1];
+        for e in &a.edges {
+            offsets[e.target as usize + 1] += 1;
+        }
+        for i in 0..n {
+            offsets[i + 1] += offsets[i];
+        }
+        let mut fill = offsets.clone();
+        let mut edges = vec![
+            Edge {
+                event: 0,
+                target: 0
+            };
+            a.edges.len()
+        ];
+        for (x, e, y) in a.transitions() {
+            let slot = &mut fill[y as usize];
+            edges[*slot as usize] = Edge {
+                event: e,
+                target: x,
+            };
+            *slot += 1;
+        }
+        Reverse { offsets, edges }
+    }
+
+    /// Incoming edges of `y`; `target` holds the source state.
+    #[inline]
+    pub fn incoming(&self, y: StateId) -> &[Edge] {
+        &self.edges[self.offsets[y as usize] as usize..self.offsets[y as usize + 1] as usize]
+    }
+}
+
+/// Parts for algorithms in this module tree that build automata directly in
+/// CSR form (composition emits rows in state order, so no sort of the whole
+/// edge list is needed).
+pub(crate) struct RawParts {
+    pub name: String,
+    pub alphabet: Alphabet,
+    pub state_names: Vec<String>,
+    pub initial: Vec<StateId>,
+    pub marked: BitSet,
+    pub offsets: Vec<u32>,
+    pub edges: Vec<Edge>,
+}
+
+impl RawParts {
+    /// Packs the parts; every row of `edges` must already be sorted and free of duplicates.
+    pub(crate) fn into_automaton(self) -> Automaton {
+        debug_assert_eq!(self.marked.len(), self.offsets.len() - 1);
+        let mut initial = self.initial;
+        initial.sort_unstable();
+        initial.dedup();
+        Automaton {
+            name: self.name,
+            alphabet: self.alphabet,
+            state_names: self.state_names,
+            initial,
+            marked: self.marked,
+            offsets: self.offsets,
+            edges: self.edges,
+        }
+    }
+}
+
+impl Automaton {
+    pub(crate) fn state_names_vec(&self) -> &[String] {
+        &self.state_names
+    }
+
+    /// Renames this automaton (builder style).
+    pub fn named(mut self, name: impl Into<String>) -> Self {
+        self.name = name.into();
+        self
+    }
+}

@@ -1,0 +1,7 @@
+//! Discrete-event systems: automata and the algorithms of supervisory
+//! control. This module tree knows nothing of partitions, the DSL or files:
+//! it takes automata and returns automata or reports.
+
+pub mod automaton;
+
+pub use automaton::{Alphabet, Automaton, AutomatonBuilder, BitSet, Edge, Event, EventId, StateId};

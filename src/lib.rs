@@ -1,0 +1,12 @@
+//! sctc: a supervisory-control synthesis toolchain.
+//!
+//! ```text
+//!   .sct text ──syntax──▶ AST ──model──▶ Model ──hybrid──▶ automata ──des──▶ supervisors, reports ──emit──▶ files
+//!   .gen text ──faudes──────────────────────────────────▶ automata ──des──▶ …
+//! ```
+//!
+//! Each stage is a module with plain data at its boundary; `main.rs` only
+//! parses arguments, calls these functions and maps errors to exit codes.
+
+pub mod des;
+pub mod diagnostics;
