@@ -1,0 +1,578 @@
+//! Conversion of pest's parse tree into the [`ast`](super::ast), with spans
+//! taken from pest's byte offsets and attached to our own source file.
+//!
+//! The grammar guarantees the shape of each pair, so a shape this code does
+//! not expect is a bug in the grammar/converter pair; it is reported as an
+//! internal-error diagnostic rather than a panic.
+
+use super::Rule;
+use super::ast::*;
+use crate::diagnostics::{Diagnostic, SourceFile, Span};
+use pest::iterators::{Pair, Pairs};
+use pest::pratt_parser::{Assoc, Op, PrattParser};
+use std::sync::{Arc, LazyLock};
+
+type R<T> = Result<T, Diagnostic>;
+
+/// Operator precedence: `+ -` bind weaker than `* / %`, which bind weaker than unary minus.
+static PRATT: LazyLock<PrattParser<Rule>> = LazyLock::new(|| {
+    PrattParser::new()
+        .op(Op::infix(Rule::add, Assoc::Left) | Op::infix(Rule::sub, Assoc::Left))
+        .op(Op::infix(Rule::mul, Assoc::Left)
+            | Op::infix(Rule::div, Assoc::Left)
+            | Op::infix(Rule::rem, Assoc::Left))
+        .op(Op::prefix(Rule::neg))
+});
+
+struct Ctx<'a> {
+    file: &'a Arc<SourceFile>,
+}
+
+impl Ctx<'_> {
+    fn span(&self, p: &Pair<Rule>) -> Span {
+        let s = p.as_span();
+        Span::new(self.file, s.start(), s.end())
+    }
+
+    fn bug(&self, p: &Pair<Rule>, what: &str) -> Diagnostic {
+        Diagnostic::error(format!(
+            "internal error: unexpected {:?} while reading {what}",
+            p.as_rule()
+        ))
+        .at(self.span(p))
+    }
+
+    fn ident(&self, p: Pair<Rule>) -> Ident {
+        Ident {
+            name: p.as_str().to_string(),
+            span: self.span(&p),
+        }
+    }
+}
+
+/// Takes the next child, or reports an internal error naming what was expected.
+fn next<'i>(it: &mut Pairs<'i, Rule>, parent: &Span, what: &str) -> R<Pair<'i, Rule>> {
+    it.next().ok_or_else(|| {
+        Diagnostic::error(format!("internal error: missing {what}")).at(parent.clone())
+    })
+}
+
+pub(super) fn file(file: &Arc<SourceFile>, mut pairs: Pairs<Rule>) -> R<File> {
+    let cx = Ctx { file };
+    let mut statements = Vec::new();
+    let Some(top) = pairs.next() else {
+        return Ok(File { statements });
+    };
+    for p in top.into_inner() {
+        match p.as_rule() {
+            Rule::EOI => {}
+            Rule::top_for => top_for(&cx, p, &mut Vec::new(), &mut statements)?,
+            _ => statements.push(statement(&cx, p)?),
+        }
+    }
+    Ok(File { statements })
+}
+
+fn statement(cx: &Ctx, p: Pair<Rule>) -> R<Statement> {
+    let span = cx.span(&p);
+    let rule = p.as_rule();
+    let mut it = p.clone().into_inner();
+    Ok(match rule {
+        Rule::system_decl => Statement::System(cx.ident(next(&mut it, &span, "name")?)),
+        Rule::const_decl => {
+            let name = cx.ident(next(&mut it, &span, "name")?);
+            let value = expr(cx, next(&mut it, &span, "value")?)?;
+            Statement::Const { name, value }
+        }
+        Rule::partition_decl => {
+            let name = cx.ident(next(&mut it, &span, "name")?);
+            let mut fields = Vec::new();
+            for f in it {
+                let fspan = cx.span(&f);
+                let mut fi = f.into_inner();
+                let key = cx.ident(next(&mut fi, &fspan, "field name")?);
+                let v = next(&mut fi, &fspan, "field value")?;
+                let value = if v.as_rule() == Rule::expr_list {
+                    let lspan = cx.span(&v);
+                    FieldValue::List(
+                        v.into_inner().map(|e| expr(cx, e)).collect::<R<_>>()?,
+                        lspan,
+                    )
+                } else {
+                    FieldValue::Scalar(expr(cx, v)?)
+                };
+                fields.push(PartitionField {
+                    key,
+                    value,
+                    span: fspan,
+                });
+            }
+            Statement::Partition(PartitionDecl { name, fields, span })
+        }
+        Rule::bound_decl => {
+            let b = next(&mut it, &span, "bound")?;
+            let bspan = cx.span(&b);
+            match b.as_rule() {
+                Rule::disk => {
+                    let radius = expr(cx, next(&mut b.into_inner(), &bspan, "radius")?)?;
+                    Statement::Bound(BoundDecl::Disk { radius, span })
+                }
+                Rule::polygon => {
+                    let vertices = b.into_inner().map(|q| point(cx, q)).collect::<R<_>>()?;
+                    Statement::Bound(BoundDecl::Polygon { vertices, span })
+                }
+                _ => return Err(cx.bug(&b, "a bound")),
+            }
+        }
+        Rule::controller_decl => {
+            let labels = name_list(cx, next(&mut it, &span, "labels")?)?;
+            let b = next(&mut it, &span, "controller body")?;
+            let bspan = cx.span(&b);
+            let body = match b.as_rule() {
+                Rule::vertex_block => {
+                    let mut vertices = Vec::new();
+                    for v in b.into_inner() {
+                        let vspan = cx.span(&v);
+                        let mut vi = v.into_inner();
+                        let vertex = cx.ident(next(&mut vi, &vspan, "vertex")?);
+                        let value = point(cx, next(&mut vi, &vspan, "vertex value")?)?;
+                        vertices.push(VertexValue {
+                            vertex,
+                            value,
+                            span: vspan,
+                        });
+                    }
+                    ControllerBody::Explicit {
+                        vertices,
+                        span: bspan,
+                    }
+                }
+                Rule::auto_design => {
+                    let args = b
+                        .into_inner()
+                        .map(|a| named_arg(cx, a))
+                        .collect::<R<_>>()?;
+                    ControllerBody::Auto { args, span: bspan }
+                }
+                _ => return Err(cx.bug(&b, "a controller")),
+            };
+            Statement::Controller(ControllerDecl { labels, body, span })
+        }
+        Rule::event_decl => Statement::Events(event_decl(cx, p, Vec::new())?),
+        Rule::automaton_decl => {
+            let kind = aut_kind(next(&mut it, &span, "kind")?.as_str());
+            let name = cx.ident(next(&mut it, &span, "name")?);
+            let d = next(&mut it, &span, "definition")?;
+            let def = match d.as_rule() {
+                Rule::aut_body => AutomatonDef::Explicit(
+                    d.into_inner().map(|s| aut_stmt(cx, s)).collect::<R<_>>()?,
+                ),
+                Rule::aut_expr => AutomatonDef::Expr(aut_expr(cx, d)?),
+                _ => return Err(cx.bug(&d, "an automaton")),
+            };
+            Statement::Automaton(AutomatonDecl {
+                kind,
+                name,
+                def,
+                span,
+            })
+        }
+        Rule::leader_decl => {
+            let name = cx.ident(next(&mut it, &span, "name")?);
+            let v = next(&mut it, &span, "position")?;
+            let position = match v.as_rule() {
+                Rule::point => LeaderPos::Point(point(cx, v)?),
+                Rule::name => LeaderPos::Region(name_(cx, v)?),
+                _ => return Err(cx.bug(&v, "a leader")),
+            };
+            Statement::Leader(LeaderDecl {
+                name,
+                position,
+                span,
+            })
+        }
+        Rule::check_decl => {
+            let c = next(&mut it, &span, "check")?;
+            let text = normalise(c.as_str());
+            let kind = match c.as_rule() {
+                Rule::lang_relation => {
+                    let cspan = cx.span(&c);
+                    let mut ci = c.into_inner();
+                    let left = language(cx, next(&mut ci, &cspan, "language")?)?;
+                    let relation = match next(&mut ci, &cspan, "relation")?.as_str() {
+                        "==" => Relation::Equal,
+                        _ => Relation::Included,
+                    };
+                    let right = language(cx, next(&mut ci, &cspan, "language")?)?;
+                    CheckKind::Language {
+                        left,
+                        relation,
+                        right,
+                    }
+                }
+                Rule::property => {
+                    let cspan = cx.span(&c);
+                    let mut ci = c.into_inner();
+                    let name = cx.ident(next(&mut ci, &cspan, "property")?);
+                    let mut args = Vec::new();
+                    let mut leader = None;
+                    for a in ci {
+                        match a.as_rule() {
+                            Rule::aut_expr => args.push(aut_expr(cx, a)?),
+                            Rule::ident => leader = Some(cx.ident(a)),
+                            _ => return Err(cx.bug(&a, "a property")),
+                        }
+                    }
+                    CheckKind::Property { name, args, leader }
+                }
+                _ => return Err(cx.bug(&c, "a check")),
+            };
+            Statement::Check(CheckDecl { kind, text, span })
+        }
+        Rule::simulate_decl => {
+            let name = cx.ident(next(&mut it, &span, "name")?);
+            let mut fields = Vec::new();
+            for f in it {
+                let fspan = cx.span(&f);
+                let mut fi = f.into_inner();
+                let key = cx.ident(next(&mut fi, &fspan, "field name")?);
+                let v = next(&mut fi, &fspan, "field value")?;
+                let value = match v.as_rule() {
+                    Rule::no_leader => ScenarioValue::NoLeader(cx.span(&v)),
+                    Rule::point => ScenarioValue::Point(point(cx, v)?),
+                    Rule::expr => ScenarioValue::Expr(expr(cx, v)?),
+                    _ => return Err(cx.bug(&v, "a scenario field")),
+                };
+                fields.push(ScenarioField {
+                    key,
+                    value,
+                    span: fspan,
+                });
+            }
+            Statement::Simulate(ScenarioDecl { name, fields, span })
+        }
+        _ => return Err(cx.bug(&p, "a statement")),
+    })
+}
+
+fn normalise(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+fn aut_kind(s: &str) -> AutomatonKind {
+    match s {
+        "plant" => AutomatonKind::Plant,
+        "spec" => AutomatonKind::Spec,
+        "supervisor" => AutomatonKind::Supervisor,
+        _ => AutomatonKind::Automaton,
+    }
+}
+
+fn language(cx: &Ctx, p: Pair<Rule>) -> R<(LangKind, AutExpr)> {
+    let span = cx.span(&p);
+    let mut it = p.into_inner();
+    let kind = match next(&mut it, &span, "L or Lm")?.as_str() {
+        "Lm" => LangKind::Marked,
+        _ => LangKind::Generated,
+    };
+    Ok((kind, aut_expr(cx, next(&mut it, &span, "automaton")?)?))
+}
+
+fn named_arg(cx: &Ctx, p: Pair<Rule>) -> R<(Ident, Expr)> {
+    let span = cx.span(&p);
+    let mut it = p.into_inner();
+    let k = cx.ident(next(&mut it, &span, "argument name")?);
+    let v = expr(cx, next(&mut it, &span, "argument value")?)?;
+    Ok((k, v))
+}
+
+/// Flattens `for` headers around event declarations into each declaration's `loops`.
+fn top_for(
+    cx: &Ctx,
+    p: Pair<Rule>,
+    loops: &mut Vec<Vec<Binding>>,
+    out: &mut Vec<Statement>,
+) -> R<()> {
+    let span = cx.span(&p);
+    let mut it = p.into_inner();
+    let head = for_head(cx, next(&mut it, &span, "loop header")?)?;
+    loops.push(head);
+    for d in it {
+        out.push(Statement::Events(event_decl(cx, d, loops.clone())?));
+    }
+    loops.pop();
+    Ok(())
+}
+
+fn event_decl(cx: &Ctx, p: Pair<Rule>, loops: Vec<Vec<Binding>>) -> R<EventDecl> {
+    let span = cx.span(&p);
+    let mut it = p.into_inner();
+    let controllable = next(&mut it, &span, "event kind")?.as_str() == "controllable";
+    let names = name_list(cx, next(&mut it, &span, "event names")?)?;
+    Ok(EventDecl {
+        controllable,
+        names,
+        loops,
+        span,
+    })
+}
+
+fn for_head(cx: &Ctx, p: Pair<Rule>) -> R<Vec<Binding>> {
+    p.into_inner()
+        .map(|b| {
+            let span = cx.span(&b);
+            let mut it = b.into_inner();
+            let var = cx.ident(next(&mut it, &span, "loop variable")?);
+            let range = range(cx, next(&mut it, &span, "range")?)?;
+            Ok(Binding { var, range })
+        })
+        .collect()
+}
+
+fn range(cx: &Ctx, p: Pair<Rule>) -> R<Range> {
+    let span = cx.span(&p);
+    let mut it = p.into_inner();
+    let lo = expr(cx, next(&mut it, &span, "lower bound")?)?;
+    let hi = expr(cx, next(&mut it, &span, "upper bound")?)?;
+    Ok(Range { lo, hi, span })
+}
+
+fn aut_stmt(cx: &Ctx, p: Pair<Rule>) -> R<AutStmt> {
+    let span = cx.span(&p);
+    let rule = p.as_rule();
+    let mut it = p.clone().into_inner();
+    Ok(match rule {
+        Rule::states_stmt => AutStmt::States(name_list(cx, next(&mut it, &span, "states")?)?, span),
+        Rule::initial_stmt => {
+            AutStmt::Initial(name_list(cx, next(&mut it, &span, "states")?)?, span)
+        }
+        Rule::marked_stmt => {
+            let m = next(&mut it, &span, "states")?;
+            let set = match m.as_rule() {
+                Rule::all_states => MarkedSet::All(cx.span(&m)),
+                _ => MarkedSet::Names(name_list(cx, m)?),
+            };
+            AutStmt::Marked(set, span)
+        }
+        Rule::alphabet_stmt => {
+            let a = next(&mut it, &span, "events")?;
+            let src = match a.as_rule() {
+                Rule::alphabet_of => {
+                    let aspan = cx.span(&a);
+                    AlphabetSource::Of(cx.ident(next(&mut a.into_inner(), &aspan, "automaton")?))
+                }
+                _ => AlphabetSource::Names(name_list(cx, a)?),
+            };
+            AutStmt::Alphabet(src, span)
+        }
+        Rule::aut_for => {
+            let head = for_head(cx, next(&mut it, &span, "loop header")?)?;
+            let body = it.map(|s| aut_stmt(cx, s)).collect::<R<_>>()?;
+            AutStmt::For(head, body, span)
+        }
+        Rule::transition => {
+            let source = name_(cx, next(&mut it, &span, "source state")?)?;
+            let label = next(&mut it, &span, "event")?;
+            let lspan = cx.span(&label);
+            let inner = next(&mut label.into_inner(), &lspan, "event")?;
+            let events = match inner.as_rule() {
+                Rule::event_set => {
+                    let ispan = cx.span(&inner);
+                    name_list(cx, next(&mut inner.into_inner(), &ispan, "events")?)?
+                }
+                _ => vec![name_(cx, inner)?],
+            };
+            let target = name_(cx, next(&mut it, &span, "target state")?)?;
+            AutStmt::Transition(Transition {
+                source,
+                events,
+                target,
+                span,
+            })
+        }
+        _ => return Err(cx.bug(&p, "an automaton statement")),
+    })
+}
+
+fn aut_expr(cx: &Ctx, p: Pair<Rule>) -> R<AutExpr> {
+    let span = cx.span(&p);
+    let terms = p
+        .into_inner()
+        .map(|t| aut_term(cx, t))
+        .collect::<R<Vec<_>>>()?;
+    if terms.len() == 1 {
+        return Ok(terms.into_iter().next().expect("one term"));
+    }
+    Ok(AutExpr {
+        kind: AutExprKind::Parallel(terms),
+        span,
+    })
+}
+
+fn aut_term(cx: &Ctx, p: Pair<Rule>) -> R<AutExpr> {
+    let span = cx.span(&p);
+    let rule = p.as_rule();
+    let mut it = p.clone().into_inner();
+    let kind = match rule {
+        Rule::aut_expr => return aut_expr(cx, p),
+        Rule::ident => AutExprKind::Ref(cx.ident(p)),
+        Rule::derive => {
+            let partition = cx.ident(next(&mut it, &span, "partition")?);
+            let leader = it.next().map(|l| cx.ident(l));
+            AutExprKind::Derive { partition, leader }
+        }
+        Rule::quotient => {
+            let of = cx.ident(next(&mut it, &span, "automaton")?);
+            let mut classes = Vec::new();
+            for c in it {
+                let cspan = cx.span(&c);
+                let mut ci = c.into_inner();
+                let name = cx.ident(next(&mut ci, &cspan, "class name")?);
+                let patterns = ci.map(|q| pattern(cx, q)).collect::<R<_>>()?;
+                classes.push(ClassDef {
+                    name,
+                    patterns,
+                    span: cspan,
+                });
+            }
+            AutExprKind::Quotient { of, classes }
+        }
+        Rule::supcon => {
+            let a = aut_expr(cx, next(&mut it, &span, "plant")?)?;
+            let b = aut_expr(cx, next(&mut it, &span, "specification")?)?;
+            AutExprKind::Supcon(Box::new(a), Box::new(b))
+        }
+        Rule::trim => AutExprKind::Trim(Box::new(aut_expr(cx, next(&mut it, &span, "automaton")?)?)),
+        Rule::minimize => {
+            AutExprKind::Minimize(Box::new(aut_expr(cx, next(&mut it, &span, "automaton")?)?))
+        }
+        _ => return Err(cx.bug(&p, "an automaton expression")),
+    };
+    Ok(AutExpr { kind, span })
+}
+
+fn name_list(cx: &Ctx, p: Pair<Rule>) -> R<Vec<Name>> {
+    p.into_inner().map(|n| name_(cx, n)).collect()
+}
+
+fn name_(cx: &Ctx, p: Pair<Rule>) -> R<Name> {
+    let span = cx.span(&p);
+    let mut it = p.into_inner();
+    let base = cx.ident(next(&mut it, &span, "name")?);
+    let indices = match it.next() {
+        Some(ix) => ix.into_inner().map(|e| expr(cx, e)).collect::<R<_>>()?,
+        None => Vec::new(),
+    };
+    Ok(Name {
+        base,
+        indices,
+        span,
+    })
+}
+
+fn pattern(cx: &Ctx, p: Pair<Rule>) -> R<Pattern> {
+    let span = cx.span(&p);
+    let mut it = p.into_inner();
+    let base = cx.ident(next(&mut it, &span, "name")?);
+    let mut indices = Vec::new();
+    for ix in it {
+        let ispan = cx.span(&ix);
+        let inner = next(&mut ix.into_inner(), &ispan, "index")?;
+        indices.push(match inner.as_rule() {
+            Rule::wildcard => PatternIndex::Any(cx.span(&inner)),
+            Rule::range => PatternIndex::Range(range(cx, inner)?),
+            _ => PatternIndex::Value(expr(cx, inner)?),
+        });
+    }
+    Ok(Pattern {
+        base,
+        indices,
+        span,
+    })
+}
+
+fn point(cx: &Ctx, p: Pair<Rule>) -> R<Point> {
+    let span = cx.span(&p);
+    let inner = if p.as_rule() == Rule::point {
+        next(&mut p.into_inner(), &span, "vector")?
+    } else {
+        p
+    };
+    let ispan = cx.span(&inner);
+    let rule = inner.as_rule();
+    let mut it = inner.into_inner();
+    let a = expr(cx, next(&mut it, &ispan, "first component")?)?;
+    let b = expr(cx, next(&mut it, &ispan, "second component")?)?;
+    Ok(match rule {
+        Rule::cartesian => Point::Cartesian(a, b, span),
+        _ => Point::Polar(a, b, span),
+    })
+}
+
+fn expr(cx: &Ctx, p: Pair<Rule>) -> R<Expr> {
+    if p.as_rule() != Rule::expr {
+        return primary(cx, p);
+    }
+    PRATT
+        .map_primary(|q| primary(cx, q))
+        .map_prefix(|op, rhs| {
+            let rhs = rhs?;
+            let s = Span::new(cx.file, op.as_span().start(), rhs.span.end);
+            Ok(Expr {
+                kind: ExprKind::Neg(Box::new(rhs)),
+                span: s,
+            })
+        })
+        .map_infix(|lhs, op, rhs| {
+            let (lhs, rhs) = (lhs?, rhs?);
+            let bop = match op.as_rule() {
+                Rule::add => BinOp::Add,
+                Rule::sub => BinOp::Sub,
+                Rule::mul => BinOp::Mul,
+                Rule::div => BinOp::Div,
+                _ => BinOp::Rem,
+            };
+            let s = Span::new(cx.file, lhs.span.start, rhs.span.end);
+            Ok(Expr {
+                kind: ExprKind::Binary(bop, Box::new(lhs), Box::new(rhs)),
+                span: s,
+            })
+        })
+        .parse(p.into_inner())
+}
+
+fn primary(cx: &Ctx, p: Pair<Rule>) -> R<Expr> {
+    let span = cx.span(&p);
+    let kind = match p.as_rule() {
+        Rule::expr => return expr(cx, p),
+        Rule::literal => {
+            let mut it = p.clone().into_inner();
+            let num = next(&mut it, &span, "number")?;
+            let text = num.as_str();
+            let value: f64 = text.parse().map_err(|_| {
+                Diagnostic::error(format!("`{text}` is not a valid number"))
+                    .at(span.clone())
+                    .with_label("expected a number")
+            })?;
+            let integer = !text.contains(['.', 'e', 'E']);
+            let unit = it.next().map(|u| match u.as_str() {
+                "deg" => Unit::Degrees,
+                _ => Unit::Radians,
+            });
+            ExprKind::Number {
+                value,
+                integer,
+                unit,
+            }
+        }
+        Rule::ident => ExprKind::Var(p.as_str().to_string()),
+        Rule::call => {
+            let mut it = p.clone().into_inner();
+            let f = cx.ident(next(&mut it, &span, "function name")?);
+            let args = it.map(|a| expr(cx, a)).collect::<R<_>>()?;
+            ExprKind::Call(f, args)
+        }
+        _ => return Err(cx.bug(&p, "an expression")),
+    };
+    Ok(Expr { kind, span })
+}

@@ -1,0 +1,268 @@
+//! Parsing `.sct` text into the [`ast`]: the pest grammar in
+//! `grammar/sct.pest`, the conversion of pest's parse tree into our AST with
+//! our own spans, and the conversion of pest's errors into diagnostics whose
+//! messages name what was expected in words ("expected a state name").
+//!
+//! Nothing outside this module sees a pest type: [`parse`] returns an AST or
+//! diagnostics, and [`parse_fragment`] lets tests exercise one grammar rule
+//! through our own [`Fragment`] enum.
+
+pub mod ast;
+mod convert;
+
+use crate::diagnostics::{Diagnostic, SourceFile, Span};
+use pest::Parser;
+use std::sync::Arc;
+
+#[derive(pest_derive::Parser)]
+#[grammar = "../grammar/sct.pest"]
+struct SctParser;
+
+/// Parses a whole `.sct` file.
+pub fn parse(file: &Arc<SourceFile>) -> Result<ast::File, Vec<Diagnostic>> {
+    let pairs = SctParser::parse(Rule::file, &file.text).map_err(|e| vec![convert_error(file, e)])?;
+    convert::file(file, pairs).map_err(|d| vec![d])
+}
+
+/// The grammar rules that tests may parse on their own.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fragment {
+    Expr,
+    Range,
+    ForHead,
+    Name,
+    Pattern,
+    Point,
+    Transition,
+    Partition,
+    Bound,
+    Controller,
+    Events,
+    Automaton,
+    AutExpr,
+    Leader,
+    Check,
+    Simulate,
+    File,
+}
+
+impl Fragment {
+    fn rule(self) -> Rule {
+        match self {
+            Fragment::Expr => Rule::expr,
+            Fragment::Range => Rule::range,
+            Fragment::ForHead => Rule::for_head,
+            Fragment::Name => Rule::name,
+            Fragment::Pattern => Rule::pattern,
+            Fragment::Point => Rule::point,
+            Fragment::Transition => Rule::transition,
+            Fragment::Partition => Rule::partition_decl,
+            Fragment::Bound => Rule::bound_decl,
+            Fragment::Controller => Rule::controller_decl,
+            Fragment::Events => Rule::event_decl,
+            Fragment::Automaton => Rule::automaton_decl,
+            Fragment::AutExpr => Rule::aut_expr,
+            Fragment::Leader => Rule::leader_decl,
+            Fragment::Check => Rule::check_decl,
+            Fragment::Simulate => Rule::simulate_decl,
+            Fragment::File => Rule::file,
+        }
+    }
+}
+
+/// Parses `text` as one `fragment` and demands that the whole input was
+/// consumed (a rule that stops early would otherwise look like a success).
+pub fn parse_fragment(fragment: Fragment, text: &str) -> Result<(), Diagnostic> {
+    let file = SourceFile::new("<fragment>", text);
+    let mut pairs = SctParser::parse(fragment.rule(), text).map_err(|e| convert_error(&file, e))?;
+    let end = pairs.next().map_or(0, |p| p.as_span().end());
+    if end != text.len() {
+        return Err(Diagnostic::error(format!(
+            "only {end} of {} bytes were consumed as {}",
+            text.len(),
+            rule_name(fragment.rule())
+        ))
+        .at(Span::new(&file, end, text.len()))
+        .with_label("unparsed input"));
+    }
+    Ok(())
+}
+
+/// The human name of a rule, as used in "expected ..." messages. Every rule
+/// is listed (no catch-all arm) so a new rule cannot go unnamed.
+fn rule_name(rule: Rule) -> &'static str {
+    match rule {
+        Rule::EOI => "the end of the file",
+        Rule::WHITESPACE => "whitespace",
+        Rule::COMMENT => "a comment",
+        Rule::keyword => "a keyword",
+        Rule::ident => "a name",
+        Rule::nat => "a number",
+        Rule::number => "a number",
+        Rule::unit => "an angle unit (`deg` or `rad`)",
+        Rule::literal => "a number",
+        Rule::expr => "an expression",
+        Rule::neg => "`-`",
+        Rule::add | Rule::sub | Rule::mul | Rule::div | Rule::rem => {
+            "an operator (`+`, `-`, `*`, `/`, `%`)"
+        }
+        Rule::prefix => "`-`",
+        Rule::infix => "an operator (`+`, `-`, `*`, `/`, `%`)",
+        Rule::primary => "a number, a name or `(`",
+        Rule::statement => "a statement",
+        Rule::aut_stmt => "a transition or `states`, `initial`, `marked`, `alphabet`, `for`",
+        Rule::aut_term => "an automaton name, `derive`, `quotient`, `supcon`, `trim` or `minimize`",
+        Rule::call => "a function call",
+        Rule::range => "a range `lo..hi`",
+        Rule::binding => "a loop variable `i in lo..hi`",
+        Rule::for_head => "a loop `for i in lo..hi`",
+        Rule::atom => "a name",
+        Rule::indices => "an index list `[i, j]`",
+        Rule::name => "a state or event name",
+        Rule::name_list => "a list of names",
+        Rule::wildcard => "`*`",
+        Rule::pattern_index => "an index, a range or `*`",
+        Rule::pattern => "a state pattern such as `R[1,*]`",
+        Rule::file => "a specification",
+        Rule::system_decl => "`system NAME;`",
+        Rule::const_decl => "a constant `const NAME = VALUE;`",
+        Rule::partition_decl => "a partition `partition P { ... }`",
+        Rule::partition_field => "a partition field such as `rings = 4;`",
+        Rule::expr_list => "a list `[a, b, ...]`",
+        Rule::bound_decl => "a velocity bound `bound |u| < 1.5;`",
+        Rule::disk => "a disk bound `|u| < radius`",
+        Rule::polygon => "a polygon `polygon (x, y), ...`",
+        Rule::point => "a vector `(x, y)` or `speed @ angle`",
+        Rule::cartesian => "a vector `(x, y)`",
+        Rule::polar => "a vector `speed @ angle`",
+        Rule::controller_decl => "a controller `controller C0 = { ... }`",
+        Rule::vertex_block => "vertex values `{ v0 = ...; ... }`",
+        Rule::vertex_value => "a vertex value `v0 = speed @ angle;`",
+        Rule::auto_design => "`auto(speed = ..., margin = ...)`",
+        Rule::named_arg => "an argument `name = value`",
+        Rule::event_decl => "an event declaration",
+        Rule::event_kind => "`controllable` or `uncontrollable`",
+        Rule::top_for => "a family of event declarations",
+        Rule::automaton_decl => "an automaton",
+        Rule::aut_kind => "`plant`, `spec`, `supervisor` or `automaton`",
+        Rule::aut_body => "an automaton body `{ ... }`",
+        Rule::states_stmt => "`states ...;`",
+        Rule::initial_stmt => "`initial ...;`",
+        Rule::marked_stmt => "`marked ...;`",
+        Rule::all_states => "`*`",
+        Rule::alphabet_stmt => "`alphabet ...;`",
+        Rule::alphabet_of => "`of NAME`",
+        Rule::aut_for => "a family of transitions `for ...`",
+        Rule::transition => "a transition `x -event-> y;`",
+        Rule::event_label => "an event name or a set `{a, b}`",
+        Rule::event_set => "an event set `{a, b}`",
+        Rule::aut_expr => "an automaton expression",
+        Rule::derive => "`derive(P)`",
+        Rule::quotient => "`quotient G { ... }`",
+        Rule::class_def => "a state class `name = pattern, ...;`",
+        Rule::supcon => "`supcon(plant, spec)`",
+        Rule::trim => "`trim(A)`",
+        Rule::minimize => "`minimize(A)`",
+        Rule::leader_decl => "a leader `leader L = R[i,j];`",
+        Rule::check_decl => "a check",
+        Rule::lang_relation => "a language relation `L(A) <= L(B)`",
+        Rule::language => "a language `L(A)` or `Lm(A)`",
+        Rule::lang_kind => "`L` or `Lm`",
+        Rule::relation => "`<=` or `==`",
+        Rule::prop_name => "a property name such as `nonblocking`",
+        Rule::property => "a property such as `nonblocking(G)`",
+        Rule::simulate_decl => "a scenario `simulate NAME { ... }`",
+        Rule::scenario_field => "a scenario field such as `duration = 60;`",
+        Rule::no_leader => "`none`",
+    }
+}
+
+/// Turns a pest error into a diagnostic: a caret at the failing position and
+/// the expected rules in words, plus the literal tokens pest tried there.
+fn convert_error(file: &Arc<SourceFile>, e: pest::error::Error<Rule>) -> Diagnostic {
+    use pest::error::{ErrorVariant, InputLocation};
+    let (start, end) = match e.location {
+        InputLocation::Pos(p) => (p, p),
+        InputLocation::Span((a, b)) => (a, b),
+    };
+    let mut expected: Vec<String> = Vec::new();
+    let mut unexpected: Vec<String> = Vec::new();
+    match &e.variant {
+        ErrorVariant::ParsingError {
+            positives,
+            negatives,
+        } => {
+            for r in positives {
+                let n = rule_name(*r).to_string();
+                if !expected.contains(&n) {
+                    expected.push(n);
+                }
+            }
+            for r in negatives {
+                let n = rule_name(*r).to_string();
+                if !unexpected.contains(&n) {
+                    unexpected.push(n);
+                }
+            }
+        }
+        ErrorVariant::CustomError { message } => expected.push(message.clone()),
+    }
+    let found = describe_found(&file.text, start);
+    let message = if expected.is_empty() && !unexpected.is_empty() {
+        format!("unexpected {}", join_or(&unexpected))
+    } else if expected.is_empty() {
+        format!("syntax error at {found}")
+    } else {
+        format!("expected {}, found {found}", join_or(&expected))
+    };
+    let label = if expected.is_empty() {
+        "here".to_string()
+    } else {
+        format!("expected {}", join_or(&expected))
+    };
+    let mut d = Diagnostic::error(message)
+        .at(Span::new(file, start, end.max(start + next_char_len(&file.text, start))))
+        .with_label(label);
+    if unexpected.iter().any(|u| u == "a keyword") {
+        d = d.with_hint("keywords such as `for`, `in`, `states` or `check` cannot be used as names");
+    }
+    d
+}
+
+fn next_char_len(text: &str, at: usize) -> usize {
+    text.get(at..)
+        .and_then(|s| s.chars().next())
+        .map_or(0, char::len_utf8)
+}
+
+/// A short description of the text at `at`, for "found ..." in messages.
+fn describe_found(text: &str, at: usize) -> String {
+    let rest = text.get(at..).unwrap_or("");
+    let word: String = rest
+        .chars()
+        .take_while(|c| c.is_alphanumeric() || *c == '_')
+        .take(20)
+        .collect();
+    if rest.is_empty() {
+        "the end of the file".to_string()
+    } else if !word.is_empty() {
+        format!("`{word}`")
+    } else {
+        let c = rest.chars().next().unwrap_or(' ');
+        match c {
+            '\n' | '\r' => "the end of the line".to_string(),
+            _ => format!("`{c}`"),
+        }
+    }
+}
+
+fn join_or(items: &[String]) -> String {
+    match items {
+        [] => String::new(),
+        [a] => a.clone(),
+        _ => {
+            let (last, rest) = items.split_last().expect("non-empty");
+            format!("{} or {last}", rest.join(", "))
+        }
+    }
+}
