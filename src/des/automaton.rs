@@ -687,8 +687,11 @@ impl RawParts {
 }
 
 impl Automaton {
-    pub(crate) fn state_names_vec(&self) -> &[String] {
-        &self.state_names
+    /// Replaces the state names (one a state, or none for anonymous states).
+    pub fn with_state_names(mut self, names: Vec<String>) -> Self {
+        assert!(names.is_empty() || names.len() == self.num_states());
+        self.state_names = names;
+        self
     }
 
     /// Renames this automaton (builder style).

@@ -3,5 +3,25 @@
 //! it takes automata and returns automata or reports.
 
 pub mod automaton;
+pub mod compose;
+pub mod control;
+pub mod determinize;
+pub mod language;
+pub mod minimize;
+pub mod reach;
 
-pub use automaton::{Alphabet, Automaton, AutomatonBuilder, BitSet, Edge, Event, EventId, StateId};
+pub use automaton::{
+    Alphabet, Automaton, AutomatonBuilder, BitSet, Edge, Event, EventId, StateId, restrict,
+};
+pub use compose::{parallel, parallel_all, product};
+pub use control::{
+    Controllability, Counterexample, DesError, Nonblocking, Offender, Supcon, is_controllable,
+    is_nonblocking, supcon,
+};
+pub use determinize::determinize;
+pub use language::{Lang, LanguageRelation, Relation, compare, included};
+pub use minimize::minimize;
+pub use reach::{accessible, coaccessible, trim};
+
+#[cfg(test)]
+mod tests;

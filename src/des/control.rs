@@ -1,0 +1,377 @@
+//! Supervisory control: controllability with counterexamples, the
+//! supremal controllable and nonblocking sublanguage (supcon), and the
+//! nonblocking check.
+//!
+//! Conventions (the same as libFAUDES and CIF): a specification's alphabet
+//! may be a subset of the plant's; events it does not mention are treated as
+//! self-looped at every spec state, which the parallel composition does by
+//! itself since they are private to the plant. Controllability of an event
+//! is the plant's attribute.
+//!
+//! Language semantics need one state per string. A plant or specification
+//! with several initial states or a nondeterministic transition relation is
+//! therefore determinised first (the result is the same language, so the
+//! supervisor is the same); the paper's plant, which starts in every
+//! detection state, determinises at almost no cost.
+
+use super::automaton::{Automaton, BitSet, EventId, Reverse, StateId, restrict};
+use super::compose::{Sync, compose_raw, pair_names};
+use super::determinize::determinize;
+use super::reach::BfsTree;
+use serde::Serialize;
+
+/// Why a DES operation could not be carried out on its inputs.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum DesError {
+    #[error(
+        "the specification `{spec}` uses event `{event}`, which the plant `{plant}` does not have"
+    )]
+    SpecEventNotInPlant {
+        spec: String,
+        plant: String,
+        event: String,
+    },
+    #[error("event `{event}` is {plant_kind} in the plant `{plant}` but {spec_kind} in `{spec}`")]
+    ControllabilityMismatch {
+        event: String,
+        plant: String,
+        plant_kind: &'static str,
+        spec: String,
+        spec_kind: &'static str,
+    },
+}
+
+fn check_alphabets(plant: &Automaton, spec: &Automaton) -> Result<(), DesError> {
+    for (_, e) in spec.alphabet().iter() {
+        match plant.alphabet().get(&e.name) {
+            None => {
+                return Err(DesError::SpecEventNotInPlant {
+                    spec: spec.name.clone(),
+                    plant: plant.name.clone(),
+                    event: e.name.clone(),
+                });
+            }
+            Some(p) if plant.alphabet().is_controllable(p) != e.controllable => {
+                // A specification read from a plain libFAUDES Generator has
+                // no controllability flags at all; only a spec that marks an
+                // event controllable which the plant says is uncontrollable
+                // is a contradiction worth stopping for.
+                if e.controllable {
+                    let kind = |c: bool| if c { "controllable" } else { "uncontrollable" };
+                    return Err(DesError::ControllabilityMismatch {
+                        event: e.name.clone(),
+                        plant: plant.name.clone(),
+                        plant_kind: kind(false),
+                        spec: spec.name.clone(),
+                        spec_kind: kind(true),
+                    });
+                }
+            }
+            Some(_) => {}
+        }
+    }
+    Ok(())
+}
+
+/// One violation of controllability: in the reachable product state
+/// (plant_state, spec_state) the plant can take the uncontrollable `event`
+/// and the specification cannot.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Offender {
+    pub plant_state: String,
+    pub spec_state: String,
+    pub event: String,
+}
+
+/// A shortest string s ∈ L(G) ∩ L(H) and an uncontrollable σ with
+/// sσ ∈ L(G) \ L(H).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Counterexample {
+    pub string: Vec<String>,
+    pub event: String,
+}
+
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Controllability {
+    pub controllable: bool,
+    pub counterexample: Option<Counterexample>,
+    /// Every offending (state pair, event), in breadth-first order.
+    pub offenders: Vec<Offender>,
+}
+
+/// Is L(H) ∩ L(G) controllable with respect to L(G) and the plant's
+/// uncontrollable events?
+pub fn is_controllable(plant: &Automaton, spec: &Automaton) -> Result<Controllability, DesError> {
+    check_alphabets(plant, spec)?;
+    // Only the spec needs one state per string: a violation is a string that
+    // reaches a plant state enabling σ while *no* spec state reached by the
+    // same string enables it.
+    let spec = determinize(spec);
+    let composed = compose_raw(plant, &spec, Sync::Parallel);
+    let pairs = composed.pairs;
+    let prod = composed.parts.into_automaton();
+    let in_spec: Vec<EventId> = plant
+        .alphabet()
+        .iter()
+        .map(|(_, e)| spec.alphabet().get(&e.name).unwrap_or(u32::MAX))
+        .collect();
+    let tree = BfsTree::new(&prod);
+    let mut offenders = Vec::new();
+    let mut counterexample = None;
+    for &k in &tree.order {
+        let (x, y) = pairs[k as usize];
+        for e in plant.edges(x) {
+            let ev = e.event;
+            let se = in_spec[ev as usize];
+            if plant.alphabet().is_controllable(ev) || se == u32::MAX {
+                continue;
+            }
+            if spec.successor(y, se).is_none() {
+                // Plant rows are sorted by event, so a nondeterministic plant
+                // lists the same event twice in a row; report it once.
+                let name = plant.alphabet().name(ev).to_string();
+                if offenders.last().is_some_and(|o: &Offender| {
+                    o.event == name && o.plant_state == plant.state_name(x)
+                }) {
+                    continue;
+                }
+                if counterexample.is_none() {
+                    counterexample = Some(Counterexample {
+                        string: tree.string_to(&prod, k),
+                        event: name.clone(),
+                    });
+                }
+                offenders.push(Offender {
+                    plant_state: plant.state_name(x),
+                    spec_state: spec.state_name(y),
+                    event: name,
+                });
+            }
+        }
+    }
+    Ok(Controllability {
+        controllable: offenders.is_empty(),
+        counterexample,
+        offenders,
+    })
+}
+
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Nonblocking {
+    pub nonblocking: bool,
+    /// A reachable state from which no marked state can be reached.
+    pub blocking_state: Option<String>,
+    /// A shortest string that reaches it.
+    pub string: Option<Vec<String>>,
+    /// How many reachable states block.
+    pub blocking_states: usize,
+}
+
+/// Is every reachable state coaccessible?
+pub fn is_nonblocking(g: &Automaton) -> Nonblocking {
+    let tree = BfsTree::new(g);
+    let coacc = super::reach::coaccessible_set(g);
+    let mut first = None;
+    let mut count = 0;
+    for &x in &tree.order {
+        if !coacc.contains(x as usize) {
+            count += 1;
+            first.get_or_insert(x);
+        }
+    }
+    Nonblocking {
+        nonblocking: first.is_none(),
+        blocking_state: first.map(|x| g.state_name(x)),
+        string: first.map(|x| tree.string_to(g, x)),
+        blocking_states: count,
+    }
+}
+
+/// The result of [`supcon`].
+#[derive(Clone, Debug)]
+pub struct Supcon {
+    /// A trim automaton with Lm = sup C(Lm(G) ∩ Lm(H)) and L = its prefix
+    /// closure; empty (no states) when the supremal sublanguage is empty.
+    pub supervisor: Automaton,
+    /// Why the result is empty, when it is.
+    pub empty_reason: Option<String>,
+    /// Fixpoint statistics: states of the product before pruning, and how
+    /// many rounds of the controllability/coaccessibility fixpoint ran.
+    pub product_states: usize,
+    pub rounds: usize,
+}
+
+/// Why a product state was removed.
+#[derive(Clone, Copy)]
+enum Cause {
+    Alive,
+    /// The plant can take this uncontrollable event, the spec cannot.
+    SpecForbids(EventId),
+    /// This uncontrollable event leads to a removed state.
+    Uncontrollable(EventId, StateId),
+    /// No marked state can be reached any more.
+    Blocking,
+}
+
+/// The supremal controllable and nonblocking sublanguage of
+/// Lm(G) ∩ Lm(H) with respect to L(G), as a trim automaton over the plant's
+/// alphabet (the standard state-based fixpoint on G ‖ H).
+pub fn supcon(plant: &Automaton, spec: &Automaton) -> Result<Supcon, DesError> {
+    check_alphabets(plant, spec)?;
+    let plant = determinize(plant);
+    let spec = determinize(spec);
+    let composed = compose_raw(&plant, &spec, Sync::Parallel);
+    let pairs = composed.pairs;
+    let prod = composed.parts.into_automaton();
+    let n = prod.num_states();
+    let uc: Vec<bool> = prod
+        .alphabet()
+        .iter()
+        .map(|(_, e)| !e.controllable)
+        .collect();
+    let in_spec: Vec<EventId> = plant
+        .alphabet()
+        .iter()
+        .map(|(_, e)| spec.alphabet().get(&e.name).unwrap_or(u32::MAX))
+        .collect();
+
+    let mut cause = vec![Cause::Alive; n];
+    let mut worklist: Vec<StateId> = Vec::new();
+    for (k, &(x, y)) in pairs.iter().enumerate() {
+        for e in plant.edges(x) {
+            let se = in_spec[e.event as usize];
+            if uc[e.event as usize] && se != u32::MAX && spec.successor(y, se).is_none() {
+                cause[k] = Cause::SpecForbids(e.event);
+                worklist.push(k as StateId);
+                break;
+            }
+        }
+    }
+    let rev = Reverse::new(&prod);
+    let mut rounds = 0;
+    let mut stack: Vec<StateId> = Vec::new();
+    loop {
+        rounds += 1;
+        // Controllability: a state with an uncontrollable edge into a removed
+        // state must go too.
+        while let Some(y) = worklist.pop() {
+            for e in rev.incoming(y) {
+                let x = e.target;
+                if uc[e.event as usize] && matches!(cause[x as usize], Cause::Alive) {
+                    cause[x as usize] = Cause::Uncontrollable(e.event, y);
+                    worklist.push(x);
+                }
+            }
+        }
+        // Coaccessibility within the surviving states.
+        let mut reached = BitSet::new(n);
+        for x in prod.marked_states() {
+            if matches!(cause[x as usize], Cause::Alive) {
+                reached.insert(x as usize);
+                stack.push(x);
+            }
+        }
+        while let Some(y) = stack.pop() {
+            for e in rev.incoming(y) {
+                let x = e.target;
+                if matches!(cause[x as usize], Cause::Alive) && reached.insert(x as usize) {
+                    stack.push(x);
+                }
+            }
+        }
+        for (k, c) in cause.iter_mut().enumerate() {
+            if matches!(c, Cause::Alive) && !reached.contains(k) {
+                *c = Cause::Blocking;
+                worklist.push(k as StateId);
+            }
+        }
+        if worklist.is_empty() {
+            break;
+        }
+    }
+
+    // Keep the survivors reachable from a surviving initial state.
+    let mut keep = BitSet::new(n);
+    for &x in prod.initial() {
+        if matches!(cause[x as usize], Cause::Alive) && keep.insert(x as usize) {
+            stack.push(x);
+        }
+    }
+    while let Some(x) = stack.pop() {
+        for e in prod.edges(x) {
+            if matches!(cause[e.target as usize], Cause::Alive) && keep.insert(e.target as usize) {
+                stack.push(e.target);
+            }
+        }
+    }
+    let empty_reason = if keep.count() == 0 {
+        Some(explain_empty(&plant, &spec, &prod, &cause))
+    } else {
+        None
+    };
+    let mut sup = restrict(&prod, &keep);
+    let kept_pairs: Vec<(StateId, StateId)> = keep.iter().map(|k| pairs[k]).collect();
+    let names = pair_names(&plant, &spec, &kept_pairs);
+    sup = sup.with_state_names(names);
+    sup.name = format!("supcon({},{})", plant.name, spec.name);
+    Ok(Supcon {
+        supervisor: sup,
+        empty_reason,
+        product_states: n,
+        rounds,
+    })
+}
+
+/// Follows the removal causes from the first initial product state to the
+/// root cause, producing the uncontrollable string that forced it out.
+fn explain_empty(plant: &Automaton, spec: &Automaton, prod: &Automaton, cause: &[Cause]) -> String {
+    if plant.initial().is_empty() {
+        return format!("the plant `{}` has no initial state", plant.name);
+    }
+    if spec.initial().is_empty() {
+        return format!("the specification `{}` has no initial state", spec.name);
+    }
+    let Some(&start) = prod.initial().first() else {
+        return "the product of plant and specification has no initial state".into();
+    };
+    let name = |e: EventId| prod.alphabet().name(e).to_string();
+    let mut string = Vec::new();
+    let mut k = start;
+    // Causes point to states removed strictly earlier, so this terminates.
+    loop {
+        match cause[k as usize] {
+            Cause::Uncontrollable(e, next) => {
+                string.push(name(e));
+                k = next;
+            }
+            Cause::SpecForbids(e) => {
+                let s = if string.is_empty() {
+                    "at the initial state".to_string()
+                } else {
+                    format!("after the uncontrollable string `{}`", string.join(" "))
+                };
+                return format!(
+                    "{s} the plant can take the uncontrollable event `{}`, which the specification forbids; the initial state cannot be kept",
+                    name(e)
+                );
+            }
+            Cause::Blocking => {
+                let s = if string.is_empty() {
+                    "from the initial state".to_string()
+                } else {
+                    format!("after the uncontrollable string `{}`", string.join(" "))
+                };
+                return if prod.num_marked() == 0 {
+                    "no marked state is reachable: no state is marked in both plant and specification".to_string()
+                } else {
+                    format!(
+                        "{s} no marked state can be reached under control; the initial state cannot be kept"
+                    )
+                };
+            }
+            Cause::Alive => {
+                return "the initial state is not coaccessible".to_string();
+            }
+        }
+    }
+}

@@ -1,0 +1,150 @@
+//! Inclusion and equality of generated and marked languages, with a
+//! shortest distinguishing string when they fail.
+//!
+//! Inclusion L(A) ⊆ L(B) is decided by a breadth-first search over pairs
+//! (state of A, state of det(B)); B's side may also be "dead" (no state),
+//! which matters for the marked language, where a string can leave L(B)
+//! and come back into Lm(A) later. Breadth-first order makes the first
+//! witness a shortest one. Events are matched by name, so the two automata
+//! may have different alphabets.
+
+use super::automaton::{Automaton, EventId, StateId};
+use super::determinize::determinize;
+use rustc_hash::FxHashMap;
+use serde::Serialize;
+use std::collections::VecDeque;
+
+/// Which language of an automaton.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Lang {
+    /// L(G), the generated (prefix-closed) language.
+    Generated,
+    /// Lm(G), the marked language.
+    Marked,
+}
+
+const DEAD: StateId = u32::MAX;
+
+/// Ok when `kind`(a) ⊆ `kind`(b); otherwise a shortest string of a's
+/// language that b's lacks.
+pub fn included(a: &Automaton, b: &Automaton, kind: Lang) -> Result<(), Vec<String>> {
+    let b = determinize(b);
+    // a's events in b (by name), or NONE.
+    let map: Vec<EventId> = a
+        .alphabet()
+        .iter()
+        .map(|(_, e)| b.alphabet().get(&e.name).unwrap_or(u32::MAX))
+        .collect();
+    let b0 = b.initial().first().copied().unwrap_or(DEAD);
+    let mut index: FxHashMap<(StateId, StateId), u32> = FxHashMap::default();
+    let mut nodes: Vec<(StateId, StateId)> = Vec::new();
+    let mut parent: Vec<(u32, EventId)> = Vec::new();
+    let mut queue = VecDeque::new();
+    for &x in a.initial() {
+        if index.insert((x, b0), nodes.len() as u32).is_none() {
+            nodes.push((x, b0));
+            parent.push((u32::MAX, 0));
+            queue.push_back(nodes.len() as u32 - 1);
+        }
+    }
+    let string = |nodes_parent: &[(u32, EventId)], mut k: u32, last: Option<EventId>| {
+        let mut s: Vec<String> = last
+            .map(|e| vec![a.alphabet().name(e).to_string()])
+            .unwrap_or_default();
+        while nodes_parent[k as usize].0 != u32::MAX {
+            let (p, e) = nodes_parent[k as usize];
+            s.push(a.alphabet().name(e).to_string());
+            k = p;
+        }
+        s.reverse();
+        s
+    };
+    while let Some(k) = queue.pop_front() {
+        let (x, y) = nodes[k as usize];
+        if kind == Lang::Marked && a.is_marked(x) && (y == DEAD || !b.is_marked(y)) {
+            return Err(string(&parent, k, None));
+        }
+        for e in a.edges(x) {
+            let ty = if y == DEAD || map[e.event as usize] == u32::MAX {
+                DEAD
+            } else {
+                b.successor(y, map[e.event as usize]).unwrap_or(DEAD)
+            };
+            if ty == DEAD && kind == Lang::Generated {
+                return Err(string(&parent, k, Some(e.event)));
+            }
+            let key = (e.target, ty);
+            if let std::collections::hash_map::Entry::Vacant(v) = index.entry(key) {
+                v.insert(nodes.len() as u32);
+                nodes.push(key);
+                parent.push((k, e.event));
+                queue.push_back(nodes.len() as u32 - 1);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// How one language of A relates to the same language of B.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+#[serde(tag = "relation", rename_all = "snake_case")]
+pub enum Relation {
+    Equal,
+    /// A's language is a proper subset of B's; `witness` is in B's only.
+    Subset {
+        witness: Vec<String>,
+    },
+    /// A's language is a proper superset of B's; `witness` is in A's only.
+    Superset {
+        witness: Vec<String>,
+    },
+    /// Neither includes the other.
+    Incomparable {
+        only_in_a: Vec<String>,
+        only_in_b: Vec<String>,
+    },
+}
+
+impl Relation {
+    pub fn symbol(&self) -> &'static str {
+        match self {
+            Relation::Equal => "=",
+            Relation::Subset { .. } => "⊂",
+            Relation::Superset { .. } => "⊃",
+            Relation::Incomparable { .. } => "incomparable",
+        }
+    }
+
+    /// True for `=` and `⊂`: A's language is included in B's.
+    pub fn is_included(&self) -> bool {
+        matches!(self, Relation::Equal | Relation::Subset { .. })
+    }
+}
+
+/// Both language relations between A and B.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct LanguageRelation {
+    pub generated: Relation,
+    pub marked: Relation,
+}
+
+/// Computes how L(A) relates to L(B) and Lm(A) to Lm(B).
+pub fn relation(a: &Automaton, b: &Automaton, kind: Lang) -> Relation {
+    match (included(a, b, kind), included(b, a, kind)) {
+        (Ok(()), Ok(())) => Relation::Equal,
+        (Ok(()), Err(w)) => Relation::Subset { witness: w },
+        (Err(w), Ok(())) => Relation::Superset { witness: w },
+        (Err(wa), Err(wb)) => Relation::Incomparable {
+            only_in_a: wa,
+            only_in_b: wb,
+        },
+    }
+}
+
+pub fn compare(a: &Automaton, b: &Automaton) -> LanguageRelation {
+    LanguageRelation {
+        generated: relation(a, b, Lang::Generated),
+        marked: relation(a, b, Lang::Marked),
+    }
+}
