@@ -10,4 +10,7 @@
 
 pub mod des;
 pub mod diagnostics;
+pub mod driver;
+pub mod emit;
+pub mod model;
 pub mod syntax;

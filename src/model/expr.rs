@@ -75,9 +75,11 @@ pub fn eval_int(e: &Expr, env: &Env) -> Result<i64, Diagnostic> {
                     .with_label("expected a whole number"));
             }
             if !integer || value.abs() > 1e15 {
-                return Err(Diagnostic::error("indices and ranges must be whole numbers")
-                    .at(e.span.clone())
-                    .with_label("expected a whole number"));
+                return Err(
+                    Diagnostic::error("indices and ranges must be whole numbers")
+                        .at(e.span.clone())
+                        .with_label("expected a whole number"),
+                );
             }
             Ok(*value as i64)
         }
@@ -246,10 +248,12 @@ pub fn compile_real(
                 in_scope.push("pi".into());
                 in_scope.extend(consts.keys().cloned());
                 in_scope.sort();
-                return Err(Diagnostic::error(format!("unknown name `{name}` in a real expression"))
-                    .at(e.span.clone())
-                    .with_label("not a variable or constant")
-                    .with_hint(format!("names in scope here: {}", in_scope.join(", "))));
+                return Err(Diagnostic::error(format!(
+                    "unknown name `{name}` in a real expression"
+                ))
+                .at(e.span.clone())
+                .with_label("not a variable or constant")
+                .with_hint(format!("names in scope here: {}", in_scope.join(", "))));
             }
         }
         ExprKind::Neg(x) => RealExpr::Neg(Box::new(compile_real(x, consts, vars)?)),
@@ -279,9 +283,11 @@ pub fn compile_real(
 pub fn eval_real(e: &Expr, consts: &HashMap<String, ConstValue>) -> Result<f64, Diagnostic> {
     let v = compile_real(e, consts, &[])?.eval(&[]);
     if !v.is_finite() {
-        return Err(Diagnostic::error(format!("this expression has no finite value ({v})"))
-            .at(e.span.clone())
-            .with_label("expected a finite number"));
+        return Err(
+            Diagnostic::error(format!("this expression has no finite value ({v})"))
+                .at(e.span.clone())
+                .with_label("expected a finite number"),
+        );
     }
     Ok(v)
 }

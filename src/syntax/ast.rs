@@ -25,7 +25,10 @@ pub enum Statement {
     /// `system NAME;`
     System(Ident),
     /// `const NAME = EXPR;`
-    Const { name: Ident, value: Expr },
+    Const {
+        name: Ident,
+        value: Expr,
+    },
     Partition(PartitionDecl),
     Bound(BoundDecl),
     Controller(ControllerDecl),
@@ -166,8 +169,14 @@ pub struct VertexValue {
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum ControllerBody {
-    Explicit { vertices: Vec<VertexValue>, span: Span },
-    Auto { args: Vec<(Ident, Expr)>, span: Span },
+    Explicit {
+        vertices: Vec<VertexValue>,
+        span: Span,
+    },
+    Auto {
+        args: Vec<(Ident, Expr)>,
+        span: Span,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq)]

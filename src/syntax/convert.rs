@@ -148,10 +148,7 @@ fn statement(cx: &Ctx, p: Pair<Rule>) -> R<Statement> {
                     }
                 }
                 Rule::auto_design => {
-                    let args = b
-                        .into_inner()
-                        .map(|a| named_arg(cx, a))
-                        .collect::<R<_>>()?;
+                    let args = b.into_inner().map(|a| named_arg(cx, a)).collect::<R<_>>()?;
                     ControllerBody::Auto { args, span: bspan }
                 }
                 _ => return Err(cx.bug(&b, "a controller")),
@@ -442,7 +439,9 @@ fn aut_term(cx: &Ctx, p: Pair<Rule>) -> R<AutExpr> {
             let b = aut_expr(cx, next(&mut it, &span, "specification")?)?;
             AutExprKind::Supcon(Box::new(a), Box::new(b))
         }
-        Rule::trim => AutExprKind::Trim(Box::new(aut_expr(cx, next(&mut it, &span, "automaton")?)?)),
+        Rule::trim => {
+            AutExprKind::Trim(Box::new(aut_expr(cx, next(&mut it, &span, "automaton")?)?))
+        }
         Rule::minimize => {
             AutExprKind::Minimize(Box::new(aut_expr(cx, next(&mut it, &span, "automaton")?)?))
         }

@@ -7,6 +7,10 @@
 //! diagnostics, and [`parse_fragment`] lets tests exercise one grammar rule
 //! through our own [`Fragment`] enum.
 
+// Diagnostics are large, but they are the cold path: a file with errors
+// stops being elaborated, so boxing them would buy nothing measurable.
+#![allow(clippy::result_large_err)]
+
 pub mod ast;
 mod convert;
 
@@ -20,7 +24,11 @@ struct SctParser;
 
 /// Parses a whole `.sct` file.
 pub fn parse(file: &Arc<SourceFile>) -> Result<ast::File, Vec<Diagnostic>> {
-    let pairs = SctParser::parse(Rule::file, &file.text).map_err(|e| vec![convert_error(file, e)])?;
+    // Collect pest's parse attempts so errors can name expected literal
+    // tokens; specification files are small, so the cost does not matter.
+    pest::set_error_detail(true);
+    let pairs =
+        SctParser::parse(Rule::file, &file.text).map_err(|e| vec![convert_error(file, e)])?;
     convert::file(file, pairs).map_err(|d| vec![d])
 }
 
@@ -74,6 +82,7 @@ impl Fragment {
 /// consumed (a rule that stops early would otherwise look like a success).
 pub fn parse_fragment(fragment: Fragment, text: &str) -> Result<(), Diagnostic> {
     let file = SourceFile::new("<fragment>", text);
+    pest::set_error_detail(true);
     let mut pairs = SctParser::parse(fragment.rule(), text).map_err(|e| convert_error(&file, e))?;
     let end = pairs.next().map_or(0, |p| p.as_span().end());
     if end != text.len() {
@@ -174,6 +183,7 @@ fn rule_name(rule: Rule) -> &'static str {
         Rule::simulate_decl => "a scenario `simulate NAME { ... }`",
         Rule::scenario_field => "a scenario field such as `duration = 60;`",
         Rule::no_leader => "`none`",
+        Rule::field_key => "a field name such as `start`",
     }
 }
 
@@ -207,6 +217,53 @@ fn convert_error(file: &Arc<SourceFile>, e: pest::error::Error<Rule>) -> Diagnos
         }
         ErrorVariant::CustomError { message } => expected.push(message.clone()),
     }
+    // Literal tokens (`;`, `->`, `}`) are not rules, so pest's positives
+    // miss them and its position can lie before the real failure; the parse
+    // attempts know the furthest position and what was tried there.
+    let mut context: Option<&'static str> = None;
+    let (mut start, mut end) = (start, end);
+    if let Some(attempts) = e.parse_attempts() {
+        if attempts.max_position > start {
+            start = attempts.max_position;
+            end = start;
+            expected.clear();
+            unexpected.clear();
+        }
+        if attempts.max_position == start {
+            for cs in attempts.call_stacks() {
+                if let Some(r) = cs.deepest.get_rule() {
+                    if !matches!(r, Rule::WHITESPACE | Rule::COMMENT) {
+                        let n = rule_name(*r).to_string();
+                        if !expected.contains(&n) {
+                            expected.push(n);
+                        }
+                    }
+                }
+                if context.is_none() {
+                    context = cs.parent.map(rule_name);
+                }
+            }
+            for t in attempts.expected_tokens() {
+                // Character ranges (`a..z`) only restate "a name" or "a number".
+                // (pest does not export its token type, so recognise them by shape.)
+                let shown = t.to_string();
+                if shown.chars().count() == 4 && shown.contains("..") {
+                    continue;
+                }
+                let t = t.to_string();
+                if t == "[" && expected.iter().any(|e| e.starts_with("an index list")) {
+                    continue;
+                }
+                let noise = t.trim().is_empty() || t == "//" || t == "/*";
+                // Keywords are already covered by the rule names around them.
+                let word = t.chars().all(|c| c.is_alphanumeric() || c == '_');
+                let s = format!("`{t}`");
+                if !noise && !(word && !expected.is_empty()) && !expected.contains(&s) {
+                    expected.push(s);
+                }
+            }
+        }
+    }
     let found = describe_found(&file.text, start);
     let message = if expected.is_empty() && !unexpected.is_empty() {
         format!("unexpected {}", join_or(&unexpected))
@@ -215,16 +272,21 @@ fn convert_error(file: &Arc<SourceFile>, e: pest::error::Error<Rule>) -> Diagnos
     } else {
         format!("expected {}, found {found}", join_or(&expected))
     };
-    let label = if expected.is_empty() {
-        "here".to_string()
-    } else {
-        format!("expected {}", join_or(&expected))
+    let label = match (expected.is_empty(), context) {
+        (true, _) => "here".to_string(),
+        (false, Some(c)) => format!("expected {} in {c}", join_or(&expected)),
+        (false, None) => format!("expected {}", join_or(&expected)),
     };
     let mut d = Diagnostic::error(message)
-        .at(Span::new(file, start, end.max(start + next_char_len(&file.text, start))))
+        .at(Span::new(
+            file,
+            start,
+            end.max(start + next_char_len(&file.text, start)),
+        ))
         .with_label(label);
     if unexpected.iter().any(|u| u == "a keyword") {
-        d = d.with_hint("keywords such as `for`, `in`, `states` or `check` cannot be used as names");
+        d = d
+            .with_hint("keywords such as `for`, `in`, `states` or `check` cannot be used as names");
     }
     d
 }

@@ -1,0 +1,79 @@
+//! The pipeline behind `sctc check` and `sctc build`: parse, elaborate,
+//! report, and (for build) emit every output file in memory so the caller
+//! can write them all or none.
+
+use crate::diagnostics::{Diagnostic, SourceFile};
+use crate::emit::{dot, report, svg};
+use crate::model::{self, Model};
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+pub use crate::emit::report::{AutomatonSummary, CheckReport};
+
+/// Parses and elaborates a `.sct` file.
+pub fn elaborate(file: &Arc<SourceFile>) -> Result<Model, Vec<Diagnostic>> {
+    let ast = crate::syntax::parse(file)?;
+    model::elaborate(file, &ast)
+}
+
+/// Checks a specification: its automata and the verdict of every `check`.
+pub fn check(file: &Arc<SourceFile>) -> Result<CheckReport, Vec<Diagnostic>> {
+    Ok(CheckReport::of(&elaborate(file)?))
+}
+
+/// What `build` should produce besides the DOT files and the report.
+#[derive(Clone, Debug)]
+pub struct BuildOptions {
+    /// Render an SVG per automaton (Graphviz when installed, else layout-rs).
+    pub svg: bool,
+}
+
+impl Default for BuildOptions {
+    fn default() -> Self {
+        BuildOptions { svg: true }
+    }
+}
+
+/// Every output of a build, by path relative to the output folder.
+#[derive(Clone, Debug)]
+pub struct BuildOutput {
+    pub files: BTreeMap<String, Vec<u8>>,
+    pub report: CheckReport,
+}
+
+/// Builds a specification: per automaton `NAME.dot` and `NAME.svg`, and
+/// `report.json`. (`NAME.gen` follows once the libFAUDES writer is merged.)
+pub fn build(
+    file: &Arc<SourceFile>,
+    options: &BuildOptions,
+) -> Result<BuildOutput, Vec<Diagnostic>> {
+    let model = elaborate(file)?;
+    let report = CheckReport::of(&model);
+    let mut files = BTreeMap::new();
+    for m in &model.automata {
+        let d = dot::to_dot(&m.automaton);
+        if options.svg {
+            let (s, _) = svg::render(&d);
+            files.insert(format!("{}.svg", m.name), s.into_bytes());
+        }
+        files.insert(format!("{}.dot", m.name), d.into_bytes());
+    }
+    files.insert("report.json".to_string(), report.to_json().into_bytes());
+    Ok(BuildOutput { files, report })
+}
+
+/// The stable text form of every automaton of a model, for snapshots.
+pub fn model_text(model: &Model) -> String {
+    let mut out = String::new();
+    for m in &model.automata {
+        out.push_str(&format!(
+            "// {} {} = {}\n",
+            m.kind.as_str(),
+            m.name,
+            m.origin
+        ));
+        out.push_str(&report::automaton_text(&m.automaton));
+        out.push('\n');
+    }
+    out
+}

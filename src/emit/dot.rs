@@ -1,0 +1,127 @@
+//! Graphviz DOT for an automaton, built with graphviz-rust's syntax tree so
+//! quoting is done in one place.
+//!
+//! Conventions: marked states are double circles, an initial state has an
+//! arrow from an invisible point, uncontrollable events are dashed, and
+//! parallel edges between the same two states share one arrow with all
+//! their events in the label. An automaton larger than [`SUMMARY_LIMIT`]
+//! states is drawn as one box that summarises it, since a picture of a few
+//! hundred states is a hairball nobody can read.
+
+use crate::des::Automaton;
+use graphviz_rust::dot_structures::{
+    Attribute, Edge, EdgeTy, Graph, GraphAttributes, Id, Node, NodeId, Stmt, Vertex,
+};
+use graphviz_rust::printer::{DotPrinter, PrinterContext};
+use std::collections::BTreeMap;
+
+/// Automata with more states than this are summarised rather than drawn.
+pub const SUMMARY_LIMIT: usize = 60;
+
+fn quoted(s: &str) -> Id {
+    let escaped = s
+        .replace('\\', "\\\\")
+        .replace('"', "\\\"")
+        .replace('\n', "\\n");
+    Id::Escaped(format!("\"{escaped}\""))
+}
+
+fn attr(k: &str, v: &str) -> Attribute {
+    Attribute(Id::Plain(k.to_string()), quoted(v))
+}
+
+fn node_id(k: usize) -> NodeId {
+    NodeId(Id::Plain(format!("s{k}")), None)
+}
+
+/// The DOT text of `a`, deterministic (states in index order, edges sorted).
+pub fn to_dot(a: &Automaton) -> String {
+    let mut stmts: Vec<Stmt> = vec![
+        Stmt::Attribute(attr("rankdir", "LR")),
+        Stmt::Attribute(attr("label", &a.name)),
+        Stmt::Attribute(attr("labelloc", "t")),
+        Stmt::GAttribute(GraphAttributes::Node(vec![
+            attr("shape", "circle"),
+            attr("fontname", "Helvetica"),
+        ])),
+        Stmt::GAttribute(GraphAttributes::Edge(vec![attr("fontname", "Helvetica")])),
+    ];
+    if a.num_states() > SUMMARY_LIMIT {
+        stmts.push(Stmt::Node(Node::new(
+            NodeId(Id::Plain("summary".into()), None),
+            vec![attr("shape", "box"), attr("label", &summary(a))],
+        )));
+        return print(a, stmts);
+    }
+    for x in 0..a.num_states() {
+        let shape = if a.is_marked(x as u32) {
+            "doublecircle"
+        } else {
+            "circle"
+        };
+        stmts.push(Stmt::Node(Node::new(
+            node_id(x),
+            vec![attr("label", &a.state_name(x as u32)), attr("shape", shape)],
+        )));
+    }
+    for (k, &x) in a.initial().iter().enumerate() {
+        let start = NodeId(Id::Plain(format!("init{k}")), None);
+        stmts.push(Stmt::Node(Node::new(
+            start.clone(),
+            vec![attr("shape", "point"), attr("label", "")],
+        )));
+        stmts.push(Stmt::Edge(Edge {
+            ty: EdgeTy::Pair(Vertex::N(start), Vertex::N(node_id(x as usize))),
+            attributes: vec![],
+        }));
+    }
+    // One arrow per (source, target, controllability), labelled with all its events.
+    let mut grouped: BTreeMap<(u32, u32, bool), Vec<String>> = BTreeMap::new();
+    for (x, e, y) in a.transitions() {
+        let c = a.alphabet().is_controllable(e);
+        grouped
+            .entry((x, y, c))
+            .or_default()
+            .push(a.alphabet().name(e).to_string());
+    }
+    for ((x, y, c), events) in grouped {
+        let mut attributes = vec![attr("label", &events.join(", "))];
+        if !c {
+            attributes.push(attr("style", "dashed"));
+        }
+        stmts.push(Stmt::Edge(Edge {
+            ty: EdgeTy::Pair(
+                Vertex::N(node_id(x as usize)),
+                Vertex::N(node_id(y as usize)),
+            ),
+            attributes,
+        }));
+    }
+    print(a, stmts)
+}
+
+fn print(a: &Automaton, stmts: Vec<Stmt>) -> String {
+    let g = Graph::DiGraph {
+        id: quoted(&a.name),
+        strict: false,
+        stmts,
+    };
+    let mut out = g.print(&mut PrinterContext::default());
+    out.push('\n');
+    out
+}
+
+/// The text of the summary box for a large automaton.
+pub fn summary(a: &Automaton) -> String {
+    let controllable = a.alphabet().iter().filter(|(_, e)| e.controllable).count();
+    format!(
+        "{}\n{} states, {} transitions\n{} events ({} controllable)\n{} initial, {} marked\n(too large to draw; see report.json)",
+        a.name,
+        a.num_states(),
+        a.num_transitions(),
+        a.alphabet().len(),
+        controllable,
+        a.initial().len(),
+        a.num_marked()
+    )
+}

@@ -1,0 +1,183 @@
+//! The report of a checked model: a table of its automata and the verdict
+//! of each check, as JSON (`report.json`, `--format json`) and as plain
+//! text for the terminal; plus a stable text form of an automaton for
+//! snapshots and diffs.
+
+use crate::des::Automaton;
+use crate::model::{CheckOutcome, Model, ScenarioSpec};
+use serde::Serialize;
+use std::fmt::Write as _;
+
+#[derive(Clone, Debug, Serialize)]
+pub struct EventSummary {
+    pub name: String,
+    pub controllable: bool,
+}
+
+/// One automaton of the model, as listed in the report.
+#[derive(Clone, Debug, Serialize)]
+pub struct AutomatonSummary {
+    pub name: String,
+    pub kind: String,
+    /// How it was obtained (`explicit`, `supcon(G, H)`, ...).
+    pub origin: String,
+    pub states: usize,
+    pub transitions: usize,
+    pub events: Vec<EventSummary>,
+    pub initial: Vec<String>,
+    pub marked: Vec<String>,
+}
+
+impl AutomatonSummary {
+    pub fn of(a: &Automaton, kind: &str, origin: &str) -> Self {
+        AutomatonSummary {
+            name: a.name.clone(),
+            kind: kind.to_string(),
+            origin: origin.to_string(),
+            states: a.num_states(),
+            transitions: a.num_transitions(),
+            events: a
+                .alphabet()
+                .iter()
+                .map(|(_, e)| EventSummary {
+                    name: e.name.clone(),
+                    controllable: e.controllable,
+                })
+                .collect(),
+            initial: a.initial().iter().map(|&x| a.state_name(x)).collect(),
+            marked: a.marked_states().map(|x| a.state_name(x)).collect(),
+        }
+    }
+}
+
+/// What `sctc check` reports.
+#[derive(Clone, Debug, Serialize)]
+pub struct CheckReport {
+    pub system: String,
+    pub automata: Vec<AutomatonSummary>,
+    pub checks: Vec<CheckOutcome>,
+    pub scenarios: Vec<ScenarioSpec>,
+    pub notes: Vec<String>,
+}
+
+impl CheckReport {
+    pub fn of(model: &Model) -> Self {
+        CheckReport {
+            system: model.name.clone(),
+            automata: model
+                .automata
+                .iter()
+                .map(|m| AutomatonSummary::of(&m.automaton, m.kind.as_str(), &m.origin))
+                .collect(),
+            checks: model.checks.clone(),
+            scenarios: model.scenarios.clone(),
+            notes: model.notes.clone(),
+        }
+    }
+
+    /// True when every check holds (vacuously when there are none).
+    pub fn all_passed(&self) -> bool {
+        self.checks.iter().all(|c| c.passed)
+    }
+
+    /// Pretty-printed JSON with a trailing newline.
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self)
+            .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+        s.push('\n');
+        s
+    }
+
+    /// A terminal table: automata with their sizes, then each check.
+    pub fn to_text(&self) -> String {
+        let mut out = String::new();
+        let _ = writeln!(out, "system {}", self.system);
+        let w = self
+            .automata
+            .iter()
+            .map(|a| a.name.len())
+            .max()
+            .unwrap_or(4)
+            .max(9);
+        let _ = writeln!(
+            out,
+            "\n  {:<w$}  {:<10}  {:>7}  {:>11}  {:>6}  origin",
+            "automaton", "kind", "states", "transitions", "events"
+        );
+        for a in &self.automata {
+            let _ = writeln!(
+                out,
+                "  {:<w$}  {:<10}  {:>7}  {:>11}  {:>6}  {}",
+                a.name,
+                a.kind,
+                a.states,
+                a.transitions,
+                a.events.len(),
+                a.origin
+            );
+        }
+        if !self.checks.is_empty() {
+            let _ = writeln!(out);
+        }
+        for c in &self.checks {
+            let verdict = if c.passed { "ok  " } else { "FAIL" };
+            let _ = writeln!(out, "  {verdict} line {:>3}: check {}", c.line, c.name);
+            let _ = writeln!(out, "              {}", c.detail);
+            if let Some(s) = &c.counterexample {
+                let _ = writeln!(out, "              counterexample: {s}");
+            }
+        }
+        for n in &self.notes {
+            let _ = writeln!(out, "\n  note: {n}");
+        }
+        let failed = self.checks.iter().filter(|c| !c.passed).count();
+        let _ = writeln!(
+            out,
+            "\n{} check{}, {} passed, {} failed",
+            self.checks.len(),
+            if self.checks.len() == 1 { "" } else { "s" },
+            self.checks.len() - failed,
+            failed
+        );
+        out
+    }
+}
+
+/// A stable text form of an automaton: events with their controllability,
+/// initial and marked states, then every transition in storage order.
+pub fn automaton_text(a: &Automaton) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "automaton {} ({} states, {} transitions)",
+        a.name,
+        a.num_states(),
+        a.num_transitions()
+    );
+    let events: Vec<String> = a
+        .alphabet()
+        .iter()
+        .map(|(_, e)| {
+            if e.controllable {
+                e.name.clone()
+            } else {
+                format!("!{}", e.name)
+            }
+        })
+        .collect();
+    let _ = writeln!(out, "  events  {}", events.join(" "));
+    let init: Vec<String> = a.initial().iter().map(|&x| a.state_name(x)).collect();
+    let _ = writeln!(out, "  initial {}", init.join(" "));
+    let marked: Vec<String> = a.marked_states().map(|x| a.state_name(x)).collect();
+    let _ = writeln!(out, "  marked  {}", marked.join(" "));
+    for (x, e, y) in a.transitions() {
+        let _ = writeln!(
+            out,
+            "  {} -{}-> {}",
+            a.state_name(x),
+            a.alphabet().name(e),
+            a.state_name(y)
+        );
+    }
+    out
+}

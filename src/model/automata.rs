@@ -1,0 +1,605 @@
+//! Automata of the model: explicit automata (families expanded, names
+//! resolved, determinism and initial states checked) and automaton
+//! expressions (references, `||`, `supcon`, `trim`, `minimize`, and the
+//! hybrid-layer forms `derive` and `quotient`).
+
+use super::expr::{self, Env};
+use super::{Elaborator, Res, hybrid_bridge};
+use crate::des::{self, Automaton, AutomatonBuilder};
+use crate::diagnostics::{Diagnostic, Span};
+use crate::syntax::ast::{self, AutExpr, AutExprKind, AutStmt, AutomatonDef, Binding, Name};
+use std::collections::HashMap;
+
+/// How many family members one statement may expand to; a typo such as
+/// `1..100000000` then fails fast instead of hanging.
+pub(crate) const EXPANSION_LIMIT: usize = 1_000_000;
+
+/// Runs `f` once per assignment of the loop variables in `bindings`
+/// (outermost first, each range inclusive).
+pub(crate) fn for_each_binding(
+    bindings: &[Binding],
+    env: &mut Env,
+    budget: &mut usize,
+    f: &mut dyn FnMut(&Env) -> Result<(), Diagnostic>,
+) -> Result<(), Diagnostic> {
+    let Some((b, rest)) = bindings.split_first() else {
+        if *budget == 0 {
+            return Err(Diagnostic::error(format!(
+                "this family expands to more than {EXPANSION_LIMIT} members"
+            ))
+            .with_hint("check the loop ranges"));
+        }
+        *budget -= 1;
+        return f(env);
+    };
+    let lo = expr::eval_int(&b.range.lo, env)?;
+    let hi = expr::eval_int(&b.range.hi, env)?;
+    if lo > hi {
+        return Err(Diagnostic::error(format!("the range {lo}..{hi} is empty"))
+            .at(b.range.span.clone())
+            .with_label("the lower bound is greater than the upper bound")
+            .with_hint("ranges are inclusive and count upwards, e.g. `1..4`"));
+    }
+    if (hi - lo) as u128 >= EXPANSION_LIMIT as u128 {
+        return Err(Diagnostic::error(format!(
+            "the range {lo}..{hi} has more than {EXPANSION_LIMIT} values"
+        ))
+        .at(b.range.span.clone())
+        .with_label("too large a range"));
+    }
+    for v in lo..=hi {
+        env.vars.push((b.var.name.clone(), v));
+        let r = for_each_binding(rest, env, budget, f);
+        env.vars.pop();
+        r.map_err(|d| {
+            if d.span.is_none() {
+                d.at(b.range.span.clone())
+            } else {
+                d
+            }
+        })?;
+    }
+    Ok(())
+}
+
+/// Evaluates a name's indices: `R[i, j-1]` with i = 2, j = 1 is `R[2,0]`.
+pub(crate) fn resolve_name(n: &Name, env: &Env) -> Result<(String, Vec<i64>), Diagnostic> {
+    if n.indices.is_empty() {
+        return Ok((n.base.name.clone(), Vec::new()));
+    }
+    let idx = n
+        .indices
+        .iter()
+        .map(|e| expr::eval_int(e, env))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((format_name(&n.base.name, &idx), idx))
+}
+
+pub(crate) fn format_name(base: &str, idx: &[i64]) -> String {
+    let parts: Vec<String> = idx.iter().map(|i| i.to_string()).collect();
+    format!("{base}[{}]", parts.join(","))
+}
+
+/// Everything an explicit automaton body declares, after expansion.
+#[derive(Default)]
+struct Body {
+    /// States in order of first appearance, with that appearance's span.
+    states: Vec<(String, Span)>,
+    state_index: HashMap<String, usize>,
+    /// States that appear in `states` or in a transition.
+    known: HashMap<String, Span>,
+    initial: Vec<(String, Span)>,
+    marked: Vec<(String, Span)>,
+    marked_all: bool,
+    events: Vec<(String, Span)>,
+    event_index: HashMap<String, usize>,
+    /// (source, event, target, span of the transition)
+    transitions: Vec<(usize, usize, usize, Span)>,
+    first_target: HashMap<(usize, usize), (usize, Span)>,
+}
+
+impl Body {
+    fn state(&mut self, name: &str, span: &Span) -> usize {
+        if let Some(&i) = self.state_index.get(name) {
+            return i;
+        }
+        self.states.push((name.to_string(), span.clone()));
+        self.state_index
+            .insert(name.to_string(), self.states.len() - 1);
+        self.states.len() - 1
+    }
+
+    fn event(&mut self, name: &str, span: &Span) -> usize {
+        if let Some(&i) = self.event_index.get(name) {
+            return i;
+        }
+        self.events.push((name.to_string(), span.clone()));
+        self.event_index
+            .insert(name.to_string(), self.events.len() - 1);
+        self.events.len() - 1
+    }
+}
+
+impl Elaborator {
+    /// Elaborates an automaton declaration; returns the automaton and a
+    /// short description of where it came from.
+    pub(super) fn automaton_decl(&mut self, decl: &ast::AutomatonDecl) -> Res<(Automaton, String)> {
+        match &decl.def {
+            AutomatonDef::Explicit(stmts) => {
+                let a = self.explicit(&decl.name, stmts)?;
+                Ok((a, "explicit".to_string()))
+            }
+            AutomatonDef::Expr(e) => {
+                let a = self.aut_expr(e, Some(&decl.name.name))?;
+                let origin = self.file.text[e.span.start..e.span.end]
+                    .split_whitespace()
+                    .collect::<Vec<_>>()
+                    .join(" ");
+                Ok((a, origin))
+            }
+        }
+    }
+
+    fn explicit(&mut self, name: &ast::Ident, stmts: &[AutStmt]) -> Res<Automaton> {
+        let mut body = Body::default();
+        let consts = self.consts.clone();
+        let mut env = Env::new(&consts);
+        let mut budget = EXPANSION_LIMIT;
+        let errors_before = self.diags.len();
+        for s in stmts {
+            // Keep collecting after an error to report more than one.
+            let _ = self.body_stmt(s, &mut env, &mut body, &mut budget);
+        }
+        if self.diags.len() > errors_before {
+            return Err(super::Reported);
+        }
+        // Initial and marked states must be states the automaton has.
+        for (list, what) in [(&body.initial, "initial"), (&body.marked, "marked")] {
+            for (s, span) in list.iter() {
+                if !body.known.contains_key(s) {
+                    let known: Vec<&str> = body.states.iter().map(|(n, _)| n.as_str()).collect();
+                    let mut d = Diagnostic::error(format!(
+                        "{what} state `{s}` is not a state of `{}`",
+                        name.name
+                    ))
+                    .at(span.clone())
+                    .with_label("no transition or `states` declaration mentions this state");
+                    d = match super::closest(s, &known) {
+                        Some(c) => d.with_hint(format!("did you mean `{c}`?")),
+                        None => d.with_hint(format!("declare isolated states with `states {s};`")),
+                    };
+                    self.diags.push(d);
+                }
+            }
+        }
+        if body.initial.is_empty() {
+            let d = Diagnostic::error(format!("automaton `{}` has no initial state", name.name))
+                .at(name.span.clone())
+                .with_label("declared here without `initial`")
+                .with_hint("add `initial STATE;` to its body");
+            self.diags.push(d);
+        }
+        if self.diags.len() > errors_before {
+            return Err(super::Reported);
+        }
+        let mut b = AutomatonBuilder::new(name.name.clone());
+        let mut ev_ids = Vec::new();
+        let mut uses = HashMap::new();
+        for (e, span) in &body.events {
+            let c = self.events.get(e).map(|i| i.controllable).unwrap_or(false);
+            ev_ids.push(b.add_event(e, c));
+            uses.insert(e.clone(), span.clone());
+        }
+        self.event_uses.insert(name.name.clone(), uses);
+        let ids: Vec<u32> = body.states.iter().map(|(s, _)| b.state(s)).collect();
+        for (x, e, y, _) in &body.transitions {
+            b.add_transition(ids[*x], ev_ids[*e], ids[*y]);
+        }
+        for (s, _) in &body.initial {
+            b.set_initial(ids[body.state_index[s]]);
+        }
+        if body.marked_all {
+            for &x in &ids {
+                b.set_marked(x);
+            }
+        }
+        for (s, _) in &body.marked {
+            b.set_marked(ids[body.state_index[s]]);
+        }
+        Ok(b.build())
+    }
+
+    fn body_stmt(
+        &mut self,
+        s: &AutStmt,
+        env: &mut Env,
+        body: &mut Body,
+        budget: &mut usize,
+    ) -> Res<()> {
+        match s {
+            AutStmt::For(bindings, stmts, _) => {
+                // Expand the loop into concrete environments first, then
+                // run the inner statements in each.
+                let mut envs: Vec<Vec<(String, i64)>> = Vec::new();
+                let r = for_each_binding(bindings, env, budget, &mut |e| {
+                    envs.push(e.vars.clone());
+                    Ok(())
+                });
+                self.lift(r)?;
+                let saved = std::mem::take(&mut env.vars);
+                let mut result = Ok(());
+                'outer: for vars in envs {
+                    env.vars = vars;
+                    for st in stmts {
+                        if let Err(r) = self.body_stmt(st, env, body, budget) {
+                            result = Err(r);
+                            break 'outer;
+                        }
+                    }
+                }
+                env.vars = saved;
+                result
+            }
+            AutStmt::States(names, _) => {
+                for n in names {
+                    let (s, _) = self.lift(resolve_name(n, env))?;
+                    body.state(&s, &n.span);
+                    body.known.entry(s).or_insert(n.span.clone());
+                }
+                Ok(())
+            }
+            AutStmt::Initial(names, _) => {
+                for n in names {
+                    let (s, _) = self.lift(resolve_name(n, env))?;
+                    body.state(&s, &n.span);
+                    body.initial.push((s, n.span.clone()));
+                }
+                Ok(())
+            }
+            AutStmt::Marked(set, _) => {
+                match set {
+                    ast::MarkedSet::All(_) => body.marked_all = true,
+                    ast::MarkedSet::Names(names) => {
+                        for n in names {
+                            let (s, _) = self.lift(resolve_name(n, env))?;
+                            body.state(&s, &n.span);
+                            body.marked.push((s, n.span.clone()));
+                        }
+                    }
+                }
+                Ok(())
+            }
+            AutStmt::Alphabet(src, _) => {
+                match src {
+                    ast::AlphabetSource::Of(g) => {
+                        let a = self.lookup_automaton(g)?;
+                        for (_, e) in a.alphabet().iter() {
+                            body.event(&e.name, &g.span);
+                        }
+                    }
+                    ast::AlphabetSource::Names(names) => {
+                        for n in names {
+                            let (e, _) = self.lift(resolve_name(n, env))?;
+                            if !self.events.contains_key(&e) {
+                                let d = self.undeclared_event(&e, &n.span);
+                                return self.error(d);
+                            }
+                            body.event(&e, &n.span);
+                        }
+                    }
+                }
+                Ok(())
+            }
+            AutStmt::Transition(t) => {
+                let (src, _) = self.lift(resolve_name(&t.source, env))?;
+                let (tgt, _) = self.lift(resolve_name(&t.target, env))?;
+                let x = body.state(&src, &t.source.span);
+                body.known
+                    .entry(src.clone())
+                    .or_insert(t.source.span.clone());
+                let y = body.state(&tgt, &t.target.span);
+                body.known
+                    .entry(tgt.clone())
+                    .or_insert(t.target.span.clone());
+                for en in &t.events {
+                    let (ev, _) = self.lift(resolve_name(en, env))?;
+                    if !self.events.contains_key(&ev) {
+                        let d = self.undeclared_event(&ev, &en.span);
+                        return self.error(d);
+                    }
+                    let e = body.event(&ev, &en.span);
+                    match body.first_target.get(&(x, e)) {
+                        Some((y0, _)) if *y0 == y => {}
+                        Some((y0, first_span)) => {
+                            let d = Diagnostic::error(format!(
+                                "nondeterministic transition: state `{src}` has two `{ev}` transitions, to `{}` and to `{tgt}`",
+                                body.states[*y0].0
+                            ))
+                            .at(t.span.clone())
+                            .with_label(format!("`{src}` -{ev}-> `{tgt}`"))
+                            .with_secondary(
+                                first_span.clone(),
+                                format!("first `{ev}` transition from `{src}`, to `{}`", body.states[*y0].0),
+                            )
+                            .with_hint("an automaton has at most one successor per state and event; use distinct events or merge the targets");
+                            return self.error(d);
+                        }
+                        None => {
+                            body.first_target.insert((x, e), (y, t.span.clone()));
+                            body.transitions.push((x, e, y, t.span.clone()));
+                        }
+                    }
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// Evaluates an automaton expression; `name` names the result when it is
+    /// the right-hand side of a declaration.
+    pub(super) fn aut_expr(&mut self, e: &AutExpr, name: Option<&str>) -> Res<Automaton> {
+        let result_name = name
+            .map(str::to_string)
+            .unwrap_or_else(|| self.expr_text(e));
+        match &e.kind {
+            AutExprKind::Ref(id) => Ok(self.lookup_automaton(id)?.named(result_name)),
+            AutExprKind::Parallel(terms) => {
+                let mut parts = Vec::new();
+                let mut failed = false;
+                for t in terms {
+                    match self.aut_expr(t, None) {
+                        Ok(a) => parts.push(a),
+                        Err(_) => failed = true,
+                    }
+                }
+                if failed {
+                    return Err(super::Reported);
+                }
+                self.check_shared_controllability(&parts, e)?;
+                let refs: Vec<&Automaton> = parts.iter().collect();
+                Ok(des::parallel_all(&refs).named(result_name))
+            }
+            AutExprKind::Supcon(plant, spec) => {
+                let g = self.aut_expr(plant, None);
+                let h = self.aut_expr(spec, None);
+                let (g, h) = (g?, h?);
+                self.spec_events_in_plant(&h, spec, &g, plant)?;
+                match des::supcon(&g, &h) {
+                    Ok(s) => {
+                        if let Some(reason) = s.empty_reason {
+                            self.notes.push(format!(
+                                "{}: the supremal controllable sublanguage is empty: {reason}",
+                                result_name
+                            ));
+                        }
+                        Ok(s.supervisor.named(result_name))
+                    }
+                    Err(err) => {
+                        let d = Diagnostic::error(err.to_string())
+                            .at(e.span.clone())
+                            .with_label("in this synthesis");
+                        self.error(d)
+                    }
+                }
+            }
+            AutExprKind::Trim(x) => Ok(des::trim(&self.aut_expr(x, None)?).named(result_name)),
+            AutExprKind::Minimize(x) => {
+                Ok(des::minimize(&self.aut_expr(x, None)?).named(result_name))
+            }
+            AutExprKind::Derive { partition, leader } => {
+                let a = self.derive(partition, leader.as_ref(), &e.span)?;
+                self.adopt_events(&a, &e.span)?;
+                Ok(a.named(result_name))
+            }
+            AutExprKind::Quotient { of, classes } => {
+                let g = self.lookup_automaton(of)?;
+                let classes = self.expand_classes(&g, of, classes)?;
+                let r = hybrid_bridge::quotient(&g, &classes);
+                let a = self.lift(r.map_err(|d| d.at(e.span.clone())))?;
+                Ok(a.named(result_name))
+            }
+        }
+    }
+
+    pub(super) fn expr_text(&self, e: &AutExpr) -> String {
+        self.file.text[e.span.start..e.span.end]
+            .split_whitespace()
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+
+    /// Components of a composition must agree on whether shared events are controllable.
+    fn check_shared_controllability(&mut self, parts: &[Automaton], e: &AutExpr) -> Res<()> {
+        let mut seen: HashMap<&str, (bool, &str)> = HashMap::new();
+        for a in parts {
+            for (_, ev) in a.alphabet().iter() {
+                match seen.get(ev.name.as_str()) {
+                    Some((c, other)) if *c != ev.controllable => {
+                        let d = Diagnostic::error(format!(
+                            "event `{}` is controllable in one of `{other}` and `{}` but not in the other",
+                            ev.name, a.name
+                        ))
+                        .at(e.span.clone())
+                        .with_label("in this composition");
+                        return self.error(d);
+                    }
+                    Some(_) => {}
+                    None => {
+                        seen.insert(&ev.name, (ev.controllable, &a.name));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// A specification may only use events the plant has (the synthesis
+    /// would otherwise silently ignore the spec's constraint on them).
+    pub(super) fn spec_events_in_plant(
+        &mut self,
+        spec: &Automaton,
+        spec_expr: &AutExpr,
+        plant: &Automaton,
+        plant_expr: &AutExpr,
+    ) -> Res<()> {
+        for (_, ev) in spec.alphabet().iter() {
+            if plant.alphabet().contains(&ev.name) {
+                continue;
+            }
+            let use_span = match &spec_expr.kind {
+                AutExprKind::Ref(id) => self
+                    .event_uses
+                    .get(&id.name)
+                    .and_then(|m| m.get(&ev.name))
+                    .cloned(),
+                _ => None,
+            };
+            let mut d = Diagnostic::error(format!(
+                "the specification `{}` uses event `{}`, which the plant `{}` does not have",
+                self.expr_text(spec_expr),
+                ev.name,
+                self.expr_text(plant_expr)
+            ));
+            d = match use_span {
+                Some(s) => d
+                    .at(s)
+                    .with_label("used here")
+                    .with_secondary(plant_expr.span.clone(), "the plant"),
+                None => d
+                    .at(spec_expr.span.clone())
+                    .with_label("this specification")
+                    .with_secondary(plant_expr.span.clone(), "the plant"),
+            };
+            d = d.with_hint("a specification constrains the plant's events; check the event's name or add it to the plant");
+            return self.error(d);
+        }
+        Ok(())
+    }
+
+    /// Expands quotient class patterns into state names of `g`.
+    fn expand_classes(
+        &mut self,
+        g: &Automaton,
+        of: &ast::Ident,
+        classes: &[ast::ClassDef],
+    ) -> Res<Vec<(String, Vec<String>)>> {
+        let consts = self.consts.clone();
+        let env = Env::new(&consts);
+        let mut out: Vec<(String, Vec<String>)> = Vec::new();
+        let mut owner: HashMap<String, (String, Span)> = HashMap::new();
+        let mut seen_class: HashMap<String, Span> = HashMap::new();
+        let names: Vec<String> = (0..g.num_states() as u32)
+            .map(|x| g.state_name(x))
+            .collect();
+        for c in classes {
+            if let Some(first) = seen_class.get(&c.name.name) {
+                let d = Diagnostic::error(format!("class `{}` is defined twice", c.name.name))
+                    .at(c.name.span.clone())
+                    .with_label("second definition")
+                    .with_secondary(first.clone(), "first defined here");
+                return self.error(d);
+            }
+            seen_class.insert(c.name.name.clone(), c.name.span.clone());
+            let mut members = Vec::new();
+            for p in &c.patterns {
+                let matcher = self.lift(pattern_matcher(p, &env))?;
+                let mut found = 0;
+                for n in &names {
+                    if matcher.matches(n) {
+                        found += 1;
+                        if let Some((other, span)) = owner.get(n) {
+                            let d = Diagnostic::error(format!(
+                                "state `{n}` is in two classes, `{other}` and `{}`",
+                                c.name.name
+                            ))
+                            .at(p.span.clone())
+                            .with_label(format!("this pattern matches `{n}`"))
+                            .with_secondary(
+                                span.clone(),
+                                format!("`{n}` is already in `{other}` here"),
+                            )
+                            .with_hint("the classes of a quotient must not overlap");
+                            return self.error(d);
+                        }
+                        owner.insert(n.clone(), (c.name.name.clone(), p.span.clone()));
+                        members.push(n.clone());
+                    }
+                }
+                if found == 0 {
+                    let d =
+                        Diagnostic::error(format!("the pattern matches no state of `{}`", of.name))
+                            .at(p.span.clone())
+                            .with_label("no state has a name of this form")
+                            .with_hint(format!(
+                                "`{}` has states such as {}",
+                                of.name,
+                                names
+                                    .iter()
+                                    .take(4)
+                                    .map(|n| format!("`{n}`"))
+                                    .collect::<Vec<_>>()
+                                    .join(", ")
+                            ));
+                    return self.error(d);
+                }
+            }
+            out.push((c.name.name.clone(), members));
+        }
+        Ok(out)
+    }
+}
+
+/// A compiled state pattern: the base name and, per index, a set of values.
+struct Matcher {
+    base: String,
+    indices: Vec<Option<(i64, i64)>>,
+}
+
+impl Matcher {
+    fn matches(&self, name: &str) -> bool {
+        if self.indices.is_empty() {
+            return name == self.base;
+        }
+        let Some(rest) = name.strip_prefix(self.base.as_str()) else {
+            return false;
+        };
+        let Some(inner) = rest.strip_prefix('[').and_then(|r| r.strip_suffix(']')) else {
+            return false;
+        };
+        let parts: Vec<&str> = inner.split(',').collect();
+        if parts.len() != self.indices.len() {
+            return false;
+        }
+        parts.iter().zip(&self.indices).all(|(p, r)| match r {
+            None => true,
+            Some((lo, hi)) => p.trim().parse::<i64>().is_ok_and(|v| *lo <= v && v <= *hi),
+        })
+    }
+}
+
+fn pattern_matcher(p: &ast::Pattern, env: &Env) -> Result<Matcher, Diagnostic> {
+    let mut indices = Vec::new();
+    for ix in &p.indices {
+        indices.push(match ix {
+            ast::PatternIndex::Any(_) => None,
+            ast::PatternIndex::Value(e) => {
+                let v = expr::eval_int(e, env)?;
+                Some((v, v))
+            }
+            ast::PatternIndex::Range(r) => {
+                let lo = expr::eval_int(&r.lo, env)?;
+                let hi = expr::eval_int(&r.hi, env)?;
+                if lo > hi {
+                    return Err(Diagnostic::error(format!("the range {lo}..{hi} is empty"))
+                        .at(r.span.clone())
+                        .with_label("the lower bound is greater than the upper bound"));
+                }
+                Some((lo, hi))
+            }
+        });
+    }
+    Ok(Matcher {
+        base: p.base.name.clone(),
+        indices,
+    })
+}

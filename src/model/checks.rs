@@ -1,0 +1,254 @@
+//! The `check` statements: controllability, nonblocking, determinism,
+//! language inclusion and equality, and collision freedom with a leader.
+//! Each check becomes a [`CheckOutcome`] with a counterexample string when
+//! it fails; malformed checks (wrong arguments) are diagnostics.
+
+use super::{CheckOutcome, Elaborator, Res, hybrid_bridge};
+use crate::des::{self, Lang};
+use crate::diagnostics::Diagnostic;
+use crate::syntax::ast::{self, CheckKind, LangKind, Relation};
+
+/// A string of events for reports: space-separated, `ε` when empty.
+pub fn show_string(s: &[String]) -> String {
+    if s.is_empty() {
+        "ε".to_string()
+    } else {
+        s.join(" ")
+    }
+}
+
+const PROPERTIES: &str =
+    "controllable(H, G), nonblocking(A), deterministic(A), collision_free(S, leader = L)";
+
+impl Elaborator {
+    pub(super) fn check(&mut self, c: &ast::CheckDecl) -> Res<()> {
+        let line = self.file.line_col(c.span.start).0;
+        let (passed, counterexample, detail) = match &c.kind {
+            CheckKind::Language {
+                left,
+                relation,
+                right,
+            } => self.language_check(left, *relation, right)?,
+            CheckKind::Property { name, args, leader } => {
+                self.property_check(name, args, leader.as_ref(), c)?
+            }
+        };
+        self.checks.push(CheckOutcome {
+            name: c.text.clone(),
+            passed,
+            counterexample,
+            detail,
+            line,
+        });
+        Ok(())
+    }
+
+    fn language_check(
+        &mut self,
+        left: &(LangKind, ast::AutExpr),
+        relation: Relation,
+        right: &(LangKind, ast::AutExpr),
+    ) -> Res<(bool, Option<String>, String)> {
+        if left.0 != right.0 {
+            let d =
+                Diagnostic::error("a language relation must compare languages of the same kind")
+                    .at(right.1.span.clone())
+                    .with_label("this side is the other kind")
+                    .with_hint("compare `L(A)` with `L(B)`, or `Lm(A)` with `Lm(B)`");
+            return self.error(d);
+        }
+        let a = self.aut_expr(&left.1, None);
+        let b = self.aut_expr(&right.1, None);
+        let (a, b) = (a?, b?);
+        let (kind, lname) = match left.0 {
+            LangKind::Generated => (Lang::Generated, "L"),
+            LangKind::Marked => (Lang::Marked, "Lm"),
+        };
+        let an = self.expr_text(&left.1);
+        let bn = self.expr_text(&right.1);
+        let forward = des::included(&a, &b, kind);
+        match relation {
+            Relation::Included => Ok(match forward {
+                Ok(()) => (true, None, format!("{lname}({an}) ⊆ {lname}({bn})")),
+                Err(w) => (
+                    false,
+                    Some(show_string(&w)),
+                    format!("this string is in {lname}({an}) but not in {lname}({bn})"),
+                ),
+            }),
+            Relation::Equal => {
+                if let Err(w) = forward {
+                    return Ok((
+                        false,
+                        Some(show_string(&w)),
+                        format!("this string is in {lname}({an}) but not in {lname}({bn})"),
+                    ));
+                }
+                Ok(match des::included(&b, &a, kind) {
+                    Ok(()) => (true, None, format!("{lname}({an}) = {lname}({bn})")),
+                    Err(w) => (
+                        false,
+                        Some(show_string(&w)),
+                        format!(
+                            "{lname}({an}) ⊂ {lname}({bn}): this string is in {lname}({bn}) but not in {lname}({an})"
+                        ),
+                    ),
+                })
+            }
+        }
+    }
+
+    fn arity(
+        &mut self,
+        name: &ast::Ident,
+        args: &[ast::AutExpr],
+        n: usize,
+        usage: &str,
+    ) -> Res<()> {
+        if args.len() == n {
+            return Ok(());
+        }
+        let d = Diagnostic::error(format!(
+            "`{}` takes {n} automaton argument{}, but {} were given",
+            name.name,
+            if n == 1 { "" } else { "s" },
+            args.len()
+        ))
+        .at(name.span.clone())
+        .with_label(format!("expected {usage}"));
+        self.error(d)
+    }
+
+    fn property_check(
+        &mut self,
+        name: &ast::Ident,
+        args: &[ast::AutExpr],
+        leader: Option<&ast::Ident>,
+        c: &ast::CheckDecl,
+    ) -> Res<(bool, Option<String>, String)> {
+        if leader.is_some() && name.name != "collision_free" {
+            let d = Diagnostic::error(format!("`{}` takes no leader", name.name))
+                .at(c.span.clone())
+                .with_label("`leader = ...` only applies to `collision_free`");
+            return self.error(d);
+        }
+        match name.name.as_str() {
+            "controllable" => {
+                self.arity(name, args, 2, "`controllable(SPEC, PLANT)`")?;
+                let h = self.aut_expr(&args[0], None);
+                let g = self.aut_expr(&args[1], None);
+                let (h, g) = (h?, g?);
+                self.spec_events_in_plant(&h, &args[0], &g, &args[1])?;
+                let hn = self.expr_text(&args[0]);
+                let gn = self.expr_text(&args[1]);
+                match des::is_controllable(&g, &h) {
+                    Ok(r) if r.controllable => Ok((
+                        true,
+                        None,
+                        format!("L({hn}) is controllable with respect to L({gn})"),
+                    )),
+                    Ok(r) => {
+                        let (cx, detail) = match &r.counterexample {
+                            Some(ce) => (
+                                Some(format!("{} then {}", show_string(&ce.string), ce.event)),
+                                format!(
+                                    "after {}, the plant `{gn}` can take the uncontrollable event `{}` but `{hn}` forbids it ({} offending state pair{})",
+                                    show_string(&ce.string),
+                                    ce.event,
+                                    r.offenders.len(),
+                                    if r.offenders.len() == 1 { "" } else { "s" }
+                                ),
+                            ),
+                            None => (None, "not controllable".to_string()),
+                        };
+                        Ok((false, cx, detail))
+                    }
+                    Err(e) => {
+                        let d = Diagnostic::error(e.to_string())
+                            .at(c.span.clone())
+                            .with_label("in this check");
+                        self.error(d)
+                    }
+                }
+            }
+            "nonblocking" => {
+                self.arity(name, args, 1, "`nonblocking(A)`")?;
+                let a = self.aut_expr(&args[0], None)?;
+                let an = self.expr_text(&args[0]);
+                let r = des::is_nonblocking(&a);
+                if r.nonblocking {
+                    Ok((
+                        true,
+                        None,
+                        format!("every reachable state of `{an}` can reach a marked state"),
+                    ))
+                } else {
+                    Ok((
+                        false,
+                        r.string.as_deref().map(show_string),
+                        format!(
+                            "state `{}` is reachable but cannot reach a marked state ({} blocking state{})",
+                            r.blocking_state.unwrap_or_default(),
+                            r.blocking_states,
+                            if r.blocking_states == 1 { "" } else { "s" }
+                        ),
+                    ))
+                }
+            }
+            "deterministic" => {
+                self.arity(name, args, 1, "`deterministic(A)`")?;
+                let a = self.aut_expr(&args[0], None)?;
+                let an = self.expr_text(&args[0]);
+                if let Some((x, e)) = a.first_nondeterminism() {
+                    Ok((
+                        false,
+                        None,
+                        format!(
+                            "state `{}` of `{an}` has several `{}` transitions",
+                            a.state_name(x),
+                            a.alphabet().name(e)
+                        ),
+                    ))
+                } else if a.initial().len() > 1 {
+                    Ok((
+                        false,
+                        None,
+                        format!("`{an}` has {} initial states", a.initial().len()),
+                    ))
+                } else {
+                    Ok((true, None, format!("`{an}` is deterministic")))
+                }
+            }
+            "collision_free" => {
+                self.arity(name, args, 1, "`collision_free(SUPERVISOR, leader = L)`")?;
+                let s = self.aut_expr(&args[0], None)?;
+                let region = match leader {
+                    None => None,
+                    Some(l) => match self.leaders.get(&l.name) {
+                        Some(spec) => Some(spec.region),
+                        None => {
+                            let d = Diagnostic::error(format!("undeclared leader `{}`", l.name))
+                                .at(l.span.clone())
+                                .with_label("no leader of this name is declared before this point")
+                                .with_hint("declare it with `leader L = R[i,j];`");
+                            return self.error(d);
+                        }
+                    },
+                };
+                let Some(design) = self.design_for(&c.span)? else {
+                    return Err(super::Reported);
+                };
+                let r = hybrid_bridge::collision_free(&design, &s, region);
+                let v = self.lift(r.map_err(|d| d.at(c.span.clone())))?;
+                Ok(v)
+            }
+            other => {
+                let d = Diagnostic::error(format!("unknown property `{other}`"))
+                    .at(name.span.clone())
+                    .with_label("not a property sctc can check")
+                    .with_hint(format!("properties: {PROPERTIES}"));
+                self.error(d)
+            }
+        }
+    }
+}

@@ -1,0 +1,770 @@
+//! The hybrid design statements: the polar partition, the velocity bound,
+//! the vertex controllers, leaders and simulation scenarios. Each is checked
+//! here against its source (so a diagnostic can point at the offending list
+//! element) and collected into [`hybrid_bridge::DesignSpec`].
+
+use super::expr::{self, compile_real};
+use super::hybrid_bridge::{self, BoundSpec, ControllerSpec, DesignSpec, REGION_VARS, VertexExpr};
+use super::{Elaborator, LeaderSpec, Res, ScenarioSpec};
+use crate::des::Automaton;
+use crate::diagnostics::{Diagnostic, Span};
+use crate::syntax::ast::{self, FieldValue, Point};
+use std::collections::HashMap;
+use std::f64::consts::TAU;
+use std::sync::Arc;
+
+/// The controller labels, by their plant event names.
+pub const LABELS: [&str; 5] = ["C0", "Cr_plus", "Cr_minus", "Ctheta_plus", "Ctheta_minus"];
+
+impl Elaborator {
+    fn real(&mut self, e: &ast::Expr) -> Res<f64> {
+        let r = expr::eval_real(e, &self.consts);
+        self.lift(r)
+    }
+
+    fn whole(&mut self, e: &ast::Expr, what: &str, min: i64) -> Res<usize> {
+        let env = expr::Env::new(&self.consts);
+        let v = expr::eval_int(e, &env);
+        let v = self.lift(v)?;
+        if v < min {
+            let d = Diagnostic::error(format!("{what} must be at least {min}, got {v}"))
+                .at(e.span.clone())
+                .with_label(format!("expected at least {min}"));
+            return self.error(d);
+        }
+        Ok(v as usize)
+    }
+
+    fn point(&mut self, p: &Point) -> Res<[f64; 2]> {
+        match p {
+            Point::Cartesian(x, y, _) => Ok([self.real(x)?, self.real(y)?]),
+            Point::Polar(r, t, _) => {
+                let (r, t) = (self.real(r)?, self.real(t)?);
+                Ok([r * t.cos(), r * t.sin()])
+            }
+        }
+    }
+
+    /// Checks that a list starts at 0 and strictly increases, pointing at the
+    /// first element that does not.
+    fn increasing(
+        &mut self,
+        what: &str,
+        vals: &[f64],
+        exprs: &[&ast::Expr],
+        span: &Span,
+    ) -> Res<()> {
+        if vals.len() < 2 {
+            let d = Diagnostic::error(format!(
+                "{what} need at least two values, got {}",
+                vals.len()
+            ))
+            .at(span.clone())
+            .with_label("too few values");
+            return self.error(d);
+        }
+        if vals[0].abs() > 1e-12 {
+            let d = Diagnostic::error(format!(
+                "{what} must start at 0, but the first is {}",
+                vals[0]
+            ))
+            .at(exprs[0].span.clone())
+            .with_label("expected 0");
+            return self.error(d);
+        }
+        for k in 1..vals.len() {
+            if vals[k] <= vals[k - 1] {
+                let d = Diagnostic::error(format!(
+                    "{what} must be strictly increasing, but {} is not greater than {}",
+                    fmt_num(vals[k]),
+                    fmt_num(vals[k - 1])
+                ))
+                .at(exprs[k].span.clone())
+                .with_label(format!(
+                    "expected a value greater than {}",
+                    fmt_num(vals[k - 1])
+                ))
+                .with_secondary(exprs[k - 1].span.clone(), "the previous value")
+                .with_hint(
+                    "list the values from the inside out (radii) or anticlockwise from 0 (angles)",
+                );
+                return self.error(d);
+            }
+        }
+        Ok(())
+    }
+
+    pub(super) fn partition(&mut self, p: &ast::PartitionDecl) -> Res<()> {
+        if let Some((name, _, _, first)) = &self.design.partition {
+            let d = Diagnostic::error(format!(
+                "only one partition per file; `{name}` is already declared"
+            ))
+            .at(p.name.span.clone())
+            .with_label("second partition")
+            .with_secondary(first.clone(), "first partition");
+            return self.error(d);
+        }
+        let mut fields: HashMap<&str, &ast::PartitionField> = HashMap::new();
+        for f in &p.fields {
+            if !["horizon", "rings", "sectors", "radii", "angles"].contains(&f.key.name.as_str()) {
+                let d = Diagnostic::error(format!("unknown partition field `{}`", f.key.name))
+                    .at(f.key.span.clone())
+                    .with_label("not a partition field")
+                    .with_hint("fields: horizon, rings, sectors (uniform) or radii, angles (explicit lists)");
+                return self.error(d);
+            }
+            if let Some(first) = fields.get(f.key.name.as_str()) {
+                let d = Diagnostic::error(format!("field `{}` is given twice", f.key.name))
+                    .at(f.key.span.clone())
+                    .with_label("second value")
+                    .with_secondary(first.key.span.clone(), "first value");
+                return self.error(d);
+            }
+            fields.insert(&f.key.name, f);
+        }
+        let scalar = |el: &mut Elaborator, f: &ast::PartitionField| -> Res<ast::Expr> {
+            match &f.value {
+                FieldValue::Scalar(e) => Ok(e.clone()),
+                FieldValue::List(_, s) => {
+                    let d = Diagnostic::error(format!("`{}` takes a single number", f.key.name))
+                        .at(s.clone())
+                        .with_label("expected a number, not a list");
+                    el.error(d)
+                }
+            }
+        };
+        let list = |el: &mut Elaborator, f: &ast::PartitionField| -> Res<Vec<ast::Expr>> {
+            match &f.value {
+                FieldValue::List(v, _) => Ok(v.clone()),
+                FieldValue::Scalar(e) => {
+                    let d =
+                        Diagnostic::error(format!("`{}` takes a list `[a, b, ...]`", f.key.name))
+                            .at(e.span.clone())
+                            .with_label("expected a list");
+                    el.error(d)
+                }
+            }
+        };
+        let horizon = match fields.get("horizon") {
+            Some(f) => {
+                let e = scalar(self, f)?;
+                let h = self.real(&e)?;
+                if h <= 0.0 {
+                    let d = Diagnostic::error(format!(
+                        "the horizon must be positive, got {}",
+                        fmt_num(h)
+                    ))
+                    .at(e.span.clone())
+                    .with_label("expected a positive radius");
+                    return self.error(d);
+                }
+                Some((h, e.span.clone()))
+            }
+            None => None,
+        };
+        let radii = match (fields.get("radii"), fields.get("rings")) {
+            (Some(r), Some(n)) => {
+                let d = Diagnostic::error("give either `radii` or `rings`, not both")
+                    .at(n.key.span.clone())
+                    .with_label("`rings` conflicts with the explicit radii")
+                    .with_secondary(r.key.span.clone(), "explicit radii here");
+                return self.error(d);
+            }
+            (Some(r), None) => {
+                let es = list(self, r)?;
+                let mut vals = Vec::new();
+                for e in &es {
+                    vals.push(self.real(e)?);
+                }
+                let refs: Vec<&ast::Expr> = es.iter().collect();
+                let span = match &r.value {
+                    FieldValue::List(_, s) => s.clone(),
+                    FieldValue::Scalar(e) => e.span.clone(),
+                };
+                self.increasing("radii", &vals, &refs, &span)?;
+                if let Some((h, hs)) = &horizon {
+                    let last = *vals.last().unwrap_or(&0.0);
+                    if (last - h).abs() > 1e-9 {
+                        let d = Diagnostic::error(format!(
+                            "the last radius {} differs from the horizon {}",
+                            fmt_num(last),
+                            fmt_num(*h)
+                        ))
+                        .at(refs[refs.len() - 1].span.clone())
+                        .with_label("expected the horizon")
+                        .with_secondary(hs.clone(), "horizon given here");
+                        return self.error(d);
+                    }
+                }
+                vals
+            }
+            (None, Some(n)) => {
+                let e = scalar(self, n)?;
+                let rings = self.whole(&e, "the number of rings", 1)?;
+                let Some((h, _)) = horizon else {
+                    let d = Diagnostic::error("a uniform partition needs its horizon")
+                        .at(p.name.span.clone())
+                        .with_label("no `horizon` given")
+                        .with_hint("add `horizon = 20;` (the control horizon R_m in metres)");
+                    return self.error(d);
+                };
+                (0..=rings).map(|k| h * k as f64 / rings as f64).collect()
+            }
+            (None, None) => {
+                let d = Diagnostic::error(format!("partition `{}` has no rings", p.name.name))
+                    .at(p.name.span.clone())
+                    .with_label("neither `rings` nor `radii` is given")
+                    .with_hint("add `horizon = 20; rings = 4;` or `radii = [0, 5, 10, 20];`");
+                return self.error(d);
+            }
+        };
+        let angles = match (fields.get("angles"), fields.get("sectors")) {
+            (Some(a), Some(n)) => {
+                let d = Diagnostic::error("give either `angles` or `sectors`, not both")
+                    .at(n.key.span.clone())
+                    .with_label("`sectors` conflicts with the explicit angles")
+                    .with_secondary(a.key.span.clone(), "explicit angles here");
+                return self.error(d);
+            }
+            (Some(a), None) => {
+                let es = list(self, a)?;
+                let mut vals = Vec::new();
+                for e in &es {
+                    vals.push(self.real(e)?);
+                }
+                let refs: Vec<&ast::Expr> = es.iter().collect();
+                let span = match &a.value {
+                    FieldValue::List(_, s) => s.clone(),
+                    FieldValue::Scalar(e) => e.span.clone(),
+                };
+                self.increasing("angles", &vals, &refs, &span)?;
+                let last = *vals.last().unwrap_or(&0.0);
+                if (last - TAU).abs() > 1e-9 {
+                    let d = Diagnostic::error(format!(
+                        "the angles must end at 360deg (2*pi), but the last is {}",
+                        fmt_num(last)
+                    ))
+                    .at(refs[refs.len() - 1].span.clone())
+                    .with_label("expected 360deg")
+                    .with_hint(
+                        "the sectors must close the circle; end the list with `360deg` or `2*pi`",
+                    );
+                    return self.error(d);
+                }
+                if vals.len() < 3 {
+                    let d = Diagnostic::error("a partition needs at least two sectors")
+                        .at(span)
+                        .with_label("one sector is the whole disk");
+                    return self.error(d);
+                }
+                vals
+            }
+            (None, Some(n)) => {
+                let e = scalar(self, n)?;
+                let sectors = self.whole(&e, "the number of sectors", 2)?;
+                (0..=sectors)
+                    .map(|k| TAU * k as f64 / sectors as f64)
+                    .collect()
+            }
+            (None, None) => {
+                let d = Diagnostic::error(format!("partition `{}` has no sectors", p.name.name))
+                    .at(p.name.span.clone())
+                    .with_label("neither `sectors` nor `angles` is given")
+                    .with_hint(
+                        "add `sectors = 12;` or `angles = [0deg, 90deg, 180deg, 270deg, 360deg];`",
+                    );
+                return self.error(d);
+            }
+        };
+        if radii.len() > 1001 || angles.len() > 1001 {
+            let d = Diagnostic::error("a partition may have at most 1000 rings and 1000 sectors")
+                .at(p.name.span.clone())
+                .with_label("too many regions");
+            return self.error(d);
+        }
+        self.design.partition = Some((p.name.name.clone(), radii, angles, p.name.span.clone()));
+        Ok(())
+    }
+
+    pub(super) fn bound(&mut self, b: &ast::BoundDecl) -> Res<()> {
+        let span = match b {
+            ast::BoundDecl::Disk { span, .. } | ast::BoundDecl::Polygon { span, .. } => {
+                span.clone()
+            }
+        };
+        if let Some((_, first)) = &self.design.bound {
+            let d = Diagnostic::error("the velocity bound is given twice")
+                .at(span)
+                .with_label("second bound")
+                .with_secondary(first.clone(), "first bound");
+            return self.error(d);
+        }
+        let spec = match b {
+            ast::BoundDecl::Disk { radius, .. } => {
+                let r = self.real(radius)?;
+                if r <= 0.0 {
+                    let d = Diagnostic::error(format!(
+                        "the speed bound must be positive, got {}",
+                        fmt_num(r)
+                    ))
+                    .at(radius.span.clone())
+                    .with_label("expected a positive speed");
+                    return self.error(d);
+                }
+                BoundSpec::Disk { radius: r }
+            }
+            ast::BoundDecl::Polygon { vertices, .. } => {
+                let mut vs = Vec::new();
+                for v in vertices {
+                    vs.push(self.point(v)?);
+                }
+                if vs.len() < 3 {
+                    let d = Diagnostic::error(format!(
+                        "a polygon needs at least 3 vertices, got {}",
+                        vs.len()
+                    ))
+                    .at(span.clone())
+                    .with_label("too few vertices");
+                    return self.error(d);
+                }
+                if let Err(msg) = convex_around_origin(&vs) {
+                    let d = Diagnostic::error(format!("the velocity polygon {msg}"))
+                        .at(span.clone())
+                        .with_label("expected a convex polygon with the origin inside")
+                        .with_hint("list the vertices in order around the origin");
+                    return self.error(d);
+                }
+                BoundSpec::Polygon { vertices: vs }
+            }
+        };
+        self.design.bound = Some((spec, span));
+        Ok(())
+    }
+
+    pub(super) fn controller(&mut self, c: &ast::ControllerDecl) -> Res<()> {
+        let spec = match &c.body {
+            ast::ControllerBody::Auto { args, span } => {
+                let mut speed = None;
+                let mut margin = None;
+                for (k, v) in args {
+                    let slot = match k.name.as_str() {
+                        "speed" => &mut speed,
+                        "margin" => &mut margin,
+                        _ => {
+                            let d = Diagnostic::error(format!(
+                                "unknown argument `{}` of `auto`",
+                                k.name
+                            ))
+                            .at(k.span.clone())
+                            .with_label("expected `speed` or `margin`");
+                            return self.error(d);
+                        }
+                    };
+                    if slot.is_some() {
+                        let d = Diagnostic::error(format!("argument `{}` is given twice", k.name))
+                            .at(k.span.clone())
+                            .with_label("second value");
+                        return self.error(d);
+                    }
+                    *slot = Some(v.clone());
+                }
+                let Some(speed) = speed else {
+                    let d = Diagnostic::error("`auto` needs a speed")
+                        .at(span.clone())
+                        .with_label("no `speed = ...` given")
+                        .with_hint("write `auto(speed = 1, margin = 0.05)`");
+                    return self.error(d);
+                };
+                let s = self.real(&speed)?;
+                let m = match margin {
+                    Some(m) => self.real(&m)?,
+                    None => 0.05,
+                };
+                if s <= 0.0 || m < 0.0 {
+                    let d = Diagnostic::error(
+                        "`auto` needs a positive speed and a non-negative margin",
+                    )
+                    .at(span.clone())
+                    .with_label(format!(
+                        "speed {}, margin {}",
+                        fmt_num(s),
+                        fmt_num(m)
+                    ));
+                    return self.error(d);
+                }
+                ControllerSpec::Auto {
+                    speed: s,
+                    margin: m,
+                }
+            }
+            ast::ControllerBody::Explicit { vertices, span } => {
+                let mut slots: [Option<(VertexExpr, Span)>; 4] = [None, None, None, None];
+                for v in vertices {
+                    let k = match v.vertex.name.as_str() {
+                        "v0" => 0,
+                        "v1" => 1,
+                        "v2" => 2,
+                        "v3" => 3,
+                        other => {
+                            let d = Diagnostic::error(format!("`{other}` is not a vertex"))
+                                .at(v.vertex.span.clone())
+                                .with_label("expected v0, v1, v2 or v3")
+                                .with_hint("v0 = (r_i, θ_j), v1 = (r_i+1, θ_j), v2 = (r_i, θ_j+1), v3 = (r_i+1, θ_j+1)");
+                            return self.error(d);
+                        }
+                    };
+                    if let Some((_, first)) = &slots[k] {
+                        let d =
+                            Diagnostic::error(format!("vertex `{}` is given twice", v.vertex.name))
+                                .at(v.vertex.span.clone())
+                                .with_label("second value")
+                                .with_secondary(first.clone(), "first value");
+                        return self.error(d);
+                    }
+                    let (polar, a, b) = match &v.value {
+                        Point::Polar(a, b, _) => (true, a, b),
+                        Point::Cartesian(a, b, _) => (false, a, b),
+                    };
+                    let ca = compile_real(a, &self.consts, &REGION_VARS);
+                    let ca = self.lift(ca)?;
+                    let cb = compile_real(b, &self.consts, &REGION_VARS);
+                    let cb = self.lift(cb)?;
+                    slots[k] = Some((
+                        VertexExpr {
+                            polar,
+                            a: ca,
+                            b: cb,
+                        },
+                        v.vertex.span.clone(),
+                    ));
+                }
+                let given = slots.iter().filter(|s| s.is_some()).count();
+                if given != 4 {
+                    let missing: Vec<String> = (0..4)
+                        .filter(|k| slots[*k].is_none())
+                        .map(|k| format!("v{k}"))
+                        .collect();
+                    let d = Diagnostic::error(format!(
+                        "a vertex controller needs 4 vertex values, but {given} {} given",
+                        if given == 1 { "was" } else { "were" }
+                    ))
+                    .at(span.clone())
+                    .with_label(format!("missing {}", missing.join(", ")))
+                    .with_hint(
+                        "give u(v0), u(v1), u(v2) and u(v3), e.g. `v0 = 1 @ theta_j + pi/4;`",
+                    );
+                    return self.error(d);
+                }
+                let [a, b, cc, d] = slots.map(|s| s.map(|(v, _)| v).expect("all four given"));
+                ControllerSpec::Explicit(Arc::new([a, b, cc, d]))
+            }
+        };
+        for l in &c.labels {
+            if !l.indices.is_empty() || !LABELS.contains(&l.base.name.as_str()) {
+                let d = Diagnostic::error(format!(
+                    "`{}` is not a controller label",
+                    self.file.text[l.span.start..l.span.end].trim()
+                ))
+                .at(l.span.clone())
+                .with_label("expected a controller label")
+                .with_hint(format!("labels: {}", LABELS.join(", ")));
+                return self.error(d);
+            }
+            if let Some((_, first)) = self.design.controllers.get(&l.base.name) {
+                let d =
+                    Diagnostic::error(format!("controller `{}` is declared twice", l.base.name))
+                        .at(l.span.clone())
+                        .with_label("second declaration")
+                        .with_secondary(first.clone(), "first declared here");
+                return self.error(d);
+            }
+            self.design
+                .controllers
+                .insert(l.base.name.clone(), (spec.clone(), l.span.clone()));
+        }
+        Ok(())
+    }
+
+    /// The design as far as it is declared, or an error at `span` saying
+    /// what is missing.
+    pub(super) fn design_for(&mut self, span: &Span) -> Res<Option<DesignSpec>> {
+        let Some(spec) = self.design.spec() else {
+            let d = Diagnostic::error("this needs a partition, but none is declared before it")
+                .at(span.clone())
+                .with_label("no partition yet")
+                .with_hint(
+                    "declare `partition P { horizon = 20; rings = 4; sectors = 12; }` first",
+                );
+            return self.error(d);
+        };
+        if spec.bound.is_none() {
+            let d =
+                Diagnostic::error("this needs a velocity bound, but none is declared before it")
+                    .at(span.clone())
+                    .with_label("no velocity bound yet")
+                    .with_hint("declare `bound |u| < 1.5;` first");
+            return self.error(d);
+        }
+        Ok(Some(spec))
+    }
+
+    pub(super) fn derive(
+        &mut self,
+        partition: &ast::Ident,
+        leader: Option<&ast::Ident>,
+        span: &Span,
+    ) -> Res<Automaton> {
+        match &self.design.partition {
+            Some((name, ..)) if *name == partition.name => {}
+            Some((name, _, _, first)) => {
+                let d = Diagnostic::error(format!("undeclared partition `{}`", partition.name))
+                    .at(partition.span.clone())
+                    .with_label("not the declared partition")
+                    .with_secondary(first.clone(), format!("the partition is called `{name}`"));
+                return self.error(d);
+            }
+            None => {
+                let d = Diagnostic::error(format!("undeclared partition `{}`", partition.name))
+                    .at(partition.span.clone())
+                    .with_label("no partition is declared before this point")
+                    .with_hint(
+                        "declare `partition P { horizon = 20; rings = 4; sectors = 12; }` first",
+                    );
+                return self.error(d);
+            }
+        }
+        let Some(design) = self.design_for(span)? else {
+            return Err(super::Reported);
+        };
+        let region = match leader {
+            None => None,
+            Some(l) => match self.leaders.get(&l.name) {
+                Some(s) => Some(s.region),
+                None => {
+                    let d = Diagnostic::error(format!("undeclared leader `{}`", l.name))
+                        .at(l.span.clone())
+                        .with_label("no leader of this name is declared before this point")
+                        .with_hint("declare it with `leader L = R[i,j];`");
+                    return self.error(d);
+                }
+            },
+        };
+        let r = hybrid_bridge::derive_plant(&design, region);
+        self.lift(r.map_err(|d| {
+            if d.span.is_none() {
+                d.at(span.clone())
+            } else {
+                d
+            }
+        }))
+    }
+
+    /// Checks that (i, j) is a region of the declared partition.
+    fn region(&mut self, i: i64, j: i64, span: &Span) -> Res<(usize, usize)> {
+        let Some((_, radii, angles, _)) = &self.design.partition else {
+            let d = Diagnostic::error("a region needs a partition, but none is declared before it")
+                .at(span.clone())
+                .with_label("no partition yet");
+            return self.error(d);
+        };
+        let (rings, sectors) = (radii.len() as i64 - 1, angles.len() as i64 - 1);
+        if !(1..=rings).contains(&i) || !(1..=sectors).contains(&j) {
+            let d = Diagnostic::error(format!("region R[{i},{j}] is outside the partition"))
+                .at(span.clone())
+                .with_label(format!("rings run 1..{rings} and sectors 1..{sectors}"));
+            return self.error(d);
+        }
+        Ok((i as usize, j as usize))
+    }
+
+    pub(super) fn leader(&mut self, l: &ast::LeaderDecl) -> Res<()> {
+        let region = match &l.position {
+            ast::LeaderPos::Region(n) => {
+                if n.base.name != "R" || n.indices.len() != 2 {
+                    let d = Diagnostic::error("a leader sits in a region `R[i,j]` or at a point")
+                        .at(n.span.clone())
+                        .with_label("expected `R[i,j]`, `(x, y)` or `distance @ angle`");
+                    return self.error(d);
+                }
+                let env = expr::Env::new(&self.consts);
+                let i = expr::eval_int(&n.indices[0], &env);
+                let j = expr::eval_int(&n.indices[1], &env);
+                let (i, j) = (self.lift(i)?, self.lift(j)?);
+                self.region(i, j, &n.span)?
+            }
+            ast::LeaderPos::Point(p) => {
+                let xy = self.point(p)?;
+                self.locate(xy, p.span())?
+            }
+        };
+        self.leaders.insert(
+            l.name.name.clone(),
+            LeaderSpec {
+                name: l.name.name.clone(),
+                region,
+            },
+        );
+        Ok(())
+    }
+
+    fn locate(&mut self, xy: [f64; 2], span: &Span) -> Res<(usize, usize)> {
+        let Some(spec) = self.design.spec() else {
+            let d = Diagnostic::error("a point needs a partition, but none is declared before it")
+                .at(span.clone())
+                .with_label("no partition yet");
+            return self.error(d);
+        };
+        match spec.locate(xy) {
+            Some(r) => Ok(r),
+            None => {
+                let d = Diagnostic::error(format!(
+                    "the point ({}, {}) is outside the control horizon",
+                    fmt_num(xy[0]),
+                    fmt_num(xy[1])
+                ))
+                .at(span.clone())
+                .with_label(format!(
+                    "expected a distance below {} from the origin",
+                    fmt_num(*spec.radii.last().unwrap_or(&0.0))
+                ));
+                self.error(d)
+            }
+        }
+    }
+
+    pub(super) fn scenario(&mut self, s: &ast::ScenarioDecl) -> Res<()> {
+        let mut start = None;
+        let mut leader = None;
+        let mut duration = None;
+        let mut dt = 0.01;
+        let mut seen: HashMap<&str, Span> = HashMap::new();
+        for f in &s.fields {
+            if let Some(first) = seen.get(f.key.name.as_str()) {
+                let d = Diagnostic::error(format!("field `{}` is given twice", f.key.name))
+                    .at(f.key.span.clone())
+                    .with_label("second value")
+                    .with_secondary(first.clone(), "first value");
+                return self.error(d);
+            }
+            seen.insert(&f.key.name, f.key.span.clone());
+            match (f.key.name.as_str(), &f.value) {
+                ("start", ast::ScenarioValue::Point(p)) => {
+                    let xy = self.point(p)?;
+                    self.locate(xy, p.span())?;
+                    start = Some(xy);
+                }
+                ("leader", ast::ScenarioValue::NoLeader(_)) => leader = None,
+                ("leader", ast::ScenarioValue::Expr(e)) => {
+                    let ast::ExprKind::Var(name) = &e.kind else {
+                        let d = Diagnostic::error("expected a leader name or `none`")
+                            .at(e.span.clone())
+                            .with_label("not a leader");
+                        return self.error(d);
+                    };
+                    match self.leaders.get(name) {
+                        Some(l) => leader = Some(l.region),
+                        None => {
+                            let d = Diagnostic::error(format!("undeclared leader `{name}`"))
+                                .at(e.span.clone())
+                                .with_label("no leader of this name is declared before this point")
+                                .with_hint("declare it with `leader L = R[i,j];`");
+                            return self.error(d);
+                        }
+                    }
+                }
+                ("duration", ast::ScenarioValue::Expr(e)) | ("dt", ast::ScenarioValue::Expr(e)) => {
+                    let v = self.real(e)?;
+                    if v <= 0.0 || (f.key.name == "duration" && v > 1e6) {
+                        let d = Diagnostic::error(format!(
+                            "`{}` must be positive (and at most 1e6 s)",
+                            f.key.name
+                        ))
+                        .at(e.span.clone())
+                        .with_label("expected a positive time in seconds");
+                        return self.error(d);
+                    }
+                    if f.key.name == "duration" {
+                        duration = Some(v);
+                    } else {
+                        dt = v;
+                    }
+                }
+                (key @ ("start" | "leader" | "duration" | "dt"), _) => {
+                    let expected = match key {
+                        "start" => "a point `(x, y)` or `distance @ angle`",
+                        "leader" => "a leader name or `none`",
+                        _ => "a time in seconds",
+                    };
+                    let d = Diagnostic::error(format!("wrong kind of value for `{key}`"))
+                        .at(f.span.clone())
+                        .with_label(format!("expected {expected}"));
+                    return self.error(d);
+                }
+                (other, _) => {
+                    let d = Diagnostic::error(format!("unknown scenario field `{other}`"))
+                        .at(f.key.span.clone())
+                        .with_label("not a scenario field")
+                        .with_hint("fields: start, leader, duration, dt");
+                    return self.error(d);
+                }
+            }
+        }
+        let missing = |what: &str| {
+            Diagnostic::error(format!("scenario `{}` has no {what}", s.name.name))
+                .at(s.name.span.clone())
+                .with_label(format!("no `{what} = ...;` given"))
+        };
+        let Some(start) = start else {
+            return self.error(missing("start"));
+        };
+        let Some(duration) = duration else {
+            return self.error(missing("duration"));
+        };
+        self.scenarios.push(ScenarioSpec {
+            name: s.name.name.clone(),
+            start,
+            leader,
+            duration,
+            dt,
+        });
+        Ok(())
+    }
+}
+
+/// Formats a number without a trailing `.0` for whole values.
+pub(crate) fn fmt_num(v: f64) -> String {
+    if v.fract() == 0.0 && v.abs() < 1e15 {
+        format!("{}", v as i64)
+    } else {
+        format!("{v:.6}")
+            .trim_end_matches('0')
+            .trim_end_matches('.')
+            .to_string()
+    }
+}
+
+/// Ok when the vertices, in order, form a convex polygon with the origin
+/// strictly inside; otherwise what is wrong.
+fn convex_around_origin(vs: &[[f64; 2]]) -> Result<(), String> {
+    let n = vs.len();
+    let mut sign = 0.0f64;
+    for k in 0..n {
+        let (a, b, c) = (vs[k], vs[(k + 1) % n], vs[(k + 2) % n]);
+        let turn = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]);
+        // The origin must be strictly on the inner side of every edge.
+        let side = (b[0] - a[0]) * (0.0 - a[1]) - (b[1] - a[1]) * (0.0 - a[0]);
+        if turn.abs() < 1e-12 {
+            return Err("has three vertices on a line".into());
+        }
+        if sign == 0.0 {
+            sign = turn.signum();
+        }
+        if turn.signum() != sign {
+            return Err("is not convex".into());
+        }
+        if side * sign <= 0.0 {
+            return Err("does not contain the origin strictly inside".into());
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,535 @@
+//! AST → checked model: names resolved, families expanded, index and real
+//! expressions evaluated, explicit automata built with
+//! [`AutomatonBuilder`], compositions and `supcon` evaluated with the DES
+//! API, and every `check` decided.
+//!
+//! Elaboration runs the statements in source order (a name must be declared
+//! before it is used) and keeps going after an error where it can, so one
+//! run reports every independent mistake. An automaton that failed to
+//! elaborate is remembered as failed, and later uses of it stay silent
+//! instead of cascading into follow-on errors.
+//!
+//! The partition, velocity bound, vertex controllers, derived plant and
+//! leader checks go through [`hybrid_bridge`], the one place that talks to
+//! the hybrid layer.
+
+// Diagnostics are large, but they are the cold path: a file with errors
+// stops being elaborated, so boxing them would buy nothing measurable.
+#![allow(clippy::result_large_err)]
+
+mod automata;
+mod checks;
+mod design;
+pub mod expr;
+pub mod hybrid_bridge;
+
+use crate::des::Automaton;
+use crate::diagnostics::{Diagnostic, SourceFile, Span};
+use crate::syntax::ast::{self, AutomatonKind, Statement};
+use expr::ConstValue;
+use serde::Serialize;
+use std::collections::{BTreeMap, HashMap, HashSet};
+use std::sync::Arc;
+
+/// An automaton of the model, with its declared role.
+#[derive(Clone, Debug)]
+pub struct ModelAutomaton {
+    pub name: String,
+    pub kind: AutomatonKind,
+    pub automaton: Automaton,
+    /// How it was obtained, e.g. `explicit`, `supcon(FACT, SPEC)`.
+    pub origin: String,
+    pub span: Span,
+}
+
+/// The outcome of one `check` statement.
+#[derive(Clone, Debug, Serialize)]
+pub struct CheckOutcome {
+    /// The check as written, e.g. `controllable(H, G)`.
+    pub name: String,
+    pub passed: bool,
+    /// When it failed: the offending string (events separated by spaces, `ε`
+    /// for the empty string) and what goes wrong after it.
+    pub counterexample: Option<String>,
+    /// One sentence explaining the verdict.
+    pub detail: String,
+    pub line: usize,
+}
+
+/// A simulation scenario with every value evaluated.
+#[derive(Clone, Debug, Serialize)]
+pub struct ScenarioSpec {
+    pub name: String,
+    /// Start point in the relative frame, Cartesian (m).
+    pub start: [f64; 2],
+    /// The leader's region (1-based ring, sector), if any.
+    pub leader: Option<(usize, usize)>,
+    pub duration: f64,
+    /// Integration step (s).
+    pub dt: f64,
+}
+
+/// A declared leader and the region it sits in.
+#[derive(Clone, Debug, Serialize)]
+pub struct LeaderSpec {
+    pub name: String,
+    pub region: (usize, usize),
+}
+
+/// The checked model of a `.sct` file.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// From `system NAME;`, or the file stem.
+    pub name: String,
+    pub automata: Vec<ModelAutomaton>,
+    pub checks: Vec<CheckOutcome>,
+    pub scenarios: Vec<ScenarioSpec>,
+    pub leaders: Vec<LeaderSpec>,
+    pub design: Option<hybrid_bridge::DesignSpec>,
+    /// Remarks worth showing the user that are not errors (an empty supcon).
+    pub notes: Vec<String>,
+}
+
+impl Model {
+    pub fn automaton(&self, name: &str) -> Option<&ModelAutomaton> {
+        self.automata.iter().find(|a| a.name == name)
+    }
+}
+
+/// Elaborates a parsed file. All errors found are returned together.
+pub fn elaborate(file: &Arc<SourceFile>, ast: &ast::File) -> Result<Model, Vec<Diagnostic>> {
+    let mut el = Elaborator::new(file);
+    for st in &ast.statements {
+        // An error inside one statement has already been recorded; carry on
+        // with the next one so independent mistakes are reported together.
+        let _ = el.statement(st);
+    }
+    if !el.diags.is_empty() {
+        return Err(el.diags);
+    }
+    let name = el
+        .system_name
+        .clone()
+        .unwrap_or_else(|| file_stem(&file.name));
+    Ok(Model {
+        name,
+        automata: el.automata,
+        checks: el.checks,
+        scenarios: el.scenarios,
+        leaders: el.leaders.into_values().collect(),
+        design: el.design.finish(),
+        notes: el.notes,
+    })
+}
+
+fn file_stem(name: &str) -> String {
+    let base = name.rsplit(['/', '\\']).next().unwrap_or(name);
+    base.strip_suffix(".sct").unwrap_or(base).to_string()
+}
+
+/// Marks a failure whose diagnostic was already recorded.
+pub(crate) struct Reported;
+pub(crate) type Res<T> = Result<T, Reported>;
+
+/// What a top-level name refers to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum SymbolKind {
+    System,
+    Const,
+    Partition,
+    Automaton,
+    Leader,
+    Scenario,
+}
+
+impl SymbolKind {
+    fn describe(self) -> &'static str {
+        match self {
+            SymbolKind::System => "the system",
+            SymbolKind::Const => "a constant",
+            SymbolKind::Partition => "a partition",
+            SymbolKind::Automaton => "an automaton",
+            SymbolKind::Leader => "a leader",
+            SymbolKind::Scenario => "a scenario",
+        }
+    }
+}
+
+/// A declared event.
+#[derive(Clone, Debug)]
+pub(crate) struct EventInfo {
+    pub controllable: bool,
+    pub span: Span,
+}
+
+pub(crate) struct Elaborator {
+    pub file: Arc<SourceFile>,
+    pub diags: Vec<Diagnostic>,
+    pub system_name: Option<String>,
+    pub symbols: HashMap<String, (SymbolKind, Span)>,
+    pub consts: HashMap<String, ConstValue>,
+    /// Declared events by name, and the index tuples of each indexed family.
+    pub events: BTreeMap<String, EventInfo>,
+    pub families: HashMap<String, Vec<Vec<i64>>>,
+    pub automata: Vec<ModelAutomaton>,
+    /// Automata whose declaration failed; uses of them stay silent.
+    pub failed: HashSet<String>,
+    /// Where each automaton first used each event, for "spec event not in plant".
+    pub event_uses: HashMap<String, HashMap<String, Span>>,
+    pub checks: Vec<CheckOutcome>,
+    pub scenarios: Vec<ScenarioSpec>,
+    pub leaders: BTreeMap<String, LeaderSpec>,
+    pub design: hybrid_bridge::DesignBuilder,
+    pub notes: Vec<String>,
+}
+
+impl Elaborator {
+    fn new(file: &Arc<SourceFile>) -> Self {
+        Elaborator {
+            file: file.clone(),
+            diags: Vec::new(),
+            system_name: None,
+            symbols: HashMap::new(),
+            consts: HashMap::new(),
+            events: BTreeMap::new(),
+            families: HashMap::new(),
+            automata: Vec::new(),
+            failed: HashSet::new(),
+            event_uses: HashMap::new(),
+            checks: Vec::new(),
+            scenarios: Vec::new(),
+            leaders: BTreeMap::new(),
+            design: hybrid_bridge::DesignBuilder::default(),
+            notes: Vec::new(),
+        }
+    }
+
+    /// Records `d` and returns the marker for "already reported".
+    pub fn error<T>(&mut self, d: Diagnostic) -> Res<T> {
+        self.diags.push(d);
+        Err(Reported)
+    }
+
+    /// Wraps a diagnostic-returning computation.
+    pub fn lift<T>(&mut self, r: Result<T, Diagnostic>) -> Res<T> {
+        r.or_else(|d| self.error(d))
+    }
+
+    /// Declares a top-level name; a second declaration is an error that
+    /// points back at the first.
+    pub fn declare(&mut self, name: &ast::Ident, kind: SymbolKind) -> Res<()> {
+        if let Some((k, first)) = self.symbols.get(&name.name) {
+            let d = Diagnostic::error(format!("`{}` is declared twice", name.name))
+                .at(name.span.clone())
+                .with_label(format!(
+                    "`{}` was already declared as {}",
+                    name.name,
+                    k.describe()
+                ))
+                .with_secondary(first.clone(), "first declared here")
+                .with_hint("give each declaration its own name");
+            return self.error(d);
+        }
+        self.symbols
+            .insert(name.name.clone(), (kind, name.span.clone()));
+        Ok(())
+    }
+
+    /// Looks up an automaton declared earlier.
+    pub fn lookup_automaton(&mut self, name: &ast::Ident) -> Res<Automaton> {
+        if let Some(a) = self.automata.iter().find(|a| a.name == name.name) {
+            return Ok(a.automaton.clone());
+        }
+        if self.failed.contains(&name.name) {
+            return Err(Reported);
+        }
+        let d = match self.symbols.get(&name.name) {
+            Some((k, first)) => Diagnostic::error(format!(
+                "`{}` is {}, not an automaton",
+                name.name,
+                k.describe()
+            ))
+            .at(name.span.clone())
+            .with_label("expected an automaton")
+            .with_secondary(first.clone(), "declared here"),
+            None => {
+                let mut d = Diagnostic::error(format!("undeclared automaton `{}`", name.name))
+                    .at(name.span.clone())
+                    .with_label("no automaton of this name is declared before this point");
+                let known: Vec<&str> = self.automata.iter().map(|a| a.name.as_str()).collect();
+                if let Some(s) = closest(&name.name, &known) {
+                    d = d.with_hint(format!("did you mean `{s}`?"));
+                } else if !known.is_empty() {
+                    d = d.with_hint(format!("automata declared so far: {}", known.join(", ")));
+                } else {
+                    d = d.with_hint("declare automata before the statements that use them");
+                }
+                d
+            }
+        };
+        self.error(d)
+    }
+
+    fn statement(&mut self, st: &Statement) -> Res<()> {
+        match st {
+            Statement::System(name) => {
+                let earlier = self
+                    .symbols
+                    .values()
+                    .find(|(k, _)| *k == SymbolKind::System)
+                    .map(|(_, s)| s.clone());
+                if let Some(first) = earlier {
+                    let d = Diagnostic::error("the system is named twice")
+                        .at(name.span.clone())
+                        .with_label("second `system` statement")
+                        .with_secondary(first, "first named here");
+                    return self.error(d);
+                }
+                self.declare(name, SymbolKind::System)?;
+                self.system_name = Some(name.name.clone());
+                Ok(())
+            }
+            Statement::Const { name, value } => {
+                self.declare(name, SymbolKind::Const)?;
+                let integer_literal = is_integer_expr(value);
+                let c = if integer_literal {
+                    let env = expr::Env::new(&self.consts);
+                    let v = expr::eval_int(value, &env);
+                    let v = self.lift(v)?;
+                    ConstValue {
+                        value: v as f64,
+                        integer: true,
+                    }
+                } else {
+                    let v = expr::eval_real(value, &self.consts);
+                    let v = self.lift(v)?;
+                    ConstValue {
+                        value: v,
+                        integer: false,
+                    }
+                };
+                self.consts.insert(name.name.clone(), c);
+                Ok(())
+            }
+            Statement::Events(decl) => self.events_decl(decl),
+            Statement::Automaton(decl) => {
+                self.declare(&decl.name, SymbolKind::Automaton)?;
+                match self.automaton_decl(decl) {
+                    Ok((a, origin)) => {
+                        self.automata.push(ModelAutomaton {
+                            name: decl.name.name.clone(),
+                            kind: decl.kind,
+                            automaton: a.named(decl.name.name.clone()),
+                            origin,
+                            span: decl.name.span.clone(),
+                        });
+                        Ok(())
+                    }
+                    Err(r) => {
+                        self.failed.insert(decl.name.name.clone());
+                        Err(r)
+                    }
+                }
+            }
+            Statement::Check(c) => self.check(c),
+            Statement::Partition(p) => {
+                self.declare(&p.name, SymbolKind::Partition)?;
+                self.partition(p)
+            }
+            Statement::Bound(b) => self.bound(b),
+            Statement::Controller(c) => self.controller(c),
+            Statement::Leader(l) => {
+                self.declare(&l.name, SymbolKind::Leader)?;
+                self.leader(l)
+            }
+            Statement::Simulate(s) => {
+                self.declare(&s.name, SymbolKind::Scenario)?;
+                self.scenario(s)
+            }
+        }
+    }
+
+    /// `controllable a, b;` with optional enclosing `for` loops.
+    fn events_decl(&mut self, decl: &ast::EventDecl) -> Res<()> {
+        let mut expanded: Vec<(String, Vec<i64>, Span)> = Vec::new();
+        let consts = self.consts.clone();
+        let mut env = expr::Env::new(&consts);
+        let loops: Vec<ast::Binding> = decl.loops.iter().flatten().cloned().collect();
+        let mut budget = automata::EXPANSION_LIMIT;
+        let r = automata::for_each_binding(&loops, &mut env, &mut budget, &mut |env| {
+            for n in &decl.names {
+                let (name, idx) = automata::resolve_name(n, env)?;
+                expanded.push((name, idx, n.span.clone()));
+            }
+            Ok(())
+        });
+        self.lift(r)?;
+        for (name, idx, span) in expanded {
+            if let Some(first) = self.events.get(&name) {
+                if first.controllable != decl.controllable {
+                    let d = Diagnostic::error(format!(
+                        "event `{name}` is declared both controllable and uncontrollable"
+                    ))
+                    .at(span)
+                    .with_label(format!(
+                        "declared {} here",
+                        if decl.controllable {
+                            "controllable"
+                        } else {
+                            "uncontrollable"
+                        }
+                    ))
+                    .with_secondary(first.span.clone(), "first declared here");
+                    self.diags.push(d);
+                    continue;
+                }
+                let d = Diagnostic::error(format!("event `{name}` is declared twice"))
+                    .at(span)
+                    .with_label("second declaration")
+                    .with_secondary(first.span.clone(), "first declared here");
+                self.diags.push(d);
+                continue;
+            }
+            if !idx.is_empty() {
+                let base = name.split('[').next().unwrap_or(&name).to_string();
+                self.families.entry(base).or_default().push(idx);
+            }
+            self.events.insert(
+                name,
+                EventInfo {
+                    controllable: decl.controllable,
+                    span,
+                },
+            );
+        }
+        Ok(())
+    }
+
+    /// Declares the events of a derived plant that the user has not declared
+    /// (the plant fixes their names and controllability).
+    pub fn adopt_events(&mut self, a: &Automaton, span: &Span) -> Res<()> {
+        for (_, e) in a.alphabet().iter() {
+            match self.events.get(&e.name) {
+                Some(info) if info.controllable != e.controllable => {
+                    let kind = |c: bool| if c { "controllable" } else { "uncontrollable" };
+                    let d = Diagnostic::error(format!(
+                        "event `{}` is {} in the derived plant but declared {}",
+                        e.name,
+                        kind(e.controllable),
+                        kind(info.controllable)
+                    ))
+                    .at(info.span.clone())
+                    .with_label("declared here")
+                    .with_secondary(span.clone(), "the derived plant")
+                    .with_hint("the derived plant's controller events are controllable; O[i,j] and Ob are not");
+                    return self.error(d);
+                }
+                Some(_) => {}
+                None => {
+                    let mut name = e.name.clone();
+                    if let Some(open) = name.find('[') {
+                        let idx: Option<Vec<i64>> = name[open + 1..name.len() - 1]
+                            .split(',')
+                            .map(|s| s.trim().parse().ok())
+                            .collect();
+                        if let Some(idx) = idx {
+                            self.families
+                                .entry(name[..open].to_string())
+                                .or_default()
+                                .push(idx);
+                        }
+                    }
+                    self.events.insert(
+                        std::mem::take(&mut name),
+                        EventInfo {
+                            controllable: e.controllable,
+                            span: span.clone(),
+                        },
+                    );
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// A diagnostic for an undeclared event, with the family's range when the
+    /// name belongs to a declared family.
+    pub fn undeclared_event(&self, name: &str, span: &Span) -> Diagnostic {
+        let base = name.split('[').next().unwrap_or(name);
+        if let Some(members) = self.families.get(base).filter(|_| name.contains('[')) {
+            let dims = members.iter().map(|m| m.len()).max().unwrap_or(0);
+            let ranges: Vec<String> = (0..dims)
+                .map(|k| {
+                    let vals = members.iter().filter_map(|m| m.get(k).copied());
+                    let lo = vals.clone().min().unwrap_or(0);
+                    let hi = vals.max().unwrap_or(0);
+                    format!("{lo}..{hi}")
+                })
+                .collect();
+            return Diagnostic::error(format!("event `{name}` is out of the range of its family"))
+                .at(span.clone())
+                .with_label(format!(
+                    "`{base}` is declared for indices {}",
+                    ranges.join(", ")
+                ))
+                .with_hint("check the loop ranges and index arithmetic (use `wrap(k, n)` for cyclic indices)");
+        }
+        let known: Vec<&str> = self.events.keys().map(|s| s.as_str()).collect();
+        let mut d = Diagnostic::error(format!("undeclared event `{name}`"))
+            .at(span.clone())
+            .with_label("this event is not declared");
+        d = match closest(name, &known) {
+            Some(s) => d.with_hint(format!(
+                "did you mean `{s}`? Otherwise declare it with `controllable {name};` or `uncontrollable {name};`"
+            )),
+            None => d.with_hint(format!(
+                "declare it with `controllable {name};` or `uncontrollable {name};`"
+            )),
+        };
+        d
+    }
+}
+
+fn is_integer_expr(e: &ast::Expr) -> bool {
+    use ast::ExprKind::*;
+    match &e.kind {
+        Number { integer, unit, .. } => *integer && unit.is_none(),
+        Var(_) => false,
+        Neg(x) => is_integer_expr(x),
+        Binary(op, a, b) => {
+            !matches!(op, ast::BinOp::Div) && is_integer_expr(a) && is_integer_expr(b)
+        }
+        Call(f, args) => f.name == "wrap" && args.iter().all(is_integer_expr),
+    }
+}
+
+/// The known name closest to `name` by edit distance, if it is close enough
+/// to be a likely typo.
+pub(crate) fn closest<'a>(name: &str, known: &[&'a str]) -> Option<&'a str> {
+    let mut best: Option<(usize, &str)> = None;
+    for k in known {
+        let d = edit_distance(name, k);
+        if d <= 2.max(name.len() / 4) && d > 0 && best.is_none_or(|(bd, _)| d < bd) {
+            best = Some((d, k));
+        }
+    }
+    best.map(|(_, k)| k)
+}
+
+fn edit_distance(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
+    let b: Vec<char> = b.chars().collect();
+    if a.len().abs_diff(b.len()) > 3 {
+        return 4;
+    }
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for i in 1..=a.len() {
+        let mut cur = vec![i; b.len() + 1];
+        for j in 1..=b.len() {
+            let sub = prev[j - 1] + usize::from(a[i - 1] != b[j - 1]);
+            cur[j] = sub.min(prev[j] + 1).min(cur[j - 1] + 1);
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
