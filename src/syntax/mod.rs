@@ -231,12 +231,12 @@ fn convert_error(file: &Arc<SourceFile>, e: pest::error::Error<Rule>) -> Diagnos
         }
         if attempts.max_position == start {
             for cs in attempts.call_stacks() {
-                if let Some(r) = cs.deepest.get_rule() {
-                    if !matches!(r, Rule::WHITESPACE | Rule::COMMENT) {
-                        let n = rule_name(*r).to_string();
-                        if !expected.contains(&n) {
-                            expected.push(n);
-                        }
+                if let Some(r) = cs.deepest.get_rule()
+                    && !matches!(r, Rule::WHITESPACE | Rule::COMMENT)
+                {
+                    let n = rule_name(*r).to_string();
+                    if !expected.contains(&n) {
+                        expected.push(n);
                     }
                 }
                 if context.is_none() {
@@ -258,7 +258,8 @@ fn convert_error(file: &Arc<SourceFile>, e: pest::error::Error<Rule>) -> Diagnos
                 // Keywords are already covered by the rule names around them.
                 let word = t.chars().all(|c| c.is_alphanumeric() || c == '_');
                 let s = format!("`{t}`");
-                if !noise && !(word && !expected.is_empty()) && !expected.contains(&s) {
+                let covered = word && !expected.is_empty();
+                if !noise && !covered && !expected.contains(&s) {
                     expected.push(s);
                 }
             }
