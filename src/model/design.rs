@@ -448,7 +448,7 @@ impl Elaborator {
                         "a vertex controller needs 4 vertex values, but {given} {} given",
                         if given == 1 { "was" } else { "were" }
                     ))
-                    .at(span.clone())
+                    .at(c.labels.first().map_or(span.clone(), |l| l.span.clone()))
                     .with_label(format!("missing {}", missing.join(", ")))
                     .with_hint(
                         "give u(v0), u(v1), u(v2) and u(v3), e.g. `v0 = 1 @ theta_j + pi/4;`",

@@ -165,6 +165,7 @@ fn statement(cx: &Ctx, p: Pair<Rule>) -> R<Statement> {
                     d.into_inner().map(|s| aut_stmt(cx, s)).collect::<R<_>>()?,
                 ),
                 Rule::aut_expr => AutomatonDef::Expr(aut_expr(cx, d)?),
+                Rule::quotient => AutomatonDef::Expr(aut_term(cx, d)?),
                 _ => return Err(cx.bug(&d, "an automaton")),
             };
             Statement::Automaton(AutomatonDecl {

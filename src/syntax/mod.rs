@@ -239,7 +239,8 @@ fn convert_error(file: &Arc<SourceFile>, e: pest::error::Error<Rule>) -> Diagnos
                         expected.push(n);
                     }
                 }
-                if context.is_none() {
+                // The whole file is no useful context.
+                if context.is_none() && cs.parent != Some(Rule::file) {
                     context = cs.parent.map(rule_name);
                 }
             }
@@ -265,7 +266,37 @@ fn convert_error(file: &Arc<SourceFile>, e: pest::error::Error<Rule>) -> Diagnos
             }
         }
     }
+    // A keyword where a name belongs fails inside the keyword check, so
+    // pest's position is past the word; say what actually went wrong.
+    let word_at = |at: usize| -> String {
+        file.text[at..]
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect()
+    };
+    let original = match e.location {
+        InputLocation::Pos(p) => p,
+        InputLocation::Span((a, _)) => a,
+    };
+    let word = word_at(original);
+    if !word.is_empty() && is_keyword(&word) && expected.iter().any(|x| x.contains("name")) {
+        return Diagnostic::error(format!(
+            "`{word}` is a keyword and cannot be used as a name"
+        ))
+        .at(Span::new(file, original, original + word.len()))
+        .with_label("expected a name here")
+        .with_hint("choose another name, e.g. by adding a suffix");
+    }
     let found = describe_found(&file.text, start);
+    // An error at the very end has no character to point at; point at the
+    // last one instead so the caret lands on a visible line.
+    let (start, end) = if start >= file.text.len() && !file.text.trim_end().is_empty() {
+        let last = file.text.trim_end().len();
+        let prev = floor_boundary(&file.text, last - 1);
+        (prev, last)
+    } else {
+        (start, end)
+    };
     let message = if expected.is_empty() && !unexpected.is_empty() {
         format!("unexpected {}", join_or(&unexpected))
     } else if expected.is_empty() {
@@ -285,11 +316,29 @@ fn convert_error(file: &Arc<SourceFile>, e: pest::error::Error<Rule>) -> Diagnos
             end.max(start + next_char_len(&file.text, start)),
         ))
         .with_label(label);
+    if expected.iter().any(|x| x == "`*/`") {
+        d = d.with_hint("a `/*` comment is never closed");
+    }
     if unexpected.iter().any(|u| u == "a keyword") {
         d = d
             .with_hint("keywords such as `for`, `in`, `states` or `check` cannot be used as names");
     }
     d
+}
+
+fn floor_boundary(s: &str, mut i: usize) -> usize {
+    while i > 0 && !s.is_char_boundary(i) {
+        i -= 1;
+    }
+    i
+}
+
+/// True when `word` is a reserved word of the grammar.
+fn is_keyword(word: &str) -> bool {
+    SctParser::parse(Rule::keyword, word)
+        .ok()
+        .and_then(|mut p| p.next())
+        .is_some_and(|p| p.as_span().end() == word.len())
 }
 
 fn next_char_len(text: &str, at: usize) -> usize {

@@ -1,0 +1,151 @@
+//! The `sctc` binary: exit codes (0 all checks hold, 1 a check fails, 2 bad
+//! input), JSON output, and all-or-nothing writes of `build`.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn sctc(args: &[&str], cwd: &Path) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_sctc"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run sctc");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A fresh scratch folder for one test.
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sctc-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn check_passes_with_exit_0() {
+    let (code, out, _) = sctc(&["check", "specs/small_factory.sct"], &root());
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("SUPER") && out.contains("4 checks, 4 passed, 0 failed"),
+        "{out}"
+    );
+}
+
+#[test]
+fn failing_check_exits_1_with_counterexample() {
+    let d = scratch("fail");
+    let spec = d.join("fail.sct");
+    std::fs::write(
+        &spec,
+        "controllable a; uncontrollable u;\n\
+         plant G { initial 0; marked 0; 0 -a-> 1; 1 -u-> 0; }\n\
+         spec H { alphabet u; initial 0; marked 0; 0 -a-> 1; }\n\
+         check controllable(H, G);\n",
+    )
+    .unwrap();
+    let (code, out, _) = sctc(&["check", spec.to_str().unwrap()], &d);
+    assert_eq!(code, 1, "{out}");
+    assert!(
+        out.contains("FAIL") && out.contains("counterexample: a then u"),
+        "{out}"
+    );
+    let (code, json, _) = sctc(&["check", spec.to_str().unwrap(), "--format", "json"], &d);
+    assert_eq!(code, 1);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["checks"][0]["passed"], false);
+    assert_eq!(v["checks"][0]["counterexample"], "a then u");
+}
+
+#[test]
+fn bad_input_exits_2_with_rendered_diagnostic() {
+    let (code, out, err) = sctc(&["check", "tests/it/errors/nondeterministic.sct"], &root());
+    assert_eq!(code, 2, "{out}");
+    assert!(
+        err.contains("tests/it/errors/nondeterministic.sct:6:5"),
+        "{err}"
+    );
+    assert!(err.contains("first `a` transition from `0`"), "{err}");
+    let (code, json, _) = sctc(
+        &[
+            "check",
+            "tests/it/errors/nondeterministic.sct",
+            "--format",
+            "json",
+        ],
+        &root(),
+    );
+    assert_eq!(code, 2);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["diagnostics"][0]["line"], 6);
+    let (code, _, err) = sctc(&["check", "no/such/file.sct"], &root());
+    assert_eq!(code, 2);
+    assert!(err.contains("cannot read"), "{err}");
+}
+
+#[test]
+fn build_writes_every_output_to_the_default_folder() {
+    let d = scratch("build");
+    let spec = root().join("specs/transfer_line.sct");
+    let (code, out, err) = sctc(&["build", spec.to_str().unwrap()], &d);
+    assert_eq!(code, 0, "{out}{err}");
+    let dir = d.join("out/transfer_line");
+    for f in ["TLSUP.dot", "TLSUP.svg", "TL.dot", "report.json"] {
+        assert!(dir.join(f).is_file(), "missing {f}");
+    }
+    // No temporary folders are left behind.
+    let leftovers: Vec<_> = std::fs::read_dir(d.join("out"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(leftovers.len(), 1, "{leftovers:?}");
+}
+
+#[test]
+fn failed_build_writes_nothing() {
+    let d = scratch("nothing");
+    let target = d.join("target-dir");
+    let (code, _, _) = sctc(
+        &[
+            "build",
+            root()
+                .join("tests/it/errors/undeclared_event.sct")
+                .to_str()
+                .unwrap(),
+            "-o",
+            target.to_str().unwrap(),
+        ],
+        &d,
+    );
+    assert_eq!(code, 2);
+    assert!(!target.exists());
+    assert_eq!(std::fs::read_dir(&d).unwrap().count(), 0);
+}
+
+#[test]
+fn rebuild_replaces_previous_output() {
+    let d = scratch("rebuild");
+    let target = d.join("o");
+    std::fs::create_dir_all(&target).unwrap();
+    std::fs::write(target.join("stale.dot"), "old").unwrap();
+    let spec = root().join("specs/small_factory.sct");
+    let (code, _, _) = sctc(
+        &[
+            "build",
+            spec.to_str().unwrap(),
+            "-o",
+            target.to_str().unwrap(),
+        ],
+        &d,
+    );
+    assert_eq!(code, 0);
+    assert!(!target.join("stale.dot").exists());
+    assert!(target.join("SUPER.dot").exists());
+}

@@ -1,0 +1,97 @@
+//! Snapshot tests of the language pipeline. Every spec file in `specs/`
+//! goes through parse, model, DOT and report, and every bad input in
+//! `tests/it/errors/` is rendered as the user would see it (no colour).
+//! Each snapshot records its input file in the description, so it reads on
+//! its own.
+
+use sctc::diagnostics::SourceFile;
+use sctc::driver;
+use sctc::emit::dot;
+use std::path::Path;
+use std::sync::Arc;
+
+/// Reads a corpus file under a stable, machine-independent name.
+fn load(path: &Path) -> Arc<SourceFile> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let name = path
+        .strip_prefix(env!("CARGO_MANIFEST_DIR"))
+        .unwrap_or(path)
+        .display()
+        .to_string();
+    SourceFile::new(name, text)
+}
+
+#[test]
+fn spec_models() {
+    insta::glob!("../../specs", "*.sct", |path| {
+        let file = load(path);
+        let model = driver::elaborate(&file)
+            .unwrap_or_else(|ds| panic!("{}", ds.iter().map(|d| d.render()).collect::<String>()));
+        insta::with_settings!({ description => file.text.clone(), omit_expression => true }, {
+            insta::assert_snapshot!("model", driver::model_text(&model));
+        });
+    });
+}
+
+#[test]
+fn spec_dot() {
+    insta::glob!("../../specs", "*.sct", |path| {
+        let file = load(path);
+        let model = driver::elaborate(&file).unwrap();
+        let mut out = String::new();
+        for m in &model.automata {
+            out.push_str(&dot::to_dot(&m.automaton));
+        }
+        insta::with_settings!({ description => file.name.clone(), omit_expression => true }, {
+            insta::assert_snapshot!("dot", out);
+        });
+    });
+}
+
+#[test]
+fn spec_reports() {
+    insta::glob!("../../specs", "*.sct", |path| {
+        let file = load(path);
+        let report = driver::check(&file).unwrap();
+        insta::with_settings!({ description => file.name.clone(), omit_expression => true }, {
+            insta::assert_snapshot!("report", report.to_json());
+        });
+    });
+}
+
+#[test]
+fn error_messages() {
+    insta::glob!("errors/*.sct", |path| {
+        let file = load(path);
+        let rendered = match driver::check(&file) {
+            Ok(_) => panic!("{} should be rejected", file.name),
+            Err(ds) => ds.iter().map(|d| d.render()).collect::<Vec<_>>().join("\n"),
+        };
+        insta::with_settings!({ description => file.text.clone(), omit_expression => true }, {
+            insta::assert_snapshot!(rendered);
+        });
+    });
+}
+
+#[test]
+fn build_outputs_every_file_in_memory() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/small_factory.sct");
+    let out = driver::build(&load(&path), &driver::BuildOptions { svg: true }).unwrap();
+    let names: Vec<&str> = out.files.keys().map(String::as_str).collect();
+    for a in ["MACH1", "MACH2", "BUF", "BR", "FACT", "SPEC", "SUPER"] {
+        assert!(names.contains(&format!("{a}.dot").as_str()), "{names:?}");
+        let svg = String::from_utf8(out.files[&format!("{a}.svg")].clone()).unwrap();
+        assert!(svg.contains("<svg"), "{a}.svg is not an SVG");
+    }
+    let report: serde_json::Value = serde_json::from_slice(&out.files["report.json"]).unwrap();
+    let sup = report["automata"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|a| a["name"] == "SUPER")
+        .unwrap();
+    assert_eq!(
+        (sup["states"].as_u64(), sup["transitions"].as_u64()),
+        (Some(12), Some(24))
+    );
+}
