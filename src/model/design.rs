@@ -578,7 +578,7 @@ impl Elaborator {
     }
 
     pub(super) fn leader(&mut self, l: &ast::LeaderDecl) -> Res<()> {
-        let region = match &l.position {
+        let (region, point) = match &l.position {
             ast::LeaderPos::Region(n) => {
                 if n.base.name != "R" || n.indices.len() != 2 {
                     let d = Diagnostic::error("a leader sits in a region `R[i,j]` or at a point")
@@ -590,11 +590,12 @@ impl Elaborator {
                 let i = expr::eval_int(&n.indices[0], &env);
                 let j = expr::eval_int(&n.indices[1], &env);
                 let (i, j) = (self.lift(i)?, self.lift(j)?);
-                self.region(i, j, &n.span)?
+                let region = self.region(i, j, &n.span)?;
+                (region, self.region_centre(region))
             }
             ast::LeaderPos::Point(p) => {
                 let xy = self.point(p)?;
-                self.locate(xy, p.span())?
+                (self.locate(xy, p.span())?, xy)
             }
         };
         self.leaders.insert(
@@ -602,9 +603,20 @@ impl Elaborator {
             LeaderSpec {
                 name: l.name.name.clone(),
                 region,
+                point,
             },
         );
         Ok(())
+    }
+
+    /// The centre of region (i, j) in polar coordinates, as a Cartesian point.
+    fn region_centre(&self, (i, j): (usize, usize)) -> [f64; 2] {
+        let Some((_, radii, angles, _)) = &self.design.partition else {
+            return [0.0, 0.0];
+        };
+        let r = (radii[i - 1] + radii[i]) / 2.0;
+        let t = (angles[j - 1] + angles[j]) / 2.0;
+        [r * t.cos(), r * t.sin()]
     }
 
     fn locate(&mut self, xy: [f64; 2], span: &Span) -> Res<(usize, usize)> {
@@ -636,7 +648,7 @@ impl Elaborator {
         let mut start = None;
         let mut leader = None;
         let mut duration = None;
-        let mut dt = 0.01;
+        let mut supervisor = None;
         let mut seen: HashMap<&str, Span> = HashMap::new();
         for f in &s.fields {
             if let Some(first) = seen.get(f.key.name.as_str()) {
@@ -662,7 +674,7 @@ impl Elaborator {
                         return self.error(d);
                     };
                     match self.leaders.get(name) {
-                        Some(l) => leader = Some(l.region),
+                        Some(l) => leader = Some((l.region, l.point)),
                         None => {
                             let d = Diagnostic::error(format!("undeclared leader `{name}`"))
                                 .at(e.span.clone())
@@ -672,27 +684,36 @@ impl Elaborator {
                         }
                     }
                 }
-                ("duration", ast::ScenarioValue::Expr(e)) | ("dt", ast::ScenarioValue::Expr(e)) => {
+                ("supervisor", ast::ScenarioValue::Expr(e)) => {
+                    let ast::ExprKind::Var(name) = &e.kind else {
+                        let d = Diagnostic::error("expected the name of a supervisor")
+                            .at(e.span.clone())
+                            .with_label("not an automaton name");
+                        return self.error(d);
+                    };
+                    let id = ast::Ident {
+                        name: name.clone(),
+                        span: e.span.clone(),
+                    };
+                    self.lookup_automaton(&id)?;
+                    supervisor = Some(name.clone());
+                }
+                ("duration", ast::ScenarioValue::Expr(e)) => {
                     let v = self.real(e)?;
-                    if v <= 0.0 || (f.key.name == "duration" && v > 1e6) {
-                        let d = Diagnostic::error(format!(
-                            "`{}` must be positive (and at most 1e6 s)",
-                            f.key.name
-                        ))
-                        .at(e.span.clone())
-                        .with_label("expected a positive time in seconds");
+                    if v <= 0.0 || v > 1e5 {
+                        let d =
+                            Diagnostic::error("`duration` must be positive (and at most 1e5 s)")
+                                .at(e.span.clone())
+                                .with_label("expected a positive time in seconds");
                         return self.error(d);
                     }
-                    if f.key.name == "duration" {
-                        duration = Some(v);
-                    } else {
-                        dt = v;
-                    }
+                    duration = Some(v);
                 }
-                (key @ ("start" | "leader" | "duration" | "dt"), _) => {
+                (key @ ("start" | "leader" | "duration" | "supervisor"), _) => {
                     let expected = match key {
                         "start" => "a point `(x, y)` or `distance @ angle`",
                         "leader" => "a leader name or `none`",
+                        "supervisor" => "the name of a supervisor",
                         _ => "a time in seconds",
                     };
                     let d = Diagnostic::error(format!("wrong kind of value for `{key}`"))
@@ -704,7 +725,7 @@ impl Elaborator {
                     let d = Diagnostic::error(format!("unknown scenario field `{other}`"))
                         .at(f.key.span.clone())
                         .with_label("not a scenario field")
-                        .with_hint("fields: start, leader, duration, dt");
+                        .with_hint("fields: supervisor, start, leader, duration");
                     return self.error(d);
                 }
             }
@@ -720,12 +741,15 @@ impl Elaborator {
         let Some(duration) = duration else {
             return self.error(missing("duration"));
         };
+        let Some(supervisor) = supervisor else {
+            return self.error(missing("supervisor"));
+        };
         self.scenarios.push(ScenarioSpec {
             name: s.name.name.clone(),
             start,
             leader,
             duration,
-            dt,
+            supervisor,
         });
         Ok(())
     }

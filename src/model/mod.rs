@@ -62,11 +62,11 @@ pub struct ScenarioSpec {
     pub name: String,
     /// Start point in the relative frame, Cartesian (m).
     pub start: [f64; 2],
-    /// The leader's region (1-based ring, sector), if any.
-    pub leader: Option<(usize, usize)>,
+    /// The leader's region (1-based ring, sector) and position, if any.
+    pub leader: Option<((usize, usize), [f64; 2])>,
     pub duration: f64,
-    /// Integration step (s).
-    pub dt: f64,
+    /// The supervisor that drives the simulation.
+    pub supervisor: String,
 }
 
 /// A declared leader and the region it sits in.
@@ -74,6 +74,9 @@ pub struct ScenarioSpec {
 pub struct LeaderSpec {
     pub name: String,
     pub region: (usize, usize),
+    /// The leader's position (m): the given point, or the centre of the
+    /// given region in polar coordinates.
+    pub point: [f64; 2],
 }
 
 /// The checked model of a `.sct` file.
