@@ -1,0 +1,10 @@
+//! The hybrid layer: polar partition geometry, certified multi-affine vertex
+//! controllers, the DES plant derived from them, the leader (collision)
+//! check and the closed-loop simulator.
+
+pub mod geometry;
+
+pub use geometry::{
+    ControllerDesign, GeometryError, HybridDesign, Label, Partition, Region, RegionGeom,
+    RegionVars, VelocityBound,
+};
