@@ -1,0 +1,903 @@
+//! Certified multi-affine vertex controllers (Sec. 4 of the paper, Theorems
+//! 1–2, as corrected in PAPER-NOTES.md).
+//!
+//! For every region and every controller label we list, at each vertex, the
+//! conditions of the theorems: "stay off edge E" (n·u < 0 for E's outer
+//! normal, for every normal β of an arc) for each incident edge that is not
+//! the exit edge, and, for an exit controller, "leave through the exit edge"
+//! (n·u > 0) at all four vertices. Each condition is an open cone of
+//! directions; the vertex's legal set U_i is their intersection with the
+//! velocity bound. We then either check the user's explicit vertex values
+//! or choose them (`Auto`: the cone bisector at the requested speed), and
+//! report an infeasible vertex precisely: which conditions cannot hold
+//! together, or which one the user's value breaks.
+//!
+//! Each certificate is checked a second, independent way: the interpolated
+//! field is sampled densely along every edge (and on an interior grid for the
+//! exit speed) and compared with the edge's actual outer normal at each
+//! sample. The vertex conditions are sufficient, the sampled ones are what
+//! the proofs need pointwise, so a feasible certificate must pass the
+//! sampled check; user values that fail the vertex conditions may still
+//! pass it, and the certificate then says so.
+//!
+//! The origin. In ring 1, v0 and v2 are both the origin with different θ,
+//! so the field of Eq. 7 is multi-valued there. sctc keeps the general
+//! conditions at v0 and v2, including "stay off E_r^−" read as n·u < 0 for
+//! every inner normal 1∠(β+π), β in the sector. That makes u(v0) and u(v2)
+//! point outwards along every ray of the sector, so ṙ > 0 near the origin
+//! inside the region: no trajectory that starts with r > 0 reaches the
+//! origin, and the multi-valued point is never visited. (The simulator
+//! rejects a start exactly at the origin for the same reason.) C_r^− is not
+//! defined in ring 1 and C_r^+ not in the last ring (Remark 5); no
+//! certificate is produced for them.
+
+use serde::Serialize;
+use std::f64::consts::{PI, TAU};
+
+use super::geometry::{
+    ControllerDesign, Edge, HybridDesign, Label, Region, RegionGeom, RegionVars, VelocityBound,
+    dot, interpolate_lambdas, norm, unit,
+};
+
+/// Widths below this are treated as empty: the cones are open, and a sector
+/// of exactly π/2 gives cones of width 0 up to rounding.
+const EMPTY_WIDTH: f64 = 1e-12;
+
+/// Samples per edge in the independent check, and the interior grid size.
+const EDGE_SAMPLES: usize = 257;
+const GRID: usize = 24;
+
+/// One condition of Theorems 1–2 at a vertex.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct Condition {
+    pub edge: Edge,
+    /// True: n·u > 0 (leave through the edge); false: n·u < 0 (stay off it).
+    pub exit: bool,
+}
+
+/// An open cone of directions (lo, hi), lo in [0, 2π), 0 < hi − lo < 2π.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Cone {
+    pub lo: f64,
+    pub hi: f64,
+}
+
+impl Cone {
+    fn new(lo: f64, hi: f64) -> Option<Cone> {
+        (hi - lo > EMPTY_WIDTH).then(|| {
+            let shift = lo.rem_euclid(TAU) - lo;
+            Cone {
+                lo: lo + shift,
+                hi: hi + shift,
+            }
+        })
+    }
+
+    pub fn width(&self) -> f64 {
+        self.hi - self.lo
+    }
+
+    pub fn bisector(&self) -> f64 {
+        (self.lo + self.hi) / 2.0
+    }
+
+    /// The intersection of two cones of width at most π each, which is one
+    /// cone or empty (two such arcs cannot meet in two pieces).
+    fn intersect(self, other: Cone) -> Option<Cone> {
+        let s = self.lo + (other.lo - self.lo).rem_euclid(TAU);
+        let w = other.width();
+        let pieces = [
+            (s.max(self.lo), (s + w).min(self.hi)),
+            ((s - TAU).max(self.lo), (s - TAU + w).min(self.hi)),
+        ];
+        pieces
+            .into_iter()
+            .filter(|(lo, hi)| hi - lo > EMPTY_WIDTH)
+            .max_by(|a, b| (a.1 - a.0).total_cmp(&(b.1 - b.0)))
+            .and_then(|(lo, hi)| Cone::new(lo, hi))
+    }
+
+    /// Signed angular clearance of direction φ: the distance to the nearer
+    /// side when inside, minus the distance to the nearer side when outside.
+    pub fn clearance(&self, phi: f64) -> f64 {
+        let p = self.lo + (phi - self.lo).rem_euclid(TAU);
+        if p < self.hi {
+            (p - self.lo).min(self.hi - p)
+        } else {
+            -(p - self.hi).min(self.lo + TAU - p)
+        }
+    }
+}
+
+impl Condition {
+    /// The outer normal angles [lo, hi] of the edge and the required sign.
+    fn normals(&self, g: &RegionGeom) -> (f64, f64, f64) {
+        let (lo, hi) = self.edge.normal_range(g.theta_lo, g.theta_hi);
+        (lo, hi, if self.exit { 1.0 } else { -1.0 })
+    }
+
+    /// The directions φ of u for which the condition holds for every normal.
+    pub fn cone(&self, g: &RegionGeom) -> Option<Cone> {
+        let (lo, hi, s) = self.normals(g);
+        if s > 0.0 {
+            Cone::new(hi - PI / 2.0, lo + PI / 2.0)
+        } else {
+            Cone::new(hi + PI / 2.0, lo + 1.5 * PI)
+        }
+    }
+
+    /// The worst value of s·(n·u) over the edge's normals (s = +1 for an exit
+    /// condition, −1 for a stay-off one): positive exactly when `u` satisfies
+    /// the condition. For an exit condition it is the least speed along the
+    /// exit normal that `u` contributes.
+    pub fn margin(&self, g: &RegionGeom, u: [f64; 2]) -> f64 {
+        let (lo, hi, s) = self.normals(g);
+        let speed = norm(u);
+        if speed == 0.0 {
+            return 0.0;
+        }
+        let phi = u[1].atan2(u[0]);
+        // s·cos(φ − β) is smallest at an end of [lo, hi] or at its interior
+        // critical point: β = φ − π for s = +1, β = φ for s = −1.
+        let critical = if s > 0.0 { phi - PI } else { phi };
+        let c = lo + (critical - lo).rem_euclid(TAU);
+        let mut candidates = vec![lo, hi];
+        if c <= hi {
+            candidates.push(c);
+        }
+        candidates
+            .into_iter()
+            .map(|beta| s * dot(unit(beta), u))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The condition in words, in the paper's notation.
+    pub fn describe(&self) -> String {
+        let normal = match self.edge {
+            Edge::RPlus => "for every outer normal 1∠β, β ∈ [θ_j, θ_{j+1}]",
+            Edge::RMinus => "for every inner-arc normal 1∠(β+π), β ∈ [θ_j, θ_{j+1}]",
+            Edge::ThetaPlus => "for the normal 1∠(θ_{j+1}+π/2)",
+            Edge::ThetaMinus => "for the normal 1∠(θ_j−π/2)",
+        };
+        if self.exit {
+            format!("leave through {}: n·u > 0 {normal}", self.edge.name())
+        } else {
+            format!("stay off {}: n·u < 0 {normal}", self.edge.name())
+        }
+    }
+}
+
+/// The edges meeting at vertex `k` (v0..v3).
+fn incident_edges(k: usize) -> [Edge; 2] {
+    match k {
+        0 => [Edge::RMinus, Edge::ThetaMinus],
+        1 => [Edge::RPlus, Edge::ThetaMinus],
+        2 => [Edge::RMinus, Edge::ThetaPlus],
+        _ => [Edge::RPlus, Edge::ThetaPlus],
+    }
+}
+
+/// The conditions at vertex `k` for `label` (Theorem 1 for C0, Theorem 2 with
+/// the notes' sign correction of Eq. 11 for the exit controllers).
+pub fn vertex_conditions(label: Label, k: usize) -> Vec<Condition> {
+    let exit = label.exit_edge();
+    let mut out = Vec::new();
+    if let Some(e) = exit {
+        out.push(Condition {
+            edge: e,
+            exit: true,
+        });
+    }
+    for e in incident_edges(k) {
+        if Some(e) != exit {
+            out.push(Condition {
+                edge: e,
+                exit: false,
+            });
+        }
+    }
+    out
+}
+
+/// The outcome of the independent dense sampling of one certificate.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SampledCheck {
+    pub passed: bool,
+    /// Number of points evaluated.
+    pub samples: usize,
+    /// The least s·(n·u) over all edge samples (positive when every edge
+    /// sample points as required; n is the actual normal at the sample).
+    pub worst_edge_margin: f64,
+    /// For an exit controller, the least speed along the exit normal over
+    /// the edge samples and the interior grid.
+    pub worst_exit_speed: Option<f64>,
+    /// The least slack of the velocity bound over all samples.
+    pub worst_bound_slack: f64,
+    /// The first failing sample, in words.
+    pub failure: Option<String>,
+}
+
+/// Why a controller is infeasible at a vertex.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Infeasibility {
+    /// The first failing vertex (0..3 for v0..v3).
+    pub vertex: usize,
+    /// The conditions that cannot hold together there (or that the user's
+    /// value breaks), in words.
+    pub conditions: Vec<String>,
+    /// A full sentence for the user.
+    pub message: String,
+    /// All failing vertices, including `vertex`.
+    pub failing_vertices: Vec<usize>,
+}
+
+/// The certificate of one controller label in one region.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Certificate {
+    pub region: Region,
+    pub label: Label,
+    pub feasible: bool,
+    /// u(v0..v3), Cartesian (zeros where sctc could not choose a value).
+    pub vertex_values: [[f64; 2]; 4],
+    /// The legal cone of directions at each vertex, before the speed bound;
+    /// `None` where the conditions cannot hold together.
+    pub vertex_cones: [Option<Cone>; 4],
+    /// Per vertex, the signed angular clearance (radians) of u(v_k)'s
+    /// direction from the sides of its cone; `None` where the cone is empty.
+    pub angular_margins: [Option<f64>; 4],
+    /// Per vertex, the least s·(n·u) over its conditions (m/s; > 0 when all hold).
+    pub normal_margins: [f64; 4],
+    /// Per vertex, how far u(v_k) is inside the velocity bound (> 0 when inside).
+    pub bound_slacks: [f64; 4],
+    /// max_k |u(v_k)|, which bounds |u(x)| over the region (convex combination).
+    pub max_speed: f64,
+    /// For an exit controller, min_k of the least n·u(v_k) over the exit
+    /// normals: a lower bound of the exit speed everywhere in the region.
+    pub min_exit_speed: Option<f64>,
+    /// For a feasible exit controller, an upper bound on the time to leave
+    /// the region from anywhere in it (seconds).
+    pub exit_time_bound: Option<f64>,
+    pub infeasible: Option<Infeasibility>,
+    pub sampled_check: SampledCheck,
+}
+
+/// All certificates of a design, sorted by (region, label).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CertificateTable {
+    pub certificates: Vec<Certificate>,
+}
+
+impl CertificateTable {
+    pub fn get(&self, region: Region, label: Label) -> Option<&Certificate> {
+        self.certificates
+            .binary_search_by(|c| (c.region, c.label).cmp(&(region, label)))
+            .ok()
+            .map(|k| &self.certificates[k])
+    }
+
+    /// True when a certificate exists and is feasible.
+    pub fn feasible(&self, region: Region, label: Label) -> bool {
+        self.get(region, label).is_some_and(|c| c.feasible)
+    }
+
+    pub fn infeasible(&self) -> impl Iterator<Item = &Certificate> {
+        self.certificates.iter().filter(|c| !c.feasible)
+    }
+
+    pub fn all_feasible(&self) -> bool {
+        self.certificates.iter().all(|c| c.feasible)
+    }
+}
+
+/// Certifies every (region, label) of the design whose label is defined in
+/// the region (see the module header).
+pub fn certify(design: &HybridDesign) -> CertificateTable {
+    let p = &design.partition;
+    let mut certificates = Vec::new();
+    for region in p.regions() {
+        let g = p.region(region.i, region.j);
+        for (&label, controller) in &design.controllers {
+            if label.defined_in(p, region) {
+                certificates.push(certify_one(&g, label, controller, &design.bound));
+            }
+        }
+    }
+    certificates.sort_by_key(|c| (c.region, c.label));
+    CertificateTable { certificates }
+}
+
+fn fmt_u(u: [f64; 2]) -> String {
+    format!("{:.4}∠{:.4} rad", norm(u), u[1].atan2(u[0]).rem_euclid(TAU))
+}
+
+fn fmt_cone(c: &Cone) -> String {
+    format!("({:.4}, {:.4}) rad", c.lo, c.hi)
+}
+
+/// Certifies one label in one region.
+pub fn certify_one(
+    g: &RegionGeom,
+    label: Label,
+    controller: &ControllerDesign,
+    bound: &VelocityBound,
+) -> Certificate {
+    let region = g.region;
+    let conds: [Vec<Condition>; 4] = std::array::from_fn(|k| vertex_conditions(label, k));
+    let cones: [Option<Cone>; 4] = std::array::from_fn(|k| intersect_all(g, &conds[k]));
+    let mut failures: Vec<(usize, Vec<String>, String)> = Vec::new();
+    let bound_error = bound.validate().err();
+
+    let values: [[f64; 2]; 4] = match controller {
+        ControllerDesign::Explicit(f) => f(&RegionVars::of(g)),
+        ControllerDesign::Auto { speed, margin } => std::array::from_fn(|k| {
+            let Some(cone) = cones[k] else {
+                return [0.0, 0.0];
+            };
+            let phi = cone.bisector();
+            let half = cone.width() / 2.0;
+            if !(speed.is_finite() && *speed > 0.0) {
+                failures.push((
+                    k,
+                    vec![],
+                    format!("the requested speed {speed} is not a positive number"),
+                ));
+                return [0.0, 0.0];
+            }
+            if half <= *margin {
+                failures.push((
+                    k,
+                    conds[k].iter().map(|c| c.describe()).collect(),
+                    format!(
+                        "the legal cone {} is {:.4} rad wide, which leaves less than the margin {margin} rad on either side of its bisector",
+                        fmt_cone(&cone),
+                        cone.width()
+                    ),
+                ));
+            }
+            let u = unit(phi);
+            [speed * u[0], speed * u[1]]
+        }),
+    };
+
+    // Empty cones: find the smallest set of conditions that conflict.
+    for k in 0..4 {
+        if cones[k].is_none() {
+            let conflict = minimal_conflict(g, &conds[k]);
+            let words: Vec<String> = conflict.iter().map(|c| c.describe()).collect();
+            let detail = conflict
+                .iter()
+                .map(|c| match c.cone(g) {
+                    Some(cone) => format!("{} allows {}", c.edge.name(), fmt_cone(&cone)),
+                    None => format!("{} allows no direction", c.edge.name()),
+                })
+                .collect::<Vec<_>>()
+                .join("; ");
+            failures.push((
+                k,
+                words.clone(),
+                format!(
+                    "no direction satisfies {} together ({detail}); the sector is {:.4} rad wide and these cones need it narrower than π/2",
+                    words
+                        .iter()
+                        .map(|w| format!("'{w}'"))
+                        .collect::<Vec<_>>()
+                        .join(" and "),
+                    g.width()
+                ),
+            ));
+        }
+    }
+
+    let normal_margins: [f64; 4] = std::array::from_fn(|k| {
+        conds[k]
+            .iter()
+            .map(|c| c.margin(g, values[k]))
+            .fold(f64::INFINITY, f64::min)
+    });
+    let bound_slacks: [f64; 4] = std::array::from_fn(|k| bound.slack(values[k]));
+    let angular_margins: [Option<f64>; 4] =
+        std::array::from_fn(|k| cones[k].map(|c| c.clearance(values[k][1].atan2(values[k][0]))));
+
+    // The user's (or our) values against each condition and the bound.
+    for k in 0..4 {
+        let u = values[k];
+        if cones[k].is_none() {
+            continue;
+        }
+        if !(u[0].is_finite() && u[1].is_finite()) {
+            failures.push((k, vec![], format!("u(v{k}) = {u:?} is not a finite vector")));
+            continue;
+        }
+        let broken: Vec<&Condition> = conds[k].iter().filter(|c| c.margin(g, u) <= 0.0).collect();
+        if !broken.is_empty() {
+            failures.push((
+                k,
+                broken.iter().map(|c| c.describe()).collect(),
+                format!(
+                    "u(v{k}) = {} breaks {}; the legal directions there are {}",
+                    fmt_u(u),
+                    broken
+                        .iter()
+                        .map(|c| format!(
+                            "'{}' (worst s·n·u = {:.4})",
+                            c.describe(),
+                            c.margin(g, u)
+                        ))
+                        .collect::<Vec<_>>()
+                        .join(" and "),
+                    fmt_cone(&cones[k].unwrap())
+                ),
+            ));
+        }
+        if let Some(e) = &bound_error {
+            failures.push((k, vec![], format!("{e}")));
+        } else if bound_slacks[k] <= 0.0 {
+            failures.push((
+                k,
+                vec![format!("the velocity bound {}", bound.describe())],
+                format!(
+                    "u(v{k}) = {} is not strictly inside the velocity bound {} (the largest speed in its direction is {:.4})",
+                    fmt_u(u),
+                    bound.describe(),
+                    bound.max_speed_in(u[1].atan2(u[0]))
+                ),
+            ));
+        }
+    }
+
+    failures.sort_by_key(|f| f.0);
+    let feasible = failures.is_empty();
+    let infeasible = failures.first().map(|(k, conditions, why)| {
+        let mut failing: Vec<usize> = failures.iter().map(|f| f.0).collect();
+        failing.dedup();
+        Infeasibility {
+            vertex: *k,
+            conditions: conditions.clone(),
+            message: format!(
+                "{} {} is infeasible at vertex v{k}: {why}{}",
+                region,
+                label.event_name(),
+                if failing.len() > 1 {
+                    format!(
+                        " (failing vertices: {})",
+                        failing
+                            .iter()
+                            .map(|v| format!("v{v}"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                } else {
+                    String::new()
+                }
+            ),
+            failing_vertices: failing,
+        }
+    });
+
+    let max_speed = values.iter().map(|&u| norm(u)).fold(0.0, f64::max);
+    let (min_exit_speed, exit_time_bound) = match label.exit_edge() {
+        None => (None, None),
+        Some(e) => {
+            let exit = Condition {
+                edge: e,
+                exit: true,
+            };
+            let m = values
+                .iter()
+                .map(|&u| exit.margin(g, u))
+                .fold(f64::INFINITY, f64::min);
+            let distance = match e {
+                Edge::RPlus | Edge::RMinus => Some(g.r_hi - g.r_lo),
+                // The largest distance of a region point from the exit ray's
+                // line, which the trajectory approaches at speed ≥ m.
+                Edge::ThetaPlus | Edge::ThetaMinus => {
+                    (g.width() < PI / 2.0).then(|| g.r_hi * g.width().sin())
+                }
+            };
+            let t = if feasible && m > 0.0 {
+                distance.map(|d| d / m)
+            } else {
+                None
+            };
+            (Some(m), t)
+        }
+    };
+
+    let sampled_check = sampled_check(g, label, &values, bound);
+    Certificate {
+        region,
+        label,
+        feasible,
+        vertex_values: values,
+        vertex_cones: cones,
+        angular_margins,
+        normal_margins,
+        bound_slacks,
+        max_speed,
+        min_exit_speed,
+        exit_time_bound,
+        infeasible,
+        sampled_check,
+    }
+}
+
+fn intersect_all(g: &RegionGeom, conds: &[Condition]) -> Option<Cone> {
+    let mut acc = conds.first()?.cone(g)?;
+    for c in &conds[1..] {
+        acc = acc.intersect(c.cone(g)?)?;
+    }
+    Some(acc)
+}
+
+/// The smallest subset of `conds` (one alone, then pairs, then all) whose
+/// cones have an empty intersection.
+fn minimal_conflict(g: &RegionGeom, conds: &[Condition]) -> Vec<Condition> {
+    for c in conds {
+        if c.cone(g).is_none() {
+            return vec![*c];
+        }
+    }
+    for a in 0..conds.len() {
+        for b in a + 1..conds.len() {
+            let pair = [conds[a], conds[b]];
+            if intersect_all(g, &pair).is_none() {
+                return pair.to_vec();
+            }
+        }
+    }
+    conds.to_vec()
+}
+
+/// The independent check: the interpolated field at dense samples of every
+/// edge against the actual outer normal there, the exit speed on an
+/// interior grid, and the velocity bound everywhere sampled. Points are
+/// taken in (λ_r, λ_θ), so the origin of ring 1 is sampled once per θ.
+fn sampled_check(
+    g: &RegionGeom,
+    label: Label,
+    u: &[[f64; 2]; 4],
+    bound: &VelocityBound,
+) -> SampledCheck {
+    let exit = label.exit_edge();
+    let mut samples = 0usize;
+    let mut worst_edge = f64::INFINITY;
+    let mut worst_exit: Option<f64> = exit.map(|_| f64::INFINITY);
+    let mut worst_slack = f64::INFINITY;
+    let mut failure: Option<String> = None;
+    let theta_at = |lt: f64| g.theta_lo + lt * g.width();
+    // The velocity of the trajectory along the exit direction at (λ_r, λ_θ):
+    // ṙ (or −ṙ) for an arc, n·u with the fixed ray normal for a ray.
+    let exit_speed =
+        |e: Edge, lt: f64, v: [f64; 2]| dot(e.normal_at(theta_at(lt), g.theta_lo, g.theta_hi), v);
+
+    for edge in Edge::ALL {
+        let sign = if Some(edge) == exit { 1.0 } else { -1.0 };
+        for s in 0..EDGE_SAMPLES {
+            let t = s as f64 / (EDGE_SAMPLES - 1) as f64;
+            let (lr, lt) = match edge {
+                Edge::RPlus => (1.0, t),
+                Edge::RMinus => (0.0, t),
+                Edge::ThetaPlus => (t, 1.0),
+                Edge::ThetaMinus => (t, 0.0),
+            };
+            let v = interpolate_lambdas(u, lr, lt);
+            let n = edge.normal_at(theta_at(lt), g.theta_lo, g.theta_hi);
+            let m = sign * dot(n, v);
+            samples += 1;
+            worst_edge = worst_edge.min(m);
+            if m <= 0.0 && failure.is_none() {
+                failure = Some(format!(
+                    "on {} at parameter {t:.4} the field {} gives n·u = {:.4}, which should be {} 0",
+                    edge.name(),
+                    fmt_u(v),
+                    dot(n, v),
+                    if sign > 0.0 { ">" } else { "<" }
+                ));
+            }
+            let slack = bound.slack(v);
+            worst_slack = worst_slack.min(slack);
+            if slack <= 0.0 && failure.is_none() {
+                failure = Some(format!(
+                    "on {} at parameter {t:.4} the field {} is outside the velocity bound {}",
+                    edge.name(),
+                    fmt_u(v),
+                    bound.describe()
+                ));
+            }
+        }
+    }
+    for a in 0..=GRID {
+        for b in 0..=GRID {
+            let (lr, lt) = (a as f64 / GRID as f64, b as f64 / GRID as f64);
+            let v = interpolate_lambdas(u, lr, lt);
+            samples += 1;
+            let slack = bound.slack(v);
+            worst_slack = worst_slack.min(slack);
+            if slack <= 0.0 && failure.is_none() {
+                failure = Some(format!(
+                    "inside the region at (λ_r, λ_θ) = ({lr:.3}, {lt:.3}) the field {} is outside the velocity bound {}",
+                    fmt_u(v),
+                    bound.describe()
+                ));
+            }
+            if let (Some(e), Some(w)) = (exit, worst_exit.as_mut()) {
+                let s = exit_speed(e, lt, v);
+                *w = w.min(s);
+                if s <= 0.0 && failure.is_none() {
+                    failure = Some(format!(
+                        "inside the region at (λ_r, λ_θ) = ({lr:.3}, {lt:.3}) the field {} does not move towards {} (speed along its normal {:.4})",
+                        fmt_u(v),
+                        e.name(),
+                        s
+                    ));
+                }
+            }
+        }
+    }
+    SampledCheck {
+        passed: failure.is_none(),
+        samples,
+        worst_edge_margin: worst_edge,
+        worst_exit_speed: worst_exit,
+        worst_bound_slack: worst_slack,
+        failure,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hybrid::geometry::Partition;
+    use std::collections::BTreeMap;
+    use std::sync::Arc;
+
+    fn all_auto(partition: Partition) -> HybridDesign {
+        let mut controllers = BTreeMap::new();
+        for l in Label::ALL {
+            controllers.insert(
+                l,
+                ControllerDesign::Auto {
+                    speed: 1.0,
+                    margin: 0.05,
+                },
+            );
+        }
+        HybridDesign {
+            partition,
+            bound: VelocityBound::Disk { radius: 1.5 },
+            controllers,
+        }
+    }
+
+    #[test]
+    fn cone_arithmetic() {
+        let a = Cone::new(0.0, PI).unwrap();
+        let b = Cone::new(PI / 2.0, 1.5 * PI).unwrap();
+        let c = a.intersect(b).unwrap();
+        assert!((c.lo - PI / 2.0).abs() < 1e-12 && (c.hi - PI).abs() < 1e-12);
+        // Wrapping: (−π/4, π/4) ∩ (0, π) = (0, π/4).
+        let d = Cone::new(-PI / 4.0, PI / 4.0).unwrap();
+        let e = d.intersect(a).unwrap();
+        assert!(
+            (e.lo - 0.0).abs() < 1e-12 && (e.hi - PI / 4.0).abs() < 1e-12,
+            "{e:?}"
+        );
+        assert!(
+            Cone::new(0.0, 1.0)
+                .unwrap()
+                .intersect(Cone::new(2.0, 3.0).unwrap())
+                .is_none()
+        );
+        assert!((a.clearance(PI / 4.0) - PI / 4.0).abs() < 1e-12);
+        assert!((a.clearance(-0.1) + 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn c0_cones_match_eq_14() {
+        let p = Partition::uniform(20.0, 4, 12).unwrap();
+        let g = p.region(2, 3);
+        let (a, b) = (g.theta_lo, g.theta_hi);
+        let expected = [
+            (a, a + PI / 2.0),
+            (PI / 2.0 + b, PI + a),
+            (b - PI / 2.0, b),
+            (PI + b, a + 1.5 * PI),
+        ];
+        for (k, &(lo, hi)) in expected.iter().enumerate() {
+            let c = intersect_all(&g, &vertex_conditions(Label::C0, k)).unwrap();
+            let shift = c.lo - lo;
+            assert!(
+                (shift / TAU - (shift / TAU).round()).abs() < 1e-12
+                    && (c.width() - (hi - lo)).abs() < 1e-12,
+                "v{k}: {c:?} vs ({lo}, {hi})"
+            );
+        }
+        // Eq. 15: C_r^- at v0 and v1 is (θ_{j+1}+π/2, θ_j+π), at v2 and v3 (θ_{j+1}+π, θ_j+3π/2).
+        for (k, (lo, hi)) in [
+            (0, (b + PI / 2.0, a + PI)),
+            (1, (b + PI / 2.0, a + PI)),
+            (2, (b + PI, a + 1.5 * PI)),
+            (3, (b + PI, a + 1.5 * PI)),
+        ] {
+            let c = intersect_all(&g, &vertex_conditions(Label::RMinus, k)).unwrap();
+            assert!((c.width() - (hi - lo)).abs() < 1e-12);
+            assert!(((c.lo - lo).rem_euclid(TAU)).min(TAU - (c.lo - lo).rem_euclid(TAU)) < 1e-9);
+        }
+    }
+
+    #[test]
+    fn paper_parameters_are_feasible_everywhere_defined() {
+        let design = all_auto(Partition::uniform(20.0, 4, 12).unwrap());
+        let table = certify(&design);
+        // 48 regions × 5 labels, minus C_r^- in ring 1 and C_r^+ in ring 4.
+        assert_eq!(table.certificates.len(), 48 * 5 - 12 - 12);
+        for c in &table.certificates {
+            assert!(c.feasible, "{:?}", c.infeasible);
+            assert!(c.sampled_check.passed, "{:?}", c.sampled_check.failure);
+            assert!(c.max_speed < 1.5);
+            if c.label != Label::C0 {
+                assert!(c.min_exit_speed.unwrap() > 0.0);
+                let t = c.exit_time_bound.unwrap();
+                assert!(t > 0.0 && t.is_finite());
+                assert!(
+                    c.sampled_check.worst_exit_speed.unwrap() >= c.min_exit_speed.unwrap() - 1e-12
+                );
+            }
+        }
+        assert!(table.get(Region { i: 1, j: 1 }, Label::RMinus).is_none());
+        assert!(table.get(Region { i: 4, j: 1 }, Label::RPlus).is_none());
+        assert!(table.feasible(Region { i: 4, j: 12 }, Label::ThetaPlus));
+    }
+
+    #[test]
+    fn section_8_c0_values_pass() {
+        let design = HybridDesign::paper();
+        let table = certify(&design);
+        let c0: Vec<_> = table
+            .certificates
+            .iter()
+            .filter(|c| c.label == Label::C0)
+            .collect();
+        assert_eq!(c0.len(), 48);
+        for c in c0 {
+            assert!(c.feasible, "{:?}", c.infeasible);
+            assert!(c.sampled_check.passed);
+            assert!((c.max_speed - 1.0).abs() < 1e-12);
+            // The paper's values sit 0.1 Δθ inside the cone sides at v0.
+            let m = c.angular_margins[0].unwrap();
+            assert!((m - 0.1 * PI / 6.0).abs() < 1e-9, "{m}");
+        }
+        assert!(table.all_feasible());
+    }
+
+    #[test]
+    fn a_quarter_sector_is_reported_precisely() {
+        // Four sectors of exactly π/2: C0 is still feasible, the θ exits are not.
+        let design = all_auto(Partition::uniform(10.0, 2, 4).unwrap());
+        let table = certify(&design);
+        let c = table.get(Region { i: 2, j: 1 }, Label::ThetaPlus).unwrap();
+        assert!(!c.feasible);
+        let inf = c.infeasible.as_ref().unwrap();
+        assert_eq!(inf.vertex, 0);
+        assert_eq!(inf.conditions.len(), 2, "{inf:?}");
+        assert!(
+            inf.conditions
+                .iter()
+                .any(|w| w.contains("leave through E_theta^+"))
+        );
+        assert!(inf.conditions.iter().any(|w| w.contains("stay off E_r^-")));
+        assert!(
+            inf.message
+                .contains("R[2,1] Ctheta_plus is infeasible at vertex v0"),
+            "{}",
+            inf.message
+        );
+        assert!(inf.message.contains("narrower than π/2"));
+        // v3 only meets E_r^+ and E_theta^+, whose cones still overlap at π/2.
+        assert_eq!(inf.failing_vertices, vec![0, 1, 2]);
+        assert!(!c.sampled_check.passed);
+        assert!(c.exit_time_bound.is_none());
+        // C0 needs it too: Ω1 = (θ_{j+1}+π/2, θ_j+π) and Ω3 are empty at π/2.
+        let c0 = table.get(Region { i: 2, j: 1 }, Label::C0).unwrap();
+        assert_eq!(c0.infeasible.as_ref().unwrap().failing_vertices, vec![1, 3]);
+        // C_r^+ alone only needs sectors narrower than π (its cones are (θ_j, θ_j+π/2) and the like).
+        assert!(table.feasible(Region { i: 1, j: 1 }, Label::RPlus));
+        // A wider sector (2π/3) also breaks C0.
+        let wide = all_auto(
+            Partition::new(
+                vec![0.0, 5.0],
+                vec![0.0, 2.0 * PI / 3.0, 4.0 * PI / 3.0, TAU],
+            )
+            .unwrap(),
+        );
+        let t = certify(&wide);
+        let c0 = t.get(Region { i: 1, j: 2 }, Label::C0).unwrap();
+        assert!(!c0.feasible);
+        assert_eq!(c0.infeasible.as_ref().unwrap().conditions.len(), 2);
+    }
+
+    #[test]
+    fn explicit_values_are_checked_against_each_condition_and_the_bound() {
+        let p = Partition::uniform(20.0, 4, 12).unwrap();
+        let mut design = all_auto(p);
+        // C0 with all vertex values pointing radially inwards breaks the inner-arc
+        // condition at v0 and v2.
+        design.controllers.insert(
+            Label::C0,
+            ControllerDesign::Explicit(Arc::new(|v: &RegionVars| {
+                let m = (v.theta_lo + v.theta_hi) / 2.0 + PI;
+                [[m.cos(), m.sin()]; 4]
+            })),
+        );
+        // C_theta^+ at speed 2 exceeds the bound.
+        design.controllers.insert(
+            Label::ThetaPlus,
+            ControllerDesign::Auto {
+                speed: 2.0,
+                margin: 0.0,
+            },
+        );
+        let t = certify(&design);
+        let c = t.get(Region { i: 2, j: 1 }, Label::C0).unwrap();
+        let inf = c.infeasible.as_ref().unwrap();
+        assert_eq!(inf.vertex, 0);
+        assert!(inf.conditions[0].contains("stay off E_r^-"), "{inf:?}");
+        assert!(inf.message.contains("breaks"));
+        // Radially inwards also crosses the rays at v1..v3.
+        assert!(c.normal_margins.iter().all(|&m| m < 0.0));
+        // The sampled check agrees: the field crosses the inner arc.
+        assert!(!c.sampled_check.passed);
+        assert!(c.sampled_check.failure.as_ref().unwrap().contains("E_r^-"));
+        let c = t.get(Region { i: 2, j: 1 }, Label::ThetaPlus).unwrap();
+        assert!(!c.feasible);
+        assert!(
+            c.infeasible
+                .as_ref()
+                .unwrap()
+                .message
+                .contains("velocity bound")
+        );
+        assert!(!c.sampled_check.passed);
+    }
+
+    #[test]
+    fn a_polygon_bound_limits_the_auto_speed() {
+        let mut design = all_auto(Partition::uniform(20.0, 4, 12).unwrap());
+        design.bound = VelocityBound::Polygon {
+            vertices: vec![[1.2, 1.2], [-1.2, 1.2], [-1.2, -1.2], [1.2, -1.2]],
+        };
+        let t = certify(&design);
+        assert!(t.all_feasible());
+        design.bound = VelocityBound::Polygon {
+            vertices: vec![[0.9, 0.9], [-0.9, 0.9], [-0.9, -0.9], [0.9, -0.9]],
+        };
+        let t = certify(&design);
+        // Directions near the axes allow only 0.9 < 1.
+        assert!(t.infeasible().count() > 0);
+        for c in t.infeasible() {
+            assert!(
+                c.infeasible
+                    .as_ref()
+                    .unwrap()
+                    .message
+                    .contains("velocity bound")
+            );
+        }
+    }
+
+    #[test]
+    fn sampled_checks_agree_with_vertex_certificates_on_non_uniform_partitions() {
+        let radii = vec![0.0, 1.0, 4.0, 9.0, 20.0];
+        let angles = vec![0.0, 0.3, 0.9, 1.4, 2.0, 2.6, 3.1, 3.7, 4.4, 5.0, 5.6, TAU];
+        let design = all_auto(Partition::new(radii, angles).unwrap());
+        let t = certify(&design);
+        for c in &t.certificates {
+            assert_eq!(
+                c.feasible, c.sampled_check.passed,
+                "{:?} {:?}",
+                c.region, c.label
+            );
+        }
+        assert!(t.all_feasible());
+    }
+}
