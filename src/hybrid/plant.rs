@@ -1,0 +1,461 @@
+//! The DES plant derived from a certified design (Sec. 5.2), its refinement
+//! by state classes (Sec. 5.3), the leader-modified plant (Sec. 6.2,
+//! Fig. 17) and the check of a supervisor against every leader position.
+//!
+//! G has states R\[i,j\] and d\[i,j\], all detection states initial and the
+//! ring-1 region states marked. A controller label appears as a transition
+//! R\[i,j\] −C→ … only where its certificate is feasible, so the plant never
+//! promises a move the continuous layer cannot make. C_θ^± wrap around the
+//! circle both ways (the notes' correction of the paper's transition list).
+//!
+//! The refined plant G_ref is a quotient; it over-approximates G in general
+//! (L(G) ⊆ L(G_ref)), so [`refinement_relation`] computes the relation with
+//! `des::language` instead of assuming equality, and everything that matters
+//! to the user is verified on G itself.
+//!
+//! The leader plant. The leader sits at a fixed point of the relative frame,
+//! in region L = R\[k,l\]. Its construction here:
+//! - for every region R\[i,j\] whose inward neighbour R\[i−1,j\] is L, the
+//!   observation no longer leads straight to R\[i,j\]: d\[i,j\] −O\[i,j\]→
+//!   b\[i,j\] −Ob→ R\[i,j\], where b\[i,j\] ("leader ahead") enables nothing
+//!   but the uncontrollable Ob. The detector knows the leader's position, so
+//!   the warning comes with the observation, before the supervisor can issue
+//!   the next command; a supervisor therefore always sees Ob in that
+//!   situation and never races it;
+//! - d\[k,l\] is not initial (the follower does not start inside the
+//!   leader's region); R\[k,l\] and d\[k,l\] stay in the plant with all
+//!   their transitions, so that entering the leader's region remains
+//!   possible in the plant and a supervisor that allows it is caught.
+//!
+//! "Enters the leader's region" means reaching d\[k,l\] (a command that
+//! drives the follower into L) or R\[k,l\].
+
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+use super::certificate::CertificateTable;
+use super::geometry::{HybridDesign, Label, Partition, Region};
+use crate::des::{
+    self, Automaton, AutomatonBuilder, BitSet, Counterexample, LanguageRelation, StateId,
+};
+use crate::diagnostics::Diagnostic;
+
+/// The leader's warning event.
+pub const OB: &str = "Ob";
+
+/// Why a refinement could not be built.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum PlantError {
+    #[error("state class `{class}` names state `{state}`, which the plant `{plant}` does not have")]
+    UnknownState {
+        class: String,
+        state: String,
+        plant: String,
+    },
+    #[error("state `{state}` is in both class `{first}` and class `{second}`")]
+    OverlappingClasses {
+        state: String,
+        first: String,
+        second: String,
+    },
+    #[error("state `{state}` of the plant `{plant}` is in no class")]
+    UncoveredState { state: String, plant: String },
+    #[error("state class `{class}` is empty")]
+    EmptyClass { class: String },
+    #[error("two state classes are both called `{class}`")]
+    DuplicateClass { class: String },
+}
+
+impl PlantError {
+    pub fn to_diagnostic(&self) -> Diagnostic {
+        Diagnostic::error(self.to_string())
+            .with_hint("the classes of a refinement must cover every plant state exactly once")
+    }
+}
+
+fn builder_with_events(name: &str, p: &Partition) -> AutomatonBuilder {
+    let mut b = AutomatonBuilder::new(name);
+    // All five controllable events are always in the alphabet, so that a
+    // specification mentioning a label the design lacks still shares it
+    // with the plant (and the plant simply never takes it).
+    for l in Label::ALL {
+        b.add_event(l.event_name(), true);
+    }
+    for r in p.regions() {
+        b.add_event(&r.observation_name(), false);
+    }
+    b
+}
+
+/// The target of `label` from `region`, when the label is defined there.
+pub fn label_target(p: &Partition, region: Region, label: Label) -> Option<Region> {
+    match label.exit_edge() {
+        None => Some(region),
+        Some(e) => label
+            .defined_in(p, region)
+            .then(|| p.neighbour(region, e))
+            .flatten(),
+    }
+}
+
+/// Adds R\[i,j\] and d\[i,j\] for every region (all R first, then all d, in
+/// ring-major order) and the controllable transitions of feasible labels.
+fn add_regions_and_commands(
+    b: &mut AutomatonBuilder,
+    design: &HybridDesign,
+    certs: &CertificateTable,
+) -> (Vec<StateId>, Vec<StateId>) {
+    let p = &design.partition;
+    let regions: Vec<Region> = p.regions().collect();
+    let rs: Vec<StateId> = regions.iter().map(|r| b.state(&r.state_name())).collect();
+    let ds: Vec<StateId> = regions
+        .iter()
+        .map(|r| b.state(&r.detection_name()))
+        .collect();
+    let index = |r: Region| (r.i - 1) * p.sectors() + (r.j - 1);
+    for (k, &region) in regions.iter().enumerate() {
+        for label in Label::ALL {
+            if !certs.feasible(region, label) {
+                continue;
+            }
+            let Some(target) = label_target(p, region, label) else {
+                continue;
+            };
+            let e = b.alphabet().get(label.event_name()).unwrap();
+            let to = if label == Label::C0 {
+                rs[k]
+            } else {
+                ds[index(target)]
+            };
+            b.add_transition(rs[k], e, to);
+        }
+        if region.i == 1 {
+            b.set_marked(rs[k]);
+        }
+    }
+    (rs, ds)
+}
+
+/// The plant G of Sec. 5.2 with the notes' corrections (see the module header).
+pub fn derive_plant(design: &HybridDesign, certs: &CertificateTable) -> Automaton {
+    let p = &design.partition;
+    let mut b = builder_with_events("G", p);
+    let (rs, ds) = add_regions_and_commands(&mut b, design, certs);
+    for (k, region) in p.regions().enumerate() {
+        let o = b.alphabet().get(&region.observation_name()).unwrap();
+        b.add_transition(ds[k], o, rs[k]);
+        b.set_initial(ds[k]);
+    }
+    b.build()
+}
+
+/// The leader-modified plant for a leader in region `leader` (construction
+/// in the module header).
+pub fn leader_plant(design: &HybridDesign, certs: &CertificateTable, leader: Region) -> Automaton {
+    let p = &design.partition;
+    let mut b = builder_with_events(&format!("G_leader{leader}"), p);
+    let ob = b.add_event(OB, false);
+    let (rs, ds) = add_regions_and_commands(&mut b, design, certs);
+    for (k, region) in p.regions().enumerate() {
+        let o = b.alphabet().get(&region.observation_name()).unwrap();
+        let leader_ahead = region.i > 1
+            && Region {
+                i: region.i - 1,
+                j: region.j,
+            } == leader;
+        if leader_ahead {
+            let warn = b.state(&format!("b[{},{}]", region.i, region.j));
+            b.add_transition(ds[k], o, warn);
+            b.add_transition(warn, ob, rs[k]);
+        } else {
+            b.add_transition(ds[k], o, rs[k]);
+        }
+        if region != leader {
+            b.set_initial(ds[k]);
+        }
+    }
+    b.build()
+}
+
+/// The paper's default state classes (Sec. 5.3): the final ring R\[1,*\],
+/// the last ring R\[n_r−1,*\], the middle rings, and all detection states.
+/// Empty classes (fewer than three rings) are left out.
+pub fn paper_classes(p: &Partition) -> Vec<(String, Vec<String>)> {
+    let n = p.rings();
+    let ring = |i: usize| -> Vec<String> {
+        (1..=p.sectors())
+            .map(|j| Region { i, j }.state_name())
+            .collect()
+    };
+    let mut classes = vec![("R_final".to_string(), ring(1))];
+    let middle: Vec<String> = (2..n).flat_map(ring).collect();
+    if !middle.is_empty() {
+        classes.push(("R_middle".to_string(), middle));
+    }
+    if n > 1 {
+        classes.push(("R_last".to_string(), ring(n)));
+    }
+    classes.push((
+        "d".to_string(),
+        p.regions().map(|r| r.detection_name()).collect(),
+    ));
+    classes
+}
+
+/// The quotient of `g` by named state classes: one state per class, a
+/// transition between classes for every transition between members,
+/// initial (marked) when some member is. Every state must be in exactly
+/// one class.
+pub fn refine(g: &Automaton, classes: &[(String, Vec<String>)]) -> Result<Automaton, PlantError> {
+    let mut class_of: Vec<Option<usize>> = vec![None; g.num_states()];
+    let mut seen_names = BTreeMap::new();
+    for (c, (name, members)) in classes.iter().enumerate() {
+        if seen_names.insert(name.clone(), c).is_some() {
+            return Err(PlantError::DuplicateClass {
+                class: name.clone(),
+            });
+        }
+        if members.is_empty() {
+            return Err(PlantError::EmptyClass {
+                class: name.clone(),
+            });
+        }
+        for m in members {
+            let x = g.find_state(m).ok_or_else(|| PlantError::UnknownState {
+                class: name.clone(),
+                state: m.clone(),
+                plant: g.name.clone(),
+            })?;
+            if let Some(prev) = class_of[x as usize]
+                && prev != c
+            {
+                return Err(PlantError::OverlappingClasses {
+                    state: m.clone(),
+                    first: classes[prev].0.clone(),
+                    second: name.clone(),
+                });
+            }
+            class_of[x as usize] = Some(c);
+        }
+    }
+    if let Some(x) = class_of.iter().position(|c| c.is_none()) {
+        return Err(PlantError::UncoveredState {
+            state: g.state_name(x as StateId),
+            plant: g.name.clone(),
+        });
+    }
+    let mut b = AutomatonBuilder::from_parts(
+        format!("{}_ref", g.name),
+        g.alphabet().clone(),
+        Vec::new(),
+        0,
+    );
+    let ids: Vec<StateId> = classes.iter().map(|(n, _)| b.state(n)).collect();
+    let cls = |x: StateId| ids[class_of[x as usize].unwrap()];
+    for (x, e, y) in g.transitions() {
+        b.add_transition(cls(x), e, cls(y));
+    }
+    for &x in g.initial() {
+        b.set_initial(cls(x));
+    }
+    for x in g.marked_states() {
+        b.set_marked(cls(x));
+    }
+    Ok(b.build())
+}
+
+/// How L(G) and Lm(G) relate to those of a refinement, computed (never assumed).
+pub fn refinement_relation(g: &Automaton, g_ref: &Automaton) -> LanguageRelation {
+    des::compare(g, g_ref)
+}
+
+/// The result of checking S ‖ plant.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ClosedLoopVerdict {
+    /// All of the checks below hold.
+    pub ok: bool,
+    pub controllable: bool,
+    /// A shortest string s and uncontrollable σ the supervisor would have to disable.
+    pub controllability_counterexample: Option<Counterexample>,
+    pub nonblocking: bool,
+    /// A shortest string to a state from which ring 1 cannot be reached.
+    pub blocking_string: Option<Vec<String>>,
+    /// No reachable cycle avoids the marked states, so every run reaches
+    /// ring 1 (nonblocking alone only says it can).
+    pub livelock_free: bool,
+    /// A shortest string to a state of such a cycle, then the cycle's events.
+    pub livelock: Option<(Vec<String>, Vec<String>)>,
+    /// Never enters the forbidden region (the leader's), when there is one.
+    pub collision_free: bool,
+    pub collision_string: Option<Vec<String>>,
+    /// Number of reachable closed-loop states.
+    pub states: usize,
+    /// The supervisor could not be composed with the plant (alphabet mismatch).
+    pub error: Option<String>,
+}
+
+/// The verdict for one leader position.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LeaderVerdict {
+    pub leader: Region,
+    pub verdict: ClosedLoopVerdict,
+}
+
+/// Checks S ‖ plant: controllability of the closed-loop language with
+/// respect to the plant, nonblocking, livelock freedom and, when
+/// `forbidden` is given, that no state of that region is ever entered.
+pub fn verify_closed_loop(
+    plant: &Automaton,
+    supervisor: &Automaton,
+    forbidden: Option<Region>,
+) -> ClosedLoopVerdict {
+    let ctrl = match des::is_controllable(plant, supervisor) {
+        Ok(c) => c,
+        Err(e) => {
+            return ClosedLoopVerdict {
+                ok: false,
+                controllable: false,
+                controllability_counterexample: None,
+                nonblocking: false,
+                blocking_string: None,
+                livelock_free: false,
+                livelock: None,
+                collision_free: false,
+                collision_string: None,
+                states: 0,
+                error: Some(e.to_string()),
+            };
+        }
+    };
+    let cl = des::parallel(supervisor, plant);
+    let nb = des::is_nonblocking(&cl);
+    let tree = des::reach::BfsTree::new(&cl);
+    let (collision_free, collision_string) = match forbidden {
+        None => (true, None),
+        Some(r) => {
+            let names = [r.state_name(), r.detection_name()];
+            let hit = tree.order.iter().copied().find(|&x| {
+                let n = cl.state_name(x);
+                let plant_part = n.rsplit_once('|').map_or(n.as_str(), |(_, p)| p);
+                names.iter().any(|m| m == plant_part)
+            });
+            (hit.is_none(), hit.map(|x| tree.string_to(&cl, x)))
+        }
+    };
+    let livelock = find_livelock(&cl, &tree);
+    let ok = ctrl.controllable && nb.nonblocking && livelock.is_none() && collision_free;
+    ClosedLoopVerdict {
+        ok,
+        controllable: ctrl.controllable,
+        controllability_counterexample: ctrl.counterexample,
+        nonblocking: nb.nonblocking,
+        blocking_string: nb.string,
+        livelock_free: livelock.is_none(),
+        livelock,
+        collision_free,
+        collision_string,
+        states: cl.num_states(),
+        error: None,
+    }
+}
+
+/// A reachable cycle of unmarked states, as (string to it, cycle events).
+/// Kahn's peeling on the unmarked reachable subgraph leaves exactly the
+/// states on or after such cycles; walking predecessors inside that rest
+/// must repeat a state, which lies on a cycle.
+fn find_livelock(a: &Automaton, tree: &des::reach::BfsTree) -> Option<(Vec<String>, Vec<String>)> {
+    let n = a.num_states();
+    let mut inside = BitSet::new(n);
+    for &x in &tree.order {
+        if !a.is_marked(x) {
+            inside.insert(x as usize);
+        }
+    }
+    let mut indeg = vec![0u32; n];
+    for x in inside.iter() {
+        for e in a.edges(x as StateId) {
+            if inside.contains(e.target as usize) {
+                indeg[e.target as usize] += 1;
+            }
+        }
+    }
+    let mut stack: Vec<usize> = inside.iter().filter(|&x| indeg[x] == 0).collect();
+    let mut removed = BitSet::new(n);
+    while let Some(x) = stack.pop() {
+        removed.insert(x);
+        for e in a.edges(x as StateId) {
+            let t = e.target as usize;
+            if inside.contains(t) && !removed.contains(t) {
+                indeg[t] -= 1;
+                if indeg[t] == 0 {
+                    stack.push(t);
+                }
+            }
+        }
+    }
+    let rest: Vec<usize> = tree
+        .order
+        .iter()
+        .map(|&x| x as usize)
+        .filter(|&x| inside.contains(x) && !removed.contains(x))
+        .collect();
+    let start = *rest.first()?;
+    let in_rest = |x: usize| inside.contains(x) && !removed.contains(x);
+    // Predecessors inside the rest, in a deterministic order.
+    let rev = des::automaton::Reverse::new(a);
+    let mut walk = vec![start];
+    let mut pos = BTreeMap::new();
+    pos.insert(start, 0usize);
+    let cycle_start = loop {
+        let cur = *walk.last().unwrap();
+        let pred = rev
+            .incoming(cur as StateId)
+            .iter()
+            .map(|e| e.target as usize)
+            .filter(|&p| in_rest(p))
+            .min()
+            .expect("every state left by the peeling has a predecessor in the rest");
+        if let Some(&k) = pos.get(&pred) {
+            break k;
+        }
+        pos.insert(pred, walk.len());
+        walk.push(pred);
+    };
+    // walk[cycle_start..] is the cycle backwards; turn it into events forwards.
+    let mut cyc: Vec<usize> = walk[cycle_start..].to_vec();
+    cyc.reverse();
+    let mut events = Vec::new();
+    for k in 0..cyc.len() {
+        let (x, y) = (cyc[k], cyc[(k + 1) % cyc.len()]);
+        let e = a
+            .edges(x as StateId)
+            .iter()
+            .find(|e| e.target as usize == y)
+            .expect("consecutive cycle states are connected");
+        events.push(a.alphabet().name(e.event).to_string());
+    }
+    let entry = cyc[0] as StateId;
+    Some((tree.string_to(a, entry), events))
+}
+
+/// Checks the supervisor against the leader plant of every region: S ‖
+/// G_leader controllable, nonblocking, livelock-free and never entering the
+/// leader's region. One verdict per region, in ring-major order.
+pub fn verify_all_leaders(
+    design: &HybridDesign,
+    certs: &CertificateTable,
+    supervisor: &Automaton,
+) -> Vec<LeaderVerdict> {
+    design
+        .partition
+        .regions()
+        .map(|leader| LeaderVerdict {
+            leader,
+            verdict: verify_closed_loop(
+                &leader_plant(design, certs, leader),
+                supervisor,
+                Some(leader),
+            ),
+        })
+        .collect()
+}

@@ -1,0 +1,289 @@
+//! Integration tests of the hybrid layer: the derived plant, its refinement,
+//! the leader plant and the supervisors S_f and S_Ca of Sec. 6, built here
+//! with `AutomatonBuilder` from PAPER-NOTES.md's description (the DSL
+//! versions come from the language layer).
+
+use sctc::des::{self, Automaton, AutomatonBuilder, Relation};
+use sctc::hybrid::plant::{OB, refinement_relation, verify_closed_loop};
+use sctc::hybrid::*;
+
+fn paper() -> (HybridDesign, CertificateTable) {
+    let d = HybridDesign::paper();
+    let c = certify(&d);
+    (d, c)
+}
+
+/// S_f: wait for an observation; in ring 1 hold (C0), elsewhere move
+/// inwards (C_r^-). Every other controllable event is in its alphabet and
+/// never enabled, so it is disabled in the composition (events a supervisor
+/// does not mention are not restricted by it). With `modular`, S_f leaves
+/// C_theta^+ to S_Ca (it is not in S_f's alphabet) and an Ob in the outer
+/// state hands over by going back to waiting (the modified S_f "does
+/// nothing").
+fn s_f(p: &Partition, modular: bool) -> Automaton {
+    let mut b = AutomatonBuilder::new("S_f");
+    let c0 = b.add_event("C0", true);
+    let down = b.add_event("Cr_minus", true);
+    b.add_event("Cr_plus", true);
+    b.add_event("Ctheta_minus", true);
+    if !modular {
+        b.add_event("Ctheta_plus", true);
+    }
+    let wait = b.state("wait");
+    let fin = b.state("final");
+    let outer = b.state("outer");
+    for r in p.regions() {
+        let o = b.add_event(&r.observation_name(), false);
+        b.add_transition(wait, o, if r.i == 1 { fin } else { outer });
+    }
+    b.add_transition(fin, c0, fin);
+    b.add_transition(outer, down, wait);
+    if modular {
+        let ob = b.add_event(OB, false);
+        b.add_transition(outer, ob, wait);
+    }
+    b.set_initial(wait);
+    for x in [wait, fin, outer] {
+        b.set_marked(x);
+    }
+    b.build()
+}
+
+/// S_Ca: after Ob, turn anticlockwise once (C_theta^+); C_theta^+ is
+/// disabled otherwise.
+fn s_ca() -> Automaton {
+    let mut b = AutomatonBuilder::new("S_Ca");
+    let ob = b.add_event(OB, false);
+    let turn = b.add_event("Ctheta_plus", true);
+    let free = b.state("free");
+    let avoid = b.state("avoid");
+    b.add_transition(free, ob, avoid);
+    b.add_transition(avoid, turn, free);
+    b.set_initial(free);
+    b.set_marked(free);
+    b.set_marked(avoid);
+    b.build()
+}
+
+fn count_event(g: &Automaton, name: &str) -> usize {
+    let e = g.alphabet().get(name).unwrap();
+    g.transitions().filter(|t| t.1 == e).count()
+}
+
+fn target(g: &Automaton, from: &str, event: &str) -> Option<String> {
+    let x = g.find_state(from)?;
+    let e = g.alphabet().get(event)?;
+    g.successor(x, e).map(|y| g.state_name(y))
+}
+
+#[test]
+fn derived_plant_has_the_shape_of_sec_5_2() {
+    let (d, c) = paper();
+    let g = derive_plant(&d, &c);
+    assert_eq!(g.num_states(), 96);
+    assert_eq!(g.initial().len(), 48);
+    assert_eq!(g.num_marked(), 12);
+    assert!(
+        g.initial()
+            .iter()
+            .all(|&x| g.state_name(x).starts_with("d["))
+    );
+    assert!(
+        g.marked_states()
+            .all(|x| g.state_name(x).starts_with("R[1,"))
+    );
+    assert_eq!(count_event(&g, "C0"), 48);
+    assert_eq!(count_event(&g, "Cr_plus"), 36);
+    assert_eq!(count_event(&g, "Cr_minus"), 36);
+    assert_eq!(count_event(&g, "Ctheta_plus"), 48);
+    assert_eq!(count_event(&g, "Ctheta_minus"), 48);
+    assert_eq!(g.num_transitions(), 48 * 5 - 24 + 48);
+    // Wrap-around both ways.
+    assert_eq!(
+        target(&g, "R[1,12]", "Ctheta_plus").as_deref(),
+        Some("d[1,1]")
+    );
+    assert_eq!(
+        target(&g, "R[2,1]", "Ctheta_minus").as_deref(),
+        Some("d[2,12]")
+    );
+    assert_eq!(target(&g, "R[3,4]", "Cr_minus").as_deref(), Some("d[2,4]"));
+    assert_eq!(target(&g, "R[3,4]", "Cr_plus").as_deref(), Some("d[4,4]"));
+    assert_eq!(target(&g, "R[1,4]", "Cr_minus"), None);
+    assert_eq!(target(&g, "R[4,4]", "Cr_plus"), None);
+    assert_eq!(target(&g, "d[3,4]", "O[3,4]").as_deref(), Some("R[3,4]"));
+    assert!(
+        !g.alphabet()
+            .is_controllable(g.alphabet().get("O[2,2]").unwrap())
+    );
+    assert!(g.is_deterministic());
+}
+
+#[test]
+fn infeasible_labels_are_left_out_of_the_plant() {
+    let mut d = HybridDesign::paper();
+    // Quarter sectors: the θ exits, C0 and C_r^- are infeasible; C_r^+ is not.
+    d.partition = Partition::uniform(20.0, 4, 4).unwrap();
+    let c = certify(&d);
+    let g = derive_plant(&d, &c);
+    assert_eq!(count_event(&g, "Ctheta_plus"), 0);
+    assert_eq!(count_event(&g, "Ctheta_minus"), 0);
+    assert_eq!(count_event(&g, "C0"), 0);
+    assert_eq!(count_event(&g, "Cr_minus"), 0);
+    assert_eq!(count_event(&g, "Cr_plus"), 12);
+    // The events stay in the alphabet so specifications still share them.
+    assert!(g.alphabet().contains("C0"));
+}
+
+#[test]
+fn refinement_over_approximates_and_the_relation_is_computed() {
+    let (d, c) = paper();
+    let g = derive_plant(&d, &c);
+    let classes = paper_classes(&d.partition);
+    assert_eq!(
+        classes.iter().map(|c| c.0.as_str()).collect::<Vec<_>>(),
+        ["R_final", "R_middle", "R_last", "d"]
+    );
+    let r = refine(&g, &classes).unwrap();
+    assert_eq!(r.num_states(), 4);
+    assert_eq!(r.initial().len(), 1);
+    let rel = refinement_relation(&g, &r);
+    // The quotient forgets which region a detection state stands for.
+    let Relation::Subset { witness } = &rel.generated else {
+        panic!("expected L(G) ⊂ L(G_ref), got {:?}", rel.generated);
+    };
+    assert!(des::included(&g, &r, des::Lang::Generated).is_ok());
+    assert!(!witness.is_empty());
+    assert!(matches!(rel.marked, Relation::Subset { .. }));
+    // A plant whose ring index does not matter and with one sector per class
+    // collapses exactly: a single ring and a single class per state kind.
+    let mut one = HybridDesign::paper();
+    one.partition = Partition::uniform(5.0, 1, 12).unwrap();
+    let c1 = certify(&one);
+    let g1 = derive_plant(&one, &c1);
+    let trivial: Vec<(String, Vec<String>)> = (0..g1.num_states())
+        .map(|x| (format!("c{x}"), vec![g1.state_name(x as u32)]))
+        .collect();
+    let r1 = refine(&g1, &trivial).unwrap();
+    assert_eq!(refinement_relation(&g1, &r1).generated, Relation::Equal);
+}
+
+#[test]
+fn refinement_rejects_bad_classes() {
+    let (d, c) = paper();
+    let g = derive_plant(&d, &c);
+    let mut classes = paper_classes(&d.partition);
+    classes[0].1.push("R[9,9]".into());
+    assert!(matches!(
+        refine(&g, &classes),
+        Err(PlantError::UnknownState { .. })
+    ));
+    let mut classes = paper_classes(&d.partition);
+    classes[0].1.push("R[2,1]".into());
+    let err = refine(&g, &classes).unwrap_err();
+    assert!(
+        matches!(err, PlantError::OverlappingClasses { .. }),
+        "{err}"
+    );
+    let mut classes = paper_classes(&d.partition);
+    classes.pop();
+    let err = refine(&g, &classes).unwrap_err();
+    assert!(err.to_string().contains("d[1,1]"), "{err}");
+    assert!(err.to_diagnostic().render().contains("exactly once"));
+}
+
+#[test]
+fn s_f_on_the_plant_is_controllable_nonblocking_and_reaches_ring_1() {
+    let (d, c) = paper();
+    let g = derive_plant(&d, &c);
+    let v = verify_closed_loop(&g, &s_f(&d.partition, false), None);
+    assert!(v.ok, "{v:?}");
+    let sup = des::supcon(&g, &s_f(&d.partition, false)).unwrap();
+    assert!(sup.empty_reason.is_none());
+    assert!(sup.supervisor.num_states() > 0);
+}
+
+#[test]
+fn s_f_with_s_ca_avoids_every_leader_position() {
+    let (d, c) = paper();
+    let s = des::parallel(&s_f(&d.partition, true), &s_ca());
+    let verdicts = verify_all_leaders(&d, &c, &s);
+    assert_eq!(verdicts.len(), 48);
+    for v in &verdicts {
+        assert!(v.verdict.ok, "{:?}", v);
+    }
+}
+
+#[test]
+fn s_f_alone_collides_with_a_leader_inside_the_horizon() {
+    let (d, c) = paper();
+    let verdicts = verify_all_leaders(&d, &c, &s_f(&d.partition, false));
+    for v in &verdicts {
+        if v.leader.i == 4 {
+            // Nothing lies outside the last ring, so no inward path crosses it.
+            assert!(v.verdict.ok, "{v:?}");
+        } else {
+            assert!(!v.verdict.collision_free, "{v:?}");
+            let s = v.verdict.collision_string.as_ref().unwrap();
+            let from = Region {
+                i: v.leader.i + 1,
+                j: v.leader.j,
+            };
+            assert_eq!(
+                s,
+                &[
+                    from.observation_name(),
+                    OB.to_string(),
+                    "Cr_minus".to_string()
+                ]
+            );
+        }
+    }
+    let lp = leader_plant(&d, &c, Region { i: 3, j: 1 });
+    assert_eq!(lp.initial().len(), 47);
+    assert_eq!(target(&lp, "d[4,1]", "O[4,1]").as_deref(), Some("b[4,1]"));
+    assert_eq!(target(&lp, "b[4,1]", OB).as_deref(), Some("R[4,1]"));
+}
+
+#[test]
+fn closed_loop_defects_are_reported_with_strings() {
+    let (d, c) = paper();
+    let g = derive_plant(&d, &c);
+    // A supervisor that ignores O[3,5] cannot be controllable.
+    let mut b = AutomatonBuilder::new("deaf");
+    let wait = b.state("wait");
+    let outer = b.state("outer");
+    let fin = b.state("final");
+    let c0 = b.add_event("C0", true);
+    let down = b.add_event("Cr_minus", true);
+    let turn = b.add_event("Ctheta_plus", true);
+    b.add_event("Cr_plus", true);
+    b.add_event("Ctheta_minus", true);
+    for r in d.partition.regions() {
+        let o = b.add_event(&r.observation_name(), false);
+        if r != (Region { i: 3, j: 5 }) {
+            b.add_transition(wait, o, if r.i == 1 { fin } else { outer });
+        }
+    }
+    b.add_transition(fin, c0, fin);
+    b.add_transition(outer, down, wait);
+    b.set_initial(wait);
+    for x in [wait, outer, fin] {
+        b.set_marked(x);
+    }
+    let deaf = b.clone().build();
+    let v = verify_closed_loop(&g, &deaf, None);
+    assert!(!v.controllable);
+    let ce = v.controllability_counterexample.unwrap();
+    assert_eq!((ce.string.len(), ce.event.as_str()), (0, "O[3,5]"));
+    // One that may also turn forever in the outer rings: nonblocking, but a livelock.
+    b.add_transition(outer, turn, wait);
+    let o35 = b.add_event("O[3,5]", false);
+    b.add_transition(wait, o35, outer);
+    let restless = b.build();
+    let v = verify_closed_loop(&g, &restless, None);
+    assert!(v.controllable && v.nonblocking, "{v:?}");
+    assert!(!v.livelock_free);
+    let (to, cycle) = v.livelock.unwrap();
+    assert!(cycle.iter().any(|e| e == "Ctheta_plus"), "{to:?} {cycle:?}");
+}
