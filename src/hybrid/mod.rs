@@ -15,6 +15,7 @@
 pub mod certificate;
 pub mod geometry;
 pub mod plant;
+pub mod simulate;
 
 pub use certificate::{Certificate, CertificateTable, Infeasibility, SampledCheck, certify};
 pub use geometry::{
@@ -25,3 +26,4 @@ pub use plant::{
     LeaderVerdict, PlantError, derive_plant, leader_plant, paper_classes, refine,
     verify_all_leaders,
 };
+pub use simulate::{Scenario, SimError, SimResult, simulate};

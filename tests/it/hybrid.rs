@@ -287,3 +287,215 @@ fn closed_loop_defects_are_reported_with_strings() {
     let (to, cycle) = v.livelock.unwrap();
     assert!(cycle.iter().any(|e| e == "Ctheta_plus"), "{to:?} {cycle:?}");
 }
+
+fn centre(p: &Partition, r: Region) -> [f64; 2] {
+    let g = p.region(r.i, r.j);
+    let (rr, t) = ((g.r_lo + g.r_hi) / 2.0, (g.theta_lo + g.theta_hi) / 2.0);
+    [rr * t.cos(), rr * t.sin()]
+}
+
+fn scenario(name: &str, start: [f64; 2], leader: Option<[f64; 2]>) -> Scenario {
+    Scenario {
+        name: name.into(),
+        start,
+        leader,
+        duration: 150.0,
+    }
+}
+
+#[test]
+fn every_outer_start_reaches_ring_1_under_the_synthesised_supervisor() {
+    let (d, c) = paper();
+    let g = derive_plant(&d, &c);
+    let sup = des::supcon(&g, &s_f(&d.partition, false))
+        .unwrap()
+        .supervisor;
+    for r in d.partition.regions().filter(|r| r.i > 1) {
+        let res = simulate(
+            &d,
+            &c,
+            &sup,
+            &scenario("outer", centre(&d.partition, r), None),
+        )
+        .unwrap();
+        assert!(res.clean(), "{r}: {:?}", res.problems);
+        let s = &res.summary;
+        assert_eq!(s.final_region.i, 1, "{r}: {s:?}");
+        assert!(s.max_speed < 1.5);
+        // Straight inwards: one region per ring, same sector.
+        let expect: Vec<Region> = (1..=r.i).rev().map(|i| Region { i, j: r.j }).collect();
+        assert_eq!(s.regions_visited, expect);
+        // Within the sum of the certified exit-time bounds.
+        let bound: f64 = (2..=r.i)
+            .map(|i| {
+                c.get(Region { i, j: r.j }, Label::RMinus)
+                    .unwrap()
+                    .exit_time_bound
+                    .unwrap()
+            })
+            .sum();
+        assert!(
+            s.reached_ring1_at.unwrap() <= bound,
+            "{r}: {s:?} vs {bound}"
+        );
+        // The events alternate observation and command, starting with O of the start.
+        assert_eq!(res.events[0].event, r.observation_name());
+        assert_eq!(res.events[1].event, "Cr_minus");
+        assert_eq!(res.events.last().unwrap().event, "C0");
+        // C0 holds it in ring 1: it settles inside R[1,j], away from the origin.
+        assert!(s.final_distance > 0.5 && s.final_distance < 5.0, "{s:?}");
+    }
+}
+
+#[test]
+fn the_fig_26_collision_scenario_goes_around_the_leader() {
+    let (d, c) = paper();
+    let leader_region = Region { i: 3, j: 1 };
+    let leader = centre(&d.partition, leader_region);
+    let s = des::parallel(&s_f(&d.partition, true), &s_ca());
+    // The compiler's supervisor: supcon of the leader plant against S.
+    let plant = leader_plant(&d, &c, leader_region);
+    let sup = des::supcon(&plant, &s).unwrap().supervisor;
+    for supervisor in [&s, &sup] {
+        let res = simulate(
+            &d,
+            &c,
+            supervisor,
+            &scenario(
+                "fig26",
+                centre(&d.partition, Region { i: 4, j: 1 }),
+                Some(leader),
+            ),
+        )
+        .unwrap();
+        assert!(res.clean(), "{:?}", res.problems);
+        let v = &res.summary.regions_visited;
+        assert!(!v.contains(&leader_region), "{v:?}");
+        assert_eq!(
+            v,
+            &[
+                Region { i: 4, j: 1 },
+                Region { i: 4, j: 2 },
+                Region { i: 3, j: 2 },
+                Region { i: 2, j: 2 },
+                Region { i: 1, j: 2 }
+            ]
+        );
+        let ev: Vec<&str> = res
+            .events
+            .iter()
+            .take(4)
+            .map(|e| e.event.as_str())
+            .collect();
+        assert_eq!(ev, ["O[4,1]", "Ob", "Ctheta_plus", "O[4,2]"]);
+        assert_eq!(res.leader_region, Some(leader_region));
+        assert!(res.summary.min_leader_distance.unwrap() > 0.0);
+        assert!(res.summary.max_speed < 1.5);
+    }
+    // Without S_Ca the follower runs into the leader's region, and the simulator says so.
+    let res = simulate(
+        &d,
+        &c,
+        &s_f(&d.partition, false),
+        &scenario(
+            "no-avoidance",
+            centre(&d.partition, Region { i: 4, j: 1 }),
+            Some(leader),
+        ),
+    )
+    .unwrap();
+    assert!(
+        res.problems
+            .iter()
+            .any(|p| p.kind == sctc::hybrid::simulate::ProblemKind::Collision)
+    );
+}
+
+#[test]
+fn the_simulator_reports_wrong_exits_stalls_and_speeding() {
+    use sctc::hybrid::simulate::ProblemKind;
+    let (d, c) = paper();
+    let sup = s_f(&d.partition, false);
+    let start = centre(&d.partition, Region { i: 3, j: 1 });
+    let tamper = |f: &dyn Fn(&mut Certificate)| {
+        let mut t = c.clone();
+        for cert in t.certificates.iter_mut() {
+            if cert.region == (Region { i: 3, j: 1 }) && cert.label == Label::RMinus {
+                f(cert);
+            }
+        }
+        t
+    };
+    let theta_plus = c
+        .get(Region { i: 3, j: 1 }, Label::ThetaPlus)
+        .unwrap()
+        .vertex_values;
+    let wrong = tamper(&|cert| cert.vertex_values = theta_plus);
+    let res = simulate(&d, &wrong, &sup, &scenario("wrong", start, None)).unwrap();
+    assert_eq!(res.problems.len(), 1, "{:?}", res.problems);
+    assert_eq!(res.problems[0].kind, ProblemKind::WrongExit);
+    assert!(
+        res.problems[0]
+            .message
+            .contains("E_theta^+ instead of E_r^-")
+    );
+    let hold = c
+        .get(Region { i: 3, j: 1 }, Label::C0)
+        .unwrap()
+        .vertex_values;
+    let stall = tamper(&|cert| cert.vertex_values = hold);
+    let res = simulate(&d, &stall, &sup, &scenario("stall", start, None)).unwrap();
+    assert_eq!(
+        res.problems[0].kind,
+        ProblemKind::Stall,
+        "{:?}",
+        res.problems
+    );
+    let fast = tamper(&|cert| {
+        for v in cert.vertex_values.iter_mut() {
+            *v = [v[0] * 2.5, v[1] * 2.5];
+        }
+    });
+    let res = simulate(&d, &fast, &sup, &scenario("fast", start, None)).unwrap();
+    assert_eq!(res.problems.len(), 1, "{:?}", res.problems);
+    assert_eq!(res.problems[0].kind, ProblemKind::VelocityBound);
+    assert_eq!(res.summary.final_region.i, 1);
+    // The same run twice gives the same result, bit for bit.
+    let a = simulate(&d, &c, &sup, &scenario("again", start, None)).unwrap();
+    let b = simulate(&d, &c, &sup, &scenario("again", start, None)).unwrap();
+    assert_eq!(a, b);
+}
+
+#[test]
+fn bad_scenarios_are_rejected() {
+    let (d, c) = paper();
+    let sup = s_f(&d.partition, false);
+    let run = |start: [f64; 2], leader: Option<[f64; 2]>, duration: f64| {
+        let s = Scenario {
+            name: "bad".into(),
+            start,
+            leader,
+            duration,
+        };
+        simulate(&d, &c, &sup, &s).unwrap_err()
+    };
+    assert!(matches!(
+        run([30.0, 0.0], None, 10.0),
+        SimError::StartOutside { .. }
+    ));
+    assert!(matches!(
+        run([0.0, 0.0], None, 10.0),
+        SimError::StartAtOrigin { .. }
+    ));
+    assert!(matches!(
+        run([1.0, 1.0], None, 0.0),
+        SimError::BadDuration { .. }
+    ));
+    assert!(matches!(
+        run([1.0, 1.0], Some([0.0, 40.0]), 5.0),
+        SimError::LeaderOutside { .. }
+    ));
+    let e = run([1.0, 1.0], Some([1.5, 1.5]), 5.0);
+    assert!(matches!(e, SimError::StartInLeaderRegion { .. }));
+    assert!(e.to_diagnostic().render().contains("region R[1,2]"));
+}
