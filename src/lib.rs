@@ -10,4 +10,5 @@
 
 pub mod des;
 pub mod diagnostics;
+pub mod emit;
 pub mod hybrid;

@@ -499,3 +499,24 @@ fn bad_scenarios_are_rejected() {
     assert!(matches!(e, SimError::StartInLeaderRegion { .. }));
     assert!(e.to_diagnostic().render().contains("region R[1,2]"));
 }
+
+#[test]
+fn the_run_report_serialises_without_samples() {
+    let (d, c) = paper();
+    let sup = s_f(&d.partition, false);
+    let res = simulate(&d, &c, &sup, &scenario("json", [17.0, 2.0], None)).unwrap();
+    let json = serde_json::to_value(res.report()).unwrap();
+    assert_eq!(json["clean"], true);
+    assert_eq!(json["summary"]["final_region"]["i"], 1);
+    assert_eq!(
+        json["samples"].as_u64().unwrap() as usize,
+        res.samples.len()
+    );
+    assert_eq!(json["events"][0]["event"], "O[4,1]");
+    let certs = serde_json::to_value(&c).unwrap();
+    assert_eq!(
+        certs["certificates"].as_array().unwrap().len(),
+        c.certificates.len()
+    );
+    assert_eq!(certs["certificates"][0]["label"], "C0");
+}
