@@ -520,3 +520,64 @@ fn the_run_report_serialises_without_samples() {
     );
     assert_eq!(certs["certificates"][0]["label"], "C0");
 }
+
+/// A point of region `r` at (λ_r, λ_θ).
+fn at(p: &Partition, r: Region, lr: f64, lt: f64) -> [f64; 2] {
+    let g = p.region(r.i, r.j);
+    let (rr, t) = (
+        g.r_lo + lr * (g.r_hi - g.r_lo),
+        g.theta_lo + lt * (g.theta_hi - g.theta_lo),
+    );
+    [rr * t.cos(), rr * t.sin()]
+}
+
+#[test]
+fn starts_near_every_corner_behave_too() {
+    let (d, c) = paper();
+    let sup = s_f(&d.partition, false);
+    let corners = [(0.01, 0.01), (0.99, 0.01), (0.01, 0.99), (0.99, 0.99)];
+    for r in d.partition.regions() {
+        for &(lr, lt) in &corners {
+            let start = at(&d.partition, r, lr, lt);
+            let res = simulate(&d, &c, &sup, &scenario("corner", start, None)).unwrap();
+            assert!(res.clean(), "{r} ({lr}, {lt}): {:?}", res.problems);
+            assert_eq!(res.summary.final_region, Region { i: 1, j: r.j }, "{r}");
+            assert!(res.summary.max_speed < 1.5);
+            if r.i == 1 {
+                // C0 keeps a ring-1 start in its region.
+                assert_eq!(res.summary.regions_visited, vec![r]);
+            }
+        }
+    }
+}
+
+#[test]
+fn a_smaller_first_ring_reduces_the_steady_state_error() {
+    // Sec. 8: only the first ring sets the final precision.
+    let (d, c) = paper();
+    let sup = s_f(&d.partition, false);
+    let uniform = simulate(&d, &c, &sup, &scenario("uniform", [17.0, 2.0], None)).unwrap();
+    let mut fine = HybridDesign::paper();
+    fine.partition = Partition::new(
+        vec![0.0, 1.0, 7.0, 13.0, 20.0],
+        fine.partition.angles().to_vec(),
+    )
+    .unwrap();
+    let cf = certify(&fine);
+    assert!(cf.all_feasible());
+    let small = simulate(
+        &fine,
+        &cf,
+        &sup,
+        &scenario("small ring 1", [17.0, 2.0], None),
+    )
+    .unwrap();
+    assert!(uniform.clean() && small.clean());
+    // The C0 equilibrium sits near the middle of the ring-1 region.
+    assert!(
+        (uniform.summary.final_distance - 2.5).abs() < 0.5,
+        "{:?}",
+        uniform.summary
+    );
+    assert!(small.summary.final_distance < 1.0, "{:?}", small.summary);
+}
