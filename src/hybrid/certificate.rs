@@ -34,6 +34,8 @@
 use serde::Serialize;
 use std::f64::consts::{PI, TAU};
 
+use crate::diagnostics::Diagnostic;
+
 use super::geometry::{
     ControllerDesign, Edge, HybridDesign, Label, Region, RegionGeom, RegionVars, VelocityBound,
     dot, interpolate_lambdas, norm, unit,
@@ -231,6 +233,16 @@ pub struct Infeasibility {
     pub failing_vertices: Vec<usize>,
 }
 
+impl Infeasibility {
+    /// The infeasibility as a diagnostic without a location; the language
+    /// layer adds the span of the controller's declaration.
+    pub fn to_diagnostic(&self) -> Diagnostic {
+        Diagnostic::error(self.message.clone()).with_hint(
+            "choose vertex values inside the legal cones (or let sctc choose them), or use sectors narrower than π/2",
+        )
+    }
+}
+
 /// The certificate of one controller label in one region.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Certificate {
@@ -340,6 +352,16 @@ pub fn certify_one(
                     k,
                     vec![],
                     format!("the requested speed {speed} is not a positive number"),
+                ));
+                return [0.0, 0.0];
+            }
+            if !(margin.is_finite() && *margin >= 0.0) {
+                failures.push((
+                    k,
+                    vec![],
+                    format!(
+                        "the requested margin {margin} is not a non-negative number of radians"
+                    ),
                 ));
                 return [0.0, 0.0];
             }
@@ -793,6 +815,11 @@ mod tests {
             inf.message
         );
         assert!(inf.message.contains("narrower than π/2"));
+        assert!(
+            inf.to_diagnostic()
+                .render()
+                .contains("error: R[2,1] Ctheta_plus")
+        );
         // v3 only meets E_r^+ and E_theta^+, whose cones still overlap at π/2.
         assert_eq!(inf.failing_vertices, vec![0, 1, 2]);
         assert!(!c.sampled_check.passed);
