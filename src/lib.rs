@@ -12,5 +12,6 @@ pub mod des;
 pub mod diagnostics;
 pub mod driver;
 pub mod emit;
+pub mod hybrid;
 pub mod model;
 pub mod syntax;

@@ -1,6 +1,8 @@
-//! Emitters: everything sctc writes is produced here as bytes in memory;
-//! the caller decides where (and whether) to write it.
+//! Output writers: they turn the library's plain data into text or bytes
+//! (DOT, SVG drawings and plots, JSON reports). No file I/O: every function
+//! returns its output and the caller decides where it goes.
 
 pub mod dot;
+pub mod plot;
 pub mod report;
 pub mod svg;

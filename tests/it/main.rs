@@ -3,4 +3,5 @@
 mod cli;
 mod fuzz_lang;
 mod grammar;
+mod hybrid;
 mod snapshots_lang;
