@@ -41,15 +41,52 @@ pub struct BuildOutput {
     pub report: CheckReport,
 }
 
-/// Builds a specification: per automaton `NAME.dot` and `NAME.svg`, and
-/// `report.json`. (`NAME.gen` follows once the libFAUDES writer is merged.)
+/// Builds a specification: per automaton `NAME.dot` and `NAME.svg`; per
+/// scenario `NAME_trajectory.svg`, `NAME_velocity.svg` and
+/// `NAME_distance.svg` (a scenario whose run has problems counts as a
+/// failed check); and `report.json`. (`NAME.gen` follows once the
+/// libFAUDES writer is merged.)
 pub fn build(
     file: &Arc<SourceFile>,
     options: &BuildOptions,
 ) -> Result<BuildOutput, Vec<Diagnostic>> {
     let model = elaborate(file)?;
-    let report = CheckReport::of(&model);
+    let mut report = CheckReport::of(&model);
     let mut files = BTreeMap::new();
+    let mut errors = Vec::new();
+    for sc in &model.scenarios {
+        let (Some(certified), Some(sup)) = (&model.certified, model.automaton(&sc.supervisor))
+        else {
+            errors.push(Diagnostic::error(format!(
+                "scenario `{}` cannot be simulated: its design or supervisor is missing",
+                sc.name
+            )));
+            continue;
+        };
+        match model::hybrid_bridge::simulate(certified, &sup.automaton, sc) {
+            Ok(run) => {
+                for (suffix, svg) in run.plots {
+                    files.insert(format!("{}_{suffix}.svg", sc.name), svg.into_bytes());
+                }
+                report.simulations.push(run.report);
+                report.checks.push(model::CheckOutcome {
+                    name: format!("simulate {}", sc.name),
+                    passed: run.problems.is_empty(),
+                    counterexample: None,
+                    detail: if run.problems.is_empty() {
+                        format!("the run under `{}` has no problems", sc.supervisor)
+                    } else {
+                        run.problems.join("; ")
+                    },
+                    line: sc.line,
+                });
+            }
+            Err(d) => errors.push(d),
+        }
+    }
+    if !errors.is_empty() {
+        return Err(errors);
+    }
     for m in &model.automata {
         let d = dot::to_dot(&m.automaton);
         if options.svg {

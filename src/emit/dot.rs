@@ -85,7 +85,7 @@ pub fn to_dot(a: &Automaton) -> String {
             .push(a.alphabet().name(e).to_string());
     }
     for ((x, y, c), events) in grouped {
-        let mut attributes = vec![attr("label", &events.join(", "))];
+        let mut attributes = vec![attr("label", &compress_events(&events))];
         if !c {
             attributes.push(attr("style", "dashed"));
         }
@@ -124,4 +124,68 @@ pub fn summary(a: &Automaton) -> String {
         a.initial().len(),
         a.num_marked()
     )
+}
+
+/// A family of indexed event names: base name and number of indices.
+type FamilyKey = (String, usize);
+
+/// Shortens a list of event names for an edge label: an indexed family whose
+/// members form a full box of contiguous ranges is written as one name with
+/// ranges (`O[2..4,1..12]`), so 36 parallel observation edges read as one.
+pub fn compress_events(names: &[String]) -> String {
+    let mut plain: Vec<String> = Vec::new();
+    // Families by (base, arity), in order of first appearance.
+    let mut families: Vec<(FamilyKey, Vec<Vec<i64>>)> = Vec::new();
+    for n in names {
+        match parse_indexed(n) {
+            Some((base, idx)) => {
+                let key = (base, idx.len());
+                match families.iter_mut().find(|(k, _)| *k == key) {
+                    Some((_, members)) => members.push(idx),
+                    None => families.push((key, vec![idx])),
+                }
+            }
+            None => plain.push(n.clone()),
+        }
+    }
+    let mut parts = plain;
+    for ((base, arity), members) in families {
+        let ranges: Vec<(i64, i64)> = (0..arity)
+            .map(|k| {
+                let vals = members.iter().map(|m| m[k]);
+                (vals.clone().min().unwrap_or(0), vals.max().unwrap_or(0))
+            })
+            .collect();
+        let box_size: i64 = ranges.iter().map(|(lo, hi)| hi - lo + 1).product();
+        let mut distinct = members.clone();
+        distinct.sort();
+        distinct.dedup();
+        if members.len() > 1 && box_size == distinct.len() as i64 {
+            let shown: Vec<String> = ranges
+                .iter()
+                .map(|(lo, hi)| {
+                    if lo == hi {
+                        lo.to_string()
+                    } else {
+                        format!("{lo}..{hi}")
+                    }
+                })
+                .collect();
+            parts.push(format!("{base}[{}]", shown.join(",")));
+        } else {
+            for m in members {
+                let shown: Vec<String> = m.iter().map(|v| v.to_string()).collect();
+                parts.push(format!("{base}[{}]", shown.join(",")));
+            }
+        }
+    }
+    parts.join(", ")
+}
+
+/// `O[2,11]` → ("O", [2, 11]); names without a numeric index list → None.
+fn parse_indexed(name: &str) -> Option<(String, Vec<i64>)> {
+    let open = name.find('[')?;
+    let inner = name[open + 1..].strip_suffix(']')?;
+    let idx: Option<Vec<i64>> = inner.split(',').map(|s| s.trim().parse().ok()).collect();
+    Some((name[..open].to_string(), idx?))
 }

@@ -57,6 +57,9 @@ pub struct CheckReport {
     pub automata: Vec<AutomatonSummary>,
     pub checks: Vec<CheckOutcome>,
     pub scenarios: Vec<ScenarioSpec>,
+    /// Simulation reports (only `build` runs the scenarios).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub simulations: Vec<serde_json::Value>,
     pub notes: Vec<String>,
 }
 
@@ -71,6 +74,7 @@ impl CheckReport {
                 .collect(),
             checks: model.checks.clone(),
             scenarios: model.scenarios.clone(),
+            simulations: Vec::new(),
             notes: model.notes.clone(),
         }
     }
@@ -105,6 +109,12 @@ impl CheckReport {
             "automaton", "kind", "states", "transitions", "events"
         );
         for a in &self.automata {
+            // Long origins (a quotient's classes) would wrap; the start says enough.
+            let origin = if a.origin.chars().count() > 48 {
+                format!("{}…", a.origin.chars().take(47).collect::<String>())
+            } else {
+                a.origin.clone()
+            };
             let _ = writeln!(
                 out,
                 "  {:<w$}  {:<10}  {:>7}  {:>11}  {:>6}  {}",
@@ -113,7 +123,7 @@ impl CheckReport {
                 a.states,
                 a.transitions,
                 a.events.len(),
-                a.origin
+                origin
             );
         }
         if !self.checks.is_empty() {

@@ -44,7 +44,12 @@ pub fn render_graphviz(dot: &str) -> Option<String> {
 pub fn render_layout_rs(dot: &str) -> String {
     use layout::backends::svg::SVGWriter;
     use layout::gv::{DotParser, GraphBuilder};
-    let dot = dot.to_string();
+    // layout-rs has no `point` shape; a small labelled box reads better
+    // than the empty circle it would draw instead.
+    let dot = dot.replace(
+        "shape=\"point\" label=\"\"",
+        "shape=\"box\" label=\"start\"",
+    );
     let result = std::panic::catch_unwind(move || {
         let mut parser = DotParser::new(&dot);
         let graph = parser.process().ok()?;

@@ -235,10 +235,8 @@ impl Elaborator {
                         }
                     },
                 };
-                let Some(design) = self.design_for(&c.span)? else {
-                    return Err(super::Reported);
-                };
-                let r = hybrid_bridge::collision_free(&design, &s, region);
+                let certified = self.certified(&c.span)?;
+                let r = hybrid_bridge::collision_free(&certified, &s, region);
                 let v = self.lift(r.map_err(|d| d.at(c.span.clone())))?;
                 Ok(v)
             }

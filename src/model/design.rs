@@ -283,6 +283,7 @@ impl Elaborator {
             return self.error(d);
         }
         self.design.partition = Some((p.name.name.clone(), radii, angles, p.name.span.clone()));
+        self.design.certified = None;
         Ok(())
     }
 
@@ -338,6 +339,7 @@ impl Elaborator {
             }
         };
         self.design.bound = Some((spec, span));
+        self.design.certified = None;
         Ok(())
     }
 
@@ -481,6 +483,7 @@ impl Elaborator {
             self.design
                 .controllers
                 .insert(l.base.name.clone(), (spec.clone(), l.span.clone()));
+            self.design.certified = None;
         }
         Ok(())
     }
@@ -549,14 +552,42 @@ impl Elaborator {
                 }
             },
         };
-        let r = hybrid_bridge::derive_plant(&design, region);
-        self.lift(r.map_err(|d| {
-            if d.span.is_none() {
-                d.at(span.clone())
-            } else {
-                d
+        let _ = design;
+        let certified = self.certified(span)?;
+        Ok(hybrid_bridge::derive_plant(&certified, region))
+    }
+
+    /// The certified design (computed on first use); infeasible controllers
+    /// are reported at their declarations.
+    pub(super) fn certified(&mut self, span: &Span) -> Res<Arc<hybrid_bridge::Certified>> {
+        if let Some(c) = &self.design.certified {
+            return Ok(c.clone());
+        }
+        let Some(spec) = self.design_for(span)? else {
+            return Err(super::Reported);
+        };
+        match hybrid_bridge::certify(&spec) {
+            Ok(c) => {
+                let c = Arc::new(c);
+                self.design.certified = Some(c.clone());
+                Ok(c)
             }
-        }))
+            Err(errors) => {
+                for (label, d) in errors {
+                    let at = label
+                        .and_then(|l| self.design.controllers.get(&l).map(|(_, s)| s.clone()))
+                        .unwrap_or_else(|| span.clone());
+                    let d = if d.span.is_none() { d.at(at) } else { d };
+                    let d = if d.label.is_none() {
+                        d.with_label("this controller")
+                    } else {
+                        d
+                    };
+                    self.diags.push(d);
+                }
+                Err(super::Reported)
+            }
+        }
     }
 
     /// Checks that (i, j) is a region of the declared partition.
@@ -744,12 +775,16 @@ impl Elaborator {
         let Some(supervisor) = supervisor else {
             return self.error(missing("supervisor"));
         };
+        // Simulation needs the certified controllers; certify now so that
+        // an infeasible design is reported by `check` too.
+        self.certified(&s.name.span)?;
         self.scenarios.push(ScenarioSpec {
             name: s.name.name.clone(),
             start,
             leader,
             duration,
             supervisor,
+            line: self.file.line_col(s.span.start).0,
         });
         Ok(())
     }

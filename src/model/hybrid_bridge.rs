@@ -8,8 +8,9 @@
 //! here, so errors from this layer are about the geometry itself.
 
 use super::expr::RealExpr;
-use crate::des::{Automaton, AutomatonBuilder};
+use crate::des::Automaton;
 use crate::diagnostics::{Diagnostic, Span};
+use crate::hybrid;
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
@@ -100,6 +101,9 @@ pub struct DesignBuilder {
     pub partition: Option<(String, Vec<f64>, Vec<f64>, Span)>,
     pub bound: Option<(BoundSpec, Span)>,
     pub controllers: BTreeMap<String, (ControllerSpec, Span)>,
+    /// The certified design, once something needed it; cleared whenever
+    /// the design changes.
+    pub certified: Option<Arc<Certified>>,
 }
 
 impl DesignBuilder {
@@ -123,63 +127,243 @@ impl DesignBuilder {
     }
 }
 
+/// A design accepted by the hybrid layer, with the certificate of every
+/// (region, label). Computed once per design and shared.
+#[derive(Clone, Debug)]
+pub struct Certified {
+    pub design: hybrid::HybridDesign,
+    pub certs: hybrid::CertificateTable,
+}
+
+/// Hands the design to the hybrid layer and certifies every controller in
+/// every region. An infeasible certificate is an error, tagged with its
+/// label's event name so the caller can point at that controller's
+/// declaration: a plant that silently lacked the move would mislead.
+pub fn certify(spec: &DesignSpec) -> Result<Certified, Vec<(Option<String>, Diagnostic)>> {
+    let one = |d: Diagnostic| vec![(None, d)];
+    let partition = hybrid::Partition::new(spec.radii.clone(), spec.angles.clone())
+        .map_err(|e| one(e.to_diagnostic()))?;
+    let bound = match spec.bound.clone() {
+        Some(BoundSpec::Disk { radius }) => hybrid::VelocityBound::Disk { radius },
+        Some(BoundSpec::Polygon { vertices }) => hybrid::VelocityBound::Polygon { vertices },
+        None => return Err(one(Diagnostic::error("the design has no velocity bound"))),
+    };
+    bound.validate().map_err(|e| one(e.to_diagnostic()))?;
+    let mut controllers = BTreeMap::new();
+    for (name, c) in &spec.controllers {
+        let Some(label) = hybrid::Label::from_event_name(name) else {
+            return Err(one(Diagnostic::error(format!(
+                "`{name}` is not a controller label"
+            ))));
+        };
+        let design = match c {
+            ControllerSpec::Auto { speed, margin } => hybrid::ControllerDesign::Auto {
+                speed: *speed,
+                margin: *margin,
+            },
+            ControllerSpec::Explicit(vs) => {
+                let vs = vs.clone();
+                hybrid::ControllerDesign::Explicit(Arc::new(move |v: &hybrid::RegionVars| {
+                    let r = (v.r_lo, v.r_hi);
+                    let t = (v.theta_lo, v.theta_hi);
+                    std::array::from_fn(|k| vs[k].eval(v.i, v.j, r, t))
+                }))
+            }
+        };
+        controllers.insert(label, design);
+    }
+    let design = hybrid::HybridDesign {
+        partition,
+        bound,
+        controllers,
+    };
+    let certs = hybrid::certify(&design);
+    let bad: Vec<_> = certs.infeasible().collect();
+    if !bad.is_empty() {
+        const SHOWN: usize = 5;
+        let mut out = Vec::new();
+        for c in bad.iter().take(SHOWN) {
+            let msg = match &c.infeasible {
+                Some(inf) => inf.to_diagnostic(),
+                None => Diagnostic::error(format!(
+                    "controller {} is not certified in {}",
+                    c.label.event_name(),
+                    c.region
+                )),
+            };
+            out.push((Some(c.label.event_name().to_string()), msg));
+        }
+        if bad.len() > SHOWN {
+            let more = Diagnostic::error(format!(
+                "{} more controller certificates are infeasible",
+                bad.len() - SHOWN
+            ));
+            out.push((Some(bad[SHOWN].label.event_name().to_string()), more));
+        }
+        return Err(out);
+    }
+    Ok(Certified { design, certs })
+}
+
+fn region((i, j): (usize, usize)) -> hybrid::Region {
+    hybrid::Region { i, j }
+}
+
 /// The plant derived from the design (with the leader's obstacle event `Ob`
 /// when `leader` is given).
-pub fn derive_plant(
-    _design: &DesignSpec,
-    _leader: Option<(usize, usize)>,
-) -> Result<Automaton, Diagnostic> {
-    Err(Diagnostic::error(
-        "deriving a plant needs the hybrid layer, which this build of sctc does not include yet",
-    ))
+pub fn derive_plant(c: &Certified, leader: Option<(usize, usize)>) -> Automaton {
+    match leader {
+        None => hybrid::derive_plant(&c.design, &c.certs),
+        Some(l) => hybrid::leader_plant(&c.design, &c.certs, region(l)),
+    }
+}
+
+fn show(s: &[String]) -> String {
+    super::checks::show_string(s)
+}
+
+/// Why a closed-loop verdict failed, in one sentence, and its string.
+fn explain(v: &hybrid::plant::ClosedLoopVerdict) -> (String, Option<String>) {
+    if !v.collision_free {
+        let s = v.collision_string.as_deref().map(show);
+        return ("the follower enters the leader's region".into(), s);
+    }
+    if !v.controllable {
+        let s = v
+            .controllability_counterexample
+            .as_ref()
+            .map(|c| format!("{} then {}", show(&c.string), c.event));
+        return (
+            "the supervisor would have to disable an uncontrollable event".into(),
+            s,
+        );
+    }
+    if !v.nonblocking {
+        return (
+            "the closed loop can reach a state from which ring 1 is unreachable".into(),
+            v.blocking_string.as_deref().map(show),
+        );
+    }
+    if !v.livelock_free {
+        let s = v
+            .livelock
+            .as_ref()
+            .map(|(to, cycle)| format!("{} then forever {}", show(to), show(cycle)));
+        return ("the closed loop can cycle forever outside ring 1".into(), s);
+    }
+    ("the closed loop fails".into(), None)
 }
 
 /// Whether the supervisor keeps the follower out of the leader's region
-/// (one region, or every region when `leader` is `None`).
+/// and still brings it to ring 1 (one region, or every region when `leader`
+/// is `None`): S ‖ G_leader must be controllable, nonblocking, free of
+/// cycles outside ring 1 and never enter the leader's region.
 pub fn collision_free(
-    _design: &DesignSpec,
-    _supervisor: &Automaton,
-    _leader: Option<(usize, usize)>,
+    c: &Certified,
+    supervisor: &Automaton,
+    leader: Option<(usize, usize)>,
 ) -> Result<(bool, Option<String>, String), Diagnostic> {
-    Err(Diagnostic::error(
-        "checking collision freedom needs the hybrid layer, which this build of sctc does not include yet",
-    ))
-}
-
-/// The quotient of `g` by the given classes of states (Sec. 5.3): each class
-/// becomes one state named after the class; states in no class stay as
-/// they are. A class is initial (marked) when one of its members is.
-pub fn quotient(g: &Automaton, classes: &[(String, Vec<String>)]) -> Result<Automaton, Diagnostic> {
-    let n = g.num_states();
-    let mut class_of: Vec<Option<usize>> = vec![None; n];
-    for (k, (_, members)) in classes.iter().enumerate() {
-        for m in members {
-            let x = g.find_state(m).ok_or_else(|| {
-                Diagnostic::error(format!("`{m}` is not a state of `{}`", g.name))
-            })?;
-            class_of[x as usize] = Some(k);
+    let verdicts: Vec<hybrid::LeaderVerdict> = match leader {
+        Some(l) => {
+            let g = hybrid::leader_plant(&c.design, &c.certs, region(l));
+            vec![hybrid::LeaderVerdict {
+                leader: region(l),
+                verdict: hybrid::plant::verify_closed_loop(&g, supervisor, Some(region(l))),
+            }]
+        }
+        None => hybrid::verify_all_leaders(&c.design, &c.certs, supervisor),
+    };
+    if let Some(e) = verdicts.iter().find_map(|v| v.verdict.error.clone()) {
+        return Err(Diagnostic::error(e).with_label("in this check"));
+    }
+    let failed: Vec<&hybrid::LeaderVerdict> = verdicts.iter().filter(|v| !v.verdict.ok).collect();
+    match failed.first() {
+        None => Ok((
+            true,
+            None,
+            match leader {
+                Some(l) => format!(
+                    "with the leader in {}, the follower never enters its region and always reaches ring 1",
+                    region(l)
+                ),
+                None => format!(
+                    "for each of the {} leader regions, the follower never enters it and always reaches ring 1",
+                    verdicts.len()
+                ),
+            },
+        )),
+        Some(v) => {
+            let (why, s) = explain(&v.verdict);
+            let others = if failed.len() > 1 {
+                format!(" ({} leader regions fail)", failed.len())
+            } else {
+                String::new()
+            };
+            Ok((
+                false,
+                s,
+                format!("with the leader in {}, {why}{others}", v.leader),
+            ))
         }
     }
-    let mut b = AutomatonBuilder::new(g.name.clone());
-    for (_, e) in g.alphabet().iter() {
-        b.add_event(&e.name, e.controllable);
-    }
-    // Number the new states in order of the old ones' first member, so the
-    // result is stable.
-    let ids: Vec<u32> = (0..n as u32)
-        .map(|x| match class_of[x as usize] {
-            Some(k) => b.state(&classes[k].0),
-            None => b.state(&g.state_name(x)),
-        })
+}
+
+/// The quotient of `g` by named classes of states (Sec. 5.3), computed by
+/// the hybrid layer; every state must be in exactly one class.
+pub fn quotient(g: &Automaton, classes: &[(String, Vec<String>)]) -> Result<Automaton, Diagnostic> {
+    hybrid::refine(g, classes).map_err(|e| e.to_diagnostic())
+}
+
+/// One simulated scenario: its JSON report and its plots.
+pub struct SimulationOutput {
+    pub report: serde_json::Value,
+    /// (file name suffix, SVG) pairs: trajectory, velocities, distance.
+    pub plots: Vec<(&'static str, String)>,
+    /// Problems found in the run (wrong exits, collisions, ...), in words.
+    pub problems: Vec<String>,
+}
+
+/// Simulates a scenario under `supervisor` (Sec. 8, Figs. 23-26).
+pub fn simulate(
+    c: &Certified,
+    supervisor: &Automaton,
+    scenario: &super::ScenarioSpec,
+) -> Result<SimulationOutput, Diagnostic> {
+    let sc = hybrid::Scenario {
+        name: scenario.name.clone(),
+        start: scenario.start,
+        leader: scenario.leader.map(|(_, p)| p),
+        duration: scenario.duration,
+    };
+    let run = hybrid::simulate(&c.design, &c.certs, supervisor, &sc)
+        .map_err(|e| Diagnostic::error(e.to_string()))?;
+    let report = serde_json::to_value(run.report()).unwrap_or(serde_json::Value::Null);
+    let plot_error = |e: crate::emit::plot::PlotError| {
+        Diagnostic::error(format!("cannot plot scenario `{}`: {}", scenario.name, e.0))
+    };
+    let title = format!("{} (supervisor {})", scenario.name, supervisor.name);
+    let plots = vec![
+        (
+            "trajectory",
+            crate::emit::plot::trajectory_svg(&c.design, &[&run], &title).map_err(plot_error)?,
+        ),
+        (
+            "velocity",
+            crate::emit::plot::velocity_svg(&c.design, &run).map_err(plot_error)?,
+        ),
+        (
+            "distance",
+            crate::emit::plot::distance_svg(&c.design, &run).map_err(plot_error)?,
+        ),
+    ];
+    let problems = run
+        .problems
+        .iter()
+        .map(|p| format!("t = {:.2} s in {}: {}", p.t, p.region, p.message))
         .collect();
-    for (x, e, y) in g.transitions() {
-        b.add_transition(ids[x as usize], e, ids[y as usize]);
-    }
-    for &x in g.initial() {
-        b.set_initial(ids[x as usize]);
-    }
-    for x in g.marked_states() {
-        b.set_marked(ids[x as usize]);
-    }
-    Ok(b.build())
+    Ok(SimulationOutput {
+        report,
+        plots,
+        problems,
+    })
 }

@@ -67,6 +67,8 @@ pub struct ScenarioSpec {
     pub duration: f64,
     /// The supervisor that drives the simulation.
     pub supervisor: String,
+    /// Where the scenario is declared.
+    pub line: usize,
 }
 
 /// A declared leader and the region it sits in.
@@ -89,6 +91,8 @@ pub struct Model {
     pub scenarios: Vec<ScenarioSpec>,
     pub leaders: Vec<LeaderSpec>,
     pub design: Option<hybrid_bridge::DesignSpec>,
+    /// The certified design, when a statement needed it (derive, leader checks).
+    pub certified: Option<Arc<hybrid_bridge::Certified>>,
     /// Remarks worth showing the user that are not errors (an empty supcon).
     pub notes: Vec<String>,
 }
@@ -120,6 +124,7 @@ pub fn elaborate(file: &Arc<SourceFile>, ast: &ast::File) -> Result<Model, Vec<D
         checks: el.checks,
         scenarios: el.scenarios,
         leaders: el.leaders.into_values().collect(),
+        certified: el.design.certified.clone(),
         design: el.design.finish(),
         notes: el.notes,
     })
@@ -512,7 +517,12 @@ pub(crate) fn closest<'a>(name: &str, known: &[&'a str]) -> Option<&'a str> {
     let mut best: Option<(usize, &str)> = None;
     for k in known {
         let d = edit_distance(name, k);
-        if d <= 2.max(name.len() / 4) && d > 0 && best.is_none_or(|(bd, _)| d < bd) {
+        let limit = if name.len() <= 3 {
+            1
+        } else {
+            2.max(name.len() / 4)
+        };
+        if d <= limit && d > 0 && best.is_none_or(|(bd, _)| d < bd) {
             best = Some((d, k));
         }
     }
