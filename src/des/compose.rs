@@ -37,19 +37,98 @@ pub(crate) fn union_alphabet(a: &Alphabet, b: &Alphabet) -> (Alphabet, Vec<Event
     (u, map_b)
 }
 
+/// The edges of an automaton split by whether their event is shared with
+/// the other operand, each part in CSR form with its events renumbered.
+/// Splitting once up front keeps every product state's work proportional to
+/// the edges it can actually use: without it, a spec state with one edge
+/// per observation event would be rescanned for private events at every
+/// product state it appears in.
+struct SplitRows {
+    shared_off: Vec<u32>,
+    shared: Vec<Edge>,
+    private_off: Vec<u32>,
+    private: Vec<Edge>,
+}
+
+impl SplitRows {
+    /// `shared_id[e]` is the event's id in the shared numbering or NONE;
+    /// `private_id[e]` its id in the union alphabet.
+    fn new(a: &Automaton, shared_id: &[EventId], private_id: &[EventId]) -> Self {
+        let n = a.num_states();
+        let mut r = SplitRows {
+            shared_off: Vec::with_capacity(n + 1),
+            shared: Vec::new(),
+            private_off: Vec::with_capacity(n + 1),
+            private: Vec::new(),
+        };
+        r.shared_off.push(0);
+        r.private_off.push(0);
+        for x in 0..n as StateId {
+            let (s0, p0) = (r.shared.len(), r.private.len());
+            for e in a.edges(x) {
+                let sid = shared_id[e.event as usize];
+                if sid != NONE {
+                    r.shared.push(Edge {
+                        event: sid,
+                        target: e.target,
+                    });
+                } else {
+                    r.private.push(Edge {
+                        event: private_id[e.event as usize],
+                        target: e.target,
+                    });
+                }
+            }
+            r.shared[s0..].sort_unstable();
+            r.private[p0..].sort_unstable();
+            r.shared_off.push(r.shared.len() as u32);
+            r.private_off.push(r.private.len() as u32);
+        }
+        r
+    }
+
+    #[inline]
+    fn shared(&self, x: StateId) -> &[Edge] {
+        &self.shared[self.shared_off[x as usize] as usize..self.shared_off[x as usize + 1] as usize]
+    }
+
+    #[inline]
+    fn private(&self, x: StateId) -> &[Edge] {
+        &self.private
+            [self.private_off[x as usize] as usize..self.private_off[x as usize + 1] as usize]
+    }
+}
+
+/// The run of edges with event `ev` in a row sorted by event.
+#[inline]
+fn run(row: &[Edge], ev: EventId) -> &[Edge] {
+    let lo = row.partition_point(|e| e.event < ev);
+    let hi = lo + row[lo..].partition_point(|e| e.event == ev);
+    &row[lo..hi]
+}
+
 pub(crate) fn compose_raw(a: &Automaton, b: &Automaton, mode: Sync) -> Composed {
     let (alphabet, map_b) = union_alphabet(a.alphabet(), b.alphabet());
-    // For each event of `a`: the same event's id in `b`, or NONE when private to `a`.
+    // Shared events are numbered by their id in the union (= their id in `a`).
     let shared_a: Vec<EventId> = a
         .alphabet()
         .iter()
-        .map(|(_, e)| b.alphabet().get(&e.name).unwrap_or(NONE))
+        .map(|(id, e)| {
+            if b.alphabet().contains(&e.name) {
+                id
+            } else {
+                NONE
+            }
+        })
         .collect();
-    let shared_b: Vec<bool> = b
+    let shared_b: Vec<EventId> = b
         .alphabet()
         .iter()
-        .map(|(_, e)| a.alphabet().contains(&e.name))
+        .map(|(_, e)| a.alphabet().get(&e.name).unwrap_or(NONE))
         .collect();
+    let identity: Vec<EventId> = (0..a.alphabet().len() as EventId).collect();
+    let ra = SplitRows::new(a, &shared_a, &identity);
+    let rb = SplitRows::new(b, &shared_b, &map_b);
 
     let mut index: FxHashMap<u64, StateId> = FxHashMap::default();
     let mut pairs: Vec<(StateId, StateId)> = Vec::new();
@@ -74,28 +153,31 @@ pub(crate) fn compose_raw(a: &Automaton, b: &Automaton, mode: Sync) -> Composed 
     while k < pairs.len() {
         let (x, y) = pairs[k];
         row.clear();
-        let ea = a.edges(x);
+        let (sa, sb) = (ra.shared(x), rb.shared(y));
+        // Walk the shorter shared row and look events up in the longer one,
+        // so a state with thousands of edges costs nothing when paired with
+        // a state with a few.
+        let (short, long, a_is_short) = if sa.len() <= sb.len() {
+            (sa, sb, true)
+        } else {
+            (sb, sa, false)
+        };
         let mut i = 0;
-        while i < ea.len() {
-            let ev = ea[i].event;
+        while i < short.len() {
+            let ev = short[i].event;
             let mut j = i + 1;
-            while j < ea.len() && ea[j].event == ev {
+            while j < short.len() && short[j].event == ev {
                 j += 1;
             }
-            let eb = shared_a[ev as usize];
-            if eb != NONE {
-                for ta in &ea[i..j] {
-                    for tb in b.targets(y, eb) {
-                        let t = intern(ta.target, tb.target, &mut pairs);
-                        row.push(Edge {
-                            event: ev,
-                            target: t,
-                        });
-                    }
-                }
-            } else if mode == Sync::Parallel {
-                for ta in &ea[i..j] {
-                    let t = intern(ta.target, y, &mut pairs);
+            let other = run(long, ev);
+            for s in &short[i..j] {
+                for o in other {
+                    let (ta, tb) = if a_is_short {
+                        (s.target, o.target)
+                    } else {
+                        (o.target, s.target)
+                    };
+                    let t = intern(ta, tb, &mut pairs);
                     row.push(Edge {
                         event: ev,
                         target: t,
@@ -105,14 +187,19 @@ pub(crate) fn compose_raw(a: &Automaton, b: &Automaton, mode: Sync) -> Composed 
             i = j;
         }
         if mode == Sync::Parallel {
-            for e in b.edges(y) {
-                if !shared_b[e.event as usize] {
-                    let t = intern(x, e.target, &mut pairs);
-                    row.push(Edge {
-                        event: map_b[e.event as usize],
-                        target: t,
-                    });
-                }
+            for e in ra.private(x) {
+                let t = intern(e.target, y, &mut pairs);
+                row.push(Edge {
+                    event: e.event,
+                    target: t,
+                });
+            }
+            for e in rb.private(y) {
+                let t = intern(x, e.target, &mut pairs);
+                row.push(Edge {
+                    event: e.event,
+                    target: t,
+                });
             }
         }
         row.sort_unstable();
@@ -120,6 +207,7 @@ pub(crate) fn compose_raw(a: &Automaton, b: &Automaton, mode: Sync) -> Composed 
         offsets.push(edges.len() as u32);
         k += 1;
     }
+    drop(index);
     let n = pairs.len();
     let mut marked = BitSet::new(n);
     for (k, &(x, y)) in pairs.iter().enumerate() {
