@@ -200,7 +200,13 @@ impl Diagnostic {
             Some(s) => {
                 let (l, c) = s.file.line_col(s.start);
                 let (el, ec) = s.file.line_col(s.end);
-                (Some(s.file.name.clone()), Some(l), Some(c), Some(el), Some(ec))
+                (
+                    Some(s.file.name.clone()),
+                    Some(l),
+                    Some(c),
+                    Some(el),
+                    Some(ec),
+                )
             }
             None => (None, None, None, None, None),
         };

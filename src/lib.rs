@@ -10,3 +10,4 @@
 
 pub mod des;
 pub mod diagnostics;
+pub mod faudes;

@@ -3,5 +3,6 @@
 //! it takes automata and returns automata or reports.
 
 pub mod automaton;
+pub mod random;
 
 pub use automaton::{Alphabet, Automaton, AutomatonBuilder, BitSet, Edge, Event, EventId, StateId};
