@@ -39,6 +39,10 @@
 //! line, states in index order and transitions sorted by source, event and
 //! target, so equal automata give equal text.
 
+// The project-wide error type is `Diagnostic` by value (see the common API);
+// errors end a parse, so their size never costs anything on the hot path.
+#![allow(clippy::result_large_err)]
+
 use crate::des::{Alphabet, Automaton, AutomatonBuilder, EventId, StateId};
 use crate::diagnostics::{Diagnostic, SourceFile, Span};
 use rustc_hash::FxHashMap;
@@ -260,8 +264,8 @@ impl<'a> Lexer<'a> {
                 .at(lexer.span(open, open + 1))
                 .with_label(format!("this {what} is never closed"))
         };
-        if rest.starts_with("<!--") {
-            match rest[4..].find("-->") {
+        if let Some(body) = rest.strip_prefix("<!--") {
+            match body.find("-->") {
                 Some(i) => {
                     self.pos = open + 4 + i + 3;
                     return Ok(None);
@@ -715,6 +719,11 @@ impl<'a> Parser<'a> {
             };
             if t.is_end(sec) {
                 return Ok(alphabet);
+            }
+            if let TokKind::Begin { name, .. } = &t.kind
+                && XML_SECTIONS.contains(&name.as_str())
+            {
+                return Err(xml_error(self.tok_span(&t)));
             }
             let Some(name) = t.string().map(str::to_string) else {
                 return Err(self.unexpected(&t, sec, "an event name"));

@@ -1,0 +1,179 @@
+//! Differential tests: hundreds of random plant/specification pairs from
+//! fixed seeds, solved by libFAUDES (through `tests/faudes/oracle.py`) and by
+//! sctc. Supervisors and compositions must have the same generated and
+//! marked languages (decided by libFAUDES and by `des::language`), and the
+//! controllability and nonblocking verdicts must agree.
+//!
+//! All Python work happens in two processes (one batch of libFAUDES
+//! computations, one batch of language comparisons), so the test is not
+//! dominated by interpreter start-up.
+
+use crate::oracle;
+use sctc::des::random::{InstanceParams, RandomParams, random_instance};
+use sctc::des::{self, Automaton, Relation};
+use sctc::diagnostics::SourceFile;
+use sctc::faudes::{parse_gen, write_gen};
+use std::path::Path;
+
+const INSTANCES: u64 = 300;
+
+/// The shape of instance `seed`: small automata, with the knobs varied
+/// across seeds so that every kind of instance occurs.
+fn params(seed: u64) -> InstanceParams {
+    InstanceParams {
+        events: 2 + (seed % 4) as usize,
+        controllable: [0.4, 0.6, 0.8][(seed % 3) as usize],
+        spec_alphabet: if seed.is_multiple_of(4) { 0.6 } else { 1.0 },
+        plant: RandomParams {
+            states: 2 + (seed % 6) as usize,
+            density: [0.2, 0.35, 0.5][(seed / 3 % 3) as usize],
+            marked: [0.3, 0.6][(seed / 2 % 2) as usize],
+            unreachable: seed.is_multiple_of(5) as usize,
+            blocking: (seed % 3 == 1) as usize,
+            named_states: seed.is_multiple_of(7),
+        },
+        spec: RandomParams {
+            states: 1 + (seed / 5 % 4) as usize,
+            density: [0.5, 0.7, 0.9][(seed / 7 % 3) as usize],
+            marked: [0.5, 0.8][(seed / 11 % 2) as usize],
+            unreachable: 0,
+            blocking: (seed % 12 == 2) as usize,
+            named_states: seed % 5 == 1,
+        },
+    }
+}
+
+fn read(path: &Path) -> Automaton {
+    let text = std::fs::read_to_string(path).expect("read oracle output");
+    let f = SourceFile::new(path.display().to_string(), text);
+    parse_gen(&f).unwrap_or_else(|d| panic!("{}", d.render()))
+}
+
+fn s(p: &Path) -> String {
+    oracle::arg(p)
+}
+
+#[test]
+fn supcon_parallel_and_verdicts_agree_with_libfaudes() {
+    let dir = oracle::scratch("differential");
+    let mut instances = Vec::new();
+    let mut cmds = Vec::new();
+    for seed in 0..INSTANCES {
+        let (plant, spec) = random_instance(seed, &params(seed));
+        let pp = dir.join(format!("{seed}.plant.gen"));
+        let sp = dir.join(format!("{seed}.spec.gen"));
+        std::fs::write(&pp, write_gen(&plant)).unwrap();
+        std::fs::write(&sp, write_gen(&spec)).unwrap();
+        let sup = dir.join(format!("{seed}.supcon.faudes.gen"));
+        let par = dir.join(format!("{seed}.parallel.faudes.gen"));
+        cmds.push(vec!["supcon".into(), s(&pp), s(&sp), s(&sup)]);
+        cmds.push(vec!["parallel".into(), s(&pp), s(&sp), s(&par)]);
+        cmds.push(vec!["controllable".into(), s(&pp), s(&sp)]);
+        cmds.push(vec!["nonblocking".into(), s(&pp)]);
+        instances.push((seed, plant, spec, sup, par, pp, sp));
+    }
+    let answers = oracle::batch(&dir, &cmds);
+
+    let mut failures = Vec::new();
+    let mut compare = Vec::new();
+    let mut empty_supervisors = 0;
+    let mut controllable = 0;
+    let mut nonblocking = 0;
+    for (k, (seed, plant, spec, sup_path, par_path, pp, sp)) in instances.iter().enumerate() {
+        let get = |i: usize| {
+            answers[4 * k + i]
+                .clone()
+                .unwrap_or_else(|e| panic!("seed {seed}: libFAUDES failed: {e}"))
+        };
+        let (_, _, ctrl, nb) = (get(0), get(1), get(2), get(3));
+
+        let ours = des::supcon(plant, spec).expect("supcon").supervisor;
+        let theirs = read(sup_path);
+        if theirs.num_states() == 0 {
+            empty_supervisors += 1;
+        }
+        let ours_par = des::parallel(plant, spec);
+        let theirs_par = read(par_path);
+
+        let rel = des::compare(&ours, &theirs);
+        if rel.generated != Relation::Equal || rel.marked != Relation::Equal {
+            failures.push(format!(
+                "seed {seed}: supcon differs (sctc vs libFAUDES): L {:?}, Lm {:?}\nplant {}\nspec {}",
+                rel.generated,
+                rel.marked,
+                pp.display(),
+                sp.display()
+            ));
+        }
+        let rel = des::compare(&ours_par, &theirs_par);
+        if rel.generated != Relation::Equal || rel.marked != Relation::Equal {
+            failures.push(format!(
+                "seed {seed}: parallel differs: L {:?}, Lm {:?}",
+                rel.generated, rel.marked
+            ));
+        }
+        if (ours_par.num_states(), ours_par.num_transitions())
+            != (theirs_par.num_states(), theirs_par.num_transitions())
+        {
+            failures.push(format!(
+                "seed {seed}: parallel sizes differ: sctc {}/{}, libFAUDES {}/{}",
+                ours_par.num_states(),
+                ours_par.num_transitions(),
+                theirs_par.num_states(),
+                theirs_par.num_transitions()
+            ));
+        }
+        let our_ctrl = des::is_controllable(plant, spec)
+            .expect("controllable")
+            .controllable;
+        controllable += our_ctrl as usize;
+        if serde_json::Value::Bool(our_ctrl) != ctrl {
+            failures.push(format!(
+                "seed {seed}: controllability: sctc {our_ctrl}, libFAUDES {ctrl}"
+            ));
+        }
+        let our_nb = des::is_nonblocking(plant).nonblocking;
+        nonblocking += our_nb as usize;
+        if serde_json::Value::Bool(our_nb) != nb {
+            failures.push(format!(
+                "seed {seed}: nonblocking: sctc {our_nb}, libFAUDES {nb}"
+            ));
+        }
+
+        // Have libFAUDES compare languages too, on sctc's results.
+        let ours_sup_path = dir.join(format!("{seed}.supcon.sctc.gen"));
+        let ours_par_path = dir.join(format!("{seed}.parallel.sctc.gen"));
+        std::fs::write(&ours_sup_path, write_gen(&ours)).unwrap();
+        std::fs::write(&ours_par_path, write_gen(&ours_par)).unwrap();
+        compare.push(vec!["langeq".into(), s(sup_path), s(&ours_sup_path)]);
+        compare.push(vec!["langeq".into(), s(par_path), s(&ours_par_path)]);
+    }
+    for (k, answer) in oracle::batch(&dir, &compare).into_iter().enumerate() {
+        let v = answer.unwrap_or_else(|e| panic!("libFAUDES langeq failed: {e}"));
+        if v["generated"] != true || v["marked"] != true {
+            let what = if k % 2 == 0 { "supcon" } else { "parallel" };
+            failures.push(format!(
+                "seed {}: {what} languages differ according to libFAUDES: {v}",
+                k / 2
+            ));
+        }
+    }
+    // The instances must exercise both outcomes of every question.
+    let n = INSTANCES as usize;
+    for (what, count) in [
+        ("supervisors are empty", empty_supervisors),
+        ("specifications are controllable", controllable),
+        ("plants are nonblocking", nonblocking),
+    ] {
+        assert!(
+            count > n / 10 && count < n - n / 10,
+            "{count} of {n} {what}; tune the generator so both outcomes occur"
+        );
+    }
+    assert!(
+        failures.is_empty(),
+        "{} disagreements:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
