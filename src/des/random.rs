@@ -79,6 +79,9 @@ pub struct RandomParams {
     pub blocking: usize,
     /// Name states `q0, q1, ...` instead of leaving them anonymous.
     pub named_states: bool,
+    /// Initial states: state 0 and up to `initial_states - 1` further random
+    /// core states.
+    pub initial_states: usize,
 }
 
 impl Default for RandomParams {
@@ -90,6 +93,7 @@ impl Default for RandomParams {
             unreachable: 0,
             blocking: 0,
             named_states: false,
+            initial_states: 1,
         }
     }
 }
@@ -123,8 +127,9 @@ pub fn random_subalphabet(
     sub
 }
 
-/// A random deterministic automaton over `alphabet` with one initial state
-/// (state 0) and the shape `params` asks for.
+/// A random automaton over `alphabet` with a deterministic transition
+/// function, initial state 0 (and more if `params.initial_states > 1`) and
+/// the shape `params` asks for.
 pub fn random_automaton(
     rng: &mut SplitMix64,
     name: &str,
@@ -205,6 +210,9 @@ pub fn random_automaton(
         }
     }
     b.set_initial(0);
+    for _ in 1..params.initial_states {
+        b.set_initial(rng.below(core as u64) as StateId);
+    }
     let mut any_marked = false;
     for x in 0..core {
         if rng.chance(params.marked) {

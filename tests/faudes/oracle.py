@@ -28,6 +28,10 @@ What libFAUDES requires, and what this script does about it:
     the usual convention (Wonham) and the one sctc follows. A specification
     with events the plant lacks is an error.
   * The controllable events are the plant's (the System's +C+ flags).
+  * SupCon and IsControllable also demand deterministic generators. An
+    input with several initial states (or a nondeterministic relation) is
+    first replaced by libFAUDES's Deterministic(), which keeps L and Lm; sctc
+    determinises the same way.
   * LanguageEquality compares marked languages of deterministic generators.
     For the generated language L(G) we mark every state (MarkAllStates)
     rather than take PrefixClosure: PrefixClosure gives the closure of
@@ -135,6 +139,19 @@ def event_names(g):
     return set(g.EventName(e) if isinstance(e, int) else str(e) for e in g.Alphabet())
 
 
+def deterministic(g):
+    """g itself when deterministic, else libFAUDES's determinisation of it,
+    with the event flags of g."""
+    if faudes.IsDeterministic(g):
+        return g
+    d = faudes.System()
+    faudes.Deterministic(g, d)
+    for name in event_names(g):
+        if g.Controllable(name):
+            d.SetControllable(name)
+    return d
+
+
 def lift_spec(plant, spec):
     """The specification over the plant's alphabet (see the module doc)."""
     extra = event_names(spec) - event_names(plant)
@@ -215,7 +232,7 @@ def run(args):
         return True
     if cmd == "supcon":
         need(3)
-        res = supcon(read(rest[0]), read(rest[1]))
+        res = supcon(deterministic(read(rest[0])), deterministic(read(rest[1])))
         res.Write(rest[2])
         return {"states": res.Size(), "transitions": res.TransRelSize()}
     if cmd == "parallel":
@@ -225,8 +242,9 @@ def run(args):
         return {"states": res.Size(), "transitions": res.TransRelSize()}
     if cmd == "controllable":
         need(2)
-        plant = read(rest[0])
-        return bool(faudes.IsControllable(plant, lift_spec(plant, read(rest[1]))))
+        plant = deterministic(read(rest[0]))
+        spec = deterministic(read(rest[1]))
+        return bool(faudes.IsControllable(plant, lift_spec(plant, spec)))
     if cmd == "nonblocking":
         need(1)
         return bool(faudes.IsNonblocking(read(rest[0])))
@@ -235,8 +253,8 @@ def run(args):
         return langeq(read(rest[0]), read(rest[1]))
     if cmd == "time-supcon":
         need(3)
-        plant, spec = read(rest[0]), read(rest[1])
-        lifted = lift_spec(plant, spec)
+        plant = deterministic(read(rest[0]))
+        lifted = lift_spec(plant, deterministic(read(rest[1])))
         return median_time(lambda: faudes.SupCon(plant, lifted, faudes.System()), int(rest[2]))
     if cmd == "time-parallel":
         need(3)

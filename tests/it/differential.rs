@@ -31,6 +31,7 @@ fn params(seed: u64) -> InstanceParams {
             unreachable: seed.is_multiple_of(5) as usize,
             blocking: (seed % 3 == 1) as usize,
             named_states: seed.is_multiple_of(7),
+            initial_states: if seed % 10 == 3 { 2 } else { 1 },
         },
         spec: RandomParams {
             states: 1 + (seed / 5 % 4) as usize,
@@ -39,6 +40,7 @@ fn params(seed: u64) -> InstanceParams {
             unreachable: 0,
             blocking: (seed % 12 == 2) as usize,
             named_states: seed % 5 == 1,
+            initial_states: if seed % 10 == 8 { 2 } else { 1 },
         },
     }
 }

@@ -776,6 +776,7 @@ fn round_trip_through_libfaudes() {
                 unreachable: (seed % 2) as usize,
                 blocking: (seed % 3 == 0) as usize,
                 named_states: seed % 2 == 0,
+                initial_states: 1 + (seed % 3 == 1) as usize,
                 ..RandomParams::default()
             },
             ..InstanceParams::default()

@@ -21,10 +21,21 @@ pub fn scratch(name: &str) -> PathBuf {
 }
 
 fn invoke(args: &[&str]) -> String {
-    let out = match Command::new("python3").arg(script()).args(args).output() {
+    invoke_with("python3", &[], args)
+}
+
+/// Runs the oracle with interpreter `python` and interpreter options
+/// `python_args` (the tests of the failure messages change both).
+fn invoke_with(python: &str, python_args: &[&str], args: &[&str]) -> String {
+    let out = match Command::new(python)
+        .args(python_args)
+        .arg(script())
+        .args(args)
+        .output()
+    {
         Ok(o) => o,
         Err(e) => panic!(
-            "cannot run python3 ({e}); the libFAUDES differential tests need python3 \
+            "cannot run {python} ({e}); the libFAUDES differential tests need python3 \
              with the `faudes` module (pip install faudes)"
         ),
     };
@@ -79,4 +90,74 @@ pub fn batch(dir: &Path, commands: &[Vec<String>]) -> Vec<Result<Value, String>>
 /// A path as a command argument.
 pub fn arg(p: &Path) -> String {
     p.to_str().expect("UTF-8 path").to_string()
+}
+
+fn panic_message(f: impl FnOnce() -> String + std::panic::UnwindSafe) -> String {
+    match std::panic::catch_unwind(f) {
+        Ok(out) => panic!("expected a failure, got output {out:?}"),
+        Err(p) => p
+            .downcast_ref::<String>()
+            .cloned()
+            .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+            .unwrap_or_default(),
+    }
+}
+
+#[test]
+fn missing_python_fails_with_a_clear_message() {
+    let m = panic_message(|| invoke_with("python3-not-installed-here", &[], &["info", "x.gen"]));
+    assert!(m.contains("cannot run python3-not-installed-here"), "{m}");
+    assert!(m.contains("pip install faudes"), "{m}");
+}
+
+#[test]
+fn missing_faudes_module_fails_with_a_clear_message() {
+    // `-S` keeps site-packages off the module path, as on a machine
+    // without faudes.
+    let m = panic_message(|| invoke_with("python3", &["-S", "-s"], &["info", "x.gen"]));
+    assert!(m.contains("`faudes` is not installed"), "{m}");
+}
+
+#[test]
+fn oracle_reports_libfaudes_errors_and_timings() {
+    let dir = scratch("oracle_basics");
+    let bad = dir.join("bad.gen");
+    std::fs::write(
+        &bad,
+        "<Generator> <Alphabet> a </Alphabet> <TransRel> x b y </TransRel> </Generator>",
+    )
+    .unwrap();
+    let good = dir.join("good.gen");
+    std::fs::write(
+        &good,
+        "<Generator> <Alphabet> a +C+ u </Alphabet> <States> x y </States>\n\
+         <TransRel> x a y y u x </TransRel> <InitStates> x </InitStates> <MarkedStates> x </MarkedStates> </Generator>",
+    )
+    .unwrap();
+    let answers = batch(
+        &dir,
+        &[
+            vec!["info".into(), arg(&bad)],
+            vec!["nonblocking".into(), arg(&good)],
+            vec!["controllable".into(), arg(&good), arg(&good)],
+            vec!["time-supcon".into(), arg(&good), arg(&good), "3".into()],
+            vec!["time-parallel".into(), arg(&good), arg(&good), "3".into()],
+            vec!["no-such-command".into()],
+        ],
+    );
+    assert!(
+        answers[0].as_ref().unwrap_err().contains("invalid event b"),
+        "{:?}",
+        answers[0]
+    );
+    assert_eq!(answers[1], Ok(Value::Bool(true)));
+    assert_eq!(answers[2], Ok(Value::Bool(true)));
+    for t in &answers[3..5] {
+        let t = t.as_ref().expect("timing");
+        assert!(t["median"].as_f64().expect("median") >= 0.0);
+        assert_eq!(t["repeats"], 3);
+    }
+    assert!(answers[5].is_err());
+    // A single command prints plain JSON.
+    assert_eq!(run(&["nonblocking", &arg(&good)]), Value::Bool(true));
 }
