@@ -479,6 +479,7 @@ struct Parser<'a> {
     file: &'a Arc<SourceFile>,
     toks: Vec<Tok>,
     pos: usize,
+    options: ReadOptions,
 }
 
 impl<'a> Parser<'a> {
@@ -1047,7 +1048,7 @@ impl<'a> Parser<'a> {
             self.skip_attributes()?;
             let (x, y) = (ids[0], ids[1]);
             match first.get(&(x, ev)) {
-                Some(&(y0, s, e)) if y0 != y => {
+                Some(&(y0, s, e)) if y0 != y && !self.options.allow_nondeterminism => {
                     let sname = state_label(states, x);
                     return Err(Diagnostic::error(format!(
                         "nondeterministic transition: state {sname} has two targets for event \"{}\": {} and {}",
@@ -1234,11 +1235,35 @@ fn build(
     Ok(b.build())
 }
 
+/// How strict [`parse_gen_with`] is.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ReadOptions {
+    /// Accept several targets for one state and event. sctc's own inputs
+    /// must be deterministic, but results of libFAUDES operations on
+    /// nondeterministic generators (e.g. `Trim`) are not.
+    pub allow_nondeterminism: bool,
+}
+
 /// Reads a libFAUDES `.gen` file (a Generator or a System) in the native
-/// format. Every error is a [`Diagnostic`] with the exact location.
+/// format. Every error is a [`Diagnostic`] with the exact location; two
+/// targets for one state and event are an error.
 pub fn parse_gen(file: &Arc<SourceFile>) -> Result<Automaton, Diagnostic> {
+    parse_gen_with(file, &ReadOptions::default())
+}
+
+/// [`parse_gen`] with explicit [`ReadOptions`].
+pub fn parse_gen_with(
+    file: &Arc<SourceFile>,
+    options: &ReadOptions,
+) -> Result<Automaton, Diagnostic> {
     let toks = Lexer::new(file).tokenize()?;
-    Parser { file, toks, pos: 0 }.parse()
+    Parser {
+        file,
+        toks,
+        pos: 0,
+        options: *options,
+    }
+    .parse()
 }
 
 // ---------------------------------------------------------------------------

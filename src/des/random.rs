@@ -82,6 +82,9 @@ pub struct RandomParams {
     /// Initial states: state 0 and up to `initial_states - 1` further random
     /// core states.
     pub initial_states: usize,
+    /// Probability that a core transition gets a second, random target on
+    /// the same event (0 keeps the transition function deterministic).
+    pub nondeterminism: f64,
 }
 
 impl Default for RandomParams {
@@ -94,6 +97,7 @@ impl Default for RandomParams {
             blocking: 0,
             named_states: false,
             initial_states: 1,
+            nondeterminism: 0.0,
         }
     }
 }
@@ -205,6 +209,17 @@ pub fn random_automaton(
                 if rng.chance(params.density) {
                     let y = bl.start + rng.below(params.blocking as u64) as usize;
                     let _ = add(&mut b, x, e, y);
+                }
+            }
+        }
+        // Second targets, for tests of determinisation.
+        if params.nondeterminism > 0.0 {
+            for x in 0..core {
+                for e in 0..nev {
+                    if used[x * nev + e] && rng.chance(params.nondeterminism) {
+                        let y = rng.below(core as u64) as StateId;
+                        b.add_transition(x as StateId, events[e], y);
+                    }
                 }
             }
         }

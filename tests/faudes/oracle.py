@@ -13,6 +13,11 @@ Commands (paths are .gen files):
   supcon PLANT SPEC OUT       SupCon; the result is written to OUT
   parallel A B OUT            Parallel; the result is written to OUT
   controllable PLANT SPEC     IsControllable (true/false)
+  trim G OUT                  Trim (accessible and coaccessible part)
+  accessible G OUT            Accessible
+  deterministic G OUT         Deterministic (subset construction)
+  statemin G OUT              StateMin of Deterministic(Accessible(G)), which
+                              preserves L and Lm
   nonblocking G               IsNonblocking (true/false)
   langeq A B                  {"generated": bool, "marked": bool}
   time-supcon PLANT SPEC N    median seconds of N runs of SupCon (JSON)
@@ -245,6 +250,24 @@ def run(args):
         plant = deterministic(read(rest[0]))
         spec = deterministic(read(rest[1]))
         return bool(faudes.IsControllable(plant, lift_spec(plant, spec)))
+    if cmd in ("trim", "accessible", "deterministic", "statemin"):
+        need(2)
+        g = read(rest[0])
+        res = faudes.System()
+        if cmd == "trim":
+            res = faudes.System(g)
+            faudes.Trim(res)
+        elif cmd == "accessible":
+            res = faudes.System(g)
+            faudes.Accessible(res)
+        elif cmd == "deterministic":
+            faudes.Deterministic(g, res)
+        else:
+            acc = faudes.System(g)
+            faudes.Accessible(acc)
+            faudes.StateMin(deterministic(acc), res)
+        res.Write(rest[1])
+        return {"states": res.Size(), "transitions": res.TransRelSize()}
     if cmd == "nonblocking":
         need(1)
         return bool(faudes.IsNonblocking(read(rest[0])))

@@ -12,7 +12,7 @@ use crate::oracle;
 use sctc::des::random::{InstanceParams, RandomParams, random_instance};
 use sctc::des::{self, Automaton, Relation};
 use sctc::diagnostics::SourceFile;
-use sctc::faudes::{parse_gen, write_gen};
+use sctc::faudes::{ReadOptions, parse_gen_with, write_gen};
 use std::path::Path;
 
 const INSTANCES: u64 = 300;
@@ -32,6 +32,7 @@ fn params(seed: u64) -> InstanceParams {
             blocking: (seed % 3 == 1) as usize,
             named_states: seed.is_multiple_of(7),
             initial_states: if seed % 10 == 3 { 2 } else { 1 },
+            nondeterminism: 0.0,
         },
         spec: RandomParams {
             states: 1 + (seed / 5 % 4) as usize,
@@ -41,6 +42,7 @@ fn params(seed: u64) -> InstanceParams {
             blocking: (seed % 12 == 2) as usize,
             named_states: seed % 5 == 1,
             initial_states: if seed % 10 == 8 { 2 } else { 1 },
+            nondeterminism: 0.0,
         },
     }
 }
@@ -48,7 +50,12 @@ fn params(seed: u64) -> InstanceParams {
 fn read(path: &Path) -> Automaton {
     let text = std::fs::read_to_string(path).expect("read oracle output");
     let f = SourceFile::new(path.display().to_string(), text);
-    parse_gen(&f).unwrap_or_else(|d| panic!("{}", d.render()))
+    // Results of libFAUDES operations on nondeterministic inputs may be
+    // nondeterministic themselves.
+    let options = ReadOptions {
+        allow_nondeterminism: true,
+    };
+    parse_gen_with(&f, &options).unwrap_or_else(|d| panic!("{}", d.render()))
 }
 
 fn s(p: &Path) -> String {
@@ -172,6 +179,94 @@ fn supcon_parallel_and_verdicts_agree_with_libfaudes() {
             "{count} of {n} {what}; tune the generator so both outcomes occur"
         );
     }
+    assert!(
+        failures.is_empty(),
+        "{} disagreements:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
+/// Random single automata for the reachability, determinisation and
+/// minimisation comparisons: nondeterministic, with several initial states,
+/// unreachable and blocking parts, depending on the seed.
+fn single(seed: u64) -> Automaton {
+    use sctc::des::random::{SplitMix64, random_alphabet, random_automaton};
+    let mut rng = SplitMix64::new(0x5eed_0000 + seed);
+    let alphabet = random_alphabet(&mut rng, 2 + (seed % 3) as usize, 0.5);
+    let params = RandomParams {
+        states: 2 + (seed % 7) as usize,
+        density: [0.3, 0.5, 0.7][(seed % 3) as usize],
+        marked: [0.2, 0.5][(seed / 3 % 2) as usize],
+        unreachable: (seed % 4 == 1) as usize * 2,
+        blocking: (seed % 5 == 2) as usize * 2,
+        named_states: seed.is_multiple_of(6),
+        initial_states: 1 + (seed % 4 == 3) as usize,
+        nondeterminism: [0.0, 0.3, 0.6][(seed / 2 % 3) as usize],
+    };
+    random_automaton(&mut rng, &format!("g{seed}"), &alphabet, &params)
+}
+
+#[test]
+fn trim_determinize_and_minimize_agree_with_libfaudes() {
+    let dir = oracle::scratch("differential_single");
+    let n = 200u64;
+    let ops = ["trim", "accessible", "deterministic", "statemin"];
+    let mut cmds = Vec::new();
+    let mut automata = Vec::new();
+    for seed in 0..n {
+        let g = single(seed);
+        let p = dir.join(format!("{seed}.gen"));
+        std::fs::write(&p, write_gen(&g)).unwrap();
+        for op in ops {
+            let out = dir.join(format!("{seed}.{op}.faudes.gen"));
+            cmds.push(vec![op.to_string(), s(&p), s(&out)]);
+        }
+        automata.push(g);
+    }
+    let answers = oracle::batch(&dir, &cmds);
+    let mut failures = Vec::new();
+    let mut nondeterministic = 0;
+    for (k, g) in automata.iter().enumerate() {
+        let seed = k as u64;
+        nondeterministic += !g.is_language_deterministic() as usize;
+        let ours = [
+            des::trim(g),
+            des::accessible(g),
+            des::accessible(&des::determinize(g)),
+            des::minimize(g),
+        ];
+        for (i, op) in ops.iter().enumerate() {
+            answers[ops.len() * k + i]
+                .as_ref()
+                .unwrap_or_else(|e| panic!("seed {seed}: libFAUDES {op} failed: {e}"));
+            let theirs = read(&dir.join(format!("{seed}.{op}.faudes.gen")));
+            let size = |a: &Automaton| (a.num_states(), a.num_transitions());
+            if size(&ours[i]) != size(&theirs) {
+                failures.push(format!(
+                    "seed {seed}: {op}: sctc {:?}, libFAUDES {:?} (states, transitions)",
+                    size(&ours[i]),
+                    size(&theirs)
+                ));
+            }
+            let rel = des::compare(&ours[i], &theirs);
+            if rel.generated != Relation::Equal || rel.marked != Relation::Equal {
+                failures.push(format!(
+                    "seed {seed}: {op}: languages differ: L {:?}, Lm {:?}",
+                    rel.generated, rel.marked
+                ));
+            }
+        }
+        // Each operation keeps the languages it should: all but trim keep L.
+        let rel = des::compare(&ours[3], g);
+        if rel.generated != Relation::Equal || rel.marked != Relation::Equal {
+            failures.push(format!("seed {seed}: minimize changed the languages"));
+        }
+    }
+    assert!(
+        nondeterministic > 40,
+        "only {nondeterministic} nondeterministic inputs"
+    );
     assert!(
         failures.is_empty(),
         "{} disagreements:\n{}",

@@ -5,7 +5,7 @@ use crate::oracle;
 use sctc::des::Automaton;
 use sctc::des::random::{InstanceParams, RandomParams, random_instance};
 use sctc::diagnostics::SourceFile;
-use sctc::faudes::{is_faudes_symbol, parse_gen, write_gen};
+use sctc::faudes::{ReadOptions, is_faudes_symbol, parse_gen, parse_gen_with, write_gen};
 use serde_json::Value;
 
 /// Everything a `.gen` file says about an automaton, in a comparable form:
@@ -525,6 +525,24 @@ fn error_nondeterminism_names_state_event_and_both_targets() {
         "state #1 has two targets for event \"a\": #1 and #2",
         2,
         18,
+    );
+}
+
+#[test]
+fn nondeterminism_can_be_allowed_explicitly() {
+    let text = "<Generator><Alphabet> a </Alphabet><States> x y </States>\n<TransRel> x a x x a y </TransRel></Generator>";
+    let f = SourceFile::new("t.gen", text);
+    let options = ReadOptions {
+        allow_nondeterminism: true,
+    };
+    let a = parse_gen_with(&f, &options).expect("nondeterminism allowed");
+    assert_eq!(a.num_transitions(), 2);
+    assert!(!a.is_deterministic());
+    assert_eq!(
+        canon(&parse(&write_gen(&a).replace("x a y\n", "")))
+            .transitions
+            .len(),
+        1
     );
 }
 
