@@ -15,11 +15,16 @@ use sctc::diagnostics::SourceFile;
 use sctc::faudes::{ReadOptions, parse_gen_with, write_gen};
 use std::path::Path;
 
-const INSTANCES: u64 = 300;
+/// Small instances (up to 7 plant states), then medium ones (up to 40).
+const SMALL: u64 = 300;
+const INSTANCES: u64 = SMALL + 60;
 
 /// The shape of instance `seed`: small automata, with the knobs varied
 /// across seeds so that every kind of instance occurs.
 fn params(seed: u64) -> InstanceParams {
+    if seed >= SMALL {
+        return medium(seed);
+    }
     InstanceParams {
         events: 2 + (seed % 4) as usize,
         controllable: [0.4, 0.6, 0.8][(seed % 3) as usize],
@@ -42,6 +47,36 @@ fn params(seed: u64) -> InstanceParams {
             blocking: (seed % 12 == 2) as usize,
             named_states: seed % 5 == 1,
             initial_states: if seed % 10 == 8 { 2 } else { 1 },
+            nondeterminism: 0.0,
+        },
+    }
+}
+
+/// Medium instances: larger plants and specifications with more events, so
+/// that the fixpoint of supcon runs several rounds.
+fn medium(seed: u64) -> InstanceParams {
+    InstanceParams {
+        events: 4 + (seed % 3) as usize,
+        controllable: [0.5, 0.7][(seed % 2) as usize],
+        spec_alphabet: if seed.is_multiple_of(3) { 0.7 } else { 1.0 },
+        plant: RandomParams {
+            states: 10 + (seed % 31) as usize,
+            density: [0.15, 0.25][(seed / 2 % 2) as usize],
+            marked: 0.3,
+            unreachable: (seed % 4 == 1) as usize * 3,
+            blocking: (seed % 4 == 2) as usize * 2,
+            named_states: seed.is_multiple_of(5),
+            initial_states: 1,
+            nondeterminism: 0.0,
+        },
+        spec: RandomParams {
+            states: 3 + (seed % 6) as usize,
+            density: [0.6, 0.8][(seed / 3 % 2) as usize],
+            marked: 0.6,
+            unreachable: 0,
+            blocking: 0,
+            named_states: false,
+            initial_states: 1,
             nondeterminism: 0.0,
         },
     }
