@@ -504,15 +504,26 @@ impl<'a> Parser<'a> {
     }
 
     /// The error for a file that ends inside the section opened by `open`.
+    /// The caret goes under the last token of the file: a position past the
+    /// end of the text cannot be shown.
     fn truncated(&self, open: &Tok, section: &str) -> Diagnostic {
-        let end = self.file.text.len();
-        Diagnostic::error(format!(
+        let d = Diagnostic::error(format!(
             "the file ends inside section `{section}`: expected `</{section}>`"
         ))
-        .at(self.span(end, end))
-        .with_label(format!("the file ends here, before `</{section}>`"))
-        .with_secondary(self.tok_span(open), "the section starts here")
-        .with_hint("the file may be truncated")
+        .with_hint("the file may be truncated");
+        match self.toks.last() {
+            Some(last) if last.start != open.start => d
+                .at(self.tok_span(last))
+                .with_label(format!("the file ends after this, before `</{section}>`"))
+                .with_secondary(self.tok_span(open), "the section starts here"),
+            Some(last) => d
+                .at(self.tok_span(last))
+                .with_label(format!("the file ends after this, before `</{section}>`")),
+            None => {
+                let end = self.file.text.len();
+                d.at(self.span(end, end))
+            }
+        }
     }
 
     /// Skips a whole section whose start tag was just read.
@@ -606,7 +617,12 @@ impl<'a> Parser<'a> {
                 return Err(self.truncated(&head, "Generator"));
             };
             let (sec, sec_empty) = match &t.kind {
-                TokKind::End(n) if n == "Generator" => break,
+                TokKind::End(n) if n == "Generator" => {
+                    if !seen_transrel {
+                        return Err(missing_transrel(self.tok_span(&t)));
+                    }
+                    break;
+                }
                 TokKind::Begin { name, empty, .. } => (name.clone(), *empty),
                 _ => {
                     return Err(Diagnostic::error(format!(
@@ -687,10 +703,6 @@ impl<'a> Parser<'a> {
                     }
                 }
             }
-        }
-        if !seen_transrel {
-            let end = self.file.text.len();
-            return Err(missing_transrel(self.span(end, end)));
         }
         if let Some(t) = self.peek() {
             return Err(Diagnostic::error(format!(

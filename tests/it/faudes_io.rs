@@ -374,13 +374,19 @@ fn error_truncated_file() {
     check_err(
         "<Generator>\n<Alphabet> a </Alphabet>\n<States> x y </States>\n<TransRel> x a y\n",
         "the file ends inside section `TransRel`",
-        5,
-        1,
+        4,
+        16,
     );
     check_err(
         "<Generator>\n<TransRel/>\n",
         "the file ends inside section `Generator`",
-        3,
+        2,
+        1,
+    );
+    check_err(
+        "<Generator>",
+        "the file ends inside section `Generator`",
+        1,
         1,
     );
     check_err("", "empty file", 1, 1);
@@ -422,7 +428,7 @@ fn error_section_out_of_order() {
         "<Generator>\n<Alphabet> a </Alphabet>\n</Generator>",
         "missing section `<TransRel>`",
         3,
-        13,
+        1,
     );
 }
 
@@ -834,4 +840,32 @@ fn round_trip_through_libfaudes() {
         );
         assert_eq!(back.name, a.name);
     }
+}
+
+/// Every error message as the user sees it (plain text, no colour), in one
+/// snapshot so that their wording can be reviewed together.
+#[test]
+fn error_renderings_snapshot() {
+    let cases = [
+        "<Generator>\n<Alphabet> a </Alphabet>\n<States> x y </States>\n<TransRel> x a y\n",
+        "<Generator>\n<Alphabet> a </Alphabet>\n  <Foo> 1 </Foo>\n<TransRel/>\n</Generator>",
+        "<Generator><TransRel/>\n<MarkedStates/>\n<InitStates/>\n</Generator>",
+        "<Generator>\n<Alphabet> a </Alphabet>\n</Generator>",
+        "<Generator>\n<Alphabet> a </Alphabet>\n<States> x y </States>\n<TransRel>\nx a z\n</TransRel>\n</Generator>",
+        "<Generator>\n<Alphabet> a </Alphabet>\n<States> x y </States>\n<TransRel>\n  x b y\n</TransRel>\n</Generator>",
+        "<Generator>\n<Alphabet> a \"b </Alphabet>\n<TransRel/>\n</Generator>",
+        "<Generator>\n<Alphabet> a </Alphabet>\n<States> x y z </States>\n<TransRel>\nx a y\nx a z\n</TransRel>\n</Generator>",
+        "<Generator><Alphabet> a </Alphabet>\n<States> x y x </States><TransRel/></Generator>",
+        "<Generator><Alphabet> a </Alphabet>\n<States> x#5 y </States><TransRel/></Generator>",
+        "<?xml version=\"1.0\"?>\n<Generator name=\"g\" ftype=\"System\">\n<Alphabet>\n<Event name=\"a\"/>\n</Alphabet>\n</Generator>",
+        "<Generator>\n<Alphabet> a </Alphabet>\n<States> x </States>\n<TransRel> x a </TransRel>\n</Generator>",
+    ];
+    let mut out = String::new();
+    for text in cases {
+        let f = SourceFile::new("t.gen", text);
+        let d = parse_gen(&f).expect_err("each case is an error");
+        out.push_str(&d.render());
+        out.push('\n');
+    }
+    insta::assert_snapshot!(out);
 }
