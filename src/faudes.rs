@@ -24,7 +24,12 @@
 //!   or `'`, and `&lt; &gt; &amp; &quot; &apos;` are the escapes;
 //! - attribute tokens after an element (`+X+`, a hexadecimal number, or a
 //!   whole `<Section> ... </Section>`) are skipped, as libFAUDES does with
-//!   attributes of other generator types.
+//!   attributes of other generator types;
+//! - the XML format of `XWrite` is read too: `<Event name="a">` with
+//!   `<Controllable/>` and `<Observable value="false"/>` children inside
+//!   `<Alphabet>`, `<StateSet>` with `<State id="1" name="x">` (children
+//!   `<Initial/>`, `<Marked/>`) and `<Consecutive from=".." to=".."/>`, and
+//!   `<TransitionRelation>` with `<Transition x1=".." event=".." x2=".."/>`.
 //!
 //! Where libFAUDES is lenient in a way that hides mistakes, this reader is
 //! strict and says why: a state used in `TransRel` but not declared in a
@@ -32,8 +37,9 @@
 //! section out of order or an unknown section is an error (libFAUDES skips
 //! everything after `MarkedStates`, so an `InitStates` written after it is
 //! silently lost), and two targets for one state and event are an error,
-//! because sctc requires deterministic transition functions in `.gen` input.
-//! The XML format of `XWrite` is not read.
+//! because sctc requires deterministic transition functions in `.gen` input
+//! (see [`ReadOptions`] to accept nondeterminism). Unquoted `true`, `false`
+//! and `inf` are numbers to libFAUDES but names here; the writer quotes them.
 //!
 //! The writer emits the native format with `ftype="System"`, one element per
 //! line, states in index order and transitions sorted by source, event and
@@ -459,13 +465,30 @@ const SECTIONS: [(&str, &str); 5] = [
     ("MarkedStates", "M"),
 ];
 
-/// Section names of the XML format, which this reader does not take.
-const XML_SECTIONS: [&str; 4] = ["StateSet", "TransitionRelation", "Event", "State"];
-
+/// The position of a section in [`SECTIONS`]. The XML format's `StateSet`
+/// and `TransitionRelation` stand where `States` and `TransRel` do.
 fn section_position(name: &str) -> Option<usize> {
-    SECTIONS
+    match name {
+        "StateSet" => Some(1),
+        "TransitionRelation" => Some(2),
+        _ => SECTIONS
+            .iter()
+            .position(|(long, short)| name == *long || name == *short),
+    }
+}
+
+/// The value of attribute `key` of a tag.
+fn attr<'t>(attrs: &'t [(String, String)], key: &str) -> Option<&'t str> {
+    attrs
         .iter()
-        .position(|(long, short)| name == *long || name == *short)
+        .find(|(k, _)| k == key)
+        .map(|(_, v)| v.as_str())
+}
+
+/// An XML flag element such as `<Controllable/>` or
+/// `<Observable value="false"/>`: set unless `value` says false.
+fn flag_value(attrs: &[(String, String)]) -> bool {
+    !matches!(attr(attrs, "value"), Some("false" | "False" | "0"))
 }
 
 /// A state as declared in `<States>`: its libFAUDES index and name.
@@ -554,9 +577,6 @@ impl<'a> Parser<'a> {
                 TokKind::Option(_) => self.pos += 1,
                 TokKind::Word(_) if t.hex().is_some() => self.pos += 1,
                 TokKind::Begin { name, empty, .. } if name != "Consecutive" => {
-                    if XML_SECTIONS.contains(&name.as_str()) {
-                        return Err(xml_error(self.tok_span(&t)));
-                    }
                     self.pos += 1;
                     if !empty {
                         let name = name.clone();
@@ -636,9 +656,6 @@ impl<'a> Parser<'a> {
                     ));
                 }
             };
-            if XML_SECTIONS.contains(&sec.as_str()) {
-                return Err(xml_error(self.tok_span(&t)));
-            }
             let Some(k) = section_position(&sec) else {
                 return Err(Diagnostic::error(format!("unknown section `<{sec}>`"))
                     .at(self.tok_span(&t))
@@ -678,6 +695,11 @@ impl<'a> Parser<'a> {
                 1 => {
                     let decls = if sec_empty {
                         BTreeMap::new()
+                    } else if sec == "StateSet" {
+                        let (decls, i, m) = self.xml_states(&t, &sec)?;
+                        initial = i;
+                        marked = m;
+                        decls
                     } else {
                         self.states(&t, &sec)?
                     };
@@ -690,7 +712,12 @@ impl<'a> Parser<'a> {
                 }
                 2 => {
                     seen_transrel = true;
-                    if !sec_empty {
+                    if sec_empty {
+                    } else if sec == "TransitionRelation" {
+                        let st = states.get_or_insert_with(BTreeMap::new);
+                        let al = alphabet.get_or_insert_with(Alphabet::new);
+                        trans = self.xml_transrel(&t, &sec, al, st, &by_name)?;
+                    } else {
                         trans =
                             self.transrel(&t, &sec, &mut alphabet, &mut states, &mut by_name)?;
                     }
@@ -733,10 +760,11 @@ impl<'a> Parser<'a> {
             if t.is_end(sec) {
                 return Ok(alphabet);
             }
-            if let TokKind::Begin { name, .. } = &t.kind
-                && XML_SECTIONS.contains(&name.as_str())
+            if let TokKind::Begin { name, attrs, empty } = &t.kind
+                && name == "Event"
             {
-                return Err(xml_error(self.tok_span(&t)));
+                self.xml_event(&t, attrs, *empty, &mut alphabet)?;
+                continue;
             }
             let Some(name) = t.string().map(str::to_string) else {
                 return Err(self.unexpected(&t, sec, "an event name"));
@@ -1059,25 +1087,273 @@ impl<'a> Parser<'a> {
             };
             self.skip_attributes()?;
             let (x, y) = (ids[0], ids[1]);
-            match first.get(&(x, ev)) {
-                Some(&(y0, s, e)) if y0 != y && !self.options.allow_nondeterminism => {
-                    let sname = state_label(states, x);
-                    return Err(Diagnostic::error(format!(
-                        "nondeterministic transition: state {sname} has two targets for event \"{}\": {} and {}",
-                        alphabet.name(ev),
-                        state_label(states, y0),
-                        state_label(states, y)
-                    ))
-                    .at(self.span(parts[0].start, parts[2].end))
-                    .with_label(format!("second target {}", state_label(states, y)))
-                    .with_secondary(self.span(s, e), format!("first target {}", state_label(states, y0)))
-                    .with_hint("sctc requires a deterministic transition function in .gen input"));
+            let span = (parts[0].start, parts[2].end);
+            self.record(&mut first, states, alphabet, (x, ev, y), span)?;
+            out.push((x, ev, y));
+        }
+    }
+
+    /// Checks that transition `(x, ev, y)`, written at `span`, keeps the
+    /// transition function deterministic (unless the options allow
+    /// nondeterminism), and remembers it in `first`.
+    fn record(
+        &self,
+        first: &mut FxHashMap<(u64, EventId), (u64, usize, usize)>,
+        states: &BTreeMap<u64, StateDecl>,
+        alphabet: &Alphabet,
+        (x, ev, y): (u64, EventId, u64),
+        (start, end): (usize, usize),
+    ) -> Result<(), Diagnostic> {
+        match first.get(&(x, ev)) {
+            Some(&(y0, s, e)) if y0 != y && !self.options.allow_nondeterminism => {
+                let sname = state_label(states, x);
+                Err(Diagnostic::error(format!(
+                    "nondeterministic transition: state {sname} has two targets for event \"{}\": {} and {}",
+                    alphabet.name(ev),
+                    state_label(states, y0),
+                    state_label(states, y)
+                ))
+                .at(self.span(start, end))
+                .with_label(format!("second target {}", state_label(states, y)))
+                .with_secondary(self.span(s, e), format!("first target {}", state_label(states, y0)))
+                .with_hint("sctc requires a deterministic transition function in .gen input"))
+            }
+            Some(_) => Ok(()),
+            None => {
+                first.insert((x, ev), (y, start, end));
+                Ok(())
+            }
+        }
+    }
+
+    // -- The XML format of libFAUDES's XWrite ------------------------------
+
+    /// Reads the children of an XML element opened by `open` (unless it was
+    /// empty), handing each child tag to `child`; other content is an error.
+    fn xml_children(
+        &mut self,
+        open: &Tok,
+        tag: &str,
+        empty: bool,
+        mut child: impl FnMut(&str, &[(String, String)]),
+    ) -> Result<(), Diagnostic> {
+        if empty {
+            return Ok(());
+        }
+        loop {
+            let Some(t) = self.next() else {
+                return Err(self.truncated(open, tag));
+            };
+            if t.is_end(tag) {
+                return Ok(());
+            }
+            match &t.kind {
+                TokKind::Begin { name, attrs, empty } => {
+                    child(name, attrs);
+                    if !empty {
+                        let name = name.clone();
+                        self.skip_section(&t, &name)?;
+                    }
                 }
-                Some(_) => {}
-                None => {
-                    first.insert((x, ev), (y, parts[0].start, parts[2].end));
+                _ => return Err(self.unexpected(&t, tag, "an element")),
+            }
+        }
+    }
+
+    /// `<Event name="a"> <Controllable/> <Observable value="false"/> </Event>`.
+    fn xml_event(
+        &mut self,
+        t: &Tok,
+        attrs: &[(String, String)],
+        empty: bool,
+        alphabet: &mut Alphabet,
+    ) -> Result<(), Diagnostic> {
+        let Some(name) = attr(attrs, "name").map(str::to_string) else {
+            return Err(Diagnostic::error("an <Event> element needs a name")
+                .at(self.tok_span(t))
+                .with_label("expected name=\"...\" here"));
+        };
+        self.check_symbol(t, &name, "event")?;
+        let (mut controllable, mut observable) = (false, true);
+        self.xml_children(t, "Event", empty, |child, a| match child {
+            "Controllable" => controllable = flag_value(a),
+            "Observable" => observable = flag_value(a),
+            _ => {}
+        })?;
+        let id = alphabet.insert(&name, controllable);
+        let e = alphabet.event_mut(id);
+        e.controllable = controllable;
+        e.observable = observable;
+        Ok(())
+    }
+
+    /// `<StateSet>` with `<State id=".." name="..">` (children `<Initial/>`,
+    /// `<Marked/>`) and `<Consecutive from=".." to=".."/>`.
+    #[allow(clippy::type_complexity)]
+    fn xml_states(
+        &mut self,
+        open: &Tok,
+        sec: &str,
+    ) -> Result<(BTreeMap<u64, StateDecl>, Vec<u64>, Vec<u64>), Diagnostic> {
+        let mut decls: BTreeMap<u64, StateDecl> = BTreeMap::new();
+        let mut names: FxHashMap<String, (usize, usize)> = FxHashMap::default();
+        let (mut initial, mut marked) = (Vec::new(), Vec::new());
+        loop {
+            let Some(t) = self.next() else {
+                return Err(self.truncated(open, sec));
+            };
+            if t.is_end(sec) {
+                return Ok((decls, initial, marked));
+            }
+            let TokKind::Begin {
+                name: tag,
+                attrs,
+                empty,
+            } = &t.kind
+            else {
+                return Err(self.unexpected(&t, sec, "a <State> element"));
+            };
+            let index_attr = |key: &str| -> Result<u64, Diagnostic> {
+                let v = attr(attrs, key).unwrap_or("");
+                match v.parse::<u64>() {
+                    Ok(i) if i >= 1 && i <= u32::MAX as u64 => Ok(i),
+                    _ => Err(Diagnostic::error(format!(
+                        "<{tag}> needs a state index {key}=\"N\" with N >= 1"
+                    ))
+                    .at(self.tok_span(&t))
+                    .with_label(format!("`{key}` is missing or not a positive number"))),
+                }
+            };
+            match tag.as_str() {
+                "State" => {
+                    let idx = index_attr("id")?;
+                    if let Some(prev) = decls.get(&idx) {
+                        return Err(self.duplicate_index(&t, idx, prev));
+                    }
+                    let name = attr(attrs, "name")
+                        .filter(|n| !n.is_empty())
+                        .map(str::to_string);
+                    if let Some(n) = &name {
+                        self.check_symbol(&t, n, "state")?;
+                        if let Some(&(s, e)) = names.get(n) {
+                            return Err(Diagnostic::error(format!(
+                                "state \"{n}\" is declared twice"
+                            ))
+                            .at(self.tok_span(&t))
+                            .with_label("second declaration")
+                            .with_secondary(self.span(s, e), "first declared here"));
+                        }
+                        names.insert(n.clone(), (t.start, t.end));
+                    }
+                    decls.insert(
+                        idx,
+                        StateDecl {
+                            name,
+                            start: t.start,
+                            end: t.end,
+                        },
+                    );
+                    let (mut is_init, mut is_marked) = (false, false);
+                    self.xml_children(&t, "State", *empty, |child, a| match child {
+                        "Initial" => is_init = flag_value(a),
+                        "Marked" => is_marked = flag_value(a),
+                        _ => {}
+                    })?;
+                    if is_init {
+                        initial.push(idx);
+                    }
+                    if is_marked {
+                        marked.push(idx);
+                    }
+                }
+                "Consecutive" => {
+                    let (lo, hi) = (index_attr("from")?, index_attr("to")?);
+                    if hi < lo {
+                        return Err(self.bad_range(&t));
+                    }
+                    for idx in lo..=hi {
+                        if let Some(prev) = decls.get(&idx) {
+                            return Err(self.duplicate_index(&t, idx, prev));
+                        }
+                        decls.insert(
+                            idx,
+                            StateDecl {
+                                name: None,
+                                start: t.start,
+                                end: t.end,
+                            },
+                        );
+                    }
+                    self.xml_children(&t, "Consecutive", *empty, |_, _| {})?;
+                }
+                _ => {
+                    // libFAUDES skips unknown elements in a state set.
+                    if !*empty {
+                        let tag = tag.clone();
+                        self.skip_section(&t, &tag)?;
+                    }
                 }
             }
+        }
+    }
+
+    /// `<TransitionRelation>` with `<Transition x1=".." event=".." x2=".."/>`;
+    /// states are given by index or by name.
+    fn xml_transrel(
+        &mut self,
+        open: &Tok,
+        sec: &str,
+        alphabet: &Alphabet,
+        states: &BTreeMap<u64, StateDecl>,
+        by_name: &FxHashMap<String, u64>,
+    ) -> Result<Vec<(u64, EventId, u64)>, Diagnostic> {
+        let mut out = Vec::new();
+        let mut first: FxHashMap<(u64, EventId), (u64, usize, usize)> = FxHashMap::default();
+        loop {
+            let Some(t) = self.next() else {
+                return Err(self.truncated(open, sec));
+            };
+            if t.is_end(sec) {
+                return Ok(out);
+            }
+            let TokKind::Begin {
+                name: tag,
+                attrs,
+                empty,
+            } = &t.kind
+            else {
+                return Err(self.unexpected(&t, sec, "a <Transition> element"));
+            };
+            if tag != "Transition" {
+                if !*empty {
+                    let tag = tag.clone();
+                    self.skip_section(&t, &tag)?;
+                }
+                continue;
+            }
+            let state = |key: &str| -> Result<u64, Diagnostic> {
+                let v = attr(attrs, key).unwrap_or("");
+                let found = if !v.is_empty() && v.bytes().all(|b| b.is_ascii_digit()) {
+                    v.parse::<u64>().ok().filter(|i| states.contains_key(i))
+                } else {
+                    by_name.get(v).copied()
+                };
+                found.ok_or_else(|| {
+                    Diagnostic::error(format!("undefined state \"{v}\" in {key}"))
+                        .at(self.tok_span(&t))
+                        .with_label(format!("`{key}` names no state of the StateSet"))
+                })
+            };
+            let (x, y) = (state("x1")?, state("x2")?);
+            let ev_name = attr(attrs, "event").unwrap_or("");
+            let Some(ev) = alphabet.get(ev_name) else {
+                return Err(Diagnostic::error(format!("undefined event \"{ev_name}\""))
+                    .at(self.tok_span(&t))
+                    .with_label("this event is not in the alphabet")
+                    .with_hint("declare it in <Alphabet>"));
+            };
+            self.xml_children(&t, "Transition", *empty, |_, _| {})?;
+            self.record(&mut first, states, alphabet, (x, ev, y), (t.start, t.end))?;
             out.push((x, ev, y));
         }
     }
@@ -1186,14 +1462,9 @@ fn missing_transrel(span: Span) -> Diagnostic {
     Diagnostic::error("missing section `<TransRel>`")
         .at(span)
         .with_label("expected `<TransRel>` before this")
-        .with_hint("libFAUDES requires a TransRel section (it may be empty: `<TransRel/>`)")
-}
-
-fn xml_error(span: Span) -> Diagnostic {
-    Diagnostic::error("this is the libFAUDES XML format, which sctc does not read")
-        .at(span)
-        .with_label("XML section")
-        .with_hint("save the generator with Write() instead of XWrite() to get the native format")
+        .with_hint(
+            "libFAUDES requires a TransRel section, or TransitionRelation in its XML format (it may be empty: `<TransRel/>`)",
+        )
 }
 
 /// Packs the parsed parts into an [`Automaton`], numbering states in

@@ -338,6 +338,73 @@ fn empty_sections_and_duplicates() {
     assert_eq!(b.initial().len(), 1);
 }
 
+/// The text libFAUDES 2.34's `System::XWrite` gives for a small system.
+const XML_FILE: &str = "<?xml version=\"1.0\" encoding=\"ISO-8859-1\" standalone=\"no\"?>
+<!DOCTYPE System SYSTEM \"http://www.faudes.org/dtd/1.0/system.dtd\">
+<Generator name=\"my plant\" ftype=\"System\">
+
+<Alphabet>
+<Event name=\"a\">
+<Controllable/>
+</Event>
+<Event name=\"b\">
+<Observable value=\"false\"/>
+</Event>
+<Event name=\"c\">
+<Forcible/>
+</Event>
+<Event name=\"e\"/>
+</Alphabet>
+
+<StateSet>
+<State id=\"1\" name=\"s1\">
+<Initial/>
+<Marked/>
+</State>
+<State id=\"2\" name=\"s2\">
+<Initial/>
+</State>
+<State id=\"3\" name=\"x3\"/>
+<State id=\"4\"/>
+<Consecutive from=\"6\" to=\"8\"/>
+</StateSet>
+
+<TransitionRelation>
+<Transition x1=\"1\" event=\"a\" x2=\"2\"/>
+<Transition x1=\"s1\" event=\"c\" x2=\"4\"/>
+<Transition x1=\"2\" event=\"b\" x2=\"7\"/>
+</TransitionRelation>
+
+</Generator>
+";
+
+#[test]
+fn xml_format_parses() {
+    let a = parse(XML_FILE);
+    assert_eq!(a.name, "my plant");
+    let c = canon(&a);
+    assert_eq!(c.states, strs(&["s1", "s2", "x3", "4", "6", "7", "8"]));
+    assert_eq!(
+        c.events,
+        vec![
+            ("a".into(), true, true),
+            ("b".into(), false, false),
+            ("c".into(), false, true),
+            ("e".into(), false, true),
+        ]
+    );
+    assert_eq!(
+        c.transitions,
+        vec![
+            ("s1".into(), "a".into(), "s2".into()),
+            ("s1".into(), "c".into(), "4".into()),
+            ("s2".into(), "b".into(), "7".into()),
+        ]
+    );
+    assert_eq!(c.initial, strs(&["s1", "s2"]));
+    assert_eq!(c.marked, strs(&["s1"]));
+}
+
 #[test]
 fn file_written_by_libfaudes_parses() {
     // The text of a System written by libFAUDES 2.34 (System::Write), with
@@ -584,10 +651,24 @@ fn error_duplicate_states_and_indices() {
 fn error_other_malformed_input() {
     check_err("<System>\n</System>", "expected `<Generator>`", 1, 1);
     check_err(
-        "<?xml version=\"1.0\"?>\n<Generator name=\"g\" ftype=\"System\">\n<Alphabet>\n<Event name=\"a\"/>\n</Alphabet>\n</Generator>",
-        "XML format",
-        4,
+        "<Generator>\n<StateSet>\n<State name=\"x\"/>\n</StateSet>\n<TransitionRelation/>\n</Generator>",
+        "<State> needs a state index id=\"N\"",
+        3,
         1,
+    );
+    check_err(
+        "<Generator>\n<Alphabet> <Event name=\"a\"/> </Alphabet>\n<StateSet> <State id=\"1\"/> </StateSet>\n\
+         <TransitionRelation>\n<Transition x1=\"1\" event=\"a\" x2=\"2\"/>\n</TransitionRelation>\n</Generator>",
+        "undefined state \"2\" in x2",
+        5,
+        1,
+    );
+    check_err(
+        "<Generator>\n<Alphabet> <Event name=\"a\"/> </Alphabet>\n<StateSet> <State id=\"1\"/> </StateSet>\n\
+         <TransitionRelation>\n<Transition x1=\"1\" event=\"a\" x2=\"1\"/>\n <Transition x1=\"1\" event=\"b\" x2=\"1\"/>\n</TransitionRelation>\n</Generator>",
+        "undefined event \"b\"",
+        6,
+        2,
     );
     check_err(
         "<Generator>\n<Alphabet> a </Alphabet>\n<States> x </States>\n<TransRel> x a </TransRel>\n</Generator>",
@@ -687,6 +768,7 @@ fn symbol_check_matches_libfaudes_rules() {
 /// The files of the construct tests that libFAUDES also reads; its reading
 /// must agree with ours state by state and transition by transition.
 const AGREED: &[&str] = &[
+    XML_FILE,
     "<Generator> \"old\"\n<Alphabet> a +C+ b +o+ c +Co+ d 0x01 e 0x0a </Alphabet>\n<States> x y z </States>\n<TransRel> x a y y b z z c x x d x y e y </TransRel>\n<InitStates> x y </InitStates>\n<MarkedStates> z </MarkedStates>\n</Generator>",
     "<Generator><Alphabet> a </Alphabet><States> 3 x </States><TransRel> 2 a 3 </TransRel></Generator>",
     "<Generator><Alphabet> a </Alphabet><States> x#5 y#2 </States><TransRel> x a y 5 a 2 </TransRel><InitStates> 5 </InitStates></Generator>",
@@ -857,7 +939,7 @@ fn error_renderings_snapshot() {
         "<Generator>\n<Alphabet> a </Alphabet>\n<States> x y z </States>\n<TransRel>\nx a y\nx a z\n</TransRel>\n</Generator>",
         "<Generator><Alphabet> a </Alphabet>\n<States> x y x </States><TransRel/></Generator>",
         "<Generator><Alphabet> a </Alphabet>\n<States> x#5 y </States><TransRel/></Generator>",
-        "<?xml version=\"1.0\"?>\n<Generator name=\"g\" ftype=\"System\">\n<Alphabet>\n<Event name=\"a\"/>\n</Alphabet>\n</Generator>",
+        "<Generator>\n<StateSet>\n<State name=\"x\"/>\n</StateSet>\n<TransitionRelation/>\n</Generator>",
         "<Generator>\n<Alphabet> a </Alphabet>\n<States> x </States>\n<TransRel> x a </TransRel>\n</Generator>",
     ];
     let mut out = String::new();
