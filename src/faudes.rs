@@ -1568,31 +1568,78 @@ fn token(s: &str) -> String {
     }
 }
 
-fn state_token(a: &Automaton, x: StateId) -> String {
-    if a.has_state_names() {
+fn state_token(a: &Automaton, x: StateId, named: bool) -> String {
+    if named {
         token(&a.state_name(x))
     } else {
         (x + 1).to_string()
     }
 }
 
-fn state_list(out: &mut String, a: &Automaton, section: &str, xs: &[StateId]) {
+/// The state names of `a` that libFAUDES cannot take: invalid symbols, and
+/// names shared by several states (as (name, count)).
+fn bad_state_names(a: &Automaton) -> (Vec<String>, Vec<(String, usize)>) {
+    if !a.has_state_names() {
+        return (Vec::new(), Vec::new());
+    }
+    let mut count: BTreeMap<String, usize> = BTreeMap::new();
+    for x in 0..a.num_states() as StateId {
+        *count.entry(a.state_name(x)).or_default() += 1;
+    }
+    let invalid = count
+        .keys()
+        .filter(|n| !is_faudes_symbol(n))
+        .cloned()
+        .collect();
+    let shared = count.into_iter().filter(|&(_, c)| c > 1).collect();
+    (invalid, shared)
+}
+
+/// What keeps [`write_gen`]'s output from being an exact copy of `a` that
+/// libFAUDES can read, one sentence each; empty when there is nothing.
+/// Event names that are not libFAUDES symbols make the file unreadable for
+/// libFAUDES; state names that are invalid or shared by several states make
+/// the writer fall back to anonymous states (listing the names in comments).
+pub fn gen_name_problems(a: &Automaton) -> Vec<String> {
+    let mut out: Vec<String> = a
+        .alphabet()
+        .iter()
+        .filter(|(_, e)| !is_faudes_symbol(&e.name))
+        .map(|(_, e)| format!("event name \"{}\" is not a valid libFAUDES name", e.name))
+        .collect();
+    let (invalid, shared) = bad_state_names(a);
+    for n in invalid {
+        out.push(format!(
+            "state name \"{n}\" is not a valid libFAUDES name; states are written by index"
+        ));
+    }
+    for (n, c) in shared {
+        out.push(format!(
+            "state name \"{n}\" is shared by {c} states; states are written by index"
+        ));
+    }
+    out
+}
+
+fn state_list(out: &mut String, a: &Automaton, section: &str, xs: &[StateId], named: bool) {
     if xs.is_empty() {
         let _ = writeln!(out, "<{section}/>");
         return;
     }
     let _ = writeln!(out, "<{section}>");
     for &x in xs {
-        let _ = writeln!(out, "{}", state_token(a, x));
+        let _ = writeln!(out, "{}", state_token(a, x, named));
     }
     let _ = writeln!(out, "</{section}>");
 }
 
 /// Writes `a` as a libFAUDES System in the native format. libFAUDES 2.34
 /// reads the result back, and so does [`parse_gen`], giving the same states,
-/// names, events, flags, transitions, initial and marked states. Names must
-/// be valid libFAUDES symbols (see [`is_faudes_symbol`]) for libFAUDES to
-/// accept the file.
+/// names, events, flags, transitions, initial and marked states, provided
+/// [`gen_name_problems`] finds nothing. State names libFAUDES cannot take
+/// (invalid symbols, or one name for several states) make the writer number
+/// the states instead and list their names in comments; event names must be
+/// valid symbols for libFAUDES to accept the file.
 pub fn write_gen(a: &Automaton) -> String {
     let mut out = String::new();
     let _ = writeln!(
@@ -1625,9 +1672,25 @@ pub fn write_gen(a: &Automaton) -> String {
     }
     let _ = writeln!(out);
     let n = a.num_states();
+    let (invalid, shared) = bad_state_names(a);
+    let named = a.has_state_names() && invalid.is_empty() && shared.is_empty();
+    if a.has_state_names() && !named {
+        let _ = writeln!(
+            out,
+            "% State names libFAUDES cannot take (invalid or shared); states by index:"
+        );
+        for x in 0..n as StateId {
+            let name: String = a
+                .state_name(x)
+                .chars()
+                .map(|c| if c.is_control() { ' ' } else { c })
+                .collect();
+            let _ = writeln!(out, "%   {} = {name}", x + 1);
+        }
+    }
     if n == 0 {
         let _ = writeln!(out, "<States/>");
-    } else if a.has_state_names() {
+    } else if named {
         let _ = writeln!(out, "<States>");
         for x in 0..n as StateId {
             let _ = writeln!(out, "{}", token(&a.state_name(x)));
@@ -1650,17 +1713,17 @@ pub fn write_gen(a: &Automaton) -> String {
             let _ = writeln!(
                 out,
                 "{} {} {}",
-                state_token(a, x),
+                state_token(a, x, named),
                 token(a.alphabet().name(e)),
-                state_token(a, y)
+                state_token(a, y, named)
             );
         }
         let _ = writeln!(out, "</TransRel>");
     }
     let _ = writeln!(out);
-    state_list(&mut out, a, "InitStates", a.initial());
+    state_list(&mut out, a, "InitStates", a.initial(), named);
     let marked: Vec<StateId> = a.marked_states().collect();
-    state_list(&mut out, a, "MarkedStates", &marked);
+    state_list(&mut out, a, "MarkedStates", &marked, named);
     let _ = writeln!(out);
     let _ = writeln!(out, "</Generator>");
     out

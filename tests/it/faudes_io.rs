@@ -4,8 +4,11 @@
 use crate::oracle;
 use sctc::des::Automaton;
 use sctc::des::random::{InstanceParams, RandomParams, random_instance};
+use sctc::des::{Alphabet, AutomatonBuilder};
 use sctc::diagnostics::SourceFile;
-use sctc::faudes::{ReadOptions, is_faudes_symbol, parse_gen, parse_gen_with, write_gen};
+use sctc::faudes::{
+    ReadOptions, gen_name_problems, is_faudes_symbol, parse_gen, parse_gen_with, write_gen,
+};
 use serde_json::Value;
 
 /// Everything a `.gen` file says about an automaton, in a comparable form:
@@ -950,4 +953,53 @@ fn error_renderings_snapshot() {
         out.push('\n');
     }
     insta::assert_snapshot!(out);
+}
+
+#[test]
+fn unusable_state_names_fall_back_to_indices() {
+    // One invalid name and one name shared by two states (determinisation
+    // can produce both); the writer numbers the states instead.
+    let mut alphabet = Alphabet::new();
+    let a_ev = alphabet.insert("a", true);
+    let names = strs(&["x", "{1,2,3,…+1}", "y y", "x"]);
+    let mut b = AutomatonBuilder::from_parts("odd".into(), alphabet, names, 4);
+    b.add_transition(0, a_ev, 1);
+    b.add_transition(1, a_ev, 2);
+    b.add_transition(2, a_ev, 3);
+    b.set_initial(0);
+    b.set_marked(3);
+    let a = b.build();
+    let problems = gen_name_problems(&a);
+    assert_eq!(problems.len(), 3, "{problems:?}");
+    assert!(
+        problems[0].contains("\"y y\" is not a valid libFAUDES name"),
+        "{problems:?}"
+    );
+    assert!(
+        problems[1].contains("\"{1,2,3,…+1}\" is not a valid libFAUDES name"),
+        "{problems:?}"
+    );
+    assert!(
+        problems[2].contains("\"x\" is shared by 2 states"),
+        "{problems:?}"
+    );
+    let text = write_gen(&a);
+    assert!(text.contains("%   2 = {1,2,3,…+1}"), "{text}");
+    let back = parse(&text);
+    assert!(!back.has_state_names());
+    assert_eq!(
+        canon(&back).transitions,
+        vec![
+            ("1".into(), "a".into(), "2".into()),
+            ("2".into(), "a".into(), "3".into()),
+            ("3".into(), "a".into(), "4".into()),
+        ]
+    );
+    // libFAUDES reads the fallback too.
+    let dir = oracle::scratch("faudes_io_fallback");
+    let p = dir.join("odd.gen");
+    std::fs::write(&p, &text).unwrap();
+    let info = oracle::run(&["info", &oracle::arg(&p)]);
+    assert_eq!(canon_of_info(&info), canon(&back));
+    assert!(gen_name_problems(&sample()).is_empty());
 }
