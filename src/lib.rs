@@ -11,4 +11,5 @@
 pub mod des;
 pub mod diagnostics;
 pub mod emit;
+pub mod faudes;
 pub mod hybrid;

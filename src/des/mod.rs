@@ -8,6 +8,7 @@ pub mod control;
 pub mod determinize;
 pub mod language;
 pub mod minimize;
+pub mod random;
 pub mod reach;
 
 pub use automaton::{
