@@ -8,6 +8,7 @@
 //! Each stage is a module with plain data at its boundary; `main.rs` only
 //! parses arguments, calls these functions and maps errors to exit codes.
 
+pub mod commands;
 pub mod des;
 pub mod diagnostics;
 pub mod emit;

@@ -1,0 +1,256 @@
+//! The `.gen` command set (`supcon`, `compose`, `controllable`,
+//! `nonblocking`, `langeq`, `info`): each takes parsed automata and returns
+//! an [`Outcome`] — whether the property holds, a human-readable text, the
+//! same as JSON, and the automaton to write if the command makes one. The
+//! binary prints, writes and picks the exit code; nothing here does I/O.
+
+use crate::des::{self, Automaton, DesError, Relation};
+use crate::diagnostics::Diagnostic;
+use serde::Serialize;
+use serde_json::{Value, json};
+use std::fmt::Write as _;
+
+/// What a command found.
+pub struct Outcome {
+    /// False when the checked property fails (exit code 1).
+    pub holds: bool,
+    pub text: String,
+    pub json: Value,
+    /// The automaton the command produced, for `-o`.
+    pub automaton: Option<Automaton>,
+}
+
+impl From<DesError> for Diagnostic {
+    fn from(e: DesError) -> Self {
+        let hint = match &e {
+            DesError::SpecEventNotInPlant { .. } => {
+                "a specification may use a subset of the plant's events, not others"
+            }
+            DesError::ControllabilityMismatch { .. } => {
+                "controllability is the plant's attribute; drop the flag in the specification"
+            }
+        };
+        Diagnostic::error(e.to_string()).with_hint(hint)
+    }
+}
+
+/// The summary figures of one automaton.
+#[derive(Serialize)]
+pub struct Info {
+    pub name: String,
+    pub states: usize,
+    pub transitions: usize,
+    pub events: usize,
+    pub controllable_events: usize,
+    pub initial: usize,
+    pub marked: usize,
+    pub deterministic: bool,
+    pub trim: bool,
+}
+
+pub fn info_of(a: &Automaton) -> Info {
+    let acc = des::reach::accessible_set(a).count();
+    let coacc = des::reach::coaccessible_set(a).count();
+    Info {
+        name: a.name.clone(),
+        states: a.num_states(),
+        transitions: a.num_transitions(),
+        events: a.alphabet().len(),
+        controllable_events: a.alphabet().iter().filter(|(_, e)| e.controllable).count(),
+        initial: a.initial().len(),
+        marked: a.num_marked(),
+        deterministic: a.is_language_deterministic(),
+        trim: acc == a.num_states() && coacc == a.num_states(),
+    }
+}
+
+pub fn info(a: &Automaton) -> Outcome {
+    let i = info_of(a);
+    let mut text = String::new();
+    let _ = writeln!(text, "automaton     {}", i.name);
+    let _ = writeln!(text, "states        {}", i.states);
+    let _ = writeln!(text, "transitions   {}", i.transitions);
+    let _ = writeln!(
+        text,
+        "events        {} ({} controllable)",
+        i.events, i.controllable_events
+    );
+    let _ = writeln!(text, "initial       {}", i.initial);
+    let _ = writeln!(text, "marked        {}", i.marked);
+    let _ = writeln!(text, "deterministic {}", yes_no(i.deterministic));
+    let _ = writeln!(text, "trim          {}", yes_no(i.trim));
+    Outcome {
+        holds: true,
+        text,
+        json: json!(i),
+        automaton: None,
+    }
+}
+
+fn yes_no(b: bool) -> &'static str {
+    if b { "yes" } else { "no" }
+}
+
+fn string(s: &[String]) -> String {
+    if s.is_empty() {
+        "ε".to_string()
+    } else {
+        s.join(" ")
+    }
+}
+
+pub fn supcon(plant: &Automaton, spec: &Automaton) -> Result<Outcome, Diagnostic> {
+    let r = des::supcon(plant, spec)?;
+    let s = &r.supervisor;
+    let mut text = format!(
+        "supcon({}, {}): {} states, {} transitions (product {} states, {} fixpoint rounds)\n",
+        plant.name,
+        spec.name,
+        s.num_states(),
+        s.num_transitions(),
+        r.product_states,
+        r.rounds
+    );
+    if let Some(why) = &r.empty_reason {
+        let _ = writeln!(text, "the supervisor is empty: {why}");
+    }
+    Ok(Outcome {
+        holds: r.empty_reason.is_none(),
+        json: json!({
+            "supervisor": info_of(s),
+            "empty": r.empty_reason.is_some(),
+            "empty_reason": r.empty_reason,
+            "product_states": r.product_states,
+            "rounds": r.rounds,
+        }),
+        text,
+        automaton: Some(r.supervisor),
+    })
+}
+
+pub fn compose(components: &[Automaton]) -> Outcome {
+    let refs: Vec<&Automaton> = components.iter().collect();
+    let p = des::parallel_all(&refs);
+    let names: Vec<&str> = components.iter().map(|a| a.name.as_str()).collect();
+    Outcome {
+        holds: true,
+        text: format!(
+            "{}: {} states, {} transitions\n",
+            names.join(" || "),
+            p.num_states(),
+            p.num_transitions()
+        ),
+        json: json!(info_of(&p)),
+        automaton: Some(p),
+    }
+}
+
+pub fn controllable(plant: &Automaton, spec: &Automaton) -> Result<Outcome, Diagnostic> {
+    let c = des::is_controllable(plant, spec)?;
+    let mut text = String::new();
+    if c.controllable {
+        let _ = writeln!(
+            text,
+            "{} is controllable with respect to {}",
+            spec.name, plant.name
+        );
+    } else {
+        let _ = writeln!(
+            text,
+            "{} is not controllable with respect to {}",
+            spec.name, plant.name
+        );
+        if let Some(cx) = &c.counterexample {
+            let _ = writeln!(
+                text,
+                "after `{}` the plant can take the uncontrollable `{}`, which the specification disables",
+                string(&cx.string),
+                cx.event
+            );
+        }
+        let _ = writeln!(text, "{} offending state pairs:", c.offenders.len());
+        for o in c.offenders.iter().take(20) {
+            let _ = writeln!(
+                text,
+                "  ({}, {}) disables {}",
+                o.plant_state, o.spec_state, o.event
+            );
+        }
+        if c.offenders.len() > 20 {
+            let _ = writeln!(
+                text,
+                "  … and {} more (see --format json)",
+                c.offenders.len() - 20
+            );
+        }
+    }
+    Ok(Outcome {
+        holds: c.controllable,
+        text,
+        json: json!(c),
+        automaton: None,
+    })
+}
+
+pub fn nonblocking(g: &Automaton) -> Outcome {
+    let nb = des::is_nonblocking(g);
+    let text = match (&nb.blocking_state, &nb.string) {
+        (Some(x), Some(s)) => format!(
+            "{} is blocking: {} reachable states cannot reach a marked state, e.g. {} after `{}`\n",
+            g.name,
+            nb.blocking_states,
+            x,
+            string(s)
+        ),
+        _ => format!("{} is nonblocking\n", g.name),
+    };
+    Outcome {
+        holds: nb.nonblocking,
+        text,
+        json: json!(nb),
+        automaton: None,
+    }
+}
+
+pub fn langeq(a: &Automaton, b: &Automaton) -> Outcome {
+    let r = des::compare(a, b);
+    let mut text = String::new();
+    for (lang, rel) in [("L", &r.generated), ("Lm", &r.marked)] {
+        let line = match rel {
+            Relation::Equal => format!("{lang}({}) = {lang}({})", a.name, b.name),
+            Relation::Subset { witness } => format!(
+                "{lang}({}) ⊂ {lang}({}): `{}` is only in {}",
+                a.name,
+                b.name,
+                string(witness),
+                b.name
+            ),
+            Relation::Superset { witness } => format!(
+                "{lang}({}) ⊃ {lang}({}): `{}` is only in {}",
+                a.name,
+                b.name,
+                string(witness),
+                a.name
+            ),
+            Relation::Incomparable {
+                only_in_a,
+                only_in_b,
+            } => format!(
+                "{lang}({}) and {lang}({}) are incomparable: `{}` is only in {}, `{}` only in {}",
+                a.name,
+                b.name,
+                string(only_in_a),
+                a.name,
+                string(only_in_b),
+                b.name
+            ),
+        };
+        let _ = writeln!(text, "{line}");
+    }
+    Outcome {
+        holds: r.generated == Relation::Equal && r.marked == Relation::Equal,
+        text,
+        json: json!(r),
+        automaton: None,
+    }
+}
