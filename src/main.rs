@@ -168,11 +168,11 @@ fn gen_command(
         Ok(o) => o,
         Err(d) => return report_errors(&[d], format),
     };
-    if let (Some(path), Some(a)) = (out, &outcome.automaton) {
-        if let Err(e) = write_atomically(path, sctc::faudes::write_gen(a).as_bytes()) {
-            let d = Diagnostic::error(format!("cannot write `{}`: {e}", path.display()));
-            return report_errors(&[d], format);
-        }
+    if let (Some(path), Some(a)) = (out, &outcome.automaton)
+        && let Err(e) = write_atomically(path, sctc::faudes::write_gen(a).as_bytes())
+    {
+        let d = Diagnostic::error(format!("cannot write `{}`: {e}", path.display()));
+        return report_errors(&[d], format);
     }
     match format {
         Format::Text => print!("{}", outcome.text),
