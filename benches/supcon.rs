@@ -1,0 +1,319 @@
+//! Benchmark: sctc's supcon against libFAUDES' SupCon on the same inputs,
+//! measured in the same run, plus sctc's plain reachable parallel
+//! composition of the same inputs and the memory supcon allocates.
+//!
+//! Run with `cargo bench --bench supcon` (add `-- --quick` for the small
+//! sizes only, `-- --max-states N` to cap the instance size). It needs
+//! `python3` with the `faudes` module (`pip install faudes`); it fails
+//! rather than report half a table without it.
+//!
+//! Families:
+//! (a) the paper's formation plant G (Sec. 5.2, every label certified by
+//!     `hybrid`), determinised to one initial state because libFAUDES
+//!     demands it, with the spec "move inwards with Cr_minus, hold in ring 1
+//!     with C0";
+//! (b) seeded random plant/spec pairs (`des::random`).
+//! Each tool gets the same `.gen` files; times are medians of repeated runs
+//! of the synthesis alone (reading files excluded on both sides).
+
+use sctc::des::{self, Automaton, AutomatonBuilder};
+use sctc::hybrid::certificate::certify;
+use sctc::hybrid::geometry::{ControllerDesign, HybridDesign, Label, Partition, VelocityBound};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+/// Counts live heap bytes and their peak, so the memory column is measured
+/// rather than estimated.
+struct Counting;
+
+static CURRENT: AtomicUsize = AtomicUsize::new(0);
+static PEAK: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let p = unsafe { System.alloc(layout) };
+        if !p.is_null() {
+            let now = CURRENT.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
+            PEAK.fetch_max(now, Ordering::Relaxed);
+        }
+        p
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) };
+        CURRENT.fetch_sub(layout.size(), Ordering::Relaxed);
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let p = unsafe { System.realloc(ptr, layout, new_size) };
+        if !p.is_null() {
+            if new_size >= layout.size() {
+                let now = CURRENT.fetch_add(new_size - layout.size(), Ordering::Relaxed)
+                    + (new_size - layout.size());
+                PEAK.fetch_max(now, Ordering::Relaxed);
+            } else {
+                CURRENT.fetch_sub(layout.size() - new_size, Ordering::Relaxed);
+            }
+        }
+        p
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+struct Instance {
+    family: &'static str,
+    name: String,
+    plant: Automaton,
+    spec: Automaton,
+}
+
+/// The paper's plant at `rings` × `sectors`, through the real pipeline:
+/// certificates for every label, then the Sec. 5.2 construction.
+fn formation(rings: usize, sectors: usize) -> Instance {
+    let controllers: BTreeMap<Label, ControllerDesign> = Label::ALL
+        .iter()
+        .map(|&l| {
+            (
+                l,
+                ControllerDesign::Auto {
+                    speed: 1.0,
+                    margin: 1e-3,
+                },
+            )
+        })
+        .collect();
+    let design = HybridDesign {
+        partition: Partition::uniform(20.0, rings, sectors).expect("partition"),
+        bound: VelocityBound::Disk { radius: 1.5 },
+        controllers,
+    };
+    let certs = certify(&design);
+    let g = sctc::hybrid::plant::derive_plant(&design, &certs);
+    // libFAUDES demands a single initial state; both tools get this one.
+    let plant = des::determinize(&g).named("G");
+    let mut h = AutomatonBuilder::new("H");
+    for (_, e) in plant.alphabet().iter() {
+        h.add_event(&e.name, e.controllable);
+    }
+    let det = h.state("detect");
+    let outer = h.state("outer");
+    let inner = h.state("ring1");
+    for i in 1..=rings {
+        for j in 1..=sectors {
+            let o = h.alphabet().get(&format!("O[{i},{j}]")).expect("O event");
+            h.add_transition(det, o, if i == 1 { inner } else { outer });
+        }
+    }
+    let crm = h.alphabet().get("Cr_minus").unwrap();
+    let c0 = h.alphabet().get("C0").unwrap();
+    h.add_transition(outer, crm, det);
+    h.add_transition(inner, c0, inner);
+    h.set_initial(det);
+    h.set_marked(inner);
+    Instance {
+        family: "formation",
+        name: format!("{rings}x{sectors}"),
+        plant,
+        spec: h.build(),
+    }
+}
+
+fn random(seed: u64, plant_states: usize, spec_states: usize) -> Instance {
+    use des::random::{InstanceParams, RandomParams, random_instance};
+    let params = InstanceParams {
+        events: 12,
+        controllable: 0.5,
+        spec_alphabet: 0.75,
+        plant: RandomParams {
+            states: plant_states,
+            density: 0.15,
+            marked: 0.2,
+            ..RandomParams::default()
+        },
+        spec: RandomParams {
+            states: spec_states,
+            density: 0.5,
+            marked: 0.3,
+            ..RandomParams::default()
+        },
+    };
+    let (plant, spec) = random_instance(seed, &params);
+    Instance {
+        family: "random",
+        name: format!("seed {seed}, {plant_states}x{spec_states}"),
+        plant,
+        spec,
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn time<T>(repeats: usize, mut f: impl FnMut() -> T) -> f64 {
+    median(
+        (0..repeats)
+            .map(|_| {
+                let t = Instant::now();
+                std::hint::black_box(f());
+                t.elapsed().as_secs_f64()
+            })
+            .collect(),
+    )
+}
+
+fn oracle(args: &[&str]) -> serde_json::Value {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/faudes/oracle.py");
+    let out = Command::new("python3")
+        .arg(&script)
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run python3 {}: {e}", script.display()));
+    assert!(
+        out.status.success(),
+        "libFAUDES oracle failed ({:?}): {}",
+        args,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("oracle prints JSON")
+}
+
+struct Row {
+    family: &'static str,
+    name: String,
+    product_states: usize,
+    product_transitions: usize,
+    sup_states: usize,
+    sctc_supcon: f64,
+    sctc_parallel: f64,
+    faudes_supcon: f64,
+    bytes_per_transition: f64,
+}
+
+fn measure(inst: &Instance, dir: &Path) -> Row {
+    let plant_path = dir.join(format!("{}-{}-plant.gen", inst.family, inst.name.replace([' ', ','], "")));
+    let spec_path = plant_path.with_file_name(
+        plant_path
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .replace("plant", "spec"),
+    );
+    std::fs::write(&plant_path, sctc::faudes::write_gen(&inst.plant)).unwrap();
+    std::fs::write(&spec_path, sctc::faudes::write_gen(&inst.spec)).unwrap();
+
+    let product = des::parallel(&inst.plant, &inst.spec);
+    let big = product.num_states() > 100_000;
+    let repeats = if big { 3 } else { 7 };
+    let sctc_parallel = time(repeats, || des::parallel(&inst.plant, &inst.spec));
+    let sctc_supcon = time(repeats, || des::supcon(&inst.plant, &inst.spec).unwrap());
+
+    // Memory: the peak of live heap above what was live before the call.
+    let base = CURRENT.load(Ordering::Relaxed);
+    PEAK.store(base, Ordering::Relaxed);
+    let sup = des::supcon(&inst.plant, &inst.spec).unwrap();
+    let peak = PEAK.load(Ordering::Relaxed) - base;
+
+    // Cross-check before timing libFAUDES: the same supervisor size.
+    let sup_path = dir.join("sup.gen");
+    let p = plant_path.display().to_string();
+    let s = spec_path.display().to_string();
+    oracle(&["supcon", &p, &s, &sup_path.display().to_string()]);
+    let info = oracle(&["info", &sup_path.display().to_string()]);
+    assert_eq!(
+        info["states"].as_u64(),
+        Some(sup.supervisor.num_states() as u64),
+        "libFAUDES and sctc disagree on {} {}",
+        inst.family,
+        inst.name
+    );
+    let faudes_repeats = if big { "1" } else { "5" };
+    let faudes = oracle(&["time-supcon", &p, &s, faudes_repeats]);
+    Row {
+        family: inst.family,
+        name: inst.name.clone(),
+        product_states: product.num_states(),
+        product_transitions: product.num_transitions(),
+        sup_states: sup.supervisor.num_states(),
+        sctc_supcon,
+        sctc_parallel,
+        faudes_supcon: faudes["median"].as_f64().expect("median"),
+        bytes_per_transition: peak as f64 / product.num_transitions().max(1) as f64,
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let quick = args.iter().any(|a| a == "--quick");
+    let max_states: usize = args
+        .iter()
+        .position(|a| a == "--max-states")
+        .and_then(|i| args.get(i + 1))
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(if quick { 20_000 } else { 1_100_000 });
+
+    let mut sizes = vec![(4, 12), (20, 50), (50, 100), (100, 250), (250, 500), (500, 1000)];
+    sizes.retain(|&(r, s)| 2 * r * s <= max_states);
+    let mut randoms = vec![
+        (1, 1_000, 10),
+        (2, 10_000, 10),
+        (3, 20_000, 50),
+        (4, 50_000, 100),
+        (5, 100_000, 100),
+    ];
+    randoms.retain(|&(_, p, s)| p * s / 10 <= max_states);
+
+    let dir: PathBuf = std::env::temp_dir().join(format!("sctc-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut rows = Vec::new();
+    let header = "| family | instance | product states | product transitions | supervisor states | sctc supcon (s) | sctc parallel (s) | libFAUDES SupCon (s) | speed-up vs libFAUDES | supcon / parallel | bytes per product transition |";
+    println!("{header}");
+    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let instances = sizes
+        .iter()
+        .map(|&(r, s)| Box::new(move || formation(r, s)) as Box<dyn Fn() -> Instance>)
+        .chain(randoms.iter().map(|&(seed, p, s)| {
+            Box::new(move || random(seed, p, s)) as Box<dyn Fn() -> Instance>
+        }));
+    for make in instances {
+        let inst = make();
+        let r = measure(&inst, &dir);
+        println!(
+            "| {} | {} | {} | {} | {} | {:.4} | {:.4} | {:.4} | {:.1}× | {:.2} | {:.1} |",
+            r.family,
+            r.name,
+            r.product_states,
+            r.product_transitions,
+            r.sup_states,
+            r.sctc_supcon,
+            r.sctc_parallel,
+            r.faudes_supcon,
+            r.faudes_supcon / r.sctc_supcon,
+            r.sctc_supcon / r.sctc_parallel,
+            r.bytes_per_transition
+        );
+        rows.push(r);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    let worst_speedup = rows
+        .iter()
+        .map(|r| r.faudes_supcon / r.sctc_supcon)
+        .fold(f64::INFINITY, f64::min);
+    let worst_ratio = rows
+        .iter()
+        .map(|r| r.sctc_supcon / r.sctc_parallel)
+        .fold(0.0, f64::max);
+    let worst_bytes = rows
+        .iter()
+        .map(|r| r.bytes_per_transition)
+        .fold(0.0, f64::max);
+    println!();
+    println!(
+        "worst speed-up vs libFAUDES {worst_speedup:.1}× (goal ≥ 20×), worst supcon/parallel {worst_ratio:.2} (goal ≤ 3), worst bytes per product transition {worst_bytes:.1} (goal < 100)"
+    );
+}
