@@ -112,9 +112,9 @@ fn missing_python_fails_with_a_clear_message() {
 
 #[test]
 fn missing_faudes_module_fails_with_a_clear_message() {
-    // `-S` keeps site-packages off the module path, as on a machine
+    // `-I -S` keep site-packages and PYTHONPATH off the module path, as on a machine
     // without faudes.
-    let m = panic_message(|| invoke_with("python3", &["-S", "-s"], &["info", "x.gen"]));
+    let m = panic_message(|| invoke_with("python3", &["-I", "-S"], &["info", "x.gen"]));
     assert!(m.contains("`faudes` is not installed"), "{m}");
 }
 
