@@ -10,4 +10,6 @@
 
 pub mod des;
 pub mod diagnostics;
+pub mod emit;
 pub mod faudes;
+pub mod hybrid;
