@@ -6,4 +6,5 @@ mod differential;
 mod faudes_io;
 mod hybrid;
 mod oracle;
+mod paper_faudes;
 mod textbook;
