@@ -215,6 +215,12 @@ impl<'a> Lexer<'a> {
     }
 
     fn quoted(&mut self, delim: u8) -> Result<TokKind, Diagnostic> {
+        self.quoted_string(delim).map(TokKind::Quoted)
+    }
+
+    /// Reads a string quoted with `delim` (the cursor is on the opening
+    /// quote) and returns its decoded value.
+    fn quoted_string(&mut self, delim: u8) -> Result<String, Diagnostic> {
         let open = self.pos;
         self.pos += 1;
         let start = self.pos;
@@ -222,7 +228,7 @@ impl<'a> Lexer<'a> {
             if b == delim {
                 let value = unescape(&self.text[start..self.pos]);
                 self.pos += 1;
-                return Ok(TokKind::Quoted(value));
+                return Ok(value);
             }
             // libFAUDES ends a string at markup; a line break inside a name is
             // never intended, so both mean the closing quote is missing.
@@ -375,10 +381,7 @@ impl<'a> Lexer<'a> {
         self.pos += 1;
         self.skip_blank();
         let value = match self.peek_byte() {
-            Some(q @ (b'"' | b'\'')) => match self.quoted(q)? {
-                TokKind::Quoted(v) => v,
-                _ => unreachable!("quoted() returns a quoted token"),
-            },
+            Some(q @ (b'"' | b'\'')) => self.quoted_string(q)?,
             _ => {
                 let vs = self.pos;
                 while let Some(b) = self.peek_byte() {
@@ -1506,6 +1509,8 @@ fn build(
             id.insert(idx, b.state(&n));
         }
     }
+    // Every index below was checked against the state set when it was read,
+    // so the lookups cannot fail.
     for &(x, e, y) in trans {
         b.add_transition(id[&x], e, id[&y]);
     }

@@ -714,6 +714,42 @@ fn errors_never_panic_on_prefixes_of_a_valid_file() {
     }
 }
 
+#[test]
+fn errors_never_panic_on_mutated_files() {
+    // Deterministic random edits of valid files (native and XML) at the
+    // characters that matter to the grammar: each result parses or gives a
+    // located error.
+    use sctc::des::random::SplitMix64;
+    let bases = [write_gen(&sample()), XML_FILE.to_string()];
+    let alphabet = b"<>\"'+#%/= \na1&;";
+    let mut rng = SplitMix64::new(2024);
+    for base in &bases {
+        let bytes = base.as_bytes();
+        for _ in 0..1500 {
+            let mut m = bytes.to_vec();
+            for _ in 0..1 + rng.below(3) {
+                let i = rng.below(m.len() as u64) as usize;
+                let c = alphabet[rng.below(alphabet.len() as u64) as usize];
+                match rng.below(3) {
+                    0 => m[i] = c,
+                    1 => m.insert(i, c),
+                    _ => {
+                        m.remove(i);
+                    }
+                }
+            }
+            let Ok(text) = String::from_utf8(m) else {
+                continue;
+            };
+            let f = SourceFile::new("m.gen", text.as_str());
+            if let Err(d) = parse_gen(&f) {
+                assert!(d.location().is_some(), "no location: {d}\n{text}");
+                let _ = d.render();
+            }
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------
 // Writer and round trips
 // ---------------------------------------------------------------------------
