@@ -41,11 +41,11 @@ pub struct BuildOutput {
     pub report: CheckReport,
 }
 
-/// Builds a specification: per automaton `NAME.dot` and `NAME.svg`; per
+/// Builds a specification: per automaton `NAME.dot`, `NAME.svg` and
+/// `NAME.gen` (libFAUDES); per
 /// scenario `NAME_trajectory.svg`, `NAME_velocity.svg` and
 /// `NAME_distance.svg` (a scenario whose run has problems counts as a
-/// failed check); and `report.json`. (`NAME.gen` follows once the
-/// libFAUDES writer is merged.)
+/// failed check); and `report.json`.
 pub fn build(
     file: &Arc<SourceFile>,
     options: &BuildOptions,
@@ -94,6 +94,10 @@ pub fn build(
             files.insert(format!("{}.svg", m.name), s.into_bytes());
         }
         files.insert(format!("{}.dot", m.name), d.into_bytes());
+        files.insert(
+            format!("{}.gen", m.name),
+            crate::faudes::write_gen(&m.automaton).into_bytes(),
+        );
     }
     files.insert("report.json".to_string(), report.to_json().into_bytes());
     Ok(BuildOutput { files, report })

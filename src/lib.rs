@@ -8,10 +8,12 @@
 //! Each stage is a module with plain data at its boundary; `main.rs` only
 //! parses arguments, calls these functions and maps errors to exit codes.
 
+pub mod commands;
 pub mod des;
 pub mod diagnostics;
 pub mod driver;
 pub mod emit;
+pub mod faudes;
 pub mod hybrid;
 pub mod model;
 pub mod syntax;

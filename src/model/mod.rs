@@ -13,10 +13,6 @@
 //! leader checks go through [`hybrid_bridge`], the one place that talks to
 //! the hybrid layer.
 
-// Diagnostics are large, but they are the cold path: a file with errors
-// stops being elaborated, so boxing them would buy nothing measurable.
-#![allow(clippy::result_large_err)]
-
 mod automata;
 mod checks;
 mod design;

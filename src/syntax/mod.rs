@@ -7,10 +7,6 @@
 //! diagnostics, and [`parse_fragment`] lets tests exercise one grammar rule
 //! through our own [`Fragment`] enum.
 
-// Diagnostics are large, but they are the cold path: a file with errors
-// stops being elaborated, so boxing them would buy nothing measurable.
-#![allow(clippy::result_large_err)]
-
 pub mod ast;
 mod convert;
 

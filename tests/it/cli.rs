@@ -97,7 +97,13 @@ fn build_writes_every_output_to_the_default_folder() {
     let (code, out, err) = sctc(&["build", spec.to_str().unwrap()], &d);
     assert_eq!(code, 0, "{out}{err}");
     let dir = d.join("out/transfer_line");
-    for f in ["TLSUP.dot", "TLSUP.svg", "TL.dot", "report.json"] {
+    for f in [
+        "TLSUP.dot",
+        "TLSUP.svg",
+        "TLSUP.gen",
+        "TL.dot",
+        "report.json",
+    ] {
         assert!(dir.join(f).is_file(), "missing {f}");
     }
     // No temporary folders are left behind.

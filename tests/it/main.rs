@@ -1,7 +1,15 @@
-//! The integration test binary: one binary, one module per area.
+//! The one integration-test binary; each module tests one stage through the
+//! public API. The modules share helpers such as the libFAUDES oracle in
+//! `oracle`.
 
 mod cli;
+mod cli_gen;
+mod differential;
+mod faudes_io;
 mod fuzz_lang;
 mod grammar;
 mod hybrid;
+mod oracle;
+mod paper_faudes;
 mod snapshots_lang;
+mod textbook;
