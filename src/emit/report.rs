@@ -131,7 +131,7 @@ impl CheckReport {
         }
         for c in &self.checks {
             let verdict = if c.passed { "ok  " } else { "FAIL" };
-            let _ = writeln!(out, "  {verdict} line {:>3}: check {}", c.line, c.name);
+            let _ = writeln!(out, "  {verdict} line {:>3}: {}", c.line, c.name);
             let _ = writeln!(out, "              {}", c.detail);
             if let Some(s) = &c.counterexample {
                 let _ = writeln!(out, "              counterexample: {s}");

@@ -180,7 +180,7 @@ pub fn certify(spec: &DesignSpec) -> Result<Certified, Vec<(Option<String>, Diag
     let certs = hybrid::certify(&design);
     let bad: Vec<_> = certs.infeasible().collect();
     if !bad.is_empty() {
-        const SHOWN: usize = 5;
+        const SHOWN: usize = 3;
         let mut out = Vec::new();
         for c in bad.iter().take(SHOWN) {
             let msg = match &c.infeasible {
@@ -194,10 +194,12 @@ pub fn certify(spec: &DesignSpec) -> Result<Certified, Vec<(Option<String>, Diag
             out.push((Some(c.label.event_name().to_string()), msg));
         }
         if bad.len() > SHOWN {
-            let more = Diagnostic::error(format!(
-                "{} more controller certificates are infeasible",
-                bad.len() - SHOWN
-            ));
+            let n = bad.len() - SHOWN;
+            let more = Diagnostic::error(if n == 1 {
+                "1 more controller certificate is infeasible".to_string()
+            } else {
+                format!("{n} more controller certificates are infeasible")
+            });
             out.push((Some(bad[SHOWN].label.event_name().to_string()), more));
         }
         return Err(out);

@@ -29,9 +29,12 @@ struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
+    /// The pair's span without trailing whitespace (pest includes the
+    /// whitespace it skipped before an optional part that was absent).
     fn span(&self, p: &Pair<Rule>) -> Span {
         let s = p.as_span();
-        Span::new(self.file, s.start(), s.end())
+        let trimmed = s.as_str().trim_end().len();
+        Span::new(self.file, s.start(), s.start() + trimmed)
     }
 
     fn bug(&self, p: &Pair<Rule>, what: &str) -> Diagnostic {

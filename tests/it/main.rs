@@ -9,6 +9,7 @@ mod faudes_io;
 mod fuzz_lang;
 mod grammar;
 mod hybrid;
+mod lang_checks;
 mod oracle;
 mod paper_faudes;
 mod snapshots_lang;

@@ -1,0 +1,165 @@
+//! Data-driven tests of the checks a specification states: each case is a
+//! small `.sct` text and the verdicts (and counterexamples) it must give.
+//! They pin the semantics that the snapshot corpus only records.
+
+use sctc::diagnostics::SourceFile;
+use sctc::driver;
+
+/// The Sec. 8 design, shared by the hybrid cases below.
+const DESIGN: &str = "
+partition P { horizon = 20; rings = 4; sectors = 12; }
+bound |u| < 1.5;
+controller C0 = {
+    v0 = 1 @ pi/2 + theta_j - 0.1*dtheta;
+    v1 = 1 @ pi/2 + theta_j1 + 0.1*dtheta;
+    v2 = 1 @ 3*pi/2 + theta_j1 + 0.1*dtheta;
+    v3 = 1 @ 3*pi/2 + theta_j - 0.1*dtheta;
+}
+controller Cr_plus, Cr_minus, Ctheta_plus, Ctheta_minus = auto(speed = 1, margin = 0.05);
+plant G = derive(P);
+";
+
+/// Elaborates `src` and compares each check's (name, passed, counterexample).
+fn check(src: &str, expected: &[(&str, bool, Option<&str>)]) {
+    let file = SourceFile::new("case.sct", src);
+    let report = driver::check(&file)
+        .unwrap_or_else(|ds| panic!("{}", ds.iter().map(|d| d.render()).collect::<String>()));
+    let got: Vec<(&str, bool, Option<&str>)> = report
+        .checks
+        .iter()
+        .map(|c| (c.name.as_str(), c.passed, c.counterexample.as_deref()))
+        .collect();
+    assert_eq!(got, expected, "{}", report.to_text());
+}
+
+#[test]
+fn failing_checks_give_shortest_counterexamples() {
+    check(
+        "controllable a; uncontrollable u;
+         plant G { initial 0; marked 0; 0 -a-> 1; 1 -u-> 2; 2 -a-> 0; }
+         spec H { alphabet u; initial 0; marked 0; 0 -a-> 1; }
+         plant B { initial 0; marked 2; 0 -a-> 1; 0 -u-> 2; }
+         check controllable(H, G);
+         check nonblocking(B);
+         check deterministic(G);
+         check L(H) <= L(G);
+         check L(G) <= L(H);
+         check Lm(G) == Lm(G);",
+        &[
+            ("controllable(H, G)", false, Some("a then u")),
+            ("nonblocking(B)", false, Some("a")),
+            ("deterministic(G)", true, None),
+            ("L(H) <= L(G)", true, None),
+            ("L(G) <= L(H)", false, Some("a u")),
+            ("Lm(G) == Lm(G)", true, None),
+        ],
+    );
+}
+
+#[test]
+fn the_refined_plant_over_approximates_the_plant() {
+    // PAPER-NOTES: L(G) = L(G_ref) is not true in general; the inclusion is.
+    let src = format!(
+        "{DESIGN}
+         plant G_ref = quotient G {{ final = R[1,*]; middle = R[2..3,*]; last = R[4,*]; detect = d[*,*]; }}
+         check L(G) <= L(G_ref);
+         check L(G) == L(G_ref);
+         check deterministic(G);"
+    );
+    let file = SourceFile::new("case.sct", src);
+    let report = driver::check(&file).unwrap();
+    let c = &report.checks;
+    assert!(c[0].passed);
+    assert!(!c[1].passed, "{:?}", c[1]);
+    // The witness is in L(G_ref) but not in L(G): G_ref forgot which ring
+    // the follower is in, so it allows a move G does not.
+    let w = c[1].counterexample.as_deref().unwrap();
+    assert!(
+        c[1].detail.contains("in L(G_ref) but not in L(G)"),
+        "{}",
+        c[1].detail
+    );
+    assert!(!w.is_empty());
+    // G starts in every detection state.
+    assert!(
+        !c[2].passed && c[2].detail.contains("48 initial states"),
+        "{:?}",
+        c[2]
+    );
+}
+
+#[test]
+fn the_formation_supervisor_alone_collides_with_a_leader() {
+    let src = format!(
+        "{DESIGN}
+         leader L = R[3,1];
+         supervisor S_f {{
+             alphabet Cr_plus, Ctheta_plus, Ctheta_minus;
+             initial wait;
+             marked *;
+             for j in 1..12: wait -O[1,j]-> final;
+             for i in 2..4, j in 1..12: wait -O[i,j]-> outer;
+             final -C0-> final;
+             outer -Cr_minus-> wait;
+         }}
+         check collision_free(S_f, leader = L);
+         check collision_free(S_f);"
+    );
+    let file = SourceFile::new("case.sct", src);
+    let report = driver::check(&file).unwrap();
+    let c = &report.checks;
+    assert!(!c[0].passed, "{:?}", c[0]);
+    assert!(
+        c[0].detail.contains("enters the leader's region"),
+        "{}",
+        c[0].detail
+    );
+    // The shortest collision: observe R[4,1], get the warning Ob (which S_f
+    // ignores), move inwards into the leader's region anyway.
+    assert_eq!(c[0].counterexample.as_deref(), Some("O[4,1] Ob Cr_minus"));
+    // Leaders in the outermost ring are never on an inward path: 36 of 48 fail.
+    assert!(
+        !c[1].passed && c[1].detail.contains("36 leader regions fail"),
+        "{}",
+        c[1].detail
+    );
+}
+
+#[test]
+fn explicit_non_uniform_partitions_and_polygon_bounds() {
+    let file = SourceFile::new(
+        "case.sct",
+        "partition P { radii = [0, 2, 8, 14, 20]; angles = [0, 30deg, 60deg, pi/2, 2*pi/3, 5*pi/6, pi, 7*pi/6, 4*pi/3, 3*pi/2, 5*pi/3, 11*pi/6, 360deg]; }
+         bound polygon (1.5, 0), (0, 1.5), (-1.5, 0), (0, -1.5);
+         controller C0, Cr_plus, Cr_minus, Ctheta_plus, Ctheta_minus = auto(speed = 0.5, margin = 0.05);
+         plant G = derive(P);
+         leader A = (12, 1);
+         leader B = 5 @ 100deg;",
+    );
+    let model = driver::elaborate(&file)
+        .unwrap_or_else(|ds| panic!("{}", ds.iter().map(|d| d.render()).collect::<String>()));
+    let g = &model.automaton("G").unwrap().automaton;
+    assert_eq!(g.num_states(), 2 * 4 * 12);
+    assert_eq!(g.initial().len(), 48);
+    let regions: Vec<(usize, usize)> = model.leaders.iter().map(|l| l.region).collect();
+    assert_eq!(regions, vec![(3, 1), (2, 4)]);
+}
+
+#[test]
+fn constants_units_and_wrap_evaluate_as_written() {
+    let file = SourceFile::new(
+        "case.sct",
+        "const n = 4;
+         for k in 1..n: controllable step[k];
+         plant RING { initial s[1]; marked s[1]; for k in 1..n: s[k] -step[k]-> s[wrap(k + 1, n)]; }
+         plant MOD { initial s[1]; marked s[1]; for k in 1..n: s[k] -step[k]-> s[k % n + 1]; }
+         check L(RING) == L(MOD);
+         check Lm(RING) == Lm(MOD);",
+    );
+    let model = driver::elaborate(&file).unwrap();
+    let ring = &model.automaton("RING").unwrap().automaton;
+    assert_eq!((ring.num_states(), ring.num_transitions()), (4, 4));
+    assert!(model.checks.iter().all(|c| c.passed));
+    let names: Vec<String> = (0..4).map(|x| ring.state_name(x)).collect();
+    assert_eq!(names, ["s[1]", "s[2]", "s[3]", "s[4]"]);
+}
