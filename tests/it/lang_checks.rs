@@ -163,3 +163,24 @@ fn constants_units_and_wrap_evaluate_as_written() {
     let names: Vec<String> = (0..4).map(|x| ring.state_name(x)).collect();
     assert_eq!(names, ["s[1]", "s[2]", "s[3]", "s[4]"]);
 }
+
+#[test]
+fn trim_and_minimize_compute_what_they_say() {
+    let file = SourceFile::new(
+        "case.sct",
+        "controllable a, b;
+         plant B { initial 0; marked 2; 0 -a-> 1; 0 -b-> 2; 1 -a-> 1; }
+         automaton T = trim(B);
+         plant TWICE { initial x; marked x, y; x -a-> y; y -a-> x; x -b-> x; y -b-> y; }
+         automaton M = minimize(TWICE);
+         check Lm(M) == Lm(TWICE);
+         check L(T) <= L(B);",
+    );
+    let model = driver::elaborate(&file).unwrap();
+    let t = &model.automaton("T").unwrap().automaton;
+    // State 1 cannot reach the marked state 2, so trim drops it.
+    assert_eq!((t.num_states(), t.num_transitions()), (2, 1));
+    // x and y are equivalent: both marked, both loop on a and b.
+    assert_eq!(model.automaton("M").unwrap().automaton.num_states(), 1);
+    assert!(model.checks.iter().all(|c| c.passed));
+}

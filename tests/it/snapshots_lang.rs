@@ -42,7 +42,7 @@ fn spec_dot() {
         for m in &model.automata {
             out.push_str(&dot::to_dot(&m.automaton));
         }
-        insta::with_settings!({ description => file.name.clone(), omit_expression => true }, {
+        insta::with_settings!({ description => file.text.clone(), omit_expression => true }, {
             insta::assert_snapshot!("dot", out);
         });
     });
@@ -53,7 +53,7 @@ fn spec_reports() {
     insta::glob!("../../specs", "*.sct", |path| {
         let file = load(path);
         let report = driver::check(&file).unwrap();
-        insta::with_settings!({ description => file.name.clone(), omit_expression => true }, {
+        insta::with_settings!({ description => file.text.clone(), omit_expression => true }, {
             insta::assert_snapshot!("report", report.to_json());
         });
     });
