@@ -10,10 +10,31 @@ use std::sync::Arc;
 
 pub use crate::emit::report::{AutomatonSummary, CheckReport};
 
+/// Stack for parsing and elaboration: both recurse over the input's
+/// nesting (bounded by the syntax layer), and a debug build's frames are
+/// large, so the default 2–8 MB of a thread is not enough for the deepest
+/// input the grammar accepts. The memory is reserved, not committed.
+const STACK_BYTES: usize = 256 << 20;
+
 /// Parses and elaborates a `.sct` file.
 pub fn elaborate(file: &Arc<SourceFile>) -> Result<Model, Vec<Diagnostic>> {
-    let ast = crate::syntax::parse(file)?;
-    model::elaborate(file, &ast)
+    let run = || {
+        let ast = crate::syntax::parse(file)?;
+        model::elaborate(file, &ast)
+    };
+    std::thread::scope(|scope| {
+        match std::thread::Builder::new()
+            .name("sctc-elaborate".into())
+            .stack_size(STACK_BYTES)
+            .spawn_scoped(scope, run)
+        {
+            Ok(handle) => handle
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
+            // No thread to be had: run here and rely on the depth bound.
+            Err(_) => run(),
+        }
+    })
 }
 
 /// Checks a specification: its automata and the verdict of every `check`.

@@ -536,9 +536,7 @@ impl Elaborator {
                 return self.error(d);
             }
         }
-        let Some(design) = self.design_for(span)? else {
-            return Err(super::Reported);
-        };
+        self.design_for(span)?;
         let region = match leader {
             None => None,
             Some(l) => match self.leaders.get(&l.name) {
@@ -552,7 +550,6 @@ impl Elaborator {
                 }
             },
         };
-        let _ = design;
         let certified = self.certified(span)?;
         Ok(hybrid_bridge::derive_plant(&certified, region))
     }

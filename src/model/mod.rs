@@ -295,11 +295,17 @@ impl Elaborator {
             }
             Statement::Const { name, value } => {
                 self.declare(name, SymbolKind::Const)?;
-                let integer_literal = is_integer_expr(value);
-                let c = if integer_literal {
-                    let env = expr::Env::new(&self.consts);
-                    let v = expr::eval_int(value, &env);
-                    let v = self.lift(v)?;
+                // A constant is an integer (usable as an index) when it
+                // evaluates as one and integer division did not truncate it
+                // (`const half = 1 / 2;` is 0.5, not 0).
+                let env = expr::Env::new(&self.consts);
+                let exact = |v: i64| {
+                    !has_division(value)
+                        || expr::eval_real(value, &self.consts).is_ok_and(|r| r == v as f64)
+                };
+                let c = if let Ok(v) = expr::eval_int(value, &env)
+                    && exact(v)
+                {
                     ConstValue {
                         value: v as f64,
                         integer: true,
@@ -494,16 +500,15 @@ impl Elaborator {
     }
 }
 
-fn is_integer_expr(e: &ast::Expr) -> bool {
+/// True when `e` divides: `/` on integers truncates, which a constant such
+/// as `const half = 1 / 2;` almost certainly does not mean.
+fn has_division(e: &ast::Expr) -> bool {
     use ast::ExprKind::*;
     match &e.kind {
-        Number { integer, unit, .. } => *integer && unit.is_none(),
-        Var(_) => false,
-        Neg(x) => is_integer_expr(x),
-        Binary(op, a, b) => {
-            !matches!(op, ast::BinOp::Div) && is_integer_expr(a) && is_integer_expr(b)
-        }
-        Call(f, args) => f.name == "wrap" && args.iter().all(is_integer_expr),
+        Number { .. } | Var(_) => false,
+        Neg(x) => has_division(x),
+        Binary(op, a, b) => matches!(op, ast::BinOp::Div) || has_division(a) || has_division(b),
+        Call(_, args) => args.iter().any(has_division),
     }
 }
 

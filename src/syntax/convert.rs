@@ -24,8 +24,14 @@ static PRATT: LazyLock<PrattParser<Rule>> = LazyLock::new(|| {
         .op(Op::prefix(Rule::neg))
 });
 
+/// How deep expressions, loops and parenthesised automata may nest (counted
+/// in operators along one path of the tree). Later stages recurse over the
+/// AST, so a bound here keeps them off the end of the stack.
+const MAX_DEPTH: usize = 1000;
+
 struct Ctx<'a> {
     file: &'a Arc<SourceFile>,
+    depth: std::cell::Cell<usize>,
 }
 
 impl Ctx<'_> {
@@ -45,6 +51,26 @@ impl Ctx<'_> {
         .at(self.span(p))
     }
 
+    /// Runs `f` one nesting level (of weight `cost`) deeper, or fails when
+    /// the input nests beyond [`MAX_DEPTH`].
+    fn nested<T>(&self, cost: usize, p: &Pair<Rule>, f: impl FnOnce() -> R<T>) -> R<T> {
+        let d = self.depth.get() + cost;
+        if d > MAX_DEPTH {
+            return Err(
+                Diagnostic::error(format!("this nests more than {MAX_DEPTH} levels deep"))
+                    .at(self.span(p))
+                    .with_label("too deeply nested")
+                    .with_hint(
+                        "split long expressions, or reduce the nesting of parentheses and loops",
+                    ),
+            );
+        }
+        self.depth.set(d);
+        let r = f();
+        self.depth.set(d - cost);
+        r
+    }
+
     fn ident(&self, p: Pair<Rule>) -> Ident {
         Ident {
             name: p.as_str().to_string(),
@@ -61,7 +87,10 @@ fn next<'i>(it: &mut Pairs<'i, Rule>, parent: &Span, what: &str) -> R<Pair<'i, R
 }
 
 pub(super) fn file(file: &Arc<SourceFile>, mut pairs: Pairs<Rule>) -> R<File> {
-    let cx = Ctx { file };
+    let cx = Ctx {
+        file,
+        depth: std::cell::Cell::new(0),
+    };
     let mut statements = Vec::new();
     let Some(top) = pairs.next() else {
         return Ok(File { statements });
@@ -366,11 +395,11 @@ fn aut_stmt(cx: &Ctx, p: Pair<Rule>) -> R<AutStmt> {
             };
             AutStmt::Alphabet(src, span)
         }
-        Rule::aut_for => {
+        Rule::aut_for => cx.nested(1, &p, || {
             let head = for_head(cx, next(&mut it, &span, "loop header")?)?;
             let body = it.map(|s| aut_stmt(cx, s)).collect::<R<_>>()?;
-            AutStmt::For(head, body, span)
-        }
+            Ok(AutStmt::For(head, body, span.clone()))
+        })?,
         Rule::transition => {
             let source = name_(cx, next(&mut it, &span, "source state")?)?;
             let label = next(&mut it, &span, "event")?;
@@ -396,6 +425,11 @@ fn aut_stmt(cx: &Ctx, p: Pair<Rule>) -> R<AutStmt> {
 }
 
 fn aut_expr(cx: &Ctx, p: Pair<Rule>) -> R<AutExpr> {
+    let q = p.clone();
+    cx.nested(1, &q, move || aut_expr_inner(cx, p))
+}
+
+fn aut_expr_inner(cx: &Ctx, p: Pair<Rule>) -> R<AutExpr> {
     let span = cx.span(&p);
     let terms = p
         .into_inner()
@@ -516,6 +550,23 @@ fn expr(cx: &Ctx, p: Pair<Rule>) -> R<Expr> {
     if p.as_rule() != Rule::expr {
         return primary(cx, p);
     }
+    // Each operator adds one level to the tree the Pratt parser builds, and
+    // each parenthesised level one more.
+    let cost = 1 + p
+        .clone()
+        .into_inner()
+        .filter(|q| {
+            matches!(
+                q.as_rule(),
+                Rule::add | Rule::sub | Rule::mul | Rule::div | Rule::rem | Rule::neg
+            )
+        })
+        .count();
+    let q = p.clone();
+    cx.nested(cost, &q, move || expr_inner(cx, p))
+}
+
+fn expr_inner(cx: &Ctx, p: Pair<Rule>) -> R<Expr> {
     PRATT
         .map_primary(|q| primary(cx, q))
         .map_prefix(|op, rhs| {

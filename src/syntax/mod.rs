@@ -211,7 +211,19 @@ fn convert_error(file: &Arc<SourceFile>, e: pest::error::Error<Rule>) -> Diagnos
                 }
             }
         }
-        ErrorVariant::CustomError { message } => expected.push(message.clone()),
+        ErrorVariant::CustomError { message } => {
+            // pest's own guard against deep recursion reports this way.
+            return Diagnostic::error(format!(
+                "the input is nested too deeply to parse ({message})"
+            ))
+            .at(Span::new(
+                file,
+                start,
+                start + next_char_len(&file.text, start),
+            ))
+            .with_label("nesting too deep here")
+            .with_hint("split the expression or reduce the nesting of parentheses and loops");
+        }
     }
     // Literal tokens (`;`, `->`, `}`) are not rules, so pest's positives
     // miss them and its position can lie before the real failure; the parse

@@ -5,15 +5,23 @@
 use proptest::prelude::*;
 use sctc::diagnostics::SourceFile;
 
+/// The spec files and the bad inputs of the error corpus, in a stable order.
 fn corpus() -> Vec<String> {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/specs");
-    let mut v: Vec<_> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "sct"))
-        .map(|p| std::fs::read_to_string(p).unwrap())
-        .collect();
-    v.sort();
+    let mut v = Vec::new();
+    for dir in ["specs", "tests/it/errors"] {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(dir);
+        let mut files: Vec<_> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "sct"))
+            .collect();
+        files.sort();
+        v.extend(
+            files
+                .into_iter()
+                .map(|p| std::fs::read_to_string(p).unwrap()),
+        );
+    }
     v
 }
 
@@ -62,9 +70,9 @@ fn apply(text: &str, muts: &[Mutation]) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
     #[test]
-    fn mutated_specs_never_panic(which in 0usize..16, muts in prop::collection::vec(mutation(), 1..6)) {
+    fn mutated_specs_never_panic(which in 0usize..64, muts in prop::collection::vec(mutation(), 1..6)) {
         let corpus = corpus();
         let text = apply(&corpus[which % corpus.len()], &muts);
         let file = SourceFile::new("mutated.sct", text);
@@ -78,6 +86,41 @@ proptest! {
                     prop_assert!(r.contains("mutated.sct") || d.span.is_none(), "{}", r);
                 }
             }
+        }
+    }
+}
+
+/// Deeply nested inputs (expressions, loops, automaton expressions) end in a
+/// model or a diagnostic, not a stack overflow.
+#[test]
+fn deep_nesting_is_bounded() {
+    let cases = |n: usize| {
+        vec![
+            format!("const n = 1{};", "+1".repeat(n)),
+            format!("const n = {}1{};", "(".repeat(n), ")".repeat(n)),
+            format!("const n = {}1;", "-".repeat(n)),
+            format!(
+                "controllable a; plant M {{ initial x; {}x -a-> x; }}",
+                "for i in 1..1: ".repeat(n)
+            ),
+            format!(
+                "controllable a; plant M {{ initial x; x -a-> x; }} automaton B = {}M{};",
+                "trim(".repeat(n),
+                ")".repeat(n)
+            ),
+        ]
+    };
+    for (n, ok) in [(900, true), (5000, false)] {
+        for text in cases(n) {
+            let file = SourceFile::new("deep.sct", text.clone());
+            let r = sctc::driver::check(&file);
+            assert_eq!(
+                r.is_ok(),
+                ok,
+                "{}…: {:?}",
+                &text[..40],
+                r.err().map(|d| d[0].message.clone())
+            );
         }
     }
 }
