@@ -276,10 +276,18 @@ impl Elaborator {
                 return self.error(d);
             }
         };
-        if radii.len() > 1001 || angles.len() > 1001 {
-            let d = Diagnostic::error("a partition may have at most 1000 rings and 1000 sectors")
-                .at(p.name.span.clone())
-                .with_label("too many regions");
+        // Every region is certified for every label and `collision_free`
+        // checks one closed loop per region, so the work grows with the
+        // square of the region count; beyond this a run would not finish.
+        const MAX_REGIONS: usize = 10_000;
+        let regions = (radii.len() - 1) * (angles.len() - 1);
+        if regions > MAX_REGIONS {
+            let d = Diagnostic::error(format!(
+                "the partition has {regions} regions; sctc handles at most {MAX_REGIONS}"
+            ))
+            .at(p.name.span.clone())
+            .with_label("too many regions")
+            .with_hint("use fewer rings or sectors");
             return self.error(d);
         }
         self.design.partition = Some((p.name.name.clone(), radii, angles, p.name.span.clone()));
