@@ -125,19 +125,19 @@ fn formation(rings: usize, sectors: usize) -> Instance {
 fn random(seed: u64, plant_states: usize, spec_states: usize) -> Instance {
     use des::random::{InstanceParams, RandomParams, random_instance};
     let params = InstanceParams {
-        events: 12,
-        controllable: 0.5,
-        spec_alphabet: 0.75,
+        events: 10,
+        controllable: 0.8,
+        spec_alphabet: 0.4,
         plant: RandomParams {
             states: plant_states,
-            density: 0.15,
-            marked: 0.2,
+            density: 0.2,
+            marked: 0.3,
             ..RandomParams::default()
         },
         spec: RandomParams {
             states: spec_states,
-            density: 0.5,
-            marked: 0.3,
+            density: 0.97,
+            marked: 0.5,
             ..RandomParams::default()
         },
     };
@@ -196,7 +196,11 @@ struct Row {
 }
 
 fn measure(inst: &Instance, dir: &Path) -> Row {
-    let plant_path = dir.join(format!("{}-{}-plant.gen", inst.family, inst.name.replace([' ', ','], "")));
+    let plant_path = dir.join(format!(
+        "{}-{}-plant.gen",
+        inst.family,
+        inst.name.replace([' ', ','], "")
+    ));
     let spec_path = plant_path.with_file_name(
         plant_path
             .file_name()
@@ -257,16 +261,24 @@ fn main() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(if quick { 20_000 } else { 1_100_000 });
 
-    let mut sizes = vec![(4, 12), (20, 50), (50, 100), (100, 250), (250, 500), (500, 1000)];
+    let mut sizes = vec![
+        (4, 12),
+        (20, 50),
+        (50, 100),
+        (100, 250),
+        (250, 500),
+        (500, 1000),
+    ];
     sizes.retain(|&(r, s)| 2 * r * s <= max_states);
+    // (seed, plant states, spec states); the products come out at roughly
+    // plant × spec states.
     let mut randoms = vec![
         (1, 1_000, 10),
-        (2, 10_000, 10),
+        (2, 10_000, 20),
         (3, 20_000, 50),
-        (4, 50_000, 100),
-        (5, 100_000, 100),
+        (4, 50_000, 20),
     ];
-    randoms.retain(|&(_, p, s)| p * s / 10 <= max_states);
+    randoms.retain(|&(_, p, s)| p * s <= max_states);
 
     let dir: PathBuf = std::env::temp_dir().join(format!("sctc-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

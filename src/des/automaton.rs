@@ -15,6 +15,7 @@
 
 use rustc_hash::FxHashMap;
 use serde::Serialize;
+use std::sync::Arc;
 
 /// Index of a state in an [`Automaton`].
 pub type StateId = u32;
@@ -107,14 +108,75 @@ pub struct Edge {
     pub target: StateId,
 }
 
+/// State names packed into one buffer: 4 bytes a state plus the text,
+/// instead of a 24-byte `String` header and an allocation per state. Empty
+/// means the states are anonymous.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct StateNames {
+    buf: String,
+    ends: Vec<u32>,
+}
+
+impl StateNames {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    pub fn push(&mut self, name: &str) {
+        self.buf.push_str(name);
+        self.ends.push(self.buf.len() as u32);
+    }
+
+    /// Appends a name written by `f` straight into the buffer.
+    pub fn push_with(&mut self, f: impl FnOnce(&mut String)) {
+        f(&mut self.buf);
+        self.ends.push(self.buf.len() as u32);
+    }
+
+    pub fn get(&self, i: usize) -> Option<&str> {
+        let end = *self.ends.get(i)? as usize;
+        let start = if i == 0 { 0 } else { self.ends[i - 1] as usize };
+        Some(&self.buf[start..end])
+    }
+
+    pub fn len(&self) -> usize {
+        self.ends.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.ends.is_empty()
+    }
+
+    pub fn iter(&self) -> impl Iterator<Item = &str> {
+        (0..self.len()).map(|i| self.get(i).unwrap_or_default())
+    }
+
+    fn heap_bytes(&self) -> usize {
+        self.buf.capacity() + self.ends.capacity() * 4
+    }
+}
+
+impl From<Vec<String>> for StateNames {
+    fn from(v: Vec<String>) -> Self {
+        let mut n = StateNames::new();
+        for s in &v {
+            n.push(s);
+        }
+        n
+    }
+}
+
 /// A finite automaton over an [`Alphabet`], stored compactly (see the module
-/// header). Build one with [`AutomatonBuilder`].
+/// header). Build one with [`AutomatonBuilder`]. The alphabet is shared:
+/// automata derived from one another (a supervisor from its plant, a
+/// composition whose second operand adds no events) point at the same one,
+/// which matters when there is an observation event per region.
 #[derive(Clone, Debug)]
 pub struct Automaton {
     pub name: String,
-    alphabet: Alphabet,
+    alphabet: Arc<Alphabet>,
     /// Either empty (anonymous states, printed by index) or one name a state.
-    state_names: Vec<String>,
+    state_names: StateNames,
     initial: Vec<StateId>,
     marked: BitSet,
     offsets: Vec<u32>,
@@ -123,6 +185,12 @@ pub struct Automaton {
 
 impl Automaton {
     pub fn alphabet(&self) -> &Alphabet {
+        &self.alphabet
+    }
+
+    /// The shared alphabet, to build another automaton over the same events
+    /// without copying them.
+    pub fn alphabet_arc(&self) -> &Arc<Alphabet> {
         &self.alphabet
     }
 
@@ -196,7 +264,7 @@ impl Automaton {
     /// (libFAUDES numbers anonymous states from 1).
     pub fn state_name(&self, x: StateId) -> String {
         match self.state_names.get(x as usize) {
-            Some(n) => n.clone(),
+            Some(n) => n.to_string(),
             None => (x + 1).to_string(),
         }
     }
@@ -250,16 +318,13 @@ impl Automaton {
             + self.offsets.capacity() * 4
             + self.initial.capacity() * 4
             + self.marked.words.capacity() * 8
-            + self
-                .state_names
-                .iter()
-                .map(|s| s.capacity() + 24)
-                .sum::<usize>()
+            + self.state_names.heap_bytes()
     }
 
     /// Rebuilds this automaton over a new alphabet that contains every event
     /// of the old one (event ids are remapped by name).
-    pub fn with_alphabet(&self, alphabet: Alphabet) -> Automaton {
+    pub fn with_alphabet(&self, alphabet: impl Into<Arc<Alphabet>>) -> Automaton {
+        let alphabet: Arc<Alphabet> = alphabet.into();
         let map: Vec<EventId> = self
             .alphabet
             .iter()
@@ -292,7 +357,7 @@ impl Automaton {
     /// automaton's alphabet lacks. This is how a specification over a smaller
     /// alphabet is lifted to the plant's (libFAUDES and CIF do the same).
     pub fn selfloop_missing(&self, extra: &Alphabet) -> Automaton {
-        let mut alphabet = self.alphabet.clone();
+        let mut alphabet = Alphabet::clone(&self.alphabet);
         let mut added = Vec::new();
         for (_, e) in extra.iter() {
             if !alphabet.contains(&e.name) {
@@ -305,7 +370,7 @@ impl Automaton {
         let mut b = AutomatonBuilder::from_parts(
             self.name.clone(),
             alphabet,
-            self.state_names.clone(),
+            self.state_names.iter().map(str::to_string).collect(),
             self.num_states(),
         );
         for (x, e, y) in self.transitions() {
@@ -332,7 +397,7 @@ impl Automaton {
 #[derive(Clone, Debug, Default)]
 pub struct AutomatonBuilder {
     name: String,
-    alphabet: Alphabet,
+    alphabet: Arc<Alphabet>,
     state_names: Vec<String>,
     name_index: FxHashMap<String, StateId>,
     num_states: usize,
@@ -353,10 +418,11 @@ impl AutomatonBuilder {
     /// if that is non-empty) and the given alphabet.
     pub fn from_parts(
         name: String,
-        alphabet: Alphabet,
+        alphabet: impl Into<Arc<Alphabet>>,
         state_names: Vec<String>,
         num_states: usize,
     ) -> Self {
+        let alphabet = alphabet.into();
         let name_index = state_names
             .iter()
             .enumerate()
@@ -377,11 +443,14 @@ impl AutomatonBuilder {
     }
 
     pub fn alphabet_mut(&mut self) -> &mut Alphabet {
-        &mut self.alphabet
+        Arc::make_mut(&mut self.alphabet)
     }
 
     pub fn add_event(&mut self, name: &str, controllable: bool) -> EventId {
-        self.alphabet.insert(name, controllable)
+        match self.alphabet.get(name) {
+            Some(id) => id,
+            None => Arc::make_mut(&mut self.alphabet).insert(name, controllable),
+        }
     }
 
     /// Adds an anonymous state. Mixing named and anonymous states gives the
@@ -490,7 +559,7 @@ impl AutomatonBuilder {
         Automaton {
             name: self.name,
             alphabet: self.alphabet,
-            state_names: self.state_names,
+            state_names: self.state_names.into(),
             initial,
             marked,
             offsets: new_offsets,
@@ -574,7 +643,7 @@ pub fn restrict(a: &Automaton, keep: &BitSet) -> Automaton {
     let mut offsets = Vec::with_capacity(count as usize + 1);
     offsets.push(0u32);
     let mut edges = Vec::new();
-    let mut state_names = Vec::new();
+    let mut state_names = StateNames::new();
     let mut marked = BitSet::new(count as usize);
     for x in keep.iter() {
         for e in a.edges(x as StateId) {
@@ -587,8 +656,8 @@ pub fn restrict(a: &Automaton, keep: &BitSet) -> Automaton {
             }
         }
         offsets.push(edges.len() as u32);
-        if a.has_state_names() {
-            state_names.push(a.state_names[x].clone());
+        if let Some(name) = a.state_names.get(x) {
+            state_names.push(name);
         }
         if a.is_marked(x as StateId) {
             marked.insert(new_id[x] as usize);
@@ -659,8 +728,8 @@ impl Reverse {
 /// edge list is needed).
 pub(crate) struct RawParts {
     pub name: String,
-    pub alphabet: Alphabet,
-    pub state_names: Vec<String>,
+    pub alphabet: Arc<Alphabet>,
+    pub state_names: StateNames,
     pub initial: Vec<StateId>,
     pub marked: BitSet,
     pub offsets: Vec<u32>,
@@ -688,7 +757,8 @@ impl RawParts {
 
 impl Automaton {
     /// Replaces the state names (one a state, or none for anonymous states).
-    pub fn with_state_names(mut self, names: Vec<String>) -> Self {
+    pub fn with_state_names(mut self, names: impl Into<StateNames>) -> Self {
+        let names = names.into();
         assert!(names.is_empty() || names.len() == self.num_states());
         self.state_names = names;
         self

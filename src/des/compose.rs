@@ -5,8 +5,10 @@
 //! initial sets; a pair gets its index when first seen, so the numbering is
 //! deterministic and rows are emitted in index order straight into CSR form.
 
-use super::automaton::{Alphabet, Automaton, BitSet, Edge, EventId, RawParts, StateId};
+use super::automaton::{Alphabet, Automaton, BitSet, Edge, EventId, RawParts, StateId, StateNames};
 use rustc_hash::FxHashMap;
+use std::fmt::Write as _;
+use std::sync::Arc;
 
 const NONE: u32 = u32::MAX;
 
@@ -27,14 +29,19 @@ pub(crate) struct Composed {
 
 /// The union alphabet (events of `a` first, in order, then the new ones of
 /// `b`) and, for each event of `b`, its index in the union. Attributes of an
-/// event present in both come from `a`.
-pub(crate) fn union_alphabet(a: &Alphabet, b: &Alphabet) -> (Alphabet, Vec<EventId>) {
-    let mut u = a.clone();
+/// event present in both come from `a`. When `b` adds nothing (a spec over
+/// the plant's events, the common case) the union is `a`'s alphabet itself.
+pub(crate) fn union_alphabet(a: &Arc<Alphabet>, b: &Alphabet) -> (Arc<Alphabet>, Vec<EventId>) {
+    let in_a: Option<Vec<EventId>> = b.iter().map(|(_, e)| a.get(&e.name)).collect();
+    if let Some(map_b) = in_a {
+        return (a.clone(), map_b);
+    }
+    let mut u = Alphabet::clone(a);
     let map_b = b
         .iter()
         .map(|(_, e)| u.insert(&e.name, e.controllable))
         .collect();
-    (u, map_b)
+    (Arc::new(u), map_b)
 }
 
 /// The edges of an automaton split by whether their event is shared with
@@ -42,60 +49,124 @@ pub(crate) fn union_alphabet(a: &Alphabet, b: &Alphabet) -> (Alphabet, Vec<Event
 /// Splitting once up front keeps every product state's work proportional to
 /// the edges it can actually use: without it, a spec state with one edge
 /// per observation event would be rescanned for private events at every
-/// product state it appears in.
-struct SplitRows {
-    shared_off: Vec<u32>,
-    shared: Vec<Edge>,
-    private_off: Vec<u32>,
-    private: Vec<Edge>,
+/// product state it appears in. When no renumbering is needed and one part
+/// is empty (a plant whose events the spec all mentions), the automaton's
+/// own rows are used and nothing is copied.
+enum SplitRows<'a> {
+    /// Every edge is shared (`shared == true`) or every edge is private.
+    Whole { a: &'a Automaton, shared: bool },
+    Split {
+        shared_off: Vec<u32>,
+        shared: Vec<Edge>,
+        private_off: Vec<u32>,
+        private: Vec<Edge>,
+    },
 }
 
-impl SplitRows {
+impl<'a> SplitRows<'a> {
     /// `shared_id[e]` is the event's id in the shared numbering or NONE;
     /// `private_id[e]` its id in the union alphabet.
-    fn new(a: &Automaton, shared_id: &[EventId], private_id: &[EventId]) -> Self {
+    fn new(a: &'a Automaton, shared_id: &[EventId], private_id: &[EventId]) -> Self {
+        let identity = |ids: &[EventId]| ids.iter().enumerate().all(|(i, &id)| id == i as u32);
+        if identity(shared_id) {
+            return SplitRows::Whole { a, shared: true };
+        }
+        if shared_id.iter().all(|&id| id == NONE) && identity(private_id) {
+            return SplitRows::Whole { a, shared: false };
+        }
         let n = a.num_states();
-        let mut r = SplitRows {
-            shared_off: Vec::with_capacity(n + 1),
-            shared: Vec::new(),
-            private_off: Vec::with_capacity(n + 1),
-            private: Vec::new(),
-        };
-        r.shared_off.push(0);
-        r.private_off.push(0);
+        let (mut shared_off, mut private_off) =
+            (Vec::with_capacity(n + 1), Vec::with_capacity(n + 1));
+        let (mut shared, mut private) = (Vec::new(), Vec::new());
+        shared_off.push(0);
+        private_off.push(0);
         for x in 0..n as StateId {
-            let (s0, p0) = (r.shared.len(), r.private.len());
+            let (s0, p0) = (shared.len(), private.len());
             for e in a.edges(x) {
                 let sid = shared_id[e.event as usize];
                 if sid != NONE {
-                    r.shared.push(Edge {
+                    shared.push(Edge {
                         event: sid,
                         target: e.target,
                     });
                 } else {
-                    r.private.push(Edge {
+                    private.push(Edge {
                         event: private_id[e.event as usize],
                         target: e.target,
                     });
                 }
             }
-            r.shared[s0..].sort_unstable();
-            r.private[p0..].sort_unstable();
-            r.shared_off.push(r.shared.len() as u32);
-            r.private_off.push(r.private.len() as u32);
+            shared[s0..].sort_unstable();
+            private[p0..].sort_unstable();
+            shared_off.push(shared.len() as u32);
+            private_off.push(private.len() as u32);
         }
-        r
+        SplitRows::Split {
+            shared_off,
+            shared,
+            private_off,
+            private,
+        }
     }
 
     #[inline]
     fn shared(&self, x: StateId) -> &[Edge] {
-        &self.shared[self.shared_off[x as usize] as usize..self.shared_off[x as usize + 1] as usize]
+        match self {
+            SplitRows::Whole { a, shared: true } => a.edges(x),
+            SplitRows::Whole { .. } => &[],
+            SplitRows::Split {
+                shared_off, shared, ..
+            } => &shared[shared_off[x as usize] as usize..shared_off[x as usize + 1] as usize],
+        }
     }
 
     #[inline]
     fn private(&self, x: StateId) -> &[Edge] {
-        &self.private
-            [self.private_off[x as usize] as usize..self.private_off[x as usize + 1] as usize]
+        match self {
+            SplitRows::Whole { a, shared: false } => a.edges(x),
+            SplitRows::Whole { .. } => &[],
+            SplitRows::Split {
+                private_off,
+                private,
+                ..
+            } => &private[private_off[x as usize] as usize..private_off[x as usize + 1] as usize],
+        }
+    }
+}
+
+/// Product state numbering: a dense table when the full product is small
+/// enough (4 bytes a pair, no hashing), a hash map otherwise.
+enum PairIndex {
+    Dense { table: Vec<StateId>, ny: usize },
+    Hash(FxHashMap<u64, StateId>),
+}
+
+/// Largest |X|·|Y| for the dense table: 2^25 entries are 128 MiB.
+const DENSE_LIMIT: usize = 1 << 25;
+
+impl PairIndex {
+    fn new(nx: usize, ny: usize) -> Self {
+        match nx.checked_mul(ny) {
+            Some(n) if n <= DENSE_LIMIT => PairIndex::Dense {
+                table: vec![NONE; n],
+                ny,
+            },
+            _ => PairIndex::Hash(FxHashMap::default()),
+        }
+    }
+
+    #[inline]
+    fn intern(&mut self, x: StateId, y: StateId, pairs: &mut Vec<(StateId, StateId)>) -> StateId {
+        let next = pairs.len() as StateId;
+        let slot = match self {
+            PairIndex::Dense { table, ny } => &mut table[x as usize * *ny + y as usize],
+            PairIndex::Hash(map) => map.entry((x as u64) << 32 | y as u64).or_insert(NONE),
+        };
+        if *slot == NONE {
+            *slot = next;
+            pairs.push((x, y));
+        }
+        *slot
     }
 }
 
@@ -108,7 +179,21 @@ fn run(row: &[Edge], ev: EventId) -> &[Edge] {
 }
 
 pub(crate) fn compose_raw(a: &Automaton, b: &Automaton, mode: Sync) -> Composed {
-    let (alphabet, map_b) = union_alphabet(a.alphabet(), b.alphabet());
+    compose_pruned(a, b, mode, |_, _, _| false)
+}
+
+/// The composition, except that a state for which `leaf(index, x, y)` says
+/// true is not expanded: it gets no outgoing edges, and states reachable
+/// only through it are never built. supcon uses this for states it already
+/// knows must go, which is what keeps it cheap when most of the product is
+/// uncontrollable.
+pub(crate) fn compose_pruned(
+    a: &Automaton,
+    b: &Automaton,
+    mode: Sync,
+    mut leaf: impl FnMut(usize, StateId, StateId) -> bool,
+) -> Composed {
+    let (alphabet, map_b) = union_alphabet(a.alphabet_arc(), b.alphabet());
     // Shared events are numbered by their id in the union (= their id in `a`).
     let shared_a: Vec<EventId> = a
         .alphabet()
@@ -130,14 +215,10 @@ pub(crate) fn compose_raw(a: &Automaton, b: &Automaton, mode: Sync) -> Composed 
     let ra = SplitRows::new(a, &shared_a, &identity);
     let rb = SplitRows::new(b, &shared_b, &map_b);
 
-    let mut index: FxHashMap<u64, StateId> = FxHashMap::default();
+    let mut index = PairIndex::new(a.num_states(), b.num_states());
     let mut pairs: Vec<(StateId, StateId)> = Vec::new();
     let mut intern = |x: StateId, y: StateId, pairs: &mut Vec<(StateId, StateId)>| -> StateId {
-        let key = (x as u64) << 32 | y as u64;
-        *index.entry(key).or_insert_with(|| {
-            pairs.push((x, y));
-            (pairs.len() - 1) as StateId
-        })
+        index.intern(x, y, pairs)
     };
     let mut initial = Vec::new();
     for &x in a.initial() {
@@ -152,6 +233,11 @@ pub(crate) fn compose_raw(a: &Automaton, b: &Automaton, mode: Sync) -> Composed 
     let mut k = 0usize;
     while k < pairs.len() {
         let (x, y) = pairs[k];
+        if leaf(k, x, y) {
+            offsets.push(edges.len() as u32);
+            k += 1;
+            continue;
+        }
         row.clear();
         let (sa, sb) = (ra.shared(x), rb.shared(y));
         // Walk the shorter shared row and look events up in the longer one,
@@ -220,7 +306,7 @@ pub(crate) fn compose_raw(a: &Automaton, b: &Automaton, mode: Sync) -> Composed 
         parts: RawParts {
             name: format!("{}||{}", a.name, b.name),
             alphabet,
-            state_names: Vec::new(),
+            state_names: StateNames::new(),
             initial,
             marked,
             offsets,
@@ -231,15 +317,14 @@ pub(crate) fn compose_raw(a: &Automaton, b: &Automaton, mode: Sync) -> Composed 
 }
 
 /// Names product states "x|y" from the component names.
-pub(crate) fn pair_names(
-    a: &Automaton,
-    b: &Automaton,
-    pairs: &[(StateId, StateId)],
-) -> Vec<String> {
-    pairs
-        .iter()
-        .map(|&(x, y)| format!("{}|{}", a.state_name(x), b.state_name(y)))
-        .collect()
+pub(crate) fn pair_names(a: &Automaton, b: &Automaton, pairs: &[(StateId, StateId)]) -> StateNames {
+    let mut names = StateNames::new();
+    for &(x, y) in pairs {
+        names.push_with(|buf| {
+            let _ = write!(buf, "{}|{}", a.state_name(x), b.state_name(y));
+        });
+    }
+    names
 }
 
 /// G1 ‖ G2 per Def. 5: shared events synchronise, private ones interleave,

@@ -15,8 +15,8 @@
 //! detection state, determinises at almost no cost.
 
 use super::automaton::{Automaton, BitSet, EventId, Reverse, StateId, restrict};
-use super::compose::{Sync, compose_raw, pair_names};
-use super::determinize::determinize;
+use super::compose::{Sync, compose_pruned, compose_raw, pair_names};
+use super::determinize::determinize_cow;
 use super::reach::BfsTree;
 use serde::Serialize;
 
@@ -106,8 +106,9 @@ pub fn is_controllable(plant: &Automaton, spec: &Automaton) -> Result<Controllab
     // Only the spec needs one state per string: a violation is a string that
     // reaches a plant state enabling σ while *no* spec state reached by the
     // same string enables it.
-    let spec = determinize(spec);
-    let composed = compose_raw(plant, &spec, Sync::Parallel);
+    let spec = determinize_cow(spec);
+    let spec = spec.as_ref();
+    let composed = compose_raw(plant, spec, Sync::Parallel);
     let pairs = composed.pairs;
     let prod = composed.parts.into_automaton();
     let in_spec: Vec<EventId> = plant
@@ -195,8 +196,9 @@ pub struct Supcon {
     pub supervisor: Automaton,
     /// Why the result is empty, when it is.
     pub empty_reason: Option<String>,
-    /// Fixpoint statistics: states of the product before pruning, and how
-    /// many rounds of the controllability/coaccessibility fixpoint ran.
+    /// Statistics: product states explored (states whose plant can take an
+    /// uncontrollable event the spec forbids are explored but not expanded),
+    /// and how many rounds of the controllability/coaccessibility fixpoint ran.
     pub product_states: usize,
     pub rounds: usize,
 }
@@ -218,9 +220,36 @@ enum Cause {
 /// alphabet (the standard state-based fixpoint on G ‖ H).
 pub fn supcon(plant: &Automaton, spec: &Automaton) -> Result<Supcon, DesError> {
     check_alphabets(plant, spec)?;
-    let plant = determinize(plant);
-    let spec = determinize(spec);
-    let composed = compose_raw(&plant, &spec, Sync::Parallel);
+    let plant = determinize_cow(plant);
+    let spec = determinize_cow(spec);
+    let (plant, spec) = (plant.as_ref(), spec.as_ref());
+    // For each plant event that is uncontrollable and in the spec's
+    // alphabet, its id in the spec; NONE otherwise.
+    let guarded: Vec<EventId> = plant
+        .alphabet()
+        .iter()
+        .map(|(_, e)| match spec.alphabet().get(&e.name) {
+            Some(se) if !e.controllable => se,
+            _ => u32::MAX,
+        })
+        .collect();
+
+    // A product state where the plant can take an uncontrollable event the
+    // spec forbids is removed whatever else happens, so it is not expanded.
+    let mut cause: Vec<Cause> = Vec::new();
+    let mut worklist: Vec<StateId> = Vec::new();
+    let composed = compose_pruned(plant, spec, Sync::Parallel, |k, x, y| {
+        cause.push(Cause::Alive);
+        for e in plant.edges(x) {
+            let se = guarded[e.event as usize];
+            if se != u32::MAX && spec.successor(y, se).is_none() {
+                cause[k] = Cause::SpecForbids(e.event);
+                worklist.push(k as StateId);
+                return true;
+            }
+        }
+        false
+    });
     let pairs = composed.pairs;
     let prod = composed.parts.into_automaton();
     let n = prod.num_states();
@@ -229,24 +258,6 @@ pub fn supcon(plant: &Automaton, spec: &Automaton) -> Result<Supcon, DesError> {
         .iter()
         .map(|(_, e)| !e.controllable)
         .collect();
-    let in_spec: Vec<EventId> = plant
-        .alphabet()
-        .iter()
-        .map(|(_, e)| spec.alphabet().get(&e.name).unwrap_or(u32::MAX))
-        .collect();
-
-    let mut cause = vec![Cause::Alive; n];
-    let mut worklist: Vec<StateId> = Vec::new();
-    for (k, &(x, y)) in pairs.iter().enumerate() {
-        for e in plant.edges(x) {
-            let se = in_spec[e.event as usize];
-            if uc[e.event as usize] && se != u32::MAX && spec.successor(y, se).is_none() {
-                cause[k] = Cause::SpecForbids(e.event);
-                worklist.push(k as StateId);
-                break;
-            }
-        }
-    }
     let rev = Reverse::new(&prod);
     let mut rounds = 0;
     let mut stack: Vec<StateId> = Vec::new();
@@ -305,13 +316,13 @@ pub fn supcon(plant: &Automaton, spec: &Automaton) -> Result<Supcon, DesError> {
         }
     }
     let empty_reason = if keep.count() == 0 {
-        Some(explain_empty(&plant, &spec, &prod, &cause))
+        Some(explain_empty(plant, spec, &prod, &cause))
     } else {
         None
     };
     let mut sup = restrict(&prod, &keep);
     let kept_pairs: Vec<(StateId, StateId)> = keep.iter().map(|k| pairs[k]).collect();
-    let names = pair_names(&plant, &spec, &kept_pairs);
+    let names = pair_names(plant, spec, &kept_pairs);
     sup = sup.with_state_names(names);
     sup.name = format!("supcon({},{})", plant.name, spec.name);
     Ok(Supcon {

@@ -5,15 +5,25 @@
 //! paper's plant, whose initial set is every detection state, determinises
 //! cheaply: the first observation event already singles out one state.
 
-use super::automaton::{Automaton, BitSet, Edge, RawParts, StateId};
+use super::automaton::{Automaton, BitSet, Edge, RawParts, StateId, StateNames};
 use rustc_hash::FxHashMap;
+use std::borrow::Cow;
 
 /// A language-equivalent automaton with at most one initial state and a
 /// deterministic transition function. Returns a clone when `a` is already so.
 pub fn determinize(a: &Automaton) -> Automaton {
+    determinize_cow(a).into_owned()
+}
+
+/// [`determinize`] without the copy when `a` is already language-deterministic.
+pub(crate) fn determinize_cow(a: &Automaton) -> Cow<'_, Automaton> {
     if a.is_language_deterministic() {
-        return a.clone();
+        return Cow::Borrowed(a);
     }
+    Cow::Owned(subset_construction(a))
+}
+
+fn subset_construction(a: &Automaton) -> Automaton {
     let mut index: FxHashMap<Vec<StateId>, StateId> = FxHashMap::default();
     let mut subsets: Vec<Vec<StateId>> = Vec::new();
     let mut offsets = vec![0u32];
@@ -63,10 +73,13 @@ pub fn determinize(a: &Automaton) -> Automaton {
             marked.insert(k);
         }
     }
-    let state_names = subsets.iter().map(|s| subset_name(a, s)).collect();
+    let mut state_names = StateNames::new();
+    for (k, s) in subsets.iter().enumerate() {
+        state_names.push(&subset_name(a, s, k));
+    }
     RawParts {
         name: a.name.clone(),
-        alphabet: a.alphabet().clone(),
+        alphabet: a.alphabet_arc().clone(),
         state_names,
         initial,
         marked,
@@ -76,16 +89,19 @@ pub fn determinize(a: &Automaton) -> Automaton {
     .into_automaton()
 }
 
-/// The name of a set of states: the member's own name for a singleton,
-/// otherwise "{a,b,c}", abbreviated after three members so that a subset of
-/// half a million detection states does not make a megabyte-long name.
-pub fn subset_name(a: &Automaton, members: &[StateId]) -> String {
+/// The name of a set of states that becomes state `index`: the member's own
+/// name for a singleton, "{a,b,c}" for up to three members, and beyond that
+/// "{a,b,c,...+N}#index" — abbreviated so that a subset of half a million
+/// detection states does not make a megabyte-long name, and suffixed with
+/// its index because two abbreviations can coincide. ASCII only, so that
+/// libFAUDES accepts it.
+pub fn subset_name(a: &Automaton, members: &[StateId], index: usize) -> String {
     if members.len() == 1 {
         return a.state_name(members[0]);
     }
     let shown: Vec<String> = members.iter().take(3).map(|&x| a.state_name(x)).collect();
     if members.len() > 3 {
-        format!("{{{},…+{}}}", shown.join(","), members.len() - 3)
+        format!("{{{},...+{}}}#{index}", shown.join(","), members.len() - 3)
     } else {
         format!("{{{}}}", shown.join(","))
     }

@@ -212,7 +212,7 @@ pub fn minimize(a: &Automaton) -> Automaton {
             .map(|i| blocks.elems[i as usize])
             .collect();
         members.sort_unstable();
-        names.push(subset_name(&d, &members));
+        names.push(subset_name(&d, &members, names.len()));
     }
     let initial = d
         .initial()
@@ -221,8 +221,8 @@ pub fn minimize(a: &Automaton) -> Automaton {
         .collect();
     RawParts {
         name: a.name.clone(),
-        alphabet: d.alphabet().clone(),
-        state_names: names,
+        alphabet: d.alphabet_arc().clone(),
+        state_names: names.into(),
         initial,
         marked,
         offsets,

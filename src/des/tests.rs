@@ -377,3 +377,35 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn determinised_subsets_get_distinct_ascii_names() {
+    // {1,2,3,4} and {1,2,3,5} abbreviate alike; the names must still differ.
+    let a = aut(
+        "nfa",
+        &[
+            ("1", "x", "1"),
+            ("1", "x", "2"),
+            ("1", "x", "3"),
+            ("1", "x", "4"),
+            ("1", "y", "1"),
+            ("1", "y", "2"),
+            ("1", "y", "3"),
+            ("1", "y", "5"),
+        ],
+        &["1"],
+        &["4"],
+    );
+    let d = determinize(&a);
+    let names: Vec<String> = (0..d.num_states() as StateId)
+        .map(|x| d.state_name(x))
+        .collect();
+    let mut unique = names.clone();
+    unique.sort();
+    unique.dedup();
+    assert_eq!(unique.len(), names.len(), "{names:?}");
+    assert!(names.iter().all(|n| n.is_ascii()), "{names:?}");
+    for (x, n) in names.iter().enumerate() {
+        assert_eq!(d.find_state(n), Some(x as StateId));
+    }
+}

@@ -246,7 +246,7 @@ pub fn refine(g: &Automaton, classes: &[(String, Vec<String>)]) -> Result<Automa
     }
     let mut b = AutomatonBuilder::from_parts(
         format!("{}_ref", g.name),
-        g.alphabet().clone(),
+        g.alphabet_arc().clone(),
         Vec::new(),
         0,
     );
