@@ -212,8 +212,12 @@ fn measure(inst: &Instance, dir: &Path) -> Row {
     std::fs::write(&spec_path, sctc::faudes::write_gen(&inst.spec)).unwrap();
 
     let product = des::parallel(&inst.plant, &inst.spec);
-    let big = product.num_states() > 100_000;
-    let repeats = if big { 3 } else { 7 };
+    // Small instances run in microseconds: many repeats steady the median.
+    let repeats = match product.num_states() {
+        0..1_000 => 201,
+        1_000..100_000 => 21,
+        _ => 3,
+    };
     let sctc_parallel = time(repeats, || des::parallel(&inst.plant, &inst.spec));
     let sctc_supcon = time(repeats, || des::supcon(&inst.plant, &inst.spec).unwrap());
 
@@ -236,7 +240,11 @@ fn measure(inst: &Instance, dir: &Path) -> Row {
         inst.family,
         inst.name
     );
-    let faudes_repeats = if big { "1" } else { "5" };
+    let faudes_repeats = match product.num_states() {
+        0..1_000 => "201",
+        1_000..100_000 => "11",
+        _ => "1",
+    };
     let faudes = oracle(&["time-supcon", &p, &s, faudes_repeats]);
     Row {
         family: inst.family,

@@ -269,6 +269,17 @@ impl Automaton {
         }
     }
 
+    /// Appends the name of `x` to `buf` without allocating.
+    pub fn write_state_name(&self, x: StateId, buf: &mut String) {
+        match self.state_names.get(x as usize) {
+            Some(n) => buf.push_str(n),
+            None => {
+                use std::fmt::Write as _;
+                let _ = write!(buf, "{}", x + 1);
+            }
+        }
+    }
+
     pub fn find_state(&self, name: &str) -> Option<StateId> {
         if self.state_names.is_empty() {
             let k: u32 = name.parse().ok()?;
@@ -485,6 +496,17 @@ impl AutomatonBuilder {
         self.state_names.push(name.to_string());
         self.name_index.insert(name.to_string(), id);
         id
+    }
+
+    /// Appends the name of `x` to `buf` without allocating.
+    pub fn write_state_name(&self, x: StateId, buf: &mut String) {
+        match self.state_names.get(x as usize) {
+            Some(n) => buf.push_str(n),
+            None => {
+                use std::fmt::Write as _;
+                let _ = write!(buf, "{}", x + 1);
+            }
+        }
     }
 
     pub fn find_state(&self, name: &str) -> Option<StateId> {

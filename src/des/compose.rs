@@ -7,7 +7,6 @@
 
 use super::automaton::{Alphabet, Automaton, BitSet, Edge, EventId, RawParts, StateId, StateNames};
 use rustc_hash::FxHashMap;
-use std::fmt::Write as _;
 use std::sync::Arc;
 
 const NONE: u32 = u32::MAX;
@@ -321,7 +320,9 @@ pub(crate) fn pair_names(a: &Automaton, b: &Automaton, pairs: &[(StateId, StateI
     let mut names = StateNames::new();
     for &(x, y) in pairs {
         names.push_with(|buf| {
-            let _ = write!(buf, "{}|{}", a.state_name(x), b.state_name(y));
+            a.write_state_name(x, buf);
+            buf.push('|');
+            b.write_state_name(y, buf);
         });
     }
     names

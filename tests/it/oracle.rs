@@ -1,8 +1,10 @@
 //! Calls `tests/faudes/oracle.py`, the libFAUDES reference, from Rust tests.
 //!
-//! When python3 or the `faudes` module is missing, every caller fails with a
-//! message that says so: these tests are part of CI, which installs faudes,
-//! and must never pass by skipping.
+//! When the `faudes` module is missing, the first call installs the pinned
+//! version with pip (so `cargo test` does its own set-up on a fresh
+//! machine, as the README promises); when that fails too, or python3 is
+//! missing, every caller fails with a message that says so. These tests
+//! must never pass by skipping.
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -20,7 +22,31 @@ pub fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// The libFAUDES version the oracle is checked against.
+const FAUDES_PIN: &str = "faudes==2.34.*";
+
 fn invoke(args: &[&str]) -> String {
+    static INSTALL: std::sync::Once = std::sync::Once::new();
+    INSTALL.call_once(|| {
+        let present = Command::new("python3")
+            .args(["-c", "import faudes"])
+            .output()
+            .is_ok_and(|o| o.status.success());
+        if !present {
+            // Best effort: if this fails, the call below fails with the
+            // clear message of `invoke_with`.
+            let _ = Command::new("python3")
+                .args([
+                    "-m",
+                    "pip",
+                    "install",
+                    "--quiet",
+                    "--disable-pip-version-check",
+                ])
+                .arg(FAUDES_PIN)
+                .status();
+        }
+    });
     invoke_with("python3", &[], args)
 }
 
