@@ -328,7 +328,7 @@ impl Elaborator {
                     Ok((a, origin)) => {
                         self.automata.push(ModelAutomaton {
                             name: decl.name.name.clone(),
-                            kind: decl.kind,
+                            kind: decl.kind.unwrap_or_else(|| infer_kind(&decl.def)),
                             automaton: a.named(decl.name.name.clone()),
                             origin,
                             span: decl.name.span.clone(),
@@ -497,6 +497,22 @@ impl Elaborator {
             )),
         };
         d
+    }
+}
+
+/// The kind of a computed automaton declared without one: a synthesis
+/// result is a supervisor, a derived or refined plant a plant, a reference
+/// keeps the referenced role only in name (it is an automaton).
+fn infer_kind(def: &ast::AutomatonDef) -> AutomatonKind {
+    match def {
+        ast::AutomatonDef::Explicit(_) => AutomatonKind::Automaton,
+        ast::AutomatonDef::Expr(e) => match &e.kind {
+            ast::AutExprKind::Supcon(..) => AutomatonKind::Supervisor,
+            ast::AutExprKind::Derive { .. } | ast::AutExprKind::Quotient { .. } => {
+                AutomatonKind::Plant
+            }
+            _ => AutomatonKind::Automaton,
+        },
     }
 }
 

@@ -217,7 +217,8 @@ impl AutomatonKind {
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct AutomatonDecl {
-    pub kind: AutomatonKind,
+    /// `None` when the declaration leaves it out (`S = S_f || S_Ca;`).
+    pub kind: Option<AutomatonKind>,
     pub name: Ident,
     pub def: AutomatonDef,
     pub span: Span,

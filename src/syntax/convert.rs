@@ -189,8 +189,15 @@ fn statement(cx: &Ctx, p: Pair<Rule>) -> R<Statement> {
         }
         Rule::event_decl => Statement::Events(event_decl(cx, p, Vec::new())?),
         Rule::automaton_decl => {
-            let kind = aut_kind(next(&mut it, &span, "kind")?.as_str());
-            let name = cx.ident(next(&mut it, &span, "name")?);
+            let mut first = next(&mut it, &span, "kind or name")?;
+            let kind = if first.as_rule() == Rule::aut_kind {
+                let k = aut_kind(first.as_str());
+                first = next(&mut it, &span, "name")?;
+                Some(k)
+            } else {
+                None
+            };
+            let name = cx.ident(first);
             let d = next(&mut it, &span, "definition")?;
             let def = match d.as_rule() {
                 Rule::aut_body => AutomatonDef::Explicit(
@@ -334,11 +341,15 @@ fn top_for(
     Ok(())
 }
 
-fn event_decl(cx: &Ctx, p: Pair<Rule>, loops: Vec<Vec<Binding>>) -> R<EventDecl> {
+fn event_decl(cx: &Ctx, p: Pair<Rule>, mut loops: Vec<Vec<Binding>>) -> R<EventDecl> {
     let span = cx.span(&p);
     let mut it = p.into_inner();
     let controllable = next(&mut it, &span, "event kind")?.as_str() == "controllable";
     let names = name_list(cx, next(&mut it, &span, "event names")?)?;
+    // A trailing `for` is the innermost loop.
+    if let Some(head) = it.next() {
+        loops.push(for_head(cx, head)?);
+    }
     Ok(EventDecl {
         controllable,
         names,

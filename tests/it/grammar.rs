@@ -150,7 +150,10 @@ fn declarations() {
             "controllable 11;",
         ],
     );
-    rejects(Fragment::Events, &["controllable;", "observable a;"]);
+    rejects(
+        Fragment::Events,
+        &["controllable;", "observable a;", "uncontrollable O[i] for;"],
+    );
 }
 
 #[test]
@@ -165,6 +168,8 @@ fn automata() {
             "plant G = derive(P, leader = L);",
             "plant G_ref = quotient G { final = R[1,*]; middle = R[2..3,*], R[4,1]; }",
             "supervisor S = S_f || S_Ca;",
+            "S = S_f || S_Ca;",
+            "G_ref = quotient G { final = R[1,*], middle = R[2..3,*], R[4,1], last = R[4,2..12] }",
             "automaton K = trim(supcon(G, H || (A || B)));",
             "automaton K = minimize(K0);",
         ],

@@ -184,3 +184,34 @@ fn trim_and_minimize_compute_what_they_say() {
     assert_eq!(model.automaton("M").unwrap().automaton.num_states(), 1);
     assert!(model.checks.iter().all(|c| c.passed));
 }
+
+#[test]
+fn short_forms_mean_the_same_as_long_ones() {
+    let long = "for i in 1..3: uncontrollable O[i];
+        controllable a;
+        plant G { initial x; marked x; for i in 1..3 { x -O[i]-> y[i]; y[i] -a-> x; } }
+        plant Q = quotient G { ys = y[*]; xs = x; };
+        supervisor K = supcon(G, Q);";
+    let short = "uncontrollable O[i] for i in 1..3;
+        controllable a;
+        plant G { initial x; marked x; for i in 1..3 { x -O[i]-> y[i]; y[i] -a-> x; } }
+        Q = quotient G { ys = y[*], xs = x }
+        K = supcon(G, Q);";
+    let text = |src: &str| {
+        let m = driver::elaborate(&SourceFile::new("case.sct", src)).unwrap();
+        let kinds: Vec<&str> = m.automata.iter().map(|a| a.kind.as_str()).collect();
+        (driver::model_text(&m), kinds)
+    };
+    let (a, ka) = text(long);
+    let (b, kb) = text(short);
+    assert_eq!(ka, ["plant", "plant", "supervisor"]);
+    assert_eq!(ka, kb);
+    // The origins differ only in how the quotient was written.
+    let strip = |s: &str| {
+        s.lines()
+            .filter(|l| !l.starts_with("//"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(strip(&a), strip(&b));
+}
