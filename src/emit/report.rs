@@ -50,10 +50,78 @@ impl AutomatonSummary {
     }
 }
 
+/// The certified controllers of one label, summarised over its regions.
+#[derive(Clone, Debug, Serialize)]
+pub struct LabelSummary {
+    pub label: String,
+    /// Regions where the label is defined (C_r^- not in ring 1, C_r^+ not in the last ring).
+    pub regions: usize,
+    /// The largest vertex speed: |u(x)| never exceeds it.
+    pub max_speed: f64,
+    /// For an exit controller, the least guaranteed exit speed over its regions (m/s).
+    pub min_exit_speed: Option<f64>,
+    /// For an exit controller, the largest bound on the time to leave a region (s).
+    pub max_exit_time: Option<f64>,
+}
+
+/// The hybrid design behind the derived plants.
+#[derive(Clone, Debug, Serialize)]
+pub struct DesignSummary {
+    pub rings: usize,
+    pub sectors: usize,
+    pub radii: Vec<f64>,
+    pub angles: Vec<f64>,
+    pub bound: String,
+    pub labels: Vec<LabelSummary>,
+}
+
+impl DesignSummary {
+    pub fn of(c: &crate::model::hybrid_bridge::Certified) -> Self {
+        let p = &c.design.partition;
+        let labels = c
+            .design
+            .controllers
+            .keys()
+            .map(|&label| {
+                let certs: Vec<_> = c
+                    .certs
+                    .certificates
+                    .iter()
+                    .filter(|x| x.label == label)
+                    .collect();
+                let min_opt = |v: Vec<f64>| v.into_iter().reduce(f64::min);
+                let max_opt = |v: Vec<f64>| v.into_iter().reduce(f64::max);
+                LabelSummary {
+                    label: label.event_name().to_string(),
+                    regions: certs.len(),
+                    max_speed: max_opt(certs.iter().map(|x| x.max_speed).collect()).unwrap_or(0.0),
+                    min_exit_speed: min_opt(
+                        certs.iter().filter_map(|x| x.min_exit_speed).collect(),
+                    ),
+                    max_exit_time: max_opt(
+                        certs.iter().filter_map(|x| x.exit_time_bound).collect(),
+                    ),
+                }
+            })
+            .collect();
+        DesignSummary {
+            rings: p.rings(),
+            sectors: p.sectors(),
+            radii: p.radii().to_vec(),
+            angles: p.angles().to_vec(),
+            bound: c.design.bound.describe(),
+            labels,
+        }
+    }
+}
+
 /// What `sctc check` reports.
 #[derive(Clone, Debug, Serialize)]
 pub struct CheckReport {
     pub system: String,
+    /// The certified hybrid design, when the specification derives a plant.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub design: Option<DesignSummary>,
     pub automata: Vec<AutomatonSummary>,
     pub checks: Vec<CheckOutcome>,
     pub scenarios: Vec<ScenarioSpec>,
@@ -67,6 +135,7 @@ impl CheckReport {
     pub fn of(model: &Model) -> Self {
         CheckReport {
             system: model.name.clone(),
+            design: model.certified.as_deref().map(DesignSummary::of),
             automata: model
                 .automata
                 .iter()
@@ -96,6 +165,35 @@ impl CheckReport {
     pub fn to_text(&self) -> String {
         let mut out = String::new();
         let _ = writeln!(out, "system {}", self.system);
+        if let Some(d) = &self.design {
+            let _ = writeln!(
+                out,
+                "\n  design: {} rings × {} sectors, R_m = {}, {}; every controller certified",
+                d.rings,
+                d.sectors,
+                d.radii.last().copied().unwrap_or(0.0),
+                d.bound
+            );
+            let _ = writeln!(
+                out,
+                "  {:<13}  {:>7}  {:>9}  {:>14}  {:>13}",
+                "label", "regions", "max |u|", "min exit speed", "max exit time"
+            );
+            let opt = |v: Option<f64>, unit: &str| {
+                v.map_or("-".to_string(), |x| format!("{x:.3} {unit}"))
+            };
+            for l in &d.labels {
+                let _ = writeln!(
+                    out,
+                    "  {:<13}  {:>7}  {:>9}  {:>14}  {:>13}",
+                    l.label,
+                    l.regions,
+                    format!("{:.3}", l.max_speed),
+                    opt(l.min_exit_speed, "m/s"),
+                    opt(l.max_exit_time, "s")
+                );
+            }
+        }
         let w = self
             .automata
             .iter()
