@@ -227,25 +227,26 @@ fn measure(inst: &Instance, dir: &Path) -> Row {
     let sup = des::supcon(&inst.plant, &inst.spec).unwrap();
     let peak = PEAK.load(Ordering::Relaxed) - base;
 
-    // Cross-check before timing libFAUDES: the same supervisor size.
-    let sup_path = dir.join("sup.gen");
+    // One libFAUDES call times SupCon and reports the size of its result,
+    // which must be sctc's: a benchmark of a wrong answer means nothing.
     let p = plant_path.display().to_string();
     let s = spec_path.display().to_string();
-    oracle(&["supcon", &p, &s, &sup_path.display().to_string()]);
-    let info = oracle(&["info", &sup_path.display().to_string()]);
-    assert_eq!(
-        info["states"].as_u64(),
-        Some(sup.supervisor.num_states() as u64),
-        "libFAUDES and sctc disagree on {} {}",
-        inst.family,
-        inst.name
-    );
     let faudes_repeats = match product.num_states() {
         0..1_000 => "201",
         1_000..100_000 => "11",
         _ => "1",
     };
     let faudes = oracle(&["time-supcon", &p, &s, faudes_repeats]);
+    assert_eq!(
+        (faudes["states"].as_u64(), faudes["transitions"].as_u64()),
+        (
+            Some(sup.supervisor.num_states() as u64),
+            Some(sup.supervisor.num_transitions() as u64)
+        ),
+        "libFAUDES and sctc disagree on {} {}",
+        inst.family,
+        inst.name
+    );
     Row {
         family: inst.family,
         name: inst.name.clone(),

@@ -337,6 +337,16 @@ pub fn parallel(a: &Automaton, b: &Automaton) -> Automaton {
     c.parts.into_automaton()
 }
 
+/// [`parallel`], together with the component states of every product
+/// state: `pairs[k] = (x, y)` for product state `k`. Checks that ask
+/// "does the closed loop reach plant state x" should test these, not the
+/// rendered names.
+pub fn parallel_with_pairs(a: &Automaton, b: &Automaton) -> (Automaton, Vec<(StateId, StateId)>) {
+    let mut c = compose_raw(a, b, Sync::Parallel);
+    c.parts.state_names = pair_names(a, b, &c.pairs);
+    (c.parts.into_automaton(), c.pairs)
+}
+
 /// G1 ‖ G2 ‖ … folded left to right. An empty list is an error of the caller.
 pub fn parallel_all(components: &[&Automaton]) -> Automaton {
     let (first, rest) = components

@@ -14,7 +14,7 @@ pub mod reach;
 pub use automaton::{
     Alphabet, Automaton, AutomatonBuilder, BitSet, Edge, Event, EventId, StateId, restrict,
 };
-pub use compose::{parallel, parallel_all, product};
+pub use compose::{parallel, parallel_all, parallel_with_pairs, product};
 pub use control::{
     Controllability, Counterexample, DesError, Nonblocking, Offender, Supcon, is_controllable,
     is_nonblocking, supcon,

@@ -20,8 +20,9 @@ Commands (paths are .gen files):
                               preserves L and Lm
   nonblocking G               IsNonblocking (true/false)
   langeq A B                  {"generated": bool, "marked": bool}
-  time-supcon PLANT SPEC N    median seconds of N runs of SupCon (JSON)
-  time-parallel A B N         median seconds of N runs of Parallel (JSON)
+  time-supcon PLANT SPEC N    median seconds of N runs of SupCon, and the
+                              result's states and transitions (JSON)
+  time-parallel A B N         the same for Parallel
   batch MANIFEST              MANIFEST holds one JSON array of arguments per
                               line; prints one JSON object per line:
                               {"ok": value} or {"error": message}
@@ -211,12 +212,19 @@ def langeq(a, b):
 
 
 def median_time(fn, repeats):
+    """Median seconds of `repeats` calls of fn, and the size of the last
+    result (so one libFAUDES run both times and checks a large instance)."""
     times = []
+    result = None
     for _ in range(max(1, repeats)):
         t0 = time.perf_counter()
-        fn()
+        result = fn()
         times.append(time.perf_counter() - t0)
-    return {"median": statistics.median(times), "repeats": len(times)}
+    out = {"median": statistics.median(times), "repeats": len(times)}
+    if result is not None:
+        out["states"] = result.Size()
+        out["transitions"] = result.TransRelSize()
+    return out
 
 
 def run(args):
@@ -278,11 +286,23 @@ def run(args):
         need(3)
         plant = deterministic(read(rest[0]))
         lifted = lift_spec(plant, deterministic(read(rest[1])))
-        return median_time(lambda: faudes.SupCon(plant, lifted, faudes.System()), int(rest[2]))
+
+        def supcon():
+            sup = faudes.System()
+            faudes.SupCon(plant, lifted, sup)
+            return sup
+
+        return median_time(supcon, int(rest[2]))
     if cmd == "time-parallel":
         need(3)
         a, b = read(rest[0]), read(rest[1])
-        return median_time(lambda: faudes.Parallel(a, b, faudes.System()), int(rest[2]))
+
+        def parallel():
+            out = faudes.System()
+            faudes.Parallel(a, b, out)
+            return out
+
+        return median_time(parallel, int(rest[2]))
     raise OracleError(f"unknown command {cmd!r}")
 
 
