@@ -6,6 +6,7 @@ pub mod automaton;
 pub mod compose;
 pub mod control;
 pub mod determinize;
+pub mod graph;
 pub mod language;
 pub mod minimize;
 pub mod random;
