@@ -287,22 +287,22 @@ def run(args):
         plant = deterministic(read(rest[0]))
         lifted = lift_spec(plant, deterministic(read(rest[1])))
 
-        def supcon():
+        def timed_supcon():
             sup = faudes.System()
             faudes.SupCon(plant, lifted, sup)
             return sup
 
-        return median_time(supcon, int(rest[2]))
+        return median_time(timed_supcon, int(rest[2]))
     if cmd == "time-parallel":
         need(3)
         a, b = read(rest[0]), read(rest[1])
 
-        def parallel():
+        def timed_parallel():
             out = faudes.System()
             faudes.Parallel(a, b, out)
             return out
 
-        return median_time(parallel, int(rest[2]))
+        return median_time(timed_parallel, int(rest[2]))
     raise OracleError(f"unknown command {cmd!r}")
 
 
