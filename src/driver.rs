@@ -139,3 +139,254 @@ pub fn model_text(model: &Model) -> String {
     }
     out
 }
+
+/// The name of the run `sctc simulate --start X,Y` makes.
+pub const ADHOC_SCENARIO: &str = "adhoc";
+
+/// What `simulate` should run: the declared scenarios (all, or the one
+/// named), or one ad-hoc run from `start`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SimulateRequest {
+    /// Run only the declared scenario of this name.
+    pub scenario: Option<String>,
+    /// Make one ad-hoc run (named [`ADHOC_SCENARIO`]) from this start
+    /// instead; it may not be combined with `scenario`.
+    pub start: Option<[f64; 2]>,
+    /// The ad-hoc run's leader position (no leader when absent); only with `start`.
+    pub leader: Option<[f64; 2]>,
+    /// The simulated time (s). Overrides the scenarios' durations; an
+    /// ad-hoc run takes the first declared scenario's when absent.
+    pub duration: Option<f64>,
+    /// The supervisor automaton to run. Overrides the scenarios'
+    /// supervisors; an ad-hoc run takes the first declared scenario's when
+    /// absent.
+    pub supervisor: Option<String>,
+}
+
+/// How far `simulate` has got: run `run` (0-based) of `runs`, at simulated
+/// time `t` of `duration`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimProgress<'a> {
+    pub run: usize,
+    pub runs: usize,
+    pub scenario: &'a str,
+    pub t: f64,
+    pub duration: f64,
+}
+
+/// One simulated run with its output files.
+#[derive(Clone, Debug)]
+pub struct SimulatedRun {
+    /// The name of the supervisor automaton that drove the run.
+    pub supervisor: String,
+    pub result: crate::hybrid::SimResult,
+    pub summary: crate::emit::sim::RunSummary,
+    /// By file name: `trajectory.csv`, `events.csv`, `summary.json`,
+    /// `trajectory.svg`, `velocity.svg`, `distance.svg`.
+    pub files: BTreeMap<String, Vec<u8>>,
+}
+
+impl SimulatedRun {
+    pub fn name(&self) -> &str {
+        &self.result.scenario.name
+    }
+}
+
+/// Every run of a `simulate` command, in declaration order.
+#[derive(Clone, Debug)]
+pub struct SimulateOutput {
+    /// The system's name (`system NAME;`, or the file stem).
+    pub system: String,
+    pub runs: Vec<SimulatedRun>,
+}
+
+impl SimulateOutput {
+    /// True when no run reports a problem.
+    pub fn all_clean(&self) -> bool {
+        self.runs.iter().all(|r| r.result.clean())
+    }
+}
+
+/// One run to make: the scenario for the hybrid layer and the name of its supervisor.
+struct PlannedRun {
+    scenario: crate::hybrid::Scenario,
+    supervisor: String,
+}
+
+/// Chooses the runs of a request, or says why the request does not fit the model.
+fn plan_runs(model: &Model, request: &SimulateRequest) -> Result<Vec<PlannedRun>, Diagnostic> {
+    if request.start.is_some() && request.scenario.is_some() {
+        return Err(Diagnostic::error(
+            "a run is either a declared scenario or an ad-hoc start, not both",
+        )
+        .with_hint("drop `--scenario` or `--start`"));
+    }
+    if request.leader.is_some() && request.start.is_none() {
+        return Err(
+            Diagnostic::error("a leader position is only taken by an ad-hoc run")
+                .with_hint("give `--start X,Y` too, or declare the leader in the scenario"),
+        );
+    }
+    if let Some(d) = request.duration
+        && !(d.is_finite() && d > 0.0 && d <= 1e5)
+    {
+        return Err(Diagnostic::error(format!(
+            "the duration must be a positive number of seconds (at most 1e5), got {d}"
+        )));
+    }
+    let known = || {
+        if model.scenarios.is_empty() {
+            "the specification declares no scenario".to_string()
+        } else {
+            let names: Vec<&str> = model.scenarios.iter().map(|s| s.name.as_str()).collect();
+            format!("known scenarios: {}", names.join(", "))
+        }
+    };
+    let mut runs = Vec::new();
+    if let Some(start) = request.start {
+        let first = model.scenarios.first();
+        let supervisor = match (&request.supervisor, first) {
+            (Some(s), _) => s.clone(),
+            (None, Some(f)) => f.supervisor.clone(),
+            (None, None) => {
+                return Err(Diagnostic::error(
+                    "an ad-hoc run needs a supervisor, and the specification declares no scenario to take it from",
+                )
+                .with_hint("give `--supervisor NAME`"));
+            }
+        };
+        let duration = match (request.duration, first) {
+            (Some(d), _) => d,
+            (None, Some(f)) => f.duration,
+            (None, None) => {
+                return Err(Diagnostic::error(
+                    "an ad-hoc run needs a duration, and the specification declares no scenario to take it from",
+                )
+                .with_hint("give `--duration T` (seconds)"));
+            }
+        };
+        runs.push(PlannedRun {
+            scenario: crate::hybrid::Scenario {
+                name: ADHOC_SCENARIO.to_string(),
+                start,
+                leader: request.leader,
+                duration,
+            },
+            supervisor,
+        });
+    } else {
+        let chosen: Vec<&model::ScenarioSpec> = match &request.scenario {
+            Some(name) => match model.scenarios.iter().find(|s| &s.name == name) {
+                Some(s) => vec![s],
+                None => {
+                    return Err(
+                        Diagnostic::error(format!("no scenario `{name}`")).with_hint(known())
+                    );
+                }
+            },
+            None => model.scenarios.iter().collect(),
+        };
+        if chosen.is_empty() {
+            return Err(Diagnostic::error("there is no scenario to simulate")
+                .with_hint("declare one with `simulate NAME { ... }`, or give `--start X,Y`"));
+        }
+        for s in chosen {
+            let mut scenario = model::hybrid_bridge::scenario(s);
+            if let Some(d) = request.duration {
+                scenario.duration = d;
+            }
+            runs.push(PlannedRun {
+                scenario,
+                supervisor: request
+                    .supervisor
+                    .clone()
+                    .unwrap_or_else(|| s.supervisor.clone()),
+            });
+        }
+    }
+    for r in &runs {
+        if model.automaton(&r.supervisor).is_none() {
+            let supervisors: Vec<&str> = model
+                .automata
+                .iter()
+                .filter(|a| a.kind == crate::syntax::ast::AutomatonKind::Supervisor)
+                .map(|a| a.name.as_str())
+                .collect();
+            let hint = if supervisors.is_empty() {
+                "the specification declares no supervisor".to_string()
+            } else {
+                format!("supervisors: {}", supervisors.join(", "))
+            };
+            return Err(
+                Diagnostic::error(format!("no automaton `{}`", r.supervisor)).with_hint(hint),
+            );
+        }
+    }
+    Ok(runs)
+}
+
+/// Simulates a specification's scenarios (or one ad-hoc run) under the
+/// supervisors the specification defines, and makes every output file of
+/// each run in memory (see [`SimulatedRun::files`]). `progress` sees each
+/// run advance. Any run that cannot be made (an unknown scenario or
+/// supervisor, a start outside the horizon, ...) fails the whole command;
+/// problems found during a run are in its result.
+pub fn simulate(
+    file: &Arc<SourceFile>,
+    request: &SimulateRequest,
+    progress: &mut dyn FnMut(SimProgress<'_>),
+) -> Result<SimulateOutput, Vec<Diagnostic>> {
+    use crate::emit::sim;
+    let model = elaborate(file)?;
+    let plan = plan_runs(&model, request).map_err(|d| vec![d])?;
+    let Some(certified) = &model.certified else {
+        return Err(vec![
+            Diagnostic::error("the specification has no certified hybrid design to simulate")
+                .with_hint("a simulation needs a partition, a velocity bound and controllers"),
+        ]);
+    };
+    let mut runs = Vec::new();
+    let count = plan.len();
+    for (k, planned) in plan.into_iter().enumerate() {
+        let sup = model
+            .automaton(&planned.supervisor)
+            .expect("plan_runs checked the supervisor");
+        let sc = &planned.scenario;
+        let result = model::hybrid_bridge::run_scenario(certified, &sup.automaton, sc, &mut |t| {
+            progress(SimProgress {
+                run: k,
+                runs: count,
+                scenario: &sc.name,
+                t,
+                duration: sc.duration,
+            })
+        })
+        .map_err(|d| vec![d])?;
+        let summary = sim::RunSummary::of(&result, &planned.supervisor);
+        let mut files = BTreeMap::new();
+        files.insert(
+            "trajectory.csv".to_string(),
+            sim::trajectory_csv(&result).into_bytes(),
+        );
+        files.insert(
+            "events.csv".to_string(),
+            sim::events_csv(&certified.design.partition, &result).into_bytes(),
+        );
+        files.insert("summary.json".to_string(), summary.to_json().into_bytes());
+        for (suffix, svg) in model::hybrid_bridge::plots(certified, &result, &planned.supervisor)
+            .map_err(|d| vec![d])?
+        {
+            files.insert(format!("{suffix}.svg"), svg.into_bytes());
+        }
+        runs.push(SimulatedRun {
+            supervisor: planned.supervisor,
+            result,
+            summary,
+            files,
+        });
+    }
+    Ok(SimulateOutput {
+        system: model.name.clone(),
+        runs,
+    })
+}

@@ -5,6 +5,8 @@
 //! when the property fails (not controllable, blocking, languages differ,
 //! empty supervisor, a failed check), 2 for bad input or usage.
 
+mod output;
+
 use clap::{Parser, Subcommand, ValueEnum};
 use sctc::commands::Outcome;
 use sctc::des::Automaton;
@@ -45,6 +47,39 @@ enum Command {
         file: PathBuf,
         /// Output folder (default `out/<system name>/`).
         #[arg(short = 'o', long = "out")]
+        out: Option<PathBuf>,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// Simulate the hybrid closed loop of a .sct specification: every declared scenario, the one named, or an ad-hoc start.
+    ///
+    /// Writes trajectory.csv, events.csv, summary.json and the plots
+    /// (trajectory.svg, velocity.svg, distance.svg) of each run into
+    /// `out/<system>/sim/<scenario>/`, or into DIR (DIR/<scenario>/ when
+    /// there are several runs). An ad-hoc run (`--start`) is named `adhoc`
+    /// and takes its supervisor and duration from the first declared
+    /// scenario unless `--supervisor`/`--duration` are given. Exit 1 when a
+    /// run reports a problem.
+    Simulate {
+        /// The specification file.
+        file: PathBuf,
+        /// Run only this declared scenario.
+        #[arg(long, value_name = "NAME", conflicts_with = "start")]
+        scenario: Option<String>,
+        /// Run once from this start (m, relative frame) instead of the declared scenarios.
+        #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true)]
+        start: Option<[f64; 2]>,
+        /// The leader's position for the `--start` run (default: no leader).
+        #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true, requires = "start")]
+        leader: Option<[f64; 2]>,
+        /// Simulated time in seconds (overrides the scenarios' durations).
+        #[arg(long, value_name = "T")]
+        duration: Option<f64>,
+        /// The supervisor automaton to run (overrides the scenarios' supervisors).
+        #[arg(long, value_name = "NAME")]
+        supervisor: Option<String>,
+        /// Output folder (default `out/<system>/sim/<scenario>/` per run).
+        #[arg(short = 'o', long = "out", value_name = "DIR")]
         out: Option<PathBuf>,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
@@ -105,6 +140,25 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Check { file, format } => run_check(&file, format),
         Command::Build { file, out, format } => run_build(&file, out.as_deref(), format),
+        Command::Simulate {
+            file,
+            scenario,
+            start,
+            leader,
+            duration,
+            supervisor,
+            out,
+            format,
+        } => {
+            let request = sctc::driver::SimulateRequest {
+                scenario,
+                start,
+                leader,
+                duration,
+                supervisor,
+            };
+            run_simulate(&file, &request, out.as_deref(), format)
+        }
         Command::Supcon {
             plant,
             spec,
@@ -190,7 +244,7 @@ fn gen_command(
         Err(d) => return report_errors(&[d], format),
     };
     if let (Some(path), Some(a)) = (out, &outcome.automaton)
-        && let Err(e) = write_atomically(path, sctc::faudes::write_gen(a).as_bytes())
+        && let Err(e) = output::write_atomically(path, sctc::faudes::write_gen(a).as_bytes())
     {
         let d = Diagnostic::error(format!("cannot write `{}`: {e}", path.display()));
         return report_errors(&[d], format);
@@ -206,19 +260,6 @@ fn gen_command(
         EXIT_OK
     } else {
         EXIT_PROPERTY_FAILS
-    })
-}
-
-/// Writes `bytes` to a temporary file beside `path` and renames it into
-/// place, so a failure never leaves a partial file behind.
-fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let file_name = path
-        .file_name()
-        .ok_or_else(|| std::io::Error::other("the output path names no file"))?;
-    let tmp = path.with_file_name(format!(".{}.tmp", file_name.to_string_lossy()));
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
     })
 }
 
@@ -265,7 +306,7 @@ fn run_build(path: &Path, out: Option<&Path>, format: Format) -> ExitCode {
     let dir = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| Path::new("out").join(&built.report.system));
-    if let Err(e) = write_all_or_nothing(&dir, &built.files) {
+    if let Err(e) = output::write_all_or_nothing(&[(&dir, &built.files)]) {
         let d = Diagnostic::error(format!("cannot write `{}`: {e}", dir.display()))
             .with_hint("nothing was written; check that the folder's parent is writable");
         return report_errors(&[d], format);
@@ -280,49 +321,136 @@ fn run_build(path: &Path, out: Option<&Path>, format: Format) -> ExitCode {
     verdict(&built.report)
 }
 
-/// Writes every file into a fresh folder next to `dir`, then swaps it into
-/// place, so a failed build leaves the previous output untouched.
-fn write_all_or_nothing(
-    dir: &Path,
-    files: &std::collections::BTreeMap<String, Vec<u8>>,
-) -> std::io::Result<()> {
-    let parent = match dir.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
+/// A point `X,Y` of the relative frame, in metres.
+fn parse_point(s: &str) -> Result<[f64; 2], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let [x, y] = parts[..] else {
+        return Err(format!(
+            "expected a point `X,Y` (two numbers separated by a comma), got `{s}`"
+        ));
     };
-    std::fs::create_dir_all(&parent)?;
-    let base = dir
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = parent.join(format!(".{base}.tmp-{}", std::process::id()));
-    let old = parent.join(format!(".{base}.old-{}", std::process::id()));
-    let result = (|| {
-        std::fs::create_dir(&tmp)?;
-        for (rel, bytes) in files {
-            let p = tmp.join(rel);
-            if let Some(d) = p.parent() {
-                std::fs::create_dir_all(d)?;
-            }
-            std::fs::write(p, bytes)?;
-        }
-        if dir.exists() {
-            std::fs::rename(dir, &old)?;
-        }
-        if let Err(e) = std::fs::rename(&tmp, dir) {
-            // Put the previous output back before reporting.
-            if old.exists() {
-                let _ = std::fs::rename(&old, dir);
-            }
-            return Err(e);
-        }
-        if old.exists() {
-            std::fs::remove_dir_all(&old)?;
-        }
-        Ok(())
-    })();
-    if result.is_err() && tmp.exists() {
-        let _ = std::fs::remove_dir_all(&tmp);
+    let num = |v: &str| {
+        v.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("`{v}` is not a number"))
+    };
+    Ok([num(x)?, num(y)?])
+}
+
+/// The progress bar of `simulate`: one bar over all runs, drawn on stderr
+/// only when stderr is a terminal and the output is text (so it never
+/// mixes with JSON on a pipe, nor appears in tests or logs).
+fn progress_bar(format: Format) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if format != Format::Text || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
     }
-    result
+    let bar = indicatif::ProgressBar::new(0);
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{msg:>16} [{bar:40}] {percent:>3}% {elapsed}")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar
+}
+
+fn run_simulate(
+    path: &Path,
+    request: &sctc::driver::SimulateRequest,
+    out: Option<&Path>,
+    format: Format,
+) -> ExitCode {
+    // Each run is 1000 steps of the bar, whatever its duration.
+    const STEPS: u64 = 1000;
+    let bar = progress_bar(format);
+    let mut current = None;
+    let mut progress = |p: sctc::driver::SimProgress<'_>| {
+        if current != Some(p.run) {
+            current = Some(p.run);
+            bar.set_length(p.runs as u64 * STEPS);
+            bar.set_message(format!("{} {}/{}", p.scenario, p.run + 1, p.runs));
+        }
+        let done = (p.t / p.duration).clamp(0.0, 1.0);
+        bar.set_position(p.run as u64 * STEPS + (done * STEPS as f64) as u64);
+    };
+    let result = read_source(path).and_then(|f| sctc::driver::simulate(&f, request, &mut progress));
+    bar.finish_and_clear();
+    let sims = match result {
+        Ok(s) => s,
+        Err(d) => return report_errors(&d, format),
+    };
+    // The folders to write: one per run by default; with -o, the folder
+    // itself for one run, or one sub-folder per run inside it.
+    let mut units: Vec<(PathBuf, output::Files)> = Vec::new();
+    let mut dirs: Vec<PathBuf> = Vec::new();
+    match out {
+        Some(dir) if sims.runs.len() == 1 => {
+            units.push((dir.to_path_buf(), sims.runs[0].files.clone()));
+            dirs.push(dir.to_path_buf());
+        }
+        Some(dir) => {
+            let mut files = output::Files::new();
+            for run in &sims.runs {
+                for (name, bytes) in &run.files {
+                    files.insert(format!("{}/{name}", run.name()), bytes.clone());
+                }
+                dirs.push(dir.join(run.name()));
+            }
+            units.push((dir.to_path_buf(), files));
+        }
+        None => {
+            for run in &sims.runs {
+                let dir = Path::new("out")
+                    .join(&sims.system)
+                    .join("sim")
+                    .join(run.name());
+                units.push((dir.clone(), run.files.clone()));
+                dirs.push(dir);
+            }
+        }
+    }
+    let refs: Vec<(&Path, &output::Files)> = units.iter().map(|(d, f)| (d.as_path(), f)).collect();
+    if let Err(e) = output::write_all_or_nothing(&refs) {
+        let shown: Vec<String> = units.iter().map(|(d, _)| d.display().to_string()).collect();
+        let d = Diagnostic::error(format!("cannot write `{}`: {e}", shown.join("`, `")))
+            .with_hint("nothing was written; check that the folders' parents are writable");
+        return report_errors(&[d], format);
+    }
+    let summaries: Vec<sctc::emit::sim::RunSummary> =
+        sims.runs.iter().map(|r| r.summary.clone()).collect();
+    match format {
+        Format::Text => {
+            print!("{}", sctc::emit::sim::runs_table(&summaries));
+            for (run, dir) in sims.runs.iter().zip(&dirs) {
+                println!(
+                    "wrote {} files for {} to {}",
+                    run.files.len(),
+                    run.name(),
+                    dir.display()
+                );
+            }
+        }
+        Format::Json => {
+            let runs: Vec<_> = summaries
+                .iter()
+                .zip(&dirs)
+                .map(|(s, d)| serde_json::json!({ "dir": d.display().to_string(), "summary": s }))
+                .collect();
+            let body = serde_json::json!({
+                "system": sims.system,
+                "clean": sims.all_clean(),
+                "runs": runs,
+            });
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&body).unwrap_or_default()
+            );
+        }
+    }
+    ExitCode::from(if sims.all_clean() {
+        EXIT_OK
+    } else {
+        EXIT_PROPERTY_FAILS
+    })
 }

@@ -1,8 +1,10 @@
 //! Output writers: they turn the library's plain data into text or bytes
-//! (DOT, SVG drawings and plots, JSON reports). No file I/O: every function
-//! returns its output and the caller decides where it goes.
+//! (DOT, SVG drawings and plots, JSON reports, simulation CSV files). No
+//! file I/O: every function returns its output and the caller decides
+//! where it goes.
 
 pub mod dot;
 pub mod plot;
 pub mod report;
+pub mod sim;
 pub mod svg;

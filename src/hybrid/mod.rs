@@ -26,4 +26,4 @@ pub use plant::{
     LeaderVerdict, PlantError, derive_plant, leader_plant, paper_classes, refine,
     verify_all_leaders,
 };
-pub use simulate::{Scenario, SimError, SimReport, SimResult, simulate};
+pub use simulate::{Scenario, SimError, SimReport, SimResult, simulate, simulate_with_progress};

@@ -248,6 +248,20 @@ pub fn simulate(
     supervisor: &Automaton,
     scenario: &Scenario,
 ) -> Result<SimResult, SimError> {
+    simulate_with_progress(design, certs, supervisor, scenario, &mut |_| {})
+}
+
+/// [`simulate`], calling `progress` with the simulated time of every sample
+/// as it is taken (non-decreasing, at most the scenario's duration), so a
+/// caller can show how far a long run has got. The callback only observes:
+/// the run is the same with any callback.
+pub fn simulate_with_progress(
+    design: &HybridDesign,
+    certs: &CertificateTable,
+    supervisor: &Automaton,
+    scenario: &Scenario,
+    progress: &mut dyn FnMut(f64),
+) -> Result<SimResult, SimError> {
     let p = &design.partition;
     let name = scenario.name.clone();
     if !(scenario.duration.is_finite() && scenario.duration > 0.0) {
@@ -304,6 +318,7 @@ pub fn simulate(
         max_speed: 0.0,
         min_leader: scenario.leader.map(|l| dist(l, scenario.start)),
         ring1_at: (start_region.i == 1).then_some(0.0),
+        progress,
     };
     let mut region = start_region;
     let mut y = scenario.start;
@@ -488,6 +503,7 @@ struct Run<'a> {
     max_speed: f64,
     min_leader: Option<f64>,
     ring1_at: Option<f64>,
+    progress: &'a mut dyn FnMut(f64),
 }
 
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
@@ -510,6 +526,7 @@ impl Run<'_> {
             sector: region.j,
             label: label.event_name().to_string(),
         });
+        (self.progress)(t);
     }
 
     fn problem(&mut self, t: f64, region: Region, kind: ProblemKind, message: String) {

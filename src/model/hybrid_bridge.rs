@@ -325,44 +325,76 @@ pub struct SimulationOutput {
     pub problems: Vec<String>,
 }
 
+/// The hybrid layer's form of a declared scenario.
+pub fn scenario(spec: &super::ScenarioSpec) -> hybrid::Scenario {
+    hybrid::Scenario {
+        name: spec.name.clone(),
+        start: spec.start,
+        leader: spec.leader.map(|(_, p)| p),
+        duration: spec.duration,
+    }
+}
+
+/// Runs one scenario under `supervisor`, calling `progress` with the
+/// simulated time as the run advances (see
+/// [`hybrid::simulate_with_progress`]). A scenario that cannot be run at
+/// all (a start outside the horizon, in the leader's region, ...) is an
+/// error; problems found during the run are in the result.
+pub fn run_scenario(
+    c: &Certified,
+    supervisor: &Automaton,
+    scenario: &hybrid::Scenario,
+    progress: &mut dyn FnMut(f64),
+) -> Result<hybrid::SimResult, Diagnostic> {
+    hybrid::simulate_with_progress(&c.design, &c.certs, supervisor, scenario, progress)
+        .map_err(|e| e.to_diagnostic())
+}
+
+/// The plots of a run, as (file name suffix, SVG) pairs: the partition
+/// with the trajectory and the leader (Figs. 23, 26), V_x and V_y over time
+/// (Fig. 24) and the distance to the desired position (Fig. 25).
+pub fn plots(
+    c: &Certified,
+    run: &hybrid::SimResult,
+    supervisor: &str,
+) -> Result<Vec<(&'static str, String)>, Diagnostic> {
+    let name = &run.scenario.name;
+    let plot_error = |e: crate::emit::plot::PlotError| {
+        Diagnostic::error(format!("cannot plot scenario `{name}`: {}", e.0))
+    };
+    let title = format!("{name} (supervisor {supervisor})");
+    Ok(vec![
+        (
+            "trajectory",
+            crate::emit::plot::trajectory_svg(&c.design, &[run], &title).map_err(plot_error)?,
+        ),
+        (
+            "velocity",
+            crate::emit::plot::velocity_svg(&c.design, run).map_err(plot_error)?,
+        ),
+        (
+            "distance",
+            crate::emit::plot::distance_svg(&c.design, run).map_err(plot_error)?,
+        ),
+    ])
+}
+
+/// A problem of a run in one line: when, where and what.
+pub fn describe_problem(p: &hybrid::simulate::Problem) -> String {
+    format!("t = {:.2} s in {}: {}", p.t, p.region, p.message)
+}
+
 /// Simulates a scenario under `supervisor` (Sec. 8, Figs. 23-26).
 pub fn simulate(
     c: &Certified,
     supervisor: &Automaton,
     scenario: &super::ScenarioSpec,
 ) -> Result<SimulationOutput, Diagnostic> {
-    let sc = hybrid::Scenario {
-        name: scenario.name.clone(),
-        start: scenario.start,
-        leader: scenario.leader.map(|(_, p)| p),
-        duration: scenario.duration,
-    };
-    let run = hybrid::simulate(&c.design, &c.certs, supervisor, &sc)
+    let run = hybrid::simulate(&c.design, &c.certs, supervisor, &self::scenario(scenario))
         .map_err(|e| Diagnostic::error(e.to_string()))?;
     let report = serde_json::to_value(run.report()).unwrap_or(serde_json::Value::Null);
-    let plot_error = |e: crate::emit::plot::PlotError| {
-        Diagnostic::error(format!("cannot plot scenario `{}`: {}", scenario.name, e.0))
-    };
-    let title = format!("{} (supervisor {})", scenario.name, supervisor.name);
-    let plots = vec![
-        (
-            "trajectory",
-            crate::emit::plot::trajectory_svg(&c.design, &[&run], &title).map_err(plot_error)?,
-        ),
-        (
-            "velocity",
-            crate::emit::plot::velocity_svg(&c.design, &run).map_err(plot_error)?,
-        ),
-        (
-            "distance",
-            crate::emit::plot::distance_svg(&c.design, &run).map_err(plot_error)?,
-        ),
-    ];
-    let problems = run
-        .problems
-        .iter()
-        .map(|p| format!("t = {:.2} s in {}: {}", p.t, p.region, p.message))
-        .collect();
+    let plots = plots(c, &run, &supervisor.name)?;
+    let problems = run.problems.iter().map(describe_problem).collect();
     Ok(SimulationOutput {
         report,
         plots,
