@@ -12,5 +12,6 @@ mod hybrid;
 mod lang_checks;
 mod oracle;
 mod paper_faudes;
+mod simulate_cli;
 mod snapshots_lang;
 mod textbook;
