@@ -66,10 +66,10 @@ enum Command {
         /// Run only this declared scenario.
         #[arg(long, value_name = "NAME", conflicts_with = "start")]
         scenario: Option<String>,
-        /// Run once from this start (m, relative frame) instead of the declared scenarios.
+        /// Run once from this start instead of the declared scenarios: `X,Y` (m) or `D@A` (m, rad or `deg`).
         #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true)]
         start: Option<[f64; 2]>,
-        /// The leader's position for the `--start` run (default: no leader).
+        /// The leader's position for the `--start` run, `X,Y` or `D@A` (default: no leader).
         #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true, requires = "start")]
         leader: Option<[f64; 2]>,
         /// Simulated time in seconds (overrides the scenarios' durations).
@@ -321,19 +321,31 @@ fn run_build(path: &Path, out: Option<&Path>, format: Format) -> ExitCode {
     verdict(&built.report)
 }
 
-/// A point `X,Y` of the relative frame, in metres.
+/// A point of the relative frame: Cartesian `X,Y` in metres, or polar
+/// `D@A` (distance in metres, angle in radians, or in degrees with a `deg`
+/// suffix), as in a scenario's `start = 17 @ 15deg;`.
 fn parse_point(s: &str) -> Result<[f64; 2], String> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    let [x, y] = parts[..] else {
-        return Err(format!(
-            "expected a point `X,Y` (two numbers separated by a comma), got `{s}`"
-        ));
-    };
     let num = |v: &str| {
-        v.parse::<f64>()
+        v.trim()
+            .parse::<f64>()
             .ok()
             .filter(|v| v.is_finite())
-            .ok_or_else(|| format!("`{v}` is not a number"))
+            .ok_or_else(|| format!("`{}` is not a number", v.trim()))
+    };
+    if let Some((d, a)) = s.split_once('@') {
+        let a = a.trim();
+        let angle = match a.strip_suffix("deg") {
+            Some(deg) => num(deg)?.to_radians(),
+            None => num(a)?,
+        };
+        let d = num(d)?;
+        return Ok([d * angle.cos(), d * angle.sin()]);
+    }
+    let parts: Vec<&str> = s.split(',').collect();
+    let [x, y] = parts[..] else {
+        return Err(format!(
+            "expected a point `X,Y` (two numbers separated by a comma) or `D@A` (distance @ angle), got `{s}`"
+        ));
     };
     Ok([num(x)?, num(y)?])
 }

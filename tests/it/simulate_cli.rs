@@ -298,6 +298,21 @@ fn ad_hoc_run_with_a_leader_avoids_it() {
     assert!(rows.iter().all(|r| !strictly_inside(r.x, r.y, 2, 5)));
 }
 
+#[test]
+fn ad_hoc_run_from_the_scenario_start_is_the_scenario() {
+    // fig23 starts at 17 @ 15deg with S for 60 s, the ad-hoc defaults: the
+    // trajectory and the event log must be the same bytes.
+    let d = scratch("adhoc-polar");
+    let a = simulate_into(&d, "a", &["--scenario", "fig23"]);
+    let b = simulate_into(&d, "b", &["--start", "17@15deg"]);
+    let c = simulate_into(&d, "c", &["--start", &format!("17@{}", 15f64.to_radians())]);
+    for f in ["trajectory.csv", "events.csv"] {
+        let fa = std::fs::read(a.join(f)).unwrap();
+        assert!(fa == std::fs::read(b.join(f)).unwrap(), "{f} differs");
+        assert!(fa == std::fs::read(c.join(f)).unwrap(), "{f} differs");
+    }
+}
+
 fn read_all(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     std::fs::read_dir(dir)
         .unwrap()
@@ -392,6 +407,8 @@ fn bad_input_exits_2_and_writes_nothing() {
         (&["--start", "abc"], "expected a point"),
         (&["--start", "1,x"], "`x` is not a number"),
         (&["--start", "1,2,3"], "expected a point"),
+        (&["--start", "17@15degrees"], "`15degrees` is not a number"),
+        (&["--start", "far@15deg"], "`far` is not a number"),
         (&["--supervisor", "NOPE"], "supervisors: S_f, S_Ca, S"),
         (
             &["--duration", "0"],
