@@ -444,16 +444,31 @@ fn run_simulate(
             }
         }
         Format::Json => {
-            let runs: Vec<_> = summaries
-                .iter()
-                .zip(&dirs)
-                .map(|(s, d)| serde_json::json!({ "dir": d.display().to_string(), "summary": s }))
-                .collect();
-            let body = serde_json::json!({
-                "system": sims.system,
-                "clean": sims.all_clean(),
-                "runs": runs,
-            });
+            // Structs rather than `json!`, so the fields keep the order of
+            // summary.json.
+            #[derive(serde::Serialize)]
+            struct Run<'a> {
+                dir: String,
+                summary: &'a sctc::emit::sim::RunSummary,
+            }
+            #[derive(serde::Serialize)]
+            struct Body<'a> {
+                system: &'a str,
+                clean: bool,
+                runs: Vec<Run<'a>>,
+            }
+            let body = Body {
+                system: &sims.system,
+                clean: sims.all_clean(),
+                runs: summaries
+                    .iter()
+                    .zip(&dirs)
+                    .map(|(summary, d)| Run {
+                        dir: d.display().to_string(),
+                        summary,
+                    })
+                    .collect(),
+            };
             println!(
                 "{}",
                 serde_json::to_string_pretty(&body).unwrap_or_default()

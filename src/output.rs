@@ -110,3 +110,60 @@ pub fn write_all_or_nothing(outputs: &[(&Path, &Files)]) -> std::io::Result<()> 
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("sctc-output-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    fn files(pairs: &[(&str, &str)]) -> Files {
+        pairs
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.as_bytes().to_vec()))
+            .collect()
+    }
+
+    fn listing(d: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn writes_several_folders_and_replaces_old_content() {
+        let d = scratch("several");
+        let (a, b) = (d.join("x/a"), d.join("x/b"));
+        std::fs::create_dir_all(&a).unwrap();
+        std::fs::write(a.join("stale.txt"), "old").unwrap();
+        let (fa, fb) = (files(&[("1.txt", "one")]), files(&[("sub/2.txt", "two")]));
+        write_all_or_nothing(&[(&a, &fa), (&b, &fb)]).unwrap();
+        assert_eq!(listing(&a), ["1.txt"]);
+        assert_eq!(std::fs::read_to_string(b.join("sub/2.txt")).unwrap(), "two");
+        // Nothing but the two folders is left in their parent.
+        assert_eq!(listing(&d.join("x")), ["a", "b"]);
+    }
+
+    #[test]
+    fn a_failure_leaves_every_folder_as_it_was() {
+        let d = scratch("failure");
+        let a = d.join("a");
+        std::fs::create_dir_all(&a).unwrap();
+        std::fs::write(a.join("keep.txt"), "old").unwrap();
+        // The second folder's parent is a file, so it cannot be staged.
+        std::fs::write(d.join("blocker"), "").unwrap();
+        let bad = d.join("blocker/b");
+        let f = files(&[("new.txt", "new")]);
+        assert!(write_all_or_nothing(&[(&a, &f), (&bad, &f)]).is_err());
+        assert_eq!(listing(&a), ["keep.txt"]);
+        assert_eq!(listing(&d), ["a", "blocker"]);
+    }
+}
