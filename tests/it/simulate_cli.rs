@@ -452,3 +452,31 @@ fn summaries_of_the_paper_scenarios() {
         });
     }
 }
+
+#[test]
+fn progress_sees_every_sample_in_time_order() {
+    let text = std::fs::read_to_string(spec()).unwrap();
+    let file = sctc::diagnostics::SourceFile::new("formation.sct", text);
+    let request = sctc::driver::SimulateRequest::default();
+    let mut seen: Vec<(usize, usize, String, f64, f64)> = Vec::new();
+    let out = sctc::driver::simulate(&file, &request, &mut |p| {
+        seen.push((p.run, p.runs, p.scenario.to_string(), p.t, p.duration))
+    })
+    .unwrap();
+    assert_eq!(out.runs.len(), 2);
+    let quiet = sctc::driver::simulate(&file, &request, &mut |_| {}).unwrap();
+    for (k, run) in out.runs.iter().enumerate() {
+        let mine: Vec<_> = seen.iter().filter(|s| s.0 == k).collect();
+        assert_eq!(mine.len(), run.result.samples.len());
+        assert!(mine.iter().all(|s| s.1 == 2 && s.2 == run.name()));
+        assert!(mine.windows(2).all(|w| w[0].3 <= w[1].3));
+        assert!(
+            mine.iter()
+                .all(|s| s.3 <= s.4 && s.4 == run.result.scenario.duration)
+        );
+        // Watching a run does not change it.
+        assert_eq!(run.files, quiet.runs[k].files);
+    }
+    // Runs are reported in order.
+    assert!(seen.windows(2).all(|w| w[0].0 <= w[1].0));
+}
