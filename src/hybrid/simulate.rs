@@ -361,16 +361,23 @@ pub fn simulate(
             first = false;
         }
         let deadline = cert.exit_time_bound.map(|b| t + b * (1.0 + 1e-6) + 1e-9);
-        let mut h: f64 = 0.05;
         let mut bound_reported = false;
-        // Integrate until a crossing, the end, or a stall.
-        loop {
-            if t >= scenario.duration {
-                break 'run;
-            }
-            if let Some(d) = deadline
-                && t > d
-            {
+        let end = integrate_segment(
+            &g,
+            &field,
+            &mut t,
+            &mut y,
+            scenario.duration,
+            deadline,
+            |t, y| {
+                let v = field(y);
+                sim.sample(t, y, v, region, label);
+                sim.check_bound(t, region, v, &mut bound_reported);
+            },
+        );
+        let edge = match end {
+            SegmentEnd::Horizon => break 'run,
+            SegmentEnd::Stall => {
                 sim.problem(
                     t,
                     region,
@@ -383,95 +390,62 @@ pub fn simulate(
                 );
                 break 'run;
             }
-            let h_try = h.min(H_MAX).min(scenario.duration - t);
-            let (y_new, err) = dp_step(&field, y, h_try);
-            if !(err.is_finite()) || err > 1.0 {
-                let shrink = if err.is_finite() {
-                    (0.9 * err.powf(-0.2)).clamp(0.1, 0.9)
-                } else {
-                    0.1
-                };
-                h = h_try * shrink;
-                if h < H_MIN {
-                    sim.problem(
-                        t,
-                        region,
-                        ProblemKind::IntegratorFailure,
-                        "the step size fell below 1e-10 s".into(),
-                    );
-                    break 'run;
-                }
-                continue;
-            }
-            let grow = if err == 0.0 {
-                5.0
-            } else {
-                (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
-            };
-            let c_new = g.clearances(y_new);
-            if c_new.iter().all(|&c| c > 0.0) {
-                t += h_try;
-                y = y_new;
-                let v = field(y);
-                sim.sample(t, y, v, region, label);
-                sim.check_bound(t, region, v, &mut bound_reported);
-                h = h_try * grow;
-                continue;
-            }
-            // A crossing inside this step: the earliest root over the edges.
-            let (tau, edge, y_c) = earliest_crossing(&g, &field, y, h_try, &c_new);
-            t += tau;
-            y = y_c;
-            let v = field(y);
-            sim.sample(t, y, v, region, label);
-            sim.check_bound(t, region, v, &mut bound_reported);
-            if label.exit_edge() != Some(edge) {
+            SegmentEnd::IntegratorFailure => {
                 sim.problem(
                     t,
                     region,
-                    ProblemKind::WrongExit,
-                    format!(
-                        "under {} the trajectory left {region} through {} instead of {}",
-                        label.event_name(),
-                        edge.name(),
-                        label
-                            .exit_edge()
-                            .map_or("no edge (C0 keeps the region invariant)", |e| e.name())
-                    ),
+                    ProblemKind::IntegratorFailure,
+                    "the step size fell below 1e-10 s".into(),
                 );
                 break 'run;
             }
-            let Some(next) = p.neighbour(region, edge) else {
-                sim.problem(
-                    t,
-                    region,
-                    ProblemKind::LeftHorizon,
-                    format!(
-                        "the trajectory left the control horizon through {}",
-                        edge.name()
-                    ),
-                );
-                break 'run;
-            };
-            region = next;
-            if sim.visited.last() != Some(&region) {
-                sim.visited.push(region);
-            }
-            if region.i == 1 && sim.ring1_at.is_none() {
-                sim.ring1_at = Some(t);
-            }
-            if Some(region) == leader_region {
-                sim.problem(
-                    t,
-                    region,
-                    ProblemKind::Collision,
-                    format!("the follower entered the leader's region {region}"),
-                );
-            }
-            if !sim.observe(&mut lp, t, region) {
-                break 'run;
-            }
-            break;
+            SegmentEnd::Crossed(edge) => edge,
+        };
+        if label.exit_edge() != Some(edge) {
+            sim.problem(
+                t,
+                region,
+                ProblemKind::WrongExit,
+                format!(
+                    "under {} the trajectory left {region} through {} instead of {}",
+                    label.event_name(),
+                    edge.name(),
+                    label
+                        .exit_edge()
+                        .map_or("no edge (C0 keeps the region invariant)", |e| e.name())
+                ),
+            );
+            break 'run;
+        }
+        let Some(next) = p.neighbour(region, edge) else {
+            sim.problem(
+                t,
+                region,
+                ProblemKind::LeftHorizon,
+                format!(
+                    "the trajectory left the control horizon through {}",
+                    edge.name()
+                ),
+            );
+            break 'run;
+        };
+        region = next;
+        if sim.visited.last() != Some(&region) {
+            sim.visited.push(region);
+        }
+        if region.i == 1 && sim.ring1_at.is_none() {
+            sim.ring1_at = Some(t);
+        }
+        if Some(region) == leader_region {
+            sim.problem(
+                t,
+                region,
+                ProblemKind::Collision,
+                format!("the follower entered the leader's region {region}"),
+            );
+        }
+        if !sim.observe(&mut lp, t, region) {
+            break 'run;
         }
     }
     Ok(sim.finish(leader_region, region, y, t))
@@ -609,6 +583,83 @@ impl Run<'_> {
             events: self.events,
             problems: self.problems,
         }
+    }
+}
+
+/// How [`integrate_segment`] stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SegmentEnd {
+    /// The time reached the end of the run.
+    Horizon,
+    /// The time passed the deadline (the certified exit-time bound) with no crossing.
+    Stall,
+    /// The step size fell below 1e-10 s.
+    IntegratorFailure,
+    /// The trajectory crossed this edge of the region; the state is just past it.
+    Crossed(Edge),
+}
+
+/// Integrates ẏ = field(y) inside one region `g` from (`t`, `y`) until the
+/// trajectory crosses an edge of `g`, `t` reaches `t_end`, or `t` passes
+/// `deadline`; `t` and `y` are left at the end point. `on_step` sees every
+/// accepted step's end point and the crossing point, in time order.
+///
+/// This is the simulator's integrator (adaptive Dormand–Prince 5(4) with
+/// fixed tolerances and crossings found by bisection, see the module
+/// header), public so that other implementations of the field (the
+/// generated controller code) can be driven by exactly the same steps.
+pub fn integrate_segment(
+    g: &RegionGeom,
+    field: &impl Fn([f64; 2]) -> [f64; 2],
+    t: &mut f64,
+    y: &mut [f64; 2],
+    t_end: f64,
+    deadline: Option<f64>,
+    mut on_step: impl FnMut(f64, [f64; 2]),
+) -> SegmentEnd {
+    let mut h: f64 = 0.05;
+    loop {
+        if *t >= t_end {
+            return SegmentEnd::Horizon;
+        }
+        if let Some(d) = deadline
+            && *t > d
+        {
+            return SegmentEnd::Stall;
+        }
+        let h_try = h.min(H_MAX).min(t_end - *t);
+        let (y_new, err) = dp_step(field, *y, h_try);
+        if !(err.is_finite()) || err > 1.0 {
+            let shrink = if err.is_finite() {
+                (0.9 * err.powf(-0.2)).clamp(0.1, 0.9)
+            } else {
+                0.1
+            };
+            h = h_try * shrink;
+            if h < H_MIN {
+                return SegmentEnd::IntegratorFailure;
+            }
+            continue;
+        }
+        let grow = if err == 0.0 {
+            5.0
+        } else {
+            (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+        };
+        let c_new = g.clearances(y_new);
+        if c_new.iter().all(|&c| c > 0.0) {
+            *t += h_try;
+            *y = y_new;
+            on_step(*t, *y);
+            h = h_try * grow;
+            continue;
+        }
+        // A crossing inside this step: the earliest root over the edges.
+        let (tau, edge, y_c) = earliest_crossing(g, field, *y, h_try, &c_new);
+        *t += tau;
+        *y = y_c;
+        on_step(*t, *y);
+        return SegmentEnd::Crossed(edge);
     }
 }
 
