@@ -196,7 +196,11 @@ struct Row {
 }
 
 fn measure(inst: &Instance, dir: &Path) -> Row {
-    let plant_path = dir.join(format!("{}-{}-plant.gen", inst.family, inst.name.replace([' ', ','], "")));
+    let plant_path = dir.join(format!(
+        "{}-{}-plant.gen",
+        inst.family,
+        inst.name.replace([' ', ','], "")
+    ));
     let spec_path = plant_path.with_file_name(
         plant_path
             .file_name()
@@ -257,7 +261,14 @@ fn main() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(if quick { 20_000 } else { 1_100_000 });
 
-    let mut sizes = vec![(4, 12), (20, 50), (50, 100), (100, 250), (250, 500), (500, 1000)];
+    let mut sizes = vec![
+        (4, 12),
+        (20, 50),
+        (50, 100),
+        (100, 250),
+        (250, 500),
+        (500, 1000),
+    ];
     sizes.retain(|&(r, s)| 2 * r * s <= max_states);
     let mut randoms = vec![
         (1, 1_000, 10),

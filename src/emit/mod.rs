@@ -3,3 +3,4 @@
 //! every function returns a string and the caller decides where it goes.
 
 pub mod plot;
+pub mod rust;

@@ -1,69 +1,11 @@
 //! Integration tests of the hybrid layer: the derived plant, its refinement,
-//! the leader plant and the supervisors S_f and S_Ca of Sec. 6, built here
-//! with `AutomatonBuilder` from PAPER-NOTES.md's description (the DSL
-//! versions come from the language layer).
+//! the leader plant, the supervisors S_f and S_Ca of Sec. 6 (built in
+//! `common`) and the simulator.
 
+use crate::common::{centre, paper, s_ca, s_f, scenario};
 use sctc::des::{self, Automaton, AutomatonBuilder, Relation};
 use sctc::hybrid::plant::{OB, refinement_relation, verify_closed_loop};
 use sctc::hybrid::*;
-
-fn paper() -> (HybridDesign, CertificateTable) {
-    let d = HybridDesign::paper();
-    let c = certify(&d);
-    (d, c)
-}
-
-/// S_f: wait for an observation; in ring 1 hold (C0), elsewhere move
-/// inwards (C_r^-). Every other controllable event is in its alphabet and
-/// never enabled, so it is disabled in the composition (events a supervisor
-/// does not mention are not restricted by it). With `modular`, S_f leaves
-/// C_theta^+ to S_Ca (it is not in S_f's alphabet) and an Ob in the outer
-/// state hands over by going back to waiting (the modified S_f "does
-/// nothing").
-fn s_f(p: &Partition, modular: bool) -> Automaton {
-    let mut b = AutomatonBuilder::new("S_f");
-    let c0 = b.add_event("C0", true);
-    let down = b.add_event("Cr_minus", true);
-    b.add_event("Cr_plus", true);
-    b.add_event("Ctheta_minus", true);
-    if !modular {
-        b.add_event("Ctheta_plus", true);
-    }
-    let wait = b.state("wait");
-    let fin = b.state("final");
-    let outer = b.state("outer");
-    for r in p.regions() {
-        let o = b.add_event(&r.observation_name(), false);
-        b.add_transition(wait, o, if r.i == 1 { fin } else { outer });
-    }
-    b.add_transition(fin, c0, fin);
-    b.add_transition(outer, down, wait);
-    if modular {
-        let ob = b.add_event(OB, false);
-        b.add_transition(outer, ob, wait);
-    }
-    b.set_initial(wait);
-    for x in [wait, fin, outer] {
-        b.set_marked(x);
-    }
-    b.build()
-}
-
-/// S_Ca: after Ob, turn anticlockwise once (C_theta^+); C_theta^+ is
-/// disabled otherwise.
-fn s_ca() -> Automaton {
-    let mut b = AutomatonBuilder::new("S_Ca");
-    let ob = b.add_event(OB, false);
-    let turn = b.add_event("Ctheta_plus", true);
-    let free = b.state("free");
-    let avoid = b.state("avoid");
-    b.add_transition(free, ob, avoid);
-    b.add_transition(avoid, turn, free);
-    b.set_initial(free);
-    b.set_marked(free);
-    b.set_marked(avoid);
-    b.build()
-}
 
 fn count_event(g: &Automaton, name: &str) -> usize {
     let e = g.alphabet().get(name).unwrap();
@@ -286,21 +228,6 @@ fn closed_loop_defects_are_reported_with_strings() {
     assert!(!v.livelock_free);
     let (to, cycle) = v.livelock.unwrap();
     assert!(cycle.iter().any(|e| e == "Ctheta_plus"), "{to:?} {cycle:?}");
-}
-
-fn centre(p: &Partition, r: Region) -> [f64; 2] {
-    let g = p.region(r.i, r.j);
-    let (rr, t) = ((g.r_lo + g.r_hi) / 2.0, (g.theta_lo + g.theta_hi) / 2.0);
-    [rr * t.cos(), rr * t.sin()]
-}
-
-fn scenario(name: &str, start: [f64; 2], leader: Option<[f64; 2]>) -> Scenario {
-    Scenario {
-        name: name.into(),
-        start,
-        leader,
-        duration: 150.0,
-    }
 }
 
 #[test]

@@ -3,6 +3,8 @@
 //! `oracle`.
 
 mod cli_gen;
+mod codegen;
+mod common;
 mod differential;
 mod faudes_io;
 mod hybrid;
