@@ -176,8 +176,9 @@ pub static EVENT_NAMES: [&str; 54] = [
 pub static LABEL_EVENTS: [Event; 5] = [0, 1, 2, 3, 4];
 /// The event O[i,j] of each region, by [`Region::index`], or [`NO_EVENT`]. (48 bytes)
 pub static OBSERVATION_EVENTS: [Event; 48] = [
-    5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29,
-    30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52,
+    5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26,
+    27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47,
+    48, 49, 50, 51, 52,
 ];
 /// The leader warning Ob, or [`NO_EVENT`] when the supervisor does not mention it.
 pub const LEADER_WARNING: Event = 53;
@@ -191,58 +192,61 @@ pub const INITIAL_STATE: State = 0;
 /// `TRANSITION_OFFSETS[s]..TRANSITION_OFFSETS[s + 1]` in [`TRANSITION_EVENTS`] (sorted) and
 /// [`TRANSITION_TARGETS`]. (85 bytes)
 pub static TRANSITION_OFFSETS: [u8; 85] = [
-    0, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69,
-    70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93,
-    94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113,
-    114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130,
+    0, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66,
+    67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87,
+    88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106,
+    107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123,
+    124, 125, 126, 127, 128, 129, 130,
 ];
 /// The event of each transition. (130 bytes)
 pub static TRANSITION_EVENTS: [Event; 130] = [
-    5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 30,
-    31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 0, 0,
-    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2,
-    2, 53, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 18, 19, 20,
-    21, 22, 23, 24, 25, 26, 27, 28, 3, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 42,
+    5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26,
+    27, 28, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48,
+    49, 50, 51, 52, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2,
+    2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 53, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 5, 6, 7, 8,
+    9, 10, 11, 12, 13, 14, 15, 16, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 3, 30, 31,
+    32, 33, 34, 35, 36, 37, 38, 39, 40, 42,
 ];
 /// The target state of each transition. (130 bytes)
 pub static TRANSITION_TARGETS: [State; 130] = [
-    1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26,
-    27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 1, 2, 3, 4,
-    5, 6, 7, 8, 9, 10, 11, 12, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64,
-    65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 1, 2, 3, 4, 5, 6, 7, 8,
-    9, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 83, 25, 26, 27, 28, 29, 30, 31, 32,
-    33, 34, 35, 37,
+    1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23,
+    24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44,
+    45, 46, 47, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 48, 49, 50, 51, 52, 53, 54, 55,
+    56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76,
+    77, 78, 79, 80, 81, 82, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 14, 15, 16, 17, 18,
+    19, 20, 21, 22, 23, 24, 83, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 37,
 ];
 /// The controllers the supervisor enables in each state, in CSR form: those of state `s` are
 /// `ENABLED_OFFSETS[s]..ENABLED_OFFSETS[s + 1]` in [`ENABLED_LABELS`]. (85 bytes)
 pub static ENABLED_OFFSETS: [u8; 85] = [
-    0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24,
-    25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 46,
-    46, 46, 46, 46, 46, 46, 46, 46, 46, 46, 46, 46, 46, 46, 46, 46, 46, 46, 46, 46, 46, 46, 47, 47,
-    47, 47, 47, 47, 47, 47, 47, 47, 47, 47, 47,
+    0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22,
+    23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 35, 36, 37, 38, 39, 40, 41, 42,
+    43, 44, 45, 46, 46, 46, 46, 46, 46, 46, 46, 46, 46, 46, 46, 46, 46, 46, 46, 46, 46,
+    46, 46, 46, 46, 46, 46, 47, 47, 47, 47, 47, 47, 47, 47, 47, 47, 47, 47, 47,
 ];
 /// The enabled controllers as [`Label::index`] values, in [`Label::ALL`] order; 0 states enable more than one. (47 bytes)
 pub static ENABLED_LABELS: [u8; 47] = [
-    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2,
-    2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 3,
+    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2,
+    2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 3,
 ];
 /// Marks a (region, label) without a certified controller in [`CONTROLLER_INDEX`].
 pub const NO_CONTROLLER: u8 = 216;
 /// For region `r` and label `l`, entry `r.index() * 5 + l.index()` is the row of
 /// [`VERTEX_VELOCITIES`] holding its certified controller, or [`NO_CONTROLLER`]. (240 bytes)
 pub static CONTROLLER_INDEX: [u8; 240] = [
-    0, 1, 216, 2, 3, 4, 5, 216, 6, 7, 8, 9, 216, 10, 11, 12, 13, 216, 14, 15, 16, 17, 216, 18, 19,
-    20, 21, 216, 22, 23, 24, 25, 216, 26, 27, 28, 29, 216, 30, 31, 32, 33, 216, 34, 35, 36, 37,
-    216, 38, 39, 40, 41, 216, 42, 43, 44, 45, 216, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57,
-    58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81,
-    82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103,
-    104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122,
-    123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141,
-    142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160,
-    161, 162, 163, 164, 165, 166, 167, 168, 216, 169, 170, 171, 172, 216, 173, 174, 175, 176, 216,
-    177, 178, 179, 180, 216, 181, 182, 183, 184, 216, 185, 186, 187, 188, 216, 189, 190, 191, 192,
-    216, 193, 194, 195, 196, 216, 197, 198, 199, 200, 216, 201, 202, 203, 204, 216, 205, 206, 207,
-    208, 216, 209, 210, 211, 212, 216, 213, 214, 215,
+    0, 1, 216, 2, 3, 4, 5, 216, 6, 7, 8, 9, 216, 10, 11, 12, 13, 216, 14, 15, 16, 17,
+    216, 18, 19, 20, 21, 216, 22, 23, 24, 25, 216, 26, 27, 28, 29, 216, 30, 31, 32, 33,
+    216, 34, 35, 36, 37, 216, 38, 39, 40, 41, 216, 42, 43, 44, 45, 216, 46, 47, 48, 49,
+    50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70,
+    71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91,
+    92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109,
+    110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126,
+    127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143,
+    144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160,
+    161, 162, 163, 164, 165, 166, 167, 168, 216, 169, 170, 171, 172, 216, 173, 174, 175,
+    176, 216, 177, 178, 179, 180, 216, 181, 182, 183, 184, 216, 185, 186, 187, 188, 216,
+    189, 190, 191, 192, 216, 193, 194, 195, 196, 216, 197, 198, 199, 200, 216, 201, 202,
+    203, 204, 216, 205, 206, 207, 208, 216, 209, 210, 211, 212, 216, 213, 214, 215,
 ];
 /// The certified vertex velocities u(v0), u(v1), u(v2), u(v3) (m/s, Cartesian) of each
 /// controller, at v0 = (r_i, θ_j), v1 = (r_{i+1}, θ_j), v2 = (r_i, θ_{j+1}), v3 = (r_{i+1}, θ_{j+1}). (13824 bytes)
@@ -1560,23 +1564,21 @@ pub fn locate(x: f64, y: f64) -> Option<Region> {
     let theta = math::angle_0_2pi(x, y);
     let i = RADII[1..RINGS].partition_point(|&ri| ri <= r) + 1;
     let j = ANGLES[1..SECTORS].partition_point(|&tj| tj <= theta) + 1;
-    Some(Region {
-        i: i as _,
-        j: j as _,
-    })
+    Some(Region { i: i as _, j: j as _ })
 }
 /// The certified vertex velocities of `label` in `region`, or `None` when
 /// sctc certified no such controller there.
-pub fn vertex_velocities(region: Region, label: Label) -> Option<&'static [[f64; 2]; 4]> {
-    if region.i == 0 || region.j == 0 || region.i as usize > RINGS || region.j as usize > SECTORS {
+pub fn vertex_velocities(
+    region: Region,
+    label: Label,
+) -> Option<&'static [[f64; 2]; 4]> {
+    if region.i == 0 || region.j == 0 || region.i as usize > RINGS
+        || region.j as usize > SECTORS
+    {
         return None;
     }
     let k = CONTROLLER_INDEX[region.index() * 5 + label.index()];
-    if k == NO_CONTROLLER {
-        None
-    } else {
-        Some(&VERTEX_VELOCITIES[k as usize])
-    }
+    if k == NO_CONTROLLER { None } else { Some(&VERTEX_VELOCITIES[k as usize]) }
 }
 /// The Actuator: the velocity (m/s) that controller `label` commands at
 /// (x, y) in `region`, the multi-affine interpolation in (r, θ)
@@ -1593,12 +1595,7 @@ pub fn velocity(region: Region, label: Label, x: f64, y: f64) -> Option<[f64; 2]
     let theta = mid + math::wrap_pi(math::atan2(y, x) - mid);
     let lr = (math::hypot(x, y) - r_lo) / (r_hi - r_lo);
     let lt = (theta - theta_lo) / width;
-    let w = [
-        (1.0 - lt) * (1.0 - lr),
-        (1.0 - lt) * lr,
-        lt * (1.0 - lr),
-        lt * lr,
-    ];
+    let w = [(1.0 - lt) * (1.0 - lr), (1.0 - lt) * lr, lt * (1.0 - lr), lt * lr];
     let mut out = [0.0; 2];
     for k in 0..4 {
         out[0] += w[k] * u[k][0];
@@ -1638,7 +1635,8 @@ impl Observation {
     pub fn event(self) -> Event {
         match self {
             Observation::Region(r) => {
-                if r.i == 0 || r.j == 0 || r.i as usize > RINGS || r.j as usize > SECTORS {
+                if r.i == 0 || r.j == 0 || r.i as usize > RINGS || r.j as usize > SECTORS
+                {
                     NO_EVENT
                 } else {
                     OBSERVATION_EVENTS[r.index()]
@@ -1685,9 +1683,7 @@ impl Default for Supervisor {
 impl Supervisor {
     /// The supervisor in its initial state, before the first observation.
     pub const fn new() -> Self {
-        Supervisor {
-            state: INITIAL_STATE,
-        }
+        Supervisor { state: INITIAL_STATE }
     }
     /// The current state.
     pub const fn state(&self) -> State {
@@ -1721,20 +1717,24 @@ impl Supervisor {
         }
         let next = match successor(self.state, event) {
             Some(next) => Some(next),
-            None => match self.command() {
-                Command::Run(_) => successor(self.after_command(), event),
-                Command::Wait => None,
-            },
+            None => {
+                match self.command() {
+                    Command::Run(_) => successor(self.after_command(), event),
+                    Command::Wait => None,
+                }
+            }
         };
         match next {
             Some(next) => {
                 self.state = next;
                 Ok(self.command())
             }
-            None => Err(Rejected {
-                state: self.state,
-                observation,
-            }),
+            None => {
+                Err(Rejected {
+                    state: self.state,
+                    observation,
+                })
+            }
         }
     }
 }
@@ -1759,11 +1759,7 @@ pub mod math {
     /// The square root, correctly rounded.
     pub fn sqrt(a: f64) -> f64 {
         if !(a > 0.0) || a == f64::INFINITY {
-            return if a == 0.0 || a == f64::INFINITY {
-                a
-            } else {
-                f64::NAN
-            };
+            return if a == 0.0 || a == f64::INFINITY { a } else { f64::NAN };
         }
         let mut r = f64::from_bits((a.to_bits() >> 1) + 0x1ff8_0000_0000_0000);
         r = 0.5 * (r + a / r);
@@ -1776,10 +1772,7 @@ pub mod math {
         }
         let mut best = r;
         let mut best_residual = residual(a, r).abs();
-        for c in [
-            f64::from_bits(r.to_bits() - 1),
-            f64::from_bits(r.to_bits() + 1),
-        ] {
+        for c in [f64::from_bits(r.to_bits() - 1), f64::from_bits(r.to_bits() + 1)] {
             let e = residual(a, c).abs();
             if e < best_residual {
                 best = c;
@@ -1891,7 +1884,9 @@ pub mod math {
         };
         let z = x * x;
         let w = z * z;
-        let s1 = z * (AT[0] + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
+        let s1 = z
+            * (AT[0]
+                + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
         let s2 = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
         match id {
             None => x - x * (s1 + s2),

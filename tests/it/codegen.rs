@@ -14,9 +14,12 @@ use sctc::emit::rust::{CodegenError, GenSource, controller_rs};
 use sctc::hybrid::simulate::{SegmentEnd, integrate_segment};
 use sctc::hybrid::*;
 
+// rustfmt would reformat the prettyplease output and make it stale.
+#[rustfmt::skip]
 #[path = "../../examples/generated/formation.rs"]
 mod formation;
 
+#[rustfmt::skip]
 #[path = "../../examples/generated/collision.rs"]
 mod collision;
 
