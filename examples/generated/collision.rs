@@ -75,6 +75,11 @@ impl Region {
     pub const fn index(self) -> usize {
         (self.i as usize - 1) * SECTORS + (self.j as usize - 1)
     }
+    /// Whether the region is one of the partition's (1 ≤ i ≤ RINGS, 1 ≤ j ≤ SECTORS).
+    pub const fn is_valid(self) -> bool {
+        self.i >= 1 && self.j >= 1 && self.i as usize <= RINGS
+            && self.j as usize <= SECTORS
+    }
 }
 /// The controller labels: the invariant controller C0 and the exit controllers C_r^+, C_r^−, C_θ^+, C_θ^−.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -1572,9 +1577,7 @@ pub fn vertex_velocities(
     region: Region,
     label: Label,
 ) -> Option<&'static [[f64; 2]; 4]> {
-    if region.i == 0 || region.j == 0 || region.i as usize > RINGS
-        || region.j as usize > SECTORS
-    {
+    if !region.is_valid() {
         return None;
     }
     let k = CONTROLLER_INDEX[region.index() * 5 + label.index()];
@@ -1635,12 +1638,7 @@ impl Observation {
     pub fn event(self) -> Event {
         match self {
             Observation::Region(r) => {
-                if r.i == 0 || r.j == 0 || r.i as usize > RINGS || r.j as usize > SECTORS
-                {
-                    NO_EVENT
-                } else {
-                    OBSERVATION_EVENTS[r.index()]
-                }
+                if r.is_valid() { OBSERVATION_EVENTS[r.index()] } else { NO_EVENT }
             }
             Observation::LeaderAhead => LEADER_WARNING,
         }
@@ -1706,8 +1704,19 @@ impl Supervisor {
             Command::Wait => self.state,
         }
     }
-    /// Steps on an observation (see the type's docs) and returns the new command.
+    /// Steps on an observation (see the type's docs) and returns the new
+    /// command. A region outside the partition is rejected.
     pub fn observe(&mut self, observation: Observation) -> Result<Command, Rejected> {
+        let valid = match observation {
+            Observation::Region(r) => r.is_valid(),
+            Observation::LeaderAhead => true,
+        };
+        if !valid {
+            return Err(Rejected {
+                state: self.state,
+                observation,
+            });
+        }
         let event = observation.event();
         if event == NO_EVENT {
             if let Observation::Region(_) = observation {

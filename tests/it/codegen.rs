@@ -339,6 +339,9 @@ fn the_generated_supervisor_steps_on_observations() {
         s.observe(P::Region(Q { i: 4, j: 2 })),
         Ok(K::Run(M::CrMinus))
     );
+    // A region outside the partition is rejected, not ignored.
+    assert!(s.observe(P::Region(Q { i: 0, j: 1 })).is_err());
+    assert!(s.observe(P::Region(Q { i: 5, j: 1 })).is_err());
     // The leader's own region is never entered.
     assert!(s.observe(P::Region(Q { i: 3, j: 1 })).is_err());
 }
