@@ -235,22 +235,57 @@ pub static ENABLED_LABELS: [u8; 48] = [
 ];
 /// Marks a (region, label) without a certified controller in [`CONTROLLER_INDEX`].
 pub const NO_CONTROLLER: u8 = 216;
-/// For region `r` and label `l`, entry `r.index() * 5 + l.index()` is the row of
+/// For region `r` and label `l`, `CONTROLLER_INDEX[r.index()][l.index()]` is the row of
 /// [`VERTEX_VELOCITIES`] holding its certified controller, or [`NO_CONTROLLER`]. (240 bytes)
-pub static CONTROLLER_INDEX: [u8; 240] = [
-    0, 1, 216, 2, 3, 4, 5, 216, 6, 7, 8, 9, 216, 10, 11, 12, 13, 216, 14, 15, 16, 17,
-    216, 18, 19, 20, 21, 216, 22, 23, 24, 25, 216, 26, 27, 28, 29, 216, 30, 31, 32, 33,
-    216, 34, 35, 36, 37, 216, 38, 39, 40, 41, 216, 42, 43, 44, 45, 216, 46, 47, 48, 49,
-    50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70,
-    71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91,
-    92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109,
-    110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126,
-    127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143,
-    144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160,
-    161, 162, 163, 164, 165, 166, 167, 168, 216, 169, 170, 171, 172, 216, 173, 174, 175,
-    176, 216, 177, 178, 179, 180, 216, 181, 182, 183, 184, 216, 185, 186, 187, 188, 216,
-    189, 190, 191, 192, 216, 193, 194, 195, 196, 216, 197, 198, 199, 200, 216, 201, 202,
-    203, 204, 216, 205, 206, 207, 208, 216, 209, 210, 211, 212, 216, 213, 214, 215,
+pub static CONTROLLER_INDEX: [[u8; 5]; 48] = [
+    [0, 1, 216, 2, 3],
+    [4, 5, 216, 6, 7],
+    [8, 9, 216, 10, 11],
+    [12, 13, 216, 14, 15],
+    [16, 17, 216, 18, 19],
+    [20, 21, 216, 22, 23],
+    [24, 25, 216, 26, 27],
+    [28, 29, 216, 30, 31],
+    [32, 33, 216, 34, 35],
+    [36, 37, 216, 38, 39],
+    [40, 41, 216, 42, 43],
+    [44, 45, 216, 46, 47],
+    [48, 49, 50, 51, 52],
+    [53, 54, 55, 56, 57],
+    [58, 59, 60, 61, 62],
+    [63, 64, 65, 66, 67],
+    [68, 69, 70, 71, 72],
+    [73, 74, 75, 76, 77],
+    [78, 79, 80, 81, 82],
+    [83, 84, 85, 86, 87],
+    [88, 89, 90, 91, 92],
+    [93, 94, 95, 96, 97],
+    [98, 99, 100, 101, 102],
+    [103, 104, 105, 106, 107],
+    [108, 109, 110, 111, 112],
+    [113, 114, 115, 116, 117],
+    [118, 119, 120, 121, 122],
+    [123, 124, 125, 126, 127],
+    [128, 129, 130, 131, 132],
+    [133, 134, 135, 136, 137],
+    [138, 139, 140, 141, 142],
+    [143, 144, 145, 146, 147],
+    [148, 149, 150, 151, 152],
+    [153, 154, 155, 156, 157],
+    [158, 159, 160, 161, 162],
+    [163, 164, 165, 166, 167],
+    [168, 216, 169, 170, 171],
+    [172, 216, 173, 174, 175],
+    [176, 216, 177, 178, 179],
+    [180, 216, 181, 182, 183],
+    [184, 216, 185, 186, 187],
+    [188, 216, 189, 190, 191],
+    [192, 216, 193, 194, 195],
+    [196, 216, 197, 198, 199],
+    [200, 216, 201, 202, 203],
+    [204, 216, 205, 206, 207],
+    [208, 216, 209, 210, 211],
+    [212, 216, 213, 214, 215],
 ];
 /// The certified vertex velocities u(v0), u(v1), u(v2), u(v3) (m/s, Cartesian) of each
 /// controller, at v0 = (r_i, θ_j), v1 = (r_{i+1}, θ_j), v2 = (r_i, θ_{j+1}), v3 = (r_{i+1}, θ_{j+1}). (13824 bytes)
@@ -1579,7 +1614,7 @@ pub fn vertex_velocities(
     if !region.is_valid() {
         return None;
     }
-    let k = CONTROLLER_INDEX[region.index() * 5 + label.index()];
+    let k = CONTROLLER_INDEX[region.index()][label.index()];
     if k == NO_CONTROLLER { None } else { Some(&VERTEX_VELOCITIES[k as usize]) }
 }
 /// The Actuator: the velocity (m/s) that controller `label` commands at
@@ -1661,13 +1696,15 @@ pub struct Rejected {
 }
 /// The supervisor as a state machine over observations.
 ///
-/// `observe` takes the observation's event in the current state when the
-/// supervisor accepts it there (Ob arrives together with O[i,j], before the
-/// controller acts); otherwise it first takes the pending command's event
-/// (the region change is the outcome of the controller that was running) and
-/// then the observation. An observation the supervisor does not mention is
-/// not restricted by it: O[i,j] then only completes the pending command, Ob
-/// changes nothing. This is how sctc's simulator steps a supervisor.
+/// A region change O[i,j] is the outcome of the controller that was
+/// running, so `observe` first takes the pending command's event (when a
+/// controller is commanded) and then O[i,j]. The leader warning Ob arrives
+/// together with the O[i,j] of the region it concerns, before any
+/// controller acts there, so it is taken in the current state. An
+/// observation the supervisor does not mention is not restricted by it:
+/// O[i,j] then only completes the pending command, Ob changes nothing. This
+/// is how sctc's simulator steps a supervisor. Call `observe` once per
+/// region change, not on every reading.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Supervisor {
     state: State,
@@ -1706,33 +1743,24 @@ impl Supervisor {
     /// Steps on an observation (see the type's docs) and returns the new
     /// command. A region outside the partition is rejected.
     pub fn observe(&mut self, observation: Observation) -> Result<Command, Rejected> {
-        let valid = match observation {
-            Observation::Region(r) => r.is_valid(),
-            Observation::LeaderAhead => true,
+        let from = match observation {
+            Observation::Region(r) => {
+                if !r.is_valid() {
+                    return Err(Rejected {
+                        state: self.state,
+                        observation,
+                    });
+                }
+                self.after_command()
+            }
+            Observation::LeaderAhead => self.state,
         };
-        if !valid {
-            return Err(Rejected {
-                state: self.state,
-                observation,
-            });
-        }
         let event = observation.event();
         if event == NO_EVENT {
-            if let Observation::Region(_) = observation {
-                self.state = self.after_command();
-            }
+            self.state = from;
             return Ok(self.command());
         }
-        let next = match successor(self.state, event) {
-            Some(next) => Some(next),
-            None => {
-                match self.command() {
-                    Command::Run(_) => successor(self.after_command(), event),
-                    Command::Wait => None,
-                }
-            }
-        };
-        match next {
+        match successor(from, event) {
             Some(next) => {
                 self.state = next;
                 Ok(self.command())

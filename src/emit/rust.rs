@@ -24,11 +24,10 @@
 //! The supervisor is determinised first (subset construction) when it is not
 //! deterministic with one initial state, so the generated state machine has a
 //! single current state instead of a set. Its semantics on observations
-//! follow `hybrid::simulate` (see the generated `Supervisor` docs): an
-//! observation is taken in the current state when the supervisor accepts it
-//! there (the leader warning `Ob`, which arrives with the region's `O[i,j]`
-//! before the controller acts), otherwise after the pending command (the
-//! region change is the outcome of the controller that was running).
+//! follow `hybrid::simulate` (see the generated `Supervisor` docs): a region
+//! change O\[i,j\] is taken after the pending command (it is the outcome of
+//! the controller that was running), the leader warning `Ob` in the current
+//! state (it arrives with the region's O\[i,j\], before the controller acts).
 //!
 //! [`locate`]: crate::hybrid::Partition::locate
 
@@ -474,20 +473,19 @@ pub fn controller_rs(
         w,
         "/// Marks a (region, label) without a certified controller in [`CONTROLLER_INDEX`].\n\
          pub const NO_CONTROLLER: {ctrl_t} = {};\n\
-         /// For region `r` and label `l`, entry `r.index() * 5 + l.index()` is the row of\n\
+         /// For region `r` and label `l`, `CONTROLLER_INDEX[r.index()][l.index()]` is the row of\n\
          /// [`VERTEX_VELOCITIES`] holding its certified controller, or [`NO_CONTROLLER`]. ({} bytes)\n\
-         pub static CONTROLLER_INDEX: [{ctrl_t}; {}] = [{}];\n\
+         pub static CONTROLLER_INDEX: [[{ctrl_t}; 5]; {}] = [{}];\n\
          /// The certified vertex velocities u(v0), u(v1), u(v2), u(v3) (m/s, Cartesian) of each\n\
          /// controller, at v0 = (r_i, θ_j), v1 = (r_{{i+1}}, θ_j), v2 = (r_i, θ_{{j+1}}), v3 = (r_{{i+1}}, θ_{{j+1}}). ({} bytes)\n\
          pub static VERTEX_VELOCITIES: [[[f64; 2]; 4]; {}] = [{}];",
         vertex_values.len(),
         size("CONTROLLER_INDEX"),
-        n_regions * 5,
-        list(
-            controller_index
-                .iter()
-                .map(|c| c.unwrap_or(vertex_values.len()))
-        ),
+        n_regions,
+        list(controller_index.chunks(5).map(|row| format!(
+            "[{}]",
+            list(row.iter().map(|c| c.unwrap_or(vertex_values.len())))
+        ))),
         size("VERTEX_VELOCITIES"),
         vertex_values.len(),
         list(vertex_values.iter().map(|u| {
@@ -532,7 +530,7 @@ pub fn vertex_velocities(region: Region, label: Label) -> Option<&'static [[f64;
     if !region.is_valid() {
         return None;
     }
-    let k = CONTROLLER_INDEX[region.index() * 5 + label.index()];
+    let k = CONTROLLER_INDEX[region.index()][label.index()];
     if k == NO_CONTROLLER {
         None
     } else {
@@ -627,13 +625,15 @@ pub struct Rejected {
 
 /// The supervisor as a state machine over observations.
 ///
-/// `observe` takes the observation's event in the current state when the
-/// supervisor accepts it there (Ob arrives together with O[i,j], before the
-/// controller acts); otherwise it first takes the pending command's event
-/// (the region change is the outcome of the controller that was running) and
-/// then the observation. An observation the supervisor does not mention is
-/// not restricted by it: O[i,j] then only completes the pending command, Ob
-/// changes nothing. This is how sctc's simulator steps a supervisor.
+/// A region change O[i,j] is the outcome of the controller that was
+/// running, so `observe` first takes the pending command's event (when a
+/// controller is commanded) and then O[i,j]. The leader warning Ob arrives
+/// together with the O[i,j] of the region it concerns, before any
+/// controller acts there, so it is taken in the current state. An
+/// observation the supervisor does not mention is not restricted by it:
+/// O[i,j] then only completes the pending command, Ob changes nothing. This
+/// is how sctc's simulator steps a supervisor. Call `observe` once per
+/// region change, not on every reading.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Supervisor {
     state: State,
@@ -678,28 +678,21 @@ impl Supervisor {
     /// Steps on an observation (see the type's docs) and returns the new
     /// command. A region outside the partition is rejected.
     pub fn observe(&mut self, observation: Observation) -> Result<Command, Rejected> {
-        let valid = match observation {
-            Observation::Region(r) => r.is_valid(),
-            Observation::LeaderAhead => true,
+        let from = match observation {
+            Observation::Region(r) => {
+                if !r.is_valid() {
+                    return Err(Rejected { state: self.state, observation });
+                }
+                self.after_command()
+            }
+            Observation::LeaderAhead => self.state,
         };
-        if !valid {
-            return Err(Rejected { state: self.state, observation });
-        }
         let event = observation.event();
         if event == NO_EVENT {
-            if let Observation::Region(_) = observation {
-                self.state = self.after_command();
-            }
+            self.state = from;
             return Ok(self.command());
         }
-        let next = match successor(self.state, event) {
-            Some(next) => Some(next),
-            None => match self.command() {
-                Command::Run(_) => successor(self.after_command(), event),
-                Command::Wait => None,
-            },
-        };
-        match next {
+        match successor(from, event) {
             Some(next) => {
                 self.state = next;
                 Ok(self.command())

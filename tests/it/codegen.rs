@@ -23,6 +23,10 @@ mod formation;
 #[path = "../../examples/generated/collision.rs"]
 mod collision;
 
+#[rustfmt::skip]
+#[path = "../../examples/generated/collision_modular.rs"]
+mod collision_modular;
+
 fn source(spec: &str, supervisor: &str) -> GenSource {
     GenSource {
         spec_file: format!("specs/{spec}.sct"),
@@ -43,11 +47,17 @@ fn formation_supervisor(d: &HybridDesign, c: &CertificateTable) -> Automaton {
         .supervisor
 }
 
-/// Fig. 26: S = S_f ‖ S_Ca, synthesised against the plant with the leader in R[3,1].
+/// Fig. 26: S = S_f ‖ S_Ca, as it is (not composed with any plant).
+fn modular_supervisor(d: &HybridDesign) -> Automaton {
+    des::parallel(&s_f(&d.partition, true), &s_ca())
+}
+
+/// Fig. 26: S synthesised against the plant with the leader in R[3,1].
 fn collision_supervisor(d: &HybridDesign, c: &CertificateTable) -> Automaton {
-    let s = des::parallel(&s_f(&d.partition, true), &s_ca());
     let plant = leader_plant(d, c, LEADER);
-    des::supcon(&plant, &s).unwrap().supervisor
+    des::supcon(&plant, &modular_supervisor(d))
+        .unwrap()
+        .supervisor
 }
 
 /// The two generated files, by the name of their checked-in copy.
@@ -71,6 +81,16 @@ fn generated() -> Vec<(&'static str, String)> {
                 &c,
                 &collision_supervisor(&d, &c),
                 &source("collision", "supcon(G_leader R[3,1], S_f || S_Ca)"),
+            )
+            .unwrap(),
+        ),
+        (
+            "collision_modular",
+            controller_rs(
+                &d,
+                &c,
+                &modular_supervisor(&d),
+                &source("collision", "S_f || S_Ca"),
             )
             .unwrap(),
         ),
@@ -286,18 +306,21 @@ fn the_generated_controller_flies_fig_23_like_the_simulator() {
 #[test]
 fn the_generated_controller_flies_fig_26_around_the_leader_like_the_simulator() {
     let (d, c) = paper();
-    let sup = collision_supervisor(&d, &c);
     let start = centre(&d.partition, Region { i: 4, j: 1 });
     let sc = scenario("fig26", start, Some(centre(&d.partition, LEADER)));
-    let reference = simulate(&d, &c, &sup, &sc).unwrap();
-    let run = drive!(collision, &d, &c, &sc);
-    assert_same_run(&run, &reference);
-    let mut regions: Vec<Region> = run.iter().map(|s| s.2).collect();
-    regions.dedup();
-    assert_eq!(
-        regions,
-        [(4, 1), (4, 2), (3, 2), (2, 2), (1, 2)].map(|(i, j)| Region { i, j })
-    );
+    let expected = [(4, 1), (4, 2), (3, 2), (2, 2), (1, 2)].map(|(i, j)| Region { i, j });
+    // Both the synthesised supervisor and S itself, as the simulator's test runs them.
+    let synthesised = simulate(&d, &c, &collision_supervisor(&d, &c), &sc).unwrap();
+    let modular = simulate(&d, &c, &modular_supervisor(&d), &sc).unwrap();
+    for (run, reference) in [
+        (drive!(collision, &d, &c, &sc), synthesised),
+        (drive!(collision_modular, &d, &c, &sc), modular),
+    ] {
+        assert_same_run(&run, &reference);
+        let mut regions: Vec<Region> = run.iter().map(|s| s.2).collect();
+        regions.dedup();
+        assert_eq!(regions, expected);
+    }
 }
 
 #[test]
@@ -344,6 +367,25 @@ fn the_generated_supervisor_steps_on_observations() {
     assert!(s.observe(P::Region(Q { i: 5, j: 1 })).is_err());
     // The leader's own region is never entered.
     assert!(s.observe(P::Region(Q { i: 3, j: 1 })).is_err());
+
+    // S without the plant: Ob arrives while S_f already enables Cr_minus and
+    // hands over to S_Ca; the turn is completed by the next region change.
+    use collision_modular::{Command as X, Label as Y, Observation as Z, Region as W};
+    let mut s = collision_modular::Supervisor::new();
+    assert_eq!(
+        s.observe(Z::Region(W { i: 4, j: 1 })),
+        Ok(X::Run(Y::CrMinus))
+    );
+    assert_eq!(s.observe(Z::LeaderAhead), Ok(X::Run(Y::CthetaPlus)));
+    assert_eq!(
+        s.observe(Z::Region(W { i: 4, j: 2 })),
+        Ok(X::Run(Y::CrMinus))
+    );
+    assert_eq!(
+        s.observe(Z::Region(W { i: 3, j: 2 })),
+        Ok(X::Run(Y::CrMinus))
+    );
+    assert_eq!(s.observe(Z::Region(W { i: 1, j: 2 })), Ok(X::Run(Y::C0)));
 }
 
 #[test]
