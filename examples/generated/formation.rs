@@ -1774,10 +1774,10 @@ impl Supervisor {
         }
     }
 }
-/// Elementary functions `core` lacks. `sqrt` uses Newton's method from a
-/// bit-level first guess and then picks, among the result and its two
-/// neighbours, the one whose square is nearest (residuals computed exactly
-/// with Dekker's product), which makes it correctly rounded. `atan` and
+/// Elementary functions `core` lacks. `sqrt` and `hypot` start from the
+/// division-free inverse square root iteration and correct the result with
+/// residuals computed exactly by Dekker's product; `sqrt` is then correctly
+/// rounded, `hypot` within one ulp. `atan` and
 /// `atan2` are fdlibm's (Sun Microsystems, "Permission to use, copy, modify,
 /// and distribute this software is freely granted, provided that this notice
 /// is preserved."), with an error below one ulp.
@@ -1792,20 +1792,39 @@ pub mod math {
         let e = ((hi * hi - p) + 2.0 * hi * lo) + lo * lo;
         (a - p) - e
     }
-    /// The square root, correctly rounded.
+    /// 2^e for −1022 ≤ e ≤ 1023.
+    const fn pow2(e: i32) -> f64 {
+        f64::from_bits(((1023 + e) as u64) << 52)
+    }
+    /// 1/√a to about one ulp for a normal positive `a`: the bit-level guess
+    /// of the "fast inverse square root" and four Newton steps, which need
+    /// no division (the relative error goes 3.4e-2, 1.7e-3, 4.4e-6, 2.9e-11,
+    /// then rounding).
+    fn rsqrt(a: f64) -> f64 {
+        let mut y = f64::from_bits(0x5fe6_eb50_c7b5_37a9 - (a.to_bits() >> 1));
+        for _ in 0..4 {
+            y *= 1.5 - 0.5 * a * y * y;
+        }
+        y
+    }
+    /// The square root, correctly rounded: `a` is scaled by an even power of
+    /// two into the range where the residuals cannot under- or overflow,
+    /// √a is approximated by a·rsqrt(a) and one Newton correction, and of
+    /// that value and its two neighbours the one with the nearest square wins.
     pub fn sqrt(a: f64) -> f64 {
         if !(a > 0.0) || a == f64::INFINITY {
             return if a == 0.0 || a == f64::INFINITY { a } else { f64::NAN };
         }
-        let mut r = f64::from_bits((a.to_bits() >> 1) + 0x1ff8_0000_0000_0000);
-        r = 0.5 * (r + a / r);
-        loop {
-            let next = 0.5 * (r + a / r);
-            if !(next < r) {
-                break;
-            }
-            r = next;
-        }
+        let (a, scale) = if a < pow2(-900) {
+            (a * pow2(1000), pow2(-500))
+        } else if a > pow2(900) {
+            (a * pow2(-1000), pow2(500))
+        } else {
+            (a, 1.0)
+        };
+        let y = rsqrt(a);
+        let r = a * y;
+        let r = r + residual(a, r) * (0.5 * y);
         let mut best = r;
         let mut best_residual = residual(a, r).abs();
         for c in [f64::from_bits(r.to_bits() - 1), f64::from_bits(r.to_bits() + 1)] {
@@ -1815,7 +1834,7 @@ pub mod math {
                 best_residual = e;
             }
         }
-        best
+        best * scale
     }
     /// x² as an unevaluated sum hi + lo (Dekker's exact product).
     fn square(x: f64) -> (f64, f64) {
@@ -1825,10 +1844,10 @@ pub mod math {
         let lo = x - hi;
         (p, ((hi * hi - p) + 2.0 * hi * lo) + lo * lo)
     }
-    /// √(x² + y²), nearly correctly rounded: the sum of squares is formed
-    /// exactly as a double-double and its square root corrected by one
-    /// Newton step on the exact residual (for the bounded positions of a
-    /// control horizon; no scaling against overflow).
+    /// √(x² + y²), nearly correctly rounded (within one ulp; in the tests
+    /// never more than one ulp from `std`): the sum of squares is formed
+    /// exactly as a double-double hi + lo and √hi is corrected by one
+    /// Newton step on the exact residual hi − r² plus lo.
     pub fn hypot(x: f64, y: f64) -> f64 {
         let (px, ex) = square(x);
         let (py, ey) = square(y);
@@ -1840,8 +1859,12 @@ pub mod math {
         if hi == 0.0 {
             return 0.0;
         }
-        let r = sqrt(hi);
-        r + (residual(hi, r) + lo) / (2.0 * r)
+        if hi < pow2(-900) || hi > pow2(900) {
+            return sqrt(hi);
+        }
+        let inv = rsqrt(hi);
+        let r = hi * inv;
+        r + (residual(hi, r) + lo) * (0.5 * inv)
     }
     /// `x` modulo 2π in [0, 2π) (what `f64::rem_euclid(x, TAU)` computes).
     pub fn rem_tau(x: f64) -> f64 {

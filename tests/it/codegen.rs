@@ -446,6 +446,17 @@ fn the_generated_math_matches_std() {
         worst_hypot = worst_hypot.max(ulps(math::hypot(a, b), a.hypot(b)));
     }
     assert!(worst_atan2 <= 1, "atan2 is {worst_atan2} ulp off std");
+    // sqrt over every binade, subnormals included.
+    let mut z: u64 = 0x2545_f491_4f6c_dd1d;
+    for _ in 0..100_000 {
+        z ^= z << 13;
+        z ^= z >> 7;
+        z ^= z << 17;
+        let a = f64::from_bits(z >> 1);
+        if a.is_finite() {
+            assert_eq!(math::sqrt(a), a.sqrt(), "sqrt({a:e})");
+        }
+    }
     assert!(worst_hypot <= 1, "hypot is {worst_hypot} ulp off std");
     for (y, x) in [
         (0.0, 0.0),
