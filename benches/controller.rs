@@ -9,7 +9,9 @@
 //! region from the initial state, whose row holds every O[i,j], so the
 //! transition lookup is the longest one) and the Actuator `velocity` — over
 //! a fixed set of positions spread over the disk, and reports the median
-//! over many repetitions.
+//! over many repetitions, and the median of each part on its own (the
+//! supervisor step and the velocity with the region and label looked up
+//! beforehand).
 //!
 //! Run with `cargo bench --bench controller` (add `-- --quick` for the
 //! paper's partition only). Results go to stdout as a Markdown table;
@@ -37,6 +39,23 @@ use controller::*;
 use std::hint::black_box;
 use std::time::Instant;
 
+/// The median, minimum and maximum over `runs` repetitions of `f` on every
+/// point index 0..n, in ns per call.
+fn time(n: usize, runs: usize, f: impl Fn(usize) -> f64) -> [f64; 3] {
+    let mut per_call = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let start = Instant::now();
+        let mut acc = 0.0;
+        for k in 0..n {
+            acc += f(black_box(k));
+        }
+        black_box(acc);
+        per_call.push(start.elapsed().as_secs_f64() * 1e9 / n as f64);
+    }
+    per_call.sort_by(f64::total_cmp);
+    [per_call[runs / 2], per_call[0], per_call[runs - 1]]
+}
+
 fn main() {
     // Positions on a golden-angle spiral over the whole disk (fixed, so runs compare).
     let n = 4096;
@@ -48,34 +67,36 @@ fn main() {
             (r * a.cos(), r * a.sin())
         })
         .collect();
-    let step = |x: f64, y: f64| -> [f64; 2] {
-        let region = locate(x, y).unwrap();
+    let command = |region: Region| {
         let mut s = Supervisor::new();
         match s.observe(Observation::Region(region)) {
-            Ok(Command::Run(label)) => velocity(region, label, x, y).unwrap(),
+            Ok(Command::Run(label)) => label,
             other => panic!("{other:?}"),
         }
     };
     let runs = 201;
-    let mut per_step = Vec::with_capacity(runs);
-    let mut checksum = 0.0;
-    for _ in 0..runs {
-        let start = Instant::now();
-        for &(x, y) in &points {
-            let v = step(black_box(x), black_box(y));
-            checksum += v[0] + v[1];
-        }
-        per_step.push(start.elapsed().as_secs_f64() * 1e9 / n as f64);
-    }
-    per_step.sort_by(f64::total_cmp);
+    let step = time(n, runs, |k| {
+        let (x, y) = points[k];
+        let region = locate(x, y).unwrap();
+        velocity(region, command(region), x, y).unwrap()[0]
+    });
+    // The parts on their own, with regions and labels looked up beforehand.
+    let detector = time(n, runs, |k| locate(points[k].0, points[k].1).unwrap().i as f64);
+    let located: Vec<(Region, Label)> = points
+        .iter()
+        .map(|&(x, y)| {
+            let r = locate(x, y).unwrap();
+            (r, command(r))
+        })
+        .collect();
+    let supervisor = time(n, runs, |k| command(located[k].0).index() as f64);
+    let actuator = time(n, runs, |k| {
+        let ((x, y), (r, l)) = (points[k], located[k]);
+        velocity(r, l, x, y).unwrap()[0]
+    });
     println!(
-        "{} {} {} {} {} {}",
-        per_step[runs / 2],
-        per_step[0],
-        per_step[runs - 1],
-        TABLE_BYTES,
-        NUM_STATES,
-        black_box(checksum).is_finite()
+        "{} {} {} {} {} {} {}",
+        step[0], step[1], step[2], detector[0], supervisor[0], actuator[0], TABLE_BYTES
     );
 }
 "#;
@@ -92,6 +113,9 @@ struct Row {
     median_ns: f64,
     min_ns: f64,
     max_ns: f64,
+    locate_ns: f64,
+    observe_ns: f64,
+    velocity_ns: f64,
 }
 
 fn fine_design() -> HybridDesign {
@@ -168,13 +192,16 @@ fn measure(name: &str, design: &HybridDesign, dir: &Path) -> Row {
         regions: design.partition.regions().count(),
         states: sup.num_states(),
         transitions: sup.num_transitions(),
-        table_bytes: f[3].parse().unwrap(),
+        table_bytes: f[6].parse().unwrap(),
         source_bytes: text.len(),
         generate_s,
         compile_s,
         median_ns: num(0),
         min_ns: num(1),
         max_ns: num(2),
+        locate_ns: num(3),
+        observe_ns: num(4),
+        velocity_ns: num(5),
     }
 }
 
@@ -186,12 +213,12 @@ fn main() {
         rows.push(measure("fine", &fine_design(), &dir));
     }
     println!(
-        "| partition | regions | sup. states | transitions | table bytes | controller.rs bytes | generate (s) | rustc -O (s) | step median (ns) | min | max |"
+        "| partition | regions | sup. states | transitions | table bytes | controller.rs bytes | generate (s) | rustc -O (s) | step median (ns) | min | max | locate | observe | velocity |"
     );
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for r in rows {
         println!(
-            "| {} | {} | {} | {} | {} | {} | {:.2} | {:.1} | {:.1} | {:.1} | {:.1} |",
+            "| {} | {} | {} | {} | {} | {} | {:.2} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} |",
             r.name,
             r.regions,
             r.states,
@@ -202,7 +229,10 @@ fn main() {
             r.compile_s,
             r.median_ns,
             r.min_ns,
-            r.max_ns
+            r.max_ns,
+            r.locate_ns,
+            r.observe_ns,
+            r.velocity_ns
         );
     }
 }
