@@ -5,9 +5,9 @@
 //!
 //! The three parts of the paper's Fig. 22, in `core` only (usable under
 //! `#![no_std]`, no allocation, no dependencies):
-//! - the Detector [`locate`]: which region R[i,j] a relative position is in;
+//! - the Detector [`locate`]: which region R\[i,j\] a relative position is in;
 //! - the [`Supervisor`]: stepped on each [`Observation`] (a region change
-//!   O[i,j], the leader warning Ob), it says which controller to run;
+//!   O\[i,j\], the leader warning Ob), it says which controller to run;
 //! - the Actuator [`velocity`]: the certified multi-affine velocity field of
 //!   the commanded controller in the current region.
 //!
@@ -46,9 +46,9 @@ pub const RINGS: usize = 4;
 pub const SECTORS: usize = 12;
 /// Number of regions, RINGS × SECTORS.
 pub const REGIONS: usize = 48;
-/// The radii r_1 = 0 < … < r_{n_r} = R_m in metres: ring i is [RADII[i−1], RADII[i]]. (40 bytes)
+/// The radii r_1 = 0 < … < r_{n_r} = R_m in metres: ring i is \[RADII\[i−1\], RADII\[i\]\]. (40 bytes)
 pub static RADII: [f64; 5] = [0.0, 5.0, 10.0, 15.0, 20.0];
-/// The angles θ_1 = 0 < … < θ_{n_θ} = 2π in radians: sector j is [ANGLES[j−1], ANGLES[j]]. (104 bytes)
+/// The angles θ_1 = 0 < … < θ_{n_θ} = 2π in radians: sector j is \[ANGLES\[j−1\], ANGLES\[j\]\]. (104 bytes)
 pub static ANGLES: [f64; 13] = [
     0.0,
     0.5235987755982988,
@@ -64,14 +64,14 @@ pub static ANGLES: [f64; 13] = [
     5.759586531581287,
     6.283185307179586,
 ];
-/// A region R[i,j]: 1-based ring `i` (1 innermost) and sector `j`.
+/// A region R\[i,j\]: 1-based ring `i` (1 innermost) and sector `j`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct Region {
     pub i: u8,
     pub j: u8,
 }
 impl Region {
-    /// The region's index in ring-major order (R[1,1] is 0, R[1,2] is 1, …), as the tables use it.
+    /// The region's index in ring-major order (R\[1,1\] is 0, R\[1,2\] is 1, …), as the tables use it.
     pub const fn index(self) -> usize {
         (self.i as usize - 1) * SECTORS + (self.j as usize - 1)
     }
@@ -179,7 +179,7 @@ pub static EVENT_NAMES: [&str; 54] = [
 ];
 /// The event of each label, in [`Label::ALL`] order. (5 bytes)
 pub static LABEL_EVENTS: [Event; 5] = [0, 2, 1, 53, 3];
-/// The event O[i,j] of each region, by [`Region::index`], or [`NO_EVENT`]. (48 bytes)
+/// The event O\[i,j\] of each region, by [`Region::index`], or [`NO_EVENT`]. (48 bytes)
 pub static OBSERVATION_EVENTS: [Event; 48] = [
     4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26,
     27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47,
@@ -1573,8 +1573,8 @@ pub static VERTEX_VELOCITIES: [[[f64; 2]; 4]; 216] = [
 ];
 /// The Detector: the region that contains (x, y), or `None` outside the
 /// control horizon (or for a non-finite point). Rings and sectors are
-/// half-open, [r_i, r_{i+1}) and [θ_j, θ_{j+1}), except that the outer circle
-/// belongs to the last ring; the origin is in R[1,1]. The same rule as sctc's
+/// half-open, \[r_i, r_{i+1}) and \[θ_j, θ_{j+1}), except that the outer circle
+/// belongs to the last ring; the origin is in R\[1,1\]. The same rule as sctc's
 /// `Partition::locate`.
 pub fn locate(x: f64, y: f64) -> Option<Region> {
     if !(x.is_finite() && y.is_finite()) {
@@ -1646,7 +1646,7 @@ pub fn event_name(event: Event) -> Option<&'static str> {
 /// What the Detector tells the supervisor.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Observation {
-    /// The follower entered this region: the event O[i,j].
+    /// The follower entered this region: the event O\[i,j\].
     Region(Region),
     /// The leader is in the region the follower would enter next: the event Ob.
     LeaderAhead,
@@ -1668,7 +1668,7 @@ pub enum Command {
     /// Run this controller.
     Run(Label),
     /// No controller is enabled until a further observation arrives (after
-    /// O[i,j] of a region whose inward neighbour holds the leader, the
+    /// O\[i,j\] of a region whose inward neighbour holds the leader, the
     /// supervisor waits for Ob).
     Wait,
 }
@@ -1680,13 +1680,13 @@ pub struct Rejected {
 }
 /// The supervisor as a state machine over observations.
 ///
-/// A region change O[i,j] is the outcome of the controller that was
+/// A region change O\[i,j\] is the outcome of the controller that was
 /// running, so `observe` first takes the pending command's event (when a
-/// controller is commanded) and then O[i,j]. The leader warning Ob arrives
-/// together with the O[i,j] of the region it concerns, before any
+/// controller is commanded) and then O\[i,j\]. The leader warning Ob arrives
+/// together with the O\[i,j\] of the region it concerns, before any
 /// controller acts there, so it is taken in the current state. An
 /// observation the supervisor does not mention is not restricted by it:
-/// O[i,j] then only completes the pending command, Ob changes nothing. This
+/// O\[i,j\] then only completes the pending command, Ob changes nothing. This
 /// is how sctc's simulator steps a supervisor. Call `observe` once per
 /// region change, not on every reading.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -1850,12 +1850,12 @@ pub mod math {
         let r = hi * inv;
         r + (residual(hi, r) + lo) * (0.5 * inv)
     }
-    /// `x` modulo 2π in [0, 2π) (what `f64::rem_euclid(x, TAU)` computes).
+    /// `x` modulo 2π in \[0, 2π) (what `f64::rem_euclid(x, TAU)` computes).
     pub fn rem_tau(x: f64) -> f64 {
         let r = x % TAU;
         if r < 0.0 { r + TAU } else { r }
     }
-    /// `x` wrapped into (−π, π].
+    /// `x` wrapped into (−π, π\].
     pub fn wrap_pi(x: f64) -> f64 {
         let mut y = rem_tau(x);
         if y > PI {
@@ -1863,7 +1863,7 @@ pub mod math {
         }
         y
     }
-    /// The polar angle of (x, y) in [0, 2π); the origin has angle 0.
+    /// The polar angle of (x, y) in \[0, 2π); the origin has angle 0.
     pub fn angle_0_2pi(x: f64, y: f64) -> f64 {
         let t = atan2(y, x);
         let t = if t < 0.0 { t + TAU } else { t };
@@ -1939,7 +1939,7 @@ pub mod math {
             }
         }
     }
-    /// The angle of (x, y) in [−π, π] (fdlibm's `atan2`).
+    /// The angle of (x, y) in \[−π, π\] (fdlibm's `atan2`).
     pub fn atan2(y: f64, x: f64) -> f64 {
         if x.is_nan() || y.is_nan() {
             return x + y;

@@ -499,8 +499,38 @@ pub fn controller_rs(
 
     o.push_str(RUNTIME);
     o.push_str(MATH);
+    let o = escape_doc_brackets(&o);
     let file = syn::parse_file(&o).map_err(|e| CodegenError::Internal(e.to_string()))?;
     Ok(prettyplease::unparse(&file))
+}
+
+/// Escapes the brackets of the paper's notation (R\[i,j\], O\[i,j\],
+/// RADII\[i−1\]) in doc comments, which rustdoc would otherwise take for
+/// broken intra-doc links. Brackets inside code spans and those of real
+/// links, written `` [`Item`] ``, are kept.
+fn escape_doc_brackets(code: &str) -> String {
+    let mut out = String::with_capacity(code.len() + code.len() / 50);
+    for line in code.split_inclusive('\n') {
+        let trimmed = line.trim_start();
+        if !(trimmed.starts_with("///") || trimmed.starts_with("//!")) {
+            out.push_str(line);
+            continue;
+        }
+        let chars: Vec<char> = line.chars().collect();
+        let mut in_code = false;
+        let mut in_link = false;
+        for (k, &c) in chars.iter().enumerate() {
+            match c {
+                '`' => in_code = !in_code,
+                '[' if !in_code && chars.get(k + 1) == Some(&'`') => in_link = true,
+                ']' if !in_code && in_link => in_link = false,
+                '[' | ']' if !in_code => out.push('\\'),
+                _ => {}
+            }
+            out.push(c);
+        }
+    }
+    out
 }
 
 /// The code that does not depend on the design: lookups, the Detector, the

@@ -176,6 +176,19 @@ fn the_generated_code_compiles_with_and_without_std() {
         std::fs::write(dir.join("controller.rs"), &text).unwrap();
         rustc_lib(&dir, "2021", false);
         rustc_lib(&dir, "2024", true);
+        // Its docs build without broken links (the paper's R[i,j] is escaped).
+        let out = Command::new("rustdoc")
+            .args(["--edition", "2021", "--crate-type", "lib", "-D", "warnings"])
+            .arg("-o")
+            .arg(dir.join("doc"))
+            .arg(dir.join("lib_std.rs"))
+            .output()
+            .expect("rustdoc runs");
+        assert!(
+            out.status.success(),
+            "rustdoc on {name}:\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
     }
 }
 
