@@ -306,6 +306,14 @@ pub fn controller_rs(
     let event_names_bytes: usize = alphabet.iter().map(|(_, e)| e.name.len()).sum();
 
     let initial = sup.initial()[0];
+    // Names go into doc comments; a line break there would end the comment.
+    let one_line = |s: &str| s.replace(['\n', '\r'], " ");
+    let (sup_name, spec_name, spec_file, version) = (
+        one_line(&source.supervisor_name),
+        one_line(&source.spec_name),
+        one_line(&source.spec_file),
+        one_line(&source.sctc_version),
+    );
     let mut o = String::new();
     let w = &mut o;
     // Header.
@@ -331,10 +339,10 @@ pub fn controller_rs(
          //! {table_bytes} bytes (plus {event_names_bytes} bytes of event names).\n\
          //! `sqrt` and `atan2` are implemented here (module [`math`]) because `core`\n\
          //! has none: `sqrt` is correctly rounded, `atan2` (fdlibm) is within one ulp.",
-        sup = source.supervisor_name,
-        spec = source.spec_name,
-        ver = source.sctc_version,
-        file = source.spec_file,
+        sup = sup_name,
+        spec = spec_name,
+        ver = version,
+        file = spec_file,
         rings = p.rings(),
         sectors = p.sectors(),
     );
@@ -985,3 +993,41 @@ pub mod math {
     }
 }
 "#;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn integer_types_are_the_smallest_that_hold_the_values() {
+        assert_eq!(uint_for(0), ("u8", 1));
+        assert_eq!(uint_for(255), ("u8", 1));
+        assert_eq!(uint_for(256), ("u16", 2));
+        assert_eq!(uint_for(65535), ("u16", 2));
+        assert_eq!(uint_for(65536), ("u32", 4));
+    }
+
+    #[test]
+    fn doc_brackets_are_escaped_outside_code_and_links() {
+        let check = |input: &str, expected: &str| assert_eq!(escape_doc_brackets(input), expected);
+        check("/// R[i,j]\n", "/// R\\[i,j\\]\n");
+        check(
+            "//! see [`Supervisor`] in R[1,1]\n",
+            "//! see [`Supervisor`] in R\\[1,1\\]\n",
+        );
+        check(
+            "/// `A[s]..A[s + 1]` stays\n",
+            "/// `A[s]..A[s + 1]` stays\n",
+        );
+        check("let a = [1, 2];\n", "let a = [1, 2];\n");
+    }
+
+    #[test]
+    fn floats_are_written_so_that_they_read_back_exactly() {
+        for x in [0.0, -0.0, 1.0, 0.1, 1e-17, -2.5e300, std::f64::consts::PI] {
+            let text = lit(x);
+            assert!(text.contains('.') || text.contains('e'), "{text}");
+            assert_eq!(text.parse::<f64>().unwrap().to_bits(), x.to_bits());
+        }
+    }
+}

@@ -192,6 +192,31 @@ fn the_generated_code_compiles_with_and_without_std() {
     }
 }
 
+#[test]
+fn a_larger_partition_gets_wider_integer_types_and_still_compiles() {
+    let mut d = HybridDesign::paper();
+    d.partition = Partition::uniform(20.0, 10, 36).unwrap();
+    let c = certify(&d);
+    assert!(c.all_feasible());
+    let sup = formation_supervisor(&d, &c);
+    // A line break in a name must not end the header's doc comment.
+    let mut src = source("formation", "supcon(G, S_f)");
+    src.spec_file = "odd\nname.sct".into();
+    let text = controller_rs(&d, &c, &sup, &src).unwrap();
+    assert!(text.contains("pub type Event = u16;"), "365 events");
+    assert!(
+        text.contains("pub type State = u16;"),
+        "{} states",
+        sup.num_states()
+    );
+    assert!(text.contains("pub static TRANSITION_OFFSETS: [u16;"));
+    assert!(text.contains("pub const SPEC_FILE: &str = \"odd\\nname.sct\";"));
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("codegen-larger");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("controller.rs"), &text).unwrap();
+    rustc_lib(&dir, "2024", true);
+}
+
 /// One sample of a run: time, position, region and controller.
 type Sample = (f64, [f64; 2], Region, String);
 
