@@ -125,19 +125,19 @@ fn formation(rings: usize, sectors: usize) -> Instance {
 fn random(seed: u64, plant_states: usize, spec_states: usize) -> Instance {
     use des::random::{InstanceParams, RandomParams, random_instance};
     let params = InstanceParams {
-        events: 12,
-        controllable: 0.5,
-        spec_alphabet: 0.75,
+        events: 10,
+        controllable: 0.8,
+        spec_alphabet: 0.4,
         plant: RandomParams {
             states: plant_states,
-            density: 0.15,
-            marked: 0.2,
+            density: 0.2,
+            marked: 0.3,
             ..RandomParams::default()
         },
         spec: RandomParams {
             states: spec_states,
-            density: 0.5,
-            marked: 0.3,
+            density: 0.97,
+            marked: 0.5,
             ..RandomParams::default()
         },
     };
@@ -212,8 +212,12 @@ fn measure(inst: &Instance, dir: &Path) -> Row {
     std::fs::write(&spec_path, sctc::faudes::write_gen(&inst.spec)).unwrap();
 
     let product = des::parallel(&inst.plant, &inst.spec);
-    let big = product.num_states() > 100_000;
-    let repeats = if big { 3 } else { 7 };
+    // Small instances run in microseconds: many repeats steady the median.
+    let repeats = match product.num_states() {
+        0..1_000 => 201,
+        1_000..100_000 => 21,
+        _ => 3,
+    };
     let sctc_parallel = time(repeats, || des::parallel(&inst.plant, &inst.spec));
     let sctc_supcon = time(repeats, || des::supcon(&inst.plant, &inst.spec).unwrap());
 
@@ -223,21 +227,26 @@ fn measure(inst: &Instance, dir: &Path) -> Row {
     let sup = des::supcon(&inst.plant, &inst.spec).unwrap();
     let peak = PEAK.load(Ordering::Relaxed) - base;
 
-    // Cross-check before timing libFAUDES: the same supervisor size.
-    let sup_path = dir.join("sup.gen");
+    // One libFAUDES call times SupCon and reports the size of its result,
+    // which must be sctc's: a benchmark of a wrong answer means nothing.
     let p = plant_path.display().to_string();
     let s = spec_path.display().to_string();
-    oracle(&["supcon", &p, &s, &sup_path.display().to_string()]);
-    let info = oracle(&["info", &sup_path.display().to_string()]);
+    let faudes_repeats = match product.num_states() {
+        0..1_000 => "201",
+        1_000..100_000 => "11",
+        _ => "1",
+    };
+    let faudes = oracle(&["time-supcon", &p, &s, faudes_repeats]);
     assert_eq!(
-        info["states"].as_u64(),
-        Some(sup.supervisor.num_states() as u64),
+        (faudes["states"].as_u64(), faudes["transitions"].as_u64()),
+        (
+            Some(sup.supervisor.num_states() as u64),
+            Some(sup.supervisor.num_transitions() as u64)
+        ),
         "libFAUDES and sctc disagree on {} {}",
         inst.family,
         inst.name
     );
-    let faudes_repeats = if big { "1" } else { "5" };
-    let faudes = oracle(&["time-supcon", &p, &s, faudes_repeats]);
     Row {
         family: inst.family,
         name: inst.name.clone(),
@@ -270,14 +279,15 @@ fn main() {
         (500, 1000),
     ];
     sizes.retain(|&(r, s)| 2 * r * s <= max_states);
+    // (seed, plant states, spec states); the products come out at roughly
+    // plant × spec states.
     let mut randoms = vec![
         (1, 1_000, 10),
-        (2, 10_000, 10),
+        (2, 10_000, 20),
         (3, 20_000, 50),
-        (4, 50_000, 100),
-        (5, 100_000, 100),
+        (4, 50_000, 20),
     ];
-    randoms.retain(|&(_, p, s)| p * s / 10 <= max_states);
+    randoms.retain(|&(_, p, s)| p * s <= max_states);
 
     let dir: PathBuf = std::env::temp_dir().join(format!("sctc-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -11,6 +11,9 @@
 pub mod commands;
 pub mod des;
 pub mod diagnostics;
+pub mod driver;
 pub mod emit;
 pub mod faudes;
 pub mod hybrid;
+pub mod model;
+pub mod syntax;

@@ -6,6 +6,7 @@ pub mod automaton;
 pub mod compose;
 pub mod control;
 pub mod determinize;
+pub mod graph;
 pub mod language;
 pub mod minimize;
 pub mod random;
@@ -14,7 +15,7 @@ pub mod reach;
 pub use automaton::{
     Alphabet, Automaton, AutomatonBuilder, BitSet, Edge, Event, EventId, StateId, restrict,
 };
-pub use compose::{parallel, parallel_all, product};
+pub use compose::{parallel, parallel_all, parallel_with_pairs, product};
 pub use control::{
     Controllability, Counterexample, DesError, Nonblocking, Offender, Supcon, is_controllable,
     is_nonblocking, supcon,

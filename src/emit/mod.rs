@@ -1,6 +1,10 @@
-//! Output writers: they turn the library's plain data into text (SVG here;
-//! DOT, libFAUDES .gen, JSON and generated Rust elsewhere). No file I/O:
-//! every function returns a string and the caller decides where it goes.
+//! Output writers: they turn the library's plain data into text or bytes
+//! (DOT, SVG drawings and plots, JSON reports, generated Rust controller
+//! code). No file I/O: every function returns its output and the caller
+//! decides where it goes.
 
+pub mod dot;
 pub mod plot;
+pub mod report;
 pub mod rust;
+pub mod svg;

@@ -2,12 +2,17 @@
 //! public API. The modules share helpers such as the libFAUDES oracle in
 //! `oracle`.
 
+mod cli;
 mod cli_gen;
 mod codegen;
 mod common;
 mod differential;
 mod faudes_io;
+mod fuzz_lang;
+mod grammar;
 mod hybrid;
+mod lang_checks;
 mod oracle;
 mod paper_faudes;
+mod snapshots_lang;
 mod textbook;
