@@ -222,19 +222,7 @@ impl Elaborator {
             "collision_free" => {
                 self.arity(name, args, 1, "`collision_free(SUPERVISOR, leader = L)`")?;
                 let s = self.aut_expr(&args[0], None)?;
-                let region = match leader {
-                    None => None,
-                    Some(l) => match self.leaders.get(&l.name) {
-                        Some(spec) => Some(spec.region),
-                        None => {
-                            let d = Diagnostic::error(format!("undeclared leader `{}`", l.name))
-                                .at(l.span.clone())
-                                .with_label("no leader of this name is declared before this point")
-                                .with_hint("declare it with `leader L = R[i,j];`");
-                            return self.error(d);
-                        }
-                    },
-                };
+                let region = self.leader_region(leader)?;
                 let certified = self.certified(&c.span)?;
                 let r = hybrid_bridge::collision_free(&certified, &s, region);
                 let v = self.lift(r.map_err(|d| d.at(c.span.clone())))?;

@@ -545,21 +545,29 @@ impl Elaborator {
             }
         }
         self.design_for(span)?;
-        let region = match leader {
-            None => None,
-            Some(l) => match self.leaders.get(&l.name) {
-                Some(s) => Some(s.region),
-                None => {
-                    let d = Diagnostic::error(format!("undeclared leader `{}`", l.name))
-                        .at(l.span.clone())
-                        .with_label("no leader of this name is declared before this point")
-                        .with_hint("declare it with `leader L = R[i,j];`");
-                    return self.error(d);
-                }
-            },
-        };
+        let region = self.leader_region(leader)?;
         let certified = self.certified(span)?;
         Ok(hybrid_bridge::derive_plant(&certified, region))
+    }
+
+    /// The region of the leader named by `leader`, if one is named.
+    pub(super) fn leader_region(
+        &mut self,
+        leader: Option<&ast::Ident>,
+    ) -> Res<Option<(usize, usize)>> {
+        let Some(l) = leader else {
+            return Ok(None);
+        };
+        match self.leaders.get(&l.name) {
+            Some(s) => Ok(Some(s.region)),
+            None => {
+                let d = Diagnostic::error(format!("undeclared leader `{}`", l.name))
+                    .at(l.span.clone())
+                    .with_label("no leader of this name is declared before this point")
+                    .with_hint("declare it with `leader L = R[i,j];`");
+                self.error(d)
+            }
+        }
     }
 
     /// The certified design (computed on first use); infeasible controllers
