@@ -633,3 +633,34 @@ fn supervisors_the_generator_cannot_implement_are_rejected() {
         "O[9,9]",
     );
 }
+
+#[test]
+fn the_formation_spec_s_supervisor_generates_and_compiles() {
+    // End to end from the language layer: specs/formation.sct's S = S_f || S_Ca.
+    let path = repo().join("specs/formation.sct");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let file = sctc::diagnostics::SourceFile::new("specs/formation.sct", text);
+    let model = sctc::driver::elaborate(&file).unwrap();
+    let certified = model.certified.as_ref().expect("the spec derives a plant");
+    let s = &model.automaton("S").expect("the spec declares S").automaton;
+    let code = controller_rs(
+        &certified.design,
+        &certified.certs,
+        s,
+        &source("formation", "S"),
+    )
+    .unwrap();
+    // S mentions Ob, so the leader warning is a real event.
+    let constant = |name: &str| {
+        let at = code.find(&format!("pub const {name}: Event = ")).unwrap();
+        let rest = &code[at..];
+        rest[rest.find('=').unwrap() + 1..rest.find(';').unwrap()]
+            .trim()
+            .to_string()
+    };
+    assert_ne!(constant("LEADER_WARNING"), constant("NO_EVENT"));
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("codegen-spec");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("controller.rs"), &code).unwrap();
+    rustc_lib(&dir, "2024", true);
+}
