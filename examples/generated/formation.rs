@@ -1866,9 +1866,25 @@ pub mod math {
         let r = hi * inv;
         r + (residual(hi, r) + lo) * (0.5 * inv)
     }
-    /// `x` modulo 2π in \[0, 2π) (what `f64::rem_euclid(x, TAU)` computes).
+    /// `x` modulo 2π in \[0, 2π). For |x| < 4π, which covers every angle
+    /// difference this module forms, it is bit for bit what
+    /// `f64::rem_euclid(x, TAU)` computes: the remainder `x ∓ 2π` is exact
+    /// there by Sterbenz's lemma, as `%` is. It avoids `%`, which compiles to
+    /// a call of `fmod` that a bare-metal target may not link. Further out a
+    /// multiple of 2π is removed first, with rounding.
     pub fn rem_tau(x: f64) -> f64 {
-        let r = x % TAU;
+        if !x.is_finite() {
+            return f64::NAN;
+        }
+        let mut r = x;
+        if !(r.abs() < 2.0 * TAU) {
+            r -= ((r / TAU) as i64 as f64) * TAU;
+        }
+        if r >= TAU {
+            r -= TAU;
+        } else if r <= -TAU {
+            r += TAU;
+        }
         if r < 0.0 { r + TAU } else { r }
     }
     /// `x` wrapped into (−π, π\].

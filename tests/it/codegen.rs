@@ -176,6 +176,28 @@ fn the_generated_code_compiles_with_and_without_std() {
         std::fs::write(dir.join("controller.rs"), &text).unwrap();
         rustc_lib(&dir, "2021", false);
         rustc_lib(&dir, "2024", true);
+        // No call into a C math library: every declared function is an LLVM
+        // intrinsic or Rust's own (`core`'s panics, mangled `_R…`).
+        let out = Command::new("rustc")
+            .args(["--edition", "2024", "--crate-type", "lib", "-O"])
+            .args(["-C", "panic=abort", "--emit", "llvm-ir", "-o"])
+            .arg(dir.join("controller.ll"))
+            .arg(dir.join("lib_no_std.rs"))
+            .output()
+            .expect("rustc runs");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let ir = std::fs::read_to_string(dir.join("controller.ll")).unwrap();
+        assert!(!ir.contains(" frem "), "{name}: `%` on floats needs fmod");
+        for line in ir.lines().filter(|l| l.starts_with("declare")) {
+            assert!(
+                line.contains("@llvm.") || line.contains("@_R"),
+                "{name}: external call {line}"
+            );
+        }
         // Its docs build without broken links (the paper's R[i,j] is escaped).
         let out = Command::new("rustdoc")
             .args(["--edition", "2021", "--crate-type", "lib", "-D", "warnings"])
@@ -484,6 +506,15 @@ fn the_generated_math_matches_std() {
         worst_hypot = worst_hypot.max(ulps(math::hypot(a, b), a.hypot(b)));
     }
     assert!(worst_atan2 <= 1, "atan2 is {worst_atan2} ulp off std");
+    // rem_tau is rem_euclid bit for bit where the module uses it (|x| < 4π).
+    for k in -4000..=4000 {
+        let x = k as f64 * (std::f64::consts::PI / 1000.0) + 1e-13 * k as f64;
+        assert_eq!(
+            math::rem_tau(x).to_bits(),
+            x.rem_euclid(std::f64::consts::TAU).to_bits(),
+            "rem_tau({x})"
+        );
+    }
     // sqrt over every binade, subnormals included.
     let mut z: u64 = 0x2545_f491_4f6c_dd1d;
     for _ in 0..100_000 {
