@@ -177,7 +177,8 @@ fn the_generated_code_compiles_with_and_without_std() {
         rustc_lib(&dir, "2021", false);
         rustc_lib(&dir, "2024", true);
         // No call into a C math library: every declared function is an LLVM
-        // intrinsic or Rust's own (`core`'s panics, mangled `_R…`).
+        // intrinsic or Rust's own (`core`'s panics, mangled `_R…`, and
+        // `rust_eh_personality`, which the precompiled `core` references).
         let out = Command::new("rustc")
             .args(["--edition", "2024", "--crate-type", "lib", "-O"])
             .args(["-C", "panic=abort", "--emit", "llvm-ir", "-o"])
@@ -194,7 +195,7 @@ fn the_generated_code_compiles_with_and_without_std() {
         assert!(!ir.contains(" frem "), "{name}: `%` on floats needs fmod");
         for line in ir.lines().filter(|l| l.starts_with("declare")) {
             assert!(
-                line.contains("@llvm.") || line.contains("@_R"),
+                line.contains("@llvm.") || line.contains("@_R") || line.contains("@rust_"),
                 "{name}: external call {line}"
             );
         }
