@@ -179,8 +179,10 @@ fn the_generated_code_compiles_with_and_without_std() {
         // No call into a C math library: every declared function is an LLVM
         // intrinsic or Rust's own (`core`'s panics, mangled `_R…`, and
         // `rust_eh_personality`, which the precompiled `core` references).
+        // Unoptimised, because an optimised rlib leaves small functions to
+        // be generated in the crate that calls them.
         let out = Command::new("rustc")
-            .args(["--edition", "2024", "--crate-type", "lib", "-O"])
+            .args(["--edition", "2024", "--crate-type", "lib"])
             .args(["-C", "panic=abort", "--emit", "llvm-ir", "-o"])
             .arg(dir.join("controller.ll"))
             .arg(dir.join("lib_no_std.rs"))
