@@ -187,7 +187,7 @@ pub static OBSERVATION_EVENTS: [Event; 48] = [
 ];
 /// The leader warning Ob, or [`NO_EVENT`] when the supervisor does not mention it.
 pub const LEADER_WARNING: Event = 53;
-/// A supervisor state (sctc's state numbering of the supervisor).
+/// A state of the supervisor `supcon(G_leader R[3,1], S_f || S_Ca)` (sctc's state numbering).
 pub type State = u8;
 /// Number of supervisor states.
 pub const NUM_STATES: usize = 84;
@@ -288,8 +288,8 @@ pub static CONTROLLER_INDEX: [[u8; 5]; 48] = [
     [208, 216, 209, 210, 211],
     [212, 216, 213, 214, 215],
 ];
-/// The certified vertex velocities u(v0), u(v1), u(v2), u(v3) (m/s, Cartesian) of each
-/// controller, at v0 = (r_i, θ_j), v1 = (r_{i+1}, θ_j), v2 = (r_i, θ_{j+1}), v3 = (r_{i+1}, θ_{j+1}). (13824 bytes)
+/// The vertex velocities u(v0), u(v1), u(v2), u(v3) (m/s, Cartesian) of each controller
+/// of `specs/collision.sct` that sctc certified (Theorems 1–2), at v0 = (r_i, θ_j), v1 = (r_{i+1}, θ_j), v2 = (r_i, θ_{j+1}), v3 = (r_{i+1}, θ_{j+1}). (13824 bytes)
 pub static VERTEX_VELOCITIES: [[[f64; 2]; 4]; 216] = [
     [
         [0.052335956242943966, 0.9986295347545738],

@@ -441,7 +441,7 @@ pub fn controller_rs(
     // Supervisor tables.
     let _ = writeln!(
         w,
-        "/// A supervisor state (sctc's state numbering of the{det} supervisor).\npub type State = {state_t};\n\
+        "/// A state of the{det} supervisor `{sup_name}` (sctc's state numbering).\npub type State = {state_t};\n\
          /// Number of supervisor states.\npub const NUM_STATES: usize = {n_states};\n\
          /// The initial state.\npub const INITIAL_STATE: State = {initial};\n\
          /// The supervisor's transitions in CSR form: those of state `s` are\n\
@@ -485,8 +485,8 @@ pub fn controller_rs(
          /// For region `r` and label `l`, `CONTROLLER_INDEX[r.index()][l.index()]` is the row of\n\
          /// [`VERTEX_VELOCITIES`] holding its certified controller, or [`NO_CONTROLLER`]. ({} bytes)\n\
          pub static CONTROLLER_INDEX: [[{ctrl_t}; 5]; {}] = [{}];\n\
-         /// The certified vertex velocities u(v0), u(v1), u(v2), u(v3) (m/s, Cartesian) of each\n\
-         /// controller, at v0 = (r_i, θ_j), v1 = (r_{{i+1}}, θ_j), v2 = (r_i, θ_{{j+1}}), v3 = (r_{{i+1}}, θ_{{j+1}}). ({} bytes)\n\
+         /// The vertex velocities u(v0), u(v1), u(v2), u(v3) (m/s, Cartesian) of each controller\n\
+         /// of `{spec_file}` that sctc certified (Theorems 1–2), at v0 = (r_i, θ_j), v1 = (r_{{i+1}}, θ_j), v2 = (r_i, θ_{{j+1}}), v3 = (r_{{i+1}}, θ_{{j+1}}). ({} bytes)\n\
          pub static VERTEX_VELOCITIES: [[[f64; 2]; 4]; {}] = [{}];",
         vertex_values.len(),
         size("CONTROLLER_INDEX"),
