@@ -1888,7 +1888,11 @@ pub mod math {
         }
         if r < 0.0 { r + TAU } else { r }
     }
-    /// `x` wrapped into (−π, π\].
+    /// `x` wrapped into (−π, π\]. Kept out of line: inlined into a whole
+    /// control step (locate, observe, velocity) its branches made the step
+    /// about 85 instead of 62 ns in sctc's benchmark, with the parts timing
+    /// the same either way.
+    #[inline(never)]
     pub fn wrap_pi(x: f64) -> f64 {
         let mut y = rem_tau(x);
         if y > PI {
