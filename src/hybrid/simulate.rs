@@ -23,7 +23,9 @@
 //!   step's start, on each edge function (r − r_i, r_{i+1} − r, θ − θ_j,
 //!   θ_{j+1} − θ). The earliest root is the crossing; the state just past
 //!   it starts the next region, which is the neighbour across the crossed
-//!   edge (not a point-location guess);
+//!   edge (not a point-location guess). One region's integration is
+//!   [`integrate_segment`], public so that other implementations of the
+//!   field (the generated controller code) can be driven by the same steps;
 //! - problems are reported, not hidden: a crossing through an edge other
 //!   than the commanded exit (`WrongExit`, the run stops: the plant and the
 //!   continuous state no longer agree), |u| outside the bound
