@@ -320,11 +320,18 @@ macro_rules! drive {
 }
 
 /// Asserts that the generated code's run and the simulator's agree: the same
-/// samples (regions and controllers exactly, positions and times to 1e-9).
+/// samples, with regions and controllers equal, and positions equal to 1e-9 m
+/// at equal times. The sample times themselves may drift apart by a few
+/// nanoseconds once the follower has settled under C0: the step-size
+/// controller's error estimate is then at rounding level, so a last-ulp
+/// difference in the field changes the next step length slightly. Each
+/// generated position is therefore compared with the simulator's sample
+/// moved to the same time along its velocity (first order, exact to
+/// O(Δt²) ≈ 1e-17 m).
 fn assert_same_run(generated: &[Sample], reference: &SimResult) {
     assert!(reference.clean(), "{:?}", reference.problems);
     assert_eq!(generated.len(), reference.samples.len());
-    let mut worst: f64 = 0.0;
+    let (mut worst_position, mut worst_time): (f64, f64) = (0.0, 0.0);
     for (k, (a, b)) in generated.iter().zip(&reference.samples).enumerate() {
         assert_eq!(
             (a.2, a.3.as_str()),
@@ -337,52 +344,75 @@ fn assert_same_run(generated: &[Sample], reference: &SimResult) {
             ),
             "sample {k}"
         );
-        let d = (a.0 - b.t)
+        let dt = a.0 - b.t;
+        let d = (a.1[0] - (b.x + b.vx * dt))
             .abs()
-            .max((a.1[0] - b.x).abs())
-            .max((a.1[1] - b.y).abs());
-        worst = worst.max(d);
+            .max((a.1[1] - (b.y + b.vy * dt)).abs());
+        worst_position = worst_position.max(d);
+        worst_time = worst_time.max(dt.abs());
     }
-    assert!(worst < 1e-9, "the runs differ by {worst:e}");
+    assert!(
+        worst_position < 1e-9,
+        "the trajectories differ by {worst_position:e} m"
+    );
+    assert!(
+        worst_time < 1e-7,
+        "the sample times drift by {worst_time:e} s"
+    );
+}
+
+/// Starts inside R[4,1]: its polar centre and the specification's 17 m at 15°.
+fn starts_in_r41(p: &Partition) -> [[f64; 2]; 2] {
+    let a = 15f64.to_radians();
+    [
+        centre(p, Region { i: 4, j: 1 }),
+        [17.0 * a.cos(), 17.0 * a.sin()],
+    ]
 }
 
 #[test]
 fn the_generated_controller_flies_fig_23_like_the_simulator() {
     let (d, c) = paper();
     let sup = formation_supervisor(&d, &c);
-    let start = centre(&d.partition, Region { i: 4, j: 1 });
-    let sc = scenario("fig23", start, None);
-    let reference = simulate(&d, &c, &sup, &sc).unwrap();
-    let run = drive!(formation, &d, &c, &sc);
-    assert_same_run(&run, &reference);
-    let visited: Vec<Region> = reference.summary.regions_visited.clone();
-    assert_eq!(
-        visited,
-        (1..=4)
-            .rev()
-            .map(|i| Region { i, j: 1 })
-            .collect::<Vec<_>>()
-    );
-    assert!(run.len() > 100);
+    for start in starts_in_r41(&d.partition) {
+        let sc = scenario("fig23", start, None);
+        let reference = simulate(&d, &c, &sup, &sc).unwrap();
+        let run = drive!(formation, &d, &c, &sc);
+        assert_same_run(&run, &reference);
+        assert_eq!(
+            reference.summary.regions_visited,
+            (1..=4)
+                .rev()
+                .map(|i| Region { i, j: 1 })
+                .collect::<Vec<_>>()
+        );
+        assert!(run.len() > 100);
+    }
 }
 
 #[test]
 fn the_generated_controller_flies_fig_26_around_the_leader_like_the_simulator() {
     let (d, c) = paper();
-    let start = centre(&d.partition, Region { i: 4, j: 1 });
-    let sc = scenario("fig26", start, Some(centre(&d.partition, LEADER)));
     let expected = [(4, 1), (4, 2), (3, 2), (2, 2), (1, 2)].map(|(i, j)| Region { i, j });
-    // Both the synthesised supervisor and S itself, as the simulator's test runs them.
-    let synthesised = simulate(&d, &c, &collision_supervisor(&d, &c), &sc).unwrap();
-    let modular = simulate(&d, &c, &modular_supervisor(&d), &sc).unwrap();
-    for (run, reference) in [
-        (drive!(collision, &d, &c, &sc), synthesised),
-        (drive!(collision_modular, &d, &c, &sc), modular),
-    ] {
-        assert_same_run(&run, &reference);
-        let mut regions: Vec<Region> = run.iter().map(|s| s.2).collect();
-        regions.dedup();
-        assert_eq!(regions, expected);
+    let (synthesised, modular) = (collision_supervisor(&d, &c), modular_supervisor(&d));
+    for start in starts_in_r41(&d.partition) {
+        let sc = scenario("fig26", start, Some(centre(&d.partition, LEADER)));
+        // Both the synthesised supervisor and S itself, as the simulator's test runs them.
+        for (run, reference) in [
+            (
+                drive!(collision, &d, &c, &sc),
+                simulate(&d, &c, &synthesised, &sc).unwrap(),
+            ),
+            (
+                drive!(collision_modular, &d, &c, &sc),
+                simulate(&d, &c, &modular, &sc).unwrap(),
+            ),
+        ] {
+            assert_same_run(&run, &reference);
+            let mut regions: Vec<Region> = run.iter().map(|s| s.2).collect();
+            regions.dedup();
+            assert_eq!(regions, expected);
+        }
     }
 }
 
