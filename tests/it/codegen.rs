@@ -391,6 +391,17 @@ fn the_generated_controller_flies_fig_23_like_the_simulator() {
 }
 
 #[test]
+fn the_generated_controller_flies_from_every_region_like_the_simulator() {
+    let (d, c) = paper();
+    let sup = formation_supervisor(&d, &c);
+    for r in d.partition.regions() {
+        let sc = scenario("every", centre(&d.partition, r), None);
+        let reference = simulate(&d, &c, &sup, &sc).unwrap();
+        assert_same_run(&drive!(formation, &d, &c, &sc), &reference);
+    }
+}
+
+#[test]
 fn the_generated_controller_flies_fig_26_around_the_leader_like_the_simulator() {
     let (d, c) = paper();
     let expected = [(4, 1), (4, 2), (3, 2), (2, 2), (1, 2)].map(|(i, j)| Region { i, j });
