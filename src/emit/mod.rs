@@ -1,10 +1,11 @@
 //! Output writers: they turn the library's plain data into text or bytes
-//! (DOT, SVG drawings and plots, JSON reports, generated Rust controller
-//! code). No file I/O: every function returns its output and the caller
-//! decides where it goes.
+//! (DOT, SVG drawings and plots, JSON reports, simulation CSV files,
+//! generated Rust controller code). No file I/O: every function returns its
+//! output and the caller decides where it goes.
 
 pub mod dot;
 pub mod plot;
 pub mod report;
 pub mod rust;
+pub mod sim;
 pub mod svg;

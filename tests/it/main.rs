@@ -14,5 +14,6 @@ mod hybrid;
 mod lang_checks;
 mod oracle;
 mod paper_faudes;
+mod simulate_cli;
 mod snapshots_lang;
 mod textbook;
