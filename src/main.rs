@@ -15,6 +15,26 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
 
+/// `print!` that does not panic when stdout is closed (`sctc … | head`):
+/// output that nobody reads is dropped, and the exit code still reports
+/// the result.
+macro_rules! out {
+    ($($t:tt)*) => { write_stdout(&format!($($t)*)) };
+}
+
+/// `println!` with the same behaviour as [`out!`].
+macro_rules! outln {
+    ($($t:tt)*) => { write_stdout(&(format!($($t)*) + "\n")) };
+}
+
+fn write_stdout(text: &str) {
+    use std::io::Write as _;
+    let mut stdout = std::io::stdout().lock();
+    let _ = stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush());
+}
+
 #[derive(Parser)]
 #[command(
     name = "sctc",
@@ -209,7 +229,7 @@ fn report_errors(diags: &[Diagnostic], format: Format) -> ExitCode {
         Format::Json => {
             let json: Vec<_> = diags.iter().map(|d| d.to_json()).collect();
             let body = serde_json::json!({ "diagnostics": json });
-            println!(
+            outln!(
                 "{}",
                 serde_json::to_string_pretty(&body).unwrap_or_default()
             );
@@ -250,8 +270,8 @@ fn gen_command(
         return report_errors(&[d], format);
     }
     match format {
-        Format::Text => print!("{}", outcome.text),
-        Format::Json => println!(
+        Format::Text => out!("{}", outcome.text),
+        Format::Json => outln!(
             "{}",
             serde_json::to_string_pretty(&outcome.json).unwrap_or_default()
         ),
@@ -290,8 +310,8 @@ fn run_check(path: &Path, format: Format) -> ExitCode {
         Err(d) => return report_errors(&d, format),
     };
     match format {
-        Format::Text => print!("{}", report.to_text()),
-        Format::Json => print!("{}", report.to_json()),
+        Format::Text => out!("{}", report.to_text()),
+        Format::Json => out!("{}", report.to_json()),
     }
     verdict(&report)
 }
@@ -313,10 +333,10 @@ fn run_build(path: &Path, out: Option<&Path>, format: Format) -> ExitCode {
     }
     match format {
         Format::Text => {
-            print!("{}", built.report.to_text());
-            println!("wrote {} files to {}", built.files.len(), dir.display());
+            out!("{}", built.report.to_text());
+            outln!("wrote {} files to {}", built.files.len(), dir.display());
         }
-        Format::Json => print!("{}", built.report.to_json()),
+        Format::Json => out!("{}", built.report.to_json()),
     }
     verdict(&built.report)
 }
@@ -433,9 +453,9 @@ fn run_simulate(
         sims.runs.iter().map(|r| r.summary.clone()).collect();
     match format {
         Format::Text => {
-            print!("{}", sctc::emit::sim::runs_table(&summaries));
+            out!("{}", sctc::emit::sim::runs_table(&summaries));
             for (run, dir) in sims.runs.iter().zip(&dirs) {
-                println!(
+                outln!(
                     "wrote {} files for {} to {}",
                     run.files.len(),
                     run.name(),
@@ -469,7 +489,7 @@ fn run_simulate(
                     })
                     .collect(),
             };
-            println!(
+            outln!(
                 "{}",
                 serde_json::to_string_pretty(&body).unwrap_or_default()
             );
