@@ -1,9 +1,10 @@
 //! Generated Rust controller code: one self-contained, `no_std`-compatible
 //! module (`controller.rs`) that a flight computer compiles in, holding the
 //! partition, the supervisor as tables and the certified vertex velocities,
-//! with the three parts of Fig. 22: the Detector ([`locate`]), the
-//! Supervisor (a state machine stepped on observations) and the Actuator
-//! (the multi-affine field of the commanded controller).
+//! with the three parts of Fig. 22: the Detector (`locate`, the twin of
+//! [`Partition::locate`]), the Supervisor (a state machine stepped on
+//! observations) and the Actuator (the multi-affine field of the commanded
+//! controller). `docs/controller.md` describes the generated API.
 //!
 //! What the generated module guarantees:
 //! - it uses only `core` (no allocation, no dependencies). `f64::sqrt` and
@@ -30,7 +31,7 @@
 //! the controller that was running), the leader warning `Ob` in the current
 //! state (it arrives with the region's O\[i,j\], before the controller acts).
 //!
-//! [`locate`]: crate::hybrid::Partition::locate
+//! [`Partition::locate`]: crate::hybrid::Partition::locate
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
