@@ -4,6 +4,8 @@
 
 mod cli;
 mod cli_gen;
+mod codegen;
+mod common;
 mod differential;
 mod faudes_io;
 mod fuzz_lang;
