@@ -105,6 +105,13 @@ pub fn build(
             Err(d) => errors.push(d),
         }
     }
+    match controller_source(file, &model, &mut report) {
+        Some(Ok(code)) => {
+            files.insert("controller.rs".to_string(), code.into_bytes());
+        }
+        Some(Err(d)) => errors.push(d),
+        None => {}
+    }
     if !errors.is_empty() {
         return Err(errors);
     }
@@ -122,6 +129,58 @@ pub fn build(
     }
     files.insert("report.json".to_string(), report.to_json().into_bytes());
     Ok(BuildOutput { files, report })
+}
+
+/// The generated Rust controller (`controller.rs`) for a spec with a
+/// hybrid design: it compiles the supervisor that the spec's `simulate`
+/// scenarios drive — the one meant to fly the vehicle — and the design's
+/// certified vertex tables. Without a design there is nothing to generate;
+/// with a design but no scenario, the report says how to get one.
+fn controller_source(
+    file: &Arc<SourceFile>,
+    model: &Model,
+    report: &mut CheckReport,
+) -> Option<Result<String, Diagnostic>> {
+    let certified = model.certified.as_ref()?;
+    let Some(sup) = model
+        .scenarios
+        .first()
+        .and_then(|sc| model.automaton(&sc.supervisor))
+    else {
+        report.notes.push(
+            "no controller.rs: add a `simulate` block naming the supervisor that should fly the vehicle"
+                .to_string(),
+        );
+        return None;
+    };
+    let others: Vec<&str> = model
+        .scenarios
+        .iter()
+        .map(|sc| sc.supervisor.as_str())
+        .filter(|&n| n != sup.name)
+        .collect();
+    if !others.is_empty() {
+        report.notes.push(format!(
+            "controller.rs compiles `{}`, the first scenario's supervisor; scenarios also use {}",
+            sup.name,
+            others.join(", ")
+        ));
+    }
+    let source = crate::emit::rust::GenSource {
+        spec_file: file.name.clone(),
+        spec_name: model.name.clone(),
+        supervisor_name: sup.name.clone(),
+        sctc_version: env!("CARGO_PKG_VERSION").to_string(),
+    };
+    Some(
+        crate::emit::rust::controller_rs(
+            &certified.design,
+            &certified.certs,
+            &sup.automaton,
+            &source,
+        )
+        .map_err(|e| e.to_diagnostic().at(sup.span.clone())),
+    )
 }
 
 /// The stable text form of every automaton of a model, for snapshots.

@@ -739,3 +739,32 @@ fn the_formation_spec_s_supervisor_generates_and_compiles() {
     std::fs::write(dir.join("controller.rs"), &code).unwrap();
     rustc_lib(&dir, "2024", true);
 }
+
+#[test]
+fn sctc_build_writes_the_controller_of_the_scenario_supervisor_and_it_compiles() {
+    let path = repo().join("specs/formation.sct");
+    let file = sctc::diagnostics::SourceFile::new(
+        "specs/formation.sct",
+        std::fs::read_to_string(&path).unwrap(),
+    );
+    let built =
+        sctc::driver::build(&file, &sctc::driver::BuildOptions { svg: false }).expect("build");
+    let code = String::from_utf8(built.files["controller.rs"].clone()).unwrap();
+    // The scenarios of formation.sct fly `S`; the header says so.
+    assert!(
+        code.contains("Supervisory controller `S`"),
+        "{}",
+        &code[..200]
+    );
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("codegen-build");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("controller.rs"), &code).unwrap();
+    rustc_lib(&dir, "2021", true);
+    // A spec without a hybrid design has no controller to generate.
+    let tl = sctc::diagnostics::SourceFile::new(
+        "specs/transfer_line.sct",
+        std::fs::read_to_string(repo().join("specs/transfer_line.sct")).unwrap(),
+    );
+    let built = sctc::driver::build(&tl, &sctc::driver::BuildOptions { svg: false }).unwrap();
+    assert!(!built.files.contains_key("controller.rs"));
+}
