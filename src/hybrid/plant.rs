@@ -29,6 +29,16 @@
 //!
 //! "Enters the leader's region" means reaching d\[k,l\] (a command that
 //! drives the follower into L) or R\[k,l\].
+//!
+//! The closed-loop check ([`verify_closed_loop`]). The notes require that
+//! the follower reaches ring 1 and stays there. Controllability,
+//! nonblocking and livelock freedom say that every run can and does reach
+//! ring 1; two more checks say it gets there under control and stays:
+//! every reachable region state has a controller enabled (otherwise the
+//! continuous layer has no vector field), and no transition leaves ring 1
+//! (R\[1,j\], d\[1,j\]) once the follower is in it (moving between ring-1
+//! regions is allowed). All of them test the plant component of a product
+//! state by its id, so they cannot pass by a name that failed to match.
 
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -285,13 +295,51 @@ pub struct ClosedLoopVerdict {
     pub livelock_free: bool,
     /// A shortest string to a state of such a cycle, then the cycle's events.
     pub livelock: Option<(Vec<String>, Vec<String>)>,
+    /// Every reachable closed-loop state whose plant state is a region
+    /// state R\[i,j\] enables a controllable event: the follower always has
+    /// a controller to run (a region state without one leaves the
+    /// continuous layer with no vector field).
+    pub always_commanded: bool,
+    /// A shortest string to a region state where no controller is enabled.
+    pub uncommanded_string: Option<Vec<String>>,
+    /// Once in ring 1 the follower stays there: no reachable transition
+    /// leads from a ring-1 plant state (R\[1,j\] or d\[1,j\]) to a plant state
+    /// outside ring 1.
+    pub stays_in_ring1: bool,
+    /// A shortest string to a ring-1 state followed by the event that leaves ring 1.
+    pub ring1_exit_string: Option<Vec<String>>,
     /// Never enters the forbidden region (the leader's), when there is one.
     pub collision_free: bool,
     pub collision_string: Option<Vec<String>>,
     /// Number of reachable closed-loop states.
     pub states: usize,
-    /// The supervisor could not be composed with the plant (alphabet mismatch).
+    /// The check could not be made: the supervisor could not be composed
+    /// with the plant (alphabet mismatch), or the plant is not an
+    /// unreduced plant whose ring-1 and leader states are known.
     pub error: Option<String>,
+}
+
+impl ClosedLoopVerdict {
+    /// The verdict of a check that could not be made.
+    fn failed(error: String) -> ClosedLoopVerdict {
+        ClosedLoopVerdict {
+            ok: false,
+            controllable: false,
+            controllability_counterexample: None,
+            nonblocking: false,
+            blocking_string: None,
+            livelock_free: false,
+            livelock: None,
+            always_commanded: false,
+            uncommanded_string: None,
+            stays_in_ring1: false,
+            ring1_exit_string: None,
+            collision_free: false,
+            collision_string: None,
+            states: 0,
+            error: Some(error),
+        }
+    }
 }
 
 /// The verdict for one leader position.
@@ -301,49 +349,165 @@ pub struct LeaderVerdict {
     pub verdict: ClosedLoopVerdict,
 }
 
+/// The kind of a plant state, read from the names [`derive_plant`] and
+/// [`leader_plant`] give: R\[i,j\] (region), d\[i,j\] (detection) or
+/// b\[i,j\] (leader ahead).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum StateKind {
+    Region,
+    Detection,
+    Warning,
+}
+
+/// Parses `R[i,j]`, `d[i,j]` or `b[i,j]`.
+fn parse_plant_state(name: &str) -> Option<(StateKind, Region)> {
+    let kind = match name.as_bytes().first()? {
+        b'R' => StateKind::Region,
+        b'd' => StateKind::Detection,
+        b'b' => StateKind::Warning,
+        _ => return None,
+    };
+    let (i, j) = name[1..]
+        .strip_prefix('[')?
+        .strip_suffix(']')?
+        .split_once(',')?;
+    let parse = |s: &str| {
+        (!s.is_empty() && s.bytes().all(|c| c.is_ascii_digit()))
+            .then(|| s.parse::<usize>().ok())
+            .flatten()
+            .filter(|&n| n > 0)
+    };
+    Some((
+        kind,
+        Region {
+            i: parse(i)?,
+            j: parse(j)?,
+        },
+    ))
+}
+
+/// Every plant state classified by kind and region, indexed by `StateId`.
+/// Names are read once here; all later tests compare state ids.
+fn classify_plant_states(plant: &Automaton) -> Result<Vec<(StateKind, Region)>, String> {
+    let kinds = (0..plant.num_states() as StateId)
+        .map(|x| {
+            let name = plant.state_name(x);
+            parse_plant_state(&name).ok_or_else(|| {
+                format!(
+                    "the plant `{}` has the state `{name}`, which is not a region state R[i,j], a detection state d[i,j] or a leader-warning state b[i,j]; the closed loop is checked on the unreduced plant (the derived or the leader plant), not on a quotient, because ring 1 and the leader's region must be known states",
+                    plant.name
+                )
+            })
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    if !kinds
+        .iter()
+        .any(|&(k, r)| k == StateKind::Region && r.i == 1)
+    {
+        return Err(format!(
+            "the plant `{}` has no ring-1 region state R[1,j], so reaching and staying in ring 1 cannot be checked",
+            plant.name
+        ));
+    }
+    Ok(kinds)
+}
+
 /// Checks S ‖ plant: controllability of the closed-loop language with
-/// respect to the plant, nonblocking, livelock freedom and, when
-/// `forbidden` is given, that no state of that region is ever entered.
+/// respect to the plant, nonblocking, livelock freedom, that every region
+/// state reached has a controller enabled, that ring 1 is never left once
+/// reached and, when `forbidden` is given, that no state of that region is
+/// ever entered.
+///
+/// The plant must be the unreduced plant of [`derive_plant`] or
+/// [`leader_plant`]: its states are classified once by their names (R\[i,j\],
+/// d\[i,j\], b\[i,j\]) and every test on the closed loop then compares the
+/// plant component of a product state, by id, through
+/// [`des::parallel_with_pairs`]. A plant without those states (a quotient
+/// by [`refine`], or a renamed plant) gives a verdict with `error` set
+/// rather than a vacuous pass.
 pub fn verify_closed_loop(
     plant: &Automaton,
     supervisor: &Automaton,
     forbidden: Option<Region>,
 ) -> ClosedLoopVerdict {
+    // The leader's region first: without its states a collision check
+    // would find nothing to hit and pass silently.
+    let forbidden_ids: Vec<StateId> = match forbidden {
+        None => Vec::new(),
+        Some(r) => match (
+            plant.find_state(&r.state_name()),
+            plant.find_state(&r.detection_name()),
+        ) {
+            (Some(x), Some(d)) => vec![x, d],
+            _ => {
+                return ClosedLoopVerdict::failed(format!(
+                    "the plant `{}` has no state for the leader's region {r} ({} and {} are needed); check the supervisor on the unreduced leader plant, not on a quotient",
+                    plant.name,
+                    r.state_name(),
+                    r.detection_name()
+                ));
+            }
+        },
+    };
+    let kinds = match classify_plant_states(plant) {
+        Ok(k) => k,
+        Err(e) => return ClosedLoopVerdict::failed(e),
+    };
     let ctrl = match des::is_controllable(plant, supervisor) {
         Ok(c) => c,
-        Err(e) => {
-            return ClosedLoopVerdict {
-                ok: false,
-                controllable: false,
-                controllability_counterexample: None,
-                nonblocking: false,
-                blocking_string: None,
-                livelock_free: false,
-                livelock: None,
-                collision_free: false,
-                collision_string: None,
-                states: 0,
-                error: Some(e.to_string()),
-            };
-        }
+        Err(e) => return ClosedLoopVerdict::failed(e.to_string()),
     };
-    let cl = des::parallel(supervisor, plant);
+    // pairs[k] = (supervisor state, plant state), in this operand order.
+    let (cl, pairs) = des::parallel_with_pairs(supervisor, plant);
+    let plant_of = |x: StateId| pairs[x as usize].1;
     let nb = des::is_nonblocking(&cl);
     let tree = des::reach::BfsTree::new(&cl);
-    let (collision_free, collision_string) = match forbidden {
-        None => (true, None),
-        Some(r) => {
-            let names = [r.state_name(), r.detection_name()];
-            let hit = tree.order.iter().copied().find(|&x| {
-                let n = cl.state_name(x);
-                let plant_part = n.rsplit_once('|').map_or(n.as_str(), |(_, p)| p);
-                names.iter().any(|m| m == plant_part)
-            });
-            (hit.is_none(), hit.map(|x| tree.string_to(&cl, x)))
-        }
+
+    let collision = tree
+        .order
+        .iter()
+        .copied()
+        .find(|&x| forbidden_ids.contains(&plant_of(x)));
+    let collision_free = collision.is_none();
+    let collision_string = collision.map(|x| tree.string_to(&cl, x));
+
+    let uncommanded = tree.order.iter().copied().find(|&x| {
+        kinds[plant_of(x) as usize].0 == StateKind::Region
+            && !cl
+                .edges(x)
+                .iter()
+                .any(|e| cl.alphabet().is_controllable(e.event))
+    });
+    let always_commanded = uncommanded.is_none();
+    let uncommanded_string = uncommanded.map(|x| tree.string_to(&cl, x));
+
+    let in_ring1 = |x: StateId| {
+        let (k, r) = kinds[plant_of(x) as usize];
+        r.i == 1 && k != StateKind::Warning
     };
+    let ring1_exit = tree.order.iter().copied().find_map(|x| {
+        if !in_ring1(x) {
+            return None;
+        }
+        cl.edges(x)
+            .iter()
+            .find(|e| !in_ring1(e.target))
+            .map(|e| (x, e.event))
+    });
+    let stays_in_ring1 = ring1_exit.is_none();
+    let ring1_exit_string = ring1_exit.map(|(x, e)| {
+        let mut s = tree.string_to(&cl, x);
+        s.push(cl.alphabet().name(e).to_string());
+        s
+    });
+
     let livelock = find_livelock(&cl, &tree);
-    let ok = ctrl.controllable && nb.nonblocking && livelock.is_none() && collision_free;
+    let ok = ctrl.controllable
+        && nb.nonblocking
+        && livelock.is_none()
+        && always_commanded
+        && stays_in_ring1
+        && collision_free;
     ClosedLoopVerdict {
         ok,
         controllable: ctrl.controllable,
@@ -352,6 +516,10 @@ pub fn verify_closed_loop(
         blocking_string: nb.string,
         livelock_free: livelock.is_none(),
         livelock,
+        always_commanded,
+        uncommanded_string,
+        stays_in_ring1,
+        ring1_exit_string,
         collision_free,
         collision_string,
         states: cl.num_states(),

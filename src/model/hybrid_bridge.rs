@@ -253,13 +253,26 @@ fn explain(v: &hybrid::plant::ClosedLoopVerdict) -> (String, Option<String>) {
             .map(|(to, cycle)| format!("{} then forever {}", show(to), show(cycle)));
         return ("the closed loop can cycle forever outside ring 1".into(), s);
     }
+    if !v.always_commanded {
+        return (
+            "the supervisor leaves the follower in a region with no controller enabled".into(),
+            v.uncommanded_string.as_deref().map(show),
+        );
+    }
+    if !v.stays_in_ring1 {
+        return (
+            "the follower can leave ring 1 again after reaching it".into(),
+            v.ring1_exit_string.as_deref().map(show),
+        );
+    }
     ("the closed loop fails".into(), None)
 }
 
 /// Whether the supervisor keeps the follower out of the leader's region
 /// and still brings it to ring 1 (one region, or every region when `leader`
 /// is `None`): S ‖ G_leader must be controllable, nonblocking, free of
-/// cycles outside ring 1 and never enter the leader's region.
+/// cycles outside ring 1, always have a controller enabled in a region,
+/// stay in ring 1 once there and never enter the leader's region.
 pub fn collision_free(
     c: &Certified,
     supervisor: &Automaton,

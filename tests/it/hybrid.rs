@@ -288,6 +288,138 @@ fn closed_loop_defects_are_reported_with_strings() {
     assert!(cycle.iter().any(|e| e == "Ctheta_plus"), "{to:?} {cycle:?}");
 }
 
+/// S_f with its ring-1 behaviour changed: `Hold` is the paper's (C0),
+/// `Nothing` enables no controller in ring 1, `Bounce` goes back out with
+/// C_r^+ (and S_f then brings it in again, forever).
+#[derive(Clone, Copy, Debug)]
+enum Ring1 {
+    Hold,
+    Nothing,
+    Bounce,
+}
+
+fn s_f_in_ring1(p: &Partition, ring1: Ring1) -> Automaton {
+    let mut b = AutomatonBuilder::new("S_f_variant");
+    let c0 = b.add_event("C0", true);
+    let down = b.add_event("Cr_minus", true);
+    let up = b.add_event("Cr_plus", true);
+    b.add_event("Ctheta_minus", true);
+    b.add_event("Ctheta_plus", true);
+    let wait = b.state("wait");
+    let fin = b.state("final");
+    let outer = b.state("outer");
+    for r in p.regions() {
+        let o = b.add_event(&r.observation_name(), false);
+        b.add_transition(wait, o, if r.i == 1 { fin } else { outer });
+    }
+    match ring1 {
+        Ring1::Hold => b.add_transition(fin, c0, fin),
+        Ring1::Nothing => {}
+        Ring1::Bounce => b.add_transition(fin, up, wait),
+    }
+    b.add_transition(outer, down, wait);
+    b.set_initial(wait);
+    for x in [wait, fin, outer] {
+        b.set_marked(x);
+    }
+    b.build()
+}
+
+#[test]
+fn the_follower_must_reach_ring_1_with_a_controller_and_stay_there() {
+    let (d, c) = paper();
+    let g = derive_plant(&d, &c);
+    // (variant, always_commanded, its string, stays_in_ring1, its string)
+    type Case<'a> = (
+        Ring1,
+        bool,
+        Option<&'a [&'a str]>,
+        bool,
+        Option<&'a [&'a str]>,
+    );
+    let cases: &[Case] = &[
+        (Ring1::Hold, true, None, true, None),
+        // Nonblocking and livelock-free, but the follower has no vector field in ring 1.
+        (Ring1::Nothing, false, Some(&["O[1,1]"]), true, None),
+        // Every cycle passes through ring 1 (marked), so only the ring-1 check sees it.
+        (
+            Ring1::Bounce,
+            true,
+            None,
+            false,
+            Some(&["O[1,1]", "Cr_plus"]),
+        ),
+    ];
+    let owned = |s: Option<&[&str]>| s.map(|s| s.iter().map(|e| e.to_string()).collect::<Vec<_>>());
+    for &(variant, commanded, c_str, stays, s_str) in cases {
+        let v = verify_closed_loop(&g, &s_f_in_ring1(&d.partition, variant), None);
+        assert!(v.error.is_none(), "{variant:?}: {v:?}");
+        assert!(
+            v.controllable && v.nonblocking && v.livelock_free,
+            "{variant:?}: {v:?}"
+        );
+        assert_eq!(v.always_commanded, commanded, "{variant:?}");
+        assert_eq!(v.uncommanded_string, owned(c_str), "{variant:?}");
+        assert_eq!(v.stays_in_ring1, stays, "{variant:?}");
+        assert_eq!(v.ring1_exit_string, owned(s_str), "{variant:?}");
+        assert_eq!(v.ok, commanded && stays, "{variant:?}");
+    }
+}
+
+#[test]
+fn a_quotient_or_renamed_plant_is_an_error_not_a_pass() {
+    let (d, c) = paper();
+    let leader = Region { i: 3, j: 1 };
+    let lp = leader_plant(&d, &c, leader);
+    let names = |f: &dyn Fn(&str) -> bool| -> Vec<String> {
+        (0..lp.num_states())
+            .map(|x| lp.state_name(x as u32))
+            .filter(|n| f(n))
+            .collect()
+    };
+    let merged = refine(
+        &lp,
+        &[
+            ("all_R".to_string(), names(&|n| n.starts_with("R["))),
+            ("rest".to_string(), names(&|n| !n.starts_with("R["))),
+        ],
+    )
+    .unwrap();
+    // Every state in its own class, renamed: same language, unknown names.
+    let renamed = refine(
+        &lp,
+        &(0..lp.num_states())
+            .map(|x| (format!("q{x}"), vec![lp.state_name(x as u32)]))
+            .collect::<Vec<_>>(),
+    )
+    .unwrap();
+    let sf = s_f(&d.partition, false);
+    // S_f alone runs into the leader on the leader plant itself.
+    let v = verify_closed_loop(&lp, &sf, Some(leader));
+    assert!(v.error.is_none() && !v.collision_free && !v.ok, "{v:?}");
+    type Case<'a> = (&'a Automaton, Option<Region>, &'a str);
+    let cases: &[Case] = &[
+        (
+            &merged,
+            Some(leader),
+            "no state for the leader's region R[3,1]",
+        ),
+        (
+            &renamed,
+            Some(leader),
+            "no state for the leader's region R[3,1]",
+        ),
+        (&merged, None, "has the state `all_R`"),
+        (&renamed, None, "has the state `q0`"),
+    ];
+    for &(plant, forbidden, expected) in cases {
+        let v = verify_closed_loop(plant, &sf, forbidden);
+        assert!(!v.ok && !v.collision_free, "{v:?}");
+        let e = v.error.as_deref().unwrap_or_default();
+        assert!(e.contains(expected), "{e}");
+    }
+}
+
 fn centre(p: &Partition, r: Region) -> [f64; 2] {
     let g = p.region(r.i, r.j);
     let (rr, t) = ((g.r_lo + g.r_hi) / 2.0, (g.theta_lo + g.theta_hi) / 2.0);
