@@ -294,12 +294,21 @@ impl Partition {
     }
 }
 
-/// The polar angle of `p` in [0, 2π); the origin has angle 0.
+/// The polar angle of `p` in [0, 2π); the origin has angle 0, whatever the
+/// signs of its zero coordinates (`atan2(0, −0)` alone would give π).
 pub fn angle_0_2pi(p: [f64; 2]) -> f64 {
+    if is_origin(p) {
+        return 0.0;
+    }
     let t = p[1].atan2(p[0]);
     let t = if t < 0.0 { t + TAU } else { t };
     // −tiny + 2π rounds to 2π, which belongs to angle 0.
     if t >= TAU { 0.0 } else { t }
+}
+
+/// True for the origin, including its signed-zero spellings.
+fn is_origin(p: [f64; 2]) -> bool {
+    p[0] == 0.0 && p[1] == 0.0
 }
 
 /// `x` wrapped into (−π, π].
@@ -451,22 +460,53 @@ impl RegionGeom {
     /// The angle of `p` measured so that it is continuous across the
     /// sector: θ_j + (an offset in (Δθ/2 − π, Δθ/2 + π]). Points slightly
     /// outside the region (Runge–Kutta stages) get a nearby, not a wrapped, angle.
+    /// The origin has angle 0 here as in [`angle_0_2pi`].
     pub fn local_theta(&self, p: [f64; 2]) -> f64 {
         let mid = self.theta_lo + self.width() / 2.0;
-        let t = p[1].atan2(p[0]);
+        let t = if is_origin(p) { 0.0 } else { p[1].atan2(p[0]) };
         mid + wrap_pi(t - mid)
     }
 
-    /// (λ_r, λ_θ) of `p` for this region's multi-affine interpolation.
+    /// (λ_r, λ_θ) of `p` for this region's multi-affine interpolation,
+    /// each clamped to [0, 1].
+    ///
+    /// Clamping. A point slightly outside the region (a Runge–Kutta stage,
+    /// rounding on an edge) gets the field of the nearest point of the
+    /// region in (r, θ), never an extrapolation: the field is then a
+    /// convex combination of the vertex values everywhere, so |u| never
+    /// exceeds the largest vertex speed, which the certificates rely on.
+    ///
+    /// The origin. In ring 1 the origin is the degenerate inner arc, where
+    /// the field of Eq. 7 is multi-valued (v0 and v2 are the same point).
+    /// sctc's convention: there λ_r = 0 and the origin's angle is 0 (as in
+    /// [`Partition::locate`]), measured continuously from the middle of the
+    /// sector (see [`RegionGeom::local_theta`]) and clamped. So λ_θ = 0 and
+    /// the field is u(v0) in sectors whose middle lies below π, and λ_θ = 1
+    /// and the field is u(v2) in the others. Both values satisfy "stay off
+    /// E_r^−" for every inner normal of the sector (the certificate's
+    /// reading of the origin), and without the clamp λ_θ would reach 6 in
+    /// R\[1,7\] of the paper's partition, an extrapolation of 10.5 m/s.
     pub fn lambdas(&self, p: [f64; 2]) -> (f64, f64) {
         let r = norm(p);
         let lr = (r - self.r_lo) / (self.r_hi - self.r_lo);
-        let lt = (self.local_theta(p) - self.theta_lo) / self.width();
-        (lr, lt)
+        // At the origin the convention is applied exactly: the continuous
+        // angle would give it only up to rounding (5e-16 in R[1,1]).
+        let lt = if is_origin(p) {
+            if self.theta_lo + self.width() / 2.0 < PI {
+                0.0
+            } else {
+                1.0
+            }
+        } else {
+            (self.local_theta(p) - self.theta_lo) / self.width()
+        };
+        (lr.clamp(0.0, 1.0), lt.clamp(0.0, 1.0))
     }
 
     /// The multi-affine field in (r, θ) with vertex values `u`:
-    /// (1−λ_θ)(1−λ_r)u0 + (1−λ_θ)λ_r u1 + λ_θ(1−λ_r)u2 + λ_θλ_r u3.
+    /// (1−λ_θ)(1−λ_r)u0 + (1−λ_θ)λ_r u1 + λ_θ(1−λ_r)u2 + λ_θλ_r u3, with
+    /// (λ_r, λ_θ) from [`RegionGeom::lambdas`] (clamped; the origin
+    /// convention is documented there).
     pub fn interpolate(&self, u: &[[f64; 2]; 4], p: [f64; 2]) -> [f64; 2] {
         let (lr, lt) = self.lambdas(p);
         interpolate_lambdas(u, lr, lt)
@@ -940,6 +980,51 @@ mod tests {
         assert!((lt - 1.0).abs() < 1e-6);
         let c = g.clearances([11.0, -0.5]);
         assert!(c.iter().all(|&x| x > 0.0), "{c:?}");
+    }
+
+    #[test]
+    fn lambdas_are_clamped_and_the_origin_follows_the_convention() {
+        let p = paper();
+        let c0 = |g: &RegionGeom| -> [[f64; 2]; 4] {
+            let ControllerDesign::Explicit(f) = ControllerDesign::paper_c0(1.0) else {
+                unreachable!("paper_c0 gives explicit values")
+            };
+            f(&RegionVars::of(g))
+        };
+        // (sector, λ_θ at the origin): u(v0) below π, u(v2) from π on.
+        let cases = [(1, 0.0), (3, 0.0), (6, 0.0), (7, 1.0), (9, 1.0), (12, 1.0)];
+        for (j, want) in cases {
+            let g = p.region(1, j);
+            let u = c0(&g);
+            // The origin with every sign of zero gives the same λ and field.
+            for origin in [[0.0, 0.0], [-0.0, 0.0], [0.0, -0.0], [-0.0, -0.0]] {
+                assert_eq!(g.lambdas(origin), (0.0, want), "R[1,{j}] at {origin:?}");
+                let v = g.interpolate(&u, origin);
+                let expect = if want == 0.0 { u[0] } else { u[2] };
+                assert_eq!(v, expect, "R[1,{j}]");
+                assert!((norm(v) - 1.0).abs() < 1e-12, "R[1,{j}]: |u| = {}", norm(v));
+            }
+        }
+        // Points outside a region get the field of the nearest region point.
+        let g = p.region(2, 2);
+        let (a, b) = (g.theta_lo, g.theta_hi);
+        let at = |r: f64, t: f64| [r * t.cos(), r * t.sin()];
+        let outside = [
+            (at(11.0, (a + b) / 2.0), (1.0, 0.5)),
+            (at(4.0, (a + b) / 2.0), (0.0, 0.5)),
+            (at(7.5, b + 0.2), (0.5, 1.0)),
+            (at(7.5, a - 0.2), (0.5, 0.0)),
+            (at(30.0, a - 1.0), (1.0, 0.0)),
+        ];
+        for (pt, (lr, lt)) in outside {
+            let (gr, gt) = g.lambdas(pt);
+            assert!(
+                (gr - lr).abs() < 1e-12 && (gt - lt).abs() < 1e-12,
+                "{pt:?}: ({gr}, {gt})"
+            );
+        }
+        assert_eq!(angle_0_2pi([-0.0, 0.0]), 0.0);
+        assert_eq!(p.locate([-0.0, -0.0]), Some(Region { i: 1, j: 1 }));
     }
 
     #[test]
