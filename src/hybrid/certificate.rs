@@ -12,13 +12,18 @@
 //! report an infeasible vertex precisely: which conditions cannot hold
 //! together, or which one the user's value breaks.
 //!
-//! Each certificate is checked a second, independent way: the interpolated
-//! field is sampled densely along every edge (and on an interior grid for the
-//! exit speed) and compared with the edge's actual outer normal at each
-//! sample. The vertex conditions are sufficient, the sampled ones are what
-//! the proofs need pointwise, so a feasible certificate must pass the
-//! sampled check; user values that fail the vertex conditions may still
-//! pass it, and the certificate then says so.
+//! Each certificate is checked a second, independent way, on the code path
+//! the simulator uses: Cartesian points r·(cos θ, sin θ), densely along
+//! every edge and on an interior grid, go through
+//! [`RegionGeom::interpolate`], and the field there is compared with the
+//! edge's actual outer normal at the sample (and, inside, with the exit
+//! direction and the velocity bound). The vertex conditions are
+//! sufficient, the sampled ones are what the proofs need pointwise, so a
+//! certificate is feasible only when both hold. Vertex values that pass
+//! the vertex conditions but fail sampling reveal a bug in sctc and are
+//! reported as an internal inconsistency; user values that fail the vertex
+//! conditions but pass sampling are still infeasible, and the message says
+//! that the field may work all the same.
 //!
 //! The origin. In ring 1, v0 and v2 are both the origin with different θ,
 //! so the field of Eq. 7 is multi-valued there. sctc keeps the general
@@ -38,7 +43,7 @@ use crate::diagnostics::Diagnostic;
 
 use super::geometry::{
     ControllerDesign, Edge, HybridDesign, Label, Region, RegionGeom, RegionVars, VelocityBound,
-    dot, interpolate_lambdas, norm, unit,
+    dot, norm, unit,
 };
 
 /// Widths below this are treated as empty: the cones are open, and a sector
@@ -222,8 +227,9 @@ pub struct SampledCheck {
 /// Why a controller is infeasible at a vertex.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Infeasibility {
-    /// The first failing vertex (0..3 for v0..v3).
-    pub vertex: usize,
+    /// The first failing vertex (0..3 for v0..v3); `None` when every vertex
+    /// condition holds but the sampled check fails (an internal inconsistency).
+    pub vertex: Option<usize>,
     /// The conditions that cannot hold together there (or that the user's
     /// value breaks), in words.
     pub conditions: Vec<String>,
@@ -468,33 +474,9 @@ pub fn certify_one(
     }
 
     failures.sort_by_key(|f| f.0);
-    let feasible = failures.is_empty();
-    let infeasible = failures.first().map(|(k, conditions, why)| {
-        let mut failing: Vec<usize> = failures.iter().map(|f| f.0).collect();
-        failing.dedup();
-        Infeasibility {
-            vertex: *k,
-            conditions: conditions.clone(),
-            message: format!(
-                "{} {} is infeasible at vertex v{k}: {why}{}",
-                region,
-                label.event_name(),
-                if failing.len() > 1 {
-                    format!(
-                        " (failing vertices: {})",
-                        failing
-                            .iter()
-                            .map(|v| format!("v{v}"))
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    )
-                } else {
-                    String::new()
-                }
-            ),
-            failing_vertices: failing,
-        }
-    });
+    // The second, independent check; a certificate needs both.
+    let sampled_check = sampled_check(g, label, &values, bound);
+    let (feasible, infeasible) = combine_checks(region, label, &failures, &sampled_check);
 
     let max_speed = values.iter().map(|&u| norm(u)).fold(0.0, f64::max);
     let (min_exit_speed, exit_time_bound) = match label.exit_edge() {
@@ -525,7 +507,6 @@ pub fn certify_one(
         }
     };
 
-    let sampled_check = sampled_check(g, label, &values, bound);
     Certificate {
         region,
         label,
@@ -541,6 +522,71 @@ pub fn certify_one(
         infeasible,
         sampled_check,
     }
+}
+
+/// The verdict of both checks: feasible only when every vertex condition
+/// holds and the sampled check passes. A failing vertex is reported first
+/// (with a note when the field passes the sampled check anyway); a sampled
+/// failure with every vertex condition holding is an internal
+/// inconsistency and is reported as one.
+fn combine_checks(
+    region: Region,
+    label: Label,
+    failures: &[(usize, Vec<String>, String)],
+    sampled_check: &SampledCheck,
+) -> (bool, Option<Infeasibility>) {
+    let feasible = failures.is_empty() && sampled_check.passed;
+    let infeasible = match failures.first() {
+        Some((k, conditions, why)) => {
+            let mut failing: Vec<usize> = failures.iter().map(|f| f.0).collect();
+            failing.dedup();
+            let others = if failing.len() > 1 {
+                format!(
+                    " (failing vertices: {})",
+                    failing
+                        .iter()
+                        .map(|v| format!("v{v}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            } else {
+                String::new()
+            };
+            // The vertex conditions are sufficient, not necessary: say so
+            // when the field itself passes the sampled check.
+            let sampled_note = if sampled_check.passed {
+                ". The dense sampled check of the interpolated field passes nonetheless: the vertex conditions are sufficient, not necessary, so this field may well work, but sctc certifies only what the vertex conditions prove."
+            } else {
+                ""
+            };
+            Some(Infeasibility {
+                vertex: Some(*k),
+                conditions: conditions.clone(),
+                message: format!(
+                    "{} {} is infeasible at vertex v{k}: {why}{others}{sampled_note}",
+                    region,
+                    label.event_name(),
+                ),
+                failing_vertices: failing,
+            })
+        }
+        None if !sampled_check.passed => Some(Infeasibility {
+            vertex: None,
+            conditions: vec![],
+            message: format!(
+                "{} {} is not certified because of an internal inconsistency: the vertex values satisfy every vertex condition, which should imply the sampled ones, but the dense sampled check of the interpolated field fails ({}); this is a bug in sctc, please report it",
+                region,
+                label.event_name(),
+                sampled_check
+                    .failure
+                    .as_deref()
+                    .unwrap_or("no failure recorded")
+            ),
+            failing_vertices: vec![],
+        }),
+        None => None,
+    };
+    (feasible, infeasible)
 }
 
 fn intersect_all(g: &RegionGeom, conds: &[Condition]) -> Option<Cone> {
@@ -570,10 +616,18 @@ fn minimal_conflict(g: &RegionGeom, conds: &[Condition]) -> Vec<Condition> {
     conds.to_vec()
 }
 
-/// The independent check: the interpolated field at dense samples of every
-/// edge against the actual outer normal there, the exit speed on an
-/// interior grid, and the velocity bound everywhere sampled. Points are
-/// taken in (λ_r, λ_θ), so the origin of ring 1 is sampled once per θ.
+/// The independent check, on the same code path as the simulator: points
+/// r·(cos θ, sin θ) in Cartesian coordinates, the field at each through
+/// [`RegionGeom::interpolate`] (polar angle from `atan2`, clamped λ, the
+/// origin convention). Every edge is sampled densely and the field compared
+/// with the edge's actual outer normal at the sample; an interior grid
+/// (cell midpoints) gives the speed towards the exit; the velocity bound is
+/// checked everywhere sampled.
+///
+/// In ring 1 the inner arc is the origin, sampled once as a Cartesian point
+/// and held to the certificate's reading of that edge there: n·u < 0 for
+/// every inner normal 1∠(β+π) of the sector. The rays are sampled for
+/// r > 0 only, since their end at the origin is that same point.
 fn sampled_check(
     g: &RegionGeom,
     label: Label,
@@ -586,68 +640,105 @@ fn sampled_check(
     let mut worst_exit: Option<f64> = exit.map(|_| f64::INFINITY);
     let mut worst_slack = f64::INFINITY;
     let mut failure: Option<String> = None;
-    let theta_at = |lt: f64| g.theta_lo + lt * g.width();
-    // The velocity of the trajectory along the exit direction at (λ_r, λ_θ):
-    // ṙ (or −ṙ) for an arc, n·u with the fixed ray normal for a ray.
-    let exit_speed =
-        |e: Edge, lt: f64, v: [f64; 2]| dot(e.normal_at(theta_at(lt), g.theta_lo, g.theta_hi), v);
+    let point = |r: f64, theta: f64| [r * theta.cos(), r * theta.sin()];
+    let fmt_p = |p: [f64; 2]| format!("({:.4}, {:.4})", p[0], p[1]);
+    let check_bound =
+        |where_: &str, p: [f64; 2], v: [f64; 2], worst: &mut f64, failure: &mut Option<String>| {
+            let slack = bound.slack(v);
+            *worst = worst.min(slack);
+            if slack <= 0.0 && failure.is_none() {
+                *failure = Some(format!(
+                    "{where_} at {} the field {} is outside the velocity bound {}",
+                    fmt_p(p),
+                    fmt_u(v),
+                    bound.describe()
+                ));
+            }
+        };
+    let ts = |n: usize| (0..n).map(move |s| s as f64 / (n - 1) as f64);
 
     for edge in Edge::ALL {
         let sign = if Some(edge) == exit { 1.0 } else { -1.0 };
-        for s in 0..EDGE_SAMPLES {
-            let t = s as f64 / (EDGE_SAMPLES - 1) as f64;
-            let (lr, lt) = match edge {
-                Edge::RPlus => (1.0, t),
-                Edge::RMinus => (0.0, t),
-                Edge::ThetaPlus => (t, 1.0),
-                Edge::ThetaMinus => (t, 0.0),
-            };
-            let v = interpolate_lambdas(u, lr, lt);
-            let n = edge.normal_at(theta_at(lt), g.theta_lo, g.theta_hi);
-            let m = sign * dot(n, v);
+        // (point, the outer normals that hold there) for each sample.
+        let pts: Vec<([f64; 2], Vec<[f64; 2]>)> = match edge {
+            Edge::RPlus => ts(EDGE_SAMPLES)
+                .map(|t| {
+                    let th = g.theta_lo + t * g.width();
+                    (point(g.r_hi, th), vec![unit(th)])
+                })
+                .collect(),
+            Edge::RMinus if g.r_lo == 0.0 => vec![(
+                [0.0, 0.0],
+                ts(EDGE_SAMPLES)
+                    .map(|t| unit(g.theta_lo + t * g.width() + PI))
+                    .collect(),
+            )],
+            Edge::RMinus => ts(EDGE_SAMPLES)
+                .map(|t| {
+                    let th = g.theta_lo + t * g.width();
+                    (point(g.r_lo, th), vec![unit(th + PI)])
+                })
+                .collect(),
+            Edge::ThetaPlus | Edge::ThetaMinus => {
+                let th = if edge == Edge::ThetaPlus {
+                    g.theta_hi
+                } else {
+                    g.theta_lo
+                };
+                let n = edge.normal_at(th, g.theta_lo, g.theta_hi);
+                ts(EDGE_SAMPLES)
+                    .map(|t| g.r_lo + t * (g.r_hi - g.r_lo))
+                    .filter(|&r| r > 0.0)
+                    .map(|r| (point(r, th), vec![n]))
+                    .collect()
+            }
+        };
+        for (p, normals) in pts {
+            let v = g.interpolate(u, p);
             samples += 1;
-            worst_edge = worst_edge.min(m);
-            if m <= 0.0 && failure.is_none() {
-                failure = Some(format!(
-                    "on {} at parameter {t:.4} the field {} gives n·u = {:.4}, which should be {} 0",
-                    edge.name(),
-                    fmt_u(v),
-                    dot(n, v),
-                    if sign > 0.0 { ">" } else { "<" }
-                ));
+            for n in normals {
+                let m = sign * dot(n, v);
+                worst_edge = worst_edge.min(m);
+                if m <= 0.0 && failure.is_none() {
+                    failure = Some(format!(
+                        "on {} at {} the field {} gives n·u = {:.4} for the normal {}, which should be {} 0",
+                        edge.name(),
+                        fmt_p(p),
+                        fmt_u(v),
+                        dot(n, v),
+                        fmt_u(n),
+                        if sign > 0.0 { ">" } else { "<" }
+                    ));
+                }
             }
-            let slack = bound.slack(v);
-            worst_slack = worst_slack.min(slack);
-            if slack <= 0.0 && failure.is_none() {
-                failure = Some(format!(
-                    "on {} at parameter {t:.4} the field {} is outside the velocity bound {}",
-                    edge.name(),
-                    fmt_u(v),
-                    bound.describe()
-                ));
-            }
+            check_bound(
+                &format!("on {}", edge.name()),
+                p,
+                v,
+                &mut worst_slack,
+                &mut failure,
+            );
         }
     }
-    for a in 0..=GRID {
-        for b in 0..=GRID {
-            let (lr, lt) = (a as f64 / GRID as f64, b as f64 / GRID as f64);
-            let v = interpolate_lambdas(u, lr, lt);
+    for a in 0..GRID {
+        for b in 0..GRID {
+            let (lr, lt) = (
+                (a as f64 + 0.5) / GRID as f64,
+                (b as f64 + 0.5) / GRID as f64,
+            );
+            let th = g.theta_lo + lt * g.width();
+            let p = point(g.r_lo + lr * (g.r_hi - g.r_lo), th);
+            let v = g.interpolate(u, p);
             samples += 1;
-            let slack = bound.slack(v);
-            worst_slack = worst_slack.min(slack);
-            if slack <= 0.0 && failure.is_none() {
-                failure = Some(format!(
-                    "inside the region at (λ_r, λ_θ) = ({lr:.3}, {lt:.3}) the field {} is outside the velocity bound {}",
-                    fmt_u(v),
-                    bound.describe()
-                ));
-            }
+            check_bound("inside the region", p, v, &mut worst_slack, &mut failure);
             if let (Some(e), Some(w)) = (exit, worst_exit.as_mut()) {
-                let s = exit_speed(e, lt, v);
+                // ṙ (or −ṙ) for an arc, n·u with the fixed normal for a ray.
+                let s = dot(e.normal_at(th, g.theta_lo, g.theta_hi), v);
                 *w = w.min(s);
                 if s <= 0.0 && failure.is_none() {
                     failure = Some(format!(
-                        "inside the region at (λ_r, λ_θ) = ({lr:.3}, {lt:.3}) the field {} does not move towards {} (speed along its normal {:.4})",
+                        "inside the region at {} the field {} does not move towards {} (speed along its normal {:.4})",
+                        fmt_p(p),
                         fmt_u(v),
                         e.name(),
                         s
@@ -800,7 +891,7 @@ mod tests {
         let c = table.get(Region { i: 2, j: 1 }, Label::ThetaPlus).unwrap();
         assert!(!c.feasible);
         let inf = c.infeasible.as_ref().unwrap();
-        assert_eq!(inf.vertex, 0);
+        assert_eq!(inf.vertex, Some(0));
         assert_eq!(inf.conditions.len(), 2, "{inf:?}");
         assert!(
             inf.conditions
@@ -867,7 +958,7 @@ mod tests {
         let t = certify(&design);
         let c = t.get(Region { i: 2, j: 1 }, Label::C0).unwrap();
         let inf = c.infeasible.as_ref().unwrap();
-        assert_eq!(inf.vertex, 0);
+        assert_eq!(inf.vertex, Some(0));
         assert!(inf.conditions[0].contains("stay off E_r^-"), "{inf:?}");
         assert!(inf.message.contains("breaks"));
         // Radially inwards also crosses the rays at v1..v3.
@@ -910,6 +1001,119 @@ mod tests {
                     .contains("velocity bound")
             );
         }
+    }
+
+    #[test]
+    fn values_outside_the_vertex_cones_that_pass_sampling_say_so() {
+        // Sec. 8's C0, except u(v1) turned 0.05 rad past the side
+        // θ_{j+1} + π/2 of its cone Ω1: it breaks "stay off E_r^+" for the
+        // normals near θ_{j+1}, but at v1 itself the normal is θ_j, and along
+        // the arc u(v3) dominates where those normals apply.
+        let mut design = HybridDesign::paper();
+        let ControllerDesign::Explicit(paper) = ControllerDesign::paper_c0(1.0) else {
+            panic!("the paper's C0 has explicit values")
+        };
+        design.controllers.insert(
+            Label::C0,
+            ControllerDesign::Explicit(Arc::new(move |v: &RegionVars| {
+                let mut u = paper(v);
+                u[1] = unit(v.theta_hi + PI / 2.0 - 0.05);
+                u
+            })),
+        );
+        let t = certify(&design);
+        for c in t.certificates.iter().filter(|c| c.label == Label::C0) {
+            assert!(!c.feasible, "{:?}", c.region);
+            assert!(c.sampled_check.passed, "{:?}", c.sampled_check.failure);
+            let inf = c.infeasible.as_ref().unwrap();
+            assert_eq!(inf.vertex, Some(1));
+            assert!(inf.message.contains("stay off E_r^+"), "{}", inf.message);
+            assert!(
+                inf.message.contains(
+                    "sampled check of the interpolated field passes nonetheless: the vertex conditions are sufficient, not necessary"
+                ),
+                "{}",
+                inf.message
+            );
+        }
+    }
+
+    #[test]
+    fn a_failing_sampled_check_is_never_feasible() {
+        let sampled = |failure: Option<&str>| SampledCheck {
+            passed: failure.is_none(),
+            samples: 1,
+            worst_edge_margin: 0.0,
+            worst_exit_speed: None,
+            worst_bound_slack: 0.0,
+            failure: failure.map(str::to_string),
+        };
+        let r = Region { i: 2, j: 3 };
+        let vertex_failure = vec![(2, vec!["c".to_string()], "u(v2) breaks c".to_string())];
+        // (vertex failures, sampled failure, feasible, vertex, message part)
+        type Case<'a> = (
+            &'a [(usize, Vec<String>, String)],
+            Option<&'a str>,
+            bool,
+            Option<usize>,
+            &'a str,
+        );
+        let cases: &[Case] = &[
+            (&[], None, true, None, ""),
+            (
+                &[],
+                Some("on E_r^+ at (1, 2) ..."),
+                false,
+                None,
+                "R[2,3] C0 is not certified because of an internal inconsistency: the vertex values satisfy every vertex condition, which should imply the sampled ones, but the dense sampled check of the interpolated field fails (on E_r^+ at (1, 2) ...)",
+            ),
+            (
+                &vertex_failure,
+                Some("x"),
+                false,
+                Some(2),
+                "R[2,3] C0 is infeasible at vertex v2: u(v2) breaks c",
+            ),
+            (&vertex_failure, None, false, Some(2), "passes nonetheless"),
+        ];
+        for &(failures, failure, feasible, vertex, message) in cases {
+            let (f, inf) = combine_checks(r, Label::C0, failures, &sampled(failure));
+            assert_eq!(f, feasible, "{failure:?}");
+            assert_eq!(inf.is_none(), feasible);
+            if let Some(inf) = inf {
+                assert_eq!(inf.vertex, vertex);
+                assert!(inf.message.contains(message), "{}", inf.message);
+            }
+        }
+    }
+
+    #[test]
+    fn the_sampled_check_visits_cartesian_points_and_the_origin_once() {
+        // Ring 1: the outer arc, the origin once (the degenerate inner arc),
+        // both rays without their end at the origin, and the interior grid.
+        let design = HybridDesign::paper();
+        let t = certify(&design);
+        let ring1 = EDGE_SAMPLES + 1 + 2 * (EDGE_SAMPLES - 1) + GRID * GRID;
+        let outer = 4 * EDGE_SAMPLES + GRID * GRID;
+        for c in &t.certificates {
+            let want = if c.region.i == 1 { ring1 } else { outer };
+            assert_eq!(
+                c.sampled_check.samples, want,
+                "{:?} {:?}",
+                c.region, c.label
+            );
+            assert!(c.feasible && c.sampled_check.passed);
+        }
+        // A failure names the Cartesian point where it happens.
+        let mut design = HybridDesign::paper();
+        design.controllers.insert(
+            Label::C0,
+            ControllerDesign::Explicit(Arc::new(|_: &RegionVars| [[1.0, 0.0]; 4])),
+        );
+        let t = certify(&design);
+        let c = t.get(Region { i: 1, j: 4 }, Label::C0).unwrap();
+        let f = c.sampled_check.failure.as_deref().unwrap();
+        assert!(f.contains(" at (") && f.contains("the field"), "{f}");
     }
 
     #[test]
