@@ -50,6 +50,10 @@ use super::geometry::{
 /// of exactly π/2 gives cones of width 0 up to rounding.
 const EMPTY_WIDTH: f64 = 1e-12;
 
+/// Under a polygon velocity bound, `Auto` never picks more than this
+/// fraction of the largest speed the polygon allows in the chosen direction.
+pub const AUTO_POLYGON_FRACTION: f64 = 0.9;
+
 /// Samples per edge in the independent check, and the interior grid size.
 const EDGE_SAMPLES: usize = 257;
 const GRID: usize = 24;
@@ -371,7 +375,10 @@ pub fn certify_one(
                 ));
                 return [0.0, 0.0];
             }
-            if half <= *margin {
+            // "At least `margin` on either side": a cone exactly twice the
+            // margin wide is accepted (its bisector is then `margin` from each
+            // open side, so still strictly inside).
+            if half < *margin {
                 failures.push((
                     k,
                     conds[k].iter().map(|c| c.describe()).collect(),
@@ -382,6 +389,16 @@ pub fn certify_one(
                     ),
                 ));
             }
+            // A polygon's limit depends on the direction chosen here, which
+            // the user cannot easily foresee, so the speed is capped below
+            // it rather than reported infeasible; a disk's limit is the same
+            // in every direction, and a speed above it is reported.
+            let speed = match bound {
+                VelocityBound::Polygon { .. } if bound_error.is_none() => {
+                    speed.min(AUTO_POLYGON_FRACTION * bound.max_speed_in(phi))
+                }
+                _ => *speed,
+            };
             let u = unit(phi);
             [speed * u[0], speed * u[1]]
         }),
@@ -476,7 +493,8 @@ pub fn certify_one(
     failures.sort_by_key(|f| f.0);
     // The second, independent check; a certificate needs both.
     let sampled_check = sampled_check(g, label, &values, bound);
-    let (feasible, infeasible) = combine_checks(region, label, &failures, &sampled_check);
+    let explicit = matches!(controller, ControllerDesign::Explicit(_));
+    let (feasible, infeasible) = combine_checks(region, label, explicit, &failures, &sampled_check);
 
     let max_speed = values.iter().map(|&u| norm(u)).fold(0.0, f64::max);
     let (min_exit_speed, exit_time_bound) = match label.exit_edge() {
@@ -526,12 +544,14 @@ pub fn certify_one(
 
 /// The verdict of both checks: feasible only when every vertex condition
 /// holds and the sampled check passes. A failing vertex is reported first
-/// (with a note when the field passes the sampled check anyway); a sampled
+/// (with a note when the user's `explicit` values pass the sampled check
+/// anyway; sctc's own choice failing only means it found no value); a sampled
 /// failure with every vertex condition holding is an internal
 /// inconsistency and is reported as one.
 fn combine_checks(
     region: Region,
     label: Label,
+    explicit: bool,
     failures: &[(usize, Vec<String>, String)],
     sampled_check: &SampledCheck,
 ) -> (bool, Option<Infeasibility>) {
@@ -554,7 +574,7 @@ fn combine_checks(
             };
             // The vertex conditions are sufficient, not necessary: say so
             // when the field itself passes the sampled check.
-            let sampled_note = if sampled_check.passed {
+            let sampled_note = if explicit && sampled_check.passed {
                 ". The dense sampled check of the interpolated field passes nonetheless: the vertex conditions are sufficient, not necessary, so this field may well work, but sctc certifies only what the vertex conditions prove."
             } else {
                 ""
@@ -990,8 +1010,28 @@ mod tests {
             vertices: vec![[0.9, 0.9], [-0.9, 0.9], [-0.9, -0.9], [0.9, -0.9]],
         };
         let t = certify(&design);
-        // Directions near the axes allow only 0.9 < 1.
-        assert!(t.infeasible().count() > 0);
+        // Directions near the axes allow only about 0.9 < 1: `auto` lowers the
+        // speed there to 90% of the limit instead of failing.
+        assert!(t.all_feasible(), "{:?}", t.infeasible().next());
+        let mut capped = 0;
+        for c in &t.certificates {
+            for u in c.vertex_values {
+                let limit = design.bound.max_speed_in(u[1].atan2(u[0]));
+                let want = (AUTO_POLYGON_FRACTION * limit).min(1.0);
+                assert!(
+                    (norm(u) - want).abs() < 1e-9,
+                    "{:?} {:?}",
+                    c.region,
+                    c.label
+                );
+                capped += usize::from(want < 1.0);
+            }
+        }
+        assert!(capped > 0);
+        // A disk's limit does not depend on the direction: too fast is an error.
+        design.bound = VelocityBound::Disk { radius: 0.9 };
+        let t = certify(&design);
+        assert_eq!(t.infeasible().count(), t.certificates.len());
         for c in t.infeasible() {
             assert!(
                 c.infeasible
@@ -1000,6 +1040,45 @@ mod tests {
                     .message
                     .contains("velocity bound")
             );
+        }
+    }
+
+    #[test]
+    fn the_auto_margin_is_at_least_and_not_more_than_asked() {
+        let p = Partition::uniform(20.0, 4, 12).unwrap();
+        let g = p.region(2, 3);
+        let bound = VelocityBound::Disk { radius: 1.5 };
+        let auto = |margin: f64| ControllerDesign::Auto { speed: 1.0, margin };
+        let cones = certify_one(&g, Label::C0, &auto(0.0), &bound).vertex_cones;
+        let half = cones
+            .iter()
+            .map(|c| c.unwrap().width() / 2.0)
+            .fold(f64::INFINITY, f64::min);
+        // (margin, feasible): exactly half the cone's width is still "at least".
+        for (margin, feasible) in [
+            (0.0, true),
+            (half / 2.0, true),
+            (half, true),
+            (half.next_up(), false),
+            (half * 1.5, false),
+        ] {
+            let c = certify_one(&g, Label::C0, &auto(margin), &bound);
+            assert_eq!(
+                c.feasible, feasible,
+                "margin {margin} vs half {half}: {:?}",
+                c.infeasible
+            );
+            if !feasible {
+                let m = &c.infeasible.as_ref().unwrap().message;
+                assert!(m.contains("less than the margin"), "{m}");
+                assert!(!m.contains("nonetheless"), "{m}");
+            } else {
+                assert!(
+                    c.angular_margins
+                        .iter()
+                        .all(|m| m.unwrap() >= margin - 1e-12)
+                );
+            }
         }
     }
 
@@ -1077,7 +1156,7 @@ mod tests {
             (&vertex_failure, None, false, Some(2), "passes nonetheless"),
         ];
         for &(failures, failure, feasible, vertex, message) in cases {
-            let (f, inf) = combine_checks(r, Label::C0, failures, &sampled(failure));
+            let (f, inf) = combine_checks(r, Label::C0, true, failures, &sampled(failure));
             assert_eq!(f, feasible, "{failure:?}");
             assert_eq!(inf.is_none(), feasible);
             if let Some(inf) = inf {

@@ -786,7 +786,13 @@ impl RegionVars {
 #[derive(Clone)]
 pub enum ControllerDesign {
     /// sctc chooses: at each vertex the bisector of the legal cone at `speed`,
-    /// provided the cone leaves at least `margin` radians on either side of it.
+    /// provided the cone leaves at least `margin` radians on either side of it
+    /// (a cone exactly 2·margin wide is accepted). Under a polygon velocity
+    /// bound the speed is capped at
+    /// [`AUTO_POLYGON_FRACTION`](super::certificate::AUTO_POLYGON_FRACTION)
+    /// (90%) of the largest speed the polygon allows in the bisector's
+    /// direction, since that limit depends on the direction sctc picks; under
+    /// a disk a `speed` at or above the radius is reported as infeasible.
     Auto { speed: f64, margin: f64 },
     /// The user's vertex values u(v0..v3), Cartesian, as a function of the region.
     Explicit(Arc<VertexValuesFn>),
