@@ -23,6 +23,10 @@ use std::sync::Arc;
 
 use crate::diagnostics::Diagnostic;
 
+/// How close to a region boundary (metres for radii, radians for angles) a
+/// point counts as on it in [`Partition::regions_containing`].
+pub const BOUNDARY_TOLERANCE: f64 = 1e-9;
+
 /// Tolerance for "the last angle is 2π" and similar input checks.
 pub const INPUT_TOLERANCE: f64 = 1e-9;
 
@@ -254,6 +258,52 @@ impl Partition {
         let i = self.radii[1..self.radii.len() - 1].partition_point(|&ri| ri <= r) + 1;
         let j = self.angles[1..self.angles.len() - 1].partition_point(|&tj| tj <= theta) + 1;
         Some(Region { i, j })
+    }
+
+    /// Every region whose closed set {r_i ≤ r ≤ r_{i+1}, θ_j ≤ θ ≤ θ_{j+1}}
+    /// contains `p`, in ring-major order: one region for an interior point,
+    /// two on an edge, up to four at a vertex and the whole of ring 1 at the
+    /// origin; none outside the horizon or for a non-finite point. A point
+    /// within [`BOUNDARY_TOLERANCE`] of a boundary counts as on it, so that a
+    /// point meant to lie on a boundary but rounded off it is treated the
+    /// conservative way.
+    ///
+    /// [`Partition::locate`] picks one of these regions. A leader exactly on a
+    /// boundary occupies all of them, so collision avoidance must forbid them
+    /// all (see [`crate::hybrid::plant::leader_plant_in`]).
+    pub fn regions_containing(&self, p: [f64; 2]) -> Vec<Region> {
+        if !(p[0].is_finite() && p[1].is_finite()) {
+            return Vec::new();
+        }
+        let r = p[0].hypot(p[1]);
+        if r > self.r_max() + BOUNDARY_TOLERANCE {
+            return Vec::new();
+        }
+        let rings: Vec<usize> = (1..=self.rings())
+            .filter(|&i| {
+                self.radii[i - 1] - BOUNDARY_TOLERANCE <= r
+                    && r <= self.radii[i] + BOUNDARY_TOLERANCE
+            })
+            .collect();
+        let sectors: Vec<usize> = if r <= BOUNDARY_TOLERANCE {
+            (1..=self.sectors()).collect()
+        } else {
+            let theta = angle_0_2pi(p);
+            (1..=self.sectors())
+                .filter(|&j| {
+                    let (a, b) = (self.angles[j - 1], self.angles[j]);
+                    // θ near 0 is also θ near 2π, the end of the last sector.
+                    let near = |x: f64, t: f64| (x - t).abs() <= BOUNDARY_TOLERANCE;
+                    (a - BOUNDARY_TOLERANCE <= theta && theta <= b + BOUNDARY_TOLERANCE)
+                        || (j == self.sectors() && near(theta, 0.0))
+                        || (j == 1 && near(theta, TAU))
+                })
+                .collect()
+        };
+        rings
+            .iter()
+            .flat_map(|&i| sectors.iter().map(move |&j| Region { i, j }))
+            .collect()
     }
 
     /// The geometry of R\[i,j\] (1-based). Panics on indices out of range,
@@ -940,6 +990,43 @@ mod tests {
         for &(pt, want) in cases {
             let got = p.locate(pt).map(|r| (r.i, r.j));
             assert_eq!(got, want, "locate({pt:?})");
+        }
+    }
+
+    #[test]
+    fn a_boundary_point_lies_in_every_region_that_contains_it() {
+        let p = paper();
+        let at = |r: f64, t: f64| [r * t.cos(), r * t.sin()];
+        let regions = |v: &[(usize, usize)]| -> Vec<Region> {
+            v.iter().map(|&(i, j)| Region { i, j }).collect()
+        };
+        let ring1: Vec<(usize, usize)> = (1..=12).map(|j| (1, j)).collect();
+        type Case = ([f64; 2], Vec<(usize, usize)>);
+        let cases: Vec<Case> = vec![
+            (at(7.0, PI / 6.0 + 0.01), vec![(2, 2)]),
+            // On a circle, on a ray, at a vertex.
+            (at(5.0, 0.1), vec![(1, 1), (2, 1)]),
+            (at(7.5, PI / 6.0), vec![(2, 1), (2, 2)]),
+            (at(10.0, PI / 6.0), vec![(2, 1), (2, 2), (3, 1), (3, 2)]),
+            // The ray θ = 0 = 2π, from both sides and rounded off it.
+            ([7.0, 0.0], vec![(2, 1), (2, 12)]),
+            ([3.0, -1e-12], vec![(1, 1), (1, 12)]),
+            ([3.0, 1e-12], vec![(1, 1), (1, 12)]),
+            // The origin touches all of ring 1; the outer circle belongs to ring 4.
+            ([0.0, 0.0], ring1.clone()),
+            ([-0.0, 0.0], ring1),
+            ([20.0, 0.0], vec![(4, 1), (4, 12)]),
+            (at(20.0, 1.0), vec![(4, 2)]),
+            ([20.1, 0.0], vec![]),
+            ([f64::NAN, 0.0], vec![]),
+        ];
+        for (pt, want) in cases {
+            let got = p.regions_containing(pt);
+            assert_eq!(got, regions(&want), "{pt:?}");
+            // locate picks one of them.
+            if let Some(r) = p.locate(pt) {
+                assert!(got.contains(&r), "{pt:?}: {r}");
+            }
         }
     }
 

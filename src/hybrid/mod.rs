@@ -23,7 +23,7 @@ pub use geometry::{
     RegionVars, VelocityBound,
 };
 pub use plant::{
-    LeaderVerdict, PlantError, derive_plant, leader_plant, paper_classes, refine,
-    verify_all_leaders,
+    LeaderVerdict, PlantError, derive_plant, leader_plant, leader_plant_in, paper_classes, refine,
+    verify_all_leaders, verify_closed_loop_avoiding,
 };
 pub use simulate::{Scenario, SimError, SimReport, SimResult, simulate};

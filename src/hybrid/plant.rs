@@ -28,7 +28,12 @@
 //!   possible in the plant and a supervisor that allows it is caught.
 //!
 //! "Enters the leader's region" means reaching d\[k,l\] (a command that
-//! drives the follower into L) or R\[k,l\].
+//! drives the follower into L) or R\[k,l\]. A leader exactly on a region
+//! boundary lies in every region whose closed set contains its point
+//! ([`Partition::regions_containing`]: two on an edge, up to four at a
+//! vertex, all of ring 1 at the origin); [`leader_plant_in`] and
+//! [`verify_closed_loop_avoiding`] then forbid all of them, since the
+//! follower touching the leader's point from either side is a collision.
 //!
 //! The closed-loop check ([`verify_closed_loop`]). The notes require that
 //! the follower reaches ring 1 and stays there. Controllability,
@@ -162,17 +167,36 @@ pub fn derive_plant(design: &HybridDesign, certs: &CertificateTable) -> Automato
 /// The leader-modified plant for a leader in region `leader` (construction
 /// in the module header).
 pub fn leader_plant(design: &HybridDesign, certs: &CertificateTable, leader: Region) -> Automaton {
+    leader_plant_in(design, certs, &[leader])
+}
+
+/// The leader-modified plant for a leader occupying every region of
+/// `leader`: a leader exactly on a boundary lies in all the regions that
+/// contain its point ([`Partition::regions_containing`]), and the follower
+/// must enter none of them. The construction of the module header is
+/// applied to each: Ob warns whenever the next inward region is one of
+/// them, and none of their detection states is initial.
+pub fn leader_plant_in(
+    design: &HybridDesign,
+    certs: &CertificateTable,
+    leader: &[Region],
+) -> Automaton {
     let p = &design.partition;
-    let mut b = builder_with_events(&format!("G_leader{leader}"), p);
+    let name = leader
+        .iter()
+        .map(|r| r.to_string())
+        .collect::<Vec<_>>()
+        .join("+");
+    let mut b = builder_with_events(&format!("G_leader{name}"), p);
     let ob = b.add_event(OB, false);
     let (rs, ds) = add_regions_and_commands(&mut b, design, certs);
     for (k, region) in p.regions().enumerate() {
         let o = b.alphabet().get(&region.observation_name()).unwrap();
         let leader_ahead = region.i > 1
-            && Region {
+            && leader.contains(&Region {
                 i: region.i - 1,
                 j: region.j,
-            } == leader;
+            });
         if leader_ahead {
             let warn = b.state(&format!("b[{},{}]", region.i, region.j));
             b.add_transition(ds[k], o, warn);
@@ -180,7 +204,7 @@ pub fn leader_plant(design: &HybridDesign, certs: &CertificateTable, leader: Reg
         } else {
             b.add_transition(ds[k], o, rs[k]);
         }
-        if region != leader {
+        if !leader.contains(&region) {
             b.set_initial(ds[k]);
         }
     }
@@ -430,15 +454,25 @@ pub fn verify_closed_loop(
     supervisor: &Automaton,
     forbidden: Option<Region>,
 ) -> ClosedLoopVerdict {
-    // The leader's region first: without its states a collision check
+    verify_closed_loop_avoiding(plant, supervisor, forbidden.as_slice())
+}
+
+/// [`verify_closed_loop`] with every region of `forbidden` to be avoided
+/// (a leader on a boundary occupies several, see [`leader_plant_in`]).
+pub fn verify_closed_loop_avoiding(
+    plant: &Automaton,
+    supervisor: &Automaton,
+    forbidden: &[Region],
+) -> ClosedLoopVerdict {
+    // The leader's regions first: without their states a collision check
     // would find nothing to hit and pass silently.
-    let forbidden_ids: Vec<StateId> = match forbidden {
-        None => Vec::new(),
-        Some(r) => match (
+    let mut forbidden_ids: Vec<StateId> = Vec::new();
+    for &r in forbidden {
+        match (
             plant.find_state(&r.state_name()),
             plant.find_state(&r.detection_name()),
         ) {
-            (Some(x), Some(d)) => vec![x, d],
+            (Some(x), Some(d)) => forbidden_ids.extend([x, d]),
             _ => {
                 return ClosedLoopVerdict::failed(format!(
                     "the plant `{}` has no state for the leader's region {r} ({} and {} are needed); check the supervisor on the unreduced leader plant, not on a quotient",
@@ -447,8 +481,8 @@ pub fn verify_closed_loop(
                     r.detection_name()
                 ));
             }
-        },
-    };
+        }
+    }
     let kinds = match classify_plant_states(plant) {
         Ok(k) => k,
         Err(e) => return ClosedLoopVerdict::failed(e),

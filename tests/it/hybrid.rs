@@ -420,6 +420,41 @@ fn a_quotient_or_renamed_plant_is_an_error_not_a_pass() {
     }
 }
 
+#[test]
+fn a_leader_on_a_boundary_forbids_every_region_it_touches() {
+    let (d, c) = paper();
+    // On the ray θ = π/6 between R[3,1] and R[3,2].
+    let t = std::f64::consts::PI / 6.0;
+    let point = [12.5 * t.cos(), 12.5 * t.sin()];
+    let touched = d.partition.regions_containing(point);
+    assert_eq!(touched, [Region { i: 3, j: 1 }, Region { i: 3, j: 2 }]);
+    let s = des::parallel(&s_f(&d.partition, true), &s_ca());
+    // Warned about both, S_f ‖ S_Ca turns twice past them and still reaches ring 1.
+    let both = leader_plant_in(&d, &c, &touched);
+    assert_eq!(both.initial().len(), 46);
+    assert_eq!(target(&both, "d[4,1]", "O[4,1]").as_deref(), Some("b[4,1]"));
+    assert_eq!(target(&both, "d[4,2]", "O[4,2]").as_deref(), Some("b[4,2]"));
+    let v = verify_closed_loop_avoiding(&both, &s, &touched);
+    assert!(v.ok, "{v:?}");
+    // Built only for the region `locate` picks, the plant lets the follower
+    // start in R[3,1], which touches the leader's point (the empty string).
+    let one = leader_plant(&d, &c, d.partition.locate(point).unwrap());
+    let v = verify_closed_loop_avoiding(&one, &s, &touched);
+    assert!(!v.collision_free && !v.ok, "{v:?}");
+    assert_eq!(v.collision_string.unwrap(), Vec::<String>::new());
+    // One region is the old construction.
+    let single = leader_plant_in(&d, &c, &[Region { i: 3, j: 1 }]);
+    let old = leader_plant(&d, &c, Region { i: 3, j: 1 });
+    assert_eq!(
+        (
+            single.num_states(),
+            single.num_transitions(),
+            single.initial()
+        ),
+        (old.num_states(), old.num_transitions(), old.initial())
+    );
+}
+
 fn centre(p: &Partition, r: Region) -> [f64; 2] {
     let g = p.region(r.i, r.j);
     let (rr, t) = ((g.r_lo + g.r_hi) / 2.0, (g.theta_lo + g.theta_hi) / 2.0);
