@@ -582,7 +582,11 @@ pub fn vertex_velocities(region: Region, label: Label) -> Option<&'static [[f64;
 /// (x, y) in `region`, the multi-affine interpolation in (r, θ)
 /// (1−λ_θ)(1−λ_r)u(v0) + (1−λ_θ)λ_r u(v1) + λ_θ(1−λ_r)u(v2) + λ_θλ_r u(v3) with
 /// λ_r = (r − r_i)/(r_{i+1} − r_i), λ_θ = (θ − θ_j)/(θ_{j+1} − θ_j), θ measured
-/// continuously across the sector. `None` when no such controller is certified.
+/// continuously across the sector, both clamped to [0, 1] (a point slightly
+/// outside the region gets the field of the nearest region point). At the
+/// origin λ_θ is 0 in sectors whose middle lies below π and 1 in the others,
+/// sctc's convention (`RegionGeom::lambdas`). `None` when no such controller
+/// is certified.
 pub fn velocity(region: Region, label: Label, x: f64, y: f64) -> Option<[f64; 2]> {
     let u = vertex_velocities(region, label)?;
     let (i, j) = (region.i as usize, region.j as usize);
@@ -590,9 +594,13 @@ pub fn velocity(region: Region, label: Label, x: f64, y: f64) -> Option<[f64; 2]
     let (theta_lo, theta_hi) = (ANGLES[j - 1], ANGLES[j]);
     let width = theta_hi - theta_lo;
     let mid = theta_lo + width / 2.0;
-    let theta = mid + math::wrap_pi(math::atan2(y, x) - mid);
-    let lr = (math::hypot(x, y) - r_lo) / (r_hi - r_lo);
-    let lt = (theta - theta_lo) / width;
+    let lr = ((math::hypot(x, y) - r_lo) / (r_hi - r_lo)).clamp(0.0, 1.0);
+    let lt = if x == 0.0 && y == 0.0 {
+        if mid < core::f64::consts::PI { 0.0 } else { 1.0 }
+    } else {
+        let theta = mid + math::wrap_pi(math::atan2(y, x) - mid);
+        ((theta - theta_lo) / width).clamp(0.0, 1.0)
+    };
     let w = [(1.0 - lt) * (1.0 - lr), (1.0 - lt) * lr, lt * (1.0 - lr), lt * lr];
     let mut out = [0.0; 2];
     for k in 0..4 {
@@ -880,8 +888,12 @@ pub mod math {
         y
     }
 
-    /// The polar angle of (x, y) in [0, 2π); the origin has angle 0.
+    /// The polar angle of (x, y) in [0, 2π); the origin has angle 0, whatever
+    /// the signs of its zero coordinates.
     pub fn angle_0_2pi(x: f64, y: f64) -> f64 {
+        if x == 0.0 && y == 0.0 {
+            return 0.0;
+        }
         let t = atan2(y, x);
         let t = if t < 0.0 { t + TAU } else { t };
         if t >= TAU { 0.0 } else { t }

@@ -23,6 +23,10 @@ use std::sync::Arc;
 
 use crate::diagnostics::Diagnostic;
 
+/// How close to a region boundary (metres for radii, radians for angles) a
+/// point counts as on it in [`Partition::regions_containing`].
+pub const BOUNDARY_TOLERANCE: f64 = 1e-9;
+
 /// Tolerance for "the last angle is 2π" and similar input checks.
 pub const INPUT_TOLERANCE: f64 = 1e-9;
 
@@ -256,6 +260,52 @@ impl Partition {
         Some(Region { i, j })
     }
 
+    /// Every region whose closed set {r_i ≤ r ≤ r_{i+1}, θ_j ≤ θ ≤ θ_{j+1}}
+    /// contains `p`, in ring-major order: one region for an interior point,
+    /// two on an edge, up to four at a vertex and the whole of ring 1 at the
+    /// origin; none outside the horizon or for a non-finite point. A point
+    /// within [`BOUNDARY_TOLERANCE`] of a boundary counts as on it, so that a
+    /// point meant to lie on a boundary but rounded off it is treated the
+    /// conservative way.
+    ///
+    /// [`Partition::locate`] picks one of these regions. A leader exactly on a
+    /// boundary occupies all of them, so collision avoidance must forbid them
+    /// all (see [`crate::hybrid::plant::leader_plant_in`]).
+    pub fn regions_containing(&self, p: [f64; 2]) -> Vec<Region> {
+        if !(p[0].is_finite() && p[1].is_finite()) {
+            return Vec::new();
+        }
+        let r = p[0].hypot(p[1]);
+        if r > self.r_max() + BOUNDARY_TOLERANCE {
+            return Vec::new();
+        }
+        let rings: Vec<usize> = (1..=self.rings())
+            .filter(|&i| {
+                self.radii[i - 1] - BOUNDARY_TOLERANCE <= r
+                    && r <= self.radii[i] + BOUNDARY_TOLERANCE
+            })
+            .collect();
+        let sectors: Vec<usize> = if r <= BOUNDARY_TOLERANCE {
+            (1..=self.sectors()).collect()
+        } else {
+            let theta = angle_0_2pi(p);
+            (1..=self.sectors())
+                .filter(|&j| {
+                    let (a, b) = (self.angles[j - 1], self.angles[j]);
+                    // θ near 0 is also θ near 2π, the end of the last sector.
+                    let near = |x: f64, t: f64| (x - t).abs() <= BOUNDARY_TOLERANCE;
+                    (a - BOUNDARY_TOLERANCE <= theta && theta <= b + BOUNDARY_TOLERANCE)
+                        || (j == self.sectors() && near(theta, 0.0))
+                        || (j == 1 && near(theta, TAU))
+                })
+                .collect()
+        };
+        rings
+            .iter()
+            .flat_map(|&i| sectors.iter().map(move |&j| Region { i, j }))
+            .collect()
+    }
+
     /// The geometry of R\[i,j\] (1-based). Panics on indices out of range,
     /// which is a caller bug, not bad input: regions come from [`Partition::regions`]
     /// or [`Partition::locate`].
@@ -294,12 +344,21 @@ impl Partition {
     }
 }
 
-/// The polar angle of `p` in [0, 2π); the origin has angle 0.
+/// The polar angle of `p` in [0, 2π); the origin has angle 0, whatever the
+/// signs of its zero coordinates (`atan2(0, −0)` alone would give π).
 pub fn angle_0_2pi(p: [f64; 2]) -> f64 {
+    if is_origin(p) {
+        return 0.0;
+    }
     let t = p[1].atan2(p[0]);
     let t = if t < 0.0 { t + TAU } else { t };
     // −tiny + 2π rounds to 2π, which belongs to angle 0.
     if t >= TAU { 0.0 } else { t }
+}
+
+/// True for the origin, including its signed-zero spellings.
+fn is_origin(p: [f64; 2]) -> bool {
+    p[0] == 0.0 && p[1] == 0.0
 }
 
 /// `x` wrapped into (−π, π].
@@ -451,22 +510,53 @@ impl RegionGeom {
     /// The angle of `p` measured so that it is continuous across the
     /// sector: θ_j + (an offset in (Δθ/2 − π, Δθ/2 + π]). Points slightly
     /// outside the region (Runge–Kutta stages) get a nearby, not a wrapped, angle.
+    /// The origin has angle 0 here as in [`angle_0_2pi`].
     pub fn local_theta(&self, p: [f64; 2]) -> f64 {
         let mid = self.theta_lo + self.width() / 2.0;
-        let t = p[1].atan2(p[0]);
+        let t = if is_origin(p) { 0.0 } else { p[1].atan2(p[0]) };
         mid + wrap_pi(t - mid)
     }
 
-    /// (λ_r, λ_θ) of `p` for this region's multi-affine interpolation.
+    /// (λ_r, λ_θ) of `p` for this region's multi-affine interpolation,
+    /// each clamped to [0, 1].
+    ///
+    /// Clamping. A point slightly outside the region (a Runge–Kutta stage,
+    /// rounding on an edge) gets the field of the nearest point of the
+    /// region in (r, θ), never an extrapolation: the field is then a
+    /// convex combination of the vertex values everywhere, so |u| never
+    /// exceeds the largest vertex speed, which the certificates rely on.
+    ///
+    /// The origin. In ring 1 the origin is the degenerate inner arc, where
+    /// the field of Eq. 7 is multi-valued (v0 and v2 are the same point).
+    /// sctc's convention: there λ_r = 0 and the origin's angle is 0 (as in
+    /// [`Partition::locate`]), measured continuously from the middle of the
+    /// sector (see [`RegionGeom::local_theta`]) and clamped. So λ_θ = 0 and
+    /// the field is u(v0) in sectors whose middle lies below π, and λ_θ = 1
+    /// and the field is u(v2) in the others. Both values satisfy "stay off
+    /// E_r^−" for every inner normal of the sector (the certificate's
+    /// reading of the origin), and without the clamp λ_θ would reach 6 in
+    /// R\[1,7\] of the paper's partition, an extrapolation of 10.5 m/s.
     pub fn lambdas(&self, p: [f64; 2]) -> (f64, f64) {
         let r = norm(p);
         let lr = (r - self.r_lo) / (self.r_hi - self.r_lo);
-        let lt = (self.local_theta(p) - self.theta_lo) / self.width();
-        (lr, lt)
+        // At the origin the convention is applied exactly: the continuous
+        // angle would give it only up to rounding (5e-16 in R[1,1]).
+        let lt = if is_origin(p) {
+            if self.theta_lo + self.width() / 2.0 < PI {
+                0.0
+            } else {
+                1.0
+            }
+        } else {
+            (self.local_theta(p) - self.theta_lo) / self.width()
+        };
+        (lr.clamp(0.0, 1.0), lt.clamp(0.0, 1.0))
     }
 
     /// The multi-affine field in (r, θ) with vertex values `u`:
-    /// (1−λ_θ)(1−λ_r)u0 + (1−λ_θ)λ_r u1 + λ_θ(1−λ_r)u2 + λ_θλ_r u3.
+    /// (1−λ_θ)(1−λ_r)u0 + (1−λ_θ)λ_r u1 + λ_θ(1−λ_r)u2 + λ_θλ_r u3, with
+    /// (λ_r, λ_θ) from [`RegionGeom::lambdas`] (clamped; the origin
+    /// convention is documented there).
     pub fn interpolate(&self, u: &[[f64; 2]; 4], p: [f64; 2]) -> [f64; 2] {
         let (lr, lt) = self.lambdas(p);
         interpolate_lambdas(u, lr, lt)
@@ -746,7 +836,13 @@ impl RegionVars {
 #[derive(Clone)]
 pub enum ControllerDesign {
     /// sctc chooses: at each vertex the bisector of the legal cone at `speed`,
-    /// provided the cone leaves at least `margin` radians on either side of it.
+    /// provided the cone leaves at least `margin` radians on either side of it
+    /// (a cone exactly 2·margin wide is accepted). Under a polygon velocity
+    /// bound the speed is capped at
+    /// [`AUTO_POLYGON_FRACTION`](super::certificate::AUTO_POLYGON_FRACTION)
+    /// (90%) of the largest speed the polygon allows in the bisector's
+    /// direction, since that limit depends on the direction sctc picks; under
+    /// a disk a `speed` at or above the radius is reported as infeasible.
     Auto { speed: f64, margin: f64 },
     /// The user's vertex values u(v0..v3), Cartesian, as a function of the region.
     Explicit(Arc<VertexValuesFn>),
@@ -898,6 +994,43 @@ mod tests {
     }
 
     #[test]
+    fn a_boundary_point_lies_in_every_region_that_contains_it() {
+        let p = paper();
+        let at = |r: f64, t: f64| [r * t.cos(), r * t.sin()];
+        let regions = |v: &[(usize, usize)]| -> Vec<Region> {
+            v.iter().map(|&(i, j)| Region { i, j }).collect()
+        };
+        let ring1: Vec<(usize, usize)> = (1..=12).map(|j| (1, j)).collect();
+        type Case = ([f64; 2], Vec<(usize, usize)>);
+        let cases: Vec<Case> = vec![
+            (at(7.0, PI / 6.0 + 0.01), vec![(2, 2)]),
+            // On a circle, on a ray, at a vertex.
+            (at(5.0, 0.1), vec![(1, 1), (2, 1)]),
+            (at(7.5, PI / 6.0), vec![(2, 1), (2, 2)]),
+            (at(10.0, PI / 6.0), vec![(2, 1), (2, 2), (3, 1), (3, 2)]),
+            // The ray θ = 0 = 2π, from both sides and rounded off it.
+            ([7.0, 0.0], vec![(2, 1), (2, 12)]),
+            ([3.0, -1e-12], vec![(1, 1), (1, 12)]),
+            ([3.0, 1e-12], vec![(1, 1), (1, 12)]),
+            // The origin touches all of ring 1; the outer circle belongs to ring 4.
+            ([0.0, 0.0], ring1.clone()),
+            ([-0.0, 0.0], ring1),
+            ([20.0, 0.0], vec![(4, 1), (4, 12)]),
+            (at(20.0, 1.0), vec![(4, 2)]),
+            ([20.1, 0.0], vec![]),
+            ([f64::NAN, 0.0], vec![]),
+        ];
+        for (pt, want) in cases {
+            let got = p.regions_containing(pt);
+            assert_eq!(got, regions(&want), "{pt:?}");
+            // locate picks one of them.
+            if let Some(r) = p.locate(pt) {
+                assert!(got.contains(&r), "{pt:?}: {r}");
+            }
+        }
+    }
+
+    #[test]
     fn region_geometry_follows_the_notes() {
         let p = paper();
         let g = p.region(2, 3);
@@ -940,6 +1073,51 @@ mod tests {
         assert!((lt - 1.0).abs() < 1e-6);
         let c = g.clearances([11.0, -0.5]);
         assert!(c.iter().all(|&x| x > 0.0), "{c:?}");
+    }
+
+    #[test]
+    fn lambdas_are_clamped_and_the_origin_follows_the_convention() {
+        let p = paper();
+        let c0 = |g: &RegionGeom| -> [[f64; 2]; 4] {
+            let ControllerDesign::Explicit(f) = ControllerDesign::paper_c0(1.0) else {
+                unreachable!("paper_c0 gives explicit values")
+            };
+            f(&RegionVars::of(g))
+        };
+        // (sector, λ_θ at the origin): u(v0) below π, u(v2) from π on.
+        let cases = [(1, 0.0), (3, 0.0), (6, 0.0), (7, 1.0), (9, 1.0), (12, 1.0)];
+        for (j, want) in cases {
+            let g = p.region(1, j);
+            let u = c0(&g);
+            // The origin with every sign of zero gives the same λ and field.
+            for origin in [[0.0, 0.0], [-0.0, 0.0], [0.0, -0.0], [-0.0, -0.0]] {
+                assert_eq!(g.lambdas(origin), (0.0, want), "R[1,{j}] at {origin:?}");
+                let v = g.interpolate(&u, origin);
+                let expect = if want == 0.0 { u[0] } else { u[2] };
+                assert_eq!(v, expect, "R[1,{j}]");
+                assert!((norm(v) - 1.0).abs() < 1e-12, "R[1,{j}]: |u| = {}", norm(v));
+            }
+        }
+        // Points outside a region get the field of the nearest region point.
+        let g = p.region(2, 2);
+        let (a, b) = (g.theta_lo, g.theta_hi);
+        let at = |r: f64, t: f64| [r * t.cos(), r * t.sin()];
+        let outside = [
+            (at(11.0, (a + b) / 2.0), (1.0, 0.5)),
+            (at(4.0, (a + b) / 2.0), (0.0, 0.5)),
+            (at(7.5, b + 0.2), (0.5, 1.0)),
+            (at(7.5, a - 0.2), (0.5, 0.0)),
+            (at(30.0, a - 1.0), (1.0, 0.0)),
+        ];
+        for (pt, (lr, lt)) in outside {
+            let (gr, gt) = g.lambdas(pt);
+            assert!(
+                (gr - lr).abs() < 1e-12 && (gt - lt).abs() < 1e-12,
+                "{pt:?}: ({gr}, {gt})"
+            );
+        }
+        assert_eq!(angle_0_2pi([-0.0, 0.0]), 0.0);
+        assert_eq!(p.locate([-0.0, -0.0]), Some(Region { i: 1, j: 1 }));
     }
 
     #[test]
