@@ -14,6 +14,7 @@ mod hybrid;
 mod lang_checks;
 mod oracle;
 mod paper_faudes;
+mod simulate_accuracy;
 mod simulate_cli;
 mod snapshots_lang;
 mod textbook;

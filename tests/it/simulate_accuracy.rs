@@ -1,0 +1,254 @@
+//! Accuracy tests of the simulator's event location and measurements, on
+//! fields whose exact trajectories are known: a crossing inside one
+//! integrator step (out and back, or before another edge's), a trajectory
+//! through a corner, the smallest leader distance between samples, and
+//! starts too close to the origin to simulate.
+//!
+//! The fields are uncertified constant velocities written over one
+//! certificate's vertex values, so the trajectory is a straight line and
+//! every crossing time and distance has a closed form.
+
+use crate::common::{paper, s_f};
+use sctc::des::{self, Automaton, AutomatonBuilder};
+use sctc::hybrid::geometry::Edge;
+use sctc::hybrid::simulate::ProblemKind;
+use sctc::hybrid::*;
+use std::f64::consts::{PI, TAU};
+
+/// A one-state supervisor that observes every region and always commands `only`.
+fn always(p: &Partition, only: Label) -> Automaton {
+    let mut b = AutomatonBuilder::new("always");
+    let x = b.state("x");
+    for l in Label::ALL {
+        let e = b.add_event(l.event_name(), true);
+        if l == only {
+            b.add_transition(x, e, x);
+        }
+    }
+    for r in p.regions() {
+        let o = b.add_event(&r.observation_name(), false);
+        b.add_transition(x, o, x);
+    }
+    b.set_initial(x);
+    b.set_marked(x);
+    b.build()
+}
+
+/// The paper's certificates with the field of `label` in `region` replaced
+/// by the constant velocity `v` (and no exit-time bound, so no Stall).
+fn with_constant_field(
+    c: &CertificateTable,
+    region: Region,
+    label: Label,
+    v: [f64; 2],
+) -> CertificateTable {
+    let mut t = c.clone();
+    let cert = t
+        .certificates
+        .iter_mut()
+        .find(|x| x.region == region && x.label == label)
+        .unwrap();
+    cert.vertex_values = [v; 4];
+    cert.exit_time_bound = None;
+    t
+}
+
+fn run(
+    d: &HybridDesign,
+    c: &CertificateTable,
+    sup: &Automaton,
+    start: [f64; 2],
+    leader: Option<[f64; 2]>,
+    duration: f64,
+) -> SimResult {
+    let sc = Scenario {
+        name: "accuracy".into(),
+        start,
+        leader,
+        duration,
+    };
+    simulate(d, c, sup, &sc).unwrap()
+}
+
+const R41: Region = Region { i: 4, j: 1 };
+
+/// A unit-speed line in R[4,1] moving clockwise (towards E_theta^-) that
+/// passes closest to the origin at angle `t0`, at distance `r_min`, 0.03 s
+/// after the start; the (first) time at which it reaches radius 15 when
+/// `r_min` < 15.
+fn grazing_line(t0: f64, r_min: f64) -> ([f64; 2], [f64; 2], f64) {
+    let dir = [t0.sin(), -t0.cos()];
+    let s0 = -0.03;
+    let start = [
+        r_min * t0.cos() + s0 * dir[0],
+        r_min * t0.sin() + s0 * dir[1],
+    ];
+    let t_in = -s0 - (15.0f64 * 15.0 - r_min * r_min).max(0.0).sqrt();
+    (start, dir, t_in)
+}
+
+#[test]
+fn an_excursion_out_and_back_within_one_step_is_a_wrong_exit() {
+    // The line dips to r = 15 − 1e-5 < r_lo = 15 at t = 0.03 s and is back
+    // inside R[4,1] (r ≈ 15.000003) at t = 0.05 s, the end of the first
+    // step: checking the step's end alone sees nothing.
+    let (d, c) = paper();
+    let (start, dir, t_in) = grazing_line(0.2, 15.0 - 1e-5);
+    let certs = with_constant_field(&c, R41, Label::ThetaMinus, dir);
+    let sup = always(&d.partition, Label::ThetaMinus);
+    let res = run(&d, &certs, &sup, start, None, 0.3);
+    assert_eq!(res.problems.len(), 1, "{:?}", res.problems);
+    let p = &res.problems[0];
+    assert_eq!(p.kind, ProblemKind::WrongExit, "{p:?}");
+    assert!(p.message.contains("E_r^- instead of E_theta^-"), "{p:?}");
+    assert!((p.t - t_in).abs() < 1e-9, "{} vs {t_in}", p.t);
+    let last = res.samples.last().unwrap();
+    assert!(((last.x).hypot(last.y) - 15.0).abs() < 1e-9, "{last:?}");
+}
+
+#[test]
+fn the_earliest_crossing_over_all_edges_is_the_one_reported() {
+    // The same dip below r = 15, close enough to the ray θ = 0 that the
+    // first step ends past E_theta^- (the commanded exit): the trajectory
+    // left through E_r^- first, and that is what must be reported.
+    let (d, c) = paper();
+    let (start, dir, t_in) = grazing_line(0.001, 15.0 - 1e-5);
+    let g = d.partition.region(4, 1);
+    let end = [start[0] + 0.05 * dir[0], start[1] + 0.05 * dir[1]];
+    let cl = g.clearances(end);
+    assert!(cl[1] > 0.0 && cl[3] < 0.0, "{cl:?}");
+    let certs = with_constant_field(&c, R41, Label::ThetaMinus, dir);
+    let sup = always(&d.partition, Label::ThetaMinus);
+    let res = run(&d, &certs, &sup, start, None, 0.3);
+    assert_eq!(res.problems.len(), 1, "{:?}", res.problems);
+    let p = &res.problems[0];
+    assert_eq!(p.kind, ProblemKind::WrongExit, "{p:?}");
+    assert!(p.message.contains("E_r^- instead of E_theta^-"), "{p:?}");
+    assert!((p.t - t_in).abs() < 1e-9, "{} vs {t_in}", p.t);
+}
+
+#[test]
+fn the_first_of_several_crossings_of_one_edge_in_a_step_is_found() {
+    // A field whose path wiggles across the ray θ = 0 of R[4,1] (the x
+    // axis) several times within one integrator step: y(x) = ε + a·sin(ω x),
+    // crossed downwards first where sin(ω x) = −ε/a. The step-size control
+    // only sees the local error, which is tiny for this amplitude, so a
+    // step spans several wiggles; the crossing reported must be the first.
+    let d = HybridDesign::paper();
+    let g = d.partition.region(4, 1);
+    let (eps, a, w) = (1e-9, 4e-9, 40.0);
+    let x0 = 17.0;
+    let field = |q: [f64; 2]| [1.0, a * w * (w * (q[0] - x0)).cos()];
+    let mut t = 0.0;
+    let mut y = [x0, eps];
+    let mut ends = Vec::new();
+    let end = simulate::integrate_segment(
+        &g,
+        &field,
+        &mut t,
+        &mut y,
+        1.0,
+        None,
+        Some(Edge::ThetaMinus),
+        |t, _| ends.push(t),
+    );
+    assert_eq!(end, simulate::SegmentEnd::Crossed(Edge::ThetaMinus));
+    // The first root of ε + a·sin(ω s) = 0 for s > 0; the roots are 0.08 s
+    // apart, and the integrator's absolute tolerance (1e-10 m against a
+    // slope of a·ω = 1.6e-7) places them to about 1e-3 s.
+    let first = (PI + (eps / a).asin()) / w;
+    assert!(
+        (t - first).abs() < 1e-3,
+        "crossed at {t}, first root {first}, steps {ends:?}"
+    );
+}
+
+#[test]
+fn a_corner_crossing_takes_the_commanded_exit() {
+    // A line straight through the vertex (15, 0) of R[4,1], where E_r^- and
+    // E_theta^- meet: both edges are crossed at the same time, and the
+    // simulator must follow the commanded one.
+    let (d, c) = paper();
+    let start = [16.0, 0.5];
+    let v = [(15.0 - start[0]) / 2.0, (0.0 - start[1]) / 2.0];
+    for (label, next) in [
+        (Label::RMinus, Region { i: 3, j: 1 }),
+        (Label::ThetaMinus, Region { i: 4, j: 12 }),
+    ] {
+        let certs = with_constant_field(&c, R41, label, v);
+        let sup = always(&d.partition, label);
+        let res = run(&d, &certs, &sup, start, None, 2.5);
+        assert!(
+            res.problems.iter().all(|p| p.kind != ProblemKind::WrongExit
+                || p.region != R41),
+            "{label:?}: {:?}",
+            res.problems
+        );
+        assert_eq!(res.summary.regions_visited[..2], [R41, next], "{label:?}");
+        let crossed = res.events.iter().find(|e| e.t > 0.0).unwrap();
+        assert!((crossed.t - 2.0).abs() < 1e-9, "{crossed:?}");
+    }
+}
+
+#[test]
+fn the_smallest_leader_distance_is_taken_between_samples_too() {
+    // A straight line at 0.5 m/s past the leader (the centre of R[3,1]): its
+    // closest approach lies between two integrator steps.
+    let (d, c) = paper();
+    let a = 15f64.to_radians();
+    let leader = [12.5 * a.cos(), 12.5 * a.sin()];
+    let b = 5f64.to_radians();
+    let start = [17.5 * b.cos(), 17.5 * b.sin()];
+    let dir = [-a.sin(), a.cos()];
+    let v = [0.5 * dir[0], 0.5 * dir[1]];
+    let certs = with_constant_field(&c, R41, Label::ThetaPlus, v);
+    let sup = always(&d.partition, Label::ThetaPlus);
+    let res = run(&d, &certs, &sup, start, Some(leader), 10.0);
+    assert!(res.clean(), "{:?}", res.problems);
+    assert_eq!(res.summary.regions_visited, vec![R41]);
+    // The exact closest approach: 17.5·cos(10°) − 12.5 at t = 17.5·sin(10°)/0.5.
+    let exact = 17.5 * 10f64.to_radians().cos() - 12.5;
+    let at_samples = res
+        .samples
+        .iter()
+        .map(|s| (s.x - leader[0]).hypot(s.y - leader[1]))
+        .fold(f64::INFINITY, f64::min);
+    assert!(at_samples > exact + 1e-7, "the test needs a minimum between samples");
+    let reported = res.summary.min_leader_distance.unwrap();
+    assert!((reported - exact).abs() < 1e-9, "{reported} vs {exact}");
+}
+
+#[test]
+fn starts_too_close_to_the_origin_are_rejected() {
+    let (d, c) = paper();
+    let g = derive_plant(&d, &c);
+    let sup = des::supcon(&g, &s_f(&d.partition, false))
+        .unwrap()
+        .supervisor;
+    let eps = simulate::ORIGIN_CLEARANCE * d.partition.r_max();
+    for r in [1e-10, 1e-9, 1e-7, 0.99 * eps] {
+        let sc = Scenario {
+            name: "near".into(),
+            start: [r * 0.05f64.cos(), r * 0.05f64.sin()],
+            leader: None,
+            duration: 5.0,
+        };
+        let e = simulate(&d, &c, &sup, &sc).unwrap_err();
+        assert!(matches!(e, SimError::StartNearOrigin { .. }), "{r}: {e:?}");
+        assert!(e.to_string().contains("from the origin"), "{e}");
+    }
+    // Just beyond ε every direction runs clean.
+    for r in [1.01 * eps, 1e-4, 1e-3] {
+        for k in 0..48 {
+            let th = 0.0005 + k as f64 * TAU / 48.0;
+            let sc = Scenario {
+                name: "near".into(),
+                start: [r * th.cos(), r * th.sin()],
+                leader: None,
+                duration: 5.0,
+            };
+            let res = simulate(&d, &c, &sup, &sc).unwrap();
+            assert!(res.clean(), "r = {r}, θ = {th}: {:?}", res.problems);
+        }
+    }
+}
