@@ -130,7 +130,8 @@ pub struct RunSummary {
     pub end_time: f64,
     /// The largest |v| over the samples (m/s).
     pub max_speed: f64,
-    /// The smallest distance to the leader over the samples (m).
+    /// The smallest distance to the leader along the trajectory (m), between
+    /// samples too (the closest approach over each integrator step).
     pub min_leader_distance: Option<f64>,
     /// Regions in the order visited (no consecutive repeats).
     pub regions_visited: Vec<String>,

@@ -17,15 +17,26 @@
 //! - the field of the active label in the current region is integrated by
 //!   an adaptive Dormand–Prince 5(4) scheme (deterministic: fixed
 //!   tolerances, no randomness, no wall clock). The region is fixed during
-//!   a step: the region's multi-affine field extends smoothly past its
-//!   edges, so a step that ends outside is valid, and the crossing time is
-//!   then found by bisection on the step length τ of a single step from the
-//!   step's start, on each edge function (r − r_i, r_{i+1} − r, θ − θ_j,
-//!   θ_{j+1} − θ). The earliest root is the crossing; the state just past
-//!   it starts the next region, which is the neighbour across the crossed
-//!   edge (not a point-location guess). One region's integration is
-//!   [`integrate_segment`], public so that other implementations of the
-//!   field (the generated controller code) can be driven by the same steps;
+//!   a step: the region's multi-affine field extends continuously past its
+//!   edges (λ clamped, see `RegionGeom::lambdas`), so a step that ends
+//!   outside is valid;
+//! - crossings are looked for along the whole of each accepted step, not
+//!   only at its end: the edge clearances (r_{i+1} − r, r − r_i,
+//!   θ_{j+1} − θ, θ − θ_j) are evaluated on the scheme's continuous
+//!   extension ([`DenseOutput`], 4th order, free) at [`DENSE_POINTS`] + 1
+//!   points of the step and at every local minimum between two of them.
+//!   The first part of the step where some clearance is ≤ 0 (at its end or
+//!   at an interior minimum: an excursion out and back) holds the crossing,
+//!   which is then located by bisection on the continuous extension for
+//!   every edge crossed there; the earliest root over all edges is the
+//!   crossing. At a corner (two roots within twice the bisection's
+//!   resolution) the commanded exit edge is preferred, so the run follows
+//!   the supervisor's command when the trajectory leaves through a vertex.
+//!   The state just past the crossing starts the next region, which is the
+//!   neighbour across the crossed edge (not a point-location guess). One
+//!   region's integration is [`integrate_segment`], public so that other
+//!   implementations of the field (the generated controller code) can be
+//!   driven by the same steps;
 //! - problems are reported, not hidden: a crossing through an edge other
 //!   than the commanded exit (`WrongExit`, the run stops: the plant and the
 //!   continuous state no longer agree), |u| outside the bound
@@ -34,8 +45,16 @@
 //!   leaving the control horizon (`LeftHorizon`), a supervisor that refuses
 //!   an observation (`RejectedObservation`, the run stops).
 //!
+//! Measurements: `max_speed` is the largest |u| over the samples;
+//! `min_leader_distance` is the closest approach to the leader along the
+//! whole trajectory (over each step's continuous extension, not only at the
+//! samples: a step can be 0.375 m long).
+//!
 //! A start exactly at the origin is rejected: the field is multi-valued
-//! there (see `certificate`), and no certified trajectory reaches it.
+//! there (see `certificate`), and no certified trajectory reaches it. So is
+//! a start nearer the origin than [`ORIGIN_CLEARANCE`]·R_m, where the
+//! integrator's absolute tolerance is no longer small against the distance
+//! and false wrong exits were reported.
 
 use serde::Serialize;
 
@@ -76,6 +95,14 @@ pub enum SimError {
         "scenario `{scenario}`: the start is the origin, where the multi-affine field is multi-valued (the follower is already at the desired position)"
     )]
     StartAtOrigin { scenario: String },
+    #[error(
+        "scenario `{scenario}`: the start is {distance:e} m from the origin, closer than {min_distance:e} m ({ORIGIN_CLEARANCE:e} of the horizon radius): so near the desired position the integrator's absolute tolerance of {ATOL:e} m is no longer small against the distance, and the run could report exits that did not happen"
+    )]
+    StartNearOrigin {
+        scenario: String,
+        distance: f64,
+        min_distance: f64,
+    },
     #[error(
         "scenario `{scenario}`: the leader ({}, {}) is outside the control horizon of radius {r_max}; leave it out instead", point[0], point[1]
     )]
@@ -148,7 +175,10 @@ pub struct Summary {
     pub final_distance: f64,
     pub final_region: Region,
     pub end_time: f64,
+    /// The largest |u| over the samples.
     pub max_speed: f64,
+    /// The closest approach to the leader along the trajectory, between
+    /// samples too (`None` without a leader).
     pub min_leader_distance: Option<f64>,
     /// Regions in the order visited (no repeats of consecutive entries).
     pub regions_visited: Vec<Region>,
@@ -199,9 +229,22 @@ pub struct SimReport {
 
 /// Integrator settings; fixed so that runs are reproducible.
 const RTOL: f64 = 1e-9;
+/// The absolute error tolerance per step (m). It dominates the relative
+/// one below 0.1 m from the origin, which is why starts nearer than
+/// [`ORIGIN_CLEARANCE`] are refused.
 const ATOL: f64 = 1e-10;
 const H_MAX: f64 = 0.25;
 const H_MIN: f64 = 1e-10;
+
+/// The least distance of a start from the origin, as a fraction of the
+/// horizon radius R_m (2e-5 m for the paper's 20 m). Nearer, the absolute
+/// tolerance [`ATOL`] is a sizeable fraction of the distance, so the
+/// computed angle of the state, and with it the sector edges' clearances,
+/// can be off by more than the start's own clearance: starts at 1e-9 m
+/// were reported leaving R\[1,1\] through E_theta^- although the exact
+/// trajectory stays inside. Such a start is the desired position for any
+/// practical purpose; [`SimError::StartNearOrigin`] says so.
+pub const ORIGIN_CLEARANCE: f64 = 1e-6;
 
 /// The plant and the supervisor stepped together on event names.
 struct Loop<'a> {
@@ -279,8 +322,17 @@ pub fn simulate_with_progress(
             r_max: p.r_max(),
         });
     };
-    if norm(scenario.start) == 0.0 {
+    let distance = norm(scenario.start);
+    if distance == 0.0 {
         return Err(SimError::StartAtOrigin { scenario: name });
+    }
+    let min_distance = ORIGIN_CLEARANCE * p.r_max();
+    if distance < min_distance {
+        return Err(SimError::StartNearOrigin {
+            scenario: name,
+            distance,
+            min_distance,
+        });
     }
     let leader_region = match scenario.leader {
         None => None,
@@ -386,10 +438,12 @@ pub fn simulate_with_progress(
             &mut y,
             scenario.duration,
             deadline,
-            |t, y| {
+            label.exit_edge(),
+            |t, y, dense| {
                 let v = field(y);
                 sim.sample(t, y, v, region, label);
                 sim.check_bound(t, region, v, &mut bound_reported);
+                sim.track_leader(dense);
             },
         );
         let edge = match end {
@@ -489,9 +543,6 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
 impl Run<'_> {
     fn sample(&mut self, t: f64, y: [f64; 2], v: [f64; 2], region: Region, label: Label) {
         self.max_speed = self.max_speed.max(norm(v));
-        if let (Some(l), Some(m)) = (self.scenario.leader, self.min_leader.as_mut()) {
-            *m = m.min(dist(l, y));
-        }
         self.samples.push(Sample {
             t,
             x: y[0],
@@ -503,6 +554,15 @@ impl Run<'_> {
             label: label.event_name().to_string(),
         });
         (self.progress)(t);
+    }
+
+    /// Lowers the smallest leader distance to the trajectory's closest
+    /// approach over one step (between its end points too, where the
+    /// closest approach of a long step usually lies).
+    fn track_leader(&mut self, dense: &DenseOutput) {
+        if let (Some(l), Some(m)) = (self.scenario.leader, self.min_leader.as_mut()) {
+            *m = m.min(dense.min_distance_to(l));
+        }
     }
 
     fn problem(&mut self, t: f64, region: Region, kind: ProblemKind, message: String) {
@@ -618,15 +678,176 @@ pub enum SegmentEnd {
     Crossed(Edge),
 }
 
+/// The trajectory over one accepted integrator step: the Dormand–Prince
+/// continuous extension (Hairer, Nørsett and Wanner, Solving ODEs I,
+/// Sec. II.6), a polynomial of degree 4 in the step fraction s ∈ [0, 1]
+/// that is 4th-order accurate everywhere in the step, matches the step's
+/// start and end points and the field there, and costs no extra field
+/// evaluation. It covers [`DenseOutput::t_start`] to
+/// [`DenseOutput::t_end`]; for the step that crosses an edge, only the part
+/// up to the crossing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DenseOutput {
+    t0: f64,
+    h: f64,
+    /// The fraction of the step that was flown (1, or the crossing's).
+    s_end: f64,
+    y0: [f64; 2],
+    /// p(s) = y0 + Σ_k coeffs\[k\]·s^(k+1).
+    coeffs: [[f64; 2]; 4],
+}
+
+impl DenseOutput {
+    /// Hairer's coefficients of the continuous extension of DOPRI5.
+    const D: [f64; 7] = [
+        -12715105075.0 / 11282082432.0,
+        0.0,
+        87487479700.0 / 32700410799.0,
+        -10690763975.0 / 1880347072.0,
+        701980252875.0 / 199316789632.0,
+        -1453857185.0 / 822651844.0,
+        69997945.0 / 29380423.0,
+    ];
+
+    /// The extension of the step of length `h` from (`t0`, `y0`) to `y1`
+    /// with stage derivatives `k` (k\[6\] = f(y1)).
+    fn new(t0: f64, h: f64, y0: [f64; 2], y1: [f64; 2], k: &[[f64; 2]; 7]) -> Self {
+        // Hairer's form y0 + s(a + (1−s)(b + s(c + (1−s)d))), expanded into
+        // powers of s so that the derivative is as cheap as the value.
+        let mut coeffs = [[0.0; 2]; 4];
+        for q in 0..2 {
+            let a = y1[q] - y0[q];
+            let b = h * k[0][q] - a;
+            let c = a - h * k[6][q] - b;
+            let d = h * (0..7).map(|m| Self::D[m] * k[m][q]).sum::<f64>();
+            coeffs[0][q] = a + b;
+            coeffs[1][q] = c + d - b;
+            coeffs[2][q] = -(c + 2.0 * d);
+            coeffs[3][q] = d;
+        }
+        DenseOutput {
+            t0,
+            h,
+            s_end: 1.0,
+            y0,
+            coeffs,
+        }
+    }
+
+    /// When the covered part starts (s).
+    pub fn t_start(&self) -> f64 {
+        self.t0
+    }
+
+    /// When the covered part ends (s): the step's end or the crossing.
+    pub fn t_end(&self) -> f64 {
+        self.t0 + self.s_end * self.h
+    }
+
+    /// The state at time `t`, clamped into [`t_start`, `t_end`].
+    ///
+    /// [`t_start`]: DenseOutput::t_start
+    /// [`t_end`]: DenseOutput::t_end
+    pub fn at(&self, t: f64) -> [f64; 2] {
+        self.at_fraction(((t - self.t0) / self.h).clamp(0.0, self.s_end))
+    }
+
+    /// p(s), by Horner's rule.
+    fn at_fraction(&self, s: f64) -> [f64; 2] {
+        std::array::from_fn(|q| {
+            let acc = self.coeffs.iter().rev().fold(0.0, |acc, c| acc * s + c[q]);
+            self.y0[q] + acc * s
+        })
+    }
+
+    /// dp/ds (m per step, not per second).
+    fn rate_fraction(&self, s: f64) -> [f64; 2] {
+        std::array::from_fn(|q| {
+            (0..4)
+                .rev()
+                .fold(0.0, |acc, k| acc * s + (k + 1) as f64 * self.coeffs[k][q])
+        })
+    }
+
+    /// The smallest distance from `point` to the trajectory over the
+    /// covered part, endpoints included: the least of the distances at
+    /// [`DENSE_POINTS`] + 1 evenly spaced fractions and at every interior
+    /// local minimum between two of them (located by bisection on the
+    /// derivative of the squared distance).
+    pub fn min_distance_to(&self, point: [f64; 2]) -> f64 {
+        let sq = |s: f64| {
+            let p = self.at_fraction(s);
+            (p[0] - point[0]).powi(2) + (p[1] - point[1]).powi(2)
+        };
+        let dsq = |s: f64| {
+            let (p, v) = (self.at_fraction(s), self.rate_fraction(s));
+            2.0 * ((p[0] - point[0]) * v[0] + (p[1] - point[1]) * v[1])
+        };
+        let grid = self.grid();
+        let mut best = grid.iter().map(|&s| sq(s)).fold(f64::INFINITY, f64::min);
+        for w in grid.windows(2) {
+            if dsq(w[0]) < 0.0 && dsq(w[1]) > 0.0 {
+                best = best.min(sq(stationary_point(&dsq, w[0], w[1])));
+            }
+        }
+        best.sqrt()
+    }
+
+    /// The sample fractions 0, s_end/N, ..., s_end.
+    fn grid(&self) -> [f64; DENSE_POINTS + 1] {
+        std::array::from_fn(|m| self.s_end * m as f64 / DENSE_POINTS as f64)
+    }
+}
+
+/// How many equal parts of each accepted step the clearances (and the
+/// leader distance) are checked at on the dense output, on top of a search
+/// for a local minimum inside each part. A clearance is a smooth function of
+/// a degree-4 polynomial path, so within 1/8 of a step it has at most one
+/// minimum in every case the simulator meets: a constant field makes the
+/// path a line (one minimum of r in all), and the step-size control keeps
+/// the path's turn over a step small.
+pub const DENSE_POINTS: usize = 8;
+
+/// The bisection stops when its bracket is this many seconds wide (times
+/// the step length when that exceeds 1 s).
+const ROOT_RESOLUTION: f64 = 1e-14;
+
+/// Within [a, b], where `d` is negative at a and positive at b, a point where
+/// it vanishes (to the last bit, by bisection).
+fn stationary_point(d: &impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
+    for _ in 0..200 {
+        let mid = 0.5 * (a + b);
+        if mid <= a || mid >= b {
+            break;
+        }
+        if d(mid) < 0.0 {
+            a = mid;
+        } else {
+            b = mid;
+        }
+    }
+    0.5 * (a + b)
+}
+
 /// Integrates ẏ = field(y) inside one region `g` from (`t`, `y`) until the
 /// trajectory crosses an edge of `g`, `t` reaches `t_end`, or `t` passes
 /// `deadline`; `t` and `y` are left at the end point. `on_step` sees every
-/// accepted step's end point and the crossing point, in time order.
+/// accepted step's end point and the crossing point, in time order, with
+/// the trajectory since the previous one ([`DenseOutput`]).
+///
+/// Crossings are looked for along the whole of each step, not only at its
+/// end (an excursion out and back within one step is a crossing): see
+/// `first_crossing`. `exit` is the commanded exit edge: when two edges are
+/// crossed at the same time (through a corner, to within the bisection's
+/// resolution), the crossing is reported through `exit` if it is one of
+/// them, so that the run follows the supervisor's command; otherwise through
+/// the first of them in the order of [`Edge::ALL`].
 ///
 /// This is the simulator's integrator (adaptive Dormand–Prince 5(4) with
-/// fixed tolerances and crossings found by bisection, see the module
-/// header), public so that other implementations of the field (the
-/// generated controller code) can be driven by exactly the same steps.
+/// fixed tolerances, see the module header), public so that other
+/// implementations of the field (the generated controller code) can be
+/// driven by exactly the same steps.
+#[allow(clippy::too_many_arguments)]
 pub fn integrate_segment(
     g: &RegionGeom,
     field: &impl Fn([f64; 2]) -> [f64; 2],
@@ -634,7 +855,8 @@ pub fn integrate_segment(
     y: &mut [f64; 2],
     t_end: f64,
     deadline: Option<f64>,
-    mut on_step: impl FnMut(f64, [f64; 2]),
+    exit: Option<Edge>,
+    mut on_step: impl FnMut(f64, [f64; 2], &DenseOutput),
 ) -> SegmentEnd {
     let mut h: f64 = 0.05;
     loop {
@@ -647,7 +869,7 @@ pub fn integrate_segment(
             return SegmentEnd::Stall;
         }
         let h_try = h.min(H_MAX).min(t_end - *t);
-        let (y_new, err) = dp_step(field, *y, h_try);
+        let (y_new, err, k) = dp_step(field, *y, h_try);
         if !(err.is_finite()) || err > 1.0 {
             let shrink = if err.is_finite() {
                 (0.9 * err.powf(-0.2)).clamp(0.1, 0.9)
@@ -665,26 +887,29 @@ pub fn integrate_segment(
         } else {
             (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
         };
-        let c_new = g.clearances(y_new);
-        if c_new.iter().all(|&c| c > 0.0) {
-            *t += h_try;
-            *y = y_new;
-            on_step(*t, *y);
-            h = h_try * grow;
-            continue;
+        let mut dense = DenseOutput::new(*t, h_try, *y, y_new, &k);
+        if let Some((s, edge, y_c)) = first_crossing(g, &dense, y_new, exit) {
+            dense.s_end = s;
+            *t += s * h_try;
+            *y = y_c;
+            on_step(*t, *y, &dense);
+            return SegmentEnd::Crossed(edge);
         }
-        // A crossing inside this step: the earliest root over the edges.
-        let (tau, edge, y_c) = earliest_crossing(g, field, *y, h_try, &c_new);
-        *t += tau;
-        *y = y_c;
-        on_step(*t, *y);
-        return SegmentEnd::Crossed(edge);
+        *t += h_try;
+        *y = y_new;
+        on_step(*t, *y, &dense);
+        h = h_try * grow;
     }
 }
 
-/// One Dormand–Prince 5(4) step of ẏ = f(y): the 5th-order solution and
-/// the scaled error estimate (≤ 1 means acceptable).
-fn dp_step(f: &impl Fn([f64; 2]) -> [f64; 2], y: [f64; 2], h: f64) -> ([f64; 2], f64) {
+/// One Dormand–Prince 5(4) step of ẏ = f(y): the 5th-order solution, the
+/// scaled error estimate (≤ 1 means acceptable) and the stage derivatives
+/// (the last is f at the solution), which the dense output reuses.
+fn dp_step(
+    f: &impl Fn([f64; 2]) -> [f64; 2],
+    y: [f64; 2],
+    h: f64,
+) -> ([f64; 2], f64, [[f64; 2]; 7]) {
     const A: [[f64; 6]; 6] = [
         [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
         [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
@@ -753,42 +978,187 @@ fn dp_step(f: &impl Fn([f64; 2]) -> [f64; 2], y: [f64; 2], h: f64) -> ([f64; 2],
     let err = (0..2)
         .map(|d| (e[d] / (ATOL + RTOL * y[d].abs().max(y5[d].abs()))).abs())
         .fold(0.0, f64::max);
-    (y5, err)
+    (y5, err, k)
 }
 
-/// The earliest edge crossing within a step of length `h` from `y`, by
-/// bisection on τ for each edge whose clearance is negative at the step's
-/// end. Returns τ, the edge and the state just past the edge.
-fn earliest_crossing(
+/// d/ds of the clearances of [`RegionGeom::clearances`] along a path
+/// through `p` with tangent `v`: ∓(p·v)/r for the arcs, ∓(p×v)/r² for the
+/// rays.
+fn clearance_rates(p: [f64; 2], v: [f64; 2]) -> [f64; 4] {
+    let r2 = p[0] * p[0] + p[1] * p[1];
+    let radial = (p[0] * v[0] + p[1] * v[1]) / r2.sqrt();
+    let angular = (p[0] * v[1] - p[1] * v[0]) / r2;
+    [-radial, radial, -angular, angular]
+}
+
+/// The earliest edge crossing along one accepted step (its dense output
+/// `dense`, ending at `y_end`), as the step fraction s ∈ (0, 1], the edge
+/// and the state just past the edge (its clearance ≤ 0); `None` when the
+/// whole step stays inside.
+///
+/// The step is cut into [`DENSE_POINTS`] equal parts, taken in time order.
+/// In each part an edge is crossed when its clearance is ≤ 0 at the part's
+/// end, or when the clearance has a local minimum inside the part (its
+/// derivative goes from negative to positive; the minimum is located by
+/// bisection on the derivative) at which it is ≤ 0: an excursion out and
+/// back. The first part with a crossing is searched by bisection on the
+/// dense output for each crossed edge's first root; the earliest root wins,
+/// and roots within twice the resolution of each other are a corner, where
+/// the commanded `exit` is preferred (see [`integrate_segment`]). The start
+/// of the step counts as inside whatever its clearances: after a crossing
+/// the trajectory starts on an edge of the new region.
+fn first_crossing(
     g: &RegionGeom,
-    f: &impl Fn([f64; 2]) -> [f64; 2],
-    y: [f64; 2],
-    h: f64,
-    c_end: &[f64; 4],
-) -> (f64, Edge, [f64; 2]) {
-    let mut best: Option<(f64, Edge, [f64; 2])> = None;
-    for (k, edge) in Edge::ALL.into_iter().enumerate() {
-        if c_end[k] > 0.0 {
-            continue;
+    dense: &DenseOutput,
+    y_end: [f64; 2],
+    exit: Option<Edge>,
+) -> Option<(f64, Edge, [f64; 2])> {
+    let grid = dense.grid();
+    let point = |m: usize| {
+        if m == DENSE_POINTS {
+            y_end
+        } else {
+            dense.at_fraction(grid[m])
         }
-        let (mut lo, mut hi) = (0.0, h);
-        let mut y_hi = dp_step(f, y, h).0;
-        for _ in 0..200 {
-            if hi - lo <= 1e-14 * h.max(1.0) {
-                break;
-            }
-            let mid = 0.5 * (lo + hi);
-            let y_mid = dp_step(f, y, mid).0;
-            if g.clearances(y_mid)[k] > 0.0 {
-                lo = mid;
+    };
+    let clearance = |s: f64, k: usize| g.clearances(dense.at_fraction(s))[k];
+    let rate = |s: f64, k: usize| clearance_rates(dense.at_fraction(s), dense.rate_fraction(s))[k];
+    let resolution = ROOT_RESOLUTION * dense.h.max(1.0) / dense.h;
+    let mut prev_rates = clearance_rates(point(0), dense.rate_fraction(0.0));
+    for m in 1..=DENSE_POINTS {
+        let (a, b) = (grid[m - 1], grid[m]);
+        let y_b = point(m);
+        let c_b = g.clearances(y_b);
+        let rates = clearance_rates(y_b, dense.rate_fraction(b));
+        // Each crossed edge with a bracket (a, hi] whose end is outside.
+        let mut roots: Vec<(f64, Edge, [f64; 2])> = Vec::new();
+        for (k, edge) in Edge::ALL.into_iter().enumerate() {
+            let bracket = if c_b[k] <= 0.0 {
+                Some((b, y_b))
+            } else if prev_rates[k] < 0.0 && rates[k] > 0.0 {
+                let s_min = stationary_point(&|s| rate(s, k), a, b);
+                (clearance(s_min, k) <= 0.0).then(|| (s_min, dense.at_fraction(s_min)))
             } else {
-                hi = mid;
-                y_hi = y_mid;
+                None
+            };
+            let Some((mut hi, mut y_hi)) = bracket else {
+                continue;
+            };
+            let mut lo = a;
+            // The bracket halves each time: 64 halvings of a part of the
+            // step are far below the resolution (> 4e-14 of a step).
+            for _ in 0..64 {
+                if hi - lo <= resolution {
+                    break;
+                }
+                let mid = 0.5 * (lo + hi);
+                let y_mid = dense.at_fraction(mid);
+                if g.clearances(y_mid)[k] > 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                    y_hi = y_mid;
+                }
             }
+            roots.push((hi, edge, y_hi));
         }
-        if best.as_ref().is_none_or(|b| hi < b.0) {
-            best = Some((hi, edge, y_hi));
+        prev_rates = rates;
+        let Some(first) = roots.iter().map(|r| r.0).reduce(f64::min) else {
+            continue;
+        };
+        let tied = |r: &&(f64, Edge, [f64; 2])| r.0 <= first + 2.0 * resolution;
+        let chosen = roots
+            .iter()
+            .filter(tied)
+            .find(|r| Some(r.1) == exit)
+            .or_else(|| roots.iter().find(|r| r.0 == first))
+            .expect("the minimum is one of the roots");
+        return Some(*chosen);
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hybrid::geometry::Partition;
+
+    /// ẏ = A y with A a rotation at 1 rad/s plus a contraction: the exact
+    /// solution is known, so the dense output's error can be measured.
+    fn spiral(y: [f64; 2]) -> [f64; 2] {
+        [-0.1 * y[0] - y[1], y[0] - 0.1 * y[1]]
+    }
+
+    fn spiral_exact(y0: [f64; 2], t: f64) -> [f64; 2] {
+        let (c, s, e) = (t.cos(), t.sin(), (-0.1 * t).exp());
+        [e * (c * y0[0] - s * y0[1]), e * (s * y0[0] + c * y0[1])]
+    }
+
+    #[test]
+    fn the_dense_output_is_fourth_order_and_matches_the_step_ends() {
+        let y0 = [3.0, 1.0];
+        let mut last = f64::NAN;
+        for h in [0.4, 0.2, 0.1] {
+            let (y1, _, k) = dp_step(&spiral, y0, h);
+            let d = DenseOutput::new(0.0, h, y0, y1, &k);
+            assert!(dist(d.at(0.0), y0) < 1e-15);
+            assert!(dist(d.at(h), y1) < 1e-14);
+            let worst = (1..10)
+                .map(|q| {
+                    let t = h * q as f64 / 10.0;
+                    dist(d.at(t), spiral_exact(y0, t))
+                })
+                .fold(0.0, f64::max);
+            // Halving h divides a 4th-order local error (O(h^5)) by ~32.
+            if last.is_finite() {
+                assert!(worst < last / 20.0, "{worst:e} after {last:e}");
+            }
+            last = worst;
+            // The derivative at the ends is the field there.
+            let v0 = d.rate_fraction(0.0);
+            let f0 = spiral(y0);
+            assert!((v0[0] / h - f0[0]).abs() < 1e-12 && (v0[1] / h - f0[1]).abs() < 1e-12);
+        }
+        assert!(last < 1e-7, "{last:e}");
+    }
+
+    #[test]
+    fn the_dense_output_of_a_constant_field_is_the_straight_line() {
+        let v = [0.3, -1.1];
+        let (y1, err, k) = dp_step(&|_| v, [1.0, 2.0], 0.25);
+        assert!(err < 1e-6, "{err}");
+        let d = DenseOutput::new(5.0, 0.25, [1.0, 2.0], y1, &k);
+        for q in 0..=8 {
+            let t = 5.0 + 0.25 * q as f64 / 8.0;
+            let want = [1.0 + (t - 5.0) * v[0], 2.0 + (t - 5.0) * v[1]];
+            assert!(dist(d.at(t), want) < 1e-15, "{t}");
+        }
+        // A point whose closest approach lies inside the step, at t = 5.1,
+        // 0.5·|v| from the line.
+        let p = [
+            1.0 + 0.1 * v[0] + 0.5 * -v[1],
+            2.0 + 0.1 * v[1] + 0.5 * v[0],
+        ];
+        let exact = 0.5 * norm(v);
+        assert!(dist(d.at(5.0), p) > exact + 1e-3 && dist(d.at(5.25), p) > exact + 1e-3);
+        assert!((d.min_distance_to(p) - exact).abs() < 1e-14);
+    }
+
+    #[test]
+    fn the_clearance_rates_are_the_derivatives_of_the_clearances() {
+        let g = Partition::uniform(20.0, 4, 12).unwrap().region(3, 2);
+        let (p, v) = ([9.0, 7.0], [0.4, -0.9]);
+        let eps = 1e-6;
+        let ahead = g.clearances([p[0] + eps * v[0], p[1] + eps * v[1]]);
+        let behind = g.clearances([p[0] - eps * v[0], p[1] - eps * v[1]]);
+        let rates = clearance_rates(p, v);
+        for k in 0..4 {
+            let numeric = (ahead[k] - behind[k]) / (2.0 * eps);
+            assert!(
+                (numeric - rates[k]).abs() < 1e-8,
+                "{k}: {numeric} vs {}",
+                rates[k]
+            );
         }
     }
-    best.expect("called only when some clearance is not positive")
 }

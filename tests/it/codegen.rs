@@ -289,10 +289,17 @@ macro_rules! drive {
                 .get(r, Label::from_event_name(label.name()).unwrap())
                 .unwrap();
             let deadline = cert.exit_time_bound.map(|b| t + b * (1.0 + 1e-6) + 1e-9);
-            let end =
-                integrate_segment(&g, &field, &mut t, &mut y, sc.duration, deadline, |t, y| {
-                    samples.push((t, y, r, label.name().to_string()))
-                });
+            let exit = Label::from_event_name(label.name()).unwrap().exit_edge();
+            let end = integrate_segment(
+                &g,
+                &field,
+                &mut t,
+                &mut y,
+                sc.duration,
+                deadline,
+                exit,
+                |t, y, _| samples.push((t, y, r, label.name().to_string())),
+            );
             match end {
                 SegmentEnd::Horizon => break,
                 SegmentEnd::Crossed(_) => {

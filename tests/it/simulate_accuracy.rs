@@ -13,7 +13,7 @@ use sctc::des::{self, Automaton, AutomatonBuilder};
 use sctc::hybrid::geometry::Edge;
 use sctc::hybrid::simulate::ProblemKind;
 use sctc::hybrid::*;
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::TAU;
 
 /// A one-state supervisor that observes every region and always commands `only`.
 fn always(p: &Partition, only: Label) -> Automaton {
@@ -129,18 +129,27 @@ fn the_earliest_crossing_over_all_edges_is_the_one_reported() {
 
 #[test]
 fn the_first_of_several_crossings_of_one_edge_in_a_step_is_found() {
-    // A field whose path wiggles across the ray θ = 0 of R[4,1] (the x
-    // axis) several times within one integrator step: y(x) = ε + a·sin(ω x),
-    // crossed downwards first where sin(ω x) = −ε/a. The step-size control
-    // only sees the local error, which is tiny for this amplitude, so a
-    // step spans several wiggles; the crossing reported must be the first.
+    // A path near the ray θ = 0 of R[4,1] (the x axis) along which
+    // y(t) = −C(t − 0.1)(t − 0.15)(t − 0.2): it crosses the ray out at
+    // t = 0.1, back in at 0.15 and out again at 0.2. The field (1, y'(x − x0))
+    // is quadratic along the path, which Dormand–Prince integrates exactly,
+    // so after a first step of 0.05 s the error estimate lets the step grow
+    // to its maximum of 0.25 s: one step spans all three roots and ends
+    // outside. Bisecting that step from its ends finds the root at 0.2; the
+    // trajectory left at 0.1.
     let d = HybridDesign::paper();
     let g = d.partition.region(4, 1);
-    let (eps, a, w) = (1e-9, 4e-9, 40.0);
+    let (c, r1, r2, r3) = (10.0, 0.1, 0.15, 0.2);
     let x0 = 17.0;
-    let field = |q: [f64; 2]| [1.0, a * w * (w * (q[0] - x0)).cos()];
+    let field = |q: [f64; 2]| {
+        let s = q[0] - x0;
+        [
+            1.0,
+            -c * (3.0 * s * s - 2.0 * (r1 + r2 + r3) * s + (r1 * r2 + r1 * r3 + r2 * r3)),
+        ]
+    };
     let mut t = 0.0;
-    let mut y = [x0, eps];
+    let mut y = [x0, c * r1 * r2 * r3];
     let mut ends = Vec::new();
     let end = simulate::integrate_segment(
         &g,
@@ -150,17 +159,13 @@ fn the_first_of_several_crossings_of_one_edge_in_a_step_is_found() {
         1.0,
         None,
         Some(Edge::ThetaMinus),
-        |t, _| ends.push(t),
+        |t, _, _| ends.push(t),
     );
     assert_eq!(end, simulate::SegmentEnd::Crossed(Edge::ThetaMinus));
-    // The first root of ε + a·sin(ω s) = 0 for s > 0; the roots are 0.08 s
-    // apart, and the integrator's absolute tolerance (1e-10 m against a
-    // slope of a·ω = 1.6e-7) places them to about 1e-3 s.
-    let first = (PI + (eps / a).asin()) / w;
-    assert!(
-        (t - first).abs() < 1e-3,
-        "crossed at {t}, first root {first}, steps {ends:?}"
-    );
+    assert_eq!(ends.len(), 2, "{ends:?}");
+    assert!(ends[0] == 0.05, "{ends:?}");
+    assert!((t - r1).abs() < 1e-12, "crossed at {t}, steps {ends:?}");
+    assert!(y[1] <= 0.0 && y[1] > -1e-12, "{y:?}");
 }
 
 #[test]
@@ -179,8 +184,9 @@ fn a_corner_crossing_takes_the_commanded_exit() {
         let sup = always(&d.partition, label);
         let res = run(&d, &certs, &sup, start, None, 2.5);
         assert!(
-            res.problems.iter().all(|p| p.kind != ProblemKind::WrongExit
-                || p.region != R41),
+            res.problems
+                .iter()
+                .all(|p| p.kind != ProblemKind::WrongExit || p.region != R41),
             "{label:?}: {:?}",
             res.problems
         );
@@ -213,7 +219,10 @@ fn the_smallest_leader_distance_is_taken_between_samples_too() {
         .iter()
         .map(|s| (s.x - leader[0]).hypot(s.y - leader[1]))
         .fold(f64::INFINITY, f64::min);
-    assert!(at_samples > exact + 1e-7, "the test needs a minimum between samples");
+    assert!(
+        at_samples > exact + 1e-7,
+        "the test needs a minimum between samples"
+    );
     let reported = res.summary.min_leader_distance.unwrap();
     assert!((reported - exact).abs() < 1e-9, "{reported} vs {exact}");
 }

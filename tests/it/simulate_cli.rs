@@ -209,7 +209,9 @@ fn fig26_goes_around_the_leader() {
         assert_ne!((r.ring, r.sector), (3, 1), "{r:?}");
         assert!(!strictly_inside(r.x, r.y, 3, 1), "{r:?}");
     }
-    // The smallest leader distance is the CSV's.
+    // The smallest leader distance is taken along the trajectory, between
+    // samples too: at most the CSV's smallest (to its rounding), and above
+    // it by no more than the sagitta of a step (≤ 0.375 m long).
     let l = s["leader"].as_array().unwrap();
     let (lx, ly) = (l[0].as_f64().unwrap(), l[1].as_f64().unwrap());
     let min = rows
@@ -217,7 +219,10 @@ fn fig26_goes_around_the_leader() {
         .map(|r| (r.x - lx).hypot(r.y - ly))
         .fold(f64::INFINITY, f64::min);
     let reported = s["min_leader_distance"].as_f64().unwrap();
-    assert!((reported - min).abs() < 1e-9, "{reported} vs {min}");
+    assert!(
+        reported <= min + 1e-9 && reported > min - 0.01,
+        "{reported} vs {min}"
+    );
     // Sec. 6.2: the leader's warning makes the follower turn anticlockwise.
     let log = std::fs::read_to_string(dir.join("events.csv")).unwrap();
     assert!(
