@@ -96,7 +96,7 @@ pub enum SimError {
     )]
     StartAtOrigin { scenario: String },
     #[error(
-        "scenario `{scenario}`: the start is {distance:e} m from the origin, closer than {min_distance:e} m ({ORIGIN_CLEARANCE:e} of the horizon radius): so near the desired position the integrator's absolute tolerance of {ATOL:e} m is no longer small against the distance, and the run could report exits that did not happen"
+        "scenario `{scenario}`: the start is {distance:.2e} m from the origin, nearer than {min_distance:.2e} m ({ORIGIN_CLEARANCE:e} of the horizon radius), where the integrator's absolute tolerance of {ATOL:e} m is no longer small against the distance and the run could report exits that did not happen (the follower is at the desired position already)"
     )]
     StartNearOrigin {
         scenario: String,
@@ -238,7 +238,7 @@ const H_MIN: f64 = 1e-10;
 
 /// The least distance of a start from the origin, as a fraction of the
 /// horizon radius R_m (2e-5 m for the paper's 20 m). Nearer, the absolute
-/// tolerance [`ATOL`] is a sizeable fraction of the distance, so the
+/// tolerance (1e-10 m) is a sizeable fraction of the distance, so the
 /// computed angle of the state, and with it the sector edges' clearances,
 /// can be off by more than the start's own clearance: starts at 1e-9 m
 /// were reported leaving R\[1,1\] through E_theta^- although the exact
@@ -734,12 +734,12 @@ impl DenseOutput {
         }
     }
 
-    /// When the covered part starts (s).
+    /// When the covered part starts (seconds).
     pub fn t_start(&self) -> f64 {
         self.t0
     }
 
-    /// When the covered part ends (s): the step's end or the crossing.
+    /// When the covered part ends (seconds): the step's end or the crossing.
     pub fn t_end(&self) -> f64 {
         self.t0 + self.s_end * self.h
     }
@@ -841,7 +841,8 @@ fn stationary_point(d: &impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
 /// crossed at the same time (through a corner, to within the bisection's
 /// resolution), the crossing is reported through `exit` if it is one of
 /// them, so that the run follows the supervisor's command; otherwise through
-/// the first of them in the order of [`Edge::ALL`].
+/// the one crossed first (on an exact tie, the first in the order of
+/// [`Edge::ALL`]).
 ///
 /// This is the simulator's integrator (adaptive Dormand–Prince 5(4) with
 /// fixed tolerances, see the module header), public so that other

@@ -397,6 +397,10 @@ fn bad_input_exits_2_and_writes_nothing() {
         (&["--start", "30,0"], "outside the control horizon"),
         (&["--start", "0,0"], "the start is the origin"),
         (
+            &["--start", "1e-9,0"],
+            "the start is 1.00e-9 m from the origin, nearer than 2.00e-5 m",
+        ),
+        (
             &["--start", "17,1", "--leader", "16,1"],
             "starts in the leader's region R[4,1]",
         ),
