@@ -292,7 +292,7 @@ fn main() {
     let dir: PathBuf = std::env::temp_dir().join(format!("sctc-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let mut rows = Vec::new();
-    let header = "| family | instance | product states | product transitions | supervisor states | sctc supcon (s) | sctc parallel (s) | libFAUDES SupCon (s) | speed-up vs libFAUDES | supcon / parallel | bytes per product transition |";
+    let header = "| family | instance | product states | product transitions | supervisor states | sctc supcon (ms) | sctc parallel (ms) | libFAUDES SupCon (ms) | speed-up vs libFAUDES | supcon / parallel | bytes per product transition |";
     println!("{header}");
     println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let instances = sizes
@@ -305,15 +305,15 @@ fn main() {
         let inst = make();
         let r = measure(&inst, &dir);
         println!(
-            "| {} | {} | {} | {} | {} | {:.4} | {:.4} | {:.4} | {:.1}× | {:.2} | {:.1} |",
+            "| {} | {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.1}× | {:.2} | {:.1} |",
             r.family,
             r.name,
             r.product_states,
             r.product_transitions,
             r.sup_states,
-            r.sctc_supcon,
-            r.sctc_parallel,
-            r.faudes_supcon,
+            r.sctc_supcon * 1e3,
+            r.sctc_parallel * 1e3,
+            r.faudes_supcon * 1e3,
             r.faudes_supcon / r.sctc_supcon,
             r.sctc_supcon / r.sctc_parallel,
             r.bytes_per_transition
