@@ -853,17 +853,7 @@ impl<'a> Parser<'a> {
                 }
                 let (lo, hi) = self.consecutive(&t)?;
                 for idx in lo..=hi {
-                    if let Some(prev) = decls.get(&idx) {
-                        return Err(self.duplicate_index(&t, idx, prev));
-                    }
-                    decls.insert(
-                        idx,
-                        StateDecl {
-                            name: None,
-                            start: t.start,
-                            end: t.end,
-                        },
-                    );
+                    self.declare_anonymous(&mut decls, &t, idx)?;
                     next_index += 1;
                 }
                 self.skip_attributes()?;
@@ -871,17 +861,7 @@ impl<'a> Parser<'a> {
             }
             if let Some(digits) = t.index() {
                 let idx = self.parse_index(&t, digits)?;
-                if let Some(prev) = decls.get(&idx) {
-                    return Err(self.duplicate_index(&t, idx, prev));
-                }
-                decls.insert(
-                    idx,
-                    StateDecl {
-                        name: None,
-                        start: t.start,
-                        end: t.end,
-                    },
-                );
+                self.declare_anonymous(&mut decls, &t, idx)?;
                 next_index += 1;
                 self.skip_attributes()?;
                 continue;
@@ -952,6 +932,28 @@ impl<'a> Parser<'a> {
                 .at(self.tok_span(t))
                 .with_label("state indices run from 1 to 4294967295")),
         }
+    }
+
+    /// Declares the anonymous state `idx` at token `t`; an index declared
+    /// twice is an error pointing at both places.
+    fn declare_anonymous(
+        &self,
+        decls: &mut BTreeMap<u64, StateDecl>,
+        t: &Tok,
+        idx: u64,
+    ) -> Result<(), Diagnostic> {
+        if let Some(prev) = decls.get(&idx) {
+            return Err(self.duplicate_index(t, idx, prev));
+        }
+        decls.insert(
+            idx,
+            StateDecl {
+                name: None,
+                start: t.start,
+                end: t.end,
+            },
+        );
+        Ok(())
     }
 
     fn duplicate_index(&self, t: &Tok, idx: u64, prev: &StateDecl) -> Diagnostic {
