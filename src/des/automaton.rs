@@ -628,6 +628,21 @@ impl BitSet {
         self.words.iter().map(|w| w.count_ones() as usize).sum()
     }
 
+    /// Clears bit `i`; returns true when it was set.
+    #[inline]
+    pub fn take(&mut self, i: usize) -> bool {
+        let w = &mut self.words[i / 64];
+        let bit = 1u64 << (i % 64);
+        let was = *w & bit != 0;
+        *w &= !bit;
+        was
+    }
+
+    /// Unsets every bit, keeping the length.
+    pub fn clear(&mut self) {
+        self.words.fill(0);
+    }
+
     pub fn len(&self) -> usize {
         self.len
     }
