@@ -261,9 +261,9 @@ pub fn supcon(plant: &Automaton, spec: &Automaton) -> Result<Supcon, DesError> {
     let rev = Reverse::new(&prod);
     let mut rounds = 0;
     let mut stack: Vec<StateId> = Vec::new();
-    // `live` mirrors `cause[k] == Alive` as one bit a state: the rounds
-    // below test it on every edge they follow, and a bit set stays in cache
-    // where the cause array does not.
+    // `live` mirrors `cause[k] == Alive` as one bit a state; it is what the
+    // rounds below test on every edge they follow, and what `pending` is
+    // copied from.
     let mut live = BitSet::new(n);
     for (k, c) in cause.iter().enumerate() {
         if matches!(c, Cause::Alive) {
