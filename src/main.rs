@@ -239,9 +239,7 @@ fn report_errors(diags: &[Diagnostic], format: Format) -> ExitCode {
 }
 
 fn read_gen(path: &Path) -> Result<Automaton, Diagnostic> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Diagnostic::error(format!("cannot read `{}`: {e}", path.display())))?;
-    sctc::faudes::parse_gen(&SourceFile::new(path.display().to_string(), text))
+    sctc::faudes::parse_gen(&read_file(path)?)
 }
 
 /// Reads the .gen inputs, runs `op`, prints its outcome, writes the
@@ -285,15 +283,15 @@ fn gen_command(
 
 // ------------------------------------------------- .sct specifications
 
-fn read_source(path: &Path) -> Result<Arc<SourceFile>, Vec<Diagnostic>> {
+/// Reads an input file, named as the user wrote its path.
+fn read_file(path: &Path) -> Result<Arc<SourceFile>, Diagnostic> {
     std::fs::read_to_string(path)
         .map(|text| SourceFile::new(path.display().to_string(), text))
-        .map_err(|e| {
-            vec![Diagnostic::error(format!(
-                "cannot read `{}`: {e}",
-                path.display()
-            ))]
-        })
+        .map_err(|e| Diagnostic::error(format!("cannot read `{}`: {e}", path.display())))
+}
+
+fn read_source(path: &Path) -> Result<Arc<SourceFile>, Vec<Diagnostic>> {
+    read_file(path).map_err(|d| vec![d])
 }
 
 fn verdict(report: &sctc::driver::CheckReport) -> ExitCode {

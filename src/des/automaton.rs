@@ -150,10 +150,6 @@ impl StateNames {
     pub fn iter(&self) -> impl Iterator<Item = &str> {
         (0..self.len()).map(|i| self.get(i).unwrap_or_default())
     }
-
-    fn heap_bytes(&self) -> usize {
-        self.buf.capacity() + self.ends.capacity() * 4
-    }
 }
 
 impl From<Vec<String>> for StateNames {
@@ -314,56 +310,6 @@ impl Automaton {
         self.initial.len() <= 1 && self.is_deterministic()
     }
 
-    /// The events that label at least one transition, as a bit set over the alphabet.
-    pub fn used_events(&self) -> BitSet {
-        let mut used = BitSet::new(self.alphabet.len());
-        for e in &self.edges {
-            used.insert(e.event as usize);
-        }
-        used
-    }
-
-    /// Approximate heap size in bytes, used by the benchmark's memory column.
-    pub fn heap_bytes(&self) -> usize {
-        self.edges.capacity() * std::mem::size_of::<Edge>()
-            + self.offsets.capacity() * 4
-            + self.initial.capacity() * 4
-            + self.marked.words.capacity() * 8
-            + self.state_names.heap_bytes()
-    }
-
-    /// Rebuilds this automaton over a new alphabet that contains every event
-    /// of the old one (event ids are remapped by name).
-    pub fn with_alphabet(&self, alphabet: impl Into<Arc<Alphabet>>) -> Automaton {
-        let alphabet: Arc<Alphabet> = alphabet.into();
-        let map: Vec<EventId> = self
-            .alphabet
-            .iter()
-            .map(|(_, e)| alphabet.get(&e.name).expect("new alphabet lacks an event"))
-            .collect();
-        let mut edges = Vec::with_capacity(self.edges.len());
-        let mut offsets = Vec::with_capacity(self.offsets.len());
-        offsets.push(0);
-        for x in 0..self.num_states() as StateId {
-            let start = edges.len();
-            edges.extend(self.edges(x).iter().map(|e| Edge {
-                event: map[e.event as usize],
-                target: e.target,
-            }));
-            edges[start..].sort_unstable();
-            offsets.push(edges.len() as u32);
-        }
-        Automaton {
-            name: self.name.clone(),
-            alphabet,
-            state_names: self.state_names.clone(),
-            initial: self.initial.clone(),
-            marked: self.marked.clone(),
-            offsets,
-            edges,
-        }
-    }
-
     /// Adds a self-loop at every state for each event of `extra` that this
     /// automaton's alphabet lacks. This is how a specification over a smaller
     /// alphabet is lifted to the plant's (libFAUDES and CIF do the same).
@@ -496,17 +442,6 @@ impl AutomatonBuilder {
         self.state_names.push(name.to_string());
         self.name_index.insert(name.to_string(), id);
         id
-    }
-
-    /// Appends the name of `x` to `buf` without allocating.
-    pub fn write_state_name(&self, x: StateId, buf: &mut String) {
-        match self.state_names.get(x as usize) {
-            Some(n) => buf.push_str(n),
-            None => {
-                use std::fmt::Write as _;
-                let _ = write!(buf, "{}", x + 1);
-            }
-        }
     }
 
     pub fn find_state(&self, name: &str) -> Option<StateId> {

@@ -115,11 +115,6 @@ impl Relation {
             Relation::Incomparable { .. } => "incomparable",
         }
     }
-
-    /// True for `=` and `⊂`: A's language is included in B's.
-    pub fn is_included(&self) -> bool {
-        matches!(self, Relation::Equal | Relation::Subset { .. })
-    }
 }
 
 /// Both language relations between A and B.

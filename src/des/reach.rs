@@ -93,10 +93,6 @@ impl BfsTree {
         BfsTree { parent, order }
     }
 
-    pub fn reached(&self, x: StateId) -> bool {
-        self.parent[x as usize].0 != UNSEEN
-    }
-
     /// A shortest string from an initial state to `x`, as event names.
     pub fn string_to(&self, a: &Automaton, x: StateId) -> Vec<String> {
         let mut s = Vec::new();
