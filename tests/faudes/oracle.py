@@ -147,7 +147,7 @@ def event_names(g):
 
 def deterministic(g):
     """g itself when deterministic, else libFAUDES's determinisation of it,
-    with the event flags of g."""
+    with g's controllable flags."""
     if faudes.IsDeterministic(g):
         return g
     d = faudes.System()
@@ -296,13 +296,7 @@ def run(args):
     if cmd == "time-parallel":
         need(3)
         a, b = read(rest[0]), read(rest[1])
-
-        def timed_parallel():
-            out = faudes.System()
-            faudes.Parallel(a, b, out)
-            return out
-
-        return median_time(timed_parallel, int(rest[2]))
+        return median_time(lambda: parallel(a, b), int(rest[2]))
     raise OracleError(f"unknown command {cmd!r}")
 
 

@@ -1,7 +1,7 @@
 //! The `.gen` commands of the binary: outputs, JSON, exit codes, and that a
 //! failure leaves no output file behind.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 fn sctc(args: &[&str]) -> Output {
@@ -17,13 +17,6 @@ fn fixture(name: &str) -> String {
         .join(name)
         .display()
         .to_string()
-}
-
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sctc-cli-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 fn stdout(o: &Output) -> String {
@@ -56,7 +49,7 @@ fn small_factory(dir: &Path) -> (String, String) {
 
 #[test]
 fn supcon_writes_the_textbook_supervisor() {
-    let dir = temp_dir("supcon");
+    let dir = crate::oracle::scratch("cli_gen_supcon");
     let (plant, spec) = small_factory(&dir);
     let sup = dir.join("sup.gen").display().to_string();
     let o = sctc(&["supcon", &plant, &spec, "-o", &sup]);
@@ -74,7 +67,7 @@ fn supcon_writes_the_textbook_supervisor() {
 
 #[test]
 fn failing_properties_exit_1_with_a_counterexample() {
-    let dir = temp_dir("props");
+    let dir = crate::oracle::scratch("cli_gen_props");
     let (plant, spec) = small_factory(&dir);
     let o = sctc(&["controllable", &plant, &spec]);
     assert_eq!(o.status.code(), Some(1));
@@ -92,7 +85,7 @@ fn failing_properties_exit_1_with_a_counterexample() {
 
 #[test]
 fn bad_input_exits_2_and_writes_nothing() {
-    let dir = temp_dir("bad");
+    let dir = crate::oracle::scratch("cli_gen_bad");
     let bad = dir.join("bad.gen");
     std::fs::write(
         &bad,

@@ -11,9 +11,7 @@
 use crate::oracle;
 use sctc::des::random::{InstanceParams, RandomParams, random_instance};
 use sctc::des::{self, Automaton, Relation};
-use sctc::diagnostics::SourceFile;
-use sctc::faudes::{ReadOptions, parse_gen_with, write_gen};
-use std::path::Path;
+use sctc::faudes::write_gen;
 
 /// Small instances (up to 7 plant states), then medium ones (up to 40).
 const SMALL: u64 = 300;
@@ -82,21 +80,6 @@ fn medium(seed: u64) -> InstanceParams {
     }
 }
 
-fn read(path: &Path) -> Automaton {
-    let text = std::fs::read_to_string(path).expect("read oracle output");
-    let f = SourceFile::new(path.display().to_string(), text);
-    // Results of libFAUDES operations on nondeterministic inputs may be
-    // nondeterministic themselves.
-    let options = ReadOptions {
-        allow_nondeterminism: true,
-    };
-    parse_gen_with(&f, &options).unwrap_or_else(|d| panic!("{}", d.render()))
-}
-
-fn s(p: &Path) -> String {
-    oracle::arg(p)
-}
-
 #[test]
 fn supcon_parallel_and_verdicts_agree_with_libfaudes() {
     let dir = oracle::scratch("differential");
@@ -110,10 +93,24 @@ fn supcon_parallel_and_verdicts_agree_with_libfaudes() {
         std::fs::write(&sp, write_gen(&spec)).unwrap();
         let sup = dir.join(format!("{seed}.supcon.faudes.gen"));
         let par = dir.join(format!("{seed}.parallel.faudes.gen"));
-        cmds.push(vec!["supcon".into(), s(&pp), s(&sp), s(&sup)]);
-        cmds.push(vec!["parallel".into(), s(&pp), s(&sp), s(&par)]);
-        cmds.push(vec!["controllable".into(), s(&pp), s(&sp)]);
-        cmds.push(vec!["nonblocking".into(), s(&pp)]);
+        cmds.push(vec![
+            "supcon".into(),
+            oracle::arg(&pp),
+            oracle::arg(&sp),
+            oracle::arg(&sup),
+        ]);
+        cmds.push(vec![
+            "parallel".into(),
+            oracle::arg(&pp),
+            oracle::arg(&sp),
+            oracle::arg(&par),
+        ]);
+        cmds.push(vec![
+            "controllable".into(),
+            oracle::arg(&pp),
+            oracle::arg(&sp),
+        ]);
+        cmds.push(vec!["nonblocking".into(), oracle::arg(&pp)]);
         instances.push((seed, plant, spec, sup, par, pp, sp));
     }
     let answers = oracle::batch(&dir, &cmds);
@@ -132,12 +129,12 @@ fn supcon_parallel_and_verdicts_agree_with_libfaudes() {
         let (_, _, ctrl, nb) = (get(0), get(1), get(2), get(3));
 
         let ours = des::supcon(plant, spec).expect("supcon").supervisor;
-        let theirs = read(sup_path);
+        let theirs = oracle::read_gen(sup_path);
         if theirs.num_states() == 0 {
             empty_supervisors += 1;
         }
         let ours_par = des::parallel(plant, spec);
-        let theirs_par = read(par_path);
+        let theirs_par = oracle::read_gen(par_path);
 
         let rel = des::compare(&ours, &theirs);
         if rel.generated != Relation::Equal || rel.marked != Relation::Equal {
@@ -189,8 +186,16 @@ fn supcon_parallel_and_verdicts_agree_with_libfaudes() {
         let ours_par_path = dir.join(format!("{seed}.parallel.sctc.gen"));
         std::fs::write(&ours_sup_path, write_gen(&ours)).unwrap();
         std::fs::write(&ours_par_path, write_gen(&ours_par)).unwrap();
-        compare.push(vec!["langeq".into(), s(sup_path), s(&ours_sup_path)]);
-        compare.push(vec!["langeq".into(), s(par_path), s(&ours_par_path)]);
+        compare.push(vec![
+            "langeq".into(),
+            oracle::arg(sup_path),
+            oracle::arg(&ours_sup_path),
+        ]);
+        compare.push(vec![
+            "langeq".into(),
+            oracle::arg(par_path),
+            oracle::arg(&ours_par_path),
+        ]);
     }
     for (k, answer) in oracle::batch(&dir, &compare).into_iter().enumerate() {
         let v = answer.unwrap_or_else(|e| panic!("libFAUDES langeq failed: {e}"));
@@ -255,7 +260,7 @@ fn trim_determinize_and_minimize_agree_with_libfaudes() {
         std::fs::write(&p, write_gen(&g)).unwrap();
         for op in ops {
             let out = dir.join(format!("{seed}.{op}.faudes.gen"));
-            cmds.push(vec![op.to_string(), s(&p), s(&out)]);
+            cmds.push(vec![op.to_string(), oracle::arg(&p), oracle::arg(&out)]);
         }
         automata.push(g);
     }
@@ -275,7 +280,7 @@ fn trim_determinize_and_minimize_agree_with_libfaudes() {
             answers[ops.len() * k + i]
                 .as_ref()
                 .unwrap_or_else(|e| panic!("seed {seed}: libFAUDES {op} failed: {e}"));
-            let theirs = read(&dir.join(format!("{seed}.{op}.faudes.gen")));
+            let theirs = oracle::read_gen(&dir.join(format!("{seed}.{op}.faudes.gen")));
             let size = |a: &Automaton| (a.num_states(), a.num_transitions());
             if size(&ours[i]) != size(&theirs) {
                 failures.push(format!(
@@ -292,7 +297,7 @@ fn trim_determinize_and_minimize_agree_with_libfaudes() {
                 ));
             }
         }
-        // Each operation keeps the languages it should: all but trim keep L.
+        // Minimisation must keep both languages of its input.
         let rel = des::compare(&ours[3], g);
         if rel.generated != Relation::Equal || rel.marked != Relation::Equal {
             failures.push(format!("seed {seed}: minimize changed the languages"));

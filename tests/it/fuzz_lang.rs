@@ -6,6 +6,12 @@ use proptest::prelude::*;
 use sctc::diagnostics::SourceFile;
 
 /// The spec files and the bad inputs of the error corpus, in a stable order.
+/// The corpus, read once for all proptest cases.
+fn cached_corpus() -> &'static [String] {
+    static CORPUS: std::sync::OnceLock<Vec<String>> = std::sync::OnceLock::new();
+    CORPUS.get_or_init(corpus)
+}
+
 fn corpus() -> Vec<String> {
     let mut v = Vec::new();
     for dir in ["specs", "tests/it/errors"] {
@@ -73,7 +79,7 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
     #[test]
     fn mutated_specs_never_panic(which in 0usize..64, muts in prop::collection::vec(mutation(), 1..6)) {
-        let corpus = corpus();
+        let corpus = cached_corpus();
         let text = apply(&corpus[which % corpus.len()], &muts);
         let file = SourceFile::new("mutated.sct", text);
         match sctc::driver::check(&file) {

@@ -113,6 +113,18 @@ pub fn batch(dir: &Path, commands: &[Vec<String>]) -> Vec<Result<Value, String>>
     answers
 }
 
+/// Reads a `.gen` file the oracle wrote. Results of libFAUDES operations on
+/// nondeterministic inputs may be nondeterministic themselves, so the
+/// reader is told to accept that.
+pub fn read_gen(path: &Path) -> sctc::des::Automaton {
+    let text = std::fs::read_to_string(path).expect("read oracle output");
+    let f = sctc::diagnostics::SourceFile::new(path.display().to_string(), text);
+    let options = sctc::faudes::ReadOptions {
+        allow_nondeterminism: true,
+    };
+    sctc::faudes::parse_gen_with(&f, &options).unwrap_or_else(|d| panic!("{}", d.render()))
+}
+
 /// A path as a command argument.
 pub fn arg(p: &Path) -> String {
     p.to_str().expect("UTF-8 path").to_string()

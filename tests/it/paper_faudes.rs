@@ -6,55 +6,19 @@
 //! passing through `.gen` files.
 
 use crate::oracle;
-use sctc::des::{self, Automaton, AutomatonBuilder, Relation};
-use sctc::diagnostics::SourceFile;
-use sctc::faudes::{ReadOptions, gen_name_problems, parse_gen_with, write_gen};
-use sctc::hybrid::{HybridDesign, Partition, certify, derive_plant};
-
-/// Wait for an observation; in ring 1 hold (C0), elsewhere move inwards
-/// (C_r^-); the other controllable events are never enabled.
-fn inward(p: &Partition) -> Automaton {
-    let mut b = AutomatonBuilder::new("S_f");
-    let c0 = b.add_event("C0", true);
-    let down = b.add_event("Cr_minus", true);
-    for e in ["Cr_plus", "Ctheta_minus", "Ctheta_plus"] {
-        b.add_event(e, true);
-    }
-    let wait = b.state("wait");
-    let fin = b.state("final");
-    let outer = b.state("outer");
-    for r in p.regions() {
-        let o = b.add_event(&r.observation_name(), false);
-        b.add_transition(wait, o, if r.i == 1 { fin } else { outer });
-    }
-    b.add_transition(fin, c0, fin);
-    b.add_transition(outer, down, wait);
-    b.set_initial(wait);
-    for x in [wait, fin, outer] {
-        b.set_marked(x);
-    }
-    b.build()
-}
-
-fn read(path: &std::path::Path) -> Automaton {
-    let text = std::fs::read_to_string(path).unwrap();
-    let options = ReadOptions {
-        allow_nondeterminism: true,
-    };
-    parse_gen_with(&SourceFile::new(path.display().to_string(), text), &options)
-        .unwrap_or_else(|d| panic!("{}", d.render()))
-}
+use sctc::des::{self, Relation};
+use sctc::faudes::{gen_name_problems, write_gen};
+use sctc::hybrid::derive_plant;
 
 #[test]
 fn paper_plant_and_inward_supervisor_agree_with_libfaudes() {
-    let design = HybridDesign::paper();
-    let certs = certify(&design);
+    let (design, certs) = crate::common::paper();
     let g = derive_plant(&design, &certs);
     assert!(
         g.initial().len() > 1,
         "the paper's plant starts in every detection state"
     );
-    let h = inward(&design.partition);
+    let h = crate::common::s_f(&design.partition, false);
     assert!(
         gen_name_problems(&g).is_empty(),
         "{:?}",
@@ -85,7 +49,7 @@ fn paper_plant_and_inward_supervisor_agree_with_libfaudes() {
     assert_eq!(answers[0]["transitions"], g.num_transitions());
 
     let ours_sup = des::supcon(&g, &h).expect("supcon").supervisor;
-    let theirs_sup = read(&sup_p);
+    let theirs_sup = oracle::read_gen(&sup_p);
     assert!(ours_sup.num_states() > 0);
     let rel = des::compare(&ours_sup, &theirs_sup);
     assert_eq!(
@@ -94,7 +58,7 @@ fn paper_plant_and_inward_supervisor_agree_with_libfaudes() {
     );
 
     let ours_par = des::parallel(&g, &h);
-    let theirs_par = read(&par_p);
+    let theirs_par = oracle::read_gen(&par_p);
     assert_eq!(
         (ours_par.num_states(), ours_par.num_transitions()),
         (theirs_par.num_states(), theirs_par.num_transitions())
