@@ -91,13 +91,7 @@ fn yes_no(b: bool) -> &'static str {
     if b { "yes" } else { "no" }
 }
 
-fn string(s: &[String]) -> String {
-    if s.is_empty() {
-        "ε".to_string()
-    } else {
-        s.join(" ")
-    }
-}
+use crate::des::show_string as string;
 
 pub fn supcon(plant: &Automaton, spec: &Automaton) -> Result<Outcome, Diagnostic> {
     let r = des::supcon(plant, spec)?;

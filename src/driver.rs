@@ -118,7 +118,7 @@ pub fn build(
     for m in &model.automata {
         let d = dot::to_dot(&m.automaton);
         if options.svg {
-            let (s, _) = svg::render(&d);
+            let s = svg::render(&d);
             files.insert(format!("{}.svg", m.name), s.into_bytes());
         }
         files.insert(format!("{}.dot", m.name), d.into_bytes());
@@ -287,7 +287,7 @@ fn plan_runs(model: &Model, request: &SimulateRequest) -> Result<Vec<PlannedRun>
         );
     }
     if let Some(d) = request.duration
-        && !(d.is_finite() && d > 0.0 && d <= 1e5)
+        && !(d.is_finite() && d > 0.0 && d <= model::MAX_DURATION_S)
     {
         return Err(Diagnostic::error(format!(
             "the duration must be a positive number of seconds (at most 1e5), got {d}"

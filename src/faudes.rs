@@ -1277,17 +1277,7 @@ impl<'a> Parser<'a> {
                         return Err(self.bad_range(&t));
                     }
                     for idx in lo..=hi {
-                        if let Some(prev) = decls.get(&idx) {
-                            return Err(self.duplicate_index(&t, idx, prev));
-                        }
-                        decls.insert(
-                            idx,
-                            StateDecl {
-                                name: None,
-                                start: t.start,
-                                end: t.end,
-                            },
-                        );
+                        self.declare_anonymous(&mut decls, &t, idx)?;
                     }
                     self.xml_children(&t, "Consecutive", *empty, |_, _| {})?;
                 }

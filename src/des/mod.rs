@@ -25,5 +25,14 @@ pub use language::{Lang, LanguageRelation, Relation, compare, included};
 pub use minimize::minimize;
 pub use reach::{accessible, coaccessible, trim};
 
+/// An event string as text: its events separated by spaces, `ε` when empty.
+pub fn show_string(s: &[String]) -> String {
+    if s.is_empty() {
+        "ε".to_string()
+    } else {
+        s.join(" ")
+    }
+}
+
 #[cfg(test)]
 mod tests;

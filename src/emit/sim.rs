@@ -181,11 +181,6 @@ impl RunSummary {
     }
 }
 
-/// `summary.json` of a run.
-pub fn summary_json(run: &SimResult, supervisor: &str) -> String {
-    RunSummary::of(run, supervisor).to_json()
-}
-
 /// A short table with one row per run (scenario, supervisor, when ring 1
 /// was reached, final distance, largest speed, smallest distance to the
 /// leader, number of problems), then each problem on its own line.

@@ -5,20 +5,9 @@
 use std::io::Write as _;
 use std::process::{Command, Stdio};
 
-/// Which renderer produced an SVG.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Renderer {
-    Graphviz,
-    LayoutRs,
-}
-
 /// Renders with Graphviz when `dot` runs, otherwise with layout-rs.
-pub fn render(dot: &str) -> (String, Renderer) {
-    match render_graphviz(dot) {
-        Some(svg) => (svg, Renderer::Graphviz),
-        None => (render_layout_rs(dot), Renderer::LayoutRs),
-    }
+pub fn render(dot: &str) -> String {
+    render_graphviz(dot).unwrap_or_else(|| render_layout_rs(dot))
 }
 
 /// Runs `dot -Tsvg`; `None` when Graphviz is missing or fails.

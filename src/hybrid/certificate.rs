@@ -662,19 +662,27 @@ fn sampled_check(
     let mut failure: Option<String> = None;
     let point = |r: f64, theta: f64| [r * theta.cos(), r * theta.sin()];
     let fmt_p = |p: [f64; 2]| format!("({:.4}, {:.4})", p[0], p[1]);
-    let check_bound =
-        |where_: &str, p: [f64; 2], v: [f64; 2], worst: &mut f64, failure: &mut Option<String>| {
-            let slack = bound.slack(v);
-            *worst = worst.min(slack);
-            if slack <= 0.0 && failure.is_none() {
-                *failure = Some(format!(
-                    "{where_} at {} the field {} is outside the velocity bound {}",
-                    fmt_p(p),
-                    fmt_u(v),
-                    bound.describe()
-                ));
-            }
-        };
+    // `edge` is the sampled edge, or None inside the region; the place is
+    // only put into words when the check fails (this runs for every sample).
+    let check_bound = |edge: Option<Edge>,
+                       p: [f64; 2],
+                       v: [f64; 2],
+                       worst: &mut f64,
+                       failure: &mut Option<String>| {
+        let slack = bound.slack(v);
+        *worst = worst.min(slack);
+        if slack <= 0.0 && failure.is_none() {
+            let where_ = edge.map_or("inside the region".to_string(), |e| {
+                format!("on {}", e.name())
+            });
+            *failure = Some(format!(
+                "{where_} at {} the field {} is outside the velocity bound {}",
+                fmt_p(p),
+                fmt_u(v),
+                bound.describe()
+            ));
+        }
+    };
     let ts = |n: usize| (0..n).map(move |s| s as f64 / (n - 1) as f64);
 
     for edge in Edge::ALL {
@@ -731,13 +739,7 @@ fn sampled_check(
                     ));
                 }
             }
-            check_bound(
-                &format!("on {}", edge.name()),
-                p,
-                v,
-                &mut worst_slack,
-                &mut failure,
-            );
+            check_bound(Some(edge), p, v, &mut worst_slack, &mut failure);
         }
     }
     for a in 0..GRID {
@@ -750,7 +752,7 @@ fn sampled_check(
             let p = point(g.r_lo + lr * (g.r_hi - g.r_lo), th);
             let v = g.interpolate(u, p);
             samples += 1;
-            check_bound("inside the region", p, v, &mut worst_slack, &mut failure);
+            check_bound(None, p, v, &mut worst_slack, &mut failure);
             if let (Some(e), Some(w)) = (exit, worst_exit.as_mut()) {
                 // ṙ (or −ṙ) for an arc, n·u with the fixed normal for a ray.
                 let s = dot(e.normal_at(th, g.theta_lo, g.theta_hi), v);

@@ -104,7 +104,7 @@ impl fmt::Display for Region {
 impl Region {
     /// The plant state name `R[i,j]`.
     pub fn state_name(&self) -> String {
-        format!("R[{},{}]", self.i, self.j)
+        self.to_string()
     }
 
     /// The detection state name `d[i,j]`.

@@ -9,13 +9,7 @@ use crate::diagnostics::Diagnostic;
 use crate::syntax::ast::{self, CheckKind, LangKind, Relation};
 
 /// A string of events for reports: space-separated, `ε` when empty.
-pub fn show_string(s: &[String]) -> String {
-    if s.is_empty() {
-        "ε".to_string()
-    } else {
-        s.join(" ")
-    }
-}
+pub use crate::des::show_string;
 
 const PROPERTIES: &str =
     "controllable(H, G), nonblocking(A), deterministic(A), collision_free(S, leader = L)";

@@ -744,7 +744,7 @@ impl Elaborator {
                 }
                 ("duration", ast::ScenarioValue::Expr(e)) => {
                     let v = self.real(e)?;
-                    if v <= 0.0 || v > 1e5 {
+                    if v <= 0.0 || v > super::MAX_DURATION_S {
                         let d =
                             Diagnostic::error("`duration` must be positive (and at most 1e5 s)")
                                 .at(e.span.clone())

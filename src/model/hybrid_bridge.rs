@@ -121,10 +121,6 @@ impl DesignBuilder {
                 .collect(),
         })
     }
-
-    pub fn finish(self) -> Option<DesignSpec> {
-        self.spec()
-    }
 }
 
 /// A design accepted by the hybrid layer, with the certificate of every
@@ -220,21 +216,17 @@ pub fn derive_plant(c: &Certified, leader: Option<(usize, usize)>) -> Automaton 
     }
 }
 
-fn show(s: &[String]) -> String {
-    super::checks::show_string(s)
-}
-
 /// Why a closed-loop verdict failed, in one sentence, and its string.
 fn explain(v: &hybrid::plant::ClosedLoopVerdict) -> (String, Option<String>) {
     if !v.collision_free {
-        let s = v.collision_string.as_deref().map(show);
+        let s = v.collision_string.as_deref().map(crate::des::show_string);
         return ("the follower enters the leader's region".into(), s);
     }
     if !v.controllable {
         let s = v
             .controllability_counterexample
             .as_ref()
-            .map(|c| format!("{} then {}", show(&c.string), c.event));
+            .map(|c| format!("{} then {}", crate::des::show_string(&c.string), c.event));
         return (
             "the supervisor would have to disable an uncontrollable event".into(),
             s,
@@ -243,26 +235,29 @@ fn explain(v: &hybrid::plant::ClosedLoopVerdict) -> (String, Option<String>) {
     if !v.nonblocking {
         return (
             "the closed loop can reach a state from which ring 1 is unreachable".into(),
-            v.blocking_string.as_deref().map(show),
+            v.blocking_string.as_deref().map(crate::des::show_string),
         );
     }
     if !v.livelock_free {
-        let s = v
-            .livelock
-            .as_ref()
-            .map(|(to, cycle)| format!("{} then forever {}", show(to), show(cycle)));
+        let s = v.livelock.as_ref().map(|(to, cycle)| {
+            format!(
+                "{} then forever {}",
+                crate::des::show_string(to),
+                crate::des::show_string(cycle)
+            )
+        });
         return ("the closed loop can cycle forever outside ring 1".into(), s);
     }
     if !v.always_commanded {
         return (
             "the supervisor leaves the follower in a region with no controller enabled".into(),
-            v.uncommanded_string.as_deref().map(show),
+            v.uncommanded_string.as_deref().map(crate::des::show_string),
         );
     }
     if !v.stays_in_ring1 {
         return (
             "the follower can leave ring 1 again after reaching it".into(),
-            v.ring1_exit_string.as_deref().map(show),
+            v.ring1_exit_string.as_deref().map(crate::des::show_string),
         );
     }
     ("the closed loop fails".into(), None)

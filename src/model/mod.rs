@@ -16,6 +16,9 @@
 mod automata;
 mod checks;
 mod design;
+
+/// The longest simulation a scenario may ask for, in seconds.
+pub const MAX_DURATION_S: f64 = 1e5;
 pub mod expr;
 pub mod hybrid_bridge;
 
@@ -86,7 +89,6 @@ pub struct Model {
     pub checks: Vec<CheckOutcome>,
     pub scenarios: Vec<ScenarioSpec>,
     pub leaders: Vec<LeaderSpec>,
-    pub design: Option<hybrid_bridge::DesignSpec>,
     /// The certified design, when a statement needed it (derive, leader checks).
     pub certified: Option<Arc<hybrid_bridge::Certified>>,
     /// Remarks worth showing the user that are not errors (an empty supcon).
@@ -121,7 +123,6 @@ pub fn elaborate(file: &Arc<SourceFile>, ast: &ast::File) -> Result<Model, Vec<D
         scenarios: el.scenarios,
         leaders: el.leaders.into_values().collect(),
         certified: el.design.certified.clone(),
-        design: el.design.finish(),
         notes: el.notes,
     })
 }
