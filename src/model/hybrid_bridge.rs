@@ -398,8 +398,7 @@ pub fn simulate(
     supervisor: &Automaton,
     scenario: &super::ScenarioSpec,
 ) -> Result<SimulationOutput, Diagnostic> {
-    let run = hybrid::simulate(&c.design, &c.certs, supervisor, &self::scenario(scenario))
-        .map_err(|e| Diagnostic::error(e.to_string()))?;
+    let run = run_scenario(c, supervisor, &self::scenario(scenario), &mut |_| {})?;
     let report = serde_json::to_value(run.report()).unwrap_or(serde_json::Value::Null);
     let plots = plots(c, &run, &supervisor.name)?;
     let problems = run.problems.iter().map(describe_problem).collect();
