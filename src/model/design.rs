@@ -739,7 +739,11 @@ impl Elaborator {
                         name: name.clone(),
                         span: e.span.clone(),
                     };
-                    self.lookup_automaton(&id)?;
+                    // Only the error path of the lookup is wanted here: a
+                    // supervisor that exists need not be copied to be checked.
+                    if !self.automata.iter().any(|a| a.name == id.name) {
+                        self.lookup_automaton(&id)?;
+                    }
                     supervisor = Some(name.clone());
                 }
                 ("duration", ast::ScenarioValue::Expr(e)) => {
