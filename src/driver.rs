@@ -45,13 +45,19 @@ pub fn check(file: &Arc<SourceFile>) -> Result<CheckReport, Vec<Diagnostic>> {
 /// What `build` should produce besides the DOT files and the report.
 #[derive(Clone, Debug)]
 pub struct BuildOptions {
-    /// Render an SVG per automaton (Graphviz when installed, else layout-rs).
+    /// Render an SVG per automaton.
     pub svg: bool,
+    /// Who draws them: sctc's own renderer, or a DOT renderer the caller
+    /// passes in (the binary passes Graphviz when it is installed).
+    pub renderer: svg::Renderer,
 }
 
 impl Default for BuildOptions {
     fn default() -> Self {
-        BuildOptions { svg: true }
+        BuildOptions {
+            svg: true,
+            renderer: svg::Renderer::Builtin,
+        }
     }
 }
 
@@ -115,11 +121,13 @@ pub fn build(
     if !errors.is_empty() {
         return Err(errors);
     }
+    let partition = model.certified.as_ref().map(|c| &c.design.partition);
     for m in &model.automata {
         let d = dot::to_dot(&m.automaton);
         if options.svg {
-            let s = svg::render(&d);
+            let (s, note) = svg::render(&m.automaton, partition, &options.renderer);
             files.insert(format!("{}.svg", m.name), s.into_bytes());
+            report.notes.extend(note);
         }
         files.insert(format!("{}.dot", m.name), d.into_bytes());
         files.insert(

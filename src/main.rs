@@ -5,6 +5,7 @@
 //! when the property fails (not controllable, blocking, languages differ,
 //! empty supervisor, a failed check), 2 for bad input or usage.
 
+mod graphviz;
 mod output;
 
 use clap::{Parser, Subcommand, ValueEnum};
@@ -52,6 +53,17 @@ enum Format {
     Json,
 }
 
+/// Who draws the automata of `build`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum RendererChoice {
+    /// Graphviz when `dot` is installed, else sctc's own.
+    Auto,
+    /// sctc's own layered layout (pure Rust).
+    Builtin,
+    /// Graphviz `dot` (an error when it is not installed).
+    Graphviz,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Check a .sct specification: elaborate it and run its checks.
@@ -68,6 +80,9 @@ enum Command {
         /// Output folder (default `out/<system name>/`).
         #[arg(short = 'o', long = "out")]
         out: Option<PathBuf>,
+        /// Who draws the automata's SVGs.
+        #[arg(long, value_enum, default_value_t = RendererChoice::Auto)]
+        renderer: RendererChoice,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -159,7 +174,12 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Check { file, format } => run_check(&file, format),
-        Command::Build { file, out, format } => run_build(&file, out.as_deref(), format),
+        Command::Build {
+            file,
+            out,
+            renderer,
+            format,
+        } => run_build(&file, out.as_deref(), renderer, format),
         Command::Simulate {
             file,
             scenario,
@@ -314,10 +334,29 @@ fn run_check(path: &Path, format: Format) -> ExitCode {
     verdict(&report)
 }
 
-fn run_build(path: &Path, out: Option<&Path>, format: Format) -> ExitCode {
-    let built = match read_source(path)
-        .and_then(|f| sctc::driver::build(&f, &sctc::driver::BuildOptions::default()))
-    {
+fn run_build(
+    path: &Path,
+    out: Option<&Path>,
+    renderer: RendererChoice,
+    format: Format,
+) -> ExitCode {
+    use sctc::emit::svg::Renderer;
+    let renderer = match renderer {
+        RendererChoice::Builtin => Renderer::Builtin,
+        RendererChoice::Graphviz if !graphviz::available() => {
+            let d = Diagnostic::error("`--renderer graphviz` needs Graphviz's `dot` on the PATH")
+                .with_hint("install Graphviz, or use `--renderer builtin`");
+            return report_errors(&[d], format);
+        }
+        RendererChoice::Graphviz => graphviz::renderer(),
+        RendererChoice::Auto if graphviz::available() => graphviz::renderer(),
+        RendererChoice::Auto => Renderer::Builtin,
+    };
+    let options = sctc::driver::BuildOptions {
+        svg: true,
+        renderer,
+    };
+    let built = match read_source(path).and_then(|f| sctc::driver::build(&f, &options)) {
         Ok(b) => b,
         Err(d) => return report_errors(&d, format),
     };

@@ -5,8 +5,8 @@
 //! arrow from an invisible point, uncontrollable events are dashed, and
 //! parallel edges between the same two states share one arrow with all
 //! their events in the label. An automaton larger than [`SUMMARY_LIMIT`]
-//! states is drawn as one box that summarises it, since a picture of a few
-//! hundred states is a hairball nobody can read.
+//! states is drawn as one box that summarises it and says where its
+//! transitions are listed (`sctc show`).
 
 use crate::des::Automaton;
 use graphviz_rust::dot_structures::{
@@ -16,7 +16,7 @@ use graphviz_rust::printer::{DotPrinter, PrinterContext};
 use std::collections::BTreeMap;
 
 /// Automata with more states than this are summarised rather than drawn.
-pub const SUMMARY_LIMIT: usize = 60;
+pub const SUMMARY_LIMIT: usize = 2000;
 
 fn quoted(s: &str) -> Id {
     let escaped = s
@@ -75,16 +75,7 @@ pub fn to_dot(a: &Automaton) -> String {
             attributes: vec![],
         }));
     }
-    // One arrow per (source, target, controllability), labelled with all its events.
-    let mut grouped: BTreeMap<(u32, u32, bool), Vec<String>> = BTreeMap::new();
-    for (x, e, y) in a.transitions() {
-        let c = a.alphabet().is_controllable(e);
-        grouped
-            .entry((x, y, c))
-            .or_default()
-            .push(a.alphabet().name(e).to_string());
-    }
-    for ((x, y, c), events) in grouped {
+    for ((x, y, c), events) in grouped_edges(a) {
         let mut attributes = vec![attr("label", &compress_events(&events))];
         if !c {
             attributes.push(attr("style", "dashed"));
@@ -98,6 +89,20 @@ pub fn to_dot(a: &Automaton) -> String {
         }));
     }
     print(a, stmts)
+}
+
+/// One arrow per (source, target, controllability), with all its events
+/// in transition order: the edges of every drawing.
+pub fn grouped_edges(a: &Automaton) -> BTreeMap<(u32, u32, bool), Vec<String>> {
+    let mut grouped: BTreeMap<(u32, u32, bool), Vec<String>> = BTreeMap::new();
+    for (x, e, y) in a.transitions() {
+        let c = a.alphabet().is_controllable(e);
+        grouped
+            .entry((x, y, c))
+            .or_default()
+            .push(a.alphabet().name(e).to_string());
+    }
+    grouped
 }
 
 fn print(a: &Automaton, stmts: Vec<Stmt>) -> String {
@@ -115,7 +120,7 @@ fn print(a: &Automaton, stmts: Vec<Stmt>) -> String {
 pub fn summary(a: &Automaton) -> String {
     let controllable = a.alphabet().iter().filter(|(_, e)| e.controllable).count();
     format!(
-        "{}\n{} states, {} transitions\n{} events ({} controllable)\n{} initial, {} marked\n(too large to draw; see report.json)",
+        "{}\n{} states, {} transitions\n{} events ({} controllable)\n{} initial, {} marked\n(too large to draw; `sctc show` lists every transition)",
         a.name,
         a.num_states(),
         a.num_transitions(),

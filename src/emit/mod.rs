@@ -3,7 +3,9 @@
 //! generated Rust controller code). No file I/O: every function returns its
 //! output and the caller decides where it goes.
 
+pub mod diagram;
 pub mod dot;
+pub mod layout;
 pub mod plot;
 pub mod report;
 pub mod rust;

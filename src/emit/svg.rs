@@ -1,63 +1,92 @@
-//! SVG drawings of DOT graphs: Graphviz's `dot` when it is installed (the
-//! best layout), otherwise the pure-Rust `layout-rs` renderer, so `sctc
-//! build` produces pictures on a fresh machine too.
+//! SVG drawings of automata, by the renderer the caller chooses: sctc's own
+//! drawing ([`crate::emit::diagram`], pure Rust, always available) or an
+//! external DOT renderer the binary supplies (Graphviz's `dot`, run as a
+//! subprocess by the binary; the library starts no process).
+//!
+//! A plant derived from a partition is always drawn on the partition by
+//! sctc's own code: Graphviz's layered picture of it says less than the
+//! plane does.
 
-use std::io::Write as _;
-use std::process::{Command, Stdio};
+use crate::des::Automaton;
+use crate::emit::{diagram, dot};
+use crate::hybrid::Partition;
+use std::fmt;
+use std::sync::Arc;
 
-/// Renders with Graphviz when `dot` runs, otherwise with layout-rs.
-pub fn render(dot: &str) -> String {
-    render_graphviz(dot).unwrap_or_else(|| render_layout_rs(dot))
+/// Turns DOT text into SVG text, or says why it could not.
+pub type DotToSvg = dyn Fn(&str) -> Result<String, String> + Send + Sync;
+
+/// Which code draws the automata.
+#[derive(Clone, Default)]
+pub enum Renderer {
+    /// sctc's own layered layout.
+    #[default]
+    Builtin,
+    /// An external DOT renderer (the binary passes Graphviz). When it fails
+    /// for an automaton, that automaton is drawn by the builtin renderer and
+    /// the failure is returned as a note.
+    Dot(Arc<DotToSvg>),
 }
 
-/// Runs `dot -Tsvg`; `None` when Graphviz is missing or fails.
-pub fn render_graphviz(dot: &str) -> Option<String> {
-    let mut child = Command::new("dot")
-        .arg("-Tsvg")
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .ok()?;
-    child.stdin.take()?.write_all(dot.as_bytes()).ok()?;
-    let out = child.wait_with_output().ok()?;
-    if !out.status.success() {
-        return None;
+impl fmt::Debug for Renderer {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Renderer::Builtin => "Builtin",
+            Renderer::Dot(_) => "Dot",
+        })
     }
-    String::from_utf8(out.stdout).ok()
 }
 
-/// Lays the graph out with layout-rs. Its layout code asserts on inputs it
-/// cannot handle; such a failure yields an SVG that says so instead of
-/// taking the whole build down.
-pub fn render_layout_rs(dot: &str) -> String {
-    use layout::backends::svg::SVGWriter;
-    use layout::gv::{DotParser, GraphBuilder};
-    // layout-rs has no `point` shape; a small labelled box reads better
-    // than the empty circle it would draw instead.
-    let dot = dot.replace(
-        "shape=\"point\" label=\"\"",
-        "shape=\"box\" label=\"start\"",
+/// The SVG of `a`, and a note when the chosen renderer failed and the
+/// builtin one stood in. `partition` is the spec's partition, if any:
+/// automata whose states are its regions are drawn on it.
+pub fn render(
+    a: &Automaton,
+    partition: Option<&Partition>,
+    renderer: &Renderer,
+) -> (String, Option<String>) {
+    if let Some(svg) = partition.and_then(|p| diagram::partition_svg(a, p)) {
+        return (svg, None);
+    }
+    match renderer {
+        Renderer::Builtin => (builtin(a), None),
+        Renderer::Dot(run) => match run(&dot::to_dot(a)) {
+            Ok(svg) => (svg, None),
+            Err(e) => (
+                builtin(a),
+                Some(format!(
+                    "{}.svg was drawn by sctc's own renderer: the DOT renderer failed ({e})",
+                    a.name
+                )),
+            ),
+        },
+    }
+}
+
+/// sctc's own drawing, or the summary box past [`dot::SUMMARY_LIMIT`] states.
+pub fn builtin(a: &Automaton) -> String {
+    if a.num_states() > dot::SUMMARY_LIMIT {
+        return summary_svg(a);
+    }
+    diagram::automaton_svg(a)
+}
+
+fn summary_svg(a: &Automaton) -> String {
+    let lines: Vec<String> = dot::summary(a).lines().map(diagram::esc).collect();
+    let width = lines.iter().map(|l| l.chars().count()).max().unwrap_or(10) as f64 * 9.0 + 40.0;
+    let height = lines.len() as f64 * 22.0 + 30.0;
+    let mut out = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width:.0}\" height=\"{height:.0}\" font-family=\"Helvetica, Arial, sans-serif\">\n<rect x=\"1\" y=\"1\" width=\"{:.0}\" height=\"{:.0}\" fill=\"white\" stroke=\"#1f2933\"/>\n",
+        width - 2.0,
+        height - 2.0
     );
-    let result = std::panic::catch_unwind(move || {
-        let mut parser = DotParser::new(&dot);
-        let graph = parser.process().ok()?;
-        let mut builder = GraphBuilder::new();
-        builder.visit_graph(&graph);
-        let mut vg = builder.get();
-        let mut svg = SVGWriter::new();
-        vg.do_it(false, false, false, &mut svg);
-        Some(svg.finalize())
-    });
-    match result {
-        Ok(Some(svg)) => svg,
-        _ => placeholder("this graph could not be laid out; render the .dot file with Graphviz"),
+    for (k, l) in lines.iter().enumerate() {
+        out.push_str(&format!(
+            "<text x=\"20\" y=\"{:.0}\" font-size=\"15\"{}>{l}</text>\n",
+            30.0 + k as f64 * 22.0,
+            if k == 0 { " font-weight=\"bold\"" } else { "" }
+        ));
     }
-}
-
-fn placeholder(message: &str) -> String {
-    format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"640\" height=\"40\"><text x=\"10\" y=\"25\" font-family=\"Helvetica\" font-size=\"14\">{}</text></svg>\n",
-        message.replace('&', "&amp;").replace('<', "&lt;")
-    )
+    out.push_str("</svg>\n");
+    out
 }

@@ -754,8 +754,14 @@ fn sctc_build_writes_the_controller_of_the_scenario_supervisor_and_it_compiles()
         "specs/formation.sct",
         std::fs::read_to_string(&path).unwrap(),
     );
-    let built =
-        sctc::driver::build(&file, &sctc::driver::BuildOptions { svg: false }).expect("build");
+    let built = sctc::driver::build(
+        &file,
+        &sctc::driver::BuildOptions {
+            svg: false,
+            ..Default::default()
+        },
+    )
+    .expect("build");
     let code = String::from_utf8(built.files["controller.rs"].clone()).unwrap();
     // The scenarios of formation.sct fly `S`; the header says so.
     assert!(
@@ -772,6 +778,13 @@ fn sctc_build_writes_the_controller_of_the_scenario_supervisor_and_it_compiles()
         "specs/transfer_line.sct",
         std::fs::read_to_string(repo().join("specs/transfer_line.sct")).unwrap(),
     );
-    let built = sctc::driver::build(&tl, &sctc::driver::BuildOptions { svg: false }).unwrap();
+    let built = sctc::driver::build(
+        &tl,
+        &sctc::driver::BuildOptions {
+            svg: false,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     assert!(!built.files.contains_key("controller.rs"));
 }

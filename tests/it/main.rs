@@ -7,6 +7,7 @@ mod cli_gen;
 mod codegen;
 mod common;
 mod differential;
+mod drawings;
 mod faudes_io;
 mod fuzz_lang;
 mod grammar;

@@ -76,7 +76,7 @@ fn error_messages() {
 #[test]
 fn build_outputs_every_file_in_memory() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/small_factory.sct");
-    let out = driver::build(&load(&path), &driver::BuildOptions { svg: true }).unwrap();
+    let out = driver::build(&load(&path), &driver::BuildOptions::default()).unwrap();
     let names: Vec<&str> = out.files.keys().map(String::as_str).collect();
     for a in ["MACH1", "MACH2", "BUF", "BR", "FACT", "SPEC", "SUPER"] {
         assert!(names.contains(&format!("{a}.dot").as_str()), "{names:?}");

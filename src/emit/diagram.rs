@@ -1,0 +1,623 @@
+//! sctc's own SVG drawing of an automaton, used when Graphviz is not the
+//! chosen renderer: the same conventions as the DOT output (see
+//! [`crate::emit::dot`]) — the automaton's name on top, an arrow into each
+//! initial state, marked states as double circles, uncontrollable events
+//! dashed, parallel events of a family on one arrow with one label — and
+//! every label drawn on its own edge.
+//!
+//! Two placements: the layered layout of [`crate::emit::layout`] for any
+//! automaton, and, for a plant derived from a partition (every state named
+//! `R[i,j]` or `d[i,j]`, possibly as the first part of a product state
+//! `R[i,j]|x`), the partition itself: each state in its region, arrows
+//! between neighbours.
+//!
+//! The output is deterministic: numbers are printed with fixed precision,
+//! elements in state and edge order.
+
+use crate::des::Automaton;
+use crate::emit::dot::{compress_events, grouped_edges};
+use crate::emit::layout::{self, NodeBox};
+use crate::hybrid::Partition;
+use std::fmt::Write as _;
+
+const FONT: f64 = 14.0;
+/// Average advance of a Helvetica character, as a fraction of the font size.
+const CHAR_W: f64 = 0.58;
+
+fn text_width(s: &str, font: f64) -> f64 {
+    s.chars().count() as f64 * font * CHAR_W
+}
+
+/// XML-escapes text for an SVG element or attribute.
+pub fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// One arrow of the drawing: all events between two states with the same controllability.
+struct Arrow {
+    from: usize,
+    to: usize,
+    label: String,
+    dashed: bool,
+}
+
+fn arrows(a: &Automaton) -> Vec<Arrow> {
+    grouped_edges(a)
+        .into_iter()
+        .map(|((x, y, c), events)| Arrow {
+            from: x as usize,
+            to: y as usize,
+            label: compress_events(&events),
+            dashed: !c,
+        })
+        .collect()
+}
+
+/// Where states and edges go.
+struct Placement {
+    pos: Vec<[f64; 2]>,
+    radius: Vec<f64>,
+    /// Shown inside each state's circle (the full name is its tooltip).
+    shown: Vec<String>,
+    routes: Vec<Vec<[f64; 2]>>,
+    /// Per edge: bulge of a direct edge to the left of its direction (px).
+    bend: Vec<f64>,
+    /// Direction of each self-loop (radians, SVG frame: 0 = right, -π/2 = up).
+    loop_dir: Vec<f64>,
+    /// Direction the initial arrow comes from.
+    init_dir: Vec<f64>,
+    /// Per edge: its colour, and no text label (the legend names colours).
+    colour: Option<Vec<&'static str>>,
+    font: f64,
+    width: f64,
+    height: f64,
+    background: String,
+}
+
+/// The SVG of `a`, drawn by sctc itself (layered layout).
+pub fn automaton_svg(a: &Automaton) -> String {
+    let arrows = arrows(a);
+    let n = a.num_states();
+    let shown: Vec<String> = (0..n).map(|x| a.state_name(x as u32)).collect();
+    let radius: Vec<f64> = shown
+        .iter()
+        .map(|s| (text_width(s, FONT) / 2.0 + 8.0).max(18.0))
+        .collect();
+    let mut loop_label = vec![0.0f64; n];
+    for ar in &arrows {
+        if ar.from == ar.to {
+            loop_label[ar.from] = loop_label[ar.from].max(text_width(&ar.label, FONT - 2.0));
+        }
+    }
+    let boxes: Vec<NodeBox> = (0..n)
+        .map(|x| {
+            let r = radius[x] + if a.is_marked(x as u32) { 4.0 } else { 0.0 };
+            let has_loop = arrows.iter().any(|ar| ar.from == x && ar.to == x);
+            NodeBox {
+                half_w: r.max(loop_label[x] / 2.0 + 4.0),
+                above: if has_loop { r + 48.0 } else { r },
+                half_h: r,
+            }
+        })
+        .collect();
+    let edges: Vec<(usize, usize, f64)> = arrows
+        .iter()
+        .map(|ar| (ar.from, ar.to, text_width(&ar.label, FONT - 2.0)))
+        .collect();
+    let roots: Vec<usize> = a.initial().iter().map(|&x| x as usize).collect();
+    let l = layout::layered(&boxes, &edges, &roots);
+    let bend = twin_bends(&arrows, &l.same_layer, 16.0);
+    let mut p = Placement {
+        pos: l.pos,
+        radius,
+        shown,
+        routes: l.routes,
+        bend,
+        loop_dir: vec![-std::f64::consts::FRAC_PI_2; n],
+        init_dir: vec![std::f64::consts::PI; n],
+        colour: None,
+        font: FONT,
+        width: l.width,
+        height: l.height,
+        background: String::new(),
+    };
+    p.width = p.width.max(text_width(&title(a), FONT + 4.0) + 40.0);
+    draw(a, &arrows, &p, &l.same_layer)
+}
+
+/// Bends for direct edges that share their two ends with another edge
+/// (either direction), so that they do not lie on top of each other;
+/// same-layer edges bulge to the right of the layer.
+fn twin_bends(arrows: &[Arrow], same_layer: &[bool], step: f64) -> Vec<f64> {
+    let mut bend = vec![0.0; arrows.len()];
+    for (k, ar) in arrows.iter().enumerate() {
+        if ar.from == ar.to {
+            continue;
+        }
+        let key = (ar.from.min(ar.to), ar.from.max(ar.to));
+        let twins: Vec<usize> = arrows
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| b.from != b.to && (b.from.min(b.to), b.from.max(b.to)) == key)
+            .map(|(i, _)| i)
+            .collect();
+        if twins.len() > 1 || same_layer.get(k).copied().unwrap_or(false) {
+            let rank = twins.iter().position(|&i| i == k).unwrap_or(0) as f64;
+            bend[k] = step * (1.0 + rank);
+        }
+    }
+    bend
+}
+
+fn title(a: &Automaton) -> String {
+    format!(
+        "{} — {} states, {} transitions",
+        a.name,
+        a.num_states(),
+        a.num_transitions()
+    )
+}
+
+/// Where a state of a partition-shaped plant goes: its region (i, j) and
+/// the text shown in its circle.
+struct OnPlane {
+    i: usize,
+    j: usize,
+    shown: String,
+}
+
+/// A partition-shaped plant: for each state, the part of its name that
+/// names a region of `p` (`R[i,j]`, `d[i,j]`, or any other letters before
+/// `[i,j]`, such as a leader plant's `b[i,j]`; in a product state `x|R[i,j]|y`
+/// the first such part), or `None` when some state has no such part.
+fn regions_of(a: &Automaton, p: &Partition) -> Option<Vec<OnPlane>> {
+    let region = |part: &str| -> Option<(String, usize, usize)> {
+        let (kind, rest) = part.split_once('[')?;
+        if kind.is_empty() || !kind.chars().all(|c| c.is_ascii_alphabetic()) {
+            return None;
+        }
+        let (i, j) = rest.strip_suffix(']')?.split_once(',')?;
+        let (i, j): (usize, usize) = (i.trim().parse().ok()?, j.trim().parse().ok()?);
+        ((1..=p.rings()).contains(&i) && (1..=p.sectors()).contains(&j))
+            .then(|| (kind.to_string(), i, j))
+    };
+    (0..a.num_states())
+        .map(|x| {
+            let name = a.state_name(x as u32);
+            let parts: Vec<&str> = name.split('|').collect();
+            let (k, (kind, i, j)) = parts
+                .iter()
+                .enumerate()
+                .find_map(|(k, part)| region(part).map(|r| (k, r)))?;
+            let mut shown = vec![kind.as_str()];
+            shown.extend(
+                parts
+                    .iter()
+                    .enumerate()
+                    .filter(|&(m, _)| m != k)
+                    .map(|(_, q)| *q),
+            );
+            Some(OnPlane {
+                i,
+                j,
+                shown: shown.join("|"),
+            })
+        })
+        .collect()
+}
+
+/// True when [`partition_svg`] can draw `a` on `p`.
+pub fn fits_partition(a: &Automaton, p: &Partition) -> bool {
+    a.num_states() > 0 && regions_of(a, p).is_some()
+}
+
+/// The SVG of a plant derived from `p` drawn on the partition: rings of
+/// equal width around a hole wide enough for the innermost sector's
+/// states, each state inside its region (`R` for a region state, `d` for
+/// a detection state, followed by the rest of a product state's name),
+/// transitions as arrows between them. `None` when a state is not named
+/// after a region of `p`.
+pub fn partition_svg(a: &Automaton, p: &Partition) -> Option<String> {
+    let regions = regions_of(a, p)?;
+    let n = a.num_states();
+    let (rings, sectors) = (p.rings(), p.sectors());
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); rings * sectors];
+    for (x, r) in regions.iter().enumerate() {
+        members[(r.i - 1) * sectors + (r.j - 1)].push(x);
+    }
+    // States of a region stack radially first (sectors are narrow near
+    // the centre), in a grid of at least as many rows as columns.
+    let most = members.iter().map(Vec::len).max().unwrap_or(1).max(1);
+    let cols = (most as f64).sqrt().floor().max(1.0) as usize;
+    let rows = most.div_ceil(cols);
+    let font = 12.0;
+    let shown: Vec<String> = regions.into_iter().map(|r| r.shown).collect();
+    let r_node = shown
+        .iter()
+        .map(|s| text_width(s, font) / 2.0 + 4.0)
+        .fold(12.0, f64::max);
+    let step = 2.0 * r_node + 34.0;
+    let ring_w = (rows as f64 * step + 24.0).max(90.0);
+    let angles = p.angles();
+    let min_sector = angles
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::INFINITY, f64::min);
+    let hole = (ring_w * 0.6).max((cols as f64 * step + 24.0) / min_sector - ring_w / 2.0);
+    let outer = hole + rings as f64 * ring_w;
+    let margin = 60.0;
+    let c = outer + margin;
+    let (width, height) = (2.0 * c, 2.0 * c + 50.0);
+    let cy = c + 40.0;
+    // Plane angle θ (counter-clockwise) at radius ρ → SVG point.
+    let at = |rho: f64, theta: f64| [c + rho * theta.cos(), cy - rho * theta.sin()];
+    let mut bg = String::new();
+    // Regions: ring circles and sector rays, region names at the outer edge.
+    for k in 0..=rings {
+        let rho = hole + k as f64 * ring_w;
+        let _ = writeln!(
+            bg,
+            "<circle cx=\"{c:.1}\" cy=\"{cy:.1}\" r=\"{rho:.1}\" fill=\"none\" stroke=\"#9aa5b1\" stroke-width=\"1\"/>"
+        );
+    }
+    for &t in &angles[..angles.len() - 1] {
+        let (a0, a1) = (at(hole, t), at(outer, t));
+        let _ = writeln!(
+            bg,
+            "<line x1=\"{:.1}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"#9aa5b1\" stroke-width=\"1\"/>",
+            a0[0], a0[1], a1[0], a1[1]
+        );
+    }
+    for i in 1..=rings {
+        for j in 1..=sectors {
+            let rho = hole + (i as f64 - 0.08) * ring_w;
+            let t = (angles[j - 1] + angles[j]) / 2.0;
+            let q = at(rho, t);
+            let _ = writeln!(
+                bg,
+                "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"11\" fill=\"#52606d\" text-anchor=\"middle\" dominant-baseline=\"middle\">R[{i},{j}]</text>",
+                q[0], q[1]
+            );
+        }
+    }
+    // States: a grid in each region, in (radial, tangential) coordinates.
+    let mut pos = vec![[0.0; 2]; n];
+    let mut outward = vec![0.0; n];
+    for i in 1..=rings {
+        for j in 1..=sectors {
+            let m = &members[(i - 1) * sectors + (j - 1)];
+            let t_mid = (angles[j - 1] + angles[j]) / 2.0;
+            let rho_mid = hole + (i as f64 - 0.55) * ring_w;
+            let cols_here = cols.min(m.len()).max(1);
+            let rows_here = m.len().div_ceil(cols_here);
+            for (k, &x) in m.iter().enumerate() {
+                let (row, col) = (k / cols_here, k % cols_here);
+                let dr = (row as f64 - (rows_here as f64 - 1.0) / 2.0) * step;
+                let ds = (col as f64 - (cols_here as f64 - 1.0) / 2.0) * step;
+                let rho = rho_mid + dr;
+                pos[x] = at(rho, t_mid - ds / rho);
+                outward[x] = -(t_mid - ds / rho);
+            }
+        }
+    }
+    let arrows = arrows(a);
+    let same = vec![false; arrows.len()];
+    let bend = twin_bends(&arrows, &same, 10.0);
+    // Arrows are coloured by event family, named in a legend: a text label
+    // on each of hundreds of short arrows would hide the plane.
+    let mut families: Vec<(String, bool)> = Vec::new();
+    let family_of: Vec<usize> = arrows
+        .iter()
+        .map(|ar| {
+            let f = family_name(&ar.label);
+            match families
+                .iter()
+                .position(|(g, d)| *g == f && *d == ar.dashed)
+            {
+                Some(k) => k,
+                None => {
+                    families.push((f, ar.dashed));
+                    families.len() - 1
+                }
+            }
+        })
+        .collect();
+    let legend_y = height;
+    let height = height + 30.0 + 22.0 * families.len() as f64;
+    for (k, (f, dashed)) in families.iter().enumerate() {
+        let y = legend_y + 16.0 + 22.0 * k as f64;
+        let _ = writeln!(
+            bg,
+            "<g class=\"legend\"><line x1=\"30\" y1=\"{y:.1}\" x2=\"80\" y2=\"{y:.1}\" stroke=\"{}\" stroke-width=\"2.5\"{}/><text x=\"90\" y=\"{y:.1}\" font-size=\"14\" dominant-baseline=\"central\">{}{}</text></g>",
+            PALETTE[k % PALETTE.len()],
+            if *dashed {
+                " stroke-dasharray=\"6,4\""
+            } else {
+                ""
+            },
+            esc(f),
+            if *dashed { " (uncontrollable)" } else { "" }
+        );
+    }
+    let colour: Vec<&'static str> = family_of
+        .iter()
+        .map(|&k| PALETTE[k % PALETTE.len()])
+        .collect();
+    let p = Placement {
+        pos,
+        radius: vec![r_node; n],
+        shown,
+        routes: vec![Vec::new(); arrows.len()],
+        bend,
+        loop_dir: outward.clone(),
+        init_dir: outward.iter().map(|t| t + 0.6).collect(),
+        colour: Some(colour),
+        font,
+        width: width.max(text_width(&title(a), FONT + 4.0) + 40.0),
+        height,
+        background: bg,
+    };
+    Some(draw(a, &arrows, &p, &same))
+}
+
+/// Distinct colours for event families (colour-blind safe, Okabe–Ito).
+const PALETTE: [&str; 8] = [
+    "#0072b2", "#d55e00", "#009e73", "#cc79a7", "#e69f00", "#56b4e9", "#000000", "#999999",
+];
+
+/// The family of an edge label: `O[2,3]` → `O[i,j]`, `O[1..4,2]` → `O[i,j]`,
+/// lists of events stay as they are.
+fn family_name(label: &str) -> String {
+    match label.split_once('[') {
+        Some((base, rest)) if !label.contains(", ") => {
+            let arity = rest.split(',').count();
+            let idx: Vec<&str> = ["i", "j", "k", "l"].iter().take(arity).copied().collect();
+            format!("{base}[{}]", idx.join(","))
+        }
+        _ => label.to_string(),
+    }
+}
+
+fn pt(p: [f64; 2]) -> String {
+    format!("{:.1},{:.1}", p[0], p[1])
+}
+
+fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] - b[0], a[1] - b[1]]
+}
+
+fn add(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] + b[0], a[1] + b[1]]
+}
+
+fn scale(a: [f64; 2], k: f64) -> [f64; 2] {
+    [a[0] * k, a[1] * k]
+}
+
+fn unit(a: [f64; 2]) -> [f64; 2] {
+    let l = a[0].hypot(a[1]);
+    if l < 1e-9 {
+        [1.0, 0.0]
+    } else {
+        scale(a, 1.0 / l)
+    }
+}
+
+fn quad(p0: [f64; 2], c: [f64; 2], p1: [f64; 2], t: f64) -> [f64; 2] {
+    let u = 1.0 - t;
+    add(
+        add(scale(p0, u * u), scale(c, 2.0 * u * t)),
+        scale(p1, t * t),
+    )
+}
+
+/// Draws a placed automaton.
+fn draw(a: &Automaton, arrows: &[Arrow], p: &Placement, same_layer: &[bool]) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0}\" height=\"{:.0}\" viewBox=\"0 0 {:.0} {:.0}\" font-family=\"Helvetica, Arial, sans-serif\">",
+        p.width, p.height, p.width, p.height
+    );
+    let _ = writeln!(out, "<title>{}</title>", esc(&a.name));
+    out.push_str("<defs>");
+    let colours = std::iter::once("#1f2933").chain(PALETTE);
+    for (k, c) in colours.enumerate() {
+        let id = if k == 0 {
+            "arrow".to_string()
+        } else {
+            format!("arrow{}", &c[1..])
+        };
+        let _ = write!(
+            out,
+            "<marker id=\"{id}\" viewBox=\"0 0 10 10\" refX=\"10\" refY=\"5\" markerWidth=\"8\" markerHeight=\"8\" orient=\"auto-start-reverse\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"{c}\"/></marker>"
+        );
+    }
+    out.push_str("</defs>\n");
+    let _ = writeln!(
+        out,
+        "<rect x=\"0\" y=\"0\" width=\"{:.0}\" height=\"{:.0}\" fill=\"white\"/>",
+        p.width, p.height
+    );
+    let _ = writeln!(
+        out,
+        "<text class=\"title\" x=\"20\" y=\"30\" font-size=\"{:.0}\" font-weight=\"bold\" fill=\"#1f2933\">{}</text>",
+        FONT + 4.0,
+        esc(&title(a))
+    );
+    out.push_str(&p.background);
+    let outer_r = |x: usize| p.radius[x] + if a.is_marked(x as u32) { 4.0 } else { 0.0 };
+    let lf = p.font - 1.0;
+    let mut labels = String::new();
+    let mut placed: Vec<[f64; 4]> = Vec::new();
+    for (k, ar) in arrows.iter().enumerate() {
+        let dash = if ar.dashed {
+            " stroke-dasharray=\"6,4\""
+        } else {
+            ""
+        };
+        let (path, anchors) = if ar.from == ar.to {
+            let c = p.pos[ar.from];
+            let r = outer_r(ar.from);
+            let d = p.loop_dir[ar.from];
+            let dir = |t: f64| [t.cos(), t.sin()];
+            let s = add(c, scale(dir(d - 0.45), r));
+            let e = add(c, scale(dir(d + 0.45), r));
+            let c1 = add(c, scale(dir(d - 0.5), r + 38.0));
+            let c2 = add(c, scale(dir(d + 0.5), r + 38.0));
+            let top = add(c, scale(dir(d), r + 30.0 + lf * 0.6));
+            (
+                format!("M{} C{} {} {}", pt(s), pt(c1), pt(c2), pt(e)),
+                vec![top],
+            )
+        } else {
+            let mut pts = vec![p.pos[ar.from]];
+            pts.extend(p.routes[k].iter().copied());
+            pts.push(p.pos[ar.to]);
+            let first = unit(sub(pts[1], pts[0]));
+            let last = unit(sub(pts[pts.len() - 1], pts[pts.len() - 2]));
+            let bend = p.bend[k];
+            if pts.len() == 2 && bend != 0.0 {
+                let (p0, p1) = (pts[0], pts[1]);
+                let d = sub(p1, p0);
+                let normal = unit([d[1], -d[0]]);
+                let bulge = if same_layer.get(k).copied().unwrap_or(false) {
+                    // Same layer: bulge to the right, more for far-apart states.
+                    let side = if d[1] >= 0.0 { -1.0 } else { 1.0 };
+                    scale(normal, side * (d[0].hypot(d[1]) * 0.35 + bend))
+                } else {
+                    scale(normal, 2.0 * bend)
+                };
+                let ctrl = add(scale(add(p0, p1), 0.5), bulge);
+                let s = add(p0, scale(unit(sub(ctrl, p0)), outer_r(ar.from)));
+                let e = add(p1, scale(unit(sub(ctrl, p1)), outer_r(ar.to) + 1.0));
+                let anchors = [0.5, 0.35, 0.65, 0.25, 0.75]
+                    .iter()
+                    .map(|&t| quad(s, ctrl, e, t))
+                    .collect();
+                (format!("M{} Q{} {}", pt(s), pt(ctrl), pt(e)), anchors)
+            } else {
+                let n = pts.len();
+                pts[0] = add(pts[0], scale(first, outer_r(ar.from)));
+                pts[n - 1] = sub(pts[n - 1], scale(last, outer_r(ar.to) + 1.0));
+                // Smooth through the routing points: lines to the middle of
+                // each segment, quadratic turns at the points.
+                let mut d = format!("M{}", pt(pts[0]));
+                for w in 1..n - 1 {
+                    let m0 = scale(add(pts[w - 1], pts[w]), 0.5);
+                    let m1 = scale(add(pts[w], pts[w + 1]), 0.5);
+                    let _ = write!(d, " L{} Q{} {}", pt(m0), pt(pts[w]), pt(m1));
+                }
+                let _ = write!(d, " L{}", pt(pts[n - 1]));
+                let mid = (n - 1) / 2;
+                let (s0, s1) = (pts[mid], pts[mid + 1]);
+                let anchors = [0.5, 0.35, 0.65, 0.25, 0.75]
+                    .iter()
+                    .map(|&t| add(s0, scale(sub(s1, s0), t)))
+                    .collect();
+                (d, anchors)
+            }
+        };
+        let stroke = p.colour.as_ref().map_or("#1f2933", |c| c[k]);
+        let marker = if p.colour.is_some() {
+            // One marker per colour keeps the arrowhead the edge's colour.
+            format!("arrow{}", &stroke[1..])
+        } else {
+            "arrow".to_string()
+        };
+        let _ = writeln!(
+            out,
+            "<path class=\"edge\" d=\"{path}\" fill=\"none\" stroke=\"{stroke}\" stroke-width=\"1.3\"{dash} marker-end=\"url(#{marker})\"><title>{} → {}: {}</title></path>",
+            esc(&a.state_name(ar.from as u32)),
+            esc(&a.state_name(ar.to as u32)),
+            esc(&ar.label)
+        );
+        if p.colour.is_some() {
+            continue;
+        }
+        // The label sits on its edge: the first anchor whose box is free.
+        let w = text_width(&ar.label, lf) + 4.0;
+        let h = lf + 3.0;
+        let boxed = |c: [f64; 2]| {
+            [
+                c[0] - w / 2.0,
+                c[1] - h / 2.0,
+                c[0] + w / 2.0,
+                c[1] + h / 2.0,
+            ]
+        };
+        let overlaps = |b: &[f64; 4]| {
+            placed
+                .iter()
+                .any(|o| b[0] < o[2] && o[0] < b[2] && b[1] < o[3] && o[1] < b[3])
+        };
+        let c = anchors
+            .iter()
+            .copied()
+            .find(|&c| !overlaps(&boxed(c)))
+            .unwrap_or(anchors[0]);
+        let b = boxed(c);
+        placed.push(b);
+        let _ = writeln!(
+            labels,
+            "<g class=\"edge-label\"><rect x=\"{:.1}\" y=\"{:.1}\" width=\"{w:.1}\" height=\"{h:.1}\" fill=\"white\" fill-opacity=\"0.85\"/><text x=\"{:.1}\" y=\"{:.1}\" font-size=\"{lf:.0}\" text-anchor=\"middle\" dominant-baseline=\"central\" fill=\"#1f2933\">{}</text></g>",
+            b[0],
+            b[1],
+            c[0],
+            c[1],
+            esc(&ar.label)
+        );
+    }
+    // Initial arrows.
+    for &x in a.initial() {
+        let x = x as usize;
+        let c = p.pos[x];
+        let d = [p.init_dir[x].cos(), p.init_dir[x].sin()];
+        let r = outer_r(x);
+        let s = add(c, scale(d, r + 28.0));
+        let e = add(c, scale(d, r + 1.0));
+        let _ = writeln!(
+            out,
+            "<path class=\"initial\" d=\"M{} L{}\" stroke=\"#1f2933\" stroke-width=\"1.5\" marker-end=\"url(#arrow)\"/>",
+            pt(s),
+            pt(e)
+        );
+    }
+    // States over the edges, labels over everything.
+    for x in 0..a.num_states() {
+        let c = p.pos[x];
+        let r = p.radius[x];
+        let marked = a.is_marked(x as u32);
+        let _ = write!(
+            out,
+            "<g class=\"state{}\"><title>{}</title><circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"{r:.1}\" fill=\"#f5f7fa\" stroke=\"#1f2933\" stroke-width=\"1.3\"/>",
+            if marked { " marked" } else { "" },
+            esc(&a.state_name(x as u32)),
+            c[0],
+            c[1]
+        );
+        if marked {
+            let _ = write!(
+                out,
+                "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"{:.1}\" fill=\"none\" stroke=\"#1f2933\" stroke-width=\"1.3\"/>",
+                c[0],
+                c[1],
+                r + 4.0
+            );
+        }
+        let _ = writeln!(
+            out,
+            "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"{:.0}\" text-anchor=\"middle\" dominant-baseline=\"central\" fill=\"#1f2933\">{}</text></g>",
+            c[0],
+            c[1],
+            p.font,
+            esc(&p.shown[x])
+        );
+    }
+    out.push_str(&labels);
+    out.push_str("</svg>\n");
+    out
+}

@@ -1,0 +1,263 @@
+//! Automaton drawings, both renderers: sctc's own (layered, and on the
+//! partition for derived plants) and Graphviz through the binary. Each test
+//! reads the SVG back and checks what it draws: every state, the initial
+//! arrows, double circles for marked states, dashed uncontrollable edges,
+//! the labels, the automaton's name; and that builds are byte-identical.
+
+use sctc::des::Automaton;
+use sctc::des::random::{RandomParams, SplitMix64, random_alphabet, random_automaton};
+use sctc::emit::dot::grouped_edges;
+use sctc::emit::svg::{self, Renderer};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn count(hay: &str, needle: &str) -> usize {
+    hay.matches(needle).count()
+}
+
+fn model(spec: &str) -> sctc::model::Model {
+    let path = root().join(spec);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let file = sctc::diagnostics::SourceFile::new(path.display().to_string(), text);
+    sctc::driver::elaborate(&file).unwrap()
+}
+
+/// Checks the builtin drawing of `a` shows everything it must.
+fn assert_draws_everything(a: &Automaton, svg: &str) {
+    assert!(svg.starts_with("<svg"), "{}", &svg[..80.min(svg.len())]);
+    assert!(svg.contains(&format!(">{} — {} states", a.name, a.num_states())));
+    assert_eq!(count(svg, "<g class=\"state"), a.num_states());
+    assert_eq!(count(svg, "<g class=\"state marked\""), a.num_marked());
+    assert_eq!(count(svg, "class=\"initial\""), a.initial().len());
+    for x in 0..a.num_states() as u32 {
+        assert!(
+            svg.contains(&format!("<title>{}</title>", a.state_name(x))),
+            "state {} missing",
+            a.state_name(x)
+        );
+    }
+    let edges = grouped_edges(a);
+    assert_eq!(count(svg, "<path class=\"edge\""), edges.len());
+    let dashed = edges.keys().filter(|(_, _, c)| !c).count();
+    let dashed_drawn = svg
+        .lines()
+        .filter(|l| l.starts_with("<path class=\"edge\"") && l.contains("stroke-dasharray"))
+        .count();
+    assert_eq!(dashed_drawn, dashed);
+}
+
+#[test]
+fn builtin_draws_small_automata_in_full_with_labels_on_edges() {
+    let m = model("specs/small_factory.sct");
+    for ma in &m.automata {
+        let (s, note) = svg::render(&ma.automaton, None, &Renderer::Builtin);
+        assert_eq!(note, None);
+        assert_draws_everything(&ma.automaton, &s);
+        // One label per edge, carrying the (collapsed) event names.
+        let edges = grouped_edges(&ma.automaton);
+        assert_eq!(count(&s, "<g class=\"edge-label\">"), edges.len());
+        for events in edges.values() {
+            let label = sctc::emit::dot::compress_events(events);
+            assert!(s.contains(&format!(">{label}</text>")), "label {label}");
+        }
+    }
+}
+
+#[test]
+fn builtin_collapses_families_as_dot_does() {
+    let m = model("specs/formation.sct");
+    let h = &m.automaton("H").unwrap().automaton;
+    let (s, _) = svg::render(h, None, &Renderer::Builtin);
+    assert_draws_everything(h, &s);
+    assert!(s.contains(">O[2..4,1..12]</text>"), "{s}");
+}
+
+#[test]
+fn builtin_draws_2000_states_in_full() {
+    let mut rng = SplitMix64::new(9);
+    let alphabet = random_alphabet(&mut rng, 6, 0.5);
+    let params = RandomParams {
+        states: 2000,
+        density: 0.15,
+        named_states: true,
+        ..RandomParams::default()
+    };
+    let a = random_automaton(&mut rng, "Big", &alphabet, &params);
+    let t = std::time::Instant::now();
+    let (s, _) = svg::render(&a, None, &Renderer::Builtin);
+    let took = t.elapsed();
+    assert_draws_everything(&a, &s);
+    // A debug build; the release build is about ten times faster.
+    assert!(took.as_secs() < 60, "took {took:?}");
+}
+
+#[test]
+fn larger_automata_get_a_summary_that_names_where_transitions_are() {
+    let mut rng = SplitMix64::new(3);
+    let alphabet = random_alphabet(&mut rng, 3, 0.5);
+    let params = RandomParams {
+        states: 2001,
+        ..RandomParams::default()
+    };
+    let a = random_automaton(&mut rng, "Huge", &alphabet, &params);
+    let (s, _) = svg::render(&a, None, &Renderer::Builtin);
+    assert!(s.contains("2001 states"), "{s}");
+    assert!(s.contains("`sctc show` lists every transition"), "{s}");
+}
+
+/// The region a state is drawn in must be the one its name says: the
+/// state's circle is at an angle inside the region's sector.
+fn assert_on_partition(a: &Automaton, s: &str, p: &sctc::hybrid::Partition) {
+    assert_draws_everything(a, s);
+    let (cx, cy) = {
+        // The partition's circles are centred on the plane's origin.
+        let l = s.lines().find(|l| l.starts_with("<circle cx=")).unwrap();
+        let num = |k: &str| -> f64 {
+            let at = l.find(&format!("{k}=\"")).unwrap() + k.len() + 2;
+            l[at..].split('"').next().unwrap().parse().unwrap()
+        };
+        (num("cx"), num("cy"))
+    };
+    for line in s.lines().filter(|l| l.starts_with("<g class=\"state")) {
+        let name = line
+            .split("<title>")
+            .nth(1)
+            .unwrap()
+            .split("</title>")
+            .next()
+            .unwrap();
+        let head = name.split("|").find(|p| p.contains("[")).unwrap();
+        let head = &head[head.find("[").unwrap() - 1..];
+        let idx = &head[2..head.len() - 1];
+        let (_, j) = idx.split_once(',').unwrap();
+        let j: usize = j.parse().unwrap();
+        let num = |k: &str| -> f64 {
+            let at = line.find(&format!(" {k}=\"")).unwrap() + k.len() + 3;
+            line[at..].split('"').next().unwrap().parse().unwrap()
+        };
+        let theta = (cy - num("cy"))
+            .atan2(num("cx") - cx)
+            .rem_euclid(std::f64::consts::TAU);
+        let (lo, hi) = (p.angles()[j - 1], p.angles()[j]);
+        assert!(
+            theta > lo && theta < hi,
+            "{name} at {theta} not in ({lo}, {hi})"
+        );
+    }
+    assert!(s.contains("class=\"legend\""));
+}
+
+#[test]
+fn derived_plants_are_drawn_on_the_partition() {
+    let m = model("specs/formation.sct");
+    let p = &m.certified.as_ref().unwrap().design.partition;
+    for name in ["G", "G_L", "G_cl", "G_clL"] {
+        let a = &m.automaton(name).unwrap().automaton;
+        let (s, _) = svg::render(a, Some(p), &Renderer::Builtin);
+        assert_on_partition(a, &s, p);
+    }
+    // Not a partition plant: drawn layered, even with a partition at hand.
+    let h = &m.automaton("H").unwrap().automaton;
+    let (s, _) = svg::render(h, Some(p), &Renderer::Builtin);
+    assert!(!s.contains("class=\"legend\""));
+}
+
+#[test]
+fn a_10_by_36_plant_is_drawn_on_its_partition() {
+    let mut design = sctc::hybrid::HybridDesign::paper();
+    design.partition = sctc::hybrid::Partition::uniform(20.0, 10, 36).unwrap();
+    let certs = sctc::hybrid::certify(&design);
+    let g = sctc::hybrid::derive_plant(&design, &certs);
+    assert_eq!(g.num_states(), 720);
+    let (s, _) = svg::render(&g, Some(&design.partition), &Renderer::Builtin);
+    assert_on_partition(&g, &s, &design.partition);
+    // Legible: state circles stay at least 12 px in radius.
+    let r: f64 = s
+        .lines()
+        .find(|l| l.starts_with("<g class=\"state"))
+        .and_then(|l| l.split(" r=\"").nth(1))
+        .and_then(|v| v.split('"').next())
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(r >= 12.0, "radius {r}");
+}
+
+fn sctc_build(spec: &Path, out: &Path, renderer: &str) -> (i32, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_sctc"))
+        .args(["build", spec.to_str().unwrap(), "-o", out.to_str().unwrap()])
+        .args(["--renderer", renderer])
+        .output()
+        .unwrap();
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sctc-draw-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn read_dir(d: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn builtin_builds_are_byte_identical_from_run_to_run() {
+    let d = scratch("det");
+    let spec = root().join("specs/formation.sct");
+    for k in ["a", "b"] {
+        assert_eq!(sctc_build(&spec, &d.join(k), "builtin").0, 0);
+    }
+    let (a, b) = (read_dir(&d.join("a")), read_dir(&d.join("b")));
+    assert!(a.iter().any(|(n, _)| n == "S_f.svg"));
+    assert_eq!(a.len(), b.len());
+    for ((na, ba), (nb, bb)) in a.iter().zip(&b) {
+        assert_eq!(na, nb);
+        assert!(ba == bb, "{na} differs between two builds");
+    }
+}
+
+#[test]
+fn graphviz_renderer_draws_through_dot() {
+    // CI installs Graphviz (.ci/run); the renderer must work there.
+    let d = scratch("gv");
+    let spec = root().join("specs/small_factory.sct");
+    let (code, err) = sctc_build(&spec, &d, "graphviz");
+    assert_eq!(code, 0, "{err}");
+    let m = model("specs/small_factory.sct");
+    for ma in &m.automata {
+        let s = std::fs::read_to_string(d.join(format!("{}.svg", ma.name))).unwrap();
+        // Graphviz's own SVG: a graph group per automaton, a node per state.
+        assert!(s.contains("class=\"graph\""), "{}", ma.name);
+        assert_eq!(
+            count(&s, "class=\"node\""),
+            ma.automaton.num_states() + ma.automaton.initial().len()
+        );
+        for x in 0..ma.automaton.num_states() as u32 {
+            let name = ma.automaton.state_name(x);
+            assert!(s.contains(&format!(">{name}</text>")), "{name}");
+        }
+        let dashed = grouped_edges(&ma.automaton).keys().filter(|k| !k.2).count();
+        assert_eq!(count(&s, "stroke-dasharray"), dashed, "{}", ma.name);
+    }
+}
