@@ -78,6 +78,7 @@ pub fn build(
     options: &BuildOptions,
 ) -> Result<BuildOutput, Vec<Diagnostic>> {
     let model = elaborate(file)?;
+    check_output_names(&model).map_err(|d| vec![d])?;
     let mut report = CheckReport::of(&model);
     let mut files = BTreeMap::new();
     let mut errors = Vec::new();
@@ -137,6 +138,117 @@ pub fn build(
     }
     files.insert("report.json".to_string(), report.to_json().into_bytes());
     Ok(BuildOutput { files, report })
+}
+
+/// Files of a build folder that no declaration names.
+pub const FIXED_OUTPUTS: &[&str] = &[
+    "report.json",
+    "report.html",
+    "controller.rs",
+    "design.svg",
+    "design.png",
+    "scenarios.svg",
+    "scenarios.png",
+];
+
+/// What `build` writes for an automaton `NAME`: `NAME` + each suffix.
+pub const AUTOMATON_OUTPUTS: &[&str] = &[".dot", ".svg", ".png", ".gen"];
+
+/// What `build` writes for a scenario `NAME`: `NAME_` + each suffix.
+pub const SCENARIO_OUTPUTS: &[&str] = &[
+    "trajectory.svg",
+    "trajectory.png",
+    "velocity.svg",
+    "velocity.png",
+    "distance.svg",
+    "distance.png",
+];
+
+/// Rejects a spec in which two declarations would write the same file of
+/// a build folder (an automaton `fig23_trajectory` and scenario `fig23`'s
+/// plot, an automaton `design` and the design map), compared without case
+/// because macOS and Windows file systems ignore it (`G` and `g`). The
+/// error points at the later declaration.
+pub fn check_output_names(model: &Model) -> Result<(), Diagnostic> {
+    use crate::diagnostics::Span;
+    struct Owner {
+        what: String,
+        span: Option<Span>,
+    }
+    let mut owners: Vec<(String, String, Owner)> = FIXED_OUTPUTS
+        .iter()
+        .map(|f| {
+            (
+                f.to_lowercase(),
+                f.to_string(),
+                Owner {
+                    what: "sctc itself".to_string(),
+                    span: None,
+                },
+            )
+        })
+        .collect();
+    for m in &model.automata {
+        for suffix in AUTOMATON_OUTPUTS {
+            let f = format!("{}{suffix}", m.name);
+            owners.push((
+                f.to_lowercase(),
+                f,
+                Owner {
+                    what: format!("automaton `{}`", m.name),
+                    span: Some(m.span.clone()),
+                },
+            ));
+        }
+    }
+    for sc in &model.scenarios {
+        for suffix in SCENARIO_OUTPUTS {
+            let f = format!("{}_{suffix}", sc.name);
+            owners.push((
+                f.to_lowercase(),
+                f,
+                Owner {
+                    what: format!("scenario `{}`", sc.name),
+                    span: Some(sc.span.clone()),
+                },
+            ));
+        }
+    }
+    let mut seen: BTreeMap<String, usize> = BTreeMap::new();
+    for (k, (key, _, _)) in owners.iter().enumerate() {
+        let Some(&first) = seen.get(key) else {
+            seen.insert(key.clone(), k);
+            continue;
+        };
+        let (a, b) = (&owners[first], &owners[k]);
+        // The later declaration is at fault; sctc's own names come first.
+        let (earlier, later) = match (&a.2.span, &b.2.span) {
+            (Some(x), Some(y)) if x.start > y.start => (b, a),
+            _ => (a, b),
+        };
+        let mut d = Diagnostic::error(format!(
+            "{} would write `{}`, which {} also writes",
+            later.2.what, later.1, earlier.2.what
+        ))
+        .with_hint(if earlier.2.span.is_none() {
+            format!("rename it: `{}` is a file of every build", earlier.1)
+        } else if earlier.1 == later.1 {
+            "rename one of them".to_string()
+        } else {
+            format!(
+                "`{}` and `{}` are the same file where case is ignored (macOS, Windows); rename one of them",
+                earlier.1, later.1
+            )
+        });
+        if let Some(s) = &later.2.span {
+            d = d.at(s.clone()).with_label("declared here");
+        }
+        if let Some(s) = &earlier.2.span {
+            d = d.with_secondary(s.clone(), format!("{} declared here", earlier.2.what));
+        }
+        return Err(d);
+    }
+    Ok(())
 }
 
 /// The generated Rust controller (`controller.rs`) for a spec with a

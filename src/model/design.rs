@@ -802,6 +802,7 @@ impl Elaborator {
             duration,
             supervisor,
             line: self.file.line_col(s.span.start).0,
+            span: s.name.span.clone(),
         });
         Ok(())
     }

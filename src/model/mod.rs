@@ -68,6 +68,9 @@ pub struct ScenarioSpec {
     pub supervisor: String,
     /// Where the scenario is declared.
     pub line: usize,
+    /// The scenario's name where it is declared.
+    #[serde(skip)]
+    pub span: Span,
 }
 
 /// A declared leader and the region it sits in.

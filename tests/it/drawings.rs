@@ -90,7 +90,10 @@ fn builtin_draws_2000_states_in_full() {
     let t = std::time::Instant::now();
     let (s, _) = svg::render(&a, None, &Renderer::Builtin);
     let took = t.elapsed();
-    eprintln!("2000 states, {} transitions: drawn in {took:?}", a.num_transitions());
+    eprintln!(
+        "2000 states, {} transitions: drawn in {took:?}",
+        a.num_transitions()
+    );
     assert_draws_everything(&a, &s);
     // A debug build; the release build is about ten times faster.
     assert!(took.as_secs() < 60, "took {took:?}");

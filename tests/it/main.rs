@@ -2,6 +2,7 @@
 //! public API. The modules share helpers such as the libFAUDES oracle in
 //! `oracle`.
 
+mod build_layout;
 mod cli;
 mod cli_gen;
 mod codegen;
