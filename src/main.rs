@@ -53,6 +53,14 @@ enum Format {
     Json,
 }
 
+/// Output formats of `show`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum TableFormat {
+    Text,
+    Json,
+    Csv,
+}
+
 /// Who draws the automata of `build`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum RendererChoice {
@@ -118,6 +126,19 @@ enum Command {
         out: Option<PathBuf>,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
+    },
+    /// Print an automaton as a transition table: `show FILE.sct AUTOMATON` or `show FILE.gen`.
+    ///
+    /// Text marks uncontrollable events with `!`; JSON also lists every
+    /// state with its initial and marked flags; CSV has one row per
+    /// transition (`source,event,controllable,target`).
+    Show {
+        /// A .sct specification or a libFAUDES .gen file.
+        file: PathBuf,
+        /// The automaton of the specification to show (not for .gen files).
+        automaton: Option<String>,
+        #[arg(long, value_enum, default_value_t = TableFormat::Text)]
+        format: TableFormat,
     },
     /// The supremal controllable and nonblocking sublanguage of PLANT under SPEC (libFAUDES .gen files).
     Supcon {
@@ -199,6 +220,11 @@ fn main() -> ExitCode {
             };
             run_simulate(&file, &request, out.as_deref(), format)
         }
+        Command::Show {
+            file,
+            automaton,
+            format,
+        } => run_show(&file, automaton.as_deref(), format),
         Command::Supcon {
             plant,
             spec,
@@ -376,6 +402,54 @@ fn run_build(
         Format::Json => out!("{}", built.report.to_json()),
     }
     verdict(&built.report)
+}
+
+fn run_show(path: &Path, name: Option<&str>, format: TableFormat) -> ExitCode {
+    let errors_as = if format == TableFormat::Json {
+        Format::Json
+    } else {
+        Format::Text
+    };
+    let is_gen = path.extension().is_some_and(|e| e == "gen");
+    let automaton = if is_gen {
+        if let Some(n) = name {
+            let d = Diagnostic::error(format!("a .gen file holds one automaton; drop `{n}`"));
+            return report_errors(&[d], errors_as);
+        }
+        match read_gen(path) {
+            Ok(a) => a,
+            Err(d) => return report_errors(&[d], errors_as),
+        }
+    } else {
+        let model = match read_source(path).and_then(|f| sctc::driver::elaborate(&f)) {
+            Ok(m) => m,
+            Err(d) => return report_errors(&d, errors_as),
+        };
+        let names: Vec<&str> = model.automata.iter().map(|a| a.name.as_str()).collect();
+        let Some(n) = name else {
+            let d = Diagnostic::error("which automaton? `sctc show FILE.sct AUTOMATON`")
+                .with_hint(format!("automata: {}", names.join(", ")));
+            return report_errors(&[d], errors_as);
+        };
+        match model.automaton(n) {
+            Some(m) => m.automaton.clone(),
+            None => {
+                let d = Diagnostic::error(format!("no automaton `{n}`"))
+                    .with_hint(format!("automata: {}", names.join(", ")));
+                return report_errors(&[d], errors_as);
+            }
+        }
+    };
+    let table = sctc::emit::table::TransitionTable::of(&automaton);
+    match format {
+        TableFormat::Text => out!("{}", table.to_text()),
+        TableFormat::Csv => out!("{}", table.to_csv()),
+        TableFormat::Json => outln!(
+            "{}",
+            serde_json::to_string_pretty(&table).unwrap_or_default()
+        ),
+    }
+    ExitCode::from(EXIT_OK)
 }
 
 /// A point of the relative frame: Cartesian `X,Y` in metres, or polar

@@ -11,3 +11,4 @@ pub mod report;
 pub mod rust;
 pub mod sim;
 pub mod svg;
+pub mod table;

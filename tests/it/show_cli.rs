@@ -1,0 +1,87 @@
+//! `sctc show`: an automaton of a .sct file or a .gen file as a
+//! transition table, in text, JSON and CSV.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn sctc(args: &[&str]) -> (i32, String, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_sctc"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn text_table_of_a_spec_automaton() {
+    let (code, out, err) = sctc(&["show", "specs/small_factory.sct", "SUPER"]);
+    assert_eq!(code, 0, "{err}");
+    insta::assert_snapshot!(out);
+}
+
+#[test]
+fn json_and_csv_hold_every_transition() {
+    let (code, json, _) = sctc(&["show", "specs/formation.sct", "G", "--format", "json"]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["name"], "G");
+    assert_eq!(v["states"].as_array().unwrap().len(), 96);
+    assert_eq!(v["transitions"].as_array().unwrap().len(), 264);
+    let initial = v["states"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["initial"] == true)
+        .count();
+    assert_eq!(initial, 48);
+    let (code, csv, _) = sctc(&["show", "specs/formation.sct", "G", "--format", "csv"]);
+    assert_eq!(code, 0);
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], "source,event,controllable,target");
+    assert_eq!(lines.len(), 265);
+    // Names with commas are quoted.
+    assert!(
+        lines.contains(&"\"d[1,1]\",\"O[1,1]\",false,\"R[1,1]\""),
+        "{csv}"
+    );
+}
+
+#[test]
+fn a_gen_file_is_shown_and_a_wrong_name_is_one_error() {
+    let dir = std::env::temp_dir().join(format!("sctc-show-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (code, _, err) = sctc(&[
+        "build",
+        "specs/small_factory.sct",
+        "-o",
+        dir.to_str().unwrap(),
+        "--renderer",
+        "builtin",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let gen_path: PathBuf = dir.join("SUPER.gen");
+    let (code, from_gen, _) = sctc(&["show", gen_path.to_str().unwrap(), "--format", "csv"]);
+    assert_eq!(code, 0);
+    let (_, from_spec, _) = sctc(&[
+        "show",
+        "specs/small_factory.sct",
+        "SUPER",
+        "--format",
+        "csv",
+    ]);
+    assert_eq!(from_gen, from_spec);
+    let (code, out, err) = sctc(&["show", "specs/small_factory.sct", "NOPE"]);
+    assert_eq!((code, out.as_str()), (2, ""));
+    assert!(
+        err.contains("no automaton `NOPE`") && err.contains("SUPER"),
+        "{err}"
+    );
+    let (code, _, err) = sctc(&["show", "specs/small_factory.sct"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("which automaton?"), "{err}");
+}
