@@ -50,6 +50,8 @@ pub struct BuildOptions {
     /// Who draws them: sctc's own renderer, or a DOT renderer the caller
     /// passes in (the binary passes Graphviz when it is installed).
     pub renderer: svg::Renderer,
+    /// With fonts, a PNG beside every SVG.
+    pub png: Option<crate::emit::png::Fonts>,
 }
 
 impl Default for BuildOptions {
@@ -57,6 +59,7 @@ impl Default for BuildOptions {
         BuildOptions {
             svg: true,
             renderer: svg::Renderer::Builtin,
+            png: None,
         }
     }
 }
@@ -69,10 +72,12 @@ pub struct BuildOutput {
 }
 
 /// Builds a specification: per automaton `NAME.dot`, `NAME.svg` and
-/// `NAME.gen` (libFAUDES); per
-/// scenario `NAME_trajectory.svg`, `NAME_velocity.svg` and
-/// `NAME_distance.svg` (a scenario whose run has problems counts as a
-/// failed check); and `report.json`.
+/// `NAME.gen` (libFAUDES); per scenario `NAME_trajectory.svg`,
+/// `NAME_velocity.svg` and `NAME_distance.svg` (a scenario whose run has
+/// problems counts as a failed check); `scenarios.svg` with every
+/// trajectory when there are several; a PNG beside each SVG when
+/// [`BuildOptions::png`] has fonts; and `report.json`. The driver runs the
+/// simulations and draws their plots (the model layer does neither).
 pub fn build(
     file: &Arc<SourceFile>,
     options: &BuildOptions,
@@ -82,6 +87,7 @@ pub fn build(
     let mut report = CheckReport::of(&model);
     let mut files = BTreeMap::new();
     let mut errors = Vec::new();
+    let mut all_runs = Vec::new();
     for sc in &model.scenarios {
         let (Some(certified), Some(sup)) = (&model.certified, model.automaton(&sc.supervisor))
         else {
@@ -91,25 +97,66 @@ pub fn build(
             )));
             continue;
         };
-        match model::hybrid_bridge::simulate(certified, &sup.automaton, sc) {
-            Ok(run) => {
-                for (suffix, svg) in run.plots {
-                    files.insert(format!("{}_{suffix}.svg", sc.name), svg.into_bytes());
-                }
-                report.simulations.push(run.report);
-                report.checks.push(model::CheckOutcome {
-                    name: format!("simulate {}", sc.name),
-                    passed: run.problems.is_empty(),
-                    counterexample: None,
-                    detail: if run.problems.is_empty() {
-                        format!("the run under `{}` has no problems", sc.supervisor)
-                    } else {
-                        run.problems.join("; ")
-                    },
-                    line: sc.line,
-                });
+        let scenario = model::hybrid_bridge::scenario(sc);
+        let run = match model::hybrid_bridge::run_scenario(
+            certified,
+            &sup.automaton,
+            &scenario,
+            &mut |_| {},
+        ) {
+            Ok(run) => run,
+            Err(d) => {
+                errors.push(d);
+                continue;
             }
-            Err(d) => errors.push(d),
+        };
+        match plot_files(
+            certified,
+            &run,
+            &sc.supervisor,
+            &format!("{}_", sc.name),
+            options.png.as_ref(),
+        ) {
+            Ok(plots) => files.extend(plots),
+            Err(d) => {
+                errors.push(d);
+                continue;
+            }
+        }
+        let problems: Vec<String> = run
+            .problems
+            .iter()
+            .map(model::hybrid_bridge::describe_problem)
+            .collect();
+        report.checks.push(model::CheckOutcome {
+            name: format!("simulate {}", sc.name),
+            passed: problems.is_empty(),
+            counterexample: None,
+            detail: if problems.is_empty() {
+                format!("the run under `{}` has no problems", sc.supervisor)
+            } else {
+                problems.join("; ")
+            },
+            line: sc.line,
+        });
+        report
+            .simulations
+            .push(crate::emit::sim::RunSummary::of(&run, &sc.supervisor));
+        all_runs.push(run);
+    }
+    if all_runs.len() > 1
+        && let Some(certified) = &model.certified
+    {
+        // One more plot with every scenario's trajectory.
+        let refs: Vec<&crate::hybrid::SimResult> = all_runs.iter().collect();
+        let title = format!("{}: all scenarios", model.name);
+        match crate::emit::plot::trajectory_svg(&certified.design, &refs, &title) {
+            Ok(svg) => add_svg(&mut files, "scenarios", svg, options.png.as_ref())
+                .unwrap_or_else(|d| errors.push(d)),
+            Err(e) => errors.push(Diagnostic::error(format!(
+                "cannot plot the scenarios: {}",
+                e.0
+            ))),
         }
     }
     match controller_source(file, &model, &mut report) {
@@ -127,7 +174,7 @@ pub fn build(
         let d = dot::to_dot(&m.automaton);
         if options.svg {
             let (s, note) = svg::render(&m.automaton, partition, &options.renderer);
-            files.insert(format!("{}.svg", m.name), s.into_bytes());
+            add_svg(&mut files, &m.name, s, options.png.as_ref()).map_err(|d| vec![d])?;
             report.notes.extend(note);
         }
         files.insert(format!("{}.dot", m.name), d.into_bytes());
@@ -138,6 +185,57 @@ pub fn build(
     }
     files.insert("report.json".to_string(), report.to_json().into_bytes());
     Ok(BuildOutput { files, report })
+}
+
+/// Adds `STEM.svg` and, with fonts, `STEM.png`.
+fn add_svg(
+    files: &mut BTreeMap<String, Vec<u8>>,
+    stem: &str,
+    svg: String,
+    png: Option<&crate::emit::png::Fonts>,
+) -> Result<(), Diagnostic> {
+    if let Some(fonts) = png {
+        let bytes = crate::emit::png::svg_to_png(&svg, fonts)
+            .map_err(|e| Diagnostic::error(format!("cannot rasterise `{stem}.svg` to PNG: {e}")))?;
+        files.insert(format!("{stem}.png"), bytes);
+    }
+    files.insert(format!("{stem}.svg"), svg.into_bytes());
+    Ok(())
+}
+
+/// The plots of a run, as files `PREFIXtrajectory.svg`, `PREFIXvelocity.svg`
+/// and `PREFIXdistance.svg` (with PNGs when there are fonts): the partition
+/// with the trajectory and the leader (Figs. 23, 26), V_x and V_y over time
+/// (Fig. 24) and the distance to the desired position (Fig. 25).
+fn plot_files(
+    c: &model::hybrid_bridge::Certified,
+    run: &crate::hybrid::SimResult,
+    supervisor: &str,
+    prefix: &str,
+    png: Option<&crate::emit::png::Fonts>,
+) -> Result<BTreeMap<String, Vec<u8>>, Diagnostic> {
+    use crate::emit::plot;
+    let name = &run.scenario.name;
+    let plot_error =
+        |e: plot::PlotError| Diagnostic::error(format!("cannot plot scenario `{name}`: {}", e.0));
+    let title = format!("{name} (supervisor {supervisor})");
+    let mut files = BTreeMap::new();
+    for (suffix, svg) in [
+        (
+            "trajectory",
+            plot::trajectory_svg(&c.design, &[run], &title),
+        ),
+        ("velocity", plot::velocity_svg(&c.design, run)),
+        ("distance", plot::distance_svg(&c.design, run)),
+    ] {
+        add_svg(
+            &mut files,
+            &format!("{prefix}{suffix}"),
+            svg.map_err(plot_error)?,
+            png,
+        )?;
+    }
+    Ok(files)
 }
 
 /// Files of a build folder that no declaration names.
@@ -340,6 +438,8 @@ pub struct SimulateRequest {
     /// supervisors; an ad-hoc run takes the first declared scenario's when
     /// absent.
     pub supervisor: Option<String>,
+    /// With fonts, a PNG beside every plot.
+    pub png: Option<crate::emit::png::Fonts>,
 }
 
 /// How far `simulate` has got: run `run` (0-based) of `runs`, at simulated
@@ -552,11 +652,16 @@ pub fn simulate(
             sim::events_csv(&certified.design.partition, &result).into_bytes(),
         );
         files.insert("summary.json".to_string(), summary.to_json().into_bytes());
-        for (suffix, svg) in model::hybrid_bridge::plots(certified, &result, &planned.supervisor)
-            .map_err(|d| vec![d])?
-        {
-            files.insert(format!("{suffix}.svg"), svg.into_bytes());
-        }
+        files.extend(
+            plot_files(
+                certified,
+                &result,
+                &planned.supervisor,
+                "",
+                request.png.as_ref(),
+            )
+            .map_err(|d| vec![d])?,
+        );
         runs.push(SimulatedRun {
             supervisor: planned.supervisor,
             result,

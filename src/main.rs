@@ -5,8 +5,8 @@
 //! when the property fails (not controllable, blocking, languages differ,
 //! empty supervisor, a failed check), 2 for bad input or usage.
 
-mod graphviz;
 mod output;
+mod system;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use sctc::commands::Outcome;
@@ -81,7 +81,7 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
-    /// Build a .sct specification: DOT, SVG and report.json for every automaton, plots of every scenario.
+    /// Build a .sct specification: DOT, SVG, PNG and .gen for every automaton, plots of every scenario, report.json.
     Build {
         /// The specification file.
         file: PathBuf,
@@ -217,6 +217,7 @@ fn main() -> ExitCode {
                 leader,
                 duration,
                 supervisor,
+                png: Some(system::fonts()),
             };
             run_simulate(&file, &request, out.as_deref(), format)
         }
@@ -369,18 +370,19 @@ fn run_build(
     use sctc::emit::svg::Renderer;
     let renderer = match renderer {
         RendererChoice::Builtin => Renderer::Builtin,
-        RendererChoice::Graphviz if !graphviz::available() => {
+        RendererChoice::Graphviz if !system::available() => {
             let d = Diagnostic::error("`--renderer graphviz` needs Graphviz's `dot` on the PATH")
                 .with_hint("install Graphviz, or use `--renderer builtin`");
             return report_errors(&[d], format);
         }
-        RendererChoice::Graphviz => graphviz::renderer(),
-        RendererChoice::Auto if graphviz::available() => graphviz::renderer(),
+        RendererChoice::Graphviz => system::renderer(),
+        RendererChoice::Auto if system::available() => system::renderer(),
         RendererChoice::Auto => Renderer::Builtin,
     };
     let options = sctc::driver::BuildOptions {
         svg: true,
         renderer,
+        png: Some(system::fonts()),
     };
     let built = match read_source(path).and_then(|f| sctc::driver::build(&f, &options)) {
         Ok(b) => b,

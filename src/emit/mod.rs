@@ -7,6 +7,7 @@ pub mod diagram;
 pub mod dot;
 pub mod layout;
 pub mod plot;
+pub mod png;
 pub mod report;
 pub mod rust;
 pub mod sim;

@@ -1,13 +1,18 @@
 //! SVG plots of simulation runs, drawn with `plotters`' SVG backend only
 //! (no font or system libraries: text is emitted as SVG `<text>` and laid
 //! out by plotters' built-in size estimate):
-//! - [`trajectory_svg`]: the partition, the trajectories and the leader
-//!   with its region (the paper's Figs. 23 and 26);
+//! - [`trajectory_svg`]: the partition, the trajectories with their start
+//!   and end, the leader with its region and the desired position (the
+//!   paper's Figs. 23 and 26; with several runs, all of them together);
 //! - [`velocity_svg`]: V_x and V_y over time with the speed bound (Fig. 24);
 //! - [`distance_svg`]: the distance to the desired position over time (Fig. 25).
 //!
+//! Each plot has its legend in a column of its own to the right of the
+//! data, so it never covers a curve; reference lines (bounds, ring 1) are
+//! dashed, coloured and named in the legend, unlike the light grid.
 //! Every function returns the SVG document as a string.
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::f64::consts::TAU;
 
@@ -32,8 +37,97 @@ const PALETTE: [RGBColor; 5] = [
     RGBColor(23, 190, 207),
 ];
 
-/// The partition (circles r_i and rays θ_j), each run's trajectory with its
-/// start, and the leader of each run with its region shaded.
+// plotters writes 0.81 of these as the SVG font size: 22.6, 17.7, 14.5
+// and 16.1 px.
+const CAPTION: u32 = 28;
+const AXIS_DESC: u32 = 22;
+const TICKS: u32 = 18;
+const LEGEND_FONT: u32 = 20;
+/// Width of the legend column (px).
+const LEGEND_W: u32 = 270;
+const REFERENCE: RGBColor = RGBColor(200, 30, 30);
+const RING1: RGBColor = RGBColor(90, 90, 90);
+
+/// How a legend entry is drawn.
+enum Key {
+    Line(RGBColor),
+    Dashed(RGBColor),
+    Dot(RGBColor),
+    Square(RGBColor),
+    Cross(RGBColor),
+    Patch(RGBColor),
+}
+
+/// Draws `entries` top to bottom in the legend column.
+fn legend(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    entries: &[(Key, String)],
+) -> Result<(), PlotError> {
+    let font = ("sans-serif", LEGEND_FONT).into_font().color(&BLACK);
+    for (k, (key, text)) in entries.iter().enumerate() {
+        let y = 70 + 32 * k as i32;
+        let (x0, x1) = (10, 40);
+        match *key {
+            Key::Line(c) => area
+                .draw(&PathElement::new([(x0, y), (x1, y)], c.stroke_width(3)))
+                .map_err(err)?,
+            Key::Dashed(c) => {
+                for s in [x0, x0 + 12, x0 + 24] {
+                    area.draw(&PathElement::new([(s, y), (s + 7, y)], c.stroke_width(2)))
+                        .map_err(err)?;
+                }
+            }
+            Key::Dot(c) => area
+                .draw(&Circle::new((25, y), 5, c.filled()))
+                .map_err(err)?,
+            Key::Square(c) => area
+                .draw(&Rectangle::new([(20, y - 5), (30, y + 5)], c.filled()))
+                .map_err(err)?,
+            Key::Cross(c) => area
+                .draw(&Cross::new((25, y), 6, c.stroke_width(2)))
+                .map_err(err)?,
+            Key::Patch(c) => area
+                .draw(&Rectangle::new(
+                    [(x0, y - 8), (x1, y + 8)],
+                    c.mix(0.2).filled(),
+                ))
+                .map_err(err)?,
+        }
+        area.draw(&Text::new(text.clone(), (50, y - 9), font.clone()))
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// Dashed horizontal reference line from `t0` to `t1` at `v`.
+fn reference<DB: DrawingBackend>(
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    t0: f64,
+    t1: f64,
+    v: f64,
+    colour: RGBColor,
+) -> Result<(), PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .draw_series(DashedLineSeries::new(
+            [(t0, v), (t1, v)],
+            10,
+            6,
+            colour.stroke_width(2),
+        ))
+        .map_err(err)?;
+    Ok(())
+}
+
+/// The partition (circles r_i and rays θ_j), each run's trajectory with
+/// its start and end, the leader of each run with its region shaded, and
+/// the desired position (the origin of the relative frame).
 pub fn trajectory_svg(
     design: &HybridDesign,
     runs: &[&SimResult],
@@ -43,13 +137,14 @@ pub fn trajectory_svg(
     let r = p.r_max() * 1.05;
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (640, 640)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (720 + LEGEND_W, 720)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 20))
+        let (plot, side) = root.split_horizontally(720);
+        let mut chart = ChartBuilder::on(&plot)
+            .caption(title, ("sans-serif", CAPTION))
             .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(44)
+            .x_label_area_size(44)
+            .y_label_area_size(56)
             .build_cartesian_2d(-r..r, -r..r)
             .map_err(err)?;
         chart
@@ -57,21 +152,27 @@ pub fn trajectory_svg(
             .disable_mesh()
             .x_desc("x (m)")
             .y_desc("y (m)")
+            .axis_desc_style(("sans-serif", AXIS_DESC))
+            .label_style(("sans-serif", TICKS))
             .draw()
             .map_err(err)?;
-        let grey = RGBColor(160, 160, 160);
+        let grey = RGBColor(170, 170, 170);
         // Leader regions first, so that lines are drawn over them.
+        let mut leaders = std::collections::BTreeSet::new();
         for run in runs {
             if let Some(l) = run.leader_region {
-                let g = p.region(l.i, l.j);
-                let mut outline = arc(g.r_hi, g.theta_lo, g.theta_hi);
-                let mut inner = arc(g.r_lo, g.theta_lo, g.theta_hi);
-                inner.reverse();
-                outline.extend(inner);
-                chart
-                    .draw_series(std::iter::once(Polygon::new(outline, RED.mix(0.15))))
-                    .map_err(err)?;
+                leaders.insert((l.i, l.j));
             }
+        }
+        for &(i, j) in &leaders {
+            let g = p.region(i, j);
+            let mut outline = arc(g.r_hi, g.theta_lo, g.theta_hi);
+            let mut inner = arc(g.r_lo, g.theta_lo, g.theta_hi);
+            inner.reverse();
+            outline.extend(inner);
+            chart
+                .draw_series(std::iter::once(Polygon::new(outline, REFERENCE.mix(0.2))))
+                .map_err(err)?;
         }
         for &ri in &p.radii()[1..] {
             chart
@@ -84,6 +185,7 @@ pub fn trajectory_svg(
                 .draw_series(LineSeries::new([(0.0, 0.0), (e[0], e[1])], &grey))
                 .map_err(err)?;
         }
+        let mut keys: Vec<(Key, String)> = Vec::new();
         for (k, run) in runs.iter().enumerate() {
             let colour = PALETTE[k % PALETTE.len()];
             chart
@@ -91,25 +193,36 @@ pub fn trajectory_svg(
                     run.samples.iter().map(|s| (s.x, s.y)),
                     colour.stroke_width(2),
                 ))
-                .map_err(err)?
-                .label(run.scenario.name.clone())
-                .legend(move |(x, y)| {
-                    PathElement::new([(x, y), (x + 18, y)], colour.stroke_width(2))
-                });
+                .map_err(err)?;
+            keys.push((
+                Key::Line(colour),
+                format!("trajectory {}", run.scenario.name),
+            ));
             let s = run.scenario.start;
             chart
                 .draw_series(std::iter::once(Circle::new(
                     (s[0], s[1]),
-                    4,
+                    6,
                     colour.filled(),
                 )))
                 .map_err(err)?;
+            if let Some(e) = run.samples.last() {
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [
+                            (e.x - r * 0.012, e.y - r * 0.012),
+                            (e.x + r * 0.012, e.y + r * 0.012),
+                        ],
+                        colour.filled(),
+                    )))
+                    .map_err(err)?;
+            }
             if let Some(l) = run.scenario.leader {
                 chart
                     .draw_series(std::iter::once(Cross::new(
                         (l[0], l[1]),
-                        6,
-                        RED.stroke_width(2),
+                        8,
+                        REFERENCE.stroke_width(3),
                     )))
                     .map_err(err)?;
             }
@@ -117,19 +230,23 @@ pub fn trajectory_svg(
         chart
             .draw_series(std::iter::once(Cross::new(
                 (0.0, 0.0),
-                5,
-                BLACK.stroke_width(1),
+                7,
+                BLACK.stroke_width(2),
             )))
             .map_err(err)?;
-        if !runs.is_empty() {
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .draw()
-                .map_err(err)?;
+        keys.push((Key::Dot(RGBColor(80, 80, 80)), "start".to_string()));
+        keys.push((Key::Square(RGBColor(80, 80, 80)), "end".to_string()));
+        if runs.iter().any(|r| r.scenario.leader.is_some()) {
+            keys.push((Key::Cross(REFERENCE), "leader".to_string()));
+            let names: Vec<String> = leaders.iter().map(|(i, j)| format!("R[{i},{j}]")).collect();
+            keys.push((
+                Key::Patch(REFERENCE),
+                format!("leader's region {}", names.join(", ")),
+            ));
         }
+        keys.push((Key::Cross(BLACK), "desired position (0, 0)".to_string()));
+        keys.push((Key::Line(grey), "partition".to_string()));
+        legend(&side, &keys)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
@@ -151,124 +268,124 @@ fn time_range(run: &SimResult) -> std::ops::Range<f64> {
     0.0..end
 }
 
-/// V_x and V_y over time, with the speed bound ±v drawn in red for a disk bound.
+/// V_x and V_y over time, with the speed bound ±v for a disk bound (the
+/// largest |component| of a polygon bound's vertices otherwise).
 pub fn velocity_svg(design: &HybridDesign, run: &SimResult) -> Result<String, PlotError> {
-    let vmax = match &design.bound {
-        VelocityBound::Disk { radius } => *radius,
-        VelocityBound::Polygon { vertices } => vertices
-            .iter()
-            .map(|v| v[0].abs().max(v[1].abs()))
-            .fold(0.0, f64::max),
+    let (vmax, bound_name) = match &design.bound {
+        VelocityBound::Disk { radius } => (*radius, format!("bound |u| < {radius} m/s")),
+        VelocityBound::Polygon { vertices } => (
+            vertices
+                .iter()
+                .map(|v| v[0].abs().max(v[1].abs()))
+                .fold(0.0, f64::max),
+            "largest component of the bound".to_string(),
+        ),
     };
     let lim = vmax * 1.15;
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (720, 400)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (760 + LEGEND_W, 440)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
-        let mut chart = ChartBuilder::on(&root)
+        let (plot, side) = root.split_horizontally(760);
+        let mut chart = ChartBuilder::on(&plot)
             .caption(
                 format!("Velocities: {}", run.scenario.name),
-                ("sans-serif", 20),
+                ("sans-serif", CAPTION),
             )
             .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(48)
+            .x_label_area_size(44)
+            .y_label_area_size(60)
             .build_cartesian_2d(time_range(run), -lim..lim)
             .map_err(err)?;
         chart
             .configure_mesh()
+            .light_line_style(RGBColor(235, 235, 235))
+            .bold_line_style(RGBColor(215, 215, 215))
             .x_desc("t (s)")
             .y_desc("velocity (m/s)")
+            .axis_desc_style(("sans-serif", AXIS_DESC))
+            .label_style(("sans-serif", TICKS))
             .draw()
             .map_err(err)?;
         let t_end = time_range(run).end;
-        if matches!(design.bound, VelocityBound::Disk { .. }) {
-            for s in [vmax, -vmax] {
-                chart
-                    .draw_series(LineSeries::new([(0.0, s), (t_end, s)], RED.mix(0.6)))
-                    .map_err(err)?;
-            }
+        for s in [vmax, -vmax] {
+            reference(&mut chart, 0.0, t_end, s, REFERENCE)?;
         }
         chart
             .draw_series(LineSeries::new(
                 run.samples.iter().map(|s| (s.t, s.vx)),
                 PALETTE[0].stroke_width(2),
             ))
-            .map_err(err)?
-            .label("Vx")
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 18, y)], PALETTE[0].stroke_width(2)));
+            .map_err(err)?;
         chart
             .draw_series(LineSeries::new(
                 run.samples.iter().map(|s| (s.t, s.vy)),
                 PALETTE[3].stroke_width(2),
             ))
-            .map_err(err)?
-            .label("Vy")
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 18, y)], PALETTE[3].stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
             .map_err(err)?;
+        legend(
+            &side,
+            &[
+                (Key::Line(PALETTE[0]), "Vx".to_string()),
+                (Key::Line(PALETTE[3]), "Vy".to_string()),
+                (Key::Dashed(REFERENCE), format!("± {bound_name}")),
+            ],
+        )?;
         root.present().map_err(err)?;
     }
     Ok(svg)
 }
 
-/// |x(t)|, the distance to the desired position, over time, with the radius
-/// of ring 1 for reference.
+/// |x(t)|, the distance to the desired position, over time, with the outer
+/// radius of ring 1 (the goal) for reference.
 pub fn distance_svg(design: &HybridDesign, run: &SimResult) -> Result<String, PlotError> {
+    let r1 = design.partition.radii()[1];
     let dmax = run
         .samples
         .iter()
         .map(|s| s.x.hypot(s.y))
-        .fold(design.partition.radii()[1], f64::max)
+        .fold(r1, f64::max)
         * 1.1;
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (720, 400)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (760 + LEGEND_W, 440)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
-        let mut chart = ChartBuilder::on(&root)
+        let (plot, side) = root.split_horizontally(760);
+        let mut chart = ChartBuilder::on(&plot)
             .caption(
                 format!("Distance to the desired position: {}", run.scenario.name),
-                ("sans-serif", 20),
+                ("sans-serif", CAPTION),
             )
             .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(48)
+            .x_label_area_size(44)
+            .y_label_area_size(60)
             .build_cartesian_2d(time_range(run), 0.0..dmax)
             .map_err(err)?;
         chart
             .configure_mesh()
+            .light_line_style(RGBColor(235, 235, 235))
+            .bold_line_style(RGBColor(215, 215, 215))
             .x_desc("t (s)")
             .y_desc("|x| (m)")
+            .axis_desc_style(("sans-serif", AXIS_DESC))
+            .label_style(("sans-serif", TICKS))
             .draw()
             .map_err(err)?;
-        let r2 = design.partition.radii()[1];
         let t_end = time_range(run).end;
-        chart
-            .draw_series(LineSeries::new(
-                [(0.0, r2), (t_end, r2)],
-                RGBColor(160, 160, 160),
-            ))
-            .map_err(err)?
-            .label("ring 1")
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 18, y)], RGBColor(160, 160, 160)));
+        reference(&mut chart, 0.0, t_end, r1, RING1)?;
         chart
             .draw_series(LineSeries::new(
                 run.samples.iter().map(|s| (s.t, s.x.hypot(s.y))),
                 PALETTE[0].stroke_width(2),
             ))
-            .map_err(err)?
-            .label("|x|")
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 18, y)], PALETTE[0].stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
             .map_err(err)?;
+        legend(
+            &side,
+            &[
+                (Key::Line(PALETTE[0]), "|x|".to_string()),
+                (Key::Dashed(RING1), format!("ring 1 boundary, {r1} m")),
+            ],
+        )?;
         root.present().map_err(err)?;
     }
     Ok(svg)
@@ -324,8 +441,17 @@ mod tests {
         );
         let v = velocity_svg(&design, &run).unwrap();
         assert!(v.contains("Vx") && v.contains("Vy") && v.contains("t (s)"));
+        assert!(v.contains("bound |u| &lt; 1.5 m/s"), "{v}");
         let d = distance_svg(&design, &run).unwrap();
-        assert!(d.contains("|x| (m)"));
+        assert!(d.contains("|x| (m)") && d.contains("ring 1 boundary, 5 m"));
+        for entry in [
+            "start",
+            "end",
+            "desired position (0, 0)",
+            "trajectory Fig. 23",
+        ] {
+            assert!(t.contains(&format!(">\n{entry}\n<")), "{entry}");
+        }
         // Deterministic output.
         assert_eq!(t, trajectory_svg(&design, &[&run], "Trajectory").unwrap());
     }

@@ -125,9 +125,10 @@ pub struct CheckReport {
     pub automata: Vec<AutomatonSummary>,
     pub checks: Vec<CheckOutcome>,
     pub scenarios: Vec<ScenarioSpec>,
-    /// Simulation reports (only `build` runs the scenarios).
+    /// Simulation runs (only `build` runs the scenarios), in the shape of
+    /// `sctc simulate`'s `summary.json`.
     #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub simulations: Vec<serde_json::Value>,
+    pub simulations: Vec<crate::emit::sim::RunSummary>,
     pub notes: Vec<String>,
 }
 

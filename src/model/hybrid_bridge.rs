@@ -324,15 +324,6 @@ pub fn quotient(g: &Automaton, classes: &[(String, Vec<String>)]) -> Result<Auto
     hybrid::refine(g, classes).map_err(|e| e.to_diagnostic())
 }
 
-/// One simulated scenario: its JSON report and its plots.
-pub struct SimulationOutput {
-    pub report: serde_json::Value,
-    /// (file name suffix, SVG) pairs: trajectory, velocities, distance.
-    pub plots: Vec<(&'static str, String)>,
-    /// Problems found in the run (wrong exits, collisions, ...), in words.
-    pub problems: Vec<String>,
-}
-
 /// The hybrid layer's form of a declared scenario.
 pub fn scenario(spec: &super::ScenarioSpec) -> hybrid::Scenario {
     hybrid::Scenario {
@@ -358,53 +349,7 @@ pub fn run_scenario(
         .map_err(|e| e.to_diagnostic())
 }
 
-/// The plots of a run, as (file name suffix, SVG) pairs: the partition
-/// with the trajectory and the leader (Figs. 23, 26), V_x and V_y over time
-/// (Fig. 24) and the distance to the desired position (Fig. 25).
-pub fn plots(
-    c: &Certified,
-    run: &hybrid::SimResult,
-    supervisor: &str,
-) -> Result<Vec<(&'static str, String)>, Diagnostic> {
-    let name = &run.scenario.name;
-    let plot_error = |e: crate::emit::plot::PlotError| {
-        Diagnostic::error(format!("cannot plot scenario `{name}`: {}", e.0))
-    };
-    let title = format!("{name} (supervisor {supervisor})");
-    Ok(vec![
-        (
-            "trajectory",
-            crate::emit::plot::trajectory_svg(&c.design, &[run], &title).map_err(plot_error)?,
-        ),
-        (
-            "velocity",
-            crate::emit::plot::velocity_svg(&c.design, run).map_err(plot_error)?,
-        ),
-        (
-            "distance",
-            crate::emit::plot::distance_svg(&c.design, run).map_err(plot_error)?,
-        ),
-    ])
-}
-
 /// A problem of a run in one line: when, where and what.
 pub fn describe_problem(p: &hybrid::simulate::Problem) -> String {
     format!("t = {:.2} s in {}: {}", p.t, p.region, p.message)
-}
-
-/// Simulates a scenario under `supervisor` (Sec. 8, Figs. 23-26).
-pub fn simulate(
-    c: &Certified,
-    supervisor: &Automaton,
-    scenario: &super::ScenarioSpec,
-) -> Result<SimulationOutput, Diagnostic> {
-    let run = run_scenario(c, supervisor, &self::scenario(scenario), &mut |_| {})?;
-    let report = serde_json::to_value(run.report()).unwrap_or(serde_json::Value::Null);
-    let plots = plots(c, &run, &supervisor.name)?;
-    let problems = run.problems.iter().map(describe_problem).collect();
-    Ok(SimulationOutput {
-        report,
-        plots,
-        problems,
-    })
 }

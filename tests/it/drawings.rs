@@ -234,6 +234,26 @@ fn builtin_builds_are_byte_identical_from_run_to_run() {
     }
     let (a, b) = (read_dir(&d.join("a")), read_dir(&d.join("b")));
     assert!(a.iter().any(|(n, _)| n == "S_f.svg"));
+    // A PNG beside every SVG (resvg), with text drawn (fonts found).
+    for (name, _) in a.iter().filter(|(n, _)| n.ends_with(".svg")) {
+        let png = name.replace(".svg", ".png");
+        let bytes = &a
+            .iter()
+            .find(|(n, _)| *n == png)
+            .unwrap_or_else(|| panic!("no {png}"))
+            .1;
+        assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "{png}");
+    }
+    // Every scenario in one more plot.
+    let all = String::from_utf8(
+        a.iter()
+            .find(|(n, _)| n == "scenarios.svg")
+            .unwrap()
+            .1
+            .clone(),
+    )
+    .unwrap();
+    assert!(all.contains("trajectory fig23") && all.contains("trajectory fig26"));
     assert_eq!(a.len(), b.len());
     for ((na, ba), (nb, bb)) in a.iter().zip(&b) {
         assert_eq!(na, nb);
@@ -264,4 +284,34 @@ fn graphviz_renderer_draws_through_dot() {
         let dashed = grouped_edges(&ma.automaton).keys().filter(|k| !k.2).count();
         assert_eq!(count(&s, "stroke-dasharray"), dashed, "{}", ma.name);
     }
+}
+
+#[test]
+fn report_json_and_summary_json_share_one_run_shape() {
+    let d = scratch("schema");
+    let spec = root().join("specs/formation.sct");
+    assert_eq!(sctc_build(&spec, &d.join("b"), "builtin").0, 0);
+    let o = Command::new(env!("CARGO_BIN_EXE_sctc"))
+        .args([
+            "simulate",
+            spec.to_str().unwrap(),
+            "--scenario",
+            "fig26",
+            "-o",
+        ])
+        .arg(d.join("s"))
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("b/report.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("s/summary.json")).unwrap()).unwrap();
+    let from_report = report["simulations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["scenario"] == "fig26")
+        .unwrap();
+    assert_eq!(from_report, &summary);
 }

@@ -48,13 +48,16 @@ fn simulate_into(cwd: &Path, dir: &str, args: &[&str]) -> PathBuf {
     cwd.join(dir)
 }
 
-const FILES: [&str; 6] = [
+const FILES: [&str; 9] = [
     "trajectory.csv",
     "events.csv",
     "summary.json",
     "trajectory.svg",
     "velocity.svg",
     "distance.svg",
+    "trajectory.png",
+    "velocity.png",
+    "distance.png",
 ];
 
 /// One row of `trajectory.csv`.

@@ -1,6 +1,7 @@
-//! The binary's Graphviz renderer: runs `dot -Tsvg` as a subprocess. It
-//! lives in the binary because the library starts no process; `build`
-//! receives it as [`sctc::emit::svg::Renderer::Dot`].
+//! What the binary takes from the system for drawing, so that the library
+//! does no process or file I/O: Graphviz (`dot -Tsvg` as a subprocess,
+//! handed to `build` as [`sctc::emit::svg::Renderer::Dot`]) and the
+//! installed fonts for PNG text ([`sctc::emit::png::Fonts`]).
 
 use std::io::Write as _;
 use std::process::{Command, Stdio};
@@ -44,4 +45,22 @@ pub fn available() -> bool {
 /// The renderer to pass to the library.
 pub fn renderer() -> sctc::emit::svg::Renderer {
     sctc::emit::svg::Renderer::Dot(Arc::new(dot_to_svg))
+}
+
+/// The system's fonts for PNG text, with `sans-serif` mapped to a family
+/// that is installed (fontdb's default, Arial, often is not).
+pub fn fonts() -> sctc::emit::png::Fonts {
+    let mut db = resvg::usvg::fontdb::Database::new();
+    db.load_system_fonts();
+    let families: Vec<String> = db
+        .faces()
+        .flat_map(|f| f.families.iter().map(|(n, _)| n.clone()))
+        .collect();
+    for want in ["Helvetica", "Arial", "Liberation Sans", "DejaVu Sans"] {
+        if families.iter().any(|f| f == want) {
+            db.set_sans_serif_family(want);
+            break;
+        }
+    }
+    sctc::emit::png::Fonts(Arc::new(db))
 }
