@@ -159,6 +159,9 @@ pub fn build(
             ))),
         }
     }
+    if let Some(map) = design_map(&model) {
+        add_svg(&mut files, "design", map, options.png.as_ref()).unwrap_or_else(|d| errors.push(d));
+    }
     match controller_source(file, &model, &mut report) {
         Some(Ok(code)) => {
             files.insert("controller.rs".to_string(), code.into_bytes());
@@ -236,6 +239,62 @@ fn plot_files(
         )?;
     }
     Ok(files)
+}
+
+/// The design map of a spec with a certified design. The commands drawn
+/// are those of the first scenario's supervisor (the one controller.rs
+/// compiles): every controller event it enables at a region state of its
+/// closed loop with G, or with the leader plant when that scenario has a
+/// leader. Without a scenario the map shows the partition and the leaders.
+fn design_map(model: &Model) -> Option<String> {
+    use crate::hybrid::geometry::{Label, Region};
+    let c = model.certified.as_ref()?;
+    let first = model.scenarios.first();
+    let leader = first.and_then(|s| s.leader.map(|(r, _)| r));
+    let mut commands: crate::emit::design_map::Commands = BTreeMap::new();
+    let mut supervisor = "no supervisor (no scenario)".to_string();
+    if let Some(sup) = first.and_then(|s| model.automaton(&s.supervisor)) {
+        supervisor = sup.name.clone();
+        let plant = model::hybrid_bridge::derive_plant(c, leader);
+        let (closed, pairs) = crate::des::parallel_with_pairs(&plant, &sup.automaton);
+        let regions: BTreeMap<String, Region> = c
+            .design
+            .partition
+            .regions()
+            .map(|r| (r.state_name(), r))
+            .collect();
+        for (x, e, _) in closed.transitions() {
+            let name = plant.state_name(pairs[x as usize].0);
+            let (Some(&r), Some(l)) = (
+                regions.get(&name),
+                Label::from_event_name(closed.alphabet().name(e)),
+            ) else {
+                continue;
+            };
+            let ls = commands.entry(r).or_default();
+            if !ls.contains(&l) {
+                ls.push(l);
+            }
+        }
+    }
+    let mut leaders: Vec<Region> = model
+        .leaders
+        .iter()
+        .map(|l| Region {
+            i: l.region.0,
+            j: l.region.1,
+        })
+        .collect();
+    leaders.extend(leader.map(|(i, j)| Region { i, j }));
+    leaders.sort();
+    leaders.dedup();
+    Some(crate::emit::design_map::design_svg(
+        &c.design,
+        &c.certs,
+        &commands,
+        &leaders,
+        &supervisor,
+    ))
 }
 
 /// Files of a build folder that no declaration names.

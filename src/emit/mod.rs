@@ -3,6 +3,7 @@
 //! generated Rust controller code). No file I/O: every function returns its
 //! output and the caller decides where it goes.
 
+pub mod design_map;
 pub mod diagram;
 pub mod dot;
 pub mod layout;

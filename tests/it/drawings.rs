@@ -315,3 +315,34 @@ fn report_json_and_summary_json_share_one_run_shape() {
         .unwrap();
     assert_eq!(from_report, &summary);
 }
+
+#[test]
+fn design_map_shows_every_region_its_command_and_the_leader() {
+    let path = root().join("specs/formation.sct");
+    let file = sctc::diagnostics::SourceFile::new(
+        path.display().to_string(),
+        std::fs::read_to_string(&path).unwrap(),
+    );
+    let out = sctc::driver::build(&file, &sctc::driver::BuildOptions::default()).unwrap();
+    let s = String::from_utf8(out.files["design.svg"].clone()).unwrap();
+    assert_eq!(count(&s, "<g class=\"region\""), 48);
+    for r in ["R[1,1]", "R[4,12]", "R[3,1]"] {
+        assert!(s.contains(&format!("data-region=\"{r}\"")), "{r}");
+    }
+    // S holds in ring 1 (C0, no exit edge) and moves inwards elsewhere.
+    assert!(s.contains("<title>R[1,1]: C0 commanded"), "{s}");
+    assert!(s.contains("<title>R[4,6]: Cr_minus commanded"));
+    // 3 x 3 arrows in every commanded region, an exit edge in each outside ring 1.
+    let commanded = count(&s, " commanded; margin");
+    assert_eq!(count(&s, "marker-end=\"url(#vel)\"") - 1, 9 * commanded);
+    assert!(count(&s, "class=\"exit\"") >= 36);
+    assert!(s.contains("leader's region R[3,1]") && s.contains("desired position (0, 0)"));
+    assert!(s.contains("certificate margin (m/s)"));
+    let small = root().join("specs/small_factory.sct");
+    let file = sctc::diagnostics::SourceFile::new(
+        small.display().to_string(),
+        std::fs::read_to_string(&small).unwrap(),
+    );
+    let out = sctc::driver::build(&file, &sctc::driver::BuildOptions::default()).unwrap();
+    assert!(!out.files.contains_key("design.svg"));
+}
