@@ -6,6 +6,7 @@
 use crate::des::Automaton;
 use crate::model::{CheckOutcome, Model, ScenarioSpec};
 use serde::Serialize;
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 #[derive(Clone, Debug, Serialize)]
@@ -26,6 +27,8 @@ pub struct AutomatonSummary {
     pub events: Vec<EventSummary>,
     pub initial: Vec<String>,
     pub marked: Vec<String>,
+    /// Every transition, by names (the rows of `sctc show`).
+    pub transition_table: Vec<crate::emit::table::TransitionRow>,
 }
 
 impl AutomatonSummary {
@@ -46,6 +49,7 @@ impl AutomatonSummary {
                 .collect(),
             initial: a.initial().iter().map(|&x| a.state_name(x)).collect(),
             marked: a.marked_states().map(|x| a.state_name(x)).collect(),
+            transition_table: crate::emit::table::TransitionTable::of(a).transitions,
         }
     }
 }
@@ -64,6 +68,83 @@ pub struct LabelSummary {
     pub max_exit_time: Option<f64>,
 }
 
+/// The independent sampled check of one certificate.
+#[derive(Clone, Debug, Serialize)]
+pub struct SampledEntry {
+    /// True when every sample agrees with the certificate.
+    pub agreed: bool,
+    pub samples: usize,
+    pub worst_edge_margin_m_per_s: f64,
+    /// The least exit speed seen over the samples: the true minimum, up to
+    /// the sampling density.
+    pub worst_exit_speed_m_per_s: Option<f64>,
+    pub worst_bound_slack_m_per_s: f64,
+    pub failure: Option<String>,
+}
+
+/// The certificate of one controller in one region (the hybrid layer's
+/// `Certificate`, with units in the key names).
+#[derive(Clone, Debug, Serialize)]
+pub struct CertificateEntry {
+    pub region: String,
+    pub label: String,
+    pub feasible: bool,
+    /// u(v0), ..., u(v3), Cartesian.
+    pub vertex_velocities_m_per_s: [[f64; 2]; 4],
+    /// Per vertex, the least s·(n·u) over its conditions (> 0 when all hold).
+    pub normal_margins_m_per_s: [f64; 4],
+    /// Per vertex, the angular clearance of u(v_k) inside its legal cone.
+    pub angular_margins_rad: [Option<f64>; 4],
+    /// Per vertex, how far u(v_k) is inside the velocity bound.
+    pub bound_slacks_m_per_s: [f64; 4],
+    /// max_k |u(v_k)|: an exact bound of |u(x)| over the region.
+    pub max_speed_m_per_s: f64,
+    /// The least exit-normal speed over the vertices' exit conditions: a
+    /// safe lower bound of the exit speed everywhere in the region.
+    pub min_exit_speed_m_per_s: Option<f64>,
+    /// An upper bound of the time to leave the region from any point.
+    pub exit_time_bound_s: Option<f64>,
+    pub sampled_check: SampledEntry,
+    /// Bounds above that are safe but loose, in words (the sampled value
+    /// beside the certified one).
+    pub loose_bounds: Vec<String>,
+}
+
+impl CertificateEntry {
+    pub fn of(c: &crate::hybrid::Certificate) -> Self {
+        let s = &c.sampled_check;
+        let mut loose = Vec::new();
+        if let (Some(bound), Some(seen)) = (c.min_exit_speed, s.worst_exit_speed)
+            && seen > bound * 1.05 + 1e-9
+        {
+            loose.push(format!(
+                "min_exit_speed_m_per_s {bound:.3} is a safe lower bound (the least n·u over the vertex conditions); the sampled minimum over the region is {seen:.3}; exit_time_bound_s is computed from the lower bound"
+            ));
+        }
+        CertificateEntry {
+            region: c.region.to_string(),
+            label: c.label.event_name().to_string(),
+            feasible: c.feasible,
+            vertex_velocities_m_per_s: c.vertex_values,
+            normal_margins_m_per_s: c.normal_margins,
+            angular_margins_rad: c.angular_margins,
+            bound_slacks_m_per_s: c.bound_slacks,
+            max_speed_m_per_s: c.max_speed,
+            min_exit_speed_m_per_s: c.min_exit_speed,
+            exit_time_bound_s: c.exit_time_bound,
+            sampled_check: SampledEntry {
+                agreed: s.passed,
+                samples: s.samples,
+                worst_edge_margin_m_per_s: s.worst_edge_margin,
+                worst_exit_speed_m_per_s: s.worst_exit_speed,
+                worst_bound_slack_m_per_s: s.worst_bound_slack,
+                failure: s.failure.clone(),
+            },
+            loose_bounds: loose,
+        }
+    }
+}
+
 /// The hybrid design behind the derived plants.
 #[derive(Clone, Debug, Serialize)]
 pub struct DesignSummary {
@@ -73,7 +154,30 @@ pub struct DesignSummary {
     pub angles: Vec<f64>,
     pub bound: String,
     pub labels: Vec<LabelSummary>,
+    /// One per (region, label), sorted by region then label.
+    pub certificates: Vec<CertificateEntry>,
 }
+
+/// The units of report.json's numbers whose keys do not name them.
+pub const UNITS: &[(&str, &str)] = &[
+    ("design.radii", "m"),
+    ("design.angles", "rad"),
+    ("design.labels[].max_speed", "m/s"),
+    ("design.labels[].min_exit_speed", "m/s"),
+    ("design.labels[].max_exit_time", "s"),
+    ("scenarios[].start", "m (relative frame)"),
+    ("scenarios[].leader", "m (relative frame)"),
+    ("scenarios[].duration", "s"),
+    (
+        "simulations[].start, leader, final_distance, min_leader_distance",
+        "m",
+    ),
+    (
+        "simulations[].duration, end_time, reached_ring1_at, problems[].t",
+        "s",
+    ),
+    ("simulations[].max_speed", "m/s"),
+];
 
 impl DesignSummary {
     pub fn of(c: &crate::model::hybrid_bridge::Certified) -> Self {
@@ -111,6 +215,12 @@ impl DesignSummary {
             angles: p.angles().to_vec(),
             bound: c.design.bound.describe(),
             labels,
+            certificates: c
+                .certs
+                .certificates
+                .iter()
+                .map(CertificateEntry::of)
+                .collect(),
         }
     }
 }
@@ -119,6 +229,9 @@ impl DesignSummary {
 #[derive(Clone, Debug, Serialize)]
 pub struct CheckReport {
     pub system: String,
+    /// The unit of every number whose key does not end in one (`_m`,
+    /// `_m_per_s`, `_s`, `_rad`).
+    pub units: BTreeMap<&'static str, &'static str>,
     /// The certified hybrid design, when the specification derives a plant.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub design: Option<DesignSummary>,
@@ -136,6 +249,7 @@ impl CheckReport {
     pub fn of(model: &Model) -> Self {
         CheckReport {
             system: model.name.clone(),
+            units: UNITS.iter().copied().collect(),
             design: model.certified.as_deref().map(DesignSummary::of),
             automata: model
                 .automata

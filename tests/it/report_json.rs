@@ -1,0 +1,60 @@
+//! report.json: a certificate per (region, label) with units in its keys,
+//! loose bounds named, a `units` block for the other numbers, and every
+//! automaton's transitions.
+
+fn report() -> serde_json::Value {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/formation.sct");
+    let file = sctc::diagnostics::SourceFile::new(
+        path.display().to_string(),
+        std::fs::read_to_string(&path).unwrap(),
+    );
+    serde_json::from_str(&sctc::driver::check(&file).unwrap().to_json()).unwrap()
+}
+
+#[test]
+fn one_certificate_per_region_and_label() {
+    let r = report();
+    let certs = r["design"]["certificates"].as_array().unwrap();
+    // 48 regions: C0 and C_theta± everywhere, C_r^- outside ring 1, C_r^+ inside ring 4.
+    assert_eq!(certs.len(), 48 * 3 + 36 * 2);
+    for c in certs {
+        assert_eq!(c["feasible"], true);
+        assert_eq!(c["sampled_check"]["agreed"], true, "{c}");
+        assert_eq!(c["vertex_velocities_m_per_s"].as_array().unwrap().len(), 4);
+        assert!(c["max_speed_m_per_s"].as_f64().unwrap() <= 1.5);
+    }
+    let cr = certs
+        .iter()
+        .find(|c| c["region"] == "R[2,1]" && c["label"] == "Cr_minus")
+        .unwrap();
+    assert_eq!(cr["min_exit_speed_m_per_s"].as_f64().unwrap(), 0.5);
+    let seen = cr["sampled_check"]["worst_exit_speed_m_per_s"]
+        .as_f64()
+        .unwrap();
+    assert!((seen - 0.707).abs() < 0.01, "{seen}");
+    let loose = cr["loose_bounds"][0].as_str().unwrap();
+    assert!(
+        loose.contains("0.500 is a safe lower bound") && loose.contains("0.707"),
+        "{loose}"
+    );
+}
+
+#[test]
+fn units_are_named_and_transitions_listed() {
+    let r = report();
+    assert_eq!(r["units"]["design.radii"], "m");
+    assert_eq!(r["units"]["scenarios[].duration"], "s");
+    let g = r["automata"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|a| a["name"] == "G")
+        .unwrap();
+    let rows = g["transition_table"].as_array().unwrap();
+    assert_eq!(rows.len(), g["transitions"].as_u64().unwrap() as usize);
+    assert!(
+        rows.iter().any(|t| t["source"] == "d[1,1]"
+            && t["event"] == "O[1,1]"
+            && t["controllable"] == false)
+    );
+}
