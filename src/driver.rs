@@ -75,8 +75,9 @@ pub struct BuildOutput {
 /// `NAME.gen` (libFAUDES); per scenario `NAME_trajectory.svg`,
 /// `NAME_velocity.svg` and `NAME_distance.svg` (a scenario whose run has
 /// problems counts as a failed check); `scenarios.svg` with every
-/// trajectory when there are several; a PNG beside each SVG when
-/// [`BuildOptions::png`] has fonts; and `report.json`. The driver runs the
+/// trajectory when there are several; `design.svg` for a spec with a
+/// design; a PNG beside each SVG when [`BuildOptions::png`] has fonts;
+/// `report.json`; and `report.html`, all of it in one page. The driver runs the
 /// simulations and draws their plots (the model layer does neither).
 pub fn build(
     file: &Arc<SourceFile>,
@@ -88,6 +89,7 @@ pub fn build(
     let mut files = BTreeMap::new();
     let mut errors = Vec::new();
     let mut all_runs = Vec::new();
+    let mut logs = crate::emit::html::EventLogs::new();
     for sc in &model.scenarios {
         let (Some(certified), Some(sup)) = (&model.certified, model.automaton(&sc.supervisor))
         else {
@@ -142,6 +144,10 @@ pub fn build(
         report
             .simulations
             .push(crate::emit::sim::RunSummary::of(&run, &sc.supervisor));
+        logs.insert(
+            sc.name.clone(),
+            crate::emit::sim::events_csv(&certified.design.partition, &run),
+        );
         all_runs.push(run);
     }
     if all_runs.len() > 1
@@ -187,6 +193,8 @@ pub fn build(
         );
     }
     files.insert("report.json".to_string(), report.to_json().into_bytes());
+    let html = crate::emit::html::report_html(&report, &files, &logs);
+    files.insert("report.html".to_string(), html.into_bytes());
     Ok(BuildOutput { files, report })
 }
 

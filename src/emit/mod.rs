@@ -6,6 +6,7 @@
 pub mod design_map;
 pub mod diagram;
 pub mod dot;
+pub mod html;
 pub mod layout;
 pub mod plot;
 pub mod png;

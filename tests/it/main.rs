@@ -16,6 +16,7 @@ mod hybrid;
 mod lang_checks;
 mod oracle;
 mod paper_faudes;
+mod report_html;
 mod report_json;
 mod show_cli;
 mod simulate_accuracy;
