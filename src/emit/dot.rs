@@ -120,7 +120,7 @@ fn print(a: &Automaton, stmts: Vec<Stmt>) -> String {
 pub fn summary(a: &Automaton) -> String {
     let controllable = a.alphabet().iter().filter(|(_, e)| e.controllable).count();
     format!(
-        "{}\n{} states, {} transitions\n{} events ({} controllable)\n{} initial, {} marked\n(too large to draw; `sctc show` lists every transition)",
+        "{}\n{} states, {} transitions\n{} events ({} controllable)\n{} initial, {} marked\n(too large to draw; report.html and `sctc show` list every transition)",
         a.name,
         a.num_states(),
         a.num_transitions(),
