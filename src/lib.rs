@@ -7,6 +7,11 @@
 //!
 //! Each stage is a module with plain data at its boundary; `main.rs` only
 //! parses arguments, calls these functions and maps errors to exit codes.
+//! `driver` runs the stages in order for a `.sct` file (elaborate, then
+//! simulate the scenarios through `hybrid`, then draw and report through
+//! `emit`); no stage calls one to its right. What touches the system —
+//! Graphviz as a subprocess, the installed fonts — is the binary's, handed
+//! in as options.
 
 pub mod commands;
 pub mod des;

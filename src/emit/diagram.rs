@@ -453,6 +453,9 @@ fn draw(a: &Automaton, arrows: &[Arrow], p: &Placement, same_layer: &[bool]) -> 
     let lf = p.font - 1.0;
     let mut labels = String::new();
     let mut placed: Vec<[f64; 4]> = Vec::new();
+    // Self-loops drawn so far per state: a second loop (the same state, the
+    // other controllability) turns away from the first.
+    let mut loops = vec![0usize; a.num_states()];
     for (k, ar) in arrows.iter().enumerate() {
         let dash = if ar.dashed {
             " stroke-dasharray=\"6,4\""
@@ -462,7 +465,10 @@ fn draw(a: &Automaton, arrows: &[Arrow], p: &Placement, same_layer: &[bool]) -> 
         let (path, anchors) = if ar.from == ar.to {
             let c = p.pos[ar.from];
             let r = outer_r(ar.from);
-            let d = p.loop_dir[ar.from];
+            let nth = loops[ar.from];
+            loops[ar.from] += 1;
+            let turn = [0.0, 1.0, -1.0, 2.0, -2.0][nth % 5];
+            let d = p.loop_dir[ar.from] + turn;
             let dir = |t: f64| [t.cos(), t.sin()];
             let s = add(c, scale(dir(d - 0.45), r));
             let e = add(c, scale(dir(d + 0.45), r));
@@ -620,4 +626,39 @@ fn draw(a: &Automaton, arrows: &[Arrow], p: &Placement, same_layer: &[bool]) -> 
     out.push_str(&labels);
     out.push_str("</svg>\n");
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::des::AutomatonBuilder;
+
+    #[test]
+    fn empty_and_single_state_automata_are_drawn() {
+        let empty = AutomatonBuilder::new("E").build();
+        let s = automaton_svg(&empty);
+        assert!(s.contains(">E — 0 states, 0 transitions<") && s.ends_with("</svg>\n"));
+        let mut b = AutomatonBuilder::new("One");
+        let a = b.add_event("a", true);
+        let u = b.add_event("u", false);
+        let x = b.state("x");
+        b.add_transition(x, a, x);
+        b.add_transition(x, u, x);
+        b.set_initial(x);
+        b.set_marked(x);
+        let one = b.build();
+        let s = automaton_svg(&one);
+        // Two self-loops (controllable and not), one dashed, both labelled.
+        assert_eq!(s.matches("<path class=\"edge\"").count(), 2);
+        assert_eq!(s.matches("stroke-dasharray").count(), 1);
+        assert!(s.contains(">a</text>") && s.contains(">u</text>"));
+        assert!(!s.contains("NaN") && !s.contains("inf"));
+    }
+
+    #[test]
+    fn family_names_generalise_indices() {
+        assert_eq!(family_name("O[2,3]"), "O[i,j]");
+        assert_eq!(family_name("Cr_plus"), "Cr_plus");
+        assert_eq!(family_name("a, b"), "a, b");
+    }
 }

@@ -236,8 +236,19 @@ pub fn trajectory_svg(
             .map_err(err)?;
         keys.push((Key::Dot(RGBColor(80, 80, 80)), "start".to_string()));
         keys.push((Key::Square(RGBColor(80, 80, 80)), "end".to_string()));
-        if runs.iter().any(|r| r.scenario.leader.is_some()) {
-            keys.push((Key::Cross(REFERENCE), "leader".to_string()));
+        let led: Vec<&str> = runs
+            .iter()
+            .filter(|r| r.scenario.leader.is_some())
+            .map(|r| r.scenario.name.as_str())
+            .collect();
+        if !led.is_empty() {
+            // With several runs, say whose leader it is.
+            let whose = if runs.len() > 1 {
+                format!("leader of {}", led.join(", "))
+            } else {
+                "leader".to_string()
+            };
+            keys.push((Key::Cross(REFERENCE), whose));
             let names: Vec<String> = leaders.iter().map(|(i, j)| format!("R[{i},{j}]")).collect();
             keys.push((
                 Key::Patch(REFERENCE),

@@ -110,7 +110,10 @@ fn larger_automata_get_a_summary_that_names_where_transitions_are() {
     let a = random_automaton(&mut rng, "Huge", &alphabet, &params);
     let (s, _) = svg::render(&a, None, &Renderer::Builtin);
     assert!(s.contains("2001 states"), "{s}");
-    assert!(s.contains("report.html and `sctc show` list every transition"), "{s}");
+    assert!(
+        s.contains("report.html and `sctc show` list every transition"),
+        "{s}"
+    );
 }
 
 /// The region a state is drawn in must be the one its name says: the
