@@ -349,3 +349,33 @@ fn design_map_shows_every_region_its_command_and_the_leader() {
     let out = sctc::driver::build(&file, &sctc::driver::BuildOptions::default()).unwrap();
     assert!(!out.files.contains_key("design.svg"));
 }
+
+#[test]
+fn without_graphviz_auto_falls_back_and_graphviz_is_an_error() {
+    let d = scratch("nodot");
+    let spec = root().join("specs/small_factory.sct");
+    let run = |renderer: &str, out: &str| {
+        Command::new(env!("CARGO_BIN_EXE_sctc"))
+            .args(["build", spec.to_str().unwrap(), "-o"])
+            .arg(d.join(out))
+            .args(["--renderer", renderer])
+            .env("PATH", "")
+            .output()
+            .unwrap()
+    };
+    let o = run("graphviz", "g");
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("`--renderer graphviz` needs Graphviz's `dot`"),
+        "{err}"
+    );
+    assert!(!d.join("g").exists());
+    let o = run("auto", "a");
+    assert_eq!(o.status.code(), Some(0));
+    let s = std::fs::read_to_string(d.join("a/SUPER.svg")).unwrap();
+    assert!(
+        s.contains("<g class=\"state"),
+        "drawn by the builtin renderer"
+    );
+}
