@@ -13,6 +13,14 @@ use crate::hybrid::Partition;
 use std::fmt;
 use std::sync::Arc;
 
+/// The largest automaton handed to a DOT renderer. Graphviz's `dot` grows
+/// steeply with size: on random automata with 1.75 transitions per state
+/// (all labelled, on this project's 2-core machine) it took 0.3 s at 100
+/// states, 1.8 s at 150, 7.8 s at 200, 18 s at 300, over 120 s at 600 and
+/// over 300 s at 2 000, where sctc's own layout takes 0.4 s (debug build).
+/// Larger automata are drawn by sctc itself, and the report says so.
+pub const DOT_LIMIT: usize = 150;
+
 /// Turns DOT text into SVG text, or says why it could not.
 pub type DotToSvg = dyn Fn(&str) -> Result<String, String> + Send + Sync;
 
@@ -50,6 +58,14 @@ pub fn render(
     }
     match renderer {
         Renderer::Builtin => (builtin(a), None),
+        Renderer::Dot(_) if a.num_states() > DOT_LIMIT => (
+            builtin(a),
+            Some(format!(
+                "{}.svg ({} states) was drawn by sctc's own renderer: Graphviz takes seconds to minutes past {DOT_LIMIT} states",
+                a.name,
+                a.num_states()
+            )),
+        ),
         Renderer::Dot(run) => match run(&dot::to_dot(a)) {
             Ok(svg) => (svg, None),
             Err(e) => (

@@ -379,3 +379,42 @@ fn without_graphviz_auto_falls_back_and_graphviz_is_an_error() {
         "drawn by the builtin renderer"
     );
 }
+
+#[test]
+fn a_dot_renderer_is_not_given_automata_past_its_limit() {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let calls = Arc::new(AtomicUsize::new(0));
+    let seen = calls.clone();
+    let renderer = Renderer::Dot(Arc::new(move |_dot: &str| {
+        seen.fetch_add(1, Ordering::SeqCst);
+        Ok("<svg xmlns=\"http://www.w3.org/2000/svg\"/>".to_string())
+    }));
+    let mut rng = SplitMix64::new(5);
+    let alphabet = random_alphabet(&mut rng, 3, 0.5);
+    for (states, by_dot) in [(svg::DOT_LIMIT, true), (svg::DOT_LIMIT + 1, false)] {
+        let params = RandomParams {
+            states,
+            ..RandomParams::default()
+        };
+        let a = random_automaton(&mut rng, "A", &alphabet, &params);
+        let before = calls.load(Ordering::SeqCst);
+        let (s, note) = svg::render(&a, None, &renderer);
+        assert_eq!(
+            calls.load(Ordering::SeqCst) > before,
+            by_dot,
+            "{states} states"
+        );
+        assert_eq!(note.is_some(), !by_dot);
+        if !by_dot {
+            assert_draws_everything(&a, &s);
+        }
+    }
+    // A failing DOT renderer: the builtin one stands in, with a note.
+    let failing = Renderer::Dot(Arc::new(|_: &str| Err("no".to_string())));
+    let m = model("specs/small_factory.sct");
+    let a = &m.automaton("SUPER").unwrap().automaton;
+    let (s, note) = svg::render(a, None, &failing);
+    assert_draws_everything(a, &s);
+    assert!(note.unwrap().contains("the DOT renderer failed (no)"));
+}
