@@ -33,12 +33,14 @@ fn assert_draws_everything(a: &Automaton, svg: &str) {
     assert_eq!(count(svg, "<g class=\"state"), a.num_states());
     assert_eq!(count(svg, "<g class=\"state marked\""), a.num_marked());
     assert_eq!(count(svg, "class=\"initial\""), a.initial().len());
+    let titles: std::collections::HashSet<&str> = svg
+        .split("<title>")
+        .skip(1)
+        .filter_map(|t| t.split("</title>").next())
+        .collect();
     for x in 0..a.num_states() as u32 {
-        assert!(
-            svg.contains(&format!("<title>{}</title>", a.state_name(x))),
-            "state {} missing",
-            a.state_name(x)
-        );
+        let name = a.state_name(x);
+        assert!(titles.contains(name.as_str()), "state {name} missing");
     }
     let edges = grouped_edges(a);
     assert_eq!(count(svg, "<path class=\"edge\""), edges.len());
@@ -78,25 +80,28 @@ fn builtin_collapses_families_as_dot_does() {
 
 #[test]
 fn builtin_draws_2000_states_in_full() {
-    let mut rng = SplitMix64::new(9);
-    let alphabet = random_alphabet(&mut rng, 6, 0.5);
-    let params = RandomParams {
-        states: 2000,
-        density: 0.15,
-        named_states: true,
-        ..RandomParams::default()
-    };
-    let a = random_automaton(&mut rng, "Big", &alphabet, &params);
-    let t = std::time::Instant::now();
-    let (s, _) = svg::render(&a, None, &Renderer::Builtin);
-    let took = t.elapsed();
-    eprintln!(
-        "2000 states, {} transitions: drawn in {took:?}",
-        a.num_transitions()
-    );
-    assert_draws_everything(&a, &s);
-    // A debug build; the release build is about ten times faster.
-    assert!(took.as_secs() < 60, "took {took:?}");
+    // Sizes doubling to 2 000, so the printed times show the growth.
+    for states in [250, 500, 1000, 2000] {
+        let mut rng = SplitMix64::new(9);
+        let alphabet = random_alphabet(&mut rng, 6, 0.5);
+        let params = RandomParams {
+            states,
+            density: 0.15,
+            named_states: true,
+            ..RandomParams::default()
+        };
+        let a = random_automaton(&mut rng, "Big", &alphabet, &params);
+        let t = std::time::Instant::now();
+        let (s, _) = svg::render(&a, None, &Renderer::Builtin);
+        let took = t.elapsed();
+        eprintln!(
+            "{states} states, {} transitions: drawn in {took:?}",
+            a.num_transitions()
+        );
+        assert_draws_everything(&a, &s);
+        // A debug build; generous, so that only a blow-up fails.
+        assert!(took.as_secs() < 60, "took {took:?}");
+    }
 }
 
 #[test]

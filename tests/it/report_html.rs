@@ -39,9 +39,13 @@ fn chromium(name: &str, args: &[&str], url: &str) -> (String, String) {
 }
 
 fn built(name: &str) -> PathBuf {
+    built_from(name, "specs/formation.sct")
+}
+
+fn built_from(name: &str, spec: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("sctc-html-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
-    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/formation.sct");
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join(spec);
     let o = Command::new(env!("CARGO_BIN_EXE_sctc"))
         .args(["build", spec.to_str().unwrap(), "-o", d.to_str().unwrap()])
         .output()
@@ -123,4 +127,19 @@ fn report_screenshot_is_not_blank() {
     assert!(colours.len() > 50, "{} colours", colours.len());
     // Text, lines and the header bar: well over 1% of the pixels are dark.
     assert!(dark > px.len() / 100, "{dark} dark pixels");
+}
+
+#[test]
+fn a_report_without_design_or_scenarios_loads_cleanly() {
+    let page = built_from("plain", "specs/small_factory.sct");
+    let (dom, log) = chromium(
+        "plain",
+        &["--dump-dom"],
+        &format!("file://{}", page.display()),
+    );
+    let console: Vec<&str> = log.lines().filter(|l| l.contains(":CONSOLE")).collect();
+    assert!(console.is_empty(), "console messages: {console:#?}");
+    assert!(dom.contains("data-ready=\"yes\"") && dom.contains("data-resources=\"0\""));
+    assert!(dom.contains("<section id=\"automata\"") && !dom.contains("<section id=\"design\""));
+    assert!(dom.contains("id=\"automaton-SUPER\""));
 }
