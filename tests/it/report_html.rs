@@ -143,3 +143,25 @@ fn a_report_without_design_or_scenarios_loads_cleanly() {
     assert!(dom.contains("<section id=\"automata\"") && !dom.contains("<section id=\"design\""));
     assert!(dom.contains("id=\"automaton-SUPER\""));
 }
+
+#[test]
+fn a_failed_check_shows_its_counterexample_events_as_links() {
+    let file = sctc::diagnostics::SourceFile::new(
+        "fail.sct",
+        "controllable a; uncontrollable u;\n\
+         plant G { initial 0; marked 0; 0 -a-> 1; 1 -u-> 0; }\n\
+         spec H { alphabet u; initial 0; marked 0; 0 -a-> 1; }\n\
+         check controllable(H, G);\n",
+    );
+    let out = sctc::driver::build(&file, &sctc::driver::BuildOptions::default()).unwrap();
+    let html = String::from_utf8(out.files["report.html"].clone()).unwrap();
+    assert!(html.contains("<td class=\"fail\">FAILS</td>"), "{html}");
+    for e in ["a", "u"] {
+        assert!(
+            html.contains(&format!(
+                "<a class=\"ev\" href=\"#automata\" data-name=\"{e}\">{e}</a>"
+            )),
+            "{e}"
+        );
+    }
+}
