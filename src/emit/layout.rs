@@ -38,7 +38,7 @@ pub struct Layout {
 const DUMMY_BUDGET: usize = 40_000;
 const SWEEPS: usize = 8;
 const NODE_GAP: f64 = 22.0;
-const DUMMY_HALF: f64 = 5.0;
+const DUMMY_HALF: f64 = 12.0;
 
 /// Lays out `boxes.len()` nodes with edges `(from, to, label_width)`,
 /// starting from `roots` (in order). `label_width` widens the gap between
