@@ -132,18 +132,23 @@ pub fn automaton_svg(a: &Automaton) -> String {
 /// (either direction), so that they do not lie on top of each other;
 /// same-layer edges bulge to the right of the layer.
 fn twin_bends(arrows: &[Arrow], same_layer: &[bool], step: f64) -> Vec<f64> {
+    // Edges by their unordered pair of ends, in edge order.
+    let mut by_pair: std::collections::HashMap<(usize, usize), Vec<usize>> =
+        std::collections::HashMap::new();
+    for (k, ar) in arrows.iter().enumerate() {
+        if ar.from != ar.to {
+            by_pair
+                .entry((ar.from.min(ar.to), ar.from.max(ar.to)))
+                .or_default()
+                .push(k);
+        }
+    }
     let mut bend = vec![0.0; arrows.len()];
     for (k, ar) in arrows.iter().enumerate() {
         if ar.from == ar.to {
             continue;
         }
-        let key = (ar.from.min(ar.to), ar.from.max(ar.to));
-        let twins: Vec<usize> = arrows
-            .iter()
-            .enumerate()
-            .filter(|(_, b)| b.from != b.to && (b.from.min(b.to), b.from.max(b.to)) == key)
-            .map(|(i, _)| i)
-            .collect();
+        let twins = &by_pair[&(ar.from.min(ar.to), ar.from.max(ar.to))];
         if twins.len() > 1 || same_layer.get(k).copied().unwrap_or(false) {
             let rank = twins.iter().position(|&i| i == k).unwrap_or(0) as f64;
             bend[k] = step * (1.0 + rank);

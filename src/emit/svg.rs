@@ -53,7 +53,9 @@ pub fn render(
     partition: Option<&Partition>,
     renderer: &Renderer,
 ) -> (String, Option<String>) {
-    if let Some(svg) = partition.and_then(|p| diagram::partition_svg(a, p)) {
+    if a.num_states() <= dot::SUMMARY_LIMIT
+        && let Some(svg) = partition.and_then(|p| diagram::partition_svg(a, p))
+    {
         return (svg, None);
     }
     match renderer {
