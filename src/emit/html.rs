@@ -80,6 +80,8 @@ document.querySelectorAll('.design .region').forEach(function(g){g.addEventListe
 // A link such as report.html#region-R[2,1] opens that region's certificates.
 var hash=decodeURIComponent(location.hash||'');
 if(hash.indexOf('#region-')===0)showRegion(hash.slice(8));
+// report.html#filter-TEXT filters every table, as clicking an event does.
+if(hash.indexOf('#filter-')===0)document.querySelectorAll('input.search').forEach(function(i){i.value=hash.slice(8);filterTable(i);});
 document.body.dataset.resources=String(performance.getEntriesByType('resource').length);
 document.body.dataset.ready='yes';
 "#;
@@ -381,8 +383,17 @@ pub fn report_html(
                 );
                 for line in rows {
                     h.push_str("<tr>");
-                    for f in csv_fields(line) {
-                        let _ = write!(h, "<td>{}</td>", esc(&f));
+                    for (k, f) in csv_fields(line).iter().enumerate() {
+                        // The event and the command link to the transition tables.
+                        if (k == 1 || k == 3) && known_events.contains(f.as_str()) {
+                            let _ = write!(
+                                h,
+                                "<td><a class=\"ev\" href=\"#automata\" data-name=\"{0}\">{0}</a></td>",
+                                esc(f)
+                            );
+                        } else {
+                            let _ = write!(h, "<td>{}</td>", esc(f));
+                        }
                     }
                     h.push_str("</tr>\n");
                 }

@@ -165,3 +165,25 @@ fn a_failed_check_shows_its_counterexample_events_as_links() {
         );
     }
 }
+
+#[test]
+fn the_tables_filter_in_the_browser() {
+    let page = built("filter");
+    let url = format!("file://{}#filter-Cr_minus", page.display());
+    let (dom, log) = chromium("filter", &["--dump-dom"], &url);
+    assert!(!log.contains(":CONSOLE"), "{log}");
+    // G has 36 Cr_minus transitions (rings 2 to 4) among its 264.
+    assert!(
+        dom.contains("id=\"automaton-G-table-count\">36 of 264 rows<"),
+        "G's filter count"
+    );
+    let g_table = dom.split("id=\"automaton-G-table\"").nth(1).unwrap();
+    let g_table = g_table.split("</table>").next().unwrap();
+    let shown = g_table.matches("<tr>").count();
+    let hidden = g_table.matches("<tr class=\"hidden\">").count();
+    assert_eq!(
+        (shown, hidden),
+        (1 + 36, 264 - 36),
+        "header row + matches shown"
+    );
+}
