@@ -217,7 +217,7 @@ fn main() -> ExitCode {
                 leader,
                 duration,
                 supervisor,
-                png: Some(system::fonts()),
+                png: system::fonts(),
             };
             run_simulate(&file, &request, out.as_deref(), format)
         }
@@ -382,7 +382,7 @@ fn run_build(
     let options = sctc::driver::BuildOptions {
         svg: true,
         renderer,
-        png: Some(system::fonts()),
+        png: system::fonts(),
     };
     let built = match read_source(path).and_then(|f| sctc::driver::build(&f, &options)) {
         Ok(b) => b,

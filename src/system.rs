@@ -48,10 +48,18 @@ pub fn renderer() -> sctc::emit::svg::Renderer {
 }
 
 /// The system's fonts for PNG text, with `sans-serif` mapped to a family
-/// that is installed (fontdb's default, Arial, often is not).
-pub fn fonts() -> sctc::emit::png::Fonts {
+/// that is installed (fontdb's default, Arial, often is not). `None` when
+/// the system has no fonts at all: a PNG without its text would mislead,
+/// so none is written and stderr says why.
+pub fn fonts() -> Option<sctc::emit::png::Fonts> {
     let mut db = resvg::usvg::fontdb::Database::new();
     db.load_system_fonts();
+    if db.is_empty() {
+        eprintln!(
+            "warning: no fonts found, so no PNGs are written (install a font package such as fonts-dejavu-core)"
+        );
+        return None;
+    }
     let families: Vec<String> = db
         .faces()
         .flat_map(|f| f.families.iter().map(|(n, _)| n.clone()))
@@ -62,5 +70,5 @@ pub fn fonts() -> sctc::emit::png::Fonts {
             break;
         }
     }
-    sctc::emit::png::Fonts(Arc::new(db))
+    Some(sctc::emit::png::Fonts(Arc::new(db)))
 }
