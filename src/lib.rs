@@ -14,6 +14,7 @@ pub mod diagnostics;
 pub mod driver;
 pub mod emit;
 pub mod faudes;
+pub mod formation;
 pub mod hybrid;
 pub mod model;
 pub mod syntax;

@@ -9,6 +9,7 @@ pub mod determinize;
 pub mod graph;
 pub mod language;
 pub mod minimize;
+pub mod multi;
 pub mod random;
 pub mod reach;
 

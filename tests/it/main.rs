@@ -8,6 +8,7 @@ mod codegen;
 mod common;
 mod differential;
 mod faudes_io;
+mod followers;
 mod fuzz_lang;
 mod grammar;
 mod hybrid;

@@ -1,0 +1,23 @@
+//! Formations of several followers around one leader (the paper's Sec. 9
+//! plan, issue 11; docs/formation.md): separation between followers at the
+//! level of regions ([`conflict`]), the per-follower plants with transit
+//! states and the joint specification ([`model`]), and the monolithic and
+//! modular supervisors with their checks ([`synth`]).
+//!
+//! ```text
+//!   followers (offset, design) ──conflict──▶ conflicting pairs, leader-forbidden regions
+//!        │                                        │
+//!        └──certify──▶ G_k (U, R, T[s>t]) ──model──▶ G ‖ Seq, H ──synth──▶ monolithic / modular + checks
+//! ```
+
+pub mod conflict;
+pub mod model;
+pub mod synth;
+
+pub use conflict::{Footprint, PairConflicts, conflicting_pairs, leader_forbidden};
+pub use model::{
+    Follower, FollowerPlant, Formation, FormationError, FormationModel, Local, Moves, Occupancy,
+};
+pub use synth::{
+    LoopChecks, ModularLoop, Module, Modules, Monolithic, Safety, modular_loop, modules, monolithic,
+};

@@ -1,0 +1,555 @@
+//! The discrete model of a formation: one plant per follower with explicit
+//! transit states, the interlock, the joint plant and the specification
+//! (docs/formation.md explains every choice).
+//!
+//! Follower k's plant G_k (events prefixed `k.`, e.g. `A.C0`, `A.O[1,2]`):
+//! - `U` (initial): not yet placed. `k.P[i,j]` (controllable) places it in
+//!   R\[i,j\]: the team's start is a choice the supervisor admits or refuses,
+//!   so a placement from which the formation cannot be reached is refused by
+//!   disabling its `P` event, instead of forcing out the single initial
+//!   state and emptying the supervisor (as an uncontrollable start would);
+//! - `R[i,j]`: at rest under C0 (the C0 self-loop), marked in ring 1;
+//! - `T[s>t]`: in transit from s to t under an exit label (Sec. 5.2's d\[t\],
+//!   which remembers only the target, split by source). A follower in
+//!   transit is still in s until it crosses, so it *occupies both s and t*;
+//!   `k.O[t]` (uncontrollable) ends the transit in R\[t\].
+//!
+//! A command appears only where its certificate is feasible, as in
+//! `derive_plant`.
+//!
+//! The interlock `Seq` places the followers in order (A, then B, ...) and
+//! then, in the default [`Moves::OneAtATime`], admits a command only when no
+//! follower is in transit. It restricts controllable events only, so it is
+//! part of the specification; the joint plant is built as G ‖ Seq because
+//! nothing outside Seq's behaviour can be reached under any supervisor that
+//! respects it (Seq never blocks an uncontrollable event: an observation of
+//! k is possible only in transit, where Seq waits for exactly it).
+//!
+//! The specification H keeps the states of G ‖ Seq where no two followers
+//! occupy a conflicting pair of regions, no follower occupies a region
+//! closer than d_min to the leader, and no follower is leaving ring 1 outward
+//! (reach and keep ring 1); marked: every follower at rest in ring 1.
+
+use serde::Serialize;
+
+use super::conflict::{PairConflicts, conflicting_pairs, leader_forbidden};
+use crate::des::multi::{Joint, parallel_n};
+use crate::des::{Automaton, AutomatonBuilder, BitSet, StateId, restrict};
+use crate::hybrid::certificate::CertificateTable;
+use crate::hybrid::geometry::{HybridDesign, Label, Region};
+use crate::hybrid::plant::label_target;
+
+/// One follower: its name, its desired position relative to the leader (in
+/// the leader's frame) and its own hybrid design.
+#[derive(Clone, Debug)]
+pub struct Follower {
+    pub name: String,
+    pub offset: [f64; 2],
+    pub design: HybridDesign,
+}
+
+/// How many followers may be in transit at once.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Moves {
+    /// A command only when nobody is in transit (the default).
+    OneAtATime,
+    /// Followers move concurrently.
+    Concurrent,
+}
+
+/// What a follower in transit occupies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Occupancy {
+    /// Source and target (the default and the only sound choice).
+    SourceAndTarget,
+    /// Only the target, as the paper's d\[i,j\] remembers; kept to show, in
+    /// a test, the run it lets through.
+    TargetOnly,
+}
+
+/// What a local plant state means.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Local {
+    Unplaced,
+    Rest(Region),
+    Transit { from: Region, to: Region },
+}
+
+/// A follower's plant and the meaning of each of its states.
+#[derive(Clone, Debug)]
+pub struct FollowerPlant {
+    pub plant: Automaton,
+    pub states: Vec<Local>,
+    /// `rest[index]` = the state R\[i,j\] of the region with ring-major
+    /// index `index`.
+    pub rest: Vec<StateId>,
+}
+
+/// A formation problem.
+#[derive(Clone, Debug)]
+pub struct Formation {
+    pub followers: Vec<Follower>,
+    pub d_min: f64,
+    pub moves: Moves,
+    pub occupancy: Occupancy,
+}
+
+/// Everything derived from a formation before synthesis.
+pub struct FormationModel {
+    pub formation: Formation,
+    pub plants: Vec<FollowerPlant>,
+    /// Conflicting region pairs for every pair of followers k < l.
+    pub conflicts: Vec<PairConflicts>,
+    /// Regions of each follower closer than d_min to the leader.
+    pub leader_forbidden: Vec<Vec<(Region, f64)>>,
+    /// The region (or regions, on a boundary) holding the leader in each
+    /// follower's frame; empty when outside the horizon.
+    pub leader_regions: Vec<Vec<Region>>,
+    /// Dense conflict tables: `conflict[(k,l)][a * n_l + b]`.
+    tables: Vec<Vec<bool>>,
+    forbidden: Vec<Vec<bool>>,
+}
+
+/// Why a formation or a start is rejected.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum FormationError {
+    #[error(
+        "followers `{first}` and `{second}` conflict in their ring 1: {first} {a} and {second} {b} come within {distance:.3} m (d_min = {d_min} m)"
+    )]
+    RingOneConflict {
+        first: String,
+        second: String,
+        a: Region,
+        b: Region,
+        distance: f64,
+        d_min: f64,
+    },
+    #[error("follower `{follower}`: every ring-1 region is within d_min of the leader")]
+    RingOneAtLeader { follower: String },
+    #[error("two followers are both called `{0}`")]
+    DuplicateName(String),
+    #[error("a formation needs at least one follower")]
+    NoFollowers,
+    #[error("the separation d_min must be finite and at least 0, not {0}")]
+    BadSeparation(f64),
+    #[error(
+        "unsafe start: {first} in {a} and {second} in {b} are {distance:.3} m apart, closer than d_min = {d_min} m"
+    )]
+    UnsafeStart {
+        first: String,
+        second: String,
+        a: Region,
+        b: Region,
+        distance: f64,
+        d_min: f64,
+    },
+    #[error(
+        "unsafe start: {follower} in {region} is {distance:.3} m from the leader, closer than d_min = {d_min} m"
+    )]
+    StartAtLeader {
+        follower: String,
+        region: Region,
+        distance: f64,
+        d_min: f64,
+    },
+    #[error("follower `{follower}` starts outside its horizon")]
+    StartOutside { follower: String },
+}
+
+/// Follower k's plant (module header).
+pub fn follower_plant(
+    name: &str,
+    design: &HybridDesign,
+    certs: &CertificateTable,
+) -> FollowerPlant {
+    let p = &design.partition;
+    let regions: Vec<Region> = p.regions().collect();
+    let idx = |r: Region| (r.i - 1) * p.sectors() + (r.j - 1);
+    let mut b = AutomatonBuilder::new(format!("G_{name}"));
+    for l in Label::ALL {
+        b.add_event(&format!("{name}.{}", l.event_name()), true);
+    }
+    for r in &regions {
+        b.add_event(&format!("{name}.{}", r.observation_name()), false);
+    }
+    for r in &regions {
+        b.add_event(&format!("{name}.P[{},{}]", r.i, r.j), true);
+    }
+    let mut states = vec![Local::Unplaced];
+    let u = b.state("U");
+    b.set_initial(u);
+    let rest: Vec<StateId> = regions
+        .iter()
+        .map(|&r| {
+            states.push(Local::Rest(r));
+            b.state(&r.state_name())
+        })
+        .collect();
+    for (k, &r) in regions.iter().enumerate() {
+        let pe = b
+            .alphabet()
+            .get(&format!("{name}.P[{},{}]", r.i, r.j))
+            .unwrap();
+        b.add_transition(u, pe, rest[k]);
+        if r.i == 1 {
+            b.set_marked(rest[k]);
+        }
+        for label in Label::ALL {
+            if !certs.feasible(r, label) {
+                continue;
+            }
+            let Some(t) = label_target(p, r, label) else {
+                continue;
+            };
+            let e = b
+                .alphabet()
+                .get(&format!("{name}.{}", label.event_name()))
+                .unwrap();
+            if label == Label::C0 || t == r {
+                b.add_transition(rest[k], e, rest[k]);
+                continue;
+            }
+            let tn = format!("T[{},{}>{},{}]", r.i, r.j, t.i, t.j);
+            let fresh = b.find_state(&tn).is_none();
+            let x = b.state(&tn);
+            if fresh {
+                states.push(Local::Transit { from: r, to: t });
+                let o = b
+                    .alphabet()
+                    .get(&format!("{name}.{}", t.observation_name()))
+                    .unwrap();
+                b.add_transition(x, o, rest[idx(t)]);
+            }
+            b.add_transition(rest[k], e, x);
+        }
+    }
+    FollowerPlant {
+        plant: b.build(),
+        states,
+        rest,
+    }
+}
+
+/// The interlock over followers `members` (names and plants): placing in
+/// order, then one move at a time or concurrent moves.
+pub fn interlock(members: &[(&str, &FollowerPlant)], moves: Moves) -> Automaton {
+    let mut b = AutomatonBuilder::new("Seq");
+    let n = members.len();
+    let place: Vec<StateId> = (0..n).map(|k| b.state(&format!("place{k}"))).collect();
+    let idle = b.state("run");
+    let moving: Vec<StateId> = match moves {
+        Moves::OneAtATime => members
+            .iter()
+            .map(|(name, _)| b.state(&format!("moving_{name}")))
+            .collect(),
+        Moves::Concurrent => Vec::new(),
+    };
+    b.set_initial(place[0]);
+    b.set_marked(idle);
+    for (k, (name, fp)) in members.iter().enumerate() {
+        let after = if k + 1 < n { place[k + 1] } else { idle };
+        for (_, ev) in fp.plant.alphabet().iter() {
+            let local = &ev.name[name.len() + 1..];
+            let e = b.add_event(&ev.name, ev.controllable);
+            if local.starts_with("P[") {
+                b.add_transition(place[k], e, after);
+            } else if local.starts_with("O[") {
+                match moves {
+                    Moves::OneAtATime => b.add_transition(moving[k], e, idle),
+                    Moves::Concurrent => b.add_transition(idle, e, idle),
+                }
+            } else if local != Label::C0.event_name() {
+                match moves {
+                    Moves::OneAtATime => b.add_transition(idle, e, moving[k]),
+                    Moves::Concurrent => b.add_transition(idle, e, idle),
+                }
+            }
+        }
+    }
+    b.build()
+}
+
+impl Formation {
+    fn validate(&self) -> Result<(), FormationError> {
+        if self.followers.is_empty() {
+            return Err(FormationError::NoFollowers);
+        }
+        if !(self.d_min.is_finite() && self.d_min >= 0.0) {
+            return Err(FormationError::BadSeparation(self.d_min));
+        }
+        for (k, f) in self.followers.iter().enumerate() {
+            if self.followers[..k].iter().any(|g| g.name == f.name) {
+                return Err(FormationError::DuplicateName(f.name.clone()));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl FormationModel {
+    /// Geometry and plants of a formation; rejects a design whose ring-1
+    /// regions conflict (pairwise, or every one of them with the leader).
+    pub fn new(
+        formation: Formation,
+        certs: &[CertificateTable],
+    ) -> Result<FormationModel, FormationError> {
+        formation.validate()?;
+        let fs = &formation.followers;
+        let plants: Vec<FollowerPlant> = fs
+            .iter()
+            .zip(certs)
+            .map(|(f, c)| follower_plant(&f.name, &f.design, c))
+            .collect();
+        let mut conflicts = Vec::new();
+        let mut tables = Vec::new();
+        for k in 0..fs.len() {
+            for l in k + 1..fs.len() {
+                let pairs = conflicting_pairs(
+                    &fs[k].design.partition,
+                    fs[k].offset,
+                    &fs[l].design.partition,
+                    fs[l].offset,
+                    formation.d_min,
+                );
+                if let Some(&(a, b, distance)) = pairs.iter().find(|(a, b, _)| a.i == 1 && b.i == 1)
+                {
+                    return Err(FormationError::RingOneConflict {
+                        first: fs[k].name.clone(),
+                        second: fs[l].name.clone(),
+                        a,
+                        b,
+                        distance,
+                        d_min: formation.d_min,
+                    });
+                }
+                let (pk, pl) = (&fs[k].design.partition, &fs[l].design.partition);
+                let nl = pl.rings() * pl.sectors();
+                let mut t = vec![false; pk.rings() * pk.sectors() * nl];
+                for &(a, b, _) in &pairs {
+                    t[region_index(pk, a) * nl + region_index(pl, b)] = true;
+                }
+                tables.push(t);
+                conflicts.push(PairConflicts {
+                    first: k,
+                    second: l,
+                    pairs,
+                });
+            }
+        }
+        let mut forbidden_lists = Vec::new();
+        let mut forbidden = Vec::new();
+        let mut leader_regions = Vec::new();
+        for f in fs {
+            let p = &f.design.partition;
+            let list = leader_forbidden(p, f.offset, formation.d_min);
+            let ring1 = p.sectors();
+            if list.iter().filter(|(r, _)| r.i == 1).count() == ring1 {
+                return Err(FormationError::RingOneAtLeader {
+                    follower: f.name.clone(),
+                });
+            }
+            let mut t = vec![false; p.rings() * p.sectors()];
+            for &(r, _) in &list {
+                t[region_index(p, r)] = true;
+            }
+            forbidden.push(t);
+            forbidden_lists.push(list);
+            leader_regions.push(p.regions_containing([-f.offset[0], -f.offset[1]]));
+        }
+        Ok(FormationModel {
+            formation,
+            plants,
+            conflicts,
+            leader_forbidden: forbidden_lists,
+            leader_regions,
+            tables,
+            forbidden,
+        })
+    }
+
+    pub fn len(&self) -> usize {
+        self.plants.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.plants.is_empty()
+    }
+
+    fn pair_slot(&self, k: usize, l: usize) -> usize {
+        let n = self.len();
+        // Pairs are stored (0,1), (0,2), …, (1,2), …
+        k * n - k * (k + 1) / 2 + (l - k - 1)
+    }
+
+    fn index(&self, k: usize, r: Region) -> usize {
+        region_index(&self.formation.followers[k].design.partition, r)
+    }
+
+    /// Do regions a (of k) and b (of l), k < l, conflict?
+    pub fn conflict(&self, k: usize, a: Region, l: usize, b: Region) -> bool {
+        let (k, a, l, b) = if k < l { (k, a, l, b) } else { (l, b, k, a) };
+        let pl = &self.formation.followers[l].design.partition;
+        let nl = pl.rings() * pl.sectors();
+        self.tables[self.pair_slot(k, l)][self.index(k, a) * nl + self.index(l, b)]
+    }
+
+    pub fn forbidden(&self, k: usize, r: Region) -> bool {
+        self.forbidden[k][self.index(k, r)]
+    }
+
+    /// The regions a local state occupies under the formation's occupancy rule.
+    pub fn occupies(&self, s: Local) -> impl Iterator<Item = Region> {
+        let (a, b) = match s {
+            Local::Unplaced => (None, None),
+            Local::Rest(r) => (Some(r), None),
+            Local::Transit { from, to } => match self.formation.occupancy {
+                Occupancy::SourceAndTarget => (Some(from), Some(to)),
+                Occupancy::TargetOnly => (Some(to), None),
+            },
+        };
+        a.into_iter().chain(b)
+    }
+
+    /// Is the local state pair (of k and l) free of conflicts?
+    pub fn pair_safe(&self, k: usize, sk: Local, l: usize, sl: Local) -> bool {
+        self.occupies(sk)
+            .all(|a| self.occupies(sl).all(|b| !self.conflict(k, a, l, b)))
+    }
+
+    /// Is the local state of follower k admissible on its own: not near the
+    /// leader, not leaving ring 1 outward?
+    pub fn alone_safe(&self, k: usize, s: Local) -> bool {
+        if let Local::Transit { from, to } = s
+            && from.i == 1
+            && to.i > 1
+        {
+            return false;
+        }
+        self.occupies(s).all(|r| !self.forbidden(k, r))
+    }
+
+    /// Checks a start (one region per follower, at rest) and names the first
+    /// offending pair.
+    pub fn check_start(&self, start: &[Region]) -> Result<(), FormationError> {
+        let fs = &self.formation.followers;
+        let d_min = self.formation.d_min;
+        for (k, &r) in start.iter().enumerate() {
+            if let Some(&(_, d)) = self.leader_forbidden[k].iter().find(|(x, _)| *x == r) {
+                return Err(FormationError::StartAtLeader {
+                    follower: fs[k].name.clone(),
+                    region: r,
+                    distance: d,
+                    d_min,
+                });
+            }
+        }
+        for c in &self.conflicts {
+            let (a, b) = (start[c.first], start[c.second]);
+            if let Some(&(_, _, distance)) = c.pairs.iter().find(|(x, y, _)| *x == a && *y == b) {
+                return Err(FormationError::UnsafeStart {
+                    first: fs[c.first].name.clone(),
+                    second: fs[c.second].name.clone(),
+                    a,
+                    b,
+                    distance,
+                    d_min,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// How many placements (one region per follower) are safe.
+    pub fn count_safe_placements(&self) -> (u64, u64) {
+        let regions: Vec<Vec<Region>> = self
+            .formation
+            .followers
+            .iter()
+            .map(|f| f.design.partition.regions().collect())
+            .collect();
+        let total: u64 = regions.iter().map(|r| r.len() as u64).product();
+        let mut safe = 0u64;
+        let mut chosen: Vec<Region> = Vec::with_capacity(regions.len());
+        self.count_rec(&regions, &mut chosen, &mut safe);
+        (safe, total)
+    }
+
+    fn count_rec(&self, regions: &[Vec<Region>], chosen: &mut Vec<Region>, safe: &mut u64) {
+        let k = chosen.len();
+        if k == regions.len() {
+            *safe += 1;
+            return;
+        }
+        for &r in &regions[k] {
+            if self.forbidden(k, r) {
+                continue;
+            }
+            if (0..k).any(|l| self.conflict(l, chosen[l], k, r)) {
+                continue;
+            }
+            chosen.push(r);
+            self.count_rec(regions, chosen, safe);
+            chosen.pop();
+        }
+    }
+
+    /// The components of the joint plant: G_1, …, G_N, Seq.
+    pub fn joint_components(&self, members: &[usize]) -> Vec<Automaton> {
+        let named: Vec<(&str, &FollowerPlant)> = members
+            .iter()
+            .map(|&k| (self.formation.followers[k].name.as_str(), &self.plants[k]))
+            .collect();
+        let mut v: Vec<Automaton> = members
+            .iter()
+            .map(|&k| self.plants[k].plant.clone())
+            .collect();
+        v.push(interlock(&named, self.formation.moves));
+        v
+    }
+
+    /// The joint plant G ‖ Seq over `members` (all followers for the
+    /// monolithic problem, a pair for an avoidance supervisor).
+    pub fn joint_plant(&self, members: &[usize]) -> Joint {
+        let comps = self.joint_components(members);
+        let refs: Vec<&Automaton> = comps.iter().collect();
+        parallel_n(&refs, "G")
+    }
+
+    /// Is the joint state (tuple of local plant states of `members`, first
+    /// entries of a tuple) safe?
+    pub fn joint_safe(&self, members: &[usize], tuple: &[StateId]) -> bool {
+        let locals: Vec<Local> = members
+            .iter()
+            .zip(tuple)
+            .map(|(&k, &x)| self.plants[k].states[x as usize])
+            .collect();
+        for (a, &k) in members.iter().enumerate() {
+            if !self.alone_safe(k, locals[a]) {
+                return false;
+            }
+            for (b, &l) in members.iter().enumerate().skip(a + 1) {
+                if !self.pair_safe(k, locals[a], l, locals[b]) {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// The specification: the joint plant restricted to its safe states.
+    pub fn spec(&self, members: &[usize], joint: &Joint) -> Automaton {
+        let n = joint.automaton.num_states();
+        let mut keep = BitSet::new(n);
+        for k in 0..n {
+            if self.joint_safe(members, joint.tuple(k as StateId)) {
+                keep.insert(k);
+            }
+        }
+        restrict(&joint.automaton, &keep).named("H")
+    }
+}
+
+/// The ring-major index of a region.
+pub fn region_index(p: &crate::hybrid::geometry::Partition, r: Region) -> usize {
+    (r.i - 1) * p.sectors() + (r.j - 1)
+}
