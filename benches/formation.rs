@@ -158,13 +158,7 @@ fn main() {
     let cases: Vec<(usize, usize, usize)> = if quick {
         vec![(2, 4, 12), (3, 4, 12)]
     } else {
-        vec![
-            (2, 4, 12),
-            (3, 4, 12),
-            (4, 4, 12),
-            (2, 8, 24),
-            (3, 8, 24),
-        ]
+        vec![(2, 4, 12), (3, 4, 12), (4, 4, 12), (2, 8, 24), (3, 8, 24)]
     };
     println!(
         "| N | partition | conflicting pairs | joint states (estimate) | monolithic: supervisor states | monolithic: synthesise + verify (s) | monolithic: peak MB | modular: component states | modular: components (s) | modular: peak MB | modular closed loop states | modular: verify + relation (s) | modular verify: peak MB | checks |"
@@ -219,14 +213,12 @@ fn main() {
         if est <= max_states {
             let ((ml, rel), s, peak) = measure(|| {
                 let ml = formation::modular_loop(&m, &mods).expect("alphabets agree");
-                let rel = mono.as_ref().map(|mono| formation::synth::relation(&ml, mono));
+                let rel = mono
+                    .as_ref()
+                    .map(|mono| formation::synth::relation(&ml, mono));
                 (ml, rel)
             });
-            row.extend([
-                ml.checks.states.to_string(),
-                format!("{s:.2}"),
-                mb(peak),
-            ]);
+            row.extend([ml.checks.states.to_string(), format!("{s:.2}"), mb(peak)]);
             let c = &ml.checks;
             checks.push(format!(
                 "modular: nonconflicting {} ctrl {} safe {} admitted {}",

@@ -114,7 +114,7 @@ pub struct FormationModel {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum FormationError {
     #[error(
-        "followers `{first}` and `{second}` conflict in their ring 1: {first} {a} and {second} {b} come within {distance:.3} m (d_min = {d_min} m)"
+        "followers `{first}` and `{second}` conflict in their ring 1: {first}'s {a} and {second}'s {b} come within {distance:.3} m of each other (d_min = {d_min} m); move their offsets apart or use smaller inner rings"
     )]
     RingOneConflict {
         first: String,

@@ -144,3 +144,246 @@ fn v_example_has_the_issues_conflicts_and_leader_regions() {
     let (safe, total) = model.count_safe_placements();
     assert_eq!((safe, total), (88_116, 110_592));
 }
+
+fn auto_design(r_max: f64, rings: usize, sectors: usize) -> HybridDesign {
+    let controllers = Label::ALL
+        .iter()
+        .map(|&l| {
+            (
+                l,
+                ControllerDesign::Auto {
+                    speed: 1.0,
+                    margin: 1e-3,
+                },
+            )
+        })
+        .collect();
+    HybridDesign {
+        partition: Partition::uniform(r_max, rings, sectors).unwrap(),
+        bound: VelocityBound::Disk { radius: 1.5 },
+        controllers,
+    }
+}
+
+/// Two followers on 2 × 6 partitions of radius 6 whose horizons overlap a
+/// lot: A at (−8, 4), B at (−8, −4), d_min = 1.
+fn small_pair(moves: Moves, occupancy: Occupancy) -> FormationModel {
+    let d = auto_design(6.0, 2, 6);
+    let c = certify(&d);
+    let f = |name: &str, x: f64, y: f64| Follower {
+        name: name.into(),
+        offset: [x, y],
+        design: d.clone(),
+    };
+    let formation = Formation {
+        followers: vec![f("A", -8.0, 4.0), f("B", -8.0, -4.0)],
+        d_min: 1.0,
+        moves,
+        occupancy,
+    };
+    FormationModel::new(formation, &[c.clone(), c]).unwrap()
+}
+
+/// Every claim of both supervisors, as one text for a snapshot.
+fn claims(model: &FormationModel) -> String {
+    let mono = monolithic(model).unwrap();
+    let mods = modules(model).unwrap();
+    let ml = modular_loop(model, &mods).unwrap();
+    let rel = sctc::formation::synth::relation(&ml, &mono);
+    let (safe, total) = model.count_safe_placements();
+    let mut out = format!(
+        "conflicting pairs: {:?}\nsafe placements: {safe} of {total}\n",
+        model
+            .conflicts
+            .iter()
+            .map(|c| c.pairs.len())
+            .collect::<Vec<_>>()
+    );
+    let c = &mono.checks;
+    out += &format!(
+        "monolithic: joint plant {} states, spec {} states, supervisor {} states\n  controllable {} nonblocking {} safe {} admitted {} refused {}\n",
+        mono.joint.automaton.num_states(),
+        mono.spec_states,
+        mono.supervisor.num_states(),
+        c.controllable.controllable,
+        c.nonblocking.nonblocking,
+        c.safety.safe,
+        c.admitted,
+        mono.refused.len()
+    );
+    for m in &mods.modules {
+        out += &format!(
+            "module {}: plant {} states, supervisor {} states, controllable {} nonblocking {}\n",
+            m.supervisor.name,
+            m.plant_states,
+            m.supervisor.num_states(),
+            m.controllable.controllable,
+            m.nonblocking.nonblocking
+        );
+    }
+    let c = &ml.checks;
+    out += &format!(
+        "modular closed loop: {} states, nonconflicting {} controllable {} safe {} admitted {}\n",
+        c.states, c.nonblocking.nonblocking, c.controllable.controllable, c.safety.safe, c.admitted
+    );
+    out += &format!(
+        "L(modular) {} L(monolithic), Lm(modular) {} Lm(monolithic)\n",
+        rel.generated.symbol(),
+        rel.marked.symbol()
+    );
+    out
+}
+
+#[test]
+fn both_supervisors_of_a_small_pair_are_checked() {
+    let model = small_pair(Moves::OneAtATime, Occupancy::SourceAndTarget);
+    let text = claims(&model);
+    insta::assert_snapshot!(text);
+    assert!(!text.contains("false"), "{text}");
+}
+
+#[test]
+fn both_supervisors_of_the_v_example_admit_every_safe_placement() {
+    let (formation, certs) = v_formation();
+    let model = FormationModel::new(formation, &certs).unwrap();
+    let text = claims(&model);
+    insta::assert_snapshot!(text);
+    assert!(text.contains("admitted 88116 refused 0"), "{text}");
+    assert!(!text.contains("false"), "{text}");
+}
+
+#[test]
+fn the_monolithic_supervisor_equals_libfaudes_supcon() {
+    let model = small_pair(Moves::OneAtATime, Occupancy::SourceAndTarget);
+    let all = [0, 1];
+    let joint = model.joint_plant(&all);
+    let h = model.spec(&all, &joint);
+    let ours = sctc::des::supcon(&joint.automaton, &h).unwrap().supervisor;
+    let dir = crate::oracle::scratch("formation_faudes");
+    let (g, s, r) = (dir.join("g.gen"), dir.join("h.gen"), dir.join("sup.gen"));
+    std::fs::write(&g, sctc::faudes::write_gen(&joint.automaton)).unwrap();
+    std::fs::write(&s, sctc::faudes::write_gen(&h)).unwrap();
+    let answer = crate::oracle::run(&[
+        "supcon",
+        &crate::oracle::arg(&g),
+        &crate::oracle::arg(&s),
+        &crate::oracle::arg(&r),
+    ]);
+    assert_eq!(answer["states"], ours.num_states(), "{answer}");
+    assert_eq!(answer["transitions"], ours.num_transitions(), "{answer}");
+    let theirs = crate::oracle::read_gen(&r);
+    let rel = sctc::des::compare(&ours, &theirs);
+    assert_eq!(rel.generated, sctc::des::Relation::Equal);
+    assert_eq!(rel.marked, sctc::des::Relation::Equal);
+}
+
+#[test]
+fn an_unsafe_start_is_refused_naming_the_pair() {
+    let (formation, certs) = v_formation();
+    let model = FormationModel::new(formation, &certs).unwrap();
+    let (a, b, _) = model.conflicts[0].pairs[0];
+    let err = model
+        .check_start(&[a, b, Region { i: 1, j: 1 }])
+        .unwrap_err();
+    insta::assert_snapshot!(err.to_string());
+    // Next to the leader: A's R[4,11] holds it.
+    let err = model
+        .check_start(&[
+            Region { i: 4, j: 11 },
+            Region { i: 1, j: 1 },
+            Region { i: 1, j: 1 },
+        ])
+        .unwrap_err();
+    insta::assert_snapshot!(err.to_string());
+    assert!(
+        model
+            .check_start(&[
+                Region { i: 1, j: 1 },
+                Region { i: 1, j: 1 },
+                Region { i: 1, j: 1 }
+            ])
+            .is_ok()
+    );
+}
+
+#[test]
+fn a_design_whose_ring_one_regions_conflict_is_rejected() {
+    let d = HybridDesign::paper();
+    let c = certify(&d);
+    let f = |name: &str, y: f64| Follower {
+        name: name.into(),
+        offset: [-15.0, y],
+        design: d.clone(),
+    };
+    let formation = Formation {
+        followers: vec![f("A", 5.0), f("B", -5.0)],
+        d_min: 1.0,
+        moves: Moves::OneAtATime,
+        occupancy: Occupancy::SourceAndTarget,
+    };
+    let err = FormationModel::new(formation, &[c.clone(), c])
+        .err()
+        .unwrap();
+    insta::assert_snapshot!(err.to_string());
+}
+
+#[test]
+fn placements_that_cannot_reach_the_formation_are_refused_with_the_reason() {
+    // Without C_r^- nobody outside ring 1 can ever get there; the
+    // supervisor keeps the ring-1 placements instead of becoming empty.
+    let mut d = auto_design(6.0, 2, 6);
+    d.controllers.remove(&Label::RMinus);
+    let c = certify(&d);
+    let f = |name: &str, x: f64, y: f64| Follower {
+        name: name.into(),
+        offset: [x, y],
+        design: d.clone(),
+    };
+    let formation = Formation {
+        followers: vec![f("A", -8.0, 4.0), f("B", -8.0, -4.0)],
+        d_min: 1.0,
+        moves: Moves::OneAtATime,
+        occupancy: Occupancy::SourceAndTarget,
+    };
+    let model = FormationModel::new(formation, &[c.clone(), c]).unwrap();
+    let mono = monolithic(&model).unwrap();
+    assert!(mono.supervisor.num_states() > 0);
+    assert!(mono.checks.admitted > 0);
+    assert!(!mono.refused.is_empty());
+    for r in &mono.refused {
+        assert!(r.placement.iter().any(|x| x.i > 1), "{r:?}");
+        assert_eq!(
+            r.reason,
+            "no safe sequence of moves reaches the formation from here"
+        );
+    }
+    let (safe, _) = model.count_safe_placements();
+    assert_eq!(mono.checks.admitted + mono.refused.len(), safe as usize);
+}
+
+#[test]
+fn a_transit_must_occupy_its_source_region() {
+    // With concurrent moves, a supervisor built on the paper's detection
+    // state (a transit occupies only its target) lets a follower into the
+    // source region of another's move still under way; judged by the sound
+    // rule (source and target) its closed loop is unsafe, with a shortest
+    // witness. The supervisor built on the sound rule is safe.
+    let naive = small_pair(Moves::Concurrent, Occupancy::TargetOnly);
+    let sound = small_pair(Moves::Concurrent, Occupancy::SourceAndTarget);
+    let sup = monolithic(&naive).unwrap();
+    let all = [0, 1];
+    let comps = sound.joint_components(&all);
+    let mut refs: Vec<&sctc::des::Automaton> = comps.iter().collect();
+    refs.push(&sup.supervisor);
+    let cl = sctc::des::multi::parallel_n(&refs, "naive closed loop");
+    let verdict = sctc::formation::synth::safety(&sound, &all, &cl);
+    assert!(!verdict.safe);
+    insta::assert_snapshot!(format!(
+        "{}\n{}",
+        sctc::des::show_string(verdict.string.as_ref().unwrap()),
+        verdict.state.unwrap()
+    ));
+    let good = monolithic(&sound).unwrap();
+    assert!(good.checks.safety.safe);
+    assert!(good.checks.controllable.controllable && good.checks.nonblocking.nonblocking);
+}
