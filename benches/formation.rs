@@ -74,7 +74,7 @@ fn measure<T>(f: impl FnOnce() -> T) -> (T, f64, usize) {
 }
 
 fn design(rings: usize, sectors: usize) -> HybridDesign {
-    let controllers: BTreeMap<Label, ControllerDesign> = Label::ALL
+    let controllers: BTreeMap<Label, ControllerDesign> = Label::ALL[1..]
         .iter()
         .map(|&l| {
             (
@@ -85,6 +85,7 @@ fn design(rings: usize, sectors: usize) -> HybridDesign {
                 },
             )
         })
+        .chain([(Label::C0, ControllerDesign::paper_c0(1.0))])
         .collect();
     HybridDesign {
         partition: Partition::uniform(20.0, rings, sectors).expect("partition"),

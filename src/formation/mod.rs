@@ -2,7 +2,8 @@
 //! plan, issue 11; docs/formation.md): separation between followers at the
 //! level of regions ([`conflict`]), the per-follower plants with transit
 //! states and the joint specification ([`model`]), and the monolithic and
-//! modular supervisors with their checks ([`synth`]).
+//! modular supervisors with their checks ([`synth`]), and the team's
+//! continuous-time run ([`simulate`]).
 //!
 //! ```text
 //!   followers (offset, design) ──conflict──▶ conflicting pairs, leader-forbidden regions
@@ -12,12 +13,14 @@
 
 pub mod conflict;
 pub mod model;
+pub mod simulate;
 pub mod synth;
 
 pub use conflict::{Footprint, PairConflicts, conflicting_pairs, leader_forbidden};
 pub use model::{
     Follower, FollowerPlant, Formation, FormationError, FormationModel, Local, Moves, Occupancy,
 };
+pub use simulate::{TeamResult, TeamScenario, TeamSimError, simulate_team};
 pub use synth::{
     LoopChecks, ModularLoop, Module, Modules, Monolithic, Safety, modular_loop, modules, monolithic,
 };

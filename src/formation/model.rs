@@ -126,6 +126,10 @@ pub enum FormationError {
     },
     #[error("follower `{follower}`: every ring-1 region is within d_min of the leader")]
     RingOneAtLeader { follower: String },
+    #[error(
+        "follower `{follower}` has no certified C0 in {region}: holding is how a follower waits for the others, so every region needs it"
+    )]
+    NoHold { follower: String, region: Region },
     #[error("two followers are both called `{0}`")]
     DuplicateName(String),
     #[error("a formation needs at least one follower")]
@@ -250,6 +254,10 @@ pub fn interlock(members: &[(&str, &FollowerPlant)], moves: Moves) -> Automaton 
         let after = if k + 1 < n { place[k + 1] } else { idle };
         for (_, ev) in fp.plant.alphabet().iter() {
             let local = &ev.name[name.len() + 1..];
+            if local == Label::C0.event_name() {
+                // Holding is never restricted by the interlock.
+                continue;
+            }
             let e = b.add_event(&ev.name, ev.controllable);
             if local.starts_with("P[") {
                 b.add_transition(place[k], e, after);
@@ -258,7 +266,7 @@ pub fn interlock(members: &[(&str, &FollowerPlant)], moves: Moves) -> Automaton 
                     Moves::OneAtATime => b.add_transition(moving[k], e, idle),
                     Moves::Concurrent => b.add_transition(idle, e, idle),
                 }
-            } else if local != Label::C0.event_name() {
+            } else {
                 match moves {
                     Moves::OneAtATime => b.add_transition(idle, e, moving[k]),
                     Moves::Concurrent => b.add_transition(idle, e, idle),
@@ -295,6 +303,19 @@ impl FormationModel {
     ) -> Result<FormationModel, FormationError> {
         formation.validate()?;
         let fs = &formation.followers;
+        for (f, c) in fs.iter().zip(certs) {
+            if let Some(region) = f
+                .design
+                .partition
+                .regions()
+                .find(|&r| !c.feasible(r, Label::C0))
+            {
+                return Err(FormationError::NoHold {
+                    follower: f.name.clone(),
+                    region,
+                });
+            }
+        }
         let plants: Vec<FollowerPlant> = fs
             .iter()
             .zip(certs)

@@ -3,6 +3,7 @@
 //! model (safe placements, refused starts), both supervisors and their
 //! checks, and the run where a transit must occupy both regions.
 
+use sctc::formation::synth::Monolithic;
 use sctc::formation::*;
 use sctc::hybrid::*;
 
@@ -146,7 +147,7 @@ fn v_example_has_the_issues_conflicts_and_leader_regions() {
 }
 
 fn auto_design(r_max: f64, rings: usize, sectors: usize) -> HybridDesign {
-    let controllers = Label::ALL
+    let controllers = Label::ALL[1..]
         .iter()
         .map(|&l| {
             (
@@ -157,6 +158,7 @@ fn auto_design(r_max: f64, rings: usize, sectors: usize) -> HybridDesign {
                 },
             )
         })
+        .chain([(Label::C0, ControllerDesign::paper_c0(1.0))])
         .collect();
     HybridDesign {
         partition: Partition::uniform(r_max, rings, sectors).unwrap(),
@@ -185,11 +187,10 @@ fn small_pair(moves: Moves, occupancy: Occupancy) -> FormationModel {
 }
 
 /// Every claim of both supervisors, as one text for a snapshot.
-fn claims(model: &FormationModel) -> String {
-    let mono = monolithic(model).unwrap();
+fn claims(model: &FormationModel, mono: &Monolithic) -> String {
     let mods = modules(model).unwrap();
     let ml = modular_loop(model, &mods).unwrap();
-    let rel = sctc::formation::synth::relation(&ml, &mono);
+    let rel = sctc::formation::synth::relation(&ml, mono);
     let (safe, total) = model.count_safe_placements();
     let mut out = format!(
         "conflicting pairs: {:?}\nsafe placements: {safe} of {total}\n",
@@ -237,7 +238,7 @@ fn claims(model: &FormationModel) -> String {
 #[test]
 fn both_supervisors_of_a_small_pair_are_checked() {
     let model = small_pair(Moves::OneAtATime, Occupancy::SourceAndTarget);
-    let text = claims(&model);
+    let text = claims(&model, &monolithic(&model).unwrap());
     insta::assert_snapshot!(text);
     assert!(!text.contains("false"), "{text}");
 }
@@ -246,10 +247,28 @@ fn both_supervisors_of_a_small_pair_are_checked() {
 fn both_supervisors_of_the_v_example_admit_every_safe_placement() {
     let (formation, certs) = v_formation();
     let model = FormationModel::new(formation, &certs).unwrap();
-    let text = claims(&model);
+    let mono = monolithic(&model).unwrap();
+    let text = claims(&model, &mono);
     insta::assert_snapshot!(text);
     assert!(text.contains("admitted 88116 refused 0"), "{text}");
     assert!(!text.contains("false"), "{text}");
+    // The same supervisor drives the three followers in continuous time:
+    // A and B start on the far side of the leader's line from their
+    // places, C behind them, so moves have to be sequenced around the
+    // conflicts.
+    let sc = TeamScenario {
+        name: "v".into(),
+        starts: vec![[14.0, 6.0], [14.0, -6.0], [15.0, 1.0]],
+        duration: 60.0,
+        sample_period: 0.5,
+        script: vec![],
+    };
+    let r = simulate_team(&model, &certs, &mono.supervisor, &sc).unwrap();
+    let text = run_text(&r);
+    insta::assert_snapshot!("v_run", text);
+    assert!(r.problems.is_empty(), "{text}");
+    assert!(r.followers.iter().all(|f| f.final_region.i == 1), "{text}");
+    assert!(r.min_pair_distance >= 1.0, "{text}");
 }
 
 #[test]
@@ -386,4 +405,93 @@ fn a_transit_must_occupy_its_source_region() {
     let good = monolithic(&sound).unwrap();
     assert!(good.checks.safety.safe);
     assert!(good.checks.controllable.controllable && good.checks.nonblocking.nonblocking);
+}
+
+/// A compact text of a team run: events, problems and the summary.
+fn run_text(r: &TeamResult) -> String {
+    let mut out = String::new();
+    for e in &r.events {
+        out += &format!("{:9.4} {}\n", e.t, e.event);
+    }
+    for p in &r.problems {
+        out += &format!("problem at {:.4}: {:?} {}\n", p.t, p.kind, p.message);
+    }
+    for f in &r.followers {
+        out += &format!(
+            "{}: ring 1 at {:?}, final distance {:.4}, final region {}, min leader distance {:.4}\n",
+            f.follower,
+            f.reached_ring1_at.map(|t| (t * 1e4).round() / 1e4),
+            f.final_distance,
+            f.final_region,
+            f.min_leader_distance
+        );
+    }
+    out += &format!(
+        "min pair distance {:.4} ({} {}) at {:.4}, end {:.4}, {} samples\n",
+        r.min_pair_distance,
+        r.min_pair.0,
+        r.min_pair.1,
+        r.min_pair_time,
+        r.end_time,
+        r.samples.len()
+    );
+    out
+}
+
+#[test]
+fn a_small_pair_reaches_its_formation_in_continuous_time() {
+    let model = small_pair(Moves::OneAtATime, Occupancy::SourceAndTarget);
+    let d = auto_design(6.0, 2, 6);
+    let c = certify(&d);
+    let mono = monolithic(&model).unwrap();
+    let sc = TeamScenario {
+        name: "pair".into(),
+        starts: vec![[-4.0, 1.0], [-4.0, -1.0]],
+        duration: 60.0,
+        sample_period: 0.5,
+        script: vec![],
+    };
+    let r = simulate_team(&model, &[c.clone(), c], &mono.supervisor, &sc).unwrap();
+    let text = run_text(&r);
+    println!("{text}");
+    assert!(r.problems.is_empty(), "{text}");
+    assert!(r.followers.iter().all(|f| f.final_region.i == 1), "{text}");
+    assert!(r.min_pair_distance >= 1.0, "{text}");
+    insta::assert_snapshot!(text);
+}
+
+#[test]
+fn in_continuous_time_the_target_only_supervisor_lets_followers_into_conflicting_regions() {
+    // The discrete witness above, replayed: both moves are commanded at
+    // once; A enters R[1,6] while B is still physically in R[2,2], a
+    // conflicting pair the naive supervisor did not see. The sound
+    // supervisor refuses the second command, and its run has no conflict.
+    let d = auto_design(6.0, 2, 6);
+    let c = certify(&d);
+    let certs = [c.clone(), c];
+    let script = vec!["B.Cr_minus".to_string(), "A.Ctheta_minus".to_string()];
+    let sc = TeamScenario {
+        name: "transit".into(),
+        starts: vec![[2.0, 0.5], [-0.5, 4.0]],
+        duration: 20.0,
+        sample_period: 0.5,
+        script,
+    };
+    let naive = small_pair(Moves::Concurrent, Occupancy::TargetOnly);
+    let sup = monolithic(&naive).unwrap().supervisor;
+    let r = simulate_team(&naive, &certs, &sup, &sc).unwrap();
+    let text = run_text(&r);
+    assert!(
+        r.problems
+            .iter()
+            .any(|p| p.kind == sctc::formation::simulate::TeamProblemKind::RegionConflict),
+        "{text}"
+    );
+    insta::assert_snapshot!("naive", text);
+    let sound = small_pair(Moves::Concurrent, Occupancy::SourceAndTarget);
+    let sup = monolithic(&sound).unwrap().supervisor;
+    let r = simulate_team(&sound, &certs, &sup, &sc).unwrap();
+    let text = run_text(&r);
+    assert!(r.problems.is_empty(), "{text}");
+    insta::assert_snapshot!("sound", text);
 }
