@@ -13,6 +13,7 @@
 
 pub mod conflict;
 pub mod model;
+pub mod plot;
 pub mod simulate;
 pub mod synth;
 

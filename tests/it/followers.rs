@@ -458,6 +458,13 @@ fn a_small_pair_reaches_its_formation_in_continuous_time() {
     assert!(r.followers.iter().all(|f| f.final_region.i == 1), "{text}");
     assert!(r.min_pair_distance >= 1.0, "{text}");
     insta::assert_snapshot!(text);
+    // The picture: one trajectory and one start marker per follower, both
+    // partitions drawn (2 ring circles and 6 rays each).
+    let svg = sctc::formation::plot::team_svg(&model, &r, 600.0);
+    assert_eq!(svg.matches("<polyline").count(), 2);
+    assert_eq!(svg.matches(" start</text>").count(), 2);
+    assert_eq!(svg.matches("<line ").count(), 12);
+    assert_eq!(svg, sctc::formation::plot::team_svg(&model, &r, 600.0));
 }
 
 #[test]

@@ -1,0 +1,50 @@
+//! Runs the V example (three followers, docs/formation.md) and
+//! writes the picture of its run to the path given (default
+//! `formation-v.svg`): `cargo run --release --example formation_v -- docs/formation-v.svg`.
+
+use sctc::formation::*;
+use sctc::hybrid::*;
+
+fn main() {
+    let out = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "formation-v.svg".into());
+    let d = HybridDesign::paper();
+    let c = certify(&d);
+    let f = |name: &str, x: f64, y: f64| Follower {
+        name: name.into(),
+        offset: [x, y],
+        design: d.clone(),
+    };
+    let formation = Formation {
+        followers: vec![
+            f("A", -15.0, 10.0),
+            f("B", -15.0, -10.0),
+            f("C", -30.0, 0.0),
+        ],
+        d_min: 1.0,
+        moves: Moves::OneAtATime,
+        occupancy: Occupancy::SourceAndTarget,
+    };
+    let certs = vec![c.clone(), c.clone(), c];
+    let model = FormationModel::new(formation, &certs).expect("valid formation");
+    let mono = monolithic(&model).expect("alphabets agree");
+    let sc = TeamScenario {
+        name: "V".into(),
+        starts: vec![[14.0, 6.0], [14.0, -6.0], [15.0, 1.0]],
+        duration: 60.0,
+        sample_period: 0.25,
+        script: vec![],
+    };
+    let run = simulate_team(&model, &certs, &mono.supervisor, &sc).expect("safe start");
+    for e in &run.events {
+        println!("{:8.3} {}", e.t, e.event);
+    }
+    println!("problems: {}", run.problems.len());
+    println!(
+        "min pairwise distance {:.3} m ({}, {}) at t = {:.3} s",
+        run.min_pair_distance, run.min_pair.0, run.min_pair.1, run.min_pair_time
+    );
+    std::fs::write(&out, plot::team_svg(&model, &run, 900.0)).expect("write the picture");
+    println!("wrote {out}");
+}
