@@ -45,6 +45,7 @@ fn main() {
         "min pairwise distance {:.3} m ({}, {}) at t = {:.3} s",
         run.min_pair_distance, run.min_pair.0, run.min_pair.1, run.min_pair_time
     );
-    std::fs::write(&out, plot::team_svg(&model, &run, 900.0)).expect("write the picture");
+    std::fs::write(&out, sctc::emit::team_plot::team_svg(&model, &run, 900.0))
+        .expect("write the picture");
     println!("wrote {out}");
 }

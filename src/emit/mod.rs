@@ -9,3 +9,5 @@ pub mod report;
 pub mod rust;
 pub mod sim;
 pub mod svg;
+pub mod team;
+pub mod team_plot;

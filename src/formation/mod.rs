@@ -13,7 +13,6 @@
 
 pub mod conflict;
 pub mod model;
-pub mod plot;
 pub mod simulate;
 pub mod synth;
 

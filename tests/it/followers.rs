@@ -460,11 +460,32 @@ fn a_small_pair_reaches_its_formation_in_continuous_time() {
     insta::assert_snapshot!(text);
     // The picture: one trajectory and one start marker per follower, both
     // partitions drawn (2 ring circles and 6 rays each).
-    let svg = sctc::formation::plot::team_svg(&model, &r, 600.0);
+    let svg = sctc::emit::team_plot::team_svg(&model, &r, 600.0);
     assert_eq!(svg.matches("<polyline").count(), 2);
     assert_eq!(svg.matches(" start</text>").count(), 2);
     assert_eq!(svg.matches("<line ").count(), 12);
-    assert_eq!(svg, sctc::formation::plot::team_svg(&model, &r, 600.0));
+    assert_eq!(svg, sctc::emit::team_plot::team_svg(&model, &r, 600.0));
+    // The files: every sample time has one row per follower, in order.
+    let csv = sctc::emit::team::trajectory_csv(&r);
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), r.samples.len());
+    for pair in rows.chunks(2) {
+        assert_eq!(pair[0][0], pair[1][0]);
+        assert_eq!((pair[0][1], pair[1][1]), ("A", "B"));
+    }
+    insta::assert_snapshot!(
+        "pair_files",
+        format!(
+            "{}\n{}\n{}",
+            csv.lines().take(5).collect::<Vec<_>>().join("\n"),
+            sctc::emit::team::summary_json(&r),
+            sctc::emit::team::separation_json(&model)
+        )
+    );
 }
 
 #[test]

@@ -5,8 +5,8 @@
 
 use std::fmt::Write;
 
-use super::model::FormationModel;
-use super::simulate::TeamResult;
+use crate::formation::model::FormationModel;
+use crate::formation::simulate::TeamResult;
 
 const COLOURS: [&str; 6] = [
     "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf",

@@ -1,0 +1,182 @@
+//! The files of a team run (several followers, `crate::formation`), as
+//! strings: `trajectory.csv` with one row per follower per sample (all
+//! followers sampled at the same times), `summary.json` (per follower the
+//! time to ring 1 and the final distance; for the run the minimum pairwise
+//! distance and the problems) and the conflicting region pairs for
+//! `report.json`. Deterministic: fixed decimals in CSV, fields in a fixed
+//! order, rows in simulation order then follower order.
+
+use serde::Serialize;
+
+use crate::formation::model::FormationModel;
+use crate::formation::simulate::{TeamProblemKind, TeamResult};
+
+/// Decimals of times and positions in the CSV (as `emit::sim`).
+const T_DECIMALS: usize = 9;
+const X_DECIMALS: usize = 12;
+
+fn fixed(v: f64, decimals: usize) -> String {
+    let s = format!("{v:.decimals$}");
+    match s.strip_prefix('-') {
+        Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_string(),
+        _ => s,
+    }
+}
+
+/// Header `t,follower,x,y,X,Y,ring,sector,label`: the time (s), the
+/// follower, its position in its own frame (x, y) and in the leader's frame
+/// (X, Y), its region and the controller it runs.
+pub fn trajectory_csv(run: &TeamResult) -> String {
+    let mut out = String::from("t,follower,x,y,X,Y,ring,sector,label\n");
+    for s in &run.samples {
+        out.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{}\n",
+            fixed(s.t, T_DECIMALS),
+            s.follower,
+            fixed(s.x, X_DECIMALS),
+            fixed(s.y, X_DECIMALS),
+            fixed(s.big_x, X_DECIMALS),
+            fixed(s.big_y, X_DECIMALS),
+            s.ring,
+            s.sector,
+            s.label
+        ));
+    }
+    out
+}
+
+#[derive(Serialize)]
+struct FollowerEntry<'a> {
+    follower: &'a str,
+    start: [f64; 2],
+    reached_ring1_at: Option<f64>,
+    final_distance: f64,
+    final_region: String,
+    min_leader_distance: f64,
+}
+
+#[derive(Serialize)]
+struct ProblemEntry<'a> {
+    t: f64,
+    kind: TeamProblemKind,
+    message: &'a str,
+}
+
+#[derive(Serialize)]
+struct Summary<'a> {
+    scenario: &'a str,
+    duration: f64,
+    end_time: f64,
+    clean: bool,
+    followers: Vec<FollowerEntry<'a>>,
+    min_pair_distance: f64,
+    min_pair: [&'a str; 2],
+    min_pair_time: f64,
+    samples: usize,
+    events: usize,
+    problems: Vec<ProblemEntry<'a>>,
+}
+
+/// `summary.json`, pretty-printed, ending with a line break.
+pub fn summary_json(run: &TeamResult) -> String {
+    let s = Summary {
+        scenario: &run.scenario.name,
+        duration: run.scenario.duration,
+        end_time: run.end_time,
+        clean: run.problems.is_empty(),
+        followers: run
+            .followers
+            .iter()
+            .zip(&run.scenario.starts)
+            .map(|(f, &start)| FollowerEntry {
+                follower: &f.follower,
+                start,
+                reached_ring1_at: f.reached_ring1_at,
+                final_distance: f.final_distance,
+                final_region: f.final_region.to_string(),
+                min_leader_distance: f.min_leader_distance,
+            })
+            .collect(),
+        min_pair_distance: run.min_pair_distance,
+        min_pair: [&run.min_pair.0, &run.min_pair.1],
+        min_pair_time: run.min_pair_time,
+        samples: run.samples.len(),
+        events: run.events.len(),
+        problems: run
+            .problems
+            .iter()
+            .map(|p| ProblemEntry {
+                t: p.t,
+                kind: p.kind,
+                message: &p.message,
+            })
+            .collect(),
+    };
+    let mut out = serde_json::to_string_pretty(&s).unwrap_or_else(|_| "{}".into());
+    out.push('\n');
+    out
+}
+
+#[derive(Serialize)]
+struct PairEntry {
+    first: String,
+    second: String,
+    count: usize,
+    /// [region of first, region of second, footprint distance (m)].
+    pairs: Vec<(String, String, f64)>,
+}
+
+#[derive(Serialize)]
+struct LeaderEntry {
+    follower: String,
+    leader_regions: Vec<String>,
+    forbidden: Vec<(String, f64)>,
+}
+
+#[derive(Serialize)]
+struct Separation {
+    d_min: f64,
+    conflicts: Vec<PairEntry>,
+    leader: Vec<LeaderEntry>,
+}
+
+/// The separation part of `report.json`: the conflicting region pairs of
+/// every pair of followers and each follower's leader-forbidden regions.
+pub fn separation_json(model: &FormationModel) -> String {
+    let fs = &model.formation.followers;
+    let s = Separation {
+        d_min: model.formation.d_min,
+        conflicts: model
+            .conflicts
+            .iter()
+            .map(|c| PairEntry {
+                first: fs[c.first].name.clone(),
+                second: fs[c.second].name.clone(),
+                count: c.pairs.len(),
+                pairs: c
+                    .pairs
+                    .iter()
+                    .map(|(a, b, d)| (a.to_string(), b.to_string(), *d))
+                    .collect(),
+            })
+            .collect(),
+        leader: fs
+            .iter()
+            .enumerate()
+            .map(|(k, f)| LeaderEntry {
+                follower: f.name.clone(),
+                leader_regions: model.leader_regions[k]
+                    .iter()
+                    .map(|r| r.to_string())
+                    .collect(),
+                forbidden: model.leader_forbidden[k]
+                    .iter()
+                    .map(|(r, d)| (r.to_string(), *d))
+                    .collect(),
+            })
+            .collect(),
+    };
+    let mut out = serde_json::to_string_pretty(&s).unwrap_or_else(|_| "{}".into());
+    out.push('\n');
+    out
+}
