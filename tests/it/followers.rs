@@ -523,3 +523,43 @@ fn in_continuous_time_the_target_only_supervisor_lets_followers_into_conflicting
     assert!(r.problems.is_empty(), "{text}");
     insta::assert_snapshot!("sound", text);
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+
+    /// Random footprints (any centres, inner radius 0 or not, sectors up to
+    /// the whole circle, angles past 2π): the exact distance is never above
+    /// the sampled one and never further below it than the sampling gaps.
+    #[test]
+    fn exact_distances_agree_with_sampling_on_random_footprints(
+        c in proptest::array::uniform4(-8.0f64..8.0),
+        r in proptest::array::uniform4(0.0f64..4.0),
+        a in proptest::array::uniform2(0.0f64..std::f64::consts::TAU),
+        w in proptest::array::uniform2(0.05f64..std::f64::consts::TAU),
+        hollow in proptest::array::uniform2(proptest::bool::ANY),
+    ) {
+        let fp = |k: usize| Footprint {
+            centre: [c[2 * k], c[2 * k + 1]],
+            r_lo: if hollow[k] { r[2 * k] } else { 0.0 },
+            r_hi: if hollow[k] { r[2 * k] } else { 0.0 } + 0.2 + r[2 * k + 1],
+            a: a[k],
+            b: a[k] + w[k],
+        };
+        let (f, g) = (fp(0), fp(1));
+        let n = 30;
+        let (sf, sg) = (samples(&f, n), samples(&g, n));
+        let mut sampled = f64::INFINITY;
+        for x in &sf {
+            for y in &sg {
+                sampled = sampled.min((x[0] - y[0]).hypot(x[1] - y[1]));
+            }
+        }
+        let exact = f.distance(&g);
+        proptest::prop_assert!((exact - g.distance(&f)).abs() < 1e-12);
+        proptest::prop_assert!(exact <= sampled + 1e-9, "exact {} sampled {}", exact, sampled);
+        proptest::prop_assert!(
+            sampled - exact <= sample_gap(&f, n) + sample_gap(&g, n) + 1e-9,
+            "exact {} sampled {}", exact, sampled
+        );
+    }
+}
