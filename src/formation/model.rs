@@ -303,6 +303,11 @@ impl FormationModel {
     ) -> Result<FormationModel, FormationError> {
         formation.validate()?;
         let fs = &formation.followers;
+        assert_eq!(
+            certs.len(),
+            fs.len(),
+            "one certificate table per follower (a caller bug otherwise)"
+        );
         for (f, c) in fs.iter().zip(certs) {
             if let Some(region) = f
                 .design
