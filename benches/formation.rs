@@ -9,6 +9,8 @@
 //!   closed loop (controllable, nonblocking, safe, admitted placements);
 //! - modular, components: S_k per follower and S_kl per conflicting pair
 //!   (no joint product);
+//! - modular, implicit verification (`formation::implicit`): nonconflict,
+//!   controllability and safety on the implicit state space, no product;
 //! - modular, verification: the composed closed loop (nonconflicting,
 //!   controllable, safe) and the language relation to the monolithic one.
 //!
@@ -162,9 +164,11 @@ fn main() {
         vec![(2, 4, 12), (3, 4, 12), (4, 4, 12), (2, 8, 24), (3, 8, 24)]
     };
     println!(
-        "| N | partition | conflicting pairs | joint states (estimate) | monolithic: supervisor states | monolithic: synthesise + verify (s) | monolithic: peak MB | modular: component states | modular: components (s) | modular: peak MB | modular closed loop states | modular: verify + relation (s) | modular verify: peak MB | checks |"
+        "| N | partition | conflicting pairs | joint states (estimate) | monolithic: supervisor states | monolithic: synthesise + verify (s) | monolithic: peak MB | modular: component states | modular: components (s) | modular: peak MB | implicit modular verification: states | implicit (s) | implicit: peak MB | modular closed loop states | modular: verify + relation (s) | modular verify: peak MB | checks |"
     );
-    println!("|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|");
+    println!(
+        "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"
+    );
     for (n, rings, sectors) in cases {
         let m = model(n, rings, sectors);
         let pairs: usize = m.conflicts.iter().map(|c| c.pairs.len()).sum();
@@ -211,6 +215,21 @@ fn main() {
             mods.modules.iter().all(|x| x.controllable.controllable),
             mods.modules.iter().all(|x| x.nonblocking.nonblocking)
         ));
+        let (imp, s, peak) = measure(|| formation::implicit::verify_modular(&m, &mods));
+        match imp {
+            Ok(c) => {
+                row.extend([c.states.to_string(), format!("{s:.2}"), mb(peak)]);
+                checks.push(format!(
+                    "implicit: ctrl {} nonconflicting {} safe {} admitted {}/{} safe placements",
+                    c.controllable,
+                    c.nonconflicting,
+                    c.safe,
+                    c.admitted,
+                    m.count_safe_placements().0
+                ));
+            }
+            Err(e) => row.extend([format!("not run: {e}"), "-".into(), "-".into()]),
+        }
         if est <= max_states {
             let ((ml, rel), s, peak) = measure(|| {
                 let ml = formation::modular_loop(&m, &mods).expect("alphabets agree");

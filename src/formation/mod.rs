@@ -2,7 +2,8 @@
 //! plan, issue 11; docs/formation.md): separation between followers at the
 //! level of regions ([`conflict`]), the per-follower plants with transit
 //! states and the joint specification ([`model`]), and the monolithic and
-//! modular supervisors with their checks ([`synth`]), and the team's
+//! modular supervisors with their checks ([`synth`]), the modular
+//! supervisor's verification without any product ([`implicit`]), and the team's
 //! continuous-time run ([`simulate`]).
 //!
 //! ```text
@@ -12,6 +13,7 @@
 //! ```
 
 pub mod conflict;
+pub mod implicit;
 pub mod model;
 pub mod simulate;
 pub mod synth;

@@ -227,6 +227,25 @@ fn claims(model: &FormationModel, mono: &Monolithic) -> String {
         "modular closed loop: {} states, nonconflicting {} controllable {} safe {} admitted {}\n",
         c.states, c.nonblocking.nonblocking, c.controllable.controllable, c.safety.safe, c.admitted
     );
+    // The implicit verification (no product) against the explicit loop.
+    let n = model.len();
+    let run_phase = (0..ml.closed_loop.automaton.num_states() as u32)
+        .filter(|&x| {
+            ml.closed_loop.tuple(x)[..n]
+                .iter()
+                .enumerate()
+                .all(|(k, &s)| model.plants[k].states[s as usize] != Local::Unplaced)
+        })
+        .count() as u64;
+    let imp = sctc::formation::implicit::verify_modular(model, &mods).unwrap();
+    assert_eq!(imp.states, run_phase);
+    assert_eq!(imp.admitted, c.admitted as u64);
+    assert_eq!(imp.nonconflicting, c.nonblocking.nonblocking);
+    assert_eq!(imp.safe, c.safety.safe);
+    out += &format!(
+        "implicit (no product): {} run-phase states, admitted {}, controllable {} nonconflicting {} safe {}\n",
+        imp.states, imp.admitted, imp.controllable, imp.nonconflicting, imp.safe
+    );
     out += &format!(
         "L(modular) {} L(monolithic), Lm(modular) {} Lm(monolithic)\n",
         rel.generated.symbol(),
@@ -562,4 +581,19 @@ proptest::proptest! {
             "exact {} sampled {}", exact, sampled
         );
     }
+}
+
+#[test]
+fn without_the_avoidance_module_both_verifications_find_the_conflict() {
+    // Drop S_AB: the followers' own modules do not keep them apart, and the
+    // implicit verification must say so, as the explicit one does.
+    let model = small_pair(Moves::OneAtATime, Occupancy::SourceAndTarget);
+    let mut mods = modules(&model).unwrap();
+    mods.modules.retain(|m| m.members.len() == 1);
+    let ml = modular_loop(&model, &mods).unwrap();
+    assert!(!ml.checks.safety.safe);
+    let imp = sctc::formation::implicit::verify_modular(&model, &mods).unwrap();
+    assert!(!imp.safe);
+    assert_eq!(imp.admitted, ml.checks.admitted as u64);
+    assert!(imp.witness.is_some());
 }
