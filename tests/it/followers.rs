@@ -597,3 +597,43 @@ fn without_the_avoidance_module_both_verifications_find_the_conflict() {
     assert_eq!(imp.admitted, ml.checks.admitted as u64);
     assert!(imp.witness.is_some());
 }
+
+#[test]
+fn the_modular_closed_loop_agrees_with_libfaudes() {
+    // libFAUDES composes G_A, G_B, Seq and the three modules pairwise and
+    // decides nonblocking; sctc's one-pass composition must have the same
+    // size and verdict, with and without the avoidance module.
+    let model = small_pair(Moves::OneAtATime, Occupancy::SourceAndTarget);
+    let full = modules(&model).unwrap();
+    let mut partial = modules(&model).unwrap();
+    partial.modules.retain(|m| m.members.len() == 1);
+    for (tag, mods) in [("full", &full), ("no_pair", &partial)] {
+        let ml = modular_loop(&model, mods).unwrap();
+        let dir = crate::oracle::scratch(&format!("formation_modular_{tag}"));
+        let mut comps = model.joint_components(&[0, 1]);
+        comps.extend(mods.modules.iter().map(|m| m.supervisor.clone()));
+        let mut cmds = Vec::new();
+        let mut acc = dir.join("c0.gen");
+        for (k, c) in comps.iter().enumerate() {
+            let p = dir.join(format!("c{k}.gen"));
+            std::fs::write(&p, sctc::faudes::write_gen(c)).unwrap();
+            if k > 0 {
+                let out = dir.join(format!("p{k}.gen"));
+                cmds.push(vec![
+                    "parallel".to_string(),
+                    crate::oracle::arg(&acc),
+                    crate::oracle::arg(&p),
+                    crate::oracle::arg(&out),
+                ]);
+                acc = out;
+            }
+        }
+        cmds.push(vec!["nonblocking".to_string(), crate::oracle::arg(&acc)]);
+        let answers = crate::oracle::batch(&dir, &cmds);
+        let last = answers[answers.len() - 2].clone().unwrap();
+        assert_eq!(last["states"], ml.checks.states, "{tag}: {last}");
+        assert_eq!(last["transitions"], ml.checks.transitions, "{tag}: {last}");
+        let nb = answers.last().unwrap().clone().unwrap();
+        assert_eq!(nb, ml.checks.nonblocking.nonblocking, "{tag}");
+    }
+}
