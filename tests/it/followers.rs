@@ -637,3 +637,45 @@ fn the_modular_closed_loop_agrees_with_libfaudes() {
         assert_eq!(nb, ml.checks.nonblocking.nonblocking, "{tag}");
     }
 }
+
+#[test]
+fn followers_with_different_partitions_are_checked_the_same_way() {
+    // A on 2 × 6 of radius 6, B on 3 × 8 of radius 7.5: the conflict table,
+    // the joint numbering and both supervisors handle unequal plants.
+    let da = auto_design(6.0, 2, 6);
+    let db = auto_design(7.5, 3, 8);
+    let (ca, cb) = (certify(&da), certify(&db));
+    let formation = Formation {
+        followers: vec![
+            Follower {
+                name: "A".into(),
+                offset: [-8.0, 4.0],
+                design: da,
+            },
+            Follower {
+                name: "B".into(),
+                offset: [-8.0, -5.0],
+                design: db,
+            },
+        ],
+        d_min: 1.0,
+        moves: Moves::OneAtATime,
+        occupancy: Occupancy::SourceAndTarget,
+    };
+    let model = FormationModel::new(formation, &[ca, cb]).unwrap();
+    // The table agrees with the exact distance in both orders.
+    let (pa, pb) = (
+        &model.formation.followers[0].design.partition,
+        &model.formation.followers[1].design.partition,
+    );
+    for a in pa.regions() {
+        for b in pb.regions() {
+            let d = Footprint::of(pa, a, [-8.0, 4.0]).distance(&Footprint::of(pb, b, [-8.0, -5.0]));
+            assert_eq!(model.conflict(0, a, 1, b), d < 1.0 + 1e-9);
+            assert_eq!(model.conflict(1, b, 0, a), d < 1.0 + 1e-9);
+        }
+    }
+    let text = claims(&model, &monolithic(&model).unwrap());
+    assert!(!text.contains("false"), "{text}");
+    insta::assert_snapshot!(text);
+}
