@@ -15,3 +15,5 @@ pub mod rust;
 pub mod sim;
 pub mod svg;
 pub mod table;
+pub mod team;
+pub mod team_plot;

@@ -10,6 +10,7 @@ mod common;
 mod differential;
 mod drawings;
 mod faudes_io;
+mod followers;
 mod fuzz_lang;
 mod grammar;
 mod hybrid;

@@ -1,0 +1,28 @@
+//! Formations of several followers around one leader (the paper's Sec. 9
+//! plan, issue 11; docs/formation.md): separation between followers at the
+//! level of regions ([`conflict`]), the per-follower plants with transit
+//! states and the joint specification ([`model`]), and the monolithic and
+//! modular supervisors with their checks ([`synth`]), the modular
+//! supervisor's verification without any product ([`implicit`]), and the team's
+//! continuous-time run ([`simulate`]).
+//!
+//! ```text
+//!   followers (offset, design) ──conflict──▶ conflicting pairs, leader-forbidden regions
+//!        │                                        │
+//!        └──certify──▶ G_k (U, R, T[s>t]) ──model──▶ G ‖ Seq, H ──synth──▶ monolithic / modular + checks
+//! ```
+
+pub mod conflict;
+pub mod implicit;
+pub mod model;
+pub mod simulate;
+pub mod synth;
+
+pub use conflict::{Footprint, PairConflicts, conflicting_pairs, leader_forbidden};
+pub use model::{
+    Follower, FollowerPlant, Formation, FormationError, FormationModel, Local, Moves, Occupancy,
+};
+pub use simulate::{TeamResult, TeamScenario, TeamSimError, simulate_team};
+pub use synth::{
+    LoopChecks, ModularLoop, Module, Modules, Monolithic, Safety, modular_loop, modules, monolithic,
+};
