@@ -241,15 +241,24 @@ pub struct Infeasibility {
     pub message: String,
     /// All failing vertices, including `vertex`.
     pub failing_vertices: Vec<usize>,
+    /// Some vertex's legal cone is empty because the sector is too wide
+    /// (π/2 or more): no vertex value can help, only narrower sectors.
+    pub sector_too_wide: bool,
 }
 
 impl Infeasibility {
     /// The infeasibility as a diagnostic without a location; the language
     /// layer adds the span of the controller's declaration.
     pub fn to_diagnostic(&self) -> Diagnostic {
-        Diagnostic::error(self.message.clone()).with_hint(
-            "choose vertex values inside the legal cones (or let sctc choose them), or use sectors narrower than π/2",
-        )
+        // Narrower sectors help only when a cone is empty, which needs a
+        // sector at least π/2 wide; for a bad value in a narrow sector that
+        // advice would send the user the wrong way.
+        let hint = if self.sector_too_wide {
+            "use sectors narrower than 90deg (π/2): no vertex value can satisfy these conditions together"
+        } else {
+            "choose vertex values inside the legal directions shown (or let sctc choose them with `auto(speed = ...)`)"
+        };
+        Diagnostic::error(self.message.clone()).with_hint(hint)
     }
 }
 
@@ -328,12 +337,31 @@ pub fn certify(design: &HybridDesign) -> CertificateTable {
     CertificateTable { certificates }
 }
 
+/// An angle in degrees, as a user writes it (`45deg`), to 0.01°.
+pub fn fmt_deg(a: f64) -> String {
+    let d = format!("{:.2}", a.to_degrees());
+    let d = d.trim_end_matches('0').trim_end_matches('.');
+    format!("{}deg", if d == "-0" { "0" } else { d })
+}
+
+/// A number to 4 decimals without trailing zeros.
+fn fmt_short(v: f64) -> String {
+    let s = format!("{v:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.into() }
+}
+
+/// A vector as `speed @ angle`, the form vertex values are written in.
 fn fmt_u(u: [f64; 2]) -> String {
-    format!("{:.4}∠{:.4} rad", norm(u), u[1].atan2(u[0]).rem_euclid(TAU))
+    format!(
+        "{} @ {}",
+        fmt_short(norm(u)),
+        fmt_deg(u[1].atan2(u[0]).rem_euclid(TAU))
+    )
 }
 
 fn fmt_cone(c: &Cone) -> String {
-    format!("({:.4}, {:.4}) rad", c.lo, c.hi)
+    format!("({}, {})", fmt_deg(c.lo), fmt_deg(c.hi))
 }
 
 /// Certifies one label in one region.
@@ -383,9 +411,10 @@ pub fn certify_one(
                     k,
                     conds[k].iter().map(|c| c.describe()).collect(),
                     format!(
-                        "the legal cone {} is {:.4} rad wide, which leaves less than the margin {margin} rad on either side of its bisector",
+                        "the legal cone {} is {} wide, which leaves less than the margin {margin} rad ({}) on either side of its bisector",
                         fmt_cone(&cone),
-                        cone.width()
+                        fmt_deg(cone.width()),
+                        fmt_deg(*margin)
                     ),
                 ));
             }
@@ -421,13 +450,13 @@ pub fn certify_one(
                 k,
                 words.clone(),
                 format!(
-                    "no direction satisfies {} together ({detail}); the sector is {:.4} rad wide and these cones need it narrower than π/2",
+                    "no direction satisfies {} together ({detail}); the sector is {} wide and these cones need it narrower than 90deg (π/2)",
                     words
                         .iter()
                         .map(|w| format!("'{w}'"))
                         .collect::<Vec<_>>()
                         .join(" and "),
-                    g.width()
+                    fmt_deg(g.width())
                 ),
             ));
         }
@@ -494,7 +523,15 @@ pub fn certify_one(
     // The second, independent check; a certificate needs both.
     let sampled_check = sampled_check(g, label, &values, bound);
     let explicit = matches!(controller, ControllerDesign::Explicit(_));
-    let (feasible, infeasible) = combine_checks(region, label, explicit, &failures, &sampled_check);
+    let sector_too_wide = cones.iter().any(Option::is_none);
+    let (feasible, infeasible) = combine_checks(
+        region,
+        label,
+        explicit,
+        sector_too_wide,
+        &failures,
+        &sampled_check,
+    );
 
     let max_speed = values.iter().map(|&u| norm(u)).fold(0.0, f64::max);
     let (min_exit_speed, exit_time_bound) = match label.exit_edge() {
@@ -552,6 +589,7 @@ fn combine_checks(
     region: Region,
     label: Label,
     explicit: bool,
+    sector_too_wide: bool,
     failures: &[(usize, Vec<String>, String)],
     sampled_check: &SampledCheck,
 ) -> (bool, Option<Infeasibility>) {
@@ -588,6 +626,7 @@ fn combine_checks(
                     label.event_name(),
                 ),
                 failing_vertices: failing,
+                sector_too_wide,
             })
         }
         None if !sampled_check.passed => Some(Infeasibility {
@@ -603,6 +642,7 @@ fn combine_checks(
                     .unwrap_or("no failure recorded")
             ),
             failing_vertices: vec![],
+            sector_too_wide: false,
         }),
         None => None,
     };
@@ -927,7 +967,8 @@ mod tests {
             "{}",
             inf.message
         );
-        assert!(inf.message.contains("narrower than π/2"));
+        assert!(inf.message.contains("narrower than 90deg (π/2)"));
+        assert!(inf.sector_too_wide);
         assert!(
             inf.to_diagnostic()
                 .render()
@@ -1158,7 +1199,7 @@ mod tests {
             (&vertex_failure, None, false, Some(2), "passes nonetheless"),
         ];
         for &(failures, failure, feasible, vertex, message) in cases {
-            let (f, inf) = combine_checks(r, Label::C0, true, failures, &sampled(failure));
+            let (f, inf) = combine_checks(r, Label::C0, true, false, failures, &sampled(failure));
             assert_eq!(f, feasible, "{failure:?}");
             assert_eq!(inf.is_none(), feasible);
             if let Some(inf) = inf {

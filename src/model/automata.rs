@@ -146,11 +146,13 @@ impl Elaborator {
         let mut env = Env::new(&consts);
         let mut budget = EXPANSION_LIMIT;
         let errors_before = self.diags.len();
+        let mut failed = false;
         for s in stmts {
-            // Keep collecting after an error to report more than one.
-            let _ = self.body_stmt(s, &mut env, &mut body, &mut budget);
+            // Keep collecting after an error to report more than one (a
+            // silent failure, a use of a poisoned name, counts too).
+            failed |= self.body_stmt(s, &mut env, &mut body, &mut budget).is_err();
         }
-        if self.diags.len() > errors_before {
+        if failed {
             return Err(super::Reported);
         }
         // Initial and marked states must be states the automaton has.
@@ -281,8 +283,7 @@ impl Elaborator {
                         for n in names {
                             let (e, _) = self.lift(resolve_name(n, env))?;
                             if !self.events.contains_key(&e) {
-                                let d = self.undeclared_event(&e, &n.span);
-                                return self.error(d);
+                                return self.unknown_event(&e, &n.span);
                             }
                             body.event(&e, &n.span);
                         }
@@ -304,8 +305,7 @@ impl Elaborator {
                 for en in &t.events {
                     let (ev, _) = self.lift(resolve_name(en, env))?;
                     if !self.events.contains_key(&ev) {
-                        let d = self.undeclared_event(&ev, &en.span);
-                        return self.error(d);
+                        return self.unknown_event(&ev, &en.span);
                     }
                     let e = body.event(&ev, &en.span);
                     match body.first_target.get(&(x, e)) {
@@ -367,10 +367,12 @@ impl Elaborator {
                 match des::supcon(&g, &h) {
                     Ok(s) => {
                         if let Some(reason) = s.empty_reason {
-                            self.notes.push(format!(
-                                "{}: the supremal controllable sublanguage is empty: {reason}",
-                                result_name
-                            ));
+                            self.empty_results.push(super::EmptyResult {
+                                name: result_name.clone(),
+                                synthesis: self.expr_text(e),
+                                reason,
+                                line: self.file.line_col(e.span.start).0,
+                            });
                         }
                         Ok(s.supervisor.named(result_name))
                     }
@@ -387,9 +389,32 @@ impl Elaborator {
                 Ok(des::minimize(&self.aut_expr(x, None)?).named(result_name))
             }
             AutExprKind::Derive { partition, leader } => {
-                let a = self.derive(partition, leader.as_ref(), &e.span)?;
-                self.adopt_events(&a, &e.span)?;
-                Ok(a.named(result_name))
+                match self.derive(partition, leader.as_ref(), &e.span) {
+                    Ok(a) => {
+                        self.adopt_events(a.alphabet(), &e.span)?;
+                        Ok(a.named(result_name))
+                    }
+                    Err(r) => {
+                        // The plant's events are fixed by the partition, not
+                        // by whether certification succeeded: declare them
+                        // anyway so their uses do not cascade into errors.
+                        if let Some((_, radii, angles, _)) = &self.design.partition {
+                            let events = hybrid_bridge::plant_events(
+                                radii.len() - 1,
+                                angles.len() - 1,
+                                leader.is_some(),
+                            );
+                            let mut alphabet = des::Alphabet::new();
+                            for (name, c) in events {
+                                alphabet.insert(&name, c);
+                            }
+                            let _ = self.adopt_events(&alphabet, &e.span);
+                        } else {
+                            self.derive_events_unknown = true;
+                        }
+                        Err(r)
+                    }
+                }
             }
             AutExprKind::Quotient { of, classes } => {
                 let g = self.lookup_automaton(of)?;

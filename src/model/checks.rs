@@ -12,7 +12,7 @@ use crate::syntax::ast::{self, CheckKind, LangKind, Relation};
 pub use crate::des::show_string;
 
 const PROPERTIES: &str =
-    "controllable(H, G), nonblocking(A), deterministic(A), collision_free(S, leader = L)";
+    "controllable(H, G), nonblocking(A), deterministic(A), empty(A), collision_free(S, leader = L)";
 
 impl Elaborator {
     pub(super) fn check(&mut self, c: &ast::CheckDecl) -> Res<()> {
@@ -212,6 +212,30 @@ impl Elaborator {
                 } else {
                     Ok((true, None, format!("`{an}` is deterministic")))
                 }
+            }
+            "empty" => {
+                self.arity(name, args, 1, "`empty(A)`")?;
+                let an = self.expr_text(&args[0]);
+                // Recorded before the automaton is evaluated, so that the
+                // synthesis inside `empty(supcon(G, H))` is expected too.
+                self.expected_empty.insert(an.clone());
+                let a = self.aut_expr(&args[0], None)?;
+                let empty = des::trim(&a).num_states() == 0;
+                Ok(if empty {
+                    (true, None, format!("`{an}` has an empty marked language"))
+                } else {
+                    let tree = des::reach::BfsTree::new(&a);
+                    let w = tree
+                        .order
+                        .iter()
+                        .find(|&&x| a.is_marked(x))
+                        .map(|&x| show_string(&tree.string_to(&a, x)));
+                    (
+                        false,
+                        w,
+                        format!("`{an}` accepts this string, so its marked language is not empty"),
+                    )
+                })
             }
             "collision_free" => {
                 self.arity(name, args, 1, "`collision_free(SUPERVISOR, leader = L)`")?;

@@ -13,6 +13,16 @@ use std::collections::HashMap;
 use std::f64::consts::TAU;
 use std::sync::Arc;
 
+/// The name under which a failed velocity bound is poisoned (a keyword, so
+/// no user name can clash with it).
+pub(super) const BOUND: &str = "bound";
+/// The same for a missing or failed partition (`partition` is a keyword).
+const PARTITION: &str = "partition";
+
+/// The largest horizon (m). Far beyond any formation, and small enough that
+/// squared distances and areas stay finite and precise.
+pub const MAX_HORIZON: f64 = 1e9;
+
 /// The controller labels, by their plant event names.
 pub const LABELS: [&str; 5] = ["C0", "Cr_plus", "Cr_minus", "Ctheta_plus", "Ctheta_minus"];
 
@@ -38,11 +48,53 @@ impl Elaborator {
     fn point(&mut self, p: &Point) -> Res<[f64; 2]> {
         match p {
             Point::Cartesian(x, y, _) => Ok([self.real(x)?, self.real(y)?]),
-            Point::Polar(r, t, _) => {
-                let (r, t) = (self.real(r)?, self.real(t)?);
+            Point::Polar(re, te, _) => {
+                if let Some(u) = angle_literal(re) {
+                    let d = Diagnostic::error(format!(
+                        "the distance of `distance @ angle` is written with the angle unit `{u}`"
+                    ))
+                    .at(re.span.clone())
+                    .with_label("expected a distance (m or m/s), not an angle")
+                    .with_hint(
+                        "write the distance first and the angle after `@`, e.g. `17 @ 15deg`",
+                    );
+                    return self.error(d);
+                }
+                let (r, t) = (self.real(re)?, self.real(te)?);
+                if r < 0.0 {
+                    let d = Diagnostic::error(format!(
+                        "the distance of `distance @ angle` must not be negative, got {}",
+                        fmt_num(r)
+                    ))
+                    .at(re.span.clone())
+                    .with_label("expected a distance ≥ 0")
+                    .with_hint(format!(
+                        "for the opposite direction turn the angle by 180deg, e.g. `{} @ {}deg`",
+                        fmt_num(-r),
+                        fmt_num(((t.to_degrees() + 180.0) % 360.0 * 1e6).round() / 1e6)
+                    ));
+                    return self.error(d);
+                }
                 Ok([r * t.cos(), r * t.sin()])
             }
         }
+    }
+
+    /// Rejects a radius beyond [`MAX_HORIZON`] at its expression, before the
+    /// geometry squares it into an infinity.
+    fn not_too_far(&mut self, r: f64, span: &Span, what: &str) -> Res<()> {
+        if r <= MAX_HORIZON {
+            return Ok(());
+        }
+        let d = Diagnostic::error(format!(
+            "{what} {} is too large; sctc accepts radii up to {} m",
+            fmt_num(r),
+            fmt_num(MAX_HORIZON)
+        ))
+        .at(span.clone())
+        .with_label(format!("expected at most {}", fmt_num(MAX_HORIZON)))
+        .with_hint("the horizon is a distance in metres, e.g. `horizon = 20;`");
+        self.error(d)
     }
 
     /// Checks that a list starts at 0 and strictly increases, pointing at the
@@ -106,11 +158,25 @@ impl Elaborator {
         }
         let mut fields: HashMap<&str, &ast::PartitionField> = HashMap::new();
         for f in &p.fields {
-            if !["horizon", "rings", "sectors", "radii", "angles"].contains(&f.key.name.as_str()) {
+            const FIELDS: [&str; 5] = ["horizon", "rings", "sectors", "radii", "angles"];
+            if !FIELDS.contains(&f.key.name.as_str()) {
+                let given = |k: &str| p.fields.iter().any(|g| g.key.name == k);
+                // The likely intent: a close spelling, or else the field a
+                // uniform partition still lacks.
+                let is_list = matches!(f.value, FieldValue::List(..));
+                let meant = super::closest(&f.key.name, &FIELDS)
+                    .filter(|m| !given(m) && matches!(*m, "radii" | "angles") == is_list)
+                    .or_else(|| {
+                        (!is_list && given("rings") && !given("horizon")).then_some("horizon")
+                    });
+                let hint = match meant {
+                    Some(m) => format!("did you mean `{m}`? Fields: horizon, rings, sectors (uniform) or radii, angles (explicit lists)"),
+                    None => "fields: horizon, rings, sectors (uniform) or radii, angles (explicit lists)".to_string(),
+                };
                 let d = Diagnostic::error(format!("unknown partition field `{}`", f.key.name))
                     .at(f.key.span.clone())
                     .with_label("not a partition field")
-                    .with_hint("fields: horizon, rings, sectors (uniform) or radii, angles (explicit lists)");
+                    .with_hint(hint);
                 return self.error(d);
             }
             if let Some(first) = fields.get(f.key.name.as_str()) {
@@ -158,6 +224,7 @@ impl Elaborator {
                     .with_label("expected a positive radius");
                     return self.error(d);
                 }
+                self.not_too_far(h, &e.span, "the horizon")?;
                 Some((h, e.span.clone()))
             }
             None => None,
@@ -182,6 +249,8 @@ impl Elaborator {
                     FieldValue::Scalar(e) => e.span.clone(),
                 };
                 self.increasing("radii", &vals, &refs, &span)?;
+                let last = *vals.last().unwrap_or(&0.0);
+                self.not_too_far(last, &refs[refs.len() - 1].span, "the last radius")?;
                 if let Some((h, hs)) = &horizon {
                     let last = *vals.last().unwrap_or(&0.0);
                     if (last - h).abs() > 1e-9 {
@@ -208,7 +277,8 @@ impl Elaborator {
                         .with_hint("add `horizon = 20;` (the control horizon R_m in metres)");
                     return self.error(d);
                 };
-                (0..=rings).map(|k| h * k as f64 / rings as f64).collect()
+                // h · (k / n), not h · k / n: the product must not overflow.
+                (0..=rings).map(|k| h * (k as f64 / rings as f64)).collect()
             }
             (None, None) => {
                 let d = Diagnostic::error(format!("partition `{}` has no rings", p.name.name))
@@ -291,7 +361,7 @@ impl Elaborator {
             return self.error(d);
         }
         self.design.partition = Some((p.name.name.clone(), radii, angles, p.name.span.clone()));
-        self.design.certified = None;
+        self.design.changed();
         Ok(())
     }
 
@@ -347,11 +417,12 @@ impl Elaborator {
             }
         };
         self.design.bound = Some((spec, span));
-        self.design.certified = None;
+        self.design.changed();
         Ok(())
     }
 
     pub(super) fn controller(&mut self, c: &ast::ControllerDecl) -> Res<()> {
+        let mut vertex_spans: Option<[Span; 4]> = None;
         let spec = match &c.body {
             ast::ControllerBody::Auto { args, span } => {
                 let mut speed = None;
@@ -445,7 +516,7 @@ impl Elaborator {
                             a: ca,
                             b: cb,
                         },
-                        v.vertex.span.clone(),
+                        v.value.span().clone(),
                     ));
                 }
                 let given = slots.iter().filter(|s| s.is_some()).count();
@@ -465,7 +536,9 @@ impl Elaborator {
                     );
                     return self.error(d);
                 }
-                let [a, b, cc, d] = slots.map(|s| s.map(|(v, _)| v).expect("all four given"));
+                let [a, b, cc, d] = slots.map(|s| s.expect("all four given"));
+                vertex_spans = Some([a.1, b.1, cc.1, d.1]);
+                let [a, b, cc, d] = [a.0, b.0, cc.0, d.0];
                 ControllerSpec::Explicit(Arc::new([a, b, cc, d]))
             }
         };
@@ -491,14 +564,33 @@ impl Elaborator {
             self.design
                 .controllers
                 .insert(l.base.name.clone(), (spec.clone(), l.span.clone()));
-            self.design.certified = None;
+            if let Some(spans) = &vertex_spans {
+                self.design
+                    .vertex_spans
+                    .insert(l.base.name.clone(), spans.clone());
+            }
+            self.design.changed();
         }
         Ok(())
+    }
+
+    /// True when no partition is in effect because its declaration failed.
+    fn partition_poisoned(&self) -> bool {
+        self.design.partition.is_none()
+            && (self.poisoned.contains(PARTITION)
+                || self.symbols.iter().any(|(n, (k, _))| {
+                    *k == super::SymbolKind::Partition && self.poisoned.contains(n)
+                }))
     }
 
     /// The design as far as it is declared, or an error at `span` saying
     /// what is missing.
     pub(super) fn design_for(&mut self, span: &Span) -> Res<Option<DesignSpec>> {
+        if self.partition_poisoned()
+            || (self.design.bound.is_none() && self.poisoned.contains(BOUND))
+        {
+            return Err(super::Reported);
+        }
         let Some(spec) = self.design.spec() else {
             let d = Diagnostic::error("this needs a partition, but none is declared before it")
                 .at(span.clone())
@@ -506,9 +598,12 @@ impl Elaborator {
                 .with_hint(
                     "declare `partition P { horizon = 20; rings = 4; sectors = 12; }` first",
                 );
+            // Said once: later statements that need it stay silent.
+            self.poisoned.insert(PARTITION.to_string());
             return self.error(d);
         };
         if spec.bound.is_none() {
+            self.poisoned.insert(BOUND.to_string());
             let d =
                 Diagnostic::error("this needs a velocity bound, but none is declared before it")
                     .at(span.clone())
@@ -525,6 +620,11 @@ impl Elaborator {
         leader: Option<&ast::Ident>,
         span: &Span,
     ) -> Res<Automaton> {
+        if self.partition_poisoned() {
+            // Its events are unknown too: uses of them stay silent.
+            self.derive_events_unknown = true;
+            return Err(super::Reported);
+        }
         match &self.design.partition {
             Some((name, ..)) if *name == partition.name => {}
             Some((name, _, _, first)) => {
@@ -541,6 +641,7 @@ impl Elaborator {
                     .with_hint(
                         "declare `partition P { horizon = 20; rings = 4; sectors = 12; }` first",
                     );
+                self.poisoned.insert(PARTITION.to_string());
                 return self.error(d);
             }
         }
@@ -560,6 +661,7 @@ impl Elaborator {
         };
         match self.leaders.get(&l.name) {
             Some(s) => Ok(Some(s.region)),
+            None if self.is_poisoned(&l.name) => Err(super::Reported),
             None => {
                 let d = Diagnostic::error(format!("undeclared leader `{}`", l.name))
                     .at(l.span.clone())
@@ -571,10 +673,15 @@ impl Elaborator {
     }
 
     /// The certified design (computed on first use); infeasible controllers
-    /// are reported at their declarations.
+    /// are reported at the failing vertex value (or the controller's
+    /// declaration), once: a failed certification is remembered until the
+    /// design changes.
     pub(super) fn certified(&mut self, span: &Span) -> Res<Arc<hybrid_bridge::Certified>> {
         if let Some(c) = &self.design.certified {
             return Ok(c.clone());
+        }
+        if self.design.certify_failed {
+            return Err(super::Reported);
         }
         let Some(spec) = self.design_for(span)? else {
             return Err(super::Reported);
@@ -586,11 +693,26 @@ impl Elaborator {
                 Ok(c)
             }
             Err(errors) => {
-                for (label, d) in errors {
-                    let at = label
-                        .and_then(|l| self.design.controllers.get(&l).map(|(_, s)| s.clone()))
-                        .unwrap_or_else(|| span.clone());
-                    let d = if d.span.is_none() { d.at(at) } else { d };
+                self.design.certify_failed = true;
+                for e in errors {
+                    let label = e.label.as_deref();
+                    let vertex_span = label
+                        .zip(e.vertex)
+                        .and_then(|(l, k)| self.design.vertex_spans.get(l).map(|s| s[k].clone()));
+                    let controller_span =
+                        label.and_then(|l| self.design.controllers.get(l).map(|(_, s)| s.clone()));
+                    let d = e.diagnostic;
+                    let d = if d.span.is_some() {
+                        d
+                    } else if let Some(v) = vertex_span {
+                        let d = d.at(v);
+                        match controller_span {
+                            Some(c) => d.with_secondary(c, "in this controller"),
+                            None => d,
+                        }
+                    } else {
+                        d.at(controller_span.unwrap_or_else(|| span.clone()))
+                    };
                     let d = if d.label.is_none() {
                         d.with_label("this controller")
                     } else {
@@ -605,6 +727,9 @@ impl Elaborator {
 
     /// Checks that (i, j) is a region of the declared partition.
     fn region(&mut self, i: i64, j: i64, span: &Span) -> Res<(usize, usize)> {
+        if self.partition_poisoned() {
+            return Err(super::Reported);
+        }
         let Some((_, radii, angles, _)) = &self.design.partition else {
             let d = Diagnostic::error("a region needs a partition, but none is declared before it")
                 .at(span.clone())
@@ -664,6 +789,9 @@ impl Elaborator {
     }
 
     fn locate(&mut self, xy: [f64; 2], span: &Span) -> Res<(usize, usize)> {
+        if self.partition_poisoned() {
+            return Err(super::Reported);
+        }
         let Some(spec) = self.design.spec() else {
             let d = Diagnostic::error("a point needs a partition, but none is declared before it")
                 .at(span.clone())
@@ -719,6 +847,7 @@ impl Elaborator {
                     };
                     match self.leaders.get(name) {
                         Some(l) => leader = Some((l.region, l.point)),
+                        None if self.is_poisoned(name) => return Err(super::Reported),
                         None => {
                             let d = Diagnostic::error(format!("undeclared leader `{name}`"))
                                 .at(e.span.clone())
@@ -807,9 +936,31 @@ impl Elaborator {
     }
 }
 
-/// Formats a number without a trailing `.0` for whole values.
+/// The angle unit of a literal in `e`, if any: a distance written `360deg`.
+fn angle_literal(e: &ast::Expr) -> Option<&'static str> {
+    use ast::ExprKind::*;
+    match &e.kind {
+        Number { unit: Some(u), .. } => Some(match u {
+            ast::Unit::Degrees => "deg",
+            ast::Unit::Radians => "rad",
+        }),
+        Number { .. } | Var(_) => None,
+        Neg(x) => angle_literal(x),
+        Binary(_, a, b) => angle_literal(a).or_else(|| angle_literal(b)),
+        Call(_, args) => args.iter().find_map(angle_literal),
+    }
+}
+
+/// Formats a number compactly: whole values without `.0`, up to 6
+/// decimals, and very large or very small magnitudes in exponent form
+/// (`1e308`, not 309 digits).
 pub(crate) fn fmt_num(v: f64) -> String {
-    if v.fract() == 0.0 && v.abs() < 1e15 {
+    let a = v.abs();
+    if !v.is_finite() {
+        format!("{v}")
+    } else if a >= 1e15 || (a != 0.0 && a < 1e-6) {
+        format!("{v:e}")
+    } else if v.fract() == 0.0 {
         format!("{}", v as i64)
     } else {
         format!("{v:.6}")

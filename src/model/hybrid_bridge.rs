@@ -101,12 +101,24 @@ pub struct DesignBuilder {
     pub partition: Option<(String, Vec<f64>, Vec<f64>, Span)>,
     pub bound: Option<(BoundSpec, Span)>,
     pub controllers: BTreeMap<String, (ControllerSpec, Span)>,
+    /// Where each vertex value of an explicit controller is written, by
+    /// label, for errors that concern one value.
+    pub vertex_spans: BTreeMap<String, [Span; 4]>,
     /// The certified design, once something needed it; cleared whenever
     /// the design changes.
     pub certified: Option<Arc<Certified>>,
+    /// Certifying the current design failed and was reported: later uses
+    /// stay silent instead of reporting it again.
+    pub certify_failed: bool,
 }
 
 impl DesignBuilder {
+    /// The design changed: forget its certification, good or failed.
+    pub fn changed(&mut self) {
+        self.certified = None;
+        self.certify_failed = false;
+    }
+
     pub fn spec(&self) -> Option<DesignSpec> {
         let (name, radii, angles, _) = self.partition.clone()?;
         Some(DesignSpec {
@@ -131,12 +143,29 @@ pub struct Certified {
     pub certs: hybrid::CertificateTable,
 }
 
+/// Why a design was not certified: each error with the controller label
+/// (event name) it concerns, if any, and the failing vertex (0..3), so the
+/// caller can point at that vertex value in the source.
+pub struct CertifyError {
+    pub label: Option<String>,
+    pub vertex: Option<usize>,
+    pub diagnostic: Diagnostic,
+}
+
 /// Hands the design to the hybrid layer and certifies every controller in
 /// every region. An infeasible certificate is an error, tagged with its
-/// label's event name so the caller can point at that controller's
-/// declaration: a plant that silently lacked the move would mislead.
-pub fn certify(spec: &DesignSpec) -> Result<Certified, Vec<(Option<String>, Diagnostic)>> {
-    let one = |d: Diagnostic| vec![(None, d)];
+/// label's event name and failing vertex so the caller can point at the
+/// vertex value: a plant that silently lacked the move would mislead. One
+/// error per infeasible label (one bad value usually fails in every region),
+/// naming the first region and how many others fail.
+pub fn certify(spec: &DesignSpec) -> Result<Certified, Vec<CertifyError>> {
+    let one = |d: Diagnostic| {
+        vec![CertifyError {
+            label: None,
+            vertex: None,
+            diagnostic: d,
+        }]
+    };
     let partition = hybrid::Partition::new(spec.radii.clone(), spec.angles.clone())
         .map_err(|e| one(e.to_diagnostic()))?;
     let bound = match spec.bound.clone() {
@@ -174,33 +203,68 @@ pub fn certify(spec: &DesignSpec) -> Result<Certified, Vec<(Option<String>, Diag
         controllers,
     };
     let certs = hybrid::certify(&design);
-    let bad: Vec<_> = certs.infeasible().collect();
-    if !bad.is_empty() {
-        const SHOWN: usize = 3;
-        let mut out = Vec::new();
-        for c in bad.iter().take(SHOWN) {
-            let msg = match &c.infeasible {
-                Some(inf) => inf.to_diagnostic(),
-                None => Diagnostic::error(format!(
-                    "controller {} is not certified in {}",
-                    c.label.event_name(),
-                    c.region
-                )),
-            };
-            out.push((Some(c.label.event_name().to_string()), msg));
-        }
-        if bad.len() > SHOWN {
-            let n = bad.len() - SHOWN;
-            let more = Diagnostic::error(if n == 1 {
-                "1 more controller certificate is infeasible".to_string()
-            } else {
-                format!("{n} more controller certificates are infeasible")
-            });
-            out.push((Some(bad[SHOWN].label.event_name().to_string()), more));
-        }
-        return Err(out);
+    let mut by_label: BTreeMap<hybrid::Label, Vec<&hybrid::Certificate>> = BTreeMap::new();
+    for c in certs.infeasible() {
+        by_label.entry(c.label).or_default().push(c);
     }
-    Ok(Certified { design, certs })
+    if by_label.is_empty() {
+        return Ok(Certified { design, certs });
+    }
+    let mut out = Vec::new();
+    for (label, bad) in by_label {
+        let first = bad[0];
+        let mut d = match &first.infeasible {
+            Some(inf) => inf.to_diagnostic(),
+            None => Diagnostic::error(format!(
+                "controller {} is not certified in {}",
+                label.event_name(),
+                first.region
+            )),
+        };
+        let vertex = first.infeasible.as_ref().and_then(|i| i.vertex);
+        let at = match vertex {
+            Some(k) => format!("u(v{k}) fails in {}", first.region),
+            None => format!("fails in {}", first.region),
+        };
+        d = d.with_label(match bad.len() {
+            1 => at,
+            2 => format!("{at} and in {}", bad[1].region),
+            n => format!("{at} and in {} more regions", n - 1),
+        });
+        out.push(CertifyError {
+            label: Some(label.event_name().to_string()),
+            vertex,
+            diagnostic: d,
+        });
+    }
+    Err(out)
+}
+
+/// The events of the plant `derive` builds for a partition of `rings` ×
+/// `sectors` regions, with their controllability: the five controller
+/// labels, `O[i,j]` per region and, with a leader, `Ob`. Known without
+/// certifying, so that a `derive` that fails still declares them.
+pub fn plant_events(rings: usize, sectors: usize, leader: bool) -> Vec<(String, bool)> {
+    let mut out: Vec<(String, bool)> = hybrid::Label::ALL
+        .iter()
+        .map(|l| (l.event_name().to_string(), true))
+        .collect();
+    for i in 1..=rings {
+        for j in 1..=sectors {
+            out.push((hybrid::Region { i, j }.observation_name(), false));
+        }
+    }
+    if leader {
+        out.push((hybrid::plant::OB.to_string(), false));
+    }
+    out
+}
+
+/// True when `name` is an event `derive` would declare for some partition.
+pub fn is_plant_event_name(name: &str) -> bool {
+    name == hybrid::plant::OB
+        || hybrid::Label::from_event_name(name).is_some()
+        || name.starts_with("O[")
 }
 
 fn region((i, j): (usize, usize)) -> hybrid::Region {

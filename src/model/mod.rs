@@ -5,9 +5,11 @@
 //!
 //! Elaboration runs the statements in source order (a name must be declared
 //! before it is used) and keeps going after an error where it can, so one
-//! run reports every independent mistake. An automaton that failed to
-//! elaborate is remembered as failed, and later uses of it stay silent
-//! instead of cascading into follow-on errors.
+//! run reports every independent mistake. A declaration that fails still
+//! declares its name, marked *poisoned* (rustc's `ty::Error`): later uses of
+//! a poisoned name fail silently instead of cascading into follow-on errors,
+//! so one mistake gives one error. A `derive` that fails still declares the
+//! events the plant would have had (`C0`, ..., `O[i,j]`, `Ob`).
 //!
 //! The partition, velocity bound, vertex controllers, derived plant and
 //! leader checks go through [`hybrid_bridge`], the one place that talks to
@@ -112,6 +114,27 @@ pub fn elaborate(file: &Arc<SourceFile>, ast: &ast::File) -> Result<Model, Vec<D
     if !el.diags.is_empty() {
         return Err(el.diags);
     }
+    // An empty supervisor controls nothing, and checks on it hold vacuously:
+    // it is a failed result with its reason, unless a check expects it.
+    for r in std::mem::take(&mut el.empty_results) {
+        if el.expected_empty.contains(&r.name) {
+            continue;
+        }
+        let at = el.checks.partition_point(|c| c.line <= r.line);
+        el.checks.insert(
+            at,
+            CheckOutcome {
+                name: format!("{} is not empty", r.synthesis),
+                passed: false,
+                counterexample: None,
+                detail: format!(
+                    "the supervisor `{}` is empty: {}; every check on it holds vacuously (write `check empty({});` if this is intended)",
+                    r.name, r.reason, r.name
+                ),
+                line: r.line,
+            },
+        );
+    }
     let name = el
         .system_name
         .clone()
@@ -177,8 +200,12 @@ pub(crate) struct Elaborator {
     pub events: BTreeMap<String, EventInfo>,
     pub families: HashMap<String, Vec<Vec<i64>>>,
     pub automata: Vec<ModelAutomaton>,
-    /// Automata whose declaration failed; uses of them stay silent.
-    pub failed: HashSet<String>,
+    /// Names whose declaration failed (automata, partitions, leaders,
+    /// constants, scenarios); uses of them stay silent.
+    pub poisoned: HashSet<String>,
+    /// A `derive` failed before its events were known (its partition is
+    /// poisoned): uses of names it would have declared stay silent.
+    pub derive_events_unknown: bool,
     /// Where each automaton first used each event, for "spec event not in plant".
     pub event_uses: HashMap<String, HashMap<String, Span>>,
     pub checks: Vec<CheckOutcome>,
@@ -186,6 +213,22 @@ pub(crate) struct Elaborator {
     pub leaders: BTreeMap<String, LeaderSpec>,
     pub design: hybrid_bridge::DesignBuilder,
     pub notes: Vec<String>,
+    /// Syntheses whose supervisor came out empty.
+    pub empty_results: Vec<EmptyResult>,
+    /// Automata that a `check empty(A)` expects to be empty.
+    pub expected_empty: HashSet<String>,
+}
+
+/// A `supcon` whose result is empty: a failed result unless a check asks
+/// for the emptiness (`check empty(S);`).
+#[derive(Clone, Debug)]
+pub(crate) struct EmptyResult {
+    /// The automaton's name (or the expression, for an unnamed synthesis).
+    pub name: String,
+    /// The synthesis as written, e.g. `supcon(G, H2)`.
+    pub synthesis: String,
+    pub reason: String,
+    pub line: usize,
 }
 
 impl Elaborator {
@@ -199,13 +242,16 @@ impl Elaborator {
             events: BTreeMap::new(),
             families: HashMap::new(),
             automata: Vec::new(),
-            failed: HashSet::new(),
+            poisoned: HashSet::new(),
+            derive_events_unknown: false,
             event_uses: HashMap::new(),
             checks: Vec::new(),
             scenarios: Vec::new(),
             leaders: BTreeMap::new(),
             design: hybrid_bridge::DesignBuilder::default(),
             notes: Vec::new(),
+            empty_results: Vec::new(),
+            expected_empty: HashSet::new(),
         }
     }
 
@@ -215,9 +261,28 @@ impl Elaborator {
         Err(Reported)
     }
 
-    /// Wraps a diagnostic-returning computation.
+    /// Wraps a diagnostic-returning computation. An error located exactly
+    /// at a use of a poisoned name (an unknown constant in an expression)
+    /// is a follow-on of the error that poisoned it and is dropped.
     pub fn lift<T>(&mut self, r: Result<T, Diagnostic>) -> Res<T> {
-        r.or_else(|d| self.error(d))
+        r.or_else(|d| {
+            let at_poisoned = d.span.as_ref().is_some_and(|s| {
+                self.file
+                    .text
+                    .get(s.start..s.end)
+                    .is_some_and(|t| self.poisoned.contains(t.trim()))
+            });
+            if at_poisoned {
+                Err(Reported)
+            } else {
+                self.error(d)
+            }
+        })
+    }
+
+    /// True when `name` was declared by a statement that failed.
+    pub fn is_poisoned(&self, name: &str) -> bool {
+        self.poisoned.contains(name)
     }
 
     /// Declares a top-level name; a second declaration is an error that
@@ -245,10 +310,23 @@ impl Elaborator {
         if let Some(a) = self.automata.iter().find(|a| a.name == name.name) {
             return Ok(a.automaton.clone());
         }
-        if self.failed.contains(&name.name) {
+        if self.poisoned.contains(&name.name) {
             return Err(Reported);
         }
         let d = match self.symbols.get(&name.name) {
+            // Statements are elaborated in order, so an automaton that is
+            // declared but not yet built is the one being defined.
+            Some((SymbolKind::Automaton, first)) => Diagnostic::error(format!(
+                "`{}` is used in its own definition",
+                name.name
+            ))
+            .at(name.span.clone())
+            .with_label("this is the automaton being defined")
+            .with_secondary(first.clone(), "defined here")
+            .with_hint(format!(
+                "an automaton cannot be defined in terms of itself; give the result a new name, e.g. `{0}2 = {0} || ...;` with `{0}` declared before",
+                name.name
+            )),
             Some((k, first)) => Diagnostic::error(format!(
                 "`{}` is {}, not an automaton",
                 name.name,
@@ -296,31 +374,7 @@ impl Elaborator {
             }
             Statement::Const { name, value } => {
                 self.declare(name, SymbolKind::Const)?;
-                // A constant is an integer (usable as an index) when it
-                // evaluates as one and integer division did not truncate it
-                // (`const half = 1 / 2;` is 0.5, not 0).
-                let env = expr::Env::new(&self.consts);
-                let exact = |v: i64| {
-                    !has_division(value)
-                        || expr::eval_real(value, &self.consts).is_ok_and(|r| r == v as f64)
-                };
-                let c = if let Ok(v) = expr::eval_int(value, &env)
-                    && exact(v)
-                {
-                    ConstValue {
-                        value: v as f64,
-                        integer: true,
-                    }
-                } else {
-                    let v = expr::eval_real(value, &self.consts);
-                    let v = self.lift(v)?;
-                    ConstValue {
-                        value: v,
-                        integer: false,
-                    }
-                };
-                self.consts.insert(name.name.clone(), c);
-                Ok(())
+                self.poison_on_error(&name.name, |el| el.const_decl(name, value))
             }
             Statement::Events(decl) => self.events_decl(decl),
             Statement::Automaton(decl) => {
@@ -337,7 +391,7 @@ impl Elaborator {
                         Ok(())
                     }
                     Err(r) => {
-                        self.failed.insert(decl.name.name.clone());
+                        self.poisoned.insert(decl.name.name.clone());
                         Err(r)
                     }
                 }
@@ -345,19 +399,57 @@ impl Elaborator {
             Statement::Check(c) => self.check(c),
             Statement::Partition(p) => {
                 self.declare(&p.name, SymbolKind::Partition)?;
-                self.partition(p)
+                self.poison_on_error(&p.name.name, |el| el.partition(p))
             }
-            Statement::Bound(b) => self.bound(b),
+            Statement::Bound(b) => self.poison_on_error(design::BOUND, |el| el.bound(b)),
             Statement::Controller(c) => self.controller(c),
             Statement::Leader(l) => {
                 self.declare(&l.name, SymbolKind::Leader)?;
-                self.leader(l)
+                self.poison_on_error(&l.name.name, |el| el.leader(l))
             }
             Statement::Simulate(s) => {
                 self.declare(&s.name, SymbolKind::Scenario)?;
-                self.scenario(s)
+                self.poison_on_error(&s.name.name, |el| el.scenario(s))
             }
         }
+    }
+
+    /// Runs the elaboration of the declaration of `name`; when it fails the
+    /// name stays declared but poisoned.
+    fn poison_on_error(&mut self, name: &str, f: impl FnOnce(&mut Self) -> Res<()>) -> Res<()> {
+        let r = f(self);
+        if r.is_err() {
+            self.poisoned.insert(name.to_string());
+        }
+        r
+    }
+
+    fn const_decl(&mut self, name: &ast::Ident, value: &ast::Expr) -> Res<()> {
+        // A constant is an integer (usable as an index) when it
+        // evaluates as one and integer division did not truncate it
+        // (`const half = 1 / 2;` is 0.5, not 0).
+        let env = expr::Env::new(&self.consts);
+        let exact = |v: i64| {
+            !has_division(value)
+                || expr::eval_real(value, &self.consts).is_ok_and(|r| r == v as f64)
+        };
+        let c = if let Ok(v) = expr::eval_int(value, &env)
+            && exact(v)
+        {
+            ConstValue {
+                value: v as f64,
+                integer: true,
+            }
+        } else {
+            let v = expr::eval_real(value, &self.consts);
+            let v = self.lift(v)?;
+            ConstValue {
+                value: v,
+                integer: false,
+            }
+        };
+        self.consts.insert(name.name.clone(), c);
+        Ok(())
     }
 
     /// `controllable a, b;` with optional enclosing `for` loops.
@@ -418,8 +510,8 @@ impl Elaborator {
 
     /// Declares the events of a derived plant that the user has not declared
     /// (the plant fixes their names and controllability).
-    pub fn adopt_events(&mut self, a: &Automaton, span: &Span) -> Res<()> {
-        for (_, e) in a.alphabet().iter() {
+    pub fn adopt_events(&mut self, alphabet: &crate::des::Alphabet, span: &Span) -> Res<()> {
+        for (_, e) in alphabet.iter() {
             match self.events.get(&e.name) {
                 Some(info) if info.controllable != e.controllable => {
                     let kind = |c: bool| if c { "controllable" } else { "uncontrollable" };
@@ -463,12 +555,38 @@ impl Elaborator {
         Ok(())
     }
 
+    /// Fails on a use of the undeclared event `name`: an error, unless a
+    /// failed `derive` would have declared it (then it is a follow-on).
+    pub fn unknown_event<T>(&mut self, name: &str, span: &Span) -> Res<T> {
+        if self.derive_events_unknown && hybrid_bridge::is_plant_event_name(name) {
+            return Err(Reported);
+        }
+        let d = self.undeclared_event(name, span);
+        self.error(d)
+    }
+
     /// A diagnostic for an undeclared event, with the family's range when the
     /// name belongs to a declared family.
     pub fn undeclared_event(&self, name: &str, span: &Span) -> Diagnostic {
         let base = name.split('[').next().unwrap_or(name);
         if let Some(members) = self.families.get(base).filter(|_| name.contains('[')) {
             let dims = members.iter().map(|m| m.len()).max().unwrap_or(0);
+            let given = name.matches(',').count() + 1;
+            if given != dims {
+                let plural = |n: usize| if n == 1 { "index" } else { "indices" };
+                let example = members.first().map(|m| automata::format_name(base, m));
+                let mut d = Diagnostic::error(format!(
+                    "the family `{base}` takes {dims} {}, but `{name}` has {given} {}",
+                    plural(dims),
+                    plural(given)
+                ))
+                .at(span.clone())
+                .with_label(format!("expected {dims} {}", plural(dims)));
+                if let Some(ex) = example {
+                    d = d.with_hint(format!("write all indices, e.g. `{ex}`"));
+                }
+                return d;
+            }
             let ranges: Vec<String> = (0..dims)
                 .map(|k| {
                     let vals = members.iter().filter_map(|m| m.get(k).copied());
@@ -485,10 +603,16 @@ impl Elaborator {
                 ))
                 .with_hint("check the loop ranges and index arithmetic (use `wrap(k, n)` for cyclic indices)");
         }
-        let known: Vec<&str> = self.events.keys().map(|s| s.as_str()).collect();
         let mut d = Diagnostic::error(format!("undeclared event `{name}`"))
             .at(span.clone())
             .with_label("this event is not declared");
+        if hybrid_bridge::is_plant_event_name(name) {
+            // Declaring it by hand would clash with the derived plant.
+            return d.with_hint(format!(
+                "`{name}` is an event of the derived plant: declare the plant (`plant G = derive(P);`, with `leader = L` for `Ob`) before the automata that use its events"
+            ));
+        }
+        let known: Vec<&str> = self.events.keys().map(|s| s.as_str()).collect();
         d = match closest(name, &known) {
             Some(s) => d.with_hint(format!(
                 "did you mean `{s}`? Otherwise declare it with `controllable {name};` or `uncontrollable {name};`"

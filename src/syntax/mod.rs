@@ -263,6 +263,12 @@ fn convert_error(file: &Arc<SourceFile>, e: pest::error::Error<Rule>) -> Diagnos
                 if t == "[" && expected.iter().any(|e| e.starts_with("an index list")) {
                     continue;
                 }
+                // Operators are already named by "an operator (`+`, ...)".
+                if ["+", "-", "*", "/", "%"].contains(&t.as_str())
+                    && expected.iter().any(|e| e.starts_with("an operator"))
+                {
+                    continue;
+                }
                 let noise = t.trim().is_empty() || t == "//" || t == "/*";
                 // Keywords are already covered by the rule names around them.
                 let word = t.chars().all(|c| c.is_alphanumeric() || c == '_');
@@ -296,6 +302,49 @@ fn convert_error(file: &Arc<SourceFile>, e: pest::error::Error<Rule>) -> Diagnos
         .with_hint("choose another name, e.g. by adding a suffix");
     }
     let found = describe_found(&file.text, start);
+    // A call with too few arguments: say what the call takes.
+    let rest = &file.text[start..];
+    let takes = match enclosing_call(&file.text, start) {
+        Some("supcon") => Some((
+            "supcon",
+            "two arguments, `supcon(plant, specification)`",
+            "`,` and the specification",
+        )),
+        Some(call @ ("trim" | "minimize")) => Some((call, "one argument", "`)`")),
+        _ => None,
+    };
+    if let Some((call, takes, wanted)) = takes
+        && (rest.starts_with(')') || rest.starts_with(','))
+    {
+        let label = if rest.starts_with(')') {
+            format!("expected {wanted} before `)`")
+        } else {
+            "one argument too many".to_string()
+        };
+        return Diagnostic::error(format!("`{call}` takes {takes}"))
+            .at(Span::new(file, start, start + 1))
+            .with_label(label)
+            .with_hint(if call == "supcon" {
+                "e.g. `supervisor S = supcon(G, H);`, the plant first"
+            } else {
+                "compose several automata first: `trim(A || B)`"
+            });
+    }
+    // A `;` missing at the end of a line is only noticed at the next
+    // token, often lines later: point at the end of the line that lacks it.
+    if expected.iter().any(|e| e == "`;`")
+        && let Some(prev) = last_token_end(&file.text, start)
+        && file.text[prev..start].contains('\n')
+    {
+        let (line, _) = file.line_col(prev);
+        let at = floor_boundary(&file.text, prev - 1);
+        return Diagnostic::error(format!("missing `;` at the end of line {line}"))
+            .at(Span::new(file, at, prev))
+            .with_label("expected `;` after this")
+            .with_hint(format!(
+                "every statement ends with `;`; the next line starts with {found}, which cannot continue this one"
+            ));
+    }
     // An error at the very end has no character to point at; point at the
     // last one instead so the caret lands on a visible line.
     let (start, end) = if start >= file.text.len() && !file.text.trim_end().is_empty() {
@@ -332,6 +381,64 @@ fn convert_error(file: &Arc<SourceFile>, e: pest::error::Error<Rule>) -> Diagnos
             .with_hint("keywords such as `for`, `in`, `states` or `check` cannot be used as names");
     }
     d
+}
+
+/// The name of the call whose `(` is the innermost one still open at `at`
+/// (`supcon` in `supcon(G|)`), if it is preceded by a name.
+fn enclosing_call(text: &str, at: usize) -> Option<&str> {
+    let before = &text[..at];
+    let mut depth = 0usize;
+    let open = before.char_indices().rev().find_map(|(k, c)| match c {
+        ')' => {
+            depth += 1;
+            None
+        }
+        '(' if depth == 0 => Some(k),
+        '(' => {
+            depth -= 1;
+            None
+        }
+        _ => None,
+    })?;
+    let head = before[..open].trim_end();
+    let start = head
+        .rfind(|c: char| !(c.is_alphanumeric() || c == '_'))
+        .map_or(0, |k| k + 1);
+    Some(&head[start..]).filter(|w| !w.is_empty())
+}
+
+/// The byte offset just after the last token before `at`, skipping
+/// whitespace and comments (`//` to the end of the line, `/* ... */`).
+fn last_token_end(text: &str, at: usize) -> Option<usize> {
+    let b = text.as_bytes();
+    let mut end = None;
+    let mut k = 0;
+    while k < at.min(b.len()) {
+        if b[k..].starts_with(b"//") {
+            while k < b.len() && b[k] != b'\n' {
+                k += 1;
+            }
+        } else if b[k..].starts_with(b"/*") {
+            k += 2;
+            while k < b.len() && !b[k..].starts_with(b"*/") {
+                k += 1;
+            }
+            k += 2;
+        } else {
+            if !b[k].is_ascii_whitespace() {
+                end = Some(k + 1);
+            }
+            k += 1;
+        }
+    }
+    // `end` is a byte after an ASCII or a UTF-8 continuation byte; move it
+    // to the end of that character.
+    end.map(|mut e| {
+        while e < text.len() && !text.is_char_boundary(e) {
+            e += 1;
+        }
+        e
+    })
 }
 
 fn floor_boundary(s: &str, mut i: usize) -> usize {

@@ -215,3 +215,107 @@ fn short_forms_mean_the_same_as_long_ones() {
     };
     assert_eq!(strip(&a), strip(&b));
 }
+
+/// One mistake in a whole design gives one error (rustc-style recovery:
+/// a failed declaration still declares its name, poisoned, and what
+/// depends on it stays silent). Each file in `tests/it/errors/one_*.sct` is
+/// the same 3-ring × 8-sector design with one mistake; its rendering is
+/// snapshotted by `snapshots_lang::error_messages`, and here its count.
+#[test]
+fn one_mistake_gives_one_error() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/it/errors");
+    let cases = [
+        (
+            "one_angle_as_distance.sct",
+            "is written with the angle unit `deg`",
+        ),
+        ("one_bound_missing.sct", "needs a velocity bound"),
+        (
+            "one_family_indices.sct",
+            "the family `O` takes 2 indices, but `O[1]` has 1 index",
+        ),
+        ("one_huge_horizon.sct", "the horizon 1e308 is too large"),
+        (
+            "one_infeasible_vertex.sct",
+            "R[1,1] C0 is infeasible at vertex v0",
+        ),
+        (
+            "one_leader_outside.sct",
+            "region R[4,1] is outside the partition",
+        ),
+        (
+            "one_missing_semicolon.sct",
+            "missing `;` at the end of line 42",
+        ),
+        ("one_negative_start.sct", "must not be negative, got -12"),
+        (
+            "one_radius_for_horizon.sct",
+            "unknown partition field `radius`",
+        ),
+        (
+            "one_self_reference.sct",
+            "`S` is used in its own definition",
+        ),
+        ("one_supcon_arity.sct", "`supcon` takes two arguments"),
+        ("one_undeclared_event_typo.sct", "undeclared event `Obb`"),
+    ];
+    let mut files: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("one_"))
+        .collect();
+    files.sort();
+    let listed: Vec<&str> = cases.iter().map(|c| c.0).collect();
+    assert_eq!(files, listed, "every one-mistake file has a case here");
+    for (name, message) in cases {
+        let text = std::fs::read_to_string(dir.join(name)).unwrap();
+        let file = SourceFile::new(name, text);
+        let ds = match driver::check(&file) {
+            Ok(_) => panic!("{name} should be rejected"),
+            Err(ds) => ds,
+        };
+        assert_eq!(
+            ds.len(),
+            1,
+            "{name}: {}",
+            ds.iter().map(|d| d.render()).collect::<String>()
+        );
+        assert!(ds[0].message.contains(message), "{name}: {}", ds[0].message);
+    }
+}
+
+/// An empty synthesised supervisor is a failed result with its reason,
+/// unless a check asks for the emptiness; `empty(A)` decides Lm(A) = ∅.
+#[test]
+fn an_empty_supervisor_fails_unless_expected() {
+    let base = "controllable a; uncontrollable u;
+         plant G { initial 0; marked 1; 0 -a-> 1; 1 -u-> 2; }
+         spec H2 { initial 0; marked 1; 0 -a-> 1; }
+         supervisor SUP = supcon(G, H2);
+         check nonblocking(SUP || G);";
+    check(
+        base,
+        &[
+            ("supcon(G, H2) is not empty", false, None),
+            ("nonblocking(SUP || G)", true, None),
+        ],
+    );
+    check(
+        &format!("{base} check empty(SUP); check empty(G);"),
+        &[
+            ("nonblocking(SUP || G)", true, None),
+            ("empty(SUP)", true, None),
+            ("empty(G)", false, Some("a")),
+        ],
+    );
+    let file = SourceFile::new("case.sct", base);
+    let report = driver::check(&file).unwrap();
+    assert!(!report.all_passed());
+    assert!(
+        report.checks[0]
+            .detail
+            .contains("the supervisor `SUP` is empty: from the initial state"),
+        "{}",
+        report.checks[0].detail
+    );
+}
