@@ -41,7 +41,7 @@ pub enum DesError {
     },
 }
 
-fn check_alphabets(plant: &Automaton, spec: &Automaton) -> Result<(), DesError> {
+pub fn check_alphabets(plant: &Automaton, spec: &Automaton) -> Result<(), DesError> {
     for (_, e) in spec.alphabet().iter() {
         match plant.alphabet().get(&e.name) {
             None => {

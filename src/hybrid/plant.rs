@@ -661,3 +661,372 @@ pub fn verify_all_leaders(
         })
         .collect()
 }
+
+/// Whether [`verify_closed_loop`] would pass for the leader plant of every
+/// region (ring-major order), computed without building a leader plant per
+/// region. `None` when the fast method does not apply (a supervisor that is
+/// nondeterministic, has several initial states or does not fit the
+/// plant's alphabet); the caller then checks region by region.
+///
+/// The method. Every leader plant G_L is the same plant G⁺ (G with `Ob` in
+/// its alphabet, all detection states initial) changed in three places:
+/// d\[L\] is not initial; d\[w\] −O\[w\]→ goes to b\[w\] −Ob→ R\[w\] instead of
+/// R\[w\] for the region w = R\[k+1,l\] behind the leader L = R\[k,l\]; and
+/// R\[L\], d\[L\] must not be reached. So the product P = S ‖ G⁺ is built once
+/// over all (supervisor state, plant state) pairs, and for each state the
+/// base verdicts are computed once: whether it is locally bad (an
+/// uncontrollable event the supervisor disables, a region state with no
+/// controller enabled, a step out of ring 1), whether it can reach a marked
+/// state, whether it can reach a cycle of unmarked states, and `bad`: it can
+/// reach a state that fails one of these. The local flags of a state do not
+/// depend on the leader (b\[w\] only replaces a target of d\[w\], which is
+/// neither a region state nor in ring 1).
+///
+/// For leader L, let A_L be the states of P that can reach d\[w\], d\[L\] or
+/// R\[L\] (computed backwards). A state outside A_L has exactly its base
+/// future in S ‖ G_L, and none of A_L is reachable from it. So the closed
+/// loop fails iff an initial state outside A_L is `bad`, or the part E of
+/// S ‖ G_L reachable from the initial states inside A_L (explored forwards,
+/// with the b\[w\] states, stopping at states outside A_L) contains a
+/// locally bad state, a state of L, a state that cannot reach a marked state
+/// (within E or through an exit), a cycle of unmarked states (cycles cannot
+/// leave E and come back), or an exit that is `bad`. The work per leader is
+/// the size of A_L and E, which for a supervisor that drives the follower
+/// inwards is one column of the partition, not the whole plant.
+/// `tests/it/hybrid.rs` cross-checks this against [`verify_closed_loop`].
+pub fn all_leaders_ok(
+    design: &HybridDesign,
+    certs: &CertificateTable,
+    supervisor: &Automaton,
+) -> Option<Vec<bool>> {
+    let plant = leader_plant_in(design, certs, &[]);
+    let sup = supervisor;
+    let [s0] = *sup.initial() else {
+        return None;
+    };
+    if sup.first_nondeterminism().is_some() || des::control::check_alphabets(&plant, sup).is_err() {
+        return None;
+    }
+    let p = &design.partition;
+    let kinds = classify_plant_states(&plant).ok()?;
+    let np = plant.num_states();
+    let ns = sup.num_states();
+    let n = ns * np;
+    // Plant state ids by region, read once from the names.
+    let regions: Vec<Region> = p.regions().collect();
+    let index = |r: Region| (r.i - 1) * p.sectors() + (r.j - 1);
+    let mut r_id = vec![StateId::MAX; regions.len()];
+    let mut d_id = vec![StateId::MAX; regions.len()];
+    for (x, &(k, r)) in kinds.iter().enumerate() {
+        match k {
+            StateKind::Region => r_id[index(r)] = x as StateId,
+            StateKind::Detection => d_id[index(r)] = x as StateId,
+            StateKind::Warning => return None,
+        }
+    }
+    if r_id.contains(&StateId::MAX) || d_id.contains(&StateId::MAX) {
+        return None;
+    }
+    let ob_plant = plant.alphabet().get(OB)?;
+    // The supervisor's id of each plant event (u32::MAX: not in its alphabet).
+    let sev: Vec<u32> = plant
+        .alphabet()
+        .iter()
+        .map(|(_, e)| sup.alphabet().get(&e.name).unwrap_or(u32::MAX))
+        .collect();
+    let ctrl = |e: u32| plant.alphabet().is_controllable(e);
+    // Synchronous step of the supervisor on plant event e from s.
+    let step = |s: usize, e: u32| -> Option<usize> {
+        match sev[e as usize] {
+            u32::MAX => Some(s),
+            se => sup.successor(s as StateId, se).map(|t| t as usize),
+        }
+    };
+    let id = |s: usize, x: usize| s * np + x;
+
+    // P = S ‖ G⁺ over every pair, as CSR with event labels, and its reverse.
+    let mut off = Vec::with_capacity(n + 1);
+    let mut tgt: Vec<u32> = Vec::new();
+    let mut evs: Vec<u32> = Vec::new();
+    off.push(0u32);
+    for s in 0..ns {
+        for x in 0..np {
+            for e in plant.edges(x as StateId) {
+                if let Some(t) = step(s, e.event) {
+                    tgt.push(id(t, e.target as usize) as u32);
+                    evs.push(e.event);
+                }
+            }
+            off.push(tgt.len() as u32);
+        }
+    }
+    let succ = |v: usize| &tgt[off[v] as usize..off[v + 1] as usize];
+    let mut roff = vec![0u32; n + 1];
+    for &t in &tgt {
+        roff[t as usize + 1] += 1;
+    }
+    for v in 0..n {
+        roff[v + 1] += roff[v];
+    }
+    let mut rsrc = vec![0u32; tgt.len()];
+    let mut fill = roff.clone();
+    for v in 0..n {
+        for &t in succ(v) {
+            rsrc[fill[t as usize] as usize] = v as u32;
+            fill[t as usize] += 1;
+        }
+    }
+    let pred = |v: usize| &rsrc[roff[v] as usize..roff[v + 1] as usize];
+
+    let plant_of = |v: usize| v % np;
+    let sup_of = |v: usize| v / np;
+    let marked = |v: usize| sup.is_marked(sup_of(v) as StateId) && plant.is_marked(plant_of(v) as StateId);
+    let in_ring1 = |x: usize| {
+        let (k, r) = kinds[x];
+        r.i == 1 && k != StateKind::Warning
+    };
+    // Local flags (the same in every leader's closed loop, see above).
+    let local_bad = |v: usize| -> bool {
+        let (s, x) = (sup_of(v), plant_of(v));
+        let row = &evs[off[v] as usize..off[v + 1] as usize];
+        // An uncontrollable plant event the supervisor shares but disables.
+        let disables = plant.edges(x as StateId).iter().any(|e| {
+            !ctrl(e.event) && sev[e.event as usize] != u32::MAX && step(s, e.event).is_none()
+        });
+        let uncommanded = kinds[x].0 == StateKind::Region && !row.iter().any(|&e| ctrl(e));
+        let leaves_ring1 = in_ring1(x) && succ(v).iter().any(|&t| !in_ring1(plant_of(t as usize)));
+        disables || uncommanded || leaves_ring1
+    };
+    // Can reach a marked state (backwards from the marked states).
+    let mut co = vec![false; n];
+    let mut stack: Vec<usize> = (0..n).filter(|&v| marked(v)).collect();
+    for &v in &stack {
+        co[v] = true;
+    }
+    while let Some(v) = stack.pop() {
+        for &u in pred(v) {
+            if !co[u as usize] {
+                co[u as usize] = true;
+                stack.push(u as usize);
+            }
+        }
+    }
+    // Can reach a cycle of unmarked states: what is left of the unmarked
+    // subgraph after peeling states without unmarked successors.
+    let reaches_cycle = peel_to_cycles(n, &|v| !marked(v), &|v: usize, f: &mut dyn FnMut(usize)| {
+        for &t in succ(v) {
+            f(t as usize)
+        }
+    }, &|v: usize, f: &mut dyn FnMut(usize)| {
+        for &t in pred(v) {
+            f(t as usize)
+        }
+    });
+    let mut bad = vec![false; n];
+    let mut stack: Vec<usize> = (0..n)
+        .filter(|&v| local_bad(v) || !co[v] || reaches_cycle[v])
+        .collect();
+    for &v in &stack {
+        bad[v] = true;
+    }
+    while let Some(v) = stack.pop() {
+        for &u in pred(v) {
+            if !bad[u as usize] {
+                bad[u as usize] = true;
+                stack.push(u as usize);
+            }
+        }
+    }
+    let initial: Vec<usize> = d_id.iter().map(|&d| id(s0 as usize, d as usize)).collect();
+    let bad_initials = initial.iter().filter(|&&v| bad[v]).count();
+
+    // Per leader: stamps instead of clearing, so each costs only its part.
+    let mut in_a = vec![0u32; n];
+    let mut in_e = vec![0u32; n + ns];
+    let mut co_e = vec![0u32; n + ns];
+    let mut left = vec![0u32; n + ns];
+    let mut verdicts = Vec::with_capacity(regions.len());
+    for (li, &leader) in regions.iter().enumerate() {
+        let stamp = li as u32 + 1;
+        let w = (leader.i < p.rings()).then(|| index(Region { i: leader.i + 1, j: leader.j }));
+        let (dl, rl) = (d_id[li] as usize, r_id[li] as usize);
+        let dw = w.map(|w| d_id[w] as usize);
+        let rw = w.map(|w| r_id[w] as usize);
+        // A_L, backwards from the states whose future changes or that collide.
+        let mut stack: Vec<usize> = Vec::new();
+        for s in 0..ns {
+            for x in [Some(dl), Some(rl), dw].into_iter().flatten() {
+                let v = id(s, x);
+                if in_a[v] != stamp {
+                    in_a[v] = stamp;
+                    stack.push(v);
+                }
+            }
+        }
+        while let Some(v) = stack.pop() {
+            for &u in pred(v) {
+                if in_a[u as usize] != stamp {
+                    in_a[u as usize] = stamp;
+                    stack.push(u as usize);
+                }
+            }
+        }
+        let inside = |v: usize| in_a[v] == stamp;
+        let mut ok = bad_initials == initial.iter().filter(|&&v| inside(v) && bad[v]).count();
+        // E: forwards from the initial states in A_L (not d[L]) in S ‖ G_L.
+        // Ids n + s stand for (s, b[w]).
+        let successors = |v: usize, out: &mut Vec<usize>| {
+            out.clear();
+            if v >= n {
+                if let (Some(t), Some(rw)) = (step(v - n, ob_plant), rw) {
+                    out.push(id(t, rw));
+                }
+            } else if Some(plant_of(v)) == dw {
+                // d[w]'s only edge is its observation; it now leads to b[w].
+                for &t in succ(v) {
+                    out.push(n + sup_of(t as usize));
+                }
+            } else {
+                out.extend(succ(v).iter().map(|&t| t as usize));
+            }
+        };
+        let mut order: Vec<usize> = Vec::new();
+        for &v in &initial {
+            if inside(v) && plant_of(v) != dl && in_e[v] != stamp {
+                in_e[v] = stamp;
+                order.push(v);
+            }
+        }
+        let mut out = Vec::new();
+        let mut k = 0;
+        while ok && k < order.len() {
+            let v = order[k];
+            k += 1;
+            if v < n {
+                let x = plant_of(v);
+                if x == dl || x == rl || local_bad(v) {
+                    ok = false;
+                    break;
+                }
+            } else if sev[ob_plant as usize] != u32::MAX && step(v - n, ob_plant).is_none() {
+                // b[w] offers the uncontrollable Ob, which the supervisor refuses.
+                ok = false;
+                break;
+            }
+            successors(v, &mut out);
+            for &t in &out {
+                if t < n && !inside(t) {
+                    if bad[t] {
+                        ok = false;
+                    }
+                } else if in_e[t] != stamp {
+                    in_e[t] = stamp;
+                    order.push(t);
+                }
+            }
+        }
+        if ok {
+            // Within E: every state reaches a marked one (through E or an
+            // exit), and no cycle of unmarked states.
+            let is_marked = |v: usize| v < n && marked(v);
+            let mut stack: Vec<usize> = Vec::new();
+            let mut preds: rustc_hash::FxHashMap<usize, Vec<usize>> = Default::default();
+            let mut unmarked_out = rustc_hash::FxHashMap::<usize, usize>::default();
+            for &v in &order {
+                successors(v, &mut out);
+                let mut reaches = is_marked(v);
+                for &t in &out {
+                    if t < n && !inside(t) {
+                        reaches |= co[t];
+                    } else {
+                        preds.entry(t).or_default().push(v);
+                        if !is_marked(v) && !is_marked(t) {
+                            *unmarked_out.entry(v).or_default() += 1;
+                        }
+                    }
+                }
+                if reaches {
+                    co_e[v] = stamp;
+                    stack.push(v);
+                }
+            }
+            while let Some(v) = stack.pop() {
+                for &u in preds.get(&v).map(Vec::as_slice).unwrap_or(&[]) {
+                    if co_e[u] != stamp {
+                        co_e[u] = stamp;
+                        stack.push(u);
+                    }
+                }
+            }
+            ok = order.iter().all(|&v| co_e[v] == stamp);
+            // Peel unmarked states with no unmarked successor in E; a
+            // state that remains lies on or before an unmarked cycle.
+            let mut peel: Vec<usize> = order
+                .iter()
+                .copied()
+                .filter(|&v| !is_marked(v) && unmarked_out.get(&v).copied().unwrap_or(0) == 0)
+                .collect();
+            let mut removed = 0usize;
+            for &v in &peel {
+                left[v] = stamp;
+            }
+            while let Some(v) = peel.pop() {
+                removed += 1;
+                for &u in preds.get(&v).map(Vec::as_slice).unwrap_or(&[]) {
+                    if is_marked(u) || left[u] == stamp {
+                        continue;
+                    }
+                    let c = unmarked_out.get_mut(&u).expect("u has v as an unmarked successor");
+                    *c -= 1;
+                    if *c == 0 {
+                        left[u] = stamp;
+                        peel.push(u);
+                    }
+                }
+            }
+            let unmarked = order.iter().filter(|&&v| !is_marked(v)).count();
+            ok &= removed == unmarked;
+        }
+        verdicts.push(ok);
+    }
+    Some(verdicts)
+}
+
+/// The states of a graph that can reach a cycle within `keep` (following
+/// only `keep` states): peel `keep` states without `keep` successors until
+/// none is left; the rest lie on or before such a cycle.
+fn peel_to_cycles(
+    n: usize,
+    keep: &dyn Fn(usize) -> bool,
+    succ: &dyn Fn(usize, &mut dyn FnMut(usize)),
+    pred: &dyn Fn(usize, &mut dyn FnMut(usize)),
+) -> Vec<bool> {
+    let mut outdeg = vec![0u32; n];
+    let mut rest = vec![false; n];
+    for v in 0..n {
+        if keep(v) {
+            rest[v] = true;
+            succ(v, &mut |t| {
+                if keep(t) {
+                    outdeg[v] += 1;
+                }
+            });
+        }
+    }
+    let mut stack: Vec<usize> = (0..n).filter(|&v| rest[v] && outdeg[v] == 0).collect();
+    for &v in &stack {
+        rest[v] = false;
+    }
+    while let Some(v) = stack.pop() {
+        pred(v, &mut |u| {
+            if rest[u] {
+                outdeg[u] -= 1;
+                if outdeg[u] == 0 {
+                    rest[u] = false;
+                    stack.push(u);
+                }
+            }
+        });
+    }
+    rest
+}

@@ -337,21 +337,42 @@ pub fn collision_free(
     supervisor: &Automaton,
     leader: Option<(usize, usize)>,
 ) -> Result<(bool, Option<String>, String), Diagnostic> {
-    let verdicts: Vec<hybrid::LeaderVerdict> = match leader {
-        Some(l) => {
-            let g = hybrid::leader_plant(&c.design, &c.certs, region(l));
-            vec![hybrid::LeaderVerdict {
-                leader: region(l),
-                verdict: hybrid::plant::verify_closed_loop(&g, supervisor, Some(region(l))),
-            }]
-        }
-        None => hybrid::verify_all_leaders(&c.design, &c.certs, supervisor),
+    let verdict_in = |l: hybrid::Region| hybrid::LeaderVerdict {
+        leader: l,
+        verdict: hybrid::plant::verify_closed_loop(
+            &hybrid::leader_plant(&c.design, &c.certs, l),
+            supervisor,
+            Some(l),
+        ),
     };
-    if let Some(e) = verdicts.iter().find_map(|v| v.verdict.error.clone()) {
+    // Every region: decided at once (`all_leaders_ok`, without a leader
+    // plant per region); the first failing region is then checked on its
+    // own leader plant for the explanation and its string.
+    // (regions checked, the first failing verdict, how many fail)
+    let (total, first, failing): (usize, Option<hybrid::LeaderVerdict>, usize) = match leader {
+        Some(l) => {
+            let v = verdict_in(region(l));
+            let bad = usize::from(!v.verdict.ok);
+            (1, (bad == 1).then_some(v), bad)
+        }
+        None => match hybrid::plant::all_leaders_ok(&c.design, &c.certs, supervisor) {
+            Some(ok) => {
+                let regions: Vec<hybrid::Region> = c.design.partition.regions().collect();
+                let first_bad = ok.iter().position(|ok| !ok);
+                let failing = ok.iter().filter(|ok| !**ok).count();
+                (regions.len(), first_bad.map(|k| verdict_in(regions[k])), failing)
+            }
+            None => {
+                let all = hybrid::verify_all_leaders(&c.design, &c.certs, supervisor);
+                let failing = all.iter().filter(|v| !v.verdict.ok).count();
+                (all.len(), all.into_iter().find(|v| !v.verdict.ok), failing)
+            }
+        },
+    };
+    if let Some(e) = first.as_ref().and_then(|v| v.verdict.error.clone()) {
         return Err(Diagnostic::error(e).with_label("in this check"));
     }
-    let failed: Vec<&hybrid::LeaderVerdict> = verdicts.iter().filter(|v| !v.verdict.ok).collect();
-    match failed.first() {
+    match &first {
         None => Ok((
             true,
             None,
@@ -361,15 +382,14 @@ pub fn collision_free(
                     region(l)
                 ),
                 None => format!(
-                    "for each of the {} leader regions, the follower never enters it and always reaches ring 1",
-                    verdicts.len()
+                    "for each of the {total} leader regions, the follower never enters it and always reaches ring 1"
                 ),
             },
         )),
         Some(v) => {
             let (why, s) = explain(&v.verdict);
-            let others = if failed.len() > 1 {
-                format!(" ({} leader regions fail)", failed.len())
+            let others = if failing > 1 {
+                format!(" ({failing} leader regions fail)")
             } else {
                 String::new()
             };

@@ -675,3 +675,153 @@ fn a_smaller_first_ring_reduces_the_steady_state_error() {
     );
     assert!(small.summary.final_distance < 1.0, "{:?}", small.summary);
 }
+
+/// A deterministic supervisor with `m` states over the leader plant's whole
+/// alphabet, drawn from `seed`: observations move between states by ring,
+/// each label and `Ob` is enabled in some states. Most draws fail some
+/// closed-loop check for some leader, some pass everywhere.
+fn random_supervisor(p: &Partition, seed: u64, m: u32) -> Automaton {
+    let mut x = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    let mut next = move |n: u32| {
+        x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((x >> 33) % n as u64) as u32
+    };
+    let mut b = AutomatonBuilder::new(format!("R{seed}"));
+    let labels: Vec<_> = Label::ALL
+        .iter()
+        .map(|l| b.add_event(l.event_name(), true))
+        .collect();
+    let ob = b.add_event(OB, false);
+    let states: Vec<_> = (0..m).map(|k| b.state(&format!("s{k}"))).collect();
+    // Per state and ring, where an observation leads.
+    let rings: Vec<Vec<u32>> = (0..m)
+        .map(|_| (0..p.rings()).map(|_| next(m)).collect())
+        .collect();
+    for r in p.regions() {
+        let o = b.add_event(&r.observation_name(), false);
+        for s in 0..m {
+            // Rarely refuse an observation (a controllability failure).
+            if next(40) != 0 {
+                b.add_transition(states[s as usize], o, states[rings[s as usize][r.i - 1] as usize]);
+            }
+        }
+    }
+    for s in 0..m {
+        for &l in &labels {
+            if next(3) == 0 {
+                b.add_transition(states[s as usize], l, states[next(m) as usize]);
+            }
+        }
+        if next(2) == 0 {
+            b.add_transition(states[s as usize], ob, states[next(m) as usize]);
+        }
+        if next(3) != 0 {
+            b.set_marked(states[s as usize]);
+        }
+    }
+    b.set_initial(states[0]);
+    b.build()
+}
+
+/// `good` with a few transitions changed at random (dropped, added with a
+/// controller label, or redirected), drawn from `seed`: supervisors that
+/// fail for some leader positions only.
+fn perturbed(good: &Automaton, seed: u64) -> Automaton {
+    let mut x = seed.wrapping_mul(0x9E3779B97F4A7C15).wrapping_add(7);
+    let mut next = move |n: usize| {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x % n as u64) as usize
+    };
+    let n = good.num_states();
+    let mut edges: Vec<(u32, u32, u32)> = good.transitions().collect();
+    for _ in 0..1 + next(3) {
+        match next(3) {
+            0 if !edges.is_empty() => {
+                let k = next(edges.len());
+                edges.remove(k);
+            }
+            1 => {
+                let l = Label::ALL[next(5)];
+                let e = good.alphabet().get(l.event_name()).unwrap();
+                let s = next(n) as u32;
+                if good.successor(s, e).is_none() {
+                    edges.push((s, e, next(n) as u32));
+                }
+            }
+            _ if !edges.is_empty() => {
+                let k = next(edges.len());
+                edges[k].2 = next(n) as u32;
+            }
+            _ => {}
+        }
+    }
+    let mut b = AutomatonBuilder::new(format!("P{seed}"));
+    for (_, e) in good.alphabet().iter() {
+        b.add_event(&e.name, e.controllable);
+    }
+    let ids: Vec<_> = (0..n as u32).map(|s| b.state(&format!("s{s}"))).collect();
+    for (s, e, t) in edges {
+        b.add_transition(ids[s as usize], e, ids[t as usize]);
+    }
+    for &s in good.initial() {
+        b.set_initial(ids[s as usize]);
+    }
+    for s in good.marked_states() {
+        b.set_marked(ids[s as usize]);
+    }
+    b.build()
+}
+
+/// `all_leaders_ok` (one product, each leader only where it changes
+/// something) agrees with `verify_closed_loop` on every region's own leader
+/// plant, for the paper's supervisors and for random ones, on a uniform and
+/// a non-uniform partition.
+#[test]
+fn fast_leader_check_agrees_with_the_per_region_check() {
+    let (d, c) = paper();
+    let mut designs = vec![(d, c)];
+    let mut nonuniform = HybridDesign::paper();
+    nonuniform.partition = Partition::new(
+        vec![0.0, 3.0, 7.0, 12.0, 20.0],
+        (0..=10).map(|k| std::f64::consts::TAU * k as f64 / 10.0).collect(),
+    )
+    .unwrap();
+    let nc = certify(&nonuniform);
+    designs.push((nonuniform, nc));
+    let (mut passes, mut fails, mut mixed) = (0, 0, 0);
+    for (d, c) in &designs {
+        let p = &d.partition;
+        let mut sups = vec![
+            des::parallel(&s_f(p, true), &s_ca()),
+            s_f(p, false),
+            s_f(p, true),
+        ];
+        for seed in 0..20 {
+            sups.push(random_supervisor(p, seed, 2 + (seed % 4) as u32));
+        }
+        let good = des::parallel(&s_f(p, true), &s_ca());
+        for seed in 0..40 {
+            sups.push(perturbed(&good, seed));
+        }
+        for s in &sups {
+            let slow: Vec<bool> = verify_all_leaders(d, c, s)
+                .iter()
+                .map(|v| v.verdict.ok)
+                .collect();
+            let fast = sctc::hybrid::plant::all_leaders_ok(d, c, s).expect("a deterministic supervisor");
+            assert_eq!(fast, slow, "supervisor {}", s.name);
+            let ok = slow.iter().filter(|&&b| b).count();
+            passes += ok;
+            fails += slow.len() - ok;
+            mixed += usize::from(ok > 0 && ok < slow.len());
+        }
+    }
+    // Both verdicts occur, also for one supervisor over different leaders,
+    // so the comparison is not vacuous.
+    assert!(
+        passes > 100 && fails > 100 && mixed >= 20,
+        "{passes} pass, {fails} fail, {mixed} mixed"
+    );
+}
