@@ -322,17 +322,44 @@ impl CertificateTable {
 
 /// Certifies every (region, label) of the design whose label is defined in
 /// the region (see the module header).
+///
+/// Regions are independent, so they are certified on every available core
+/// (in contiguous chunks, joined in order: the table is the same however
+/// many threads ran).
 pub fn certify(design: &HybridDesign) -> CertificateTable {
     let p = &design.partition;
-    let mut certificates = Vec::new();
-    for region in p.regions() {
-        let g = p.region(region.i, region.j);
-        for (&label, controller) in &design.controllers {
-            if label.defined_in(p, region) {
-                certificates.push(certify_one(&g, label, controller, &design.bound));
+    let regions: Vec<Region> = p.regions().collect();
+    let one_chunk = |rs: &[Region]| -> Vec<Certificate> {
+        let mut out = Vec::new();
+        for &region in rs {
+            let g = p.region(region.i, region.j);
+            for (&label, controller) in &design.controllers {
+                if label.defined_in(p, region) {
+                    out.push(certify_one(&g, label, controller, &design.bound));
+                }
             }
         }
-    }
+        out
+    };
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(regions.len() / 64)
+        .max(1);
+    let mut certificates: Vec<Certificate> = if threads == 1 {
+        one_chunk(&regions)
+    } else {
+        let chunk = regions.len().div_ceil(threads);
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = regions
+                .chunks(chunk)
+                .map(|rs| scope.spawn(move || one_chunk(rs)))
+                .collect();
+            handles
+                .into_iter()
+                .flat_map(|h| h.join().expect("a certification thread panicked"))
+                .collect()
+        })
+    };
     certificates.sort_by_key(|c| (c.region, c.label));
     CertificateTable { certificates }
 }
@@ -676,6 +703,22 @@ fn minimal_conflict(g: &RegionGeom, conds: &[Condition]) -> Vec<Condition> {
     conds.to_vec()
 }
 
+/// The outer normals that hold at one edge sample.
+enum Normals {
+    One([[f64; 2]; 1]),
+    /// Every inner normal of the sector, at the origin.
+    Fan(Vec<[f64; 2]>),
+}
+
+impl Normals {
+    fn as_slice(&self) -> &[[f64; 2]] {
+        match self {
+            Normals::One(n) => n,
+            Normals::Fan(v) => v,
+        }
+    }
+}
+
 /// The independent check, on the same code path as the simulator: points
 /// r·(cos θ, sin θ) in Cartesian coordinates, the field at each through
 /// [`RegionGeom::interpolate`] (polar angle from `atan2`, clamped λ, the
@@ -727,24 +770,28 @@ fn sampled_check(
 
     for edge in Edge::ALL {
         let sign = if Some(edge) == exit { 1.0 } else { -1.0 };
-        // (point, the outer normals that hold there) for each sample.
-        let pts: Vec<([f64; 2], Vec<[f64; 2]>)> = match edge {
+        // (point, the outer normals that hold there) for each sample; one
+        // normal except at the origin, kept inline (this runs per sample).
+        let one = |n: [f64; 2]| Normals::One([n]);
+        let pts: Vec<([f64; 2], Normals)> = match edge {
             Edge::RPlus => ts(EDGE_SAMPLES)
                 .map(|t| {
                     let th = g.theta_lo + t * g.width();
-                    (point(g.r_hi, th), vec![unit(th)])
+                    (point(g.r_hi, th), one(unit(th)))
                 })
                 .collect(),
             Edge::RMinus if g.r_lo == 0.0 => vec![(
                 [0.0, 0.0],
-                ts(EDGE_SAMPLES)
-                    .map(|t| unit(g.theta_lo + t * g.width() + PI))
-                    .collect(),
+                Normals::Fan(
+                    ts(EDGE_SAMPLES)
+                        .map(|t| unit(g.theta_lo + t * g.width() + PI))
+                        .collect(),
+                ),
             )],
             Edge::RMinus => ts(EDGE_SAMPLES)
                 .map(|t| {
                     let th = g.theta_lo + t * g.width();
-                    (point(g.r_lo, th), vec![unit(th + PI)])
+                    (point(g.r_lo, th), one(unit(th + PI)))
                 })
                 .collect(),
             Edge::ThetaPlus | Edge::ThetaMinus => {
@@ -757,14 +804,14 @@ fn sampled_check(
                 ts(EDGE_SAMPLES)
                     .map(|t| g.r_lo + t * (g.r_hi - g.r_lo))
                     .filter(|&r| r > 0.0)
-                    .map(|r| (point(r, th), vec![n]))
+                    .map(|r| (point(r, th), one(n)))
                     .collect()
             }
         };
         for (p, normals) in pts {
             let v = g.interpolate(u, p);
             samples += 1;
-            for n in normals {
+            for &n in normals.as_slice() {
                 let m = sign * dot(n, v);
                 worst_edge = worst_edge.min(m);
                 if m <= 0.0 && failure.is_none() {

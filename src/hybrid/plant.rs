@@ -243,6 +243,10 @@ pub fn paper_classes(p: &Partition) -> Vec<(String, Vec<String>)> {
 pub fn refine(g: &Automaton, classes: &[(String, Vec<String>)]) -> Result<Automaton, PlantError> {
     let mut class_of: Vec<Option<usize>> = vec![None; g.num_states()];
     let mut seen_names = BTreeMap::new();
+    // One index of the names (`find_state` scans, which made this quadratic).
+    let by_name: rustc_hash::FxHashMap<String, StateId> = (0..g.num_states() as StateId)
+        .map(|x| (g.state_name(x), x))
+        .collect();
     for (c, (name, members)) in classes.iter().enumerate() {
         if seen_names.insert(name.clone(), c).is_some() {
             return Err(PlantError::DuplicateClass {
@@ -255,11 +259,14 @@ pub fn refine(g: &Automaton, classes: &[(String, Vec<String>)]) -> Result<Automa
             });
         }
         for m in members {
-            let x = g.find_state(m).ok_or_else(|| PlantError::UnknownState {
-                class: name.clone(),
-                state: m.clone(),
-                plant: g.name.clone(),
-            })?;
+            let x = by_name
+                .get(m)
+                .copied()
+                .ok_or_else(|| PlantError::UnknownState {
+                    class: name.clone(),
+                    state: m.clone(),
+                    plant: g.name.clone(),
+                })?;
             if let Some(prev) = class_of[x as usize]
                 && prev != c
             {
@@ -780,7 +787,8 @@ pub fn all_leaders_ok(
 
     let plant_of = |v: usize| v % np;
     let sup_of = |v: usize| v / np;
-    let marked = |v: usize| sup.is_marked(sup_of(v) as StateId) && plant.is_marked(plant_of(v) as StateId);
+    let marked =
+        |v: usize| sup.is_marked(sup_of(v) as StateId) && plant.is_marked(plant_of(v) as StateId);
     let in_ring1 = |x: usize| {
         let (k, r) = kinds[x];
         r.i == 1 && k != StateKind::Warning
@@ -813,15 +821,7 @@ pub fn all_leaders_ok(
     }
     // Can reach a cycle of unmarked states: what is left of the unmarked
     // subgraph after peeling states without unmarked successors.
-    let reaches_cycle = peel_to_cycles(n, &|v| !marked(v), &|v: usize, f: &mut dyn FnMut(usize)| {
-        for &t in succ(v) {
-            f(t as usize)
-        }
-    }, &|v: usize, f: &mut dyn FnMut(usize)| {
-        for &t in pred(v) {
-            f(t as usize)
-        }
-    });
+    let reaches_cycle = peel_to_cycles(n, |v| !marked(v), succ, pred);
     let mut bad = vec![false; n];
     let mut stack: Vec<usize> = (0..n)
         .filter(|&v| local_bad(v) || !co[v] || reaches_cycle[v])
@@ -848,7 +848,12 @@ pub fn all_leaders_ok(
     let mut verdicts = Vec::with_capacity(regions.len());
     for (li, &leader) in regions.iter().enumerate() {
         let stamp = li as u32 + 1;
-        let w = (leader.i < p.rings()).then(|| index(Region { i: leader.i + 1, j: leader.j }));
+        let w = (leader.i < p.rings()).then(|| {
+            index(Region {
+                i: leader.i + 1,
+                j: leader.j,
+            })
+        });
         let (dl, rl) = (d_id[li] as usize, r_id[li] as usize);
         let dw = w.map(|w| d_id[w] as usize);
         let rw = w.map(|w| r_id[w] as usize);
@@ -976,7 +981,9 @@ pub fn all_leaders_ok(
                     if is_marked(u) || left[u] == stamp {
                         continue;
                     }
-                    let c = unmarked_out.get_mut(&u).expect("u has v as an unmarked successor");
+                    let c = unmarked_out
+                        .get_mut(&u)
+                        .expect("u has v as an unmarked successor");
                     *c -= 1;
                     if *c == 0 {
                         left[u] = stamp;
@@ -995,22 +1002,18 @@ pub fn all_leaders_ok(
 /// The states of a graph that can reach a cycle within `keep` (following
 /// only `keep` states): peel `keep` states without `keep` successors until
 /// none is left; the rest lie on or before such a cycle.
-fn peel_to_cycles(
+fn peel_to_cycles<'a>(
     n: usize,
-    keep: &dyn Fn(usize) -> bool,
-    succ: &dyn Fn(usize, &mut dyn FnMut(usize)),
-    pred: &dyn Fn(usize, &mut dyn FnMut(usize)),
+    keep: impl Fn(usize) -> bool,
+    succ: impl Fn(usize) -> &'a [u32],
+    pred: impl Fn(usize) -> &'a [u32],
 ) -> Vec<bool> {
     let mut outdeg = vec![0u32; n];
     let mut rest = vec![false; n];
     for v in 0..n {
         if keep(v) {
             rest[v] = true;
-            succ(v, &mut |t| {
-                if keep(t) {
-                    outdeg[v] += 1;
-                }
-            });
+            outdeg[v] = succ(v).iter().filter(|&&t| keep(t as usize)).count() as u32;
         }
     }
     let mut stack: Vec<usize> = (0..n).filter(|&v| rest[v] && outdeg[v] == 0).collect();
@@ -1018,7 +1021,8 @@ fn peel_to_cycles(
         rest[v] = false;
     }
     while let Some(v) = stack.pop() {
-        pred(v, &mut |u| {
+        for &u in pred(v) {
+            let u = u as usize;
             if rest[u] {
                 outdeg[u] -= 1;
                 if outdeg[u] == 0 {
@@ -1026,7 +1030,7 @@ fn peel_to_cycles(
                     stack.push(u);
                 }
             }
-        });
+        }
     }
     rest
 }

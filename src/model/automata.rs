@@ -22,6 +22,28 @@ pub(crate) fn for_each_binding(
     budget: &mut usize,
     f: &mut dyn FnMut(&Env) -> Result<(), Diagnostic>,
 ) -> Result<(), Diagnostic> {
+    // Reject a family that is too large before expanding any of it: the
+    // product of the range sizes that are known here (a range whose bounds
+    // use a loop variable is only known inside its loop), with the caret on
+    // the range at which the product passes what is left of the budget.
+    let mut members: u128 = 1;
+    for b in bindings {
+        let (Ok(lo), Ok(hi)) = (
+            expr::eval_int(&b.range.lo, env),
+            expr::eval_int(&b.range.hi, env),
+        ) else {
+            break;
+        };
+        members = members.saturating_mul((hi - lo + 1).max(0) as u128);
+        if members > *budget as u128 {
+            return Err(Diagnostic::error(format!(
+                "this family has {members} members with the loops up to here; sctc expands at most {EXPANSION_LIMIT}"
+            ))
+            .at(b.range.span.clone())
+            .with_label("too large a range")
+            .with_hint("check the loop ranges; a family this large is usually a typo in a bound"));
+        }
+    }
     let Some((b, rest)) = bindings.split_first() else {
         if *budget == 0 {
             return Err(Diagnostic::error(format!(

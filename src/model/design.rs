@@ -23,6 +23,9 @@ const PARTITION: &str = "partition";
 /// squared distances and areas stay finite and precise.
 pub const MAX_HORIZON: f64 = 1e9;
 
+/// The largest partition sctc accepts, in regions (see `docs/language.md`).
+pub const MAX_PARTITION_REGIONS: usize = 20_000;
+
 /// The controller labels, by their plant event names.
 pub const LABELS: [&str; 5] = ["C0", "Cr_plus", "Cr_minus", "Ctheta_plus", "Ctheta_minus"];
 
@@ -346,10 +349,11 @@ impl Elaborator {
                 return self.error(d);
             }
         };
-        // Every region is certified for every label and `collision_free`
-        // checks one closed loop per region, so the work grows with the
-        // square of the region count; beyond this a run would not finish.
-        const MAX_REGIONS: usize = 10_000;
+        // Every region is certified for every label (a dense sampled check
+        // each) and `collision_free` checks every leader region; at this
+        // size formation.sct with every check takes about 10 s on the
+        // 2-core machine of docs/benchmarks.md (`cargo bench --bench elaborate`).
+        const MAX_REGIONS: usize = MAX_PARTITION_REGIONS;
         let regions = (radii.len() - 1) * (angles.len() - 1);
         if regions > MAX_REGIONS {
             let d = Diagnostic::error(format!(

@@ -360,7 +360,11 @@ pub fn collision_free(
                 let regions: Vec<hybrid::Region> = c.design.partition.regions().collect();
                 let first_bad = ok.iter().position(|ok| !ok);
                 let failing = ok.iter().filter(|ok| !**ok).count();
-                (regions.len(), first_bad.map(|k| verdict_in(regions[k])), failing)
+                (
+                    regions.len(),
+                    first_bad.map(|k| verdict_in(regions[k])),
+                    failing,
+                )
             }
             None => {
                 let all = hybrid::verify_all_leaders(&c.design, &c.certs, supervisor);

@@ -681,9 +681,13 @@ fn a_smaller_first_ring_reduces_the_steady_state_error() {
 /// each label and `Ob` is enabled in some states. Most draws fail some
 /// closed-loop check for some leader, some pass everywhere.
 fn random_supervisor(p: &Partition, seed: u64, m: u32) -> Automaton {
-    let mut x = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    let mut x = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     let mut next = move |n: u32| {
-        x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        x = x
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((x >> 33) % n as u64) as u32
     };
     let mut b = AutomatonBuilder::new(format!("R{seed}"));
@@ -702,7 +706,11 @@ fn random_supervisor(p: &Partition, seed: u64, m: u32) -> Automaton {
         for s in 0..m {
             // Rarely refuse an observation (a controllability failure).
             if next(40) != 0 {
-                b.add_transition(states[s as usize], o, states[rings[s as usize][r.i - 1] as usize]);
+                b.add_transition(
+                    states[s as usize],
+                    o,
+                    states[rings[s as usize][r.i - 1] as usize],
+                );
             }
         }
     }
@@ -785,7 +793,9 @@ fn fast_leader_check_agrees_with_the_per_region_check() {
     let mut nonuniform = HybridDesign::paper();
     nonuniform.partition = Partition::new(
         vec![0.0, 3.0, 7.0, 12.0, 20.0],
-        (0..=10).map(|k| std::f64::consts::TAU * k as f64 / 10.0).collect(),
+        (0..=10)
+            .map(|k| std::f64::consts::TAU * k as f64 / 10.0)
+            .collect(),
     )
     .unwrap();
     let nc = certify(&nonuniform);
@@ -810,7 +820,8 @@ fn fast_leader_check_agrees_with_the_per_region_check() {
                 .iter()
                 .map(|v| v.verdict.ok)
                 .collect();
-            let fast = sctc::hybrid::plant::all_leaders_ok(d, c, s).expect("a deterministic supervisor");
+            let fast =
+                sctc::hybrid::plant::all_leaders_ok(d, c, s).expect("a deterministic supervisor");
             assert_eq!(fast, slow, "supervisor {}", s.name);
             let ok = slow.iter().filter(|&&b| b).count();
             passes += ok;
