@@ -157,9 +157,8 @@ pub fn controllable(plant: &Automaton, spec: &Automaton) -> Result<Outcome, Diag
         if let Some(cx) = &c.counterexample {
             let _ = writeln!(
                 text,
-                "after `{}` the plant can take the uncontrollable `{}`, which the specification disables",
-                string(&cx.string),
-                cx.event
+                "{}",
+                crate::model::not_controllable_because(cx, &plant.name, &spec.name)
             );
         }
         let _ = writeln!(text, "{} offending state pairs:", c.offenders.len());

@@ -512,7 +512,10 @@ impl Elaborator {
     }
 
     /// A specification may only use events the plant has (the synthesis
-    /// would otherwise silently ignore the spec's constraint on them).
+    /// would otherwise silently ignore the spec's constraint on them), with
+    /// the same controllability: decided by `des::control::check_alphabets`,
+    /// the rule `supcon` and `is_controllable` apply, and pointed at here
+    /// (the spec's first use of the event, when it is a named automaton).
     pub(super) fn spec_events_in_plant(
         &mut self,
         spec: &Automaton,
@@ -520,38 +523,34 @@ impl Elaborator {
         plant: &Automaton,
         plant_expr: &AutExpr,
     ) -> Res<()> {
-        for (_, ev) in spec.alphabet().iter() {
-            if plant.alphabet().contains(&ev.name) {
-                continue;
-            }
-            let use_span = match &spec_expr.kind {
-                AutExprKind::Ref(id) => self
-                    .event_uses
-                    .get(&id.name)
-                    .and_then(|m| m.get(&ev.name))
-                    .cloned(),
-                _ => None,
-            };
-            let mut d = Diagnostic::error(format!(
-                "the specification `{}` uses event `{}`, which the plant `{}` does not have",
-                self.expr_text(spec_expr),
-                ev.name,
-                self.expr_text(plant_expr)
-            ));
-            d = match use_span {
-                Some(s) => d
-                    .at(s)
-                    .with_label("used here")
-                    .with_secondary(plant_expr.span.clone(), "the plant"),
-                None => d
-                    .at(spec_expr.span.clone())
-                    .with_label("this specification")
-                    .with_secondary(plant_expr.span.clone(), "the plant"),
-            };
-            d = d.with_hint("a specification constrains the plant's events; check the event's name or add it to the plant");
-            return self.error(d);
+        let Err(err) = des::control::check_alphabets(plant, spec) else {
+            return Ok(());
+        };
+        let event = match &err {
+            des::DesError::SpecEventNotInPlant { event, .. }
+            | des::DesError::ControllabilityMismatch { event, .. } => event,
+        };
+        let use_span = match &spec_expr.kind {
+            AutExprKind::Ref(id) => self
+                .event_uses
+                .get(&id.name)
+                .and_then(|m| m.get(event))
+                .cloned(),
+            _ => None,
+        };
+        let hint = crate::diagnostics::Diagnostic::from(err.clone()).hint;
+        let mut d = Diagnostic::error(err.to_string());
+        d = match use_span {
+            Some(s) => d.at(s).with_label("used here"),
+            None => d
+                .at(spec_expr.span.clone())
+                .with_label("this specification"),
+        };
+        d = d.with_secondary(plant_expr.span.clone(), "the plant");
+        if let Some(h) = hint {
+            d = d.with_hint(h);
         }
-        Ok(())
+        self.error(d)
     }
 
     /// Expands quotient class patterns into state names of `g`.

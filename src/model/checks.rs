@@ -11,6 +11,16 @@ use crate::syntax::ast::{self, CheckKind, LangKind, Relation};
 /// A string of events for reports: space-separated, `ε` when empty.
 pub use crate::des::show_string;
 
+/// Why a specification is not controllable, in one sentence: the one
+/// wording of `check controllable(H, G)` and `sctc controllable`.
+pub fn not_controllable_because(ce: &des::Counterexample, plant: &str, spec: &str) -> String {
+    format!(
+        "after `{}`, the plant `{plant}` can take the uncontrollable event `{}` but `{spec}` forbids it",
+        show_string(&ce.string),
+        ce.event
+    )
+}
+
 const PROPERTIES: &str =
     "controllable(H, G), nonblocking(A), deterministic(A), empty(A), collision_free(S, leader = L)";
 
@@ -60,35 +70,30 @@ impl Elaborator {
         };
         let an = self.expr_text(&left.1);
         let bn = self.expr_text(&right.1);
-        let forward = des::included(&a, &b, kind);
+        let in_a_only = |w: &[String]| {
+            (
+                false,
+                Some(show_string(w)),
+                format!("this string is in {lname}({an}) but not in {lname}({bn})"),
+            )
+        };
         match relation {
-            Relation::Included => Ok(match forward {
+            Relation::Included => Ok(match des::included(&a, &b, kind) {
                 Ok(()) => (true, None, format!("{lname}({an}) ⊆ {lname}({bn})")),
-                Err(w) => (
+                Err(w) => in_a_only(&w),
+            }),
+            Relation::Equal => Ok(match des::language::relation(&a, &b, kind) {
+                des::Relation::Equal => (true, None, format!("{lname}({an}) = {lname}({bn})")),
+                des::Relation::Superset { witness: w }
+                | des::Relation::Incomparable { only_in_a: w, .. } => in_a_only(&w),
+                des::Relation::Subset { witness: w } => (
                     false,
                     Some(show_string(&w)),
-                    format!("this string is in {lname}({an}) but not in {lname}({bn})"),
+                    format!(
+                        "{lname}({an}) ⊂ {lname}({bn}): this string is in {lname}({bn}) but not in {lname}({an})"
+                    ),
                 ),
             }),
-            Relation::Equal => {
-                if let Err(w) = forward {
-                    return Ok((
-                        false,
-                        Some(show_string(&w)),
-                        format!("this string is in {lname}({an}) but not in {lname}({bn})"),
-                    ));
-                }
-                Ok(match des::included(&b, &a, kind) {
-                    Ok(()) => (true, None, format!("{lname}({an}) = {lname}({bn})")),
-                    Err(w) => (
-                        false,
-                        Some(show_string(&w)),
-                        format!(
-                            "{lname}({an}) ⊂ {lname}({bn}): this string is in {lname}({bn}) but not in {lname}({an})"
-                        ),
-                    ),
-                })
-            }
         }
     }
 
@@ -146,9 +151,8 @@ impl Elaborator {
                             Some(ce) => (
                                 Some(format!("{} then {}", show_string(&ce.string), ce.event)),
                                 format!(
-                                    "after {}, the plant `{gn}` can take the uncontrollable event `{}` but `{hn}` forbids it ({} offending state pair{})",
-                                    show_string(&ce.string),
-                                    ce.event,
+                                    "{} ({} offending state pair{})",
+                                    not_controllable_because(ce, &gn, &hn),
                                     r.offenders.len(),
                                     if r.offenders.len() == 1 { "" } else { "s" }
                                 ),

@@ -17,6 +17,7 @@
 
 mod automata;
 mod checks;
+pub use checks::not_controllable_because;
 mod design;
 
 /// The longest simulation a scenario may ask for, in seconds.
