@@ -132,6 +132,12 @@ impl Diagnostic {
 
     /// Plain-text rendering (no colour), stable enough to snapshot.
     pub fn render(&self) -> String {
+        self.render_with(false)
+    }
+
+    /// The rendering for a terminal: with `color`, ANSI colours (the
+    /// binary decides, from whether stderr is a terminal and `NO_COLOR`).
+    pub fn render_with(&self, color: bool) -> String {
         let mut out = String::new();
         let kind = match self.severity {
             Severity::Error => "error",
@@ -139,6 +145,11 @@ impl Diagnostic {
         };
         match &self.span {
             None => {
+                let kind = if color {
+                    format!("\x1b[31m{kind}\x1b[0m")
+                } else {
+                    kind.to_string()
+                };
                 let _ = writeln!(out, "{kind}: {}", self.message);
                 if let Some(h) = &self.hint {
                     let _ = writeln!(out, "  = hint: {h}");
@@ -163,12 +174,17 @@ impl Diagnostic {
                     Severity::Warning => ReportKind::Warning,
                 };
                 let mut report = Report::build(rk, (name.clone(), range(span)))
-                    .with_config(Config::default().with_color(false))
+                    .with_config(Config::default().with_color(color))
                     .with_message(format!("{}:{}:{}: {}", name, line, col, self.message))
-                    .with_label(
-                        ALabel::new((name.clone(), range(span)))
-                            .with_message(self.label.clone().unwrap_or_default()),
-                    );
+                    .with_label({
+                        let l = ALabel::new((name.clone(), range(span)))
+                            .with_message(self.label.clone().unwrap_or_default());
+                        if color {
+                            l.with_color(ariadne::Color::Red)
+                        } else {
+                            l
+                        }
+                    });
                 for l in &self.secondary {
                     if l.span.file.name == name {
                         report = report.with_label(
@@ -259,6 +275,22 @@ mod tests {
         assert_eq!(f.line_col(3), (2, 1));
         // 'ç' is two bytes; the 'e' after "çd " is the 4th character.
         assert_eq!(f.line_col(7), (2, 4));
+    }
+
+    #[test]
+    fn colour_only_when_asked() {
+        let f = SourceFile::new("x.sct", "plant G;\n");
+        let d = Diagnostic::error("bad")
+            .at(Span::new(&f, 6, 7))
+            .with_label("here");
+        assert!(!d.render().contains('\x1b'));
+        assert!(d.render_with(true).contains('\x1b'));
+        let plain = Diagnostic::error("no file");
+        assert!(
+            plain
+                .render_with(true)
+                .starts_with("\x1b[31merror\x1b[0m: no file")
+        );
     }
 
     #[test]

@@ -55,6 +55,9 @@ enum Format {
 #[derive(Subcommand)]
 enum Command {
     /// Check a .sct specification: elaborate it and run its checks.
+    ///
+    /// Writes nothing and runs no simulation (`build` also runs the scenarios).
+    #[command(after_help = EXIT_CODES_SCT)]
     Check {
         /// The specification file.
         file: PathBuf,
@@ -62,6 +65,10 @@ enum Command {
         format: Format,
     },
     /// Build a .sct specification: DOT, SVG and report.json for every automaton, plots of every scenario.
+    ///
+    /// Runs the same checks as `check`, and also every `simulate` scenario
+    /// (a run with a problem is a failed check).
+    #[command(after_help = EXIT_CODES_SCT)]
     Build {
         /// The specification file.
         file: PathBuf,
@@ -106,7 +113,9 @@ enum Command {
     },
     /// The supremal controllable and nonblocking sublanguage of PLANT under SPEC (libFAUDES .gen files).
     Supcon {
+        /// The plant G (.gen).
         plant: PathBuf,
+        /// The specification H (.gen); it may use a subset of the plant's events.
         spec: PathBuf,
         /// Where to write the supervisor (.gen).
         #[arg(short = 'o', long = "out")]
@@ -116,8 +125,10 @@ enum Command {
     },
     /// The parallel composition A ‖ B ‖ … (.gen files).
     Compose {
+        /// Two or more automata (.gen) to compose.
         #[arg(required = true, num_args = 2..)]
         automata: Vec<PathBuf>,
+        /// Where to write the composition (.gen).
         #[arg(short = 'o', long = "out")]
         out: Option<PathBuf>,
         #[arg(long, value_enum, default_value_t = Format::Text)]
@@ -125,31 +136,45 @@ enum Command {
     },
     /// Is SPEC controllable with respect to PLANT? Exit 1 when not.
     Controllable {
+        /// The plant G (.gen).
         plant: PathBuf,
+        /// The specification H (.gen).
         spec: PathBuf,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
     /// Is G nonblocking? Exit 1 when not.
     Nonblocking {
+        /// The automaton G (.gen).
         automaton: PathBuf,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
     /// Do A and B generate and mark the same languages? Exit 1 when not.
     Langeq {
+        /// The first automaton A (.gen).
         a: PathBuf,
+        /// The second automaton B (.gen).
         b: PathBuf,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
+    /// Print a shell completion script: `sctc completions bash > ~/.local/share/bash-completion/completions/sctc`.
+    Completions {
+        /// The shell: bash, zsh, fish, elvish or powershell.
+        shell: clap_complete::Shell,
+    },
     /// States, transitions, events, initial and marked states of G.
     Info {
+        /// The automaton G (.gen).
         automaton: PathBuf,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
 }
+
+/// The exit codes of `check` and `build`, for their `--help`.
+const EXIT_CODES_SCT: &str = "Exit codes: 0 every check holds, 1 a check fails (with a counterexample), 2 the file cannot be read, parsed or elaborated (errors with file:line:column), or an output cannot be written (then nothing is written).";
 
 const EXIT_OK: u8 = 0;
 const EXIT_PROPERTY_FAILS: u8 = 1;
@@ -215,6 +240,13 @@ fn main() -> ExitCode {
         Command::Info { automaton, format } => gen_command(&[&automaton], None, format, |a| {
             Ok(sctc::commands::info(&a[0]))
         }),
+        Command::Completions { shell } => {
+            use clap::CommandFactory as _;
+            let mut script = Vec::new();
+            clap_complete::generate(shell, &mut Cli::command(), "sctc", &mut script);
+            out!("{}", String::from_utf8_lossy(&script));
+            ExitCode::from(EXIT_OK)
+        }
     }
 }
 
@@ -222,8 +254,9 @@ fn main() -> ExitCode {
 fn report_errors(diags: &[Diagnostic], format: Format) -> ExitCode {
     match format {
         Format::Text => {
+            let color = use_color();
             for d in diags {
-                eprint!("{}", d.render());
+                eprint!("{}", d.render_with(color));
             }
         }
         Format::Json => {
@@ -236,6 +269,13 @@ fn report_errors(diags: &[Diagnostic], format: Format) -> ExitCode {
         }
     }
     ExitCode::from(EXIT_BAD_INPUT)
+}
+
+/// Colour diagnostics only on a terminal, and never when `NO_COLOR` is set
+/// to anything but the empty string (https://no-color.org).
+fn use_color() -> bool {
+    use std::io::IsTerminal;
+    std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty())
 }
 
 fn read_gen(path: &Path) -> Result<Automaton, Diagnostic> {

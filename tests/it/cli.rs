@@ -155,3 +155,99 @@ fn rebuild_replaces_previous_output() {
     assert!(!target.join("stale.dot").exists());
     assert!(target.join("SUPER.dot").exists());
 }
+
+#[test]
+fn completions_for_bash_zsh_and_fish() {
+    for (shell, marker) in [
+        ("bash", "complete -F"),
+        ("zsh", "#compdef sctc"),
+        ("fish", "complete -c sctc"),
+    ] {
+        let (code, out, err) = sctc(&["completions", shell], &root());
+        assert_eq!(code, 0, "{err}");
+        assert!(out.contains(marker), "{shell}: {out}");
+        // Every subcommand is offered.
+        for sub in ["check", "build", "simulate", "supcon", "compose", "langeq"] {
+            assert!(out.contains(sub), "{shell} lacks {sub}");
+        }
+    }
+    let (code, _, err) = sctc(&["completions", "tcsh"], &root());
+    assert_eq!(code, 2, "{err}");
+}
+
+#[test]
+fn help_describes_every_argument_and_the_exit_codes() {
+    for (cmd, wanted) in [
+        (
+            "supcon",
+            &["The plant G (.gen)", "The specification H (.gen)"][..],
+        ),
+        (
+            "compose",
+            &[
+                "Two or more automata (.gen)",
+                "Where to write the composition",
+            ][..],
+        ),
+        (
+            "controllable",
+            &["The plant G (.gen)", "The specification H (.gen)"][..],
+        ),
+        (
+            "langeq",
+            &["The first automaton A", "The second automaton B"][..],
+        ),
+        (
+            "check",
+            &[
+                "Exit codes: 0 every check holds, 1 a check fails",
+                "runs no simulation",
+            ][..],
+        ),
+        (
+            "build",
+            &[
+                "Exit codes: 0 every check holds",
+                "also every `simulate` scenario",
+            ][..],
+        ),
+    ] {
+        let (code, out, _) = sctc(&[cmd, "--help"], &root());
+        assert_eq!(code, 0);
+        for w in wanted {
+            assert!(out.contains(w), "`sctc {cmd} --help` lacks {w:?}:\n{out}");
+        }
+    }
+}
+
+#[test]
+fn diagnostics_are_plain_when_not_on_a_terminal() {
+    let (code, _, err) = sctc(
+        &["check", "tests/it/errors/one_self_reference.sct"],
+        &root(),
+    );
+    assert_eq!(code, 2);
+    assert!(err.contains("`S` is used in its own definition"), "{err}");
+    assert!(!err.contains('\x1b'), "{err:?}");
+}
+
+#[test]
+fn an_empty_supervisor_exits_1() {
+    let dir = scratch("empty_sup");
+    let f = dir.join("e.sct");
+    std::fs::write(
+        &f,
+        "controllable a; uncontrollable u;
+         plant G { initial 0; marked 1; 0 -a-> 1; 1 -u-> 2; }
+         spec H2 { initial 0; marked 1; 0 -a-> 1; }
+         supervisor SUP = supcon(G, H2);
+         check nonblocking(SUP || G);",
+    )
+    .unwrap();
+    let (code, out, _) = sctc(&["check", f.to_str().unwrap()], &root());
+    assert_eq!(code, 1, "{out}");
+    assert!(
+        out.contains("FAIL") && out.contains("supcon(G, H2) is not empty"),
+        "{out}"
+    );
+}
