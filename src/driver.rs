@@ -218,8 +218,54 @@ pub struct SimulateRequest {
     pub duration: Option<f64>,
     /// The supervisor automaton to run. Overrides the scenarios'
     /// supervisors; an ad-hoc run takes the first declared scenario's when
-    /// absent.
+    /// absent. It must be a supervisor, or a specification that a passing
+    /// `check controllable(SPEC, ...)` shows controllable.
     pub supervisor: Option<String>,
+    /// The ad-hoc run's name (its output folder); [`ADHOC_SCENARIO`] when absent.
+    pub name: Option<String>,
+}
+
+impl SimulateRequest {
+    /// The checks that need no specification, made before elaborating it.
+    pub fn validate(&self) -> Result<(), Diagnostic> {
+        if self.start.is_some() && self.scenario.is_some() {
+            return Err(Diagnostic::error(
+                "a run is either a declared scenario or an ad-hoc start, not both",
+            )
+            .with_hint("drop `--scenario` or `--start`"));
+        }
+        if self.leader.is_some() && self.start.is_none() {
+            return Err(
+                Diagnostic::error("a leader position is only taken by an ad-hoc run")
+                    .with_hint("give `--start X,Y` too, or declare the leader in the scenario"),
+            );
+        }
+        if let Some(d) = self.duration
+            && !(d.is_finite() && d > 0.0 && d <= model::MAX_DURATION_S)
+        {
+            return Err(Diagnostic::error(format!(
+                "the duration must be a positive number of seconds (at most 1e5), got {d}"
+            )));
+        }
+        if let Some(n) = &self.name {
+            if self.start.is_none() {
+                return Err(Diagnostic::error("`--name` names an ad-hoc run")
+                    .with_hint("give `--start X,Y` too; a declared scenario has its own name"));
+            }
+            // It becomes a folder name: no separators, no `..`.
+            if n.is_empty()
+                || !n
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+            {
+                return Err(Diagnostic::error(format!(
+                    "the run name `{n}` may only use letters, digits, `_` and `-`"
+                ))
+                .with_hint("it names the run's output folder, e.g. `--name far_start`"));
+            }
+        }
+        Ok(())
+    }
 }
 
 /// How far `simulate` has got: run `run` (0-based) of `runs`, at simulated
@@ -274,25 +320,7 @@ struct PlannedRun {
 
 /// Chooses the runs of a request, or says why the request does not fit the model.
 fn plan_runs(model: &Model, request: &SimulateRequest) -> Result<Vec<PlannedRun>, Diagnostic> {
-    if request.start.is_some() && request.scenario.is_some() {
-        return Err(Diagnostic::error(
-            "a run is either a declared scenario or an ad-hoc start, not both",
-        )
-        .with_hint("drop `--scenario` or `--start`"));
-    }
-    if request.leader.is_some() && request.start.is_none() {
-        return Err(
-            Diagnostic::error("a leader position is only taken by an ad-hoc run")
-                .with_hint("give `--start X,Y` too, or declare the leader in the scenario"),
-        );
-    }
-    if let Some(d) = request.duration
-        && !(d.is_finite() && d > 0.0 && d <= model::MAX_DURATION_S)
-    {
-        return Err(Diagnostic::error(format!(
-            "the duration must be a positive number of seconds (at most 1e5), got {d}"
-        )));
-    }
+    request.validate()?;
     let known = || {
         if model.scenarios.is_empty() {
             "the specification declares no scenario".to_string()
@@ -324,9 +352,16 @@ fn plan_runs(model: &Model, request: &SimulateRequest) -> Result<Vec<PlannedRun>
                 .with_hint("give `--duration T` (seconds)"));
             }
         };
+        let name = request.name.as_deref().unwrap_or(ADHOC_SCENARIO);
+        if model.scenarios.iter().any(|s| s.name == name) {
+            return Err(Diagnostic::error(format!(
+                "the ad-hoc run would be named `{name}`, like a declared scenario"
+            ))
+            .with_hint("give it another name with `--name`, so the scenario's outputs stay"));
+        }
         runs.push(PlannedRun {
             scenario: crate::hybrid::Scenario {
-                name: ADHOC_SCENARIO.to_string(),
+                name: name.to_string(),
                 start,
                 leader: request.leader,
                 duration,
@@ -364,7 +399,9 @@ fn plan_runs(model: &Model, request: &SimulateRequest) -> Result<Vec<PlannedRun>
         }
     }
     for r in &runs {
-        if model.automaton(&r.supervisor).is_none() {
+        if let Some(a) = model.automaton(&r.supervisor) {
+            check_runnable(model, a)?;
+        } else {
             let supervisors: Vec<&str> = model
                 .automata
                 .iter()
@@ -384,6 +421,42 @@ fn plan_runs(model: &Model, request: &SimulateRequest) -> Result<Vec<PlannedRun>
     Ok(runs)
 }
 
+/// A run is driven by a supervisor, or by a specification that a passing
+/// `check controllable(SPEC, ...)` shows controllable: anything else (a
+/// plant, a closed loop) would be simulated as if it were a controller.
+fn check_runnable(model: &Model, a: &model::ModelAutomaton) -> Result<(), Diagnostic> {
+    use crate::syntax::ast::AutomatonKind;
+    let shown = |c: &model::CheckOutcome| {
+        c.passed && c.name.starts_with(&format!("controllable({},", a.name))
+    };
+    match a.kind {
+        AutomatonKind::Supervisor => Ok(()),
+        AutomatonKind::Spec if model.checks.iter().any(shown) => Ok(()),
+        kind => {
+            let what = match kind {
+                AutomatonKind::Plant => "a plant",
+                AutomatonKind::Spec => "a specification not shown controllable",
+                _ => "an automaton that is not a supervisor",
+            };
+            let supervisors: Vec<&str> = model
+                .automata
+                .iter()
+                .filter(|m| m.kind == AutomatonKind::Supervisor)
+                .map(|m| m.name.as_str())
+                .collect();
+            let mut hint = "give a supervisor (`supervisor S = supcon(G, H);`), or a specification with a passing `check controllable(H, G);`".to_string();
+            if !supervisors.is_empty() {
+                hint.push_str(&format!("; supervisors: {}", supervisors.join(", ")));
+            }
+            Err(Diagnostic::error(format!(
+                "`{}` is {what}, so it cannot drive a simulation",
+                a.name
+            ))
+            .with_hint(hint))
+        }
+    }
+}
+
 /// Simulates a specification's scenarios (or one ad-hoc run) under the
 /// supervisors the specification defines, and makes every output file of
 /// each run in memory (see [`SimulatedRun::files`]). `progress` sees each
@@ -396,6 +469,9 @@ pub fn simulate(
     progress: &mut dyn FnMut(SimProgress<'_>),
 ) -> Result<SimulateOutput, Vec<Diagnostic>> {
     use crate::emit::sim;
+    // Arguments that are wrong whatever the file says fail before the
+    // (possibly long) elaboration.
+    request.validate().map_err(|d| vec![d])?;
     let model = elaborate(file)?;
     let plan = plan_runs(&model, request).map_err(|d| vec![d])?;
     let Some(certified) = &model.certified else {

@@ -93,7 +93,7 @@ enum Command {
         /// Run only this declared scenario.
         #[arg(long, value_name = "NAME", conflicts_with = "start")]
         scenario: Option<String>,
-        /// Run once from this start instead of the declared scenarios: `X,Y` (m) or `D@A` (m, rad or `deg`).
+        /// Run once from this start instead of the declared scenarios: `X,Y` (m) or `D@A` with the angle's unit (`17@15deg`, `17@0.26rad`).
         #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true)]
         start: Option<[f64; 2]>,
         /// The leader's position for the `--start` run, `X,Y` or `D@A` (default: no leader).
@@ -102,9 +102,12 @@ enum Command {
         /// Simulated time in seconds (overrides the scenarios' durations).
         #[arg(long, value_name = "T")]
         duration: Option<f64>,
-        /// The supervisor automaton to run (overrides the scenarios' supervisors).
+        /// The supervisor automaton to run (overrides the scenarios' supervisors): a supervisor, or a specification shown controllable by a passing check.
         #[arg(long, value_name = "NAME")]
         supervisor: Option<String>,
+        /// The name of the `--start` run and of its output folder (default `adhoc`).
+        #[arg(long, value_name = "NAME", requires = "start")]
+        name: Option<String>,
         /// Output folder (default `out/<system>/sim/<scenario>/` per run).
         #[arg(short = 'o', long = "out", value_name = "DIR")]
         out: Option<PathBuf>,
@@ -192,6 +195,7 @@ fn main() -> ExitCode {
             leader,
             duration,
             supervisor,
+            name,
             out,
             format,
         } => {
@@ -201,6 +205,7 @@ fn main() -> ExitCode {
                 leader,
                 duration,
                 supervisor,
+                name,
             };
             run_simulate(&file, &request, out.as_deref(), format)
         }
@@ -392,11 +397,24 @@ fn parse_point(s: &str) -> Result<[f64; 2], String> {
     };
     if let Some((d, a)) = s.split_once('@') {
         let a = a.trim();
-        let angle = match a.strip_suffix("deg") {
-            Some(deg) => num(deg)?.to_radians(),
-            None => num(a)?,
+        // A bare angle is ambiguous (`17@15` was read as 15 rad): the unit
+        // is required, as a start is written `17 @ 15deg` in a file.
+        let angle = if let Some(deg) = a.strip_suffix("deg") {
+            num(deg)?.to_radians()
+        } else if let Some(rad) = a.strip_suffix("rad") {
+            num(rad)?
+        } else {
+            num(a)?;
+            return Err(format!(
+                "the angle `{a}` needs its unit: `{a}deg` or `{a}rad`"
+            ));
         };
         let d = num(d)?;
+        if d < 0.0 {
+            return Err(format!(
+                "the distance `{d}` must not be negative; turn the angle by 180deg instead"
+            ));
+        }
         return Ok([d * angle.cos(), d * angle.sin()]);
     }
     let parts: Vec<&str> = s.split(',').collect();
@@ -492,6 +510,21 @@ fn run_simulate(
     match format {
         Format::Text => {
             out!("{}", sctc::emit::sim::runs_table(&summaries));
+            // Where each run started, as a start is written in a file
+            // (`17 @ 15deg`), so a mistyped `--start` shows at once.
+            for r in &summaries {
+                let [x, y] = r.start;
+                let deg = y.atan2(x).to_degrees().rem_euclid(360.0);
+                outln!(
+                    "{} starts at {:.3} @ {:.2}deg = ({:.3}, {:.3}) in {}",
+                    r.scenario,
+                    x.hypot(y),
+                    deg,
+                    x,
+                    y,
+                    r.regions_visited.first().map_or("?", String::as_str)
+                );
+            }
             for (run, dir) in sims.runs.iter().zip(&dirs) {
                 outln!(
                     "wrote {} files for {} to {}",

@@ -251,3 +251,93 @@ fn an_empty_supervisor_exits_1() {
         "{out}"
     );
 }
+
+#[test]
+fn simulate_arguments_are_checked() {
+    let dir = scratch("sim_args");
+    let out = dir.join("o");
+    let o = out.to_str().unwrap();
+    let spec = "specs/formation.sct";
+    // An angle without its unit is refused (it used to mean radians).
+    let (code, _, err) = sctc(&["simulate", spec, "--start", "17@15", "-o", o], &root());
+    assert_eq!(code, 2);
+    assert!(err.contains("the angle `15` needs its unit"), "{err}");
+    // A plant is not a supervisor; H is a specification shown controllable.
+    let (code, _, err) = sctc(
+        &[
+            "simulate",
+            spec,
+            "--start",
+            "17@15deg",
+            "--supervisor",
+            "G",
+            "-o",
+            o,
+        ],
+        &root(),
+    );
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("`G` is a plant, so it cannot drive a simulation"),
+        "{err}"
+    );
+    let (code, _, err) = sctc(
+        &[
+            "simulate",
+            spec,
+            "--start",
+            "17@15deg",
+            "--supervisor",
+            "G_cl",
+            "-o",
+            o,
+        ],
+        &root(),
+    );
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("`G_cl` is an automaton that is not a supervisor"),
+        "{err}"
+    );
+    // The run's name is a folder name and must not hide a declared scenario.
+    let (code, _, err) = sctc(
+        &[
+            "simulate", spec, "--start", "17@15deg", "--name", "../up", "-o", o,
+        ],
+        &root(),
+    );
+    assert_eq!(code, 2);
+    assert!(err.contains("may only use letters, digits"), "{err}");
+    let (code, _, err) = sctc(
+        &[
+            "simulate", spec, "--start", "17@15deg", "--name", "fig23", "-o", o,
+        ],
+        &root(),
+    );
+    assert_eq!(code, 2);
+    assert!(err.contains("like a declared scenario"), "{err}");
+    assert!(!out.exists(), "nothing is written on bad arguments");
+    // A good ad-hoc run echoes its start in degrees with its region.
+    let (code, text, err) = sctc(
+        &[
+            "simulate",
+            spec,
+            "--start",
+            "17@15deg",
+            "--name",
+            "far",
+            "--duration",
+            "5",
+            "--supervisor",
+            "H",
+            "-o",
+            o,
+        ],
+        &root(),
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        text.contains("far starts at 17.000 @ 15.00deg = (16.421, 4.400) in R[4,1]"),
+        "{text}"
+    );
+}

@@ -310,7 +310,11 @@ fn ad_hoc_run_from_the_scenario_start_is_the_scenario() {
     let d = scratch("adhoc-polar");
     let a = simulate_into(&d, "a", &["--scenario", "fig23"]);
     let b = simulate_into(&d, "b", &["--start", "17@15deg"]);
-    let c = simulate_into(&d, "c", &["--start", &format!("17@{}", 15f64.to_radians())]);
+    let c = simulate_into(
+        &d,
+        "c",
+        &["--start", &format!("17@{}rad", 15f64.to_radians())],
+    );
     for f in ["trajectory.csv", "events.csv"] {
         let fa = std::fs::read(a.join(f)).unwrap();
         assert!(fa == std::fs::read(b.join(f)).unwrap(), "{f} differs");
