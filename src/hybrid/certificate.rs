@@ -43,7 +43,7 @@ use crate::diagnostics::Diagnostic;
 
 use super::geometry::{
     ControllerDesign, Edge, HybridDesign, Label, Region, RegionGeom, RegionVars, VelocityBound,
-    dot, norm, unit,
+    dot, interpolate_lambdas, norm, unit,
 };
 
 /// Widths below this are treated as empty: the cones are open, and a sector
@@ -333,9 +333,16 @@ pub fn certify(design: &HybridDesign) -> CertificateTable {
         let mut out = Vec::new();
         for &region in rs {
             let g = p.region(region.i, region.j);
+            let samples = Samples::of(&g);
             for (&label, controller) in &design.controllers {
                 if label.defined_in(p, region) {
-                    out.push(certify_one(&g, label, controller, &design.bound));
+                    out.push(certify_one_with(
+                        &g,
+                        &samples,
+                        label,
+                        controller,
+                        &design.bound,
+                    ));
                 }
             }
         }
@@ -394,6 +401,18 @@ fn fmt_cone(c: &Cone) -> String {
 /// Certifies one label in one region.
 pub fn certify_one(
     g: &RegionGeom,
+    label: Label,
+    controller: &ControllerDesign,
+    bound: &VelocityBound,
+) -> Certificate {
+    certify_one_with(g, &Samples::of(g), label, controller, bound)
+}
+
+/// [`certify_one`] with the region's sample points already computed
+/// (shared by every label of the region).
+pub fn certify_one_with(
+    g: &RegionGeom,
+    samples: &Samples,
     label: Label,
     controller: &ControllerDesign,
     bound: &VelocityBound,
@@ -548,7 +567,7 @@ pub fn certify_one(
 
     failures.sort_by_key(|f| f.0);
     // The second, independent check; a certificate needs both.
-    let sampled_check = sampled_check(g, label, &values, bound);
+    let sampled_check = sampled_check(samples, label, &values, bound);
     let explicit = matches!(controller, ControllerDesign::Explicit(_));
     let sector_too_wide = cones.iter().any(Option::is_none);
     let (feasible, infeasible) = combine_checks(
@@ -731,19 +750,106 @@ impl Normals {
 /// and held to the certificate's reading of that edge there: n·u < 0 for
 /// every inner normal 1∠(β+π) of the sector. The rays are sampled for
 /// r > 0 only, since their end at the origin is that same point.
+/// The points of a region's sampled check with what the check needs at
+/// each, computed once per region and shared by its labels: the field at a
+/// point depends on the label only through the vertex values (the λ weights
+/// are the region's), so the transcendental work (point, normals, λ) is done
+/// once, not once per label. The values are exactly those the per-label
+/// computation gave.
+pub struct Samples {
+    /// Per edge of [`Edge::ALL`]: (point, λ_r, λ_θ, the outer normals there).
+    edges: [Vec<EdgeSample>; 4],
+    /// The interior grid: (point, λ_r, λ_θ, the normal of each edge of
+    /// [`Edge::ALL`] at the point's angle).
+    grid: Vec<GridSample>,
+}
+
+type EdgeSample = ([f64; 2], f64, f64, Normals);
+type GridSample = ([f64; 2], f64, f64, [[f64; 2]; 4]);
+
+impl Samples {
+    pub fn of(g: &RegionGeom) -> Samples {
+        let point = |r: f64, theta: f64| [r * theta.cos(), r * theta.sin()];
+        let ts = |n: usize| (0..n).map(move |s| s as f64 / (n - 1) as f64);
+        let one = |n: [f64; 2]| Normals::One([n]);
+        let with_lambdas = |pts: Vec<([f64; 2], Normals)>| {
+            pts.into_iter()
+                .map(|(p, n)| {
+                    let (lr, lt) = g.lambdas(p);
+                    (p, lr, lt, n)
+                })
+                .collect::<Vec<_>>()
+        };
+        let edges = Edge::ALL.map(|edge| {
+            // (point, the outer normals that hold there) for each sample; one
+            // normal except at the origin, kept inline.
+            let pts: Vec<([f64; 2], Normals)> = match edge {
+                Edge::RPlus => ts(EDGE_SAMPLES)
+                    .map(|t| {
+                        let th = g.theta_lo + t * g.width();
+                        (point(g.r_hi, th), one(unit(th)))
+                    })
+                    .collect(),
+                Edge::RMinus if g.r_lo == 0.0 => vec![(
+                    [0.0, 0.0],
+                    Normals::Fan(
+                        ts(EDGE_SAMPLES)
+                            .map(|t| unit(g.theta_lo + t * g.width() + PI))
+                            .collect(),
+                    ),
+                )],
+                Edge::RMinus => ts(EDGE_SAMPLES)
+                    .map(|t| {
+                        let th = g.theta_lo + t * g.width();
+                        (point(g.r_lo, th), one(unit(th + PI)))
+                    })
+                    .collect(),
+                Edge::ThetaPlus | Edge::ThetaMinus => {
+                    let th = if edge == Edge::ThetaPlus {
+                        g.theta_hi
+                    } else {
+                        g.theta_lo
+                    };
+                    let n = edge.normal_at(th, g.theta_lo, g.theta_hi);
+                    ts(EDGE_SAMPLES)
+                        .map(|t| g.r_lo + t * (g.r_hi - g.r_lo))
+                        .filter(|&r| r > 0.0)
+                        .map(|r| (point(r, th), one(n)))
+                        .collect()
+                }
+            };
+            with_lambdas(pts)
+        });
+        let mut grid = Vec::with_capacity(GRID * GRID);
+        for a in 0..GRID {
+            for b in 0..GRID {
+                let (lr, lt) = (
+                    (a as f64 + 0.5) / GRID as f64,
+                    (b as f64 + 0.5) / GRID as f64,
+                );
+                let th = g.theta_lo + lt * g.width();
+                let p = point(g.r_lo + lr * (g.r_hi - g.r_lo), th);
+                let (plr, plt) = g.lambdas(p);
+                let normals = Edge::ALL.map(|e| e.normal_at(th, g.theta_lo, g.theta_hi));
+                grid.push((p, plr, plt, normals));
+            }
+        }
+        Samples { edges, grid }
+    }
+}
+
 fn sampled_check(
-    g: &RegionGeom,
+    samples: &Samples,
     label: Label,
     u: &[[f64; 2]; 4],
     bound: &VelocityBound,
 ) -> SampledCheck {
     let exit = label.exit_edge();
-    let mut samples = 0usize;
+    let mut count = 0usize;
     let mut worst_edge = f64::INFINITY;
     let mut worst_exit: Option<f64> = exit.map(|_| f64::INFINITY);
     let mut worst_slack = f64::INFINITY;
     let mut failure: Option<String> = None;
-    let point = |r: f64, theta: f64| [r * theta.cos(), r * theta.sin()];
     let fmt_p = |p: [f64; 2]| format!("({:.4}, {:.4})", p[0], p[1]);
     // `edge` is the sampled edge, or None inside the region; the place is
     // only put into words when the check fails (this runs for every sample).
@@ -766,51 +872,12 @@ fn sampled_check(
             ));
         }
     };
-    let ts = |n: usize| (0..n).map(move |s| s as f64 / (n - 1) as f64);
 
-    for edge in Edge::ALL {
+    for (k, edge) in Edge::ALL.into_iter().enumerate() {
         let sign = if Some(edge) == exit { 1.0 } else { -1.0 };
-        // (point, the outer normals that hold there) for each sample; one
-        // normal except at the origin, kept inline (this runs per sample).
-        let one = |n: [f64; 2]| Normals::One([n]);
-        let pts: Vec<([f64; 2], Normals)> = match edge {
-            Edge::RPlus => ts(EDGE_SAMPLES)
-                .map(|t| {
-                    let th = g.theta_lo + t * g.width();
-                    (point(g.r_hi, th), one(unit(th)))
-                })
-                .collect(),
-            Edge::RMinus if g.r_lo == 0.0 => vec![(
-                [0.0, 0.0],
-                Normals::Fan(
-                    ts(EDGE_SAMPLES)
-                        .map(|t| unit(g.theta_lo + t * g.width() + PI))
-                        .collect(),
-                ),
-            )],
-            Edge::RMinus => ts(EDGE_SAMPLES)
-                .map(|t| {
-                    let th = g.theta_lo + t * g.width();
-                    (point(g.r_lo, th), one(unit(th + PI)))
-                })
-                .collect(),
-            Edge::ThetaPlus | Edge::ThetaMinus => {
-                let th = if edge == Edge::ThetaPlus {
-                    g.theta_hi
-                } else {
-                    g.theta_lo
-                };
-                let n = edge.normal_at(th, g.theta_lo, g.theta_hi);
-                ts(EDGE_SAMPLES)
-                    .map(|t| g.r_lo + t * (g.r_hi - g.r_lo))
-                    .filter(|&r| r > 0.0)
-                    .map(|r| (point(r, th), one(n)))
-                    .collect()
-            }
-        };
-        for (p, normals) in pts {
-            let v = g.interpolate(u, p);
-            samples += 1;
+        for (p, lr, lt, normals) in &samples.edges[k] {
+            let (p, v) = (*p, interpolate_lambdas(u, *lr, *lt));
+            count += 1;
             for &n in normals.as_slice() {
                 let m = sign * dot(n, v);
                 worst_edge = worst_edge.min(m);
@@ -829,33 +896,27 @@ fn sampled_check(
             check_bound(Some(edge), p, v, &mut worst_slack, &mut failure);
         }
     }
-    for a in 0..GRID {
-        for b in 0..GRID {
-            let (lr, lt) = (
-                (a as f64 + 0.5) / GRID as f64,
-                (b as f64 + 0.5) / GRID as f64,
-            );
-            let th = g.theta_lo + lt * g.width();
-            let p = point(g.r_lo + lr * (g.r_hi - g.r_lo), th);
-            let v = g.interpolate(u, p);
-            samples += 1;
-            check_bound(None, p, v, &mut worst_slack, &mut failure);
-            if let (Some(e), Some(w)) = (exit, worst_exit.as_mut()) {
-                // ṙ (or −ṙ) for an arc, n·u with the fixed normal for a ray.
-                let s = dot(e.normal_at(th, g.theta_lo, g.theta_hi), v);
-                *w = w.min(s);
-                if s <= 0.0 && failure.is_none() {
-                    failure = Some(format!(
-                        "inside the region at {} the field {} does not move towards {} (speed along its normal {:.4})",
-                        fmt_p(p),
-                        fmt_u(v),
-                        e.name(),
-                        s
-                    ));
-                }
+    let exit_k = exit.and_then(|e| Edge::ALL.iter().position(|&x| x == e));
+    for (p, lr, lt, normals) in &samples.grid {
+        let (p, v) = (*p, interpolate_lambdas(u, *lr, *lt));
+        count += 1;
+        check_bound(None, p, v, &mut worst_slack, &mut failure);
+        if let (Some(e), Some(k), Some(w)) = (exit, exit_k, worst_exit.as_mut()) {
+            // ṙ (or −ṙ) for an arc, n·u with the fixed normal for a ray.
+            let s = dot(normals[k], v);
+            *w = w.min(s);
+            if s <= 0.0 && failure.is_none() {
+                failure = Some(format!(
+                    "inside the region at {} the field {} does not move towards {} (speed along its normal {:.4})",
+                    fmt_p(p),
+                    fmt_u(v),
+                    e.name(),
+                    s
+                ));
             }
         }
     }
+    let samples = count;
     SampledCheck {
         passed: failure.is_none(),
         samples,
