@@ -8,6 +8,9 @@ use super::{Elaborator, Res, hybrid_bridge};
 use crate::des::{self, Automaton, AutomatonBuilder};
 use crate::diagnostics::{Diagnostic, Span};
 use crate::syntax::ast::{self, AutExpr, AutExprKind, AutStmt, AutomatonDef, Binding, Name};
+// Fx hashing for the per-member tables of a body: a family of 10⁵ members
+// hashes every name several times, and these keys are not attacker-chosen.
+use rustc_hash::FxHashMap;
 use std::collections::HashMap;
 
 /// How many family members one statement may expand to; a typo such as
@@ -107,17 +110,17 @@ pub(crate) fn format_name(base: &str, idx: &[i64]) -> String {
 struct Body {
     /// States in order of first appearance, with that appearance's span.
     states: Vec<(String, Span)>,
-    state_index: HashMap<String, usize>,
+    state_index: FxHashMap<String, usize>,
     /// States that appear in `states` or in a transition.
-    known: HashMap<String, Span>,
+    known: FxHashMap<String, Span>,
     initial: Vec<(String, Span)>,
     marked: Vec<(String, Span)>,
     marked_all: bool,
     events: Vec<(String, Span)>,
-    event_index: HashMap<String, usize>,
+    event_index: FxHashMap<String, usize>,
     /// (source, event, target, span of the transition)
     transitions: Vec<(usize, usize, usize, Span)>,
-    first_target: HashMap<(usize, usize), (usize, Span)>,
+    first_target: FxHashMap<(usize, usize), (usize, Span)>,
 }
 
 impl Body {
@@ -317,13 +320,13 @@ impl Elaborator {
                 let (src, _) = self.lift(resolve_name(&t.source, env))?;
                 let (tgt, _) = self.lift(resolve_name(&t.target, env))?;
                 let x = body.state(&src, &t.source.span);
-                body.known
-                    .entry(src.clone())
-                    .or_insert(t.source.span.clone());
+                if !body.known.contains_key(&src) {
+                    body.known.insert(src.clone(), t.source.span.clone());
+                }
                 let y = body.state(&tgt, &t.target.span);
-                body.known
-                    .entry(tgt.clone())
-                    .or_insert(t.target.span.clone());
+                if !body.known.contains_key(&tgt) {
+                    body.known.insert(tgt.clone(), t.target.span.clone());
+                }
                 for en in &t.events {
                     let (ev, _) = self.lift(resolve_name(en, env))?;
                     if !self.events.contains_key(&ev) {
