@@ -673,7 +673,8 @@ pub fn verify_all_leaders(
 /// region (ring-major order), computed without building a leader plant per
 /// region. `None` when the fast method does not apply (a supervisor that is
 /// nondeterministic, has several initial states or does not fit the
-/// plant's alphabet); the caller then checks region by region.
+/// plant's alphabet, or a product of more than 2·10⁷ pairs); the caller
+/// then checks region by region.
 ///
 /// The method. Every leader plant G_L is the same plant G⁺ (G with `Ob` in
 /// its alphabet, all detection states initial) changed in three places:
@@ -719,6 +720,13 @@ pub fn all_leaders_ok(
     let np = plant.num_states();
     let ns = sup.num_states();
     let n = ns * np;
+    // P holds every pair, reachable or not; for a large supervisor at a
+    // fine partition that would not fit, and the per-region check (which
+    // builds only reachable products) is used instead.
+    const MAX_PAIRS: usize = 20_000_000;
+    if n > MAX_PAIRS {
+        return None;
+    }
     // Plant state ids by region, read once from the names.
     let regions: Vec<Region> = p.regions().collect();
     let index = |r: Region| (r.i - 1) * p.sectors() + (r.j - 1);

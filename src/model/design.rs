@@ -877,6 +877,7 @@ impl Elaborator {
                     if !self.automata.iter().any(|a| a.name == id.name) {
                         self.lookup_automaton(&id)?;
                     }
+                    self.scenario_supervisors.push(id);
                     supervisor = Some(name.clone());
                 }
                 ("duration", ast::ScenarioValue::Expr(e)) => {

@@ -112,6 +112,9 @@ pub fn elaborate(file: &Arc<SourceFile>, ast: &ast::File) -> Result<Model, Vec<D
         // with the next one so independent mistakes are reported together.
         let _ = el.statement(st);
     }
+    for id in std::mem::take(&mut el.scenario_supervisors) {
+        el.check_drives_simulation(&id);
+    }
     if !el.diags.is_empty() {
         return Err(el.diags);
     }
@@ -218,6 +221,9 @@ pub(crate) struct Elaborator {
     pub empty_results: Vec<EmptyResult>,
     /// Automata that a `check empty(A)` expects to be empty.
     pub expected_empty: HashSet<String>,
+    /// Each scenario's supervisor as written, checked once every check is
+    /// known (a specification may drive a run once shown controllable).
+    pub scenario_supervisors: Vec<ast::Ident>,
 }
 
 /// A `supcon` whose result is empty: a failed result unless a check asks
@@ -253,6 +259,7 @@ impl Elaborator {
             notes: Vec::new(),
             empty_results: Vec::new(),
             expected_empty: HashSet::new(),
+            scenario_supervisors: Vec::new(),
         }
     }
 
@@ -279,6 +286,39 @@ impl Elaborator {
                 self.error(d)
             }
         })
+    }
+
+    /// A scenario's supervisor must be a supervisor, or a specification a
+    /// passing `check controllable(SPEC, ...)` shows controllable: a plant
+    /// or a closed loop would be run as if it were a controller.
+    fn check_drives_simulation(&mut self, id: &ast::Ident) {
+        let Some(a) = self.automata.iter().find(|a| a.name == id.name) else {
+            return;
+        };
+        let shown = self
+            .checks
+            .iter()
+            .any(|c| c.passed && c.name.starts_with(&format!("controllable({},", id.name)));
+        let what = match a.kind {
+            AutomatonKind::Supervisor => return,
+            AutomatonKind::Spec if shown => return,
+            AutomatonKind::Plant => "a plant",
+            AutomatonKind::Spec => {
+                "a specification no passing `check controllable` shows controllable"
+            }
+            AutomatonKind::Automaton => "an automaton that is not a supervisor",
+        };
+        let d = Diagnostic::error(format!(
+            "`{}` is {what}, so it cannot drive a simulation",
+            id.name
+        ))
+        .at(id.span.clone())
+        .with_label("expected a supervisor")
+        .with_secondary(a.span.clone(), "declared here")
+        .with_hint(
+            "give a supervisor (`supervisor S = supcon(G, H);`), or check a specification with `check controllable(H, G);`",
+        );
+        self.diags.push(d);
     }
 
     /// True when `name` was declared by a statement that failed.

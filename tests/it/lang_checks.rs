@@ -253,6 +253,10 @@ fn one_mistake_gives_one_error() {
             "unknown partition field `radius`",
         ),
         (
+            "one_scenario_plant.sct",
+            "`G` is a plant, so it cannot drive a simulation",
+        ),
+        (
             "one_self_reference.sct",
             "`S` is used in its own definition",
         ),
