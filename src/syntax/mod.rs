@@ -301,6 +301,11 @@ fn convert_error(file: &Arc<SourceFile>, e: pest::error::Error<Rule>) -> Diagnos
         .with_label("expected a name here")
         .with_hint("choose another name, e.g. by adding a suffix");
     }
+    // After an operand pest also reports the expression it was inside;
+    // "an operator" is what can come next there.
+    if expected.iter().any(|e| e.starts_with("an operator")) {
+        expected.retain(|e| e != "an expression");
+    }
     let found = describe_found(&file.text, start);
     // A call with too few arguments: say what the call takes.
     let rest = &file.text[start..];

@@ -260,3 +260,53 @@ fn spec_files_parse() {
         }
     }
 }
+
+/// Parse errors that name the mistake: (input, message, line:column of the caret).
+#[test]
+fn parse_errors_name_the_mistake() {
+    let cases = [
+        // A missing `;` is pointed at the end of its line, past comments.
+        (
+            "const n = 12 // twelve\n\n/* the partition */\npartition P { horizon = 20; rings = 2; sectors = n; }\n",
+            "missing `;` at the end of line 1",
+            (1, 12),
+        ),
+        (
+            "controllable a;\nplant M {\n    initial 0;\n    0 -a-> 1\n}\n",
+            "missing `;` at the end of line 4",
+            (4, 12),
+        ),
+        (
+            "controllable a;\ncheck nonblocking(M)\n",
+            "missing `;` at the end of line 2",
+            (2, 20),
+        ),
+        // The wrong number of arguments of a call.
+        ("S = supcon(G);", "`supcon` takes two arguments", (1, 13)),
+        (
+            "S = supcon(G, H, K);",
+            "`supcon` takes two arguments",
+            (1, 16),
+        ),
+        ("S = trim(G, H);", "`trim` takes one argument", (1, 11)),
+        // On one line the expected tokens are listed, without repeating
+        // the operators that "an operator" already names.
+        (
+            "const n = 12 partition",
+            "expected an operator (`+`, `-`, `*`, `/`, `%`) or `;`, found `partition`",
+            (1, 14),
+        ),
+    ];
+    for (text, message, at) in cases {
+        let file = SourceFile::new("t.sct", text);
+        let ds = parse(&file).expect_err(text);
+        assert_eq!(ds.len(), 1, "{text:?}");
+        let d = &ds[0];
+        assert!(d.message.contains(message), "{text:?}: {}", d.message);
+        let span = d.span.as_ref().unwrap();
+        assert_eq!(file.line_col(span.start), at, "{text:?}: {}", d.render());
+        for op in ["`+`, `-`", "`%`, `*`"] {
+            assert!(!d.message.contains(&format!("), {op}")), "{}", d.message);
+        }
+    }
+}
