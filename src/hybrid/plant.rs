@@ -851,8 +851,8 @@ pub fn all_leaders_ok(
     // Per leader: stamps instead of clearing, so each costs only its part.
     let mut in_a = vec![0u32; n];
     let mut in_e = vec![0u32; n + ns];
-    let mut co_e = vec![0u32; n + ns];
-    let mut left = vec![0u32; n + ns];
+    // The index in `order` of each state of E (valid while in_e is stamped).
+    let mut pos = vec![0u32; n + ns];
     let mut verdicts = Vec::with_capacity(regions.len());
     for (li, &leader) in regions.iter().enumerate() {
         let stamp = li as u32 + 1;
@@ -907,6 +907,7 @@ pub fn all_leaders_ok(
         for &v in &initial {
             if inside(v) && plant_of(v) != dl && in_e[v] != stamp {
                 in_e[v] = stamp;
+                pos[v] = order.len() as u32;
                 order.push(v);
             }
         }
@@ -934,73 +935,80 @@ pub fn all_leaders_ok(
                     }
                 } else if in_e[t] != stamp {
                     in_e[t] = stamp;
+                    pos[t] = order.len() as u32;
                     order.push(t);
                 }
             }
         }
         if ok {
-            // Within E: every state reaches a marked one (through E or an
-            // exit), and no cycle of unmarked states.
+            // Within E (local indices 0..m in `order`): every state reaches a
+            // marked one (through E or an exit), and no cycle of unmarked
+            // states. Predecessors as a local CSR.
+            let m = order.len();
             let is_marked = |v: usize| v < n && marked(v);
-            let mut stack: Vec<usize> = Vec::new();
-            let mut preds: rustc_hash::FxHashMap<usize, Vec<usize>> = Default::default();
-            let mut unmarked_out = rustc_hash::FxHashMap::<usize, usize>::default();
-            for &v in &order {
+            let mut reaches = vec![false; m];
+            let mut unmarked_out = vec![0u32; m];
+            let mut edges: Vec<(u32, u32)> = Vec::new();
+            for (i, &v) in order.iter().enumerate() {
                 successors(v, &mut out);
-                let mut reaches = is_marked(v);
+                reaches[i] = is_marked(v);
                 for &t in &out {
                     if t < n && !inside(t) {
-                        reaches |= co[t];
+                        reaches[i] |= co[t];
                     } else {
-                        preds.entry(t).or_default().push(v);
+                        let j = pos[t] as usize;
+                        edges.push((j as u32, i as u32));
                         if !is_marked(v) && !is_marked(t) {
-                            *unmarked_out.entry(v).or_default() += 1;
+                            unmarked_out[i] += 1;
                         }
                     }
                 }
-                if reaches {
-                    co_e[v] = stamp;
-                    stack.push(v);
-                }
             }
-            while let Some(v) = stack.pop() {
-                for &u in preds.get(&v).map(Vec::as_slice).unwrap_or(&[]) {
-                    if co_e[u] != stamp {
-                        co_e[u] = stamp;
-                        stack.push(u);
+            let mut poff = vec![0u32; m + 1];
+            for &(j, _) in &edges {
+                poff[j as usize + 1] += 1;
+            }
+            for j in 0..m {
+                poff[j + 1] += poff[j];
+            }
+            let mut psrc = vec![0u32; edges.len()];
+            let mut fill = poff.clone();
+            for &(j, i) in &edges {
+                psrc[fill[j as usize] as usize] = i;
+                fill[j as usize] += 1;
+            }
+            let preds_of = |j: usize| &psrc[poff[j] as usize..poff[j + 1] as usize];
+            let mut stack: Vec<usize> = (0..m).filter(|&i| reaches[i]).collect();
+            while let Some(j) = stack.pop() {
+                for &i in preds_of(j) {
+                    if !reaches[i as usize] {
+                        reaches[i as usize] = true;
+                        stack.push(i as usize);
                     }
                 }
             }
-            ok = order.iter().all(|&v| co_e[v] == stamp);
+            ok = reaches.iter().all(|&r| r);
             // Peel unmarked states with no unmarked successor in E; a
             // state that remains lies on or before an unmarked cycle.
-            let mut peel: Vec<usize> = order
-                .iter()
-                .copied()
-                .filter(|&v| !is_marked(v) && unmarked_out.get(&v).copied().unwrap_or(0) == 0)
+            let unmarked = |i: usize| !is_marked(order[i]);
+            let mut peel: Vec<usize> = (0..m)
+                .filter(|&i| unmarked(i) && unmarked_out[i] == 0)
                 .collect();
             let mut removed = 0usize;
-            for &v in &peel {
-                left[v] = stamp;
-            }
-            while let Some(v) = peel.pop() {
+            while let Some(j) = peel.pop() {
                 removed += 1;
-                for &u in preds.get(&v).map(Vec::as_slice).unwrap_or(&[]) {
-                    if is_marked(u) || left[u] == stamp {
+                for &i in preds_of(j) {
+                    let i = i as usize;
+                    if !unmarked(i) {
                         continue;
                     }
-                    let c = unmarked_out
-                        .get_mut(&u)
-                        .expect("u has v as an unmarked successor");
-                    *c -= 1;
-                    if *c == 0 {
-                        left[u] = stamp;
-                        peel.push(u);
+                    unmarked_out[i] -= 1;
+                    if unmarked_out[i] == 0 {
+                        peel.push(i);
                     }
                 }
             }
-            let unmarked = order.iter().filter(|&&v| !is_marked(v)).count();
-            ok &= removed == unmarked;
+            ok &= removed == (0..m).filter(|&i| unmarked(i)).count();
         }
         verdicts.push(ok);
     }
