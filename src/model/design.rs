@@ -351,7 +351,7 @@ impl Elaborator {
         };
         // Every region is certified for every label (a dense sampled check
         // each) and `collision_free` checks every leader region; at this
-        // size formation.sct with every check takes about 10 s on the
+        // size formation.sct with every check takes about 6 s on the
         // 2-core machine of docs/benchmarks.md (`cargo bench --bench elaborate`).
         const MAX_REGIONS: usize = MAX_PARTITION_REGIONS;
         let regions = (radii.len() - 1) * (angles.len() - 1);
