@@ -75,6 +75,9 @@ enum RendererChoice {
 #[derive(Subcommand)]
 enum Command {
     /// Check a .sct specification: elaborate it and run its checks.
+    ///
+    /// Writes nothing and runs no simulation (`build` also runs the scenarios).
+    #[command(after_help = EXIT_CODES_SCT)]
     Check {
         /// The specification file.
         file: PathBuf,
@@ -82,6 +85,10 @@ enum Command {
         format: Format,
     },
     /// Build a .sct specification: DOT, SVG, PNG and .gen for every automaton, plots of every scenario, report.json.
+    ///
+    /// Runs the same checks as `check`, and also every `simulate` scenario
+    /// (a run with a problem is a failed check).
+    #[command(after_help = EXIT_CODES_SCT)]
     Build {
         /// The specification file.
         file: PathBuf,
@@ -109,7 +116,7 @@ enum Command {
         /// Run only this declared scenario.
         #[arg(long, value_name = "NAME", conflicts_with = "start")]
         scenario: Option<String>,
-        /// Run once from this start instead of the declared scenarios: `X,Y` (m) or `D@A` (m, rad or `deg`).
+        /// Run once from this start instead of the declared scenarios: `X,Y` (m) or `D@A` with the angle's unit (`17@15deg`, `17@0.26rad`).
         #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true)]
         start: Option<[f64; 2]>,
         /// The leader's position for the `--start` run, `X,Y` or `D@A` (default: no leader).
@@ -118,9 +125,12 @@ enum Command {
         /// Simulated time in seconds (overrides the scenarios' durations).
         #[arg(long, value_name = "T")]
         duration: Option<f64>,
-        /// The supervisor automaton to run (overrides the scenarios' supervisors).
+        /// The supervisor automaton to run (overrides the scenarios' supervisors): a supervisor, or a specification shown controllable by a passing check.
         #[arg(long, value_name = "NAME")]
         supervisor: Option<String>,
+        /// The name of the `--start` run and of its output folder (default `adhoc`).
+        #[arg(long, value_name = "NAME", requires = "start")]
+        name: Option<String>,
         /// Output folder (default `out/<system>/sim/<scenario>/` per run).
         #[arg(short = 'o', long = "out", value_name = "DIR")]
         out: Option<PathBuf>,
@@ -142,7 +152,9 @@ enum Command {
     },
     /// The supremal controllable and nonblocking sublanguage of PLANT under SPEC (libFAUDES .gen files).
     Supcon {
+        /// The plant G (.gen).
         plant: PathBuf,
+        /// The specification H (.gen); it may use a subset of the plant's events.
         spec: PathBuf,
         /// Where to write the supervisor (.gen).
         #[arg(short = 'o', long = "out")]
@@ -152,8 +164,10 @@ enum Command {
     },
     /// The parallel composition A ‖ B ‖ … (.gen files).
     Compose {
+        /// Two or more automata (.gen) to compose.
         #[arg(required = true, num_args = 2..)]
         automata: Vec<PathBuf>,
+        /// Where to write the composition (.gen).
         #[arg(short = 'o', long = "out")]
         out: Option<PathBuf>,
         #[arg(long, value_enum, default_value_t = Format::Text)]
@@ -161,31 +175,45 @@ enum Command {
     },
     /// Is SPEC controllable with respect to PLANT? Exit 1 when not.
     Controllable {
+        /// The plant G (.gen).
         plant: PathBuf,
+        /// The specification H (.gen).
         spec: PathBuf,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
     /// Is G nonblocking? Exit 1 when not.
     Nonblocking {
+        /// The automaton G (.gen).
         automaton: PathBuf,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
     /// Do A and B generate and mark the same languages? Exit 1 when not.
     Langeq {
+        /// The first automaton A (.gen).
         a: PathBuf,
+        /// The second automaton B (.gen).
         b: PathBuf,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
+    /// Print a shell completion script: `sctc completions bash > ~/.local/share/bash-completion/completions/sctc`.
+    Completions {
+        /// The shell: bash, zsh, fish, elvish or powershell.
+        shell: clap_complete::Shell,
+    },
     /// States, transitions, events, initial and marked states of G.
     Info {
+        /// The automaton G (.gen).
         automaton: PathBuf,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
 }
+
+/// The exit codes of `check` and `build`, for their `--help`.
+const EXIT_CODES_SCT: &str = "Exit codes: 0 every check holds, 1 a check fails (with a counterexample), 2 the file cannot be read, parsed or elaborated (errors with file:line:column), or an output cannot be written (then nothing is written).";
 
 const EXIT_OK: u8 = 0;
 const EXIT_PROPERTY_FAILS: u8 = 1;
@@ -208,6 +236,7 @@ fn main() -> ExitCode {
             leader,
             duration,
             supervisor,
+            name,
             out,
             format,
         } => {
@@ -218,6 +247,7 @@ fn main() -> ExitCode {
                 duration,
                 supervisor,
                 png: system::fonts(),
+                name,
             };
             run_simulate(&file, &request, out.as_deref(), format)
         }
@@ -262,6 +292,13 @@ fn main() -> ExitCode {
         Command::Info { automaton, format } => gen_command(&[&automaton], None, format, |a| {
             Ok(sctc::commands::info(&a[0]))
         }),
+        Command::Completions { shell } => {
+            use clap::CommandFactory as _;
+            let mut script = Vec::new();
+            clap_complete::generate(shell, &mut Cli::command(), "sctc", &mut script);
+            out!("{}", String::from_utf8_lossy(&script));
+            ExitCode::from(EXIT_OK)
+        }
     }
 }
 
@@ -269,8 +306,9 @@ fn main() -> ExitCode {
 fn report_errors(diags: &[Diagnostic], format: Format) -> ExitCode {
     match format {
         Format::Text => {
+            let color = use_color();
             for d in diags {
-                eprint!("{}", d.render());
+                eprint!("{}", d.render_with(color));
             }
         }
         Format::Json => {
@@ -283,6 +321,13 @@ fn report_errors(diags: &[Diagnostic], format: Format) -> ExitCode {
         }
     }
     ExitCode::from(EXIT_BAD_INPUT)
+}
+
+/// Colour diagnostics only on a terminal, and never when `NO_COLOR` is set
+/// to anything but the empty string (https://no-color.org).
+fn use_color() -> bool {
+    use std::io::IsTerminal;
+    std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty())
 }
 
 fn read_gen(path: &Path) -> Result<Automaton, Diagnostic> {
@@ -467,11 +512,24 @@ fn parse_point(s: &str) -> Result<[f64; 2], String> {
     };
     if let Some((d, a)) = s.split_once('@') {
         let a = a.trim();
-        let angle = match a.strip_suffix("deg") {
-            Some(deg) => num(deg)?.to_radians(),
-            None => num(a)?,
+        // A bare angle is ambiguous (`17@15` was read as 15 rad): the unit
+        // is required, as a start is written `17 @ 15deg` in a file.
+        let angle = if let Some(deg) = a.strip_suffix("deg") {
+            num(deg)?.to_radians()
+        } else if let Some(rad) = a.strip_suffix("rad") {
+            num(rad)?
+        } else {
+            num(a)?;
+            return Err(format!(
+                "the angle `{a}` needs its unit: `{a}deg` or `{a}rad`"
+            ));
         };
         let d = num(d)?;
+        if d < 0.0 {
+            return Err(format!(
+                "the distance `{d}` must not be negative; turn the angle by 180deg instead"
+            ));
+        }
         return Ok([d * angle.cos(), d * angle.sin()]);
     }
     let parts: Vec<&str> = s.split(',').collect();
@@ -567,6 +625,21 @@ fn run_simulate(
     match format {
         Format::Text => {
             out!("{}", sctc::emit::sim::runs_table(&summaries));
+            // Where each run started, as a start is written in a file
+            // (`17 @ 15deg`), so a mistyped `--start` shows at once.
+            for r in &summaries {
+                let [x, y] = r.start;
+                let deg = y.atan2(x).to_degrees().rem_euclid(360.0);
+                outln!(
+                    "{} starts at {:.3} @ {:.2}deg = ({:.3}, {:.3}) in {}",
+                    r.scenario,
+                    x.hypot(y),
+                    deg,
+                    x,
+                    y,
+                    r.regions_visited.first().map_or("?", String::as_str)
+                );
+            }
             for (run, dir) in sims.runs.iter().zip(&dirs) {
                 outln!(
                     "wrote {} files for {} to {}",

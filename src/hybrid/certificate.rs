@@ -43,7 +43,7 @@ use crate::diagnostics::Diagnostic;
 
 use super::geometry::{
     ControllerDesign, Edge, HybridDesign, Label, Region, RegionGeom, RegionVars, VelocityBound,
-    dot, norm, unit,
+    dot, interpolate_lambdas, norm, unit,
 };
 
 /// Widths below this are treated as empty: the cones are open, and a sector
@@ -241,15 +241,24 @@ pub struct Infeasibility {
     pub message: String,
     /// All failing vertices, including `vertex`.
     pub failing_vertices: Vec<usize>,
+    /// Some vertex's legal cone is empty because the sector is too wide
+    /// (π/2 or more): no vertex value can help, only narrower sectors.
+    pub sector_too_wide: bool,
 }
 
 impl Infeasibility {
     /// The infeasibility as a diagnostic without a location; the language
     /// layer adds the span of the controller's declaration.
     pub fn to_diagnostic(&self) -> Diagnostic {
-        Diagnostic::error(self.message.clone()).with_hint(
-            "choose vertex values inside the legal cones (or let sctc choose them), or use sectors narrower than π/2",
-        )
+        // Narrower sectors help only when a cone is empty, which needs a
+        // sector at least π/2 wide; for a bad value in a narrow sector that
+        // advice would send the user the wrong way.
+        let hint = if self.sector_too_wide {
+            "use sectors narrower than 90deg (π/2): no vertex value can satisfy these conditions together"
+        } else {
+            "choose vertex values inside the legal directions shown (or let sctc choose them with `auto(speed = ...)`)"
+        };
+        Diagnostic::error(self.message.clone()).with_hint(hint)
     }
 }
 
@@ -313,32 +322,97 @@ impl CertificateTable {
 
 /// Certifies every (region, label) of the design whose label is defined in
 /// the region (see the module header).
+///
+/// Regions are independent, so they are certified on every available core
+/// (in contiguous chunks, joined in order: the table is the same however
+/// many threads ran).
 pub fn certify(design: &HybridDesign) -> CertificateTable {
     let p = &design.partition;
-    let mut certificates = Vec::new();
-    for region in p.regions() {
-        let g = p.region(region.i, region.j);
-        for (&label, controller) in &design.controllers {
-            if label.defined_in(p, region) {
-                certificates.push(certify_one(&g, label, controller, &design.bound));
+    let regions: Vec<Region> = p.regions().collect();
+    let one_chunk = |rs: &[Region]| -> Vec<Certificate> {
+        let mut out = Vec::new();
+        for &region in rs {
+            let g = p.region(region.i, region.j);
+            let samples = Samples::of(&g);
+            for (&label, controller) in &design.controllers {
+                if label.defined_in(p, region) {
+                    out.push(certify_one_with(
+                        &g,
+                        &samples,
+                        label,
+                        controller,
+                        &design.bound,
+                    ));
+                }
             }
         }
-    }
+        out
+    };
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(regions.len() / 64)
+        .max(1);
+    let mut certificates: Vec<Certificate> = if threads == 1 {
+        one_chunk(&regions)
+    } else {
+        let chunk = regions.len().div_ceil(threads);
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = regions
+                .chunks(chunk)
+                .map(|rs| scope.spawn(move || one_chunk(rs)))
+                .collect();
+            handles
+                .into_iter()
+                .flat_map(|h| h.join().expect("a certification thread panicked"))
+                .collect()
+        })
+    };
     certificates.sort_by_key(|c| (c.region, c.label));
     CertificateTable { certificates }
 }
 
+/// An angle in degrees, as a user writes it (`45deg`), to 0.01°.
+pub fn fmt_deg(a: f64) -> String {
+    let d = format!("{:.2}", a.to_degrees());
+    let d = d.trim_end_matches('0').trim_end_matches('.');
+    format!("{}deg", if d == "-0" { "0" } else { d })
+}
+
+/// A number to 4 decimals without trailing zeros.
+fn fmt_short(v: f64) -> String {
+    let s = format!("{v:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.into() }
+}
+
+/// A vector as `speed @ angle`, the form vertex values are written in.
 fn fmt_u(u: [f64; 2]) -> String {
-    format!("{:.4}∠{:.4} rad", norm(u), u[1].atan2(u[0]).rem_euclid(TAU))
+    format!(
+        "{} @ {}",
+        fmt_short(norm(u)),
+        fmt_deg(u[1].atan2(u[0]).rem_euclid(TAU))
+    )
 }
 
 fn fmt_cone(c: &Cone) -> String {
-    format!("({:.4}, {:.4}) rad", c.lo, c.hi)
+    format!("({}, {})", fmt_deg(c.lo), fmt_deg(c.hi))
 }
 
 /// Certifies one label in one region.
 pub fn certify_one(
     g: &RegionGeom,
+    label: Label,
+    controller: &ControllerDesign,
+    bound: &VelocityBound,
+) -> Certificate {
+    certify_one_with(g, &Samples::of(g), label, controller, bound)
+}
+
+/// [`certify_one`] with the region's sample points already computed
+/// (shared by every label of the region).
+pub fn certify_one_with(
+    g: &RegionGeom,
+    samples: &Samples,
     label: Label,
     controller: &ControllerDesign,
     bound: &VelocityBound,
@@ -383,9 +457,10 @@ pub fn certify_one(
                     k,
                     conds[k].iter().map(|c| c.describe()).collect(),
                     format!(
-                        "the legal cone {} is {:.4} rad wide, which leaves less than the margin {margin} rad on either side of its bisector",
+                        "the legal cone {} is {} wide, which leaves less than the margin {margin} rad ({}) on either side of its bisector",
                         fmt_cone(&cone),
-                        cone.width()
+                        fmt_deg(cone.width()),
+                        fmt_deg(*margin)
                     ),
                 ));
             }
@@ -421,13 +496,13 @@ pub fn certify_one(
                 k,
                 words.clone(),
                 format!(
-                    "no direction satisfies {} together ({detail}); the sector is {:.4} rad wide and these cones need it narrower than π/2",
+                    "no direction satisfies {} together ({detail}); the sector is {} wide and these cones need it narrower than 90deg (π/2)",
                     words
                         .iter()
                         .map(|w| format!("'{w}'"))
                         .collect::<Vec<_>>()
                         .join(" and "),
-                    g.width()
+                    fmt_deg(g.width())
                 ),
             ));
         }
@@ -492,9 +567,17 @@ pub fn certify_one(
 
     failures.sort_by_key(|f| f.0);
     // The second, independent check; a certificate needs both.
-    let sampled_check = sampled_check(g, label, &values, bound);
+    let sampled_check = sampled_check(samples, label, &values, bound);
     let explicit = matches!(controller, ControllerDesign::Explicit(_));
-    let (feasible, infeasible) = combine_checks(region, label, explicit, &failures, &sampled_check);
+    let sector_too_wide = cones.iter().any(Option::is_none);
+    let (feasible, infeasible) = combine_checks(
+        region,
+        label,
+        explicit,
+        sector_too_wide,
+        &failures,
+        &sampled_check,
+    );
 
     let max_speed = values.iter().map(|&u| norm(u)).fold(0.0, f64::max);
     let (min_exit_speed, exit_time_bound) = match label.exit_edge() {
@@ -552,6 +635,7 @@ fn combine_checks(
     region: Region,
     label: Label,
     explicit: bool,
+    sector_too_wide: bool,
     failures: &[(usize, Vec<String>, String)],
     sampled_check: &SampledCheck,
 ) -> (bool, Option<Infeasibility>) {
@@ -588,6 +672,7 @@ fn combine_checks(
                     label.event_name(),
                 ),
                 failing_vertices: failing,
+                sector_too_wide,
             })
         }
         None if !sampled_check.passed => Some(Infeasibility {
@@ -603,6 +688,7 @@ fn combine_checks(
                     .unwrap_or("no failure recorded")
             ),
             failing_vertices: vec![],
+            sector_too_wide: false,
         }),
         None => None,
     };
@@ -636,6 +722,22 @@ fn minimal_conflict(g: &RegionGeom, conds: &[Condition]) -> Vec<Condition> {
     conds.to_vec()
 }
 
+/// The outer normals that hold at one edge sample.
+enum Normals {
+    One([[f64; 2]; 1]),
+    /// Every inner normal of the sector, at the origin.
+    Fan(Vec<[f64; 2]>),
+}
+
+impl Normals {
+    fn as_slice(&self) -> &[[f64; 2]] {
+        match self {
+            Normals::One(n) => n,
+            Normals::Fan(v) => v,
+        }
+    }
+}
+
 /// The independent check, on the same code path as the simulator: points
 /// r·(cos θ, sin θ) in Cartesian coordinates, the field at each through
 /// [`RegionGeom::interpolate`] (polar angle from `atan2`, clamped λ, the
@@ -648,19 +750,106 @@ fn minimal_conflict(g: &RegionGeom, conds: &[Condition]) -> Vec<Condition> {
 /// and held to the certificate's reading of that edge there: n·u < 0 for
 /// every inner normal 1∠(β+π) of the sector. The rays are sampled for
 /// r > 0 only, since their end at the origin is that same point.
+/// The points of a region's sampled check with what the check needs at
+/// each, computed once per region and shared by its labels: the field at a
+/// point depends on the label only through the vertex values (the λ weights
+/// are the region's), so the transcendental work (point, normals, λ) is done
+/// once, not once per label. The values are exactly those the per-label
+/// computation gave.
+pub struct Samples {
+    /// Per edge of [`Edge::ALL`]: (point, λ_r, λ_θ, the outer normals there).
+    edges: [Vec<EdgeSample>; 4],
+    /// The interior grid: (point, λ_r, λ_θ, the normal of each edge of
+    /// [`Edge::ALL`] at the point's angle).
+    grid: Vec<GridSample>,
+}
+
+type EdgeSample = ([f64; 2], f64, f64, Normals);
+type GridSample = ([f64; 2], f64, f64, [[f64; 2]; 4]);
+
+impl Samples {
+    pub fn of(g: &RegionGeom) -> Samples {
+        let point = |r: f64, theta: f64| [r * theta.cos(), r * theta.sin()];
+        let ts = |n: usize| (0..n).map(move |s| s as f64 / (n - 1) as f64);
+        let one = |n: [f64; 2]| Normals::One([n]);
+        let with_lambdas = |pts: Vec<([f64; 2], Normals)>| {
+            pts.into_iter()
+                .map(|(p, n)| {
+                    let (lr, lt) = g.lambdas(p);
+                    (p, lr, lt, n)
+                })
+                .collect::<Vec<_>>()
+        };
+        let edges = Edge::ALL.map(|edge| {
+            // (point, the outer normals that hold there) for each sample; one
+            // normal except at the origin, kept inline.
+            let pts: Vec<([f64; 2], Normals)> = match edge {
+                Edge::RPlus => ts(EDGE_SAMPLES)
+                    .map(|t| {
+                        let th = g.theta_lo + t * g.width();
+                        (point(g.r_hi, th), one(unit(th)))
+                    })
+                    .collect(),
+                Edge::RMinus if g.r_lo == 0.0 => vec![(
+                    [0.0, 0.0],
+                    Normals::Fan(
+                        ts(EDGE_SAMPLES)
+                            .map(|t| unit(g.theta_lo + t * g.width() + PI))
+                            .collect(),
+                    ),
+                )],
+                Edge::RMinus => ts(EDGE_SAMPLES)
+                    .map(|t| {
+                        let th = g.theta_lo + t * g.width();
+                        (point(g.r_lo, th), one(unit(th + PI)))
+                    })
+                    .collect(),
+                Edge::ThetaPlus | Edge::ThetaMinus => {
+                    let th = if edge == Edge::ThetaPlus {
+                        g.theta_hi
+                    } else {
+                        g.theta_lo
+                    };
+                    let n = edge.normal_at(th, g.theta_lo, g.theta_hi);
+                    ts(EDGE_SAMPLES)
+                        .map(|t| g.r_lo + t * (g.r_hi - g.r_lo))
+                        .filter(|&r| r > 0.0)
+                        .map(|r| (point(r, th), one(n)))
+                        .collect()
+                }
+            };
+            with_lambdas(pts)
+        });
+        let mut grid = Vec::with_capacity(GRID * GRID);
+        for a in 0..GRID {
+            for b in 0..GRID {
+                let (lr, lt) = (
+                    (a as f64 + 0.5) / GRID as f64,
+                    (b as f64 + 0.5) / GRID as f64,
+                );
+                let th = g.theta_lo + lt * g.width();
+                let p = point(g.r_lo + lr * (g.r_hi - g.r_lo), th);
+                let (plr, plt) = g.lambdas(p);
+                let normals = Edge::ALL.map(|e| e.normal_at(th, g.theta_lo, g.theta_hi));
+                grid.push((p, plr, plt, normals));
+            }
+        }
+        Samples { edges, grid }
+    }
+}
+
 fn sampled_check(
-    g: &RegionGeom,
+    samples: &Samples,
     label: Label,
     u: &[[f64; 2]; 4],
     bound: &VelocityBound,
 ) -> SampledCheck {
     let exit = label.exit_edge();
-    let mut samples = 0usize;
+    let mut count = 0usize;
     let mut worst_edge = f64::INFINITY;
     let mut worst_exit: Option<f64> = exit.map(|_| f64::INFINITY);
     let mut worst_slack = f64::INFINITY;
     let mut failure: Option<String> = None;
-    let point = |r: f64, theta: f64| [r * theta.cos(), r * theta.sin()];
     let fmt_p = |p: [f64; 2]| format!("({:.4}, {:.4})", p[0], p[1]);
     // `edge` is the sampled edge, or None inside the region; the place is
     // only put into words when the check fails (this runs for every sample).
@@ -683,48 +872,13 @@ fn sampled_check(
             ));
         }
     };
-    let ts = |n: usize| (0..n).map(move |s| s as f64 / (n - 1) as f64);
 
-    for edge in Edge::ALL {
+    for (k, edge) in Edge::ALL.into_iter().enumerate() {
         let sign = if Some(edge) == exit { 1.0 } else { -1.0 };
-        // (point, the outer normals that hold there) for each sample.
-        let pts: Vec<([f64; 2], Vec<[f64; 2]>)> = match edge {
-            Edge::RPlus => ts(EDGE_SAMPLES)
-                .map(|t| {
-                    let th = g.theta_lo + t * g.width();
-                    (point(g.r_hi, th), vec![unit(th)])
-                })
-                .collect(),
-            Edge::RMinus if g.r_lo == 0.0 => vec![(
-                [0.0, 0.0],
-                ts(EDGE_SAMPLES)
-                    .map(|t| unit(g.theta_lo + t * g.width() + PI))
-                    .collect(),
-            )],
-            Edge::RMinus => ts(EDGE_SAMPLES)
-                .map(|t| {
-                    let th = g.theta_lo + t * g.width();
-                    (point(g.r_lo, th), vec![unit(th + PI)])
-                })
-                .collect(),
-            Edge::ThetaPlus | Edge::ThetaMinus => {
-                let th = if edge == Edge::ThetaPlus {
-                    g.theta_hi
-                } else {
-                    g.theta_lo
-                };
-                let n = edge.normal_at(th, g.theta_lo, g.theta_hi);
-                ts(EDGE_SAMPLES)
-                    .map(|t| g.r_lo + t * (g.r_hi - g.r_lo))
-                    .filter(|&r| r > 0.0)
-                    .map(|r| (point(r, th), vec![n]))
-                    .collect()
-            }
-        };
-        for (p, normals) in pts {
-            let v = g.interpolate(u, p);
-            samples += 1;
-            for n in normals {
+        for (p, lr, lt, normals) in &samples.edges[k] {
+            let (p, v) = (*p, interpolate_lambdas(u, *lr, *lt));
+            count += 1;
+            for &n in normals.as_slice() {
                 let m = sign * dot(n, v);
                 worst_edge = worst_edge.min(m);
                 if m <= 0.0 && failure.is_none() {
@@ -742,33 +896,27 @@ fn sampled_check(
             check_bound(Some(edge), p, v, &mut worst_slack, &mut failure);
         }
     }
-    for a in 0..GRID {
-        for b in 0..GRID {
-            let (lr, lt) = (
-                (a as f64 + 0.5) / GRID as f64,
-                (b as f64 + 0.5) / GRID as f64,
-            );
-            let th = g.theta_lo + lt * g.width();
-            let p = point(g.r_lo + lr * (g.r_hi - g.r_lo), th);
-            let v = g.interpolate(u, p);
-            samples += 1;
-            check_bound(None, p, v, &mut worst_slack, &mut failure);
-            if let (Some(e), Some(w)) = (exit, worst_exit.as_mut()) {
-                // ṙ (or −ṙ) for an arc, n·u with the fixed normal for a ray.
-                let s = dot(e.normal_at(th, g.theta_lo, g.theta_hi), v);
-                *w = w.min(s);
-                if s <= 0.0 && failure.is_none() {
-                    failure = Some(format!(
-                        "inside the region at {} the field {} does not move towards {} (speed along its normal {:.4})",
-                        fmt_p(p),
-                        fmt_u(v),
-                        e.name(),
-                        s
-                    ));
-                }
+    let exit_k = exit.and_then(|e| Edge::ALL.iter().position(|&x| x == e));
+    for (p, lr, lt, normals) in &samples.grid {
+        let (p, v) = (*p, interpolate_lambdas(u, *lr, *lt));
+        count += 1;
+        check_bound(None, p, v, &mut worst_slack, &mut failure);
+        if let (Some(e), Some(k), Some(w)) = (exit, exit_k, worst_exit.as_mut()) {
+            // ṙ (or −ṙ) for an arc, n·u with the fixed normal for a ray.
+            let s = dot(normals[k], v);
+            *w = w.min(s);
+            if s <= 0.0 && failure.is_none() {
+                failure = Some(format!(
+                    "inside the region at {} the field {} does not move towards {} (speed along its normal {:.4})",
+                    fmt_p(p),
+                    fmt_u(v),
+                    e.name(),
+                    s
+                ));
             }
         }
     }
+    let samples = count;
     SampledCheck {
         passed: failure.is_none(),
         samples,
@@ -927,7 +1075,8 @@ mod tests {
             "{}",
             inf.message
         );
-        assert!(inf.message.contains("narrower than π/2"));
+        assert!(inf.message.contains("narrower than 90deg (π/2)"));
+        assert!(inf.sector_too_wide);
         assert!(
             inf.to_diagnostic()
                 .render()
@@ -1158,7 +1307,7 @@ mod tests {
             (&vertex_failure, None, false, Some(2), "passes nonetheless"),
         ];
         for &(failures, failure, feasible, vertex, message) in cases {
-            let (f, inf) = combine_checks(r, Label::C0, true, failures, &sampled(failure));
+            let (f, inf) = combine_checks(r, Label::C0, true, false, failures, &sampled(failure));
             assert_eq!(f, feasible, "{failure:?}");
             assert_eq!(inf.is_none(), feasible);
             if let Some(inf) = inf {

@@ -8,6 +8,9 @@ use super::{Elaborator, Res, hybrid_bridge};
 use crate::des::{self, Automaton, AutomatonBuilder};
 use crate::diagnostics::{Diagnostic, Span};
 use crate::syntax::ast::{self, AutExpr, AutExprKind, AutStmt, AutomatonDef, Binding, Name};
+// Fx hashing for the per-member tables of a body: a family of 10⁵ members
+// hashes every name several times, and these keys are not attacker-chosen.
+use rustc_hash::FxHashMap;
 use std::collections::HashMap;
 
 /// How many family members one statement may expand to; a typo such as
@@ -22,6 +25,28 @@ pub(crate) fn for_each_binding(
     budget: &mut usize,
     f: &mut dyn FnMut(&Env) -> Result<(), Diagnostic>,
 ) -> Result<(), Diagnostic> {
+    // Reject a family that is too large before expanding any of it: the
+    // product of the range sizes that are known here (a range whose bounds
+    // use a loop variable is only known inside its loop), with the caret on
+    // the range at which the product passes what is left of the budget.
+    let mut members: u128 = 1;
+    for b in bindings {
+        let (Ok(lo), Ok(hi)) = (
+            expr::eval_int(&b.range.lo, env),
+            expr::eval_int(&b.range.hi, env),
+        ) else {
+            break;
+        };
+        members = members.saturating_mul((hi - lo + 1).max(0) as u128);
+        if members > *budget as u128 {
+            return Err(Diagnostic::error(format!(
+                "this family has {members} members with the loops up to here; sctc expands at most {EXPANSION_LIMIT}"
+            ))
+            .at(b.range.span.clone())
+            .with_label("too large a range")
+            .with_hint("check the loop ranges; a family this large is usually a typo in a bound"));
+        }
+    }
     let Some((b, rest)) = bindings.split_first() else {
         if *budget == 0 {
             return Err(Diagnostic::error(format!(
@@ -85,17 +110,17 @@ pub(crate) fn format_name(base: &str, idx: &[i64]) -> String {
 struct Body {
     /// States in order of first appearance, with that appearance's span.
     states: Vec<(String, Span)>,
-    state_index: HashMap<String, usize>,
+    state_index: FxHashMap<String, usize>,
     /// States that appear in `states` or in a transition.
-    known: HashMap<String, Span>,
+    known: FxHashMap<String, Span>,
     initial: Vec<(String, Span)>,
     marked: Vec<(String, Span)>,
     marked_all: bool,
     events: Vec<(String, Span)>,
-    event_index: HashMap<String, usize>,
+    event_index: FxHashMap<String, usize>,
     /// (source, event, target, span of the transition)
     transitions: Vec<(usize, usize, usize, Span)>,
-    first_target: HashMap<(usize, usize), (usize, Span)>,
+    first_target: FxHashMap<(usize, usize), (usize, Span)>,
 }
 
 impl Body {
@@ -146,11 +171,13 @@ impl Elaborator {
         let mut env = Env::new(&consts);
         let mut budget = EXPANSION_LIMIT;
         let errors_before = self.diags.len();
+        let mut failed = false;
         for s in stmts {
-            // Keep collecting after an error to report more than one.
-            let _ = self.body_stmt(s, &mut env, &mut body, &mut budget);
+            // Keep collecting after an error to report more than one (a
+            // silent failure, a use of a poisoned name, counts too).
+            failed |= self.body_stmt(s, &mut env, &mut body, &mut budget).is_err();
         }
-        if self.diags.len() > errors_before {
+        if failed {
             return Err(super::Reported);
         }
         // Initial and marked states must be states the automaton has.
@@ -281,8 +308,7 @@ impl Elaborator {
                         for n in names {
                             let (e, _) = self.lift(resolve_name(n, env))?;
                             if !self.events.contains_key(&e) {
-                                let d = self.undeclared_event(&e, &n.span);
-                                return self.error(d);
+                                return self.unknown_event(&e, &n.span);
                             }
                             body.event(&e, &n.span);
                         }
@@ -294,18 +320,17 @@ impl Elaborator {
                 let (src, _) = self.lift(resolve_name(&t.source, env))?;
                 let (tgt, _) = self.lift(resolve_name(&t.target, env))?;
                 let x = body.state(&src, &t.source.span);
-                body.known
-                    .entry(src.clone())
-                    .or_insert(t.source.span.clone());
+                if !body.known.contains_key(&src) {
+                    body.known.insert(src.clone(), t.source.span.clone());
+                }
                 let y = body.state(&tgt, &t.target.span);
-                body.known
-                    .entry(tgt.clone())
-                    .or_insert(t.target.span.clone());
+                if !body.known.contains_key(&tgt) {
+                    body.known.insert(tgt.clone(), t.target.span.clone());
+                }
                 for en in &t.events {
                     let (ev, _) = self.lift(resolve_name(en, env))?;
                     if !self.events.contains_key(&ev) {
-                        let d = self.undeclared_event(&ev, &en.span);
-                        return self.error(d);
+                        return self.unknown_event(&ev, &en.span);
                     }
                     let e = body.event(&ev, &en.span);
                     match body.first_target.get(&(x, e)) {
@@ -367,10 +392,12 @@ impl Elaborator {
                 match des::supcon(&g, &h) {
                     Ok(s) => {
                         if let Some(reason) = s.empty_reason {
-                            self.notes.push(format!(
-                                "{}: the supremal controllable sublanguage is empty: {reason}",
-                                result_name
-                            ));
+                            self.empty_results.push(super::EmptyResult {
+                                name: result_name.clone(),
+                                synthesis: self.expr_text(e),
+                                reason,
+                                line: self.file.line_col(e.span.start).0,
+                            });
                         }
                         Ok(s.supervisor.named(result_name))
                     }
@@ -387,9 +414,32 @@ impl Elaborator {
                 Ok(des::minimize(&self.aut_expr(x, None)?).named(result_name))
             }
             AutExprKind::Derive { partition, leader } => {
-                let a = self.derive(partition, leader.as_ref(), &e.span)?;
-                self.adopt_events(&a, &e.span)?;
-                Ok(a.named(result_name))
+                match self.derive(partition, leader.as_ref(), &e.span) {
+                    Ok(a) => {
+                        self.adopt_events(a.alphabet(), &e.span)?;
+                        Ok(a.named(result_name))
+                    }
+                    Err(r) => {
+                        // The plant's events are fixed by the partition, not
+                        // by whether certification succeeded: declare them
+                        // anyway so their uses do not cascade into errors.
+                        if let Some((_, radii, angles, _)) = &self.design.partition {
+                            let events = hybrid_bridge::plant_events(
+                                radii.len() - 1,
+                                angles.len() - 1,
+                                leader.is_some(),
+                            );
+                            let mut alphabet = des::Alphabet::new();
+                            for (name, c) in events {
+                                alphabet.insert(&name, c);
+                            }
+                            let _ = self.adopt_events(&alphabet, &e.span);
+                        } else {
+                            self.derive_events_unknown = true;
+                        }
+                        Err(r)
+                    }
+                }
             }
             AutExprKind::Quotient { of, classes } => {
                 let g = self.lookup_automaton(of)?;
@@ -465,7 +515,10 @@ impl Elaborator {
     }
 
     /// A specification may only use events the plant has (the synthesis
-    /// would otherwise silently ignore the spec's constraint on them).
+    /// would otherwise silently ignore the spec's constraint on them), with
+    /// the same controllability: decided by `des::control::check_alphabets`,
+    /// the rule `supcon` and `is_controllable` apply, and pointed at here
+    /// (the spec's first use of the event, when it is a named automaton).
     pub(super) fn spec_events_in_plant(
         &mut self,
         spec: &Automaton,
@@ -473,38 +526,34 @@ impl Elaborator {
         plant: &Automaton,
         plant_expr: &AutExpr,
     ) -> Res<()> {
-        for (_, ev) in spec.alphabet().iter() {
-            if plant.alphabet().contains(&ev.name) {
-                continue;
-            }
-            let use_span = match &spec_expr.kind {
-                AutExprKind::Ref(id) => self
-                    .event_uses
-                    .get(&id.name)
-                    .and_then(|m| m.get(&ev.name))
-                    .cloned(),
-                _ => None,
-            };
-            let mut d = Diagnostic::error(format!(
-                "the specification `{}` uses event `{}`, which the plant `{}` does not have",
-                self.expr_text(spec_expr),
-                ev.name,
-                self.expr_text(plant_expr)
-            ));
-            d = match use_span {
-                Some(s) => d
-                    .at(s)
-                    .with_label("used here")
-                    .with_secondary(plant_expr.span.clone(), "the plant"),
-                None => d
-                    .at(spec_expr.span.clone())
-                    .with_label("this specification")
-                    .with_secondary(plant_expr.span.clone(), "the plant"),
-            };
-            d = d.with_hint("a specification constrains the plant's events; check the event's name or add it to the plant");
-            return self.error(d);
+        let Err(err) = des::control::check_alphabets(plant, spec) else {
+            return Ok(());
+        };
+        let event = match &err {
+            des::DesError::SpecEventNotInPlant { event, .. }
+            | des::DesError::ControllabilityMismatch { event, .. } => event,
+        };
+        let use_span = match &spec_expr.kind {
+            AutExprKind::Ref(id) => self
+                .event_uses
+                .get(&id.name)
+                .and_then(|m| m.get(event))
+                .cloned(),
+            _ => None,
+        };
+        let hint = crate::diagnostics::Diagnostic::from(err.clone()).hint;
+        let mut d = Diagnostic::error(err.to_string());
+        d = match use_span {
+            Some(s) => d.at(s).with_label("used here"),
+            None => d
+                .at(spec_expr.span.clone())
+                .with_label("this specification"),
+        };
+        d = d.with_secondary(plant_expr.span.clone(), "the plant");
+        if let Some(h) = hint {
+            d = d.with_hint(h);
         }
-        Ok(())
+        self.error(d)
     }
 
     /// Expands quotient class patterns into state names of `g`.

@@ -155,3 +155,189 @@ fn rebuild_replaces_previous_output() {
     assert!(!target.join("stale.dot").exists());
     assert!(target.join("SUPER.dot").exists());
 }
+
+#[test]
+fn completions_for_bash_zsh_and_fish() {
+    for (shell, marker) in [
+        ("bash", "complete -F"),
+        ("zsh", "#compdef sctc"),
+        ("fish", "complete -c sctc"),
+    ] {
+        let (code, out, err) = sctc(&["completions", shell], &root());
+        assert_eq!(code, 0, "{err}");
+        assert!(out.contains(marker), "{shell}: {out}");
+        // Every subcommand is offered.
+        for sub in ["check", "build", "simulate", "supcon", "compose", "langeq"] {
+            assert!(out.contains(sub), "{shell} lacks {sub}");
+        }
+    }
+    let (code, _, err) = sctc(&["completions", "tcsh"], &root());
+    assert_eq!(code, 2, "{err}");
+}
+
+#[test]
+fn help_describes_every_argument_and_the_exit_codes() {
+    for (cmd, wanted) in [
+        (
+            "supcon",
+            &["The plant G (.gen)", "The specification H (.gen)"][..],
+        ),
+        (
+            "compose",
+            &[
+                "Two or more automata (.gen)",
+                "Where to write the composition",
+            ][..],
+        ),
+        (
+            "controllable",
+            &["The plant G (.gen)", "The specification H (.gen)"][..],
+        ),
+        (
+            "langeq",
+            &["The first automaton A", "The second automaton B"][..],
+        ),
+        (
+            "check",
+            &[
+                "Exit codes: 0 every check holds, 1 a check fails",
+                "runs no simulation",
+            ][..],
+        ),
+        (
+            "build",
+            &[
+                "Exit codes: 0 every check holds",
+                "also every `simulate` scenario",
+            ][..],
+        ),
+    ] {
+        let (code, out, _) = sctc(&[cmd, "--help"], &root());
+        assert_eq!(code, 0);
+        for w in wanted {
+            assert!(out.contains(w), "`sctc {cmd} --help` lacks {w:?}:\n{out}");
+        }
+    }
+}
+
+#[test]
+fn diagnostics_are_plain_when_not_on_a_terminal() {
+    let (code, _, err) = sctc(
+        &["check", "tests/it/errors/one_self_reference.sct"],
+        &root(),
+    );
+    assert_eq!(code, 2);
+    assert!(err.contains("`S` is used in its own definition"), "{err}");
+    assert!(!err.contains('\x1b'), "{err:?}");
+}
+
+#[test]
+fn an_empty_supervisor_exits_1() {
+    let dir = scratch("empty_sup");
+    let f = dir.join("e.sct");
+    std::fs::write(
+        &f,
+        "controllable a; uncontrollable u;
+         plant G { initial 0; marked 1; 0 -a-> 1; 1 -u-> 2; }
+         spec H2 { initial 0; marked 1; 0 -a-> 1; }
+         supervisor SUP = supcon(G, H2);
+         check nonblocking(SUP || G);",
+    )
+    .unwrap();
+    let (code, out, _) = sctc(&["check", f.to_str().unwrap()], &root());
+    assert_eq!(code, 1, "{out}");
+    assert!(
+        out.contains("FAIL") && out.contains("supcon(G, H2) is not empty"),
+        "{out}"
+    );
+}
+
+#[test]
+fn simulate_arguments_are_checked() {
+    let dir = scratch("sim_args");
+    let out = dir.join("o");
+    let o = out.to_str().unwrap();
+    let spec = "specs/formation.sct";
+    // An angle without its unit is refused (it used to mean radians).
+    let (code, _, err) = sctc(&["simulate", spec, "--start", "17@15", "-o", o], &root());
+    assert_eq!(code, 2);
+    assert!(err.contains("the angle `15` needs its unit"), "{err}");
+    // A plant is not a supervisor; H is a specification shown controllable.
+    let (code, _, err) = sctc(
+        &[
+            "simulate",
+            spec,
+            "--start",
+            "17@15deg",
+            "--supervisor",
+            "G",
+            "-o",
+            o,
+        ],
+        &root(),
+    );
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("`G` is a plant, so it cannot drive a simulation"),
+        "{err}"
+    );
+    let (code, _, err) = sctc(
+        &[
+            "simulate",
+            spec,
+            "--start",
+            "17@15deg",
+            "--supervisor",
+            "G_cl",
+            "-o",
+            o,
+        ],
+        &root(),
+    );
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("`G_cl` is an automaton that is not a supervisor"),
+        "{err}"
+    );
+    // The run's name is a folder name and must not hide a declared scenario.
+    let (code, _, err) = sctc(
+        &[
+            "simulate", spec, "--start", "17@15deg", "--name", "../up", "-o", o,
+        ],
+        &root(),
+    );
+    assert_eq!(code, 2);
+    assert!(err.contains("may only use letters, digits"), "{err}");
+    let (code, _, err) = sctc(
+        &[
+            "simulate", spec, "--start", "17@15deg", "--name", "fig23", "-o", o,
+        ],
+        &root(),
+    );
+    assert_eq!(code, 2);
+    assert!(err.contains("like a declared scenario"), "{err}");
+    assert!(!out.exists(), "nothing is written on bad arguments");
+    // A good ad-hoc run echoes its start in degrees with its region.
+    let (code, text, err) = sctc(
+        &[
+            "simulate",
+            spec,
+            "--start",
+            "17@15deg",
+            "--name",
+            "far",
+            "--duration",
+            "5",
+            "--supervisor",
+            "H",
+            "-o",
+            o,
+        ],
+        &root(),
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        text.contains("far starts at 17.000 @ 15.00deg = (16.421, 4.400) in R[4,1]"),
+        "{text}"
+    );
+}
