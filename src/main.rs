@@ -5,7 +5,9 @@
 //! when the property fails (not controllable, blocking, languages differ,
 //! empty supervisor, a failed check), 2 for bad input or usage.
 
-mod output;
+mod cli;
+
+use cli::output;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use sctc::commands::Outcome;
@@ -262,10 +264,9 @@ fn gen_command(
         Err(d) => return report_errors(&[d], format),
     };
     if let (Some(path), Some(a)) = (out, &outcome.automaton)
-        && let Err(e) = output::write_atomically(path, sctc::faudes::write_gen(a).as_bytes())
+        && let Err(e) = output::write_file(path, sctc::faudes::write_gen(a).as_bytes())
     {
-        let d = Diagnostic::error(format!("cannot write `{}`: {e}", path.display()));
-        return report_errors(&[d], format);
+        return report_errors(&[output_error(&e)], format);
     }
     match format {
         Format::Text => out!("{}", outcome.text),
@@ -279,6 +280,20 @@ fn gen_command(
     } else {
         EXIT_PROPERTY_FAILS
     })
+}
+
+/// The diagnostic of a failed write, saying truthfully whether the
+/// outputs are as they were.
+fn output_error(e: &output::OutputError) -> Diagnostic {
+    let d = Diagnostic::error(e.to_string());
+    if e.nothing_written() {
+        d.with_hint("nothing was written; every output is as it was")
+    } else {
+        d.with_hint(format!(
+            "the output under `{}` may be incomplete; run the command again",
+            e.path().display()
+        ))
+    }
 }
 
 // ------------------------------------------------- .sct specifications
@@ -324,10 +339,8 @@ fn run_build(path: &Path, out: Option<&Path>, format: Format) -> ExitCode {
     let dir = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| Path::new("out").join(&built.report.system));
-    if let Err(e) = output::write_all_or_nothing(&[(&dir, &built.files)]) {
-        let d = Diagnostic::error(format!("cannot write `{}`: {e}", dir.display()))
-            .with_hint("nothing was written; check that the folder's parent is writable");
-        return report_errors(&[d], format);
+    if let Err(e) = output::write_folders(&[(&dir, &built.files)]) {
+        return report_errors(&[output_error(&e)], format);
     }
     match format {
         Format::Text => {
@@ -441,11 +454,8 @@ fn run_simulate(
         }
     }
     let refs: Vec<(&Path, &output::Files)> = units.iter().map(|(d, f)| (d.as_path(), f)).collect();
-    if let Err(e) = output::write_all_or_nothing(&refs) {
-        let shown: Vec<String> = units.iter().map(|(d, _)| d.display().to_string()).collect();
-        let d = Diagnostic::error(format!("cannot write `{}`: {e}", shown.join("`, `")))
-            .with_hint("nothing was written; check that the folders' parents are writable");
-        return report_errors(&[d], format);
+    if let Err(e) = output::write_folders(&refs) {
+        return report_errors(&[output_error(&e)], format);
     }
     let summaries: Vec<sctc::emit::sim::RunSummary> =
         sims.runs.iter().map(|r| r.summary.clone()).collect();

@@ -140,6 +140,7 @@ fn rebuild_replaces_previous_output() {
     let d = scratch("rebuild");
     let target = d.join("o");
     std::fs::create_dir_all(&target).unwrap();
+    // A file sctc did not write stays (tests/it/outputs.rs has the rest).
     std::fs::write(target.join("stale.dot"), "old").unwrap();
     let spec = root().join("specs/small_factory.sct");
     let (code, _, _) = sctc(
@@ -152,6 +153,6 @@ fn rebuild_replaces_previous_output() {
         &d,
     );
     assert_eq!(code, 0);
-    assert!(!target.join("stale.dot").exists());
+    assert!(target.join("stale.dot").exists());
     assert!(target.join("SUPER.dot").exists());
 }

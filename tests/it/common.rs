@@ -6,6 +6,23 @@
 use sctc::des::{Automaton, AutomatonBuilder};
 use sctc::hybrid::plant::OB;
 use sctc::hybrid::*;
+use std::path::Path;
+use std::process::Command;
+
+/// Runs the `sctc` binary in `cwd`: (exit code, stdout, stderr); a
+/// signal's death is exit code -1.
+pub fn sctc(args: &[&str], cwd: &Path) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_sctc"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run sctc");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
 
 /// The paper's Sec. 8 design and its certificates.
 pub fn paper() -> (HybridDesign, CertificateTable) {

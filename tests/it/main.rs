@@ -13,6 +13,7 @@ mod grammar;
 mod hybrid;
 mod lang_checks;
 mod oracle;
+mod outputs;
 mod paper_faudes;
 mod simulate_accuracy;
 mod simulate_cli;

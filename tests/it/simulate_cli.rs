@@ -321,6 +321,8 @@ fn ad_hoc_run_from_the_scenario_start_is_the_scenario() {
 fn read_all(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     std::fs::read_dir(dir)
         .unwrap()
+        // `.sctc` is sctc's bookkeeping (manifest and lock), not an output.
+        .filter(|e| e.as_ref().unwrap().file_name() != ".sctc")
         .map(|e| {
             let e = e.unwrap();
             (
