@@ -6,7 +6,9 @@
 //! which matters for the marked language, where a string can leave L(B)
 //! and come back into Lm(A) later. Breadth-first order makes the first
 //! witness a shortest one. Events are matched by name, so the two automata
-//! may have different alphabets.
+//! may have different alphabets. An automaton without an initial state
+//! generates the empty language, not {ε}: when only B has none, ε itself
+//! is the shortest string of L(A) that L(B) lacks.
 
 use super::automaton::{Automaton, EventId, StateId};
 use super::determinize::determinize;
@@ -62,6 +64,11 @@ pub fn included(a: &Automaton, b: &Automaton, kind: Lang) -> Result<(), Vec<Stri
     };
     while let Some(k) = queue.pop_front() {
         let (x, y) = nodes[k as usize];
+        // Only an initial pair can have a dead B side here (later ones
+        // return below): B has no initial state, so L(B) lacks even ε.
+        if kind == Lang::Generated && y == DEAD {
+            return Err(string(&parent, k, None));
+        }
         if kind == Lang::Marked && a.is_marked(x) && (y == DEAD || !b.is_marked(y)) {
             return Err(string(&parent, k, None));
         }

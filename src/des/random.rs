@@ -8,9 +8,10 @@
 //! An automaton has a reachable core (a random spanning tree from the
 //! initial state plus random extra transitions), optionally an unreachable
 //! part (states no core state leads to) and a blocking part (states from
-//! which no marked state can be reached). Its transition function is always
-//! deterministic and it has exactly one initial state, which is what
-//! libFAUDES requires of the inputs to `SupCon`.
+//! which no marked state can be reached). By default its transition
+//! function is deterministic and it has exactly one initial state, which is
+//! what libFAUDES requires of the inputs to `SupCon`; the knobs add
+//! nondeterminism, further initial states or none at all.
 
 use super::automaton::{Automaton, AutomatonBuilder, EventId, StateId};
 
@@ -80,7 +81,8 @@ pub struct RandomParams {
     /// Name states `q0, q1, ...` instead of leaving them anonymous.
     pub named_states: bool,
     /// Initial states: state 0 and up to `initial_states - 1` further random
-    /// core states.
+    /// core states; 0 leaves the automaton without an initial state (it
+    /// generates the empty language).
     pub initial_states: usize,
     /// Probability that a core transition gets a second, random target on
     /// the same event (0 keeps the transition function deterministic).
@@ -132,8 +134,9 @@ pub fn random_subalphabet(
 }
 
 /// A random automaton over `alphabet` with a deterministic transition
-/// function, initial state 0 (and more if `params.initial_states > 1`) and
-/// the shape `params` asks for.
+/// function (unless `params.nondeterminism > 0`), initial state 0 (more if
+/// `params.initial_states > 1`, none if it is 0) and the shape `params`
+/// asks for.
 pub fn random_automaton(
     rng: &mut SplitMix64,
     name: &str,
@@ -224,7 +227,9 @@ pub fn random_automaton(
             }
         }
     }
-    b.set_initial(0);
+    if params.initial_states > 0 {
+        b.set_initial(0);
+    }
     for _ in 1..params.initial_states {
         b.set_initial(rng.below(core as u64) as StateId);
     }

@@ -289,7 +289,8 @@ fn arb_automaton(
             (
                 Just(n),
                 prop::collection::vec((0..n, 0..events.len(), 0..n), 0..14),
-                prop::collection::vec(0..n, 1..3),
+                // Sometimes no initial state at all: the empty language.
+                prop::collection::vec(0..n, 0..3),
                 prop::collection::vec(0..n, 0..3),
             )
         })

@@ -109,3 +109,44 @@ fn bad_input_exits_2_and_writes_nothing() {
     assert_eq!(sctc(&["supcon"]).status.code(), Some(2));
     assert_eq!(sctc(&["info", "/nonexistent.gen"]).status.code(), Some(2));
 }
+
+#[test]
+fn langeq_knows_that_no_initial_state_is_the_empty_language() {
+    let dir = crate::oracle::scratch("cli_gen_langeq_empty");
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    };
+    let a = write(
+        "a.gen",
+        "<Generator> \"A\" <Alphabet> a </Alphabet> <States> 1 </States>\n\
+         <TransRel> </TransRel> <InitStates> </InitStates> <MarkedStates> </MarkedStates> </Generator>\n",
+    );
+    let b = write(
+        "b.gen",
+        "<Generator> \"B\" <Alphabet> a </Alphabet> <States> 1 </States>\n\
+         <TransRel> </TransRel> <InitStates> 1 </InitStates> <MarkedStates> </MarkedStates> </Generator>\n",
+    );
+    let b_a = write(
+        "ba.gen",
+        "<Generator> \"B\" <Alphabet> a </Alphabet> <States> 1 2 </States>\n\
+         <TransRel> 1 a 2 </TransRel> <InitStates> 1 </InitStates> <MarkedStates> </MarkedStates> </Generator>\n",
+    );
+    // L(A) = ∅ and L(B) = {ε}: they differ, by ε.
+    let o = sctc(&["langeq", &a, &b]);
+    assert_eq!(o.status.code(), Some(1), "{o:?}");
+    assert!(
+        stdout(&o).contains("L(A) ⊂ L(B): `ε` is only in B"),
+        "{}",
+        stdout(&o)
+    );
+    // With an `a` edge in B, ε is still the shortest difference.
+    let o = sctc(&["langeq", &b_a, &a, "--format", "json"]);
+    assert_eq!(o.status.code(), Some(1), "{o:?}");
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["generated"]["relation"], "superset");
+    assert_eq!(v["generated"]["witness"], serde_json::json!([]));
+    assert_eq!(v["marked"]["relation"], "equal");
+    assert_eq!(sctc(&["langeq", &a, &a]).status.code(), Some(0));
+}

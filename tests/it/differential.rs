@@ -228,8 +228,8 @@ fn supcon_parallel_and_verdicts_agree_with_libfaudes() {
 }
 
 /// Random single automata for the reachability, determinisation and
-/// minimisation comparisons: nondeterministic, with several initial states,
-/// unreachable and blocking parts, depending on the seed.
+/// minimisation comparisons: nondeterministic, with several initial states
+/// or none, unreachable and blocking parts, depending on the seed.
 fn single(seed: u64) -> Automaton {
     use sctc::des::random::{SplitMix64, random_alphabet, random_automaton};
     let mut rng = SplitMix64::new(0x5eed_0000 + seed);
@@ -241,7 +241,12 @@ fn single(seed: u64) -> Automaton {
         unreachable: (seed % 4 == 1) as usize * 2,
         blocking: (seed % 5 == 2) as usize * 2,
         named_states: seed.is_multiple_of(6),
-        initial_states: 1 + (seed % 4 == 3) as usize,
+        // Seeds 4 mod 11 have no initial state (the empty language).
+        initial_states: if seed % 11 == 4 {
+            0
+        } else {
+            1 + (seed % 4 == 3) as usize
+        },
         nondeterminism: [0.0, 0.3, 0.6][(seed / 2 % 3) as usize],
     };
     random_automaton(&mut rng, &format!("g{seed}"), &alphabet, &params)
@@ -307,6 +312,60 @@ fn trim_determinize_and_minimize_agree_with_libfaudes() {
         nondeterministic > 40,
         "only {nondeterministic} nondeterministic inputs"
     );
+    assert!(
+        failures.is_empty(),
+        "{} disagreements:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
+/// Language equality on random pairs where one side or both often have no
+/// initial state (the empty language): sctc's verdicts must be libFAUDES'.
+#[test]
+fn langeq_agrees_with_libfaudes_with_and_without_initial_states() {
+    use sctc::des::random::{SplitMix64, random_alphabet, random_automaton};
+    let dir = oracle::scratch("differential_langeq");
+    let n = 300u64;
+    let mut pairs = Vec::new();
+    let mut cmds = Vec::new();
+    for seed in 0..n {
+        let mut rng = SplitMix64::new(0x1a4e_0000 + seed);
+        let alphabet = random_alphabet(&mut rng, 1 + (seed % 3) as usize, 0.5);
+        let side = |rng: &mut SplitMix64, name: &str, initial: usize| {
+            let params = RandomParams {
+                states: 1 + (rng.below(3) as usize),
+                density: 0.4,
+                marked: 0.5,
+                initial_states: initial,
+                ..RandomParams::default()
+            };
+            random_automaton(rng, name, &alphabet, &params)
+        };
+        // Seeds cycle through: A without, B without, both without, neither.
+        let a = side(&mut rng, "A", (seed % 4 == 1 || seed % 4 == 3) as usize);
+        let b = side(&mut rng, "B", (seed % 4 == 0 || seed % 4 == 3) as usize);
+        let (pa, pb) = (
+            dir.join(format!("{seed}.a.gen")),
+            dir.join(format!("{seed}.b.gen")),
+        );
+        std::fs::write(&pa, write_gen(&a)).unwrap();
+        std::fs::write(&pb, write_gen(&b)).unwrap();
+        cmds.push(vec!["langeq".into(), oracle::arg(&pa), oracle::arg(&pb)]);
+        pairs.push((seed, a, b));
+    }
+    let mut failures = Vec::new();
+    let mut unequal = 0;
+    for ((seed, a, b), answer) in pairs.iter().zip(oracle::batch(&dir, &cmds)) {
+        let v = answer.unwrap_or_else(|e| panic!("seed {seed}: libFAUDES langeq failed: {e}"));
+        let r = des::compare(a, b);
+        let ours = (r.generated == Relation::Equal, r.marked == Relation::Equal);
+        unequal += !ours.0 as usize;
+        if serde_json::json!({"generated": ours.0, "marked": ours.1}) != v {
+            failures.push(format!("seed {seed}: sctc {r:?}, libFAUDES {v}"));
+        }
+    }
+    assert!(unequal > 50, "only {unequal} unequal pairs");
     assert!(
         failures.is_empty(),
         "{} disagreements:\n{}",
