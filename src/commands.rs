@@ -4,11 +4,12 @@
 //! same as JSON, and the automaton to write if the command makes one. The
 //! binary prints, writes and picks the exit code; nothing here does I/O.
 
-use crate::des::{self, Automaton, DesError, Relation};
-use crate::diagnostics::Diagnostic;
+use crate::des::{self, Automaton, DesError, Limits, Relation};
+use crate::diagnostics::{Diagnostic, SourceFile};
 use serde::Serialize;
 use serde_json::{Value, json};
 use std::fmt::Write as _;
+use std::sync::Arc;
 
 /// What a command found.
 pub struct Outcome {
@@ -20,14 +21,44 @@ pub struct Outcome {
     pub automaton: Option<Automaton>,
 }
 
+/// The diagnostic of a failed command; an error about one of the
+/// specification's events points at its declaration in `spec_file` (the
+/// `.gen` file the specification was read from), when given.
+pub fn diagnostic(e: DesError, spec_file: Option<&Arc<SourceFile>>) -> Diagnostic {
+    let event = match &e {
+        DesError::SpecEventNotInPlant { event, .. }
+        | DesError::ControllabilityMismatch { event, .. } => Some(event.clone()),
+        DesError::StateLimit { .. } => None,
+    };
+    let span = event
+        .zip(spec_file)
+        .and_then(|(ev, f)| crate::faudes::event_span(f, &ev));
+    let d = Diagnostic::from(e);
+    match span {
+        Some(s) => d.at(s).with_label("declared here, in the specification"),
+        None => d,
+    }
+}
+
 impl From<DesError> for Diagnostic {
     fn from(e: DesError) -> Self {
         let hint = match &e {
             DesError::SpecEventNotInPlant { .. } => {
-                "a specification may use a subset of the plant's events, not others"
+                "a specification may use a subset of the plant's events, not others".to_string()
             }
             DesError::ControllabilityMismatch { .. } => {
                 "controllability is the plant's attribute; drop the flag in the specification"
+                    .to_string()
+            }
+            DesError::StateLimit {
+                transitions: false,
+                limit,
+                ..
+            } => format!(
+                "the limit is {limit} states; raise it with `--max-states N` if the machine has the memory (a composition takes about 110 bytes a state)"
+            ),
+            DesError::StateLimit { .. } => {
+                "sctc numbers transitions with 32 bits; this product cannot be built".to_string()
             }
         };
         Diagnostic::error(e.to_string()).with_hint(hint)
@@ -93,8 +124,8 @@ fn yes_no(b: bool) -> &'static str {
 
 use crate::des::show_string as string;
 
-pub fn supcon(plant: &Automaton, spec: &Automaton) -> Result<Outcome, Diagnostic> {
-    let r = des::supcon(plant, spec)?;
+pub fn supcon(plant: &Automaton, spec: &Automaton, limits: &Limits) -> Result<Outcome, DesError> {
+    let r = des::supcon_with(plant, spec, limits)?;
     let s = &r.supervisor;
     let mut text = format!(
         "supcon({}, {}): {} states, {} transitions (product {} states, {} fixpoint rounds)\n",
@@ -122,11 +153,11 @@ pub fn supcon(plant: &Automaton, spec: &Automaton) -> Result<Outcome, Diagnostic
     })
 }
 
-pub fn compose(components: &[Automaton]) -> Outcome {
+pub fn compose(components: &[Automaton], limits: &Limits) -> Result<Outcome, DesError> {
     let refs: Vec<&Automaton> = components.iter().collect();
-    let p = des::parallel_all(&refs);
+    let p = des::parallel_all_with(&refs, limits)?;
     let names: Vec<&str> = components.iter().map(|a| a.name.as_str()).collect();
-    Outcome {
+    Ok(Outcome {
         holds: true,
         text: format!(
             "{}: {} states, {} transitions\n",
@@ -136,11 +167,15 @@ pub fn compose(components: &[Automaton]) -> Outcome {
         ),
         json: json!(info_of(&p)),
         automaton: Some(p),
-    }
+    })
 }
 
-pub fn controllable(plant: &Automaton, spec: &Automaton) -> Result<Outcome, Diagnostic> {
-    let c = des::is_controllable(plant, spec)?;
+pub fn controllable(
+    plant: &Automaton,
+    spec: &Automaton,
+    limits: &Limits,
+) -> Result<Outcome, DesError> {
+    let c = des::is_controllable_with(plant, spec, limits)?;
     let mut text = String::new();
     if c.controllable {
         let _ = writeln!(
@@ -206,8 +241,8 @@ pub fn nonblocking(g: &Automaton) -> Outcome {
     }
 }
 
-pub fn langeq(a: &Automaton, b: &Automaton) -> Outcome {
-    let r = des::compare(a, b);
+pub fn langeq(a: &Automaton, b: &Automaton, limits: &Limits) -> Result<Outcome, DesError> {
+    let r = des::compare_with(a, b, limits)?;
     let mut text = String::new();
     for (lang, rel) in [("L", &r.generated), ("Lm", &r.marked)] {
         let line = match rel {
@@ -241,10 +276,10 @@ pub fn langeq(a: &Automaton, b: &Automaton) -> Outcome {
         };
         let _ = writeln!(text, "{line}");
     }
-    Outcome {
+    Ok(Outcome {
         holds: r.generated == Relation::Equal && r.marked == Relation::Equal,
         text,
         json: json!(r),
         automaton: None,
-    }
+    })
 }

@@ -852,6 +852,7 @@ impl<'a> Parser<'a> {
                     return Err(self.bad_range(&t));
                 }
                 let (lo, hi) = self.consecutive(&t)?;
+                self.room_for(&t, decls.len(), hi - lo + 1)?;
                 for idx in lo..=hi {
                     self.declare_anonymous(&mut decls, &t, idx)?;
                     next_index += 1;
@@ -954,6 +955,21 @@ impl<'a> Parser<'a> {
             },
         );
         Ok(())
+    }
+
+    /// Ok when `declared` states and `more` of them fit the state limit: a
+    /// 40-byte `<Consecutive>` range can declare four billion states.
+    fn room_for(&self, t: &Tok, declared: usize, more: u64) -> Result<(), Diagnostic> {
+        let limit = self.options.max_states;
+        if (declared as u64).saturating_add(more) <= limit as u64 {
+            return Ok(());
+        }
+        Err(Diagnostic::error(format!(
+            "this range declares {more} states, more than the limit of {limit}"
+        ))
+        .at(self.tok_span(t))
+        .with_label(format!("{more} states"))
+        .with_hint("raise the limit with `--max-states N` if the file is meant to hold that many"))
     }
 
     fn duplicate_index(&self, t: &Tok, idx: u64, prev: &StateDecl) -> Diagnostic {
@@ -1276,6 +1292,7 @@ impl<'a> Parser<'a> {
                     if hi < lo {
                         return Err(self.bad_range(&t));
                     }
+                    self.room_for(&t, decls.len(), hi - lo + 1)?;
                     for idx in lo..=hi {
                         self.declare_anonymous(&mut decls, &t, idx)?;
                     }
@@ -1516,12 +1533,23 @@ fn build(
 }
 
 /// How strict [`parse_gen_with`] is.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ReadOptions {
     /// Accept several targets for one state and event. sctc's own inputs
     /// must be deterministic, but results of libFAUDES operations on
     /// nondeterministic generators (e.g. `Trim`) are not.
     pub allow_nondeterminism: bool,
+    /// The most states a file may declare (`--max-states`).
+    pub max_states: usize,
+}
+
+impl Default for ReadOptions {
+    fn default() -> Self {
+        ReadOptions {
+            allow_nondeterminism: false,
+            max_states: crate::des::DEFAULT_MAX_STATES,
+        }
+    }
 }
 
 /// Reads a libFAUDES `.gen` file (a Generator or a System) in the native
@@ -1544,6 +1572,42 @@ pub fn parse_gen_with(
         options: *options,
     }
     .parse()
+}
+
+/// Where event `name` is declared in a `.gen` file that has been read:
+/// its entry in the alphabet (native or XML), or else its first use in
+/// the transition relation. The reader keeps no spans for the automaton;
+/// an error about an event recovers its place this way, only when shown.
+pub fn event_span(file: &Arc<SourceFile>, name: &str) -> Option<Span> {
+    let toks = Lexer::new(file).tokenize().ok()?;
+    let mut section: Option<usize> = None;
+    let mut first_use = None;
+    for t in &toks {
+        match &t.kind {
+            TokKind::Begin {
+                name: tag, attrs, ..
+            } => {
+                if tag == "Event" && attr(attrs, "name") == Some(name) {
+                    return Some(Span::new(file, t.start, t.end));
+                }
+                if tag == "Transition" && attr(attrs, "event") == Some(name) && first_use.is_none()
+                {
+                    first_use = Some(Span::new(file, t.start, t.end));
+                }
+                if let Some(k) = section_position(tag) {
+                    section = Some(k);
+                }
+            }
+            TokKind::End(tag) if section_position(tag).is_some() => section = None,
+            _ if t.string() == Some(name) => match section {
+                Some(0) => return Some(Span::new(file, t.start, t.end)),
+                Some(2) if first_use.is_none() => first_use = Some(Span::new(file, t.start, t.end)),
+                _ => {}
+            },
+            _ => {}
+        }
+    }
+    first_use
 }
 
 // ---------------------------------------------------------------------------

@@ -54,6 +54,15 @@ enum Format {
     Json,
 }
 
+/// `--max-states`, on every `.gen` command: it bounds the files read and
+/// every product or determinisation built.
+#[derive(clap::Args, Clone, Copy)]
+struct LimitArgs {
+    /// Stop with exit code 2 when a file declares, or a product or determinisation would reach, more than N states.
+    #[arg(long, value_name = "N", default_value_t = sctc::des::DEFAULT_MAX_STATES)]
+    max_states: usize,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Check a .sct specification: elaborate it and run its checks.
@@ -113,6 +122,8 @@ enum Command {
         /// Where to write the supervisor (.gen).
         #[arg(short = 'o', long = "out")]
         out: Option<PathBuf>,
+        #[command(flatten)]
+        limits: LimitArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -122,6 +133,8 @@ enum Command {
         automata: Vec<PathBuf>,
         #[arg(short = 'o', long = "out")]
         out: Option<PathBuf>,
+        #[command(flatten)]
+        limits: LimitArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -129,12 +142,16 @@ enum Command {
     Controllable {
         plant: PathBuf,
         spec: PathBuf,
+        #[command(flatten)]
+        limits: LimitArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
     /// Is G nonblocking? Exit 1 when not.
     Nonblocking {
         automaton: PathBuf,
+        #[command(flatten)]
+        limits: LimitArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -142,12 +159,16 @@ enum Command {
     Langeq {
         a: PathBuf,
         b: PathBuf,
+        #[command(flatten)]
+        limits: LimitArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
     /// States, transitions, events, initial and marked states of G.
     Info {
         automaton: PathBuf,
+        #[command(flatten)]
+        limits: LimitArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -185,36 +206,50 @@ fn main() -> ExitCode {
             plant,
             spec,
             out,
+            limits,
             format,
-        } => gen_command(&[&plant, &spec], out.as_deref(), format, |a| {
-            sctc::commands::supcon(&a[0], &a[1])
+        } => gen_command(&[&plant, &spec], out.as_deref(), format, limits, |a, l| {
+            sctc::commands::supcon(&a[0], &a[1], l)
         }),
         Command::Compose {
             automata,
             out,
+            limits,
             format,
         } => {
             let paths: Vec<&Path> = automata.iter().map(PathBuf::as_path).collect();
-            gen_command(&paths, out.as_deref(), format, |a| {
-                Ok(sctc::commands::compose(a))
+            gen_command(&paths, out.as_deref(), format, limits, |a, l| {
+                sctc::commands::compose(a, l)
             })
         }
         Command::Controllable {
             plant,
             spec,
+            limits,
             format,
-        } => gen_command(&[&plant, &spec], None, format, |a| {
-            sctc::commands::controllable(&a[0], &a[1])
+        } => gen_command(&[&plant, &spec], None, format, limits, |a, l| {
+            sctc::commands::controllable(&a[0], &a[1], l)
         }),
-        Command::Nonblocking { automaton, format } => {
-            gen_command(&[&automaton], None, format, |a| {
-                Ok(sctc::commands::nonblocking(&a[0]))
-            })
-        }
-        Command::Langeq { a, b, format } => gen_command(&[&a, &b], None, format, |g| {
-            Ok(sctc::commands::langeq(&g[0], &g[1]))
+        Command::Nonblocking {
+            automaton,
+            limits,
+            format,
+        } => gen_command(&[&automaton], None, format, limits, |a, _| {
+            Ok(sctc::commands::nonblocking(&a[0]))
         }),
-        Command::Info { automaton, format } => gen_command(&[&automaton], None, format, |a| {
+        Command::Langeq {
+            a,
+            b,
+            limits,
+            format,
+        } => gen_command(&[&a, &b], None, format, limits, |g, l| {
+            sctc::commands::langeq(&g[0], &g[1], l)
+        }),
+        Command::Info {
+            automaton,
+            limits,
+            format,
+        } => gen_command(&[&automaton], None, format, limits, |a, _| {
             Ok(sctc::commands::info(&a[0]))
         }),
     }
@@ -240,28 +275,69 @@ fn report_errors(diags: &[Diagnostic], format: Format) -> ExitCode {
     ExitCode::from(EXIT_BAD_INPUT)
 }
 
-fn read_gen(path: &Path) -> Result<Automaton, Diagnostic> {
-    sctc::faudes::parse_gen(&read_file(path)?)
+fn read_gen(path: &Path, max_states: usize) -> Result<(Automaton, Arc<SourceFile>), Diagnostic> {
+    let options = sctc::faudes::ReadOptions {
+        max_states,
+        ..sctc::faudes::ReadOptions::default()
+    };
+    let file = read_file(path)?;
+    sctc::faudes::parse_gen_with(&file, &options).map(|a| (a, file))
 }
 
-/// Reads the .gen inputs, runs `op`, prints its outcome, writes the
+/// Reads the .gen inputs (concurrently: each file on its own thread),
+/// runs `op` within the state limit, prints its outcome, writes the
 /// automaton it made to `out` (all or nothing) and picks the exit code.
 fn gen_command(
     inputs: &[&Path],
     out: Option<&Path>,
     format: Format,
-    op: impl FnOnce(&[Automaton]) -> Result<Outcome, Diagnostic>,
+    limits: LimitArgs,
+    op: impl FnOnce(&[Automaton], &sctc::des::Limits) -> Result<Outcome, sctc::des::DesError>,
 ) -> ExitCode {
+    let read: Vec<Result<(Automaton, Arc<SourceFile>), Diagnostic>> = std::thread::scope(|s| {
+        let handles: Vec<_> = inputs
+            .iter()
+            .map(|p| s.spawn(|| read_gen(p, limits.max_states)))
+            .collect();
+        handles
+            .into_iter()
+            .zip(inputs)
+            .map(|(h, p)| {
+                h.join().unwrap_or_else(|_| {
+                    Err(Diagnostic::error(format!(
+                        "internal error while reading `{}`",
+                        p.display()
+                    )))
+                })
+            })
+            .collect()
+    });
     let mut automata = Vec::new();
-    for p in inputs {
-        match read_gen(p) {
-            Ok(a) => automata.push(a),
+    let mut files = Vec::new();
+    for r in read {
+        match r {
+            Ok((a, f)) => {
+                automata.push(a);
+                files.push(f);
+            }
             Err(d) => return report_errors(&[d], format),
         }
     }
-    let outcome = match op(&automata) {
+    let bar = state_counter(format);
+    let tick = |n: usize| bar.set_position(n as u64);
+    let lim = sctc::des::Limits {
+        max_states: limits.max_states,
+        progress: Some(&tick),
+    };
+    let result = op(&automata, &lim);
+    bar.finish_and_clear();
+    let outcome = match result {
         Ok(o) => o,
-        Err(d) => return report_errors(&[d], format),
+        Err(e) => {
+            // In the two-file commands the second file is the specification.
+            let spec = if files.len() == 2 { files.get(1) } else { None };
+            return report_errors(&[sctc::commands::diagnostic(e, spec)], format);
+        }
     };
     if let (Some(path), Some(a)) = (out, &outcome.automaton)
         && let Err(e) = output::write_file(path, sctc::faudes::write_gen(a).as_bytes())
@@ -298,11 +374,26 @@ fn output_error(e: &output::OutputError) -> Diagnostic {
 
 // ------------------------------------------------- .sct specifications
 
-/// Reads an input file, named as the user wrote its path.
+/// Reads an input file, named as the user wrote its path. Text that is
+/// not UTF-8 is an error at the first bad byte (file:line:col).
 fn read_file(path: &Path) -> Result<Arc<SourceFile>, Diagnostic> {
-    std::fs::read_to_string(path)
-        .map(|text| SourceFile::new(path.display().to_string(), text))
-        .map_err(|e| Diagnostic::error(format!("cannot read `{}`: {e}", path.display())))
+    let bytes = std::fs::read(path)
+        .map_err(|e| Diagnostic::error(format!("cannot read `{}`: {e}", path.display())))?;
+    let name = path.display().to_string();
+    match String::from_utf8(bytes) {
+        Ok(text) => Ok(SourceFile::new(name, text)),
+        Err(e) => {
+            let at = e.utf8_error().valid_up_to();
+            let bad = e.as_bytes()[at];
+            // The lossy text keeps every byte before `at` where it was, so
+            // the span points at the bad byte.
+            let file = SourceFile::new(name, String::from_utf8_lossy(e.as_bytes()).into_owned());
+            Err(Diagnostic::error("the file is not UTF-8 text")
+                .at(sctc::diagnostics::Span::new(&file, at, at + 1))
+                .with_label(format!("byte 0x{bad:02x} is not UTF-8"))
+                .with_hint("save the file as UTF-8 (names in .gen files are ASCII)"))
+        }
+    }
 }
 
 fn read_source(path: &Path) -> Result<Arc<SourceFile>, Vec<Diagnostic>> {
@@ -394,6 +485,22 @@ fn progress_bar(format: Format) -> indicatif::ProgressBar {
         indicatif::ProgressStyle::with_template("{msg:>16} [{bar:40}] {percent:>3}% {elapsed}")
     {
         bar.set_style(style.progress_chars("=> "));
+    }
+    bar
+}
+
+/// The progress display of a product being built: a counter of states on
+/// stderr, only when stderr is a terminal and the output is text.
+fn state_counter(format: Format) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if format != Format::Text || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new_spinner();
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{spinner} building: {human_pos} states {elapsed}")
+    {
+        bar.set_style(style);
     }
     bar
 }

@@ -6,6 +6,8 @@
 //! deterministic and rows are emitted in index order straight into CSR form.
 
 use super::automaton::{Alphabet, Automaton, BitSet, Edge, EventId, RawParts, StateId, StateNames};
+use super::control::DesError;
+use super::limits::Limits;
 use rustc_hash::FxHashMap;
 use std::sync::Arc;
 
@@ -177,8 +179,13 @@ fn run(row: &[Edge], ev: EventId) -> &[Edge] {
     &row[lo..hi]
 }
 
-pub(crate) fn compose_raw(a: &Automaton, b: &Automaton, mode: Sync) -> Composed {
-    compose_pruned(a, b, mode, |_, _, _| false)
+pub(crate) fn compose_raw(
+    a: &Automaton,
+    b: &Automaton,
+    mode: Sync,
+    limits: &Limits,
+) -> Result<Composed, DesError> {
+    compose_pruned(a, b, mode, limits, |_, _, _| false)
 }
 
 /// The composition, except that a state for which `leaf(index, x, y)` says
@@ -190,8 +197,10 @@ pub(crate) fn compose_pruned(
     a: &Automaton,
     b: &Automaton,
     mode: Sync,
+    limits: &Limits,
     mut leaf: impl FnMut(usize, StateId, StateId) -> bool,
-) -> Composed {
+) -> Result<Composed, DesError> {
+    let what = || format!("the composition of `{}` and `{}`", a.name, b.name);
     let (alphabet, map_b) = union_alphabet(a.alphabet_arc(), b.alphabet());
     // Shared events are numbered by their id in the union (= their id in `a`).
     let shared_a: Vec<EventId> = a
@@ -231,6 +240,9 @@ pub(crate) fn compose_pruned(
     let mut row: Vec<Edge> = Vec::new();
     let mut k = 0usize;
     while k < pairs.len() {
+        // Once a row: a row adds at most its length in states, so the
+        // overshoot is bounded and the hot loop stays free of checks.
+        limits.check(what, k, pairs.len(), edges.len())?;
         let (x, y) = pairs[k];
         if leaf(k, x, y) {
             offsets.push(edges.len() as u32);
@@ -300,8 +312,9 @@ pub(crate) fn compose_pruned(
             marked.insert(k);
         }
     }
+    limits.check(what, 1, pairs.len(), edges.len())?;
     edges.shrink_to_fit();
-    Composed {
+    Ok(Composed {
         parts: RawParts {
             name: format!("{}||{}", a.name, b.name),
             alphabet,
@@ -312,7 +325,7 @@ pub(crate) fn compose_pruned(
             edges,
         },
         pairs,
-    }
+    })
 }
 
 /// Names product states "x|y" from the component names.
@@ -332,9 +345,18 @@ pub(crate) fn pair_names(a: &Automaton, b: &Automaton, pairs: &[(StateId, StateI
 /// the initial set is the product of the initial sets, a state is marked
 /// when both components are. Only the reachable part is built.
 pub fn parallel(a: &Automaton, b: &Automaton) -> Automaton {
-    let mut c = compose_raw(a, b, Sync::Parallel);
+    parallel_with(a, b, &Limits::NONE).expect(UNLIMITED)
+}
+
+/// What an unlimited construction can only fail on: more than 2^32 - 1
+/// states or transitions, which no machine sctc runs on can hold anyway.
+const UNLIMITED: &str = "a construction without limits outgrew u32 state ids";
+
+/// [`parallel`] within `limits`.
+pub fn parallel_with(a: &Automaton, b: &Automaton, limits: &Limits) -> Result<Automaton, DesError> {
+    let mut c = compose_raw(a, b, Sync::Parallel, limits)?;
     c.parts.state_names = pair_names(a, b, &c.pairs);
-    c.parts.into_automaton()
+    Ok(c.parts.into_automaton())
 }
 
 /// [`parallel`], together with the component states of every product
@@ -342,27 +364,35 @@ pub fn parallel(a: &Automaton, b: &Automaton) -> Automaton {
 /// "does the closed loop reach plant state x" should test these, not the
 /// rendered names.
 pub fn parallel_with_pairs(a: &Automaton, b: &Automaton) -> (Automaton, Vec<(StateId, StateId)>) {
-    let mut c = compose_raw(a, b, Sync::Parallel);
+    let mut c = compose_raw(a, b, Sync::Parallel, &Limits::NONE).expect(UNLIMITED);
     c.parts.state_names = pair_names(a, b, &c.pairs);
     (c.parts.into_automaton(), c.pairs)
 }
 
 /// G1 ‖ G2 ‖ … folded left to right. An empty list is an error of the caller.
 pub fn parallel_all(components: &[&Automaton]) -> Automaton {
+    parallel_all_with(components, &Limits::NONE).expect(UNLIMITED)
+}
+
+/// [`parallel_all`] within `limits` (each intermediate product counts).
+pub fn parallel_all_with(
+    components: &[&Automaton],
+    limits: &Limits,
+) -> Result<Automaton, DesError> {
     let (first, rest) = components
         .split_first()
         .expect("parallel_all needs at least one automaton");
     let mut acc = (*first).clone();
     for c in rest {
-        acc = parallel(&acc, c);
+        acc = parallel_with(&acc, c, limits)?;
     }
-    acc
+    Ok(acc)
 }
 
 /// G1 × G2: only events both can take at once; L(G1 × G2) = L(G1) ∩ L(G2)
 /// and likewise for the marked languages.
 pub fn product(a: &Automaton, b: &Automaton) -> Automaton {
-    let mut c = compose_raw(a, b, Sync::Product);
+    let mut c = compose_raw(a, b, Sync::Product, &Limits::NONE).expect(UNLIMITED);
     c.parts.state_names = pair_names(a, b, &c.pairs);
     c.parts.name = format!("{}x{}", a.name, b.name);
     c.parts.into_automaton()

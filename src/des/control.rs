@@ -17,6 +17,7 @@
 use super::automaton::{Automaton, BitSet, EventId, Reverse, StateId, restrict};
 use super::compose::{Sync, compose_pruned, compose_raw, pair_names};
 use super::determinize::determinize_cow;
+use super::limits::Limits;
 use super::reach::BfsTree;
 use serde::Serialize;
 
@@ -38,6 +39,14 @@ pub enum DesError {
         plant_kind: &'static str,
         spec: String,
         spec_kind: &'static str,
+    },
+    /// A construction outgrew [`Limits`](super::Limits): `limit` states, or
+    /// (with `transitions`) the 2^32 - 1 transitions a `u32` offset holds.
+    #[error("{what} has more than {} {}", if *transitions { u32::MAX as usize } else { *limit }, if *transitions { "transitions" } else { "states" })]
+    StateLimit {
+        what: String,
+        limit: usize,
+        transitions: bool,
     },
 }
 
@@ -102,13 +111,22 @@ pub struct Controllability {
 /// Is L(H) ∩ L(G) controllable with respect to L(G) and the plant's
 /// uncontrollable events?
 pub fn is_controllable(plant: &Automaton, spec: &Automaton) -> Result<Controllability, DesError> {
+    is_controllable_with(plant, spec, &Limits::NONE)
+}
+
+/// [`is_controllable`] within `limits`.
+pub fn is_controllable_with(
+    plant: &Automaton,
+    spec: &Automaton,
+    limits: &Limits,
+) -> Result<Controllability, DesError> {
     check_alphabets(plant, spec)?;
     // Only the spec needs one state per string: a violation is a string that
     // reaches a plant state enabling σ while *no* spec state reached by the
     // same string enables it.
-    let spec = determinize_cow(spec);
+    let spec = determinize_cow(spec, limits)?;
     let spec = spec.as_ref();
-    let composed = compose_raw(plant, spec, Sync::Parallel);
+    let composed = compose_raw(plant, spec, Sync::Parallel, limits)?;
     let pairs = composed.pairs;
     let prod = composed.parts.into_automaton();
     let in_spec: Vec<EventId> = plant
@@ -219,9 +237,18 @@ enum Cause {
 /// Lm(G) ∩ Lm(H) with respect to L(G), as a trim automaton over the plant's
 /// alphabet (the standard state-based fixpoint on G ‖ H).
 pub fn supcon(plant: &Automaton, spec: &Automaton) -> Result<Supcon, DesError> {
+    supcon_with(plant, spec, &Limits::NONE)
+}
+
+/// [`supcon`] within `limits` (the determinisations and the product count).
+pub fn supcon_with(
+    plant: &Automaton,
+    spec: &Automaton,
+    limits: &Limits,
+) -> Result<Supcon, DesError> {
     check_alphabets(plant, spec)?;
-    let plant = determinize_cow(plant);
-    let spec = determinize_cow(spec);
+    let plant = determinize_cow(plant, limits)?;
+    let spec = determinize_cow(spec, limits)?;
     let (plant, spec) = (plant.as_ref(), spec.as_ref());
     // For each plant event that is uncontrollable and in the spec's
     // alphabet, its id in the spec; NONE otherwise.
@@ -238,7 +265,7 @@ pub fn supcon(plant: &Automaton, spec: &Automaton) -> Result<Supcon, DesError> {
     // spec forbids is removed whatever else happens, so it is not expanded.
     let mut cause: Vec<Cause> = Vec::new();
     let mut worklist: Vec<StateId> = Vec::new();
-    let composed = compose_pruned(plant, spec, Sync::Parallel, |k, x, y| {
+    let composed = compose_pruned(plant, spec, Sync::Parallel, limits, |k, x, y| {
         cause.push(Cause::Alive);
         for e in plant.edges(x) {
             let se = guarded[e.event as usize];
@@ -249,7 +276,7 @@ pub fn supcon(plant: &Automaton, spec: &Automaton) -> Result<Supcon, DesError> {
             }
         }
         false
-    });
+    })?;
     let pairs = composed.pairs;
     let prod = composed.parts.into_automaton();
     let n = prod.num_states();

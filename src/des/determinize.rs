@@ -6,24 +6,37 @@
 //! cheaply: the first observation event already singles out one state.
 
 use super::automaton::{Automaton, BitSet, Edge, RawParts, StateId, StateNames};
+use super::control::DesError;
+use super::limits::Limits;
 use rustc_hash::FxHashMap;
 use std::borrow::Cow;
 
 /// A language-equivalent automaton with at most one initial state and a
 /// deterministic transition function. Returns a clone when `a` is already so.
 pub fn determinize(a: &Automaton) -> Automaton {
-    determinize_cow(a).into_owned()
+    determinize_with(a, &Limits::NONE)
+        .expect("a subset construction without limits outgrew u32 state ids")
+}
+
+/// [`determinize`] within `limits`: the subset construction can build
+/// 2^n subsets of an n-state automaton.
+pub fn determinize_with(a: &Automaton, limits: &Limits) -> Result<Automaton, DesError> {
+    determinize_cow(a, limits).map(Cow::into_owned)
 }
 
 /// [`determinize`] without the copy when `a` is already language-deterministic.
-pub(crate) fn determinize_cow(a: &Automaton) -> Cow<'_, Automaton> {
+pub(crate) fn determinize_cow<'a>(
+    a: &'a Automaton,
+    limits: &Limits,
+) -> Result<Cow<'a, Automaton>, DesError> {
     if a.is_language_deterministic() {
-        return Cow::Borrowed(a);
+        return Ok(Cow::Borrowed(a));
     }
-    Cow::Owned(subset_construction(a))
+    subset_construction(a, limits).map(Cow::Owned)
 }
 
-fn subset_construction(a: &Automaton) -> Automaton {
+fn subset_construction(a: &Automaton, limits: &Limits) -> Result<Automaton, DesError> {
+    let what = || format!("the determinisation of `{}`", a.name);
     let mut index: FxHashMap<Vec<StateId>, StateId> = FxHashMap::default();
     let mut subsets: Vec<Vec<StateId>> = Vec::new();
     let mut offsets = vec![0u32];
@@ -38,6 +51,7 @@ fn subset_construction(a: &Automaton) -> Automaton {
     let mut scratch: Vec<Edge> = Vec::new();
     let mut k = 0;
     while k < subsets.len() {
+        limits.check(what, k, subsets.len(), edges.len())?;
         scratch.clear();
         for &x in &subsets[k] {
             scratch.extend_from_slice(a.edges(x));
@@ -67,6 +81,7 @@ fn subset_construction(a: &Automaton) -> Automaton {
         offsets.push(edges.len() as u32);
         k += 1;
     }
+    limits.check(what, 1, subsets.len(), edges.len())?;
     let mut marked = BitSet::new(subsets.len());
     for (k, s) in subsets.iter().enumerate() {
         if s.iter().any(|&x| a.is_marked(x)) {
@@ -77,7 +92,7 @@ fn subset_construction(a: &Automaton) -> Automaton {
     for (k, s) in subsets.iter().enumerate() {
         state_names.push(&subset_name(a, s, k));
     }
-    RawParts {
+    Ok(RawParts {
         name: a.name.clone(),
         alphabet: a.alphabet_arc().clone(),
         state_names,
@@ -86,7 +101,7 @@ fn subset_construction(a: &Automaton) -> Automaton {
         offsets,
         edges,
     }
-    .into_automaton()
+    .into_automaton())
 }
 
 /// The name of a set of states that becomes state `index`: the member's own

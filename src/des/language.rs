@@ -11,7 +11,9 @@
 //! is the shortest string of L(A) that L(B) lacks.
 
 use super::automaton::{Automaton, EventId, StateId};
-use super::determinize::determinize;
+use super::control::DesError;
+use super::determinize::determinize_with;
+use super::limits::Limits;
 use rustc_hash::FxHashMap;
 use serde::Serialize;
 use std::collections::VecDeque;
@@ -31,7 +33,24 @@ const DEAD: StateId = u32::MAX;
 /// Ok when `kind`(a) ⊆ `kind`(b); otherwise a shortest string of a's
 /// language that b's lacks.
 pub fn included(a: &Automaton, b: &Automaton, kind: Lang) -> Result<(), Vec<String>> {
-    let b = determinize(b);
+    match included_with(a, b, kind, &Limits::NONE)
+        .expect("an inclusion test without limits outgrew u32 state ids")
+    {
+        None => Ok(()),
+        Some(w) => Err(w),
+    }
+}
+
+/// [`included`] within `limits` (det(B) and the pairs both count): `None`
+/// when included, else a shortest witness.
+fn included_with(
+    a: &Automaton,
+    b: &Automaton,
+    kind: Lang,
+    limits: &Limits,
+) -> Result<Option<Vec<String>>, DesError> {
+    let b = determinize_with(b, limits)?;
+    let what = || format!("the inclusion test of `{}` in `{}`", a.name, b.name);
     // a's events in b (by name), or NONE.
     let map: Vec<EventId> = a
         .alphabet()
@@ -63,14 +82,15 @@ pub fn included(a: &Automaton, b: &Automaton, kind: Lang) -> Result<(), Vec<Stri
         s
     };
     while let Some(k) = queue.pop_front() {
+        limits.check(what, k as usize, nodes.len(), 0)?;
         let (x, y) = nodes[k as usize];
         // Only an initial pair can have a dead B side here (later ones
         // return below): B has no initial state, so L(B) lacks even ε.
         if kind == Lang::Generated && y == DEAD {
-            return Err(string(&parent, k, None));
+            return Ok(Some(string(&parent, k, None)));
         }
         if kind == Lang::Marked && a.is_marked(x) && (y == DEAD || !b.is_marked(y)) {
-            return Err(string(&parent, k, None));
+            return Ok(Some(string(&parent, k, None)));
         }
         for e in a.edges(x) {
             let ty = if y == DEAD || map[e.event as usize] == u32::MAX {
@@ -79,7 +99,7 @@ pub fn included(a: &Automaton, b: &Automaton, kind: Lang) -> Result<(), Vec<Stri
                 b.successor(y, map[e.event as usize]).unwrap_or(DEAD)
             };
             if ty == DEAD && kind == Lang::Generated {
-                return Err(string(&parent, k, Some(e.event)));
+                return Ok(Some(string(&parent, k, Some(e.event))));
             }
             let key = (e.target, ty);
             if let std::collections::hash_map::Entry::Vacant(v) = index.entry(key) {
@@ -90,7 +110,7 @@ pub fn included(a: &Automaton, b: &Automaton, kind: Lang) -> Result<(), Vec<Stri
             }
         }
     }
-    Ok(())
+    Ok(None)
 }
 
 /// How one language of A relates to the same language of B.
@@ -133,20 +153,45 @@ pub struct LanguageRelation {
 
 /// Computes how L(A) relates to L(B) and Lm(A) to Lm(B).
 pub fn relation(a: &Automaton, b: &Automaton, kind: Lang) -> Relation {
-    match (included(a, b, kind), included(b, a, kind)) {
-        (Ok(()), Ok(())) => Relation::Equal,
-        (Ok(()), Err(w)) => Relation::Subset { witness: w },
-        (Err(w), Ok(())) => Relation::Superset { witness: w },
-        (Err(wa), Err(wb)) => Relation::Incomparable {
-            only_in_a: wa,
-            only_in_b: wb,
+    relation_with(a, b, kind, &Limits::NONE)
+        .expect("an inclusion test without limits outgrew u32 state ids")
+}
+
+fn relation_with(
+    a: &Automaton,
+    b: &Automaton,
+    kind: Lang,
+    limits: &Limits,
+) -> Result<Relation, DesError> {
+    Ok(
+        match (
+            included_with(a, b, kind, limits)?,
+            included_with(b, a, kind, limits)?,
+        ) {
+            (None, None) => Relation::Equal,
+            (None, Some(w)) => Relation::Subset { witness: w },
+            (Some(w), None) => Relation::Superset { witness: w },
+            (Some(wa), Some(wb)) => Relation::Incomparable {
+                only_in_a: wa,
+                only_in_b: wb,
+            },
         },
-    }
+    )
 }
 
 pub fn compare(a: &Automaton, b: &Automaton) -> LanguageRelation {
-    LanguageRelation {
-        generated: relation(a, b, Lang::Generated),
-        marked: relation(a, b, Lang::Marked),
-    }
+    compare_with(a, b, &Limits::NONE)
+        .expect("an inclusion test without limits outgrew u32 state ids")
+}
+
+/// [`compare`] within `limits`.
+pub fn compare_with(
+    a: &Automaton,
+    b: &Automaton,
+    limits: &Limits,
+) -> Result<LanguageRelation, DesError> {
+    Ok(LanguageRelation {
+        generated: relation_with(a, b, Lang::Generated, limits)?,
+        marked: relation_with(a, b, Lang::Marked, limits)?,
+    })
 }

@@ -8,6 +8,7 @@ pub mod control;
 pub mod determinize;
 pub mod graph;
 pub mod language;
+pub mod limits;
 pub mod minimize;
 pub mod random;
 pub mod reach;
@@ -15,13 +16,14 @@ pub mod reach;
 pub use automaton::{
     Alphabet, Automaton, AutomatonBuilder, BitSet, Edge, Event, EventId, StateId, restrict,
 };
-pub use compose::{parallel, parallel_all, parallel_with_pairs, product};
+pub use compose::{parallel, parallel_all, parallel_all_with, parallel_with_pairs, product};
 pub use control::{
     Controllability, Counterexample, DesError, Nonblocking, Offender, Supcon, is_controllable,
-    is_nonblocking, supcon,
+    is_controllable_with, is_nonblocking, supcon, supcon_with,
 };
-pub use determinize::determinize;
-pub use language::{Lang, LanguageRelation, Relation, compare, included};
+pub use determinize::{determinize, determinize_with};
+pub use language::{Lang, LanguageRelation, Relation, compare, compare_with, included};
+pub use limits::{DEFAULT_MAX_STATES, Limits};
 pub use minimize::minimize;
 pub use reach::{accessible, coaccessible, trim};
 

@@ -410,3 +410,54 @@ fn determinised_subsets_get_distinct_ascii_names() {
         assert_eq!(d.find_state(n), Some(x as StateId));
     }
 }
+
+#[test]
+fn constructions_stop_at_the_state_limit() {
+    // "The 8th letter from the end is a": 9 NFA states, 2^9 DFA states.
+    let mut b = AutomatonBuilder::new("nth");
+    let a = b.add_event("a", true);
+    let c = b.add_event("b", true);
+    for _ in 0..9 {
+        b.add_state();
+    }
+    b.add_transition(0, a, 0);
+    b.add_transition(0, c, 0);
+    b.add_transition(0, a, 1);
+    for x in 1..8 {
+        b.add_transition(x, a, x + 1);
+        b.add_transition(x, c, x + 1);
+    }
+    b.set_initial(0);
+    b.set_marked(8);
+    let nfa = b.build();
+    let limits = crate::des::Limits::new(100);
+    let e = crate::des::determinize_with(&nfa, &limits).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            DesError::StateLimit {
+                limit: 100,
+                transitions: false,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(
+        e.to_string()
+            .contains("the determinisation of `nth` has more than 100 states")
+    );
+    assert_eq!(
+        crate::des::determinize_with(&nfa, &crate::des::Limits::new(512))
+            .unwrap()
+            .num_states(),
+        256
+    );
+    // Products and supcon count their states too.
+    let d = determinize(&nfa);
+    let e = crate::des::supcon_with(&d, &d, &crate::des::Limits::new(100)).unwrap_err();
+    assert!(matches!(e, DesError::StateLimit { .. }), "{e}");
+    assert!(crate::des::supcon_with(&d, &d, &crate::des::Limits::new(256)).is_ok());
+    let e = crate::des::compare_with(&nfa, &d, &crate::des::Limits::new(100)).unwrap_err();
+    assert!(matches!(e, DesError::StateLimit { .. }), "{e}");
+}

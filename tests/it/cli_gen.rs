@@ -150,3 +150,110 @@ fn langeq_knows_that_no_initial_state_is_the_empty_language() {
     assert_eq!(v["marked"]["relation"], "equal");
     assert_eq!(sctc(&["langeq", &a, &a]).status.code(), Some(0));
 }
+
+/// `n` automata with `states` states each in a cycle on a private event:
+/// their composition has states^n states.
+fn private_cycles(dir: &Path, n: usize, states: usize) -> Vec<String> {
+    (1..=n)
+        .map(|i| {
+            let mut t = format!(
+                "<Generator> \"g{i}\" <Alphabet> e{i} </Alphabet> <States> <Consecutive> 1 {states} </Consecutive> </States> <TransRel>\n"
+            );
+            for s in 1..=states {
+                t += &format!("{s} e{i} {}\n", s % states + 1);
+            }
+            t += "</TransRel> <InitStates> 1 </InitStates> <MarkedStates> 1 </MarkedStates> </Generator>\n";
+            let p = dir.join(format!("g{i}.gen"));
+            std::fs::write(&p, t).unwrap();
+            p.display().to_string()
+        })
+        .collect()
+}
+
+#[test]
+fn products_past_max_states_stop_with_exit_2_and_say_how_to_raise_it() {
+    let dir = crate::oracle::scratch("cli_gen_max_states");
+    // 10^20 product states; the limit stops it, never an abort.
+    let g = private_cycles(&dir, 20, 10);
+    let mut args: Vec<&str> = vec!["compose"];
+    args.extend(g.iter().map(String::as_str));
+    args.extend(["--max-states", "100000", "-o", "p.gen"]);
+    let o = sctc(&args);
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("has more than 100000 states"), "{err}");
+    assert!(err.contains("--max-states N"), "{err}");
+    assert!(!dir.join("p.gen").exists());
+    // Every command that builds a product takes the limit: a 10-cycle and
+    // a 3-cycle on the same event make a product of 30 states.
+    let (a, b) = (&g[0], &g[1]);
+    let c3 = dir.join("c3.gen");
+    std::fs::write(
+        &c3,
+        "<Generator> \"c3\" <Alphabet> e1 </Alphabet> <States> 1 2 3 </States>\n\
+         <TransRel> 1 e1 2 2 e1 3 3 e1 1 </TransRel> <InitStates> 1 </InitStates> <MarkedStates> 1 </MarkedStates> </Generator>\n",
+    )
+    .unwrap();
+    let c3 = c3.display().to_string();
+    for cmd in ["supcon", "controllable", "langeq"] {
+        let o = sctc(&[cmd, a, &c3, "--max-states", "20"]);
+        assert_eq!(o.status.code(), Some(2), "{cmd}: {o:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("more than 20 states"), "{cmd}: {err}");
+        let o = sctc(&[cmd, a, &c3, "--max-states", "40"]);
+        assert_ne!(o.status.code(), Some(2), "{cmd}: {o:?}");
+    }
+    // ... and within the limit they run (g1 ‖ g2 has 100 states).
+    let o = sctc(&["compose", a, b, "--max-states", "100"]);
+    assert_eq!(o.status.code(), Some(0), "{o:?}");
+    // The files read count too.
+    let o = sctc(&["info", a, "--max-states", "9"]);
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("g1.gen:1:"));
+}
+
+#[test]
+fn a_tiny_file_declaring_billions_of_states_exits_2_at_its_place() {
+    let dir = crate::oracle::scratch("cli_gen_huge_range");
+    let p = dir.join("huge.gen");
+    std::fs::write(
+        &p,
+        "<Generator> \"g\" <Alphabet> a </Alphabet>\n<States> <Consecutive> 1 4294967295 </Consecutive> </States>\n<TransRel> </TransRel> </Generator>\n",
+    )
+    .unwrap();
+    let o = sctc(&["info", &p.display().to_string()]);
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("huge.gen:2:10"));
+}
+
+#[test]
+fn non_utf8_input_is_an_error_with_its_position() {
+    let dir = crate::oracle::scratch("cli_gen_utf8");
+    let p = dir.join("latin1.gen");
+    std::fs::write(
+        &p,
+        b"<Generator>\n\"caf\xe9\" <Alphabet> a </Alphabet>\n</Generator>\n",
+    )
+    .unwrap();
+    let o = sctc(&["info", &p.display().to_string()]);
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("latin1.gen:2:5"), "{err}");
+    assert!(err.contains("byte 0xe9 is not UTF-8"), "{err}");
+}
+
+#[test]
+fn an_event_the_plant_lacks_is_shown_in_the_specification_file() {
+    let o = sctc(&[
+        "supcon",
+        &fixture("small_factory/mach1.gen"),
+        &fixture("small_factory/br.gen"),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("uses event `22`, which the plant `MACH1` does not have"),
+        "{err}"
+    );
+    assert!(err.contains("br.gen:6:1"), "{err}");
+}

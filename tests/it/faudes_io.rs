@@ -610,6 +610,7 @@ fn nondeterminism_can_be_allowed_explicitly() {
     let f = SourceFile::new("t.gen", text);
     let options = ReadOptions {
         allow_nondeterminism: true,
+        ..ReadOptions::default()
     };
     let a = parse_gen_with(&f, &options).expect("nondeterminism allowed");
     assert_eq!(a.num_transitions(), 2);
@@ -1038,4 +1039,72 @@ fn unusable_state_names_fall_back_to_indices() {
     let info = oracle::run(&["info", &oracle::arg(&p)]);
     assert_eq!(canon_of_info(&info), canon(&back));
     assert!(gen_name_problems(&sample()).is_empty());
+}
+
+#[test]
+fn a_huge_range_is_refused_at_its_place_not_allocated() {
+    // Both forms of a 100-byte file declaring four billion states.
+    check_err(
+        "<Generator> \"g\" <Alphabet> a </Alphabet>\n<States> <Consecutive> 1 4294967295 </Consecutive> </States>\n<TransRel> </TransRel> </Generator>",
+        "this range declares 4294967295 states, more than the limit of 50000000",
+        2,
+        10,
+    );
+    check_err(
+        "<Generator name=\"g\">\n<StateSet>\n  <Consecutive from=\"1\" to=\"4294967295\"/>\n</StateSet>\n<TransitionRelation/>\n</Generator>",
+        "this range declares 4294967295 states",
+        3,
+        3,
+    );
+    // The limit is the caller's: a smaller one refuses a smaller range.
+    let f = SourceFile::new(
+        "t.gen",
+        "<Generator> <States> 7 <Consecutive> 1 5 </Consecutive> </States> <TransRel/> </Generator>",
+    );
+    let options = ReadOptions {
+        max_states: 5,
+        ..ReadOptions::default()
+    };
+    let d = parse_gen_with(&f, &options).unwrap_err();
+    assert!(
+        d.message.contains("more than the limit of 5"),
+        "{}",
+        d.message
+    );
+    assert!(d.hint.as_deref().unwrap_or("").contains("--max-states"));
+    let options = ReadOptions {
+        max_states: 6,
+        ..ReadOptions::default()
+    };
+    assert_eq!(parse_gen_with(&f, &options).unwrap().num_states(), 6);
+}
+
+#[test]
+fn event_span_finds_the_declaration() {
+    let f = SourceFile::new(
+        "t.gen",
+        "<Generator> \"g\"\n<Alphabet> a\n  \"b\" +C+ </Alphabet>\n<States> 1 </States>\n<TransRel> 1 c 1 </TransRel> </Generator>",
+    );
+    let at = |e: &str| {
+        sctc::faudes::event_span(&f, e).map(|s| {
+            let d = sctc::diagnostics::Diagnostic::error("x").at(s);
+            d.location().unwrap()
+        })
+    };
+    assert_eq!(at("b").as_deref(), Some("t.gen:3:3"));
+    // Without an alphabet entry, the first use in the transition relation.
+    assert_eq!(at("c").as_deref(), Some("t.gen:5:14"));
+    assert_eq!(at("zz"), None);
+    let x = SourceFile::new(
+        "x.gen",
+        "<Generator name=\"g\">\n<Alphabet>\n<Event name=\"go\"><Controllable/></Event>\n</Alphabet>\n<TransitionRelation/>\n</Generator>",
+    );
+    let s = sctc::faudes::event_span(&x, "go").unwrap();
+    assert_eq!(
+        sctc::diagnostics::Diagnostic::error("x")
+            .at(s)
+            .location()
+            .as_deref(),
+        Some("x.gen:3:1")
+    );
 }

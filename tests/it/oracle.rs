@@ -121,6 +121,7 @@ pub fn read_gen(path: &Path) -> sctc::des::Automaton {
     let f = sctc::diagnostics::SourceFile::new(path.display().to_string(), text);
     let options = sctc::faudes::ReadOptions {
         allow_nondeterminism: true,
+        ..sctc::faudes::ReadOptions::default()
     };
     sctc::faudes::parse_gen_with(&f, &options).unwrap_or_else(|d| panic!("{}", d.render()))
 }
