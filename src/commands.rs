@@ -221,7 +221,18 @@ pub fn controllable(
     })
 }
 
-pub fn nonblocking(g: &Automaton) -> Outcome {
+/// Whether every string of L(G) extends to one of Lm(G). On a
+/// nondeterministic G the state-based test would be stricter than the
+/// language property (one path of a string may block while another does
+/// not), so G is determinised first.
+pub fn nonblocking(g: &Automaton, limits: &Limits) -> Result<Outcome, DesError> {
+    let det;
+    let g = if g.is_language_deterministic() {
+        g
+    } else {
+        det = des::determinize_with(g, limits)?;
+        &det
+    };
     let nb = des::is_nonblocking(g);
     let text = match (&nb.blocking_state, &nb.string) {
         (Some(x), Some(s)) => format!(
@@ -233,12 +244,12 @@ pub fn nonblocking(g: &Automaton) -> Outcome {
         ),
         _ => format!("{} is nonblocking\n", g.name),
     };
-    Outcome {
+    Ok(Outcome {
         holds: nb.nonblocking,
         text,
         json: json!(nb),
         automaton: None,
-    }
+    })
 }
 
 pub fn langeq(a: &Automaton, b: &Automaton, limits: &Limits) -> Result<Outcome, DesError> {

@@ -36,9 +36,10 @@
 //! present `States` section is an error (libFAUDES 2.34 silently adds it), a
 //! section out of order or an unknown section is an error (libFAUDES skips
 //! everything after `MarkedStates`, so an `InitStates` written after it is
-//! silently lost), and two targets for one state and event are an error,
-//! because sctc requires deterministic transition functions in `.gen` input
-//! (see [`ReadOptions`] to accept nondeterminism). Unquoted `true`, `false`
+//! silently lost). A nondeterministic transition relation (two targets for
+//! one state and event, or several initial states) is read as it is, as
+//! libFAUDES does; every command gives it its language meaning
+//! ([`ReadOptions`] can refuse it instead). Unquoted `true`, `false`
 //! and `inf` are numbers to libFAUDES but names here; the writer quotes them.
 //!
 //! The writer emits the native format with `ftype="System"`, one element per
@@ -1535,9 +1536,9 @@ fn build(
 /// How strict [`parse_gen_with`] is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ReadOptions {
-    /// Accept several targets for one state and event. sctc's own inputs
-    /// must be deterministic, but results of libFAUDES operations on
-    /// nondeterministic generators (e.g. `Trim`) are not.
+    /// Accept several targets for one state and event (the default, as
+    /// libFAUDES does); false makes the reader refuse them with the places
+    /// of both transitions.
     pub allow_nondeterminism: bool,
     /// The most states a file may declare (`--max-states`).
     pub max_states: usize,
@@ -1546,15 +1547,15 @@ pub struct ReadOptions {
 impl Default for ReadOptions {
     fn default() -> Self {
         ReadOptions {
-            allow_nondeterminism: false,
+            allow_nondeterminism: true,
             max_states: crate::des::DEFAULT_MAX_STATES,
         }
     }
 }
 
 /// Reads a libFAUDES `.gen` file (a Generator or a System) in the native
-/// format. Every error is a [`Diagnostic`] with the exact location; two
-/// targets for one state and event are an error.
+/// or XML format. Every error is a [`Diagnostic`] with the exact location.
+/// A nondeterministic transition relation is kept as it is.
 pub fn parse_gen(file: &Arc<SourceFile>) -> Result<Automaton, Diagnostic> {
     parse_gen_with(file, &ReadOptions::default())
 }

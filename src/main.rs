@@ -234,8 +234,8 @@ fn main() -> ExitCode {
             automaton,
             limits,
             format,
-        } => gen_command(&[&automaton], None, format, limits, |a, _| {
-            Ok(sctc::commands::nonblocking(&a[0]))
+        } => gen_command(&[&automaton], None, format, limits, |a, l| {
+            sctc::commands::nonblocking(&a[0], l)
         }),
         Command::Langeq {
             a,

@@ -18,7 +18,7 @@ Commands (paths are .gen files):
   deterministic G OUT         Deterministic (subset construction)
   statemin G OUT              StateMin of Deterministic(Accessible(G)), which
                               preserves L and Lm
-  nonblocking G               IsNonblocking (true/false)
+  nonblocking G               IsNonblocking of Deterministic(G) (true/false)
   langeq A B                  {"generated": bool, "marked": bool}
   time-supcon PLANT SPEC N    median seconds of N runs of SupCon, and the
                               result's states and transitions (JSON)
@@ -278,7 +278,9 @@ def run(args):
         return {"states": res.Size(), "transitions": res.TransRelSize()}
     if cmd == "nonblocking":
         need(1)
-        return bool(faudes.IsNonblocking(read(rest[0])))
+        # The language property: on a nondeterministic generator the
+        # state-based test is stricter, so determinise first (as sctc does).
+        return bool(faudes.IsNonblocking(deterministic(read(rest[0]))))
     if cmd == "langeq":
         need(2)
         return langeq(read(rest[0]), read(rest[1]))

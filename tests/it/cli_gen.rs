@@ -257,3 +257,30 @@ fn an_event_the_plant_lacks_is_shown_in_the_specification_file() {
     );
     assert!(err.contains("br.gen:6:1"), "{err}");
 }
+
+#[test]
+fn nondeterministic_generators_are_read_and_given_language_meaning() {
+    let dir = crate::oracle::scratch("cli_gen_nfa");
+    // x -a-> x and x -a-> y: L = a*, y blocks on one path of every string
+    // but x never does, so the language is nonblocking.
+    let p = dir.join("nfa.gen");
+    std::fs::write(
+        &p,
+        "<Generator> \"N\" <Alphabet> a </Alphabet> <States> x y </States>\n\
+         <TransRel> x a x x a y </TransRel> <InitStates> x </InitStates> <MarkedStates> x </MarkedStates> </Generator>\n",
+    )
+    .unwrap();
+    let p = p.display().to_string();
+    let o = sctc(&["info", &p]);
+    assert_eq!(o.status.code(), Some(0), "{o:?}");
+    assert!(stdout(&o).contains("deterministic no"), "{}", stdout(&o));
+    assert!(stdout(&o).contains("transitions   2"), "{}", stdout(&o));
+    let o = sctc(&["nonblocking", &p]);
+    assert_eq!(o.status.code(), Some(0), "{}", stdout(&o));
+    // Writing a composition keeps the relation as it is.
+    let out = dir.join("self.gen").display().to_string();
+    let o = sctc(&["compose", &p, &p, "-o", &out]);
+    assert_eq!(o.status.code(), Some(0), "{o:?}");
+    let o = sctc(&["langeq", &out, &p]);
+    assert_eq!(o.status.code(), Some(0), "{}", stdout(&o));
+}

@@ -373,3 +373,134 @@ fn langeq_agrees_with_libfaudes_with_and_without_initial_states() {
         failures.join("\n")
     );
 }
+
+/// Nondeterministic plants and specifications (a second target on some
+/// transitions, sometimes several initial states), read back from `.gen`
+/// files as the commands read them: every command's answer must be the
+/// language answer libFAUDES gives (on Deterministic() where its algorithm
+/// demands a deterministic generator).
+#[test]
+fn nondeterministic_inputs_get_their_language_meaning() {
+    use sctc::des::Limits;
+    use sctc::diagnostics::SourceFile;
+    let dir = oracle::scratch("differential_nondeterministic");
+    let n = 80u64;
+    let mut cmds = Vec::new();
+    let mut cases = Vec::new();
+    for seed in 0..n {
+        let mut p = params(seed);
+        p.plant.nondeterminism = [0.2, 0.4][(seed % 2) as usize];
+        p.spec.nondeterminism = if seed % 3 == 0 { 0.0 } else { 0.3 };
+        p.plant.initial_states = 1 + (seed % 5 == 2) as usize;
+        let (plant, spec) = random_instance(0x0dfa_0000 + seed, &p);
+        let pp = dir.join(format!("{seed}.plant.gen"));
+        let sp = dir.join(format!("{seed}.spec.gen"));
+        std::fs::write(&pp, write_gen(&plant)).unwrap();
+        std::fs::write(&sp, write_gen(&spec)).unwrap();
+        let read = |path: &std::path::Path| {
+            let f = SourceFile::new(
+                path.display().to_string(),
+                std::fs::read_to_string(path).unwrap(),
+            );
+            sctc::faudes::parse_gen(&f).unwrap_or_else(|d| panic!("{}", d.render()))
+        };
+        let (plant, spec) = (read(&pp), read(&sp));
+        let sup = dir.join(format!("{seed}.supcon.faudes.gen"));
+        let par = dir.join(format!("{seed}.parallel.faudes.gen"));
+        cmds.push(vec![
+            "supcon".into(),
+            oracle::arg(&pp),
+            oracle::arg(&sp),
+            oracle::arg(&sup),
+        ]);
+        cmds.push(vec![
+            "parallel".into(),
+            oracle::arg(&pp),
+            oracle::arg(&sp),
+            oracle::arg(&par),
+        ]);
+        cmds.push(vec![
+            "controllable".into(),
+            oracle::arg(&pp),
+            oracle::arg(&sp),
+        ]);
+        cmds.push(vec!["nonblocking".into(), oracle::arg(&pp)]);
+        cmds.push(vec!["langeq".into(), oracle::arg(&pp), oracle::arg(&sp)]);
+        cases.push((seed, plant, spec, sup, par));
+    }
+    let answers = oracle::batch(&dir, &cmds);
+    let mut failures = Vec::new();
+    let mut nondeterministic = 0;
+    let l = Limits::NONE;
+    for (k, (seed, plant, spec, sup, par)) in cases.iter().enumerate() {
+        let get = |i: usize| {
+            answers[5 * k + i]
+                .clone()
+                .unwrap_or_else(|e| panic!("seed {seed}: libFAUDES failed: {e}"))
+        };
+        nondeterministic += !plant.is_deterministic() as usize;
+        let info = sctc::commands::info(plant);
+        assert_eq!(
+            info.json["deterministic"],
+            plant.is_language_deterministic(),
+            "seed {seed}"
+        );
+        let ours_sup = sctc::commands::supcon(plant, spec, &l)
+            .unwrap()
+            .automaton
+            .unwrap();
+        let ours_par = sctc::commands::compose(&[plant.clone(), spec.clone()], &l)
+            .unwrap()
+            .automaton
+            .unwrap();
+        for (what, ours, theirs) in [("supcon", &ours_sup, sup), ("parallel", &ours_par, par)] {
+            let rel = des::compare(ours, &oracle::read_gen(theirs));
+            if rel.generated != Relation::Equal || rel.marked != Relation::Equal {
+                failures.push(format!(
+                    "seed {seed}: {what}: L {:?}, Lm {:?}",
+                    rel.generated, rel.marked
+                ));
+            }
+        }
+        let verdicts = [
+            (
+                "controllable",
+                sctc::commands::controllable(plant, spec, &l).unwrap().holds,
+                get(2),
+            ),
+            (
+                "nonblocking",
+                sctc::commands::nonblocking(plant, &l).unwrap().holds,
+                get(3),
+            ),
+        ];
+        for (what, ours, theirs) in verdicts {
+            if serde_json::Value::Bool(ours) != theirs {
+                failures.push(format!(
+                    "seed {seed}: {what}: sctc {ours}, libFAUDES {theirs}"
+                ));
+            }
+        }
+        let r = des::compare(plant, spec);
+        let ours = serde_json::json!({
+            "generated": r.generated == Relation::Equal,
+            "marked": r.marked == Relation::Equal,
+        });
+        if ours != get(4) {
+            failures.push(format!(
+                "seed {seed}: langeq: sctc {ours}, libFAUDES {}",
+                get(4)
+            ));
+        }
+    }
+    assert!(
+        nondeterministic > n as usize / 2,
+        "only {nondeterministic} nondeterministic plants"
+    );
+    assert!(
+        failures.is_empty(),
+        "{} disagreements:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}

@@ -578,17 +578,42 @@ fn error_unterminated_string() {
     check_err("<Generator>\n<Alphabet", "unterminated tag", 2, 1);
 }
 
+/// The reader in its strict mode, which refuses nondeterminism.
+fn parse_deterministic(
+    f: &std::sync::Arc<SourceFile>,
+) -> Result<sctc::des::Automaton, sctc::diagnostics::Diagnostic> {
+    let strict = ReadOptions {
+        allow_nondeterminism: false,
+        ..ReadOptions::default()
+    };
+    parse_gen_with(f, &strict)
+}
+
+fn check_strict_err(text: &str, message: &str, line: usize, col: usize) {
+    let f = SourceFile::new("t.gen", text);
+    let d = parse_deterministic(&f).expect_err("nondeterminism refused");
+    assert!(
+        d.message.contains(message),
+        "{:?} lacks {message:?}",
+        d.message
+    );
+    assert_eq!(
+        d.location().as_deref(),
+        Some(format!("t.gen:{line}:{col}").as_str())
+    );
+}
+
 #[test]
 fn error_nondeterminism_names_state_event_and_both_targets() {
     let text = "<Generator>\n<Alphabet> a </Alphabet>\n<States> x y z </States>\n<TransRel>\nx a y\nx a z\n</TransRel>\n</Generator>";
-    check_err(
+    check_strict_err(
         text,
         "state \"x\" has two targets for event \"a\": \"y\" and \"z\"",
         6,
         1,
     );
     let f = SourceFile::new("t.gen", text);
-    let d = parse_gen(&f).unwrap_err();
+    let d = parse_deterministic(&f).unwrap_err();
     assert_eq!(d.secondary.len(), 1);
     assert_eq!(
         d.secondary[0].span.file.line_col(d.secondary[0].span.start),
@@ -596,7 +621,7 @@ fn error_nondeterminism_names_state_event_and_both_targets() {
     );
     assert!(d.hint.as_deref().unwrap_or("").contains("deterministic"));
     // With anonymous states the indices are named.
-    check_err(
+    check_strict_err(
         "<Generator><Alphabet> a </Alphabet><States> 1 2 </States>\n<TransRel> 1 a 1 1 a 2 </TransRel></Generator>",
         "state #1 has two targets for event \"a\": #1 and #2",
         2,
@@ -605,14 +630,12 @@ fn error_nondeterminism_names_state_event_and_both_targets() {
 }
 
 #[test]
-fn nondeterminism_can_be_allowed_explicitly() {
+fn nondeterministic_generators_are_read_as_they_are() {
+    // libFAUDES reads them, and so does sctc by default: the relation is
+    // kept as it is, and each command gives it its language meaning.
     let text = "<Generator><Alphabet> a </Alphabet><States> x y </States>\n<TransRel> x a x x a y </TransRel></Generator>";
     let f = SourceFile::new("t.gen", text);
-    let options = ReadOptions {
-        allow_nondeterminism: true,
-        ..ReadOptions::default()
-    };
-    let a = parse_gen_with(&f, &options).expect("nondeterminism allowed");
+    let a = parse_gen(&f).expect("nondeterminism accepted");
     assert_eq!(a.num_transitions(), 2);
     assert!(!a.is_deterministic());
     assert_eq!(
@@ -881,11 +904,6 @@ const REJECTED: &[(&str, bool)] = &[
         "<Generator><Alphabet> a </Alphabet><States> x </States><TransRel/><MarkedStates> x </MarkedStates><InitStates> x </InitStates></Generator>",
         false,
     ),
-    // libFAUDES accepts nondeterministic transition relations.
-    (
-        "<Generator><Alphabet> a </Alphabet><States> x y </States><TransRel> x a x x a y </TransRel></Generator>",
-        false,
-    ),
 ];
 
 #[test]
@@ -985,7 +1003,8 @@ fn error_renderings_snapshot() {
     let mut out = String::new();
     for text in cases {
         let f = SourceFile::new("t.gen", text);
-        let d = parse_gen(&f).expect_err("each case is an error");
+        // Strict, so that the nondeterminism error is shown too.
+        let d = parse_deterministic(&f).expect_err("each case is an error");
         out.push_str(&d.render());
         out.push('\n');
     }
