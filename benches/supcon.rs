@@ -3,9 +3,10 @@
 //! composition of the same inputs and the memory supcon allocates.
 //!
 //! Run with `cargo bench --bench supcon` (add `-- --quick` for the small
-//! sizes only, `-- --max-states N` to cap the instance size). It needs
-//! `python3` with the `faudes` module (`pip install faudes`); it fails
-//! rather than report half a table without it.
+//! sizes only, `-- --max-states N` to cap the instance size). It runs
+//! libFAUDES from the virtual environment under `target/` that the tests
+//! use (`tests/faudes/venv.rs` creates it and installs the pinned `faudes`);
+//! it fails rather than report half a table without it.
 //!
 //! Families:
 //! (a) the paper's formation plant G (Sec. 5.2, every label certified by
@@ -167,9 +168,13 @@ fn time<T>(repeats: usize, mut f: impl FnMut() -> T) -> f64 {
     )
 }
 
+#[path = "../tests/faudes/venv.rs"]
+mod venv;
+
 fn oracle(args: &[&str]) -> serde_json::Value {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/faudes/oracle.py");
-    let out = Command::new("python3")
+    let python = venv::python().unwrap_or_else(|e| panic!("libFAUDES oracle: {e}"));
+    let out = Command::new(&python)
         .arg(&script)
         .args(args)
         .output()

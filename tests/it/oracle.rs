@@ -1,10 +1,11 @@
 //! Calls `tests/faudes/oracle.py`, the libFAUDES reference, from Rust tests.
 //!
-//! When the `faudes` module is missing, the first call installs the pinned
-//! version with pip (so `cargo test` does its own set-up on a fresh
-//! machine, as the README promises); when that fails too, or python3 is
-//! missing, every caller fails with a message that says so. These tests
-//! must never pass by skipping.
+//! The interpreter is a virtual environment under `target/` that the first
+//! call creates and gives the pinned `faudes` (see `tests/faudes/venv.rs`),
+//! so `cargo test` does its own set-up on a fresh machine, as the README
+//! promises, and never installs into the user's Python. When that fails,
+//! or python3 is missing, every caller fails with a message that says so.
+//! These tests must never pass by skipping.
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -22,32 +23,35 @@ pub fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// The libFAUDES version the oracle is checked against.
-const FAUDES_PIN: &str = "faudes==2.34.*";
+#[path = "../faudes/venv.rs"]
+mod venv;
 
 fn invoke(args: &[&str]) -> String {
-    static INSTALL: std::sync::Once = std::sync::Once::new();
-    INSTALL.call_once(|| {
-        let present = Command::new("python3")
-            .args(["-c", "import faudes"])
-            .output()
-            .is_ok_and(|o| o.status.success());
-        if !present {
-            // Best effort: if this fails, the call below fails with the
-            // clear message of `invoke_with`.
-            let _ = Command::new("python3")
-                .args([
-                    "-m",
-                    "pip",
-                    "install",
-                    "--quiet",
-                    "--disable-pip-version-check",
-                ])
-                .arg(FAUDES_PIN)
-                .status();
-        }
-    });
-    invoke_with("python3", &[], args)
+    static PYTHON: std::sync::OnceLock<Result<PathBuf, String>> = std::sync::OnceLock::new();
+    match PYTHON.get_or_init(venv::python) {
+        Ok(py) => invoke_with(&py.display().to_string(), &[], args),
+        Err(e) => panic!(
+            "cannot set up the libFAUDES oracle's Python environment: {e}; the differential \
+             tests need python3 with venv and pip, and {}",
+            venv::FAUDES_PIN
+        ),
+    }
+}
+
+#[test]
+fn the_oracle_runs_in_its_own_environment_under_target() {
+    let py = venv::python().expect("venv");
+    assert!(py.starts_with(Path::new(env!("CARGO_TARGET_TMPDIR")).parent().unwrap()));
+    let out = Command::new(&py)
+        .args([
+            "-c",
+            "import sys, faudes; print(sys.prefix != sys.base_prefix)",
+        ])
+        .output()
+        .expect("run the venv's python");
+    // faudes prints warnings about optional modules on stdout; the answer is last.
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(text.lines().last(), Some("True"), "{text}");
 }
 
 /// Runs the oracle with interpreter `python` and interpreter options
