@@ -23,6 +23,8 @@ Commands (paths are .gen files):
   time-supcon PLANT SPEC N    median seconds of N runs of SupCon, and the
                               result's states and transitions (JSON)
   time-parallel A B N         the same for Parallel
+  time-read G N               median seconds of N runs of System.Read(G)
+  time-write G OUT N          median seconds of N runs of Write(OUT) of G
   batch MANIFEST              MANIFEST holds one JSON array of arguments per
                               line; prints one JSON object per line:
                               {"ok": value} or {"error": message}
@@ -299,6 +301,13 @@ def run(args):
         need(3)
         a, b = read(rest[0]), read(rest[1])
         return median_time(lambda: parallel(a, b), int(rest[2]))
+    if cmd == "time-read":
+        need(2)
+        return median_time(lambda: read(rest[0]), int(rest[1]))
+    if cmd == "time-write":
+        need(3)
+        g = read(rest[0])
+        return median_time(lambda: g.Write(rest[1]), int(rest[2]))
     raise OracleError(f"unknown command {cmd!r}")
 
 

@@ -1,0 +1,327 @@
+//! Benchmark: the `.gen` file boundary and the commands people run, each
+//! against libFAUDES in the same run.
+//!
+//! Run with `cargo bench --bench gen_io` (`-- --quick` for small instances
+//! only). libFAUDES runs from the virtual environment under `target/` that
+//! the tests use (`tests/faudes/venv.rs`).
+//!
+//! Two kinds of figures, kept apart in the output:
+//! - **in-memory** read and write: `faudes::parse_gen` on the file's text
+//!   already in memory, `faudes::write_gen` of the automaton (the String
+//!   only, no disk), against libFAUDES' `System.Read(file)` and
+//!   `Write(file)` timed inside Python (which include the disk; the file is
+//!   in the page cache). Peak heap of sctc's reader is measured by a
+//!   counting allocator.
+//! - **whole process**: wall time and peak resident memory (`wait4`'s
+//!   `ru_maxrss`) of `sctc supcon|compose|info` as a user runs them,
+//!   against `python3 oracle.py supcon|parallel|info` (interpreter start-up
+//!   and `import faudes` included: that is what running libFAUDES costs).
+//!
+//! Every ratio is printed as measured; the goals are printed beside them.
+
+use sctc::diagnostics::SourceFile;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+#[path = "instances.rs"]
+mod instances;
+#[path = "../tests/faudes/venv.rs"]
+mod venv;
+
+use instances::{Instance, formation, random};
+
+struct Counting;
+static CURRENT: AtomicUsize = AtomicUsize::new(0);
+static PEAK: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let p = unsafe { System.alloc(layout) };
+        if !p.is_null() {
+            let now = CURRENT.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
+            PEAK.fetch_max(now, Ordering::Relaxed);
+        }
+        p
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) };
+        CURRENT.fetch_sub(layout.size(), Ordering::Relaxed);
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let p = unsafe { System.realloc(ptr, layout, new_size) };
+        if !p.is_null() {
+            if new_size >= layout.size() {
+                let now = CURRENT.fetch_add(new_size - layout.size(), Ordering::Relaxed)
+                    + (new_size - layout.size());
+                PEAK.fetch_max(now, Ordering::Relaxed);
+            } else {
+                CURRENT.fetch_sub(layout.size() - new_size, Ordering::Relaxed);
+            }
+        }
+        p
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn python() -> PathBuf {
+    venv::python().unwrap_or_else(|e| panic!("libFAUDES oracle: {e}"))
+}
+
+fn script() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/faudes/oracle.py")
+}
+
+fn oracle(args: &[&str]) -> serde_json::Value {
+    let out = Command::new(python())
+        .arg(script())
+        .args(args)
+        .output()
+        .expect("run the oracle");
+    assert!(
+        out.status.success(),
+        "oracle {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // faudes prints warnings on stdout before the answer.
+    let text = String::from_utf8_lossy(&out.stdout);
+    serde_json::from_str(text.lines().last().unwrap_or("")).expect("oracle JSON")
+}
+
+/// Wall seconds and peak resident bytes of one run of `cmd`, which must
+/// exit with one of `ok_codes`.
+fn run_measured(cmd: &mut Command, ok_codes: &[i32]) -> (f64, u64) {
+    cmd.stdout(std::process::Stdio::null());
+    cmd.stderr(std::process::Stdio::piped());
+    let t = Instant::now();
+    let mut child = cmd.spawn().expect("spawn");
+    let mut status = 0;
+    // SAFETY: a zeroed rusage is a valid value; wait4 fills it and reaps
+    // the child (so Child::wait is not called afterwards).
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    let pid = child.id() as libc::pid_t;
+    let r = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
+    let secs = t.elapsed().as_secs_f64();
+    assert_eq!(r, pid, "wait4");
+    let mut err = String::new();
+    if let Some(mut e) = child.stderr.take() {
+        use std::io::Read as _;
+        let _ = e.read_to_string(&mut err);
+    }
+    let code = if libc::WIFEXITED(status) {
+        libc::WEXITSTATUS(status)
+    } else {
+        -1
+    };
+    assert!(ok_codes.contains(&code), "{cmd:?} exited {code}: {err}");
+    (secs, usage.ru_maxrss as u64 * 1024)
+}
+
+/// The median over `repeats` runs of time, and the largest peak memory.
+fn process(repeats: usize, mut make: impl FnMut() -> Command, ok: &[i32]) -> (f64, u64) {
+    let runs: Vec<(f64, u64)> = (0..repeats)
+        .map(|_| run_measured(&mut make(), ok))
+        .collect();
+    (
+        median(runs.iter().map(|r| r.0).collect()),
+        runs.iter().map(|r| r.1).max().unwrap_or(0),
+    )
+}
+
+fn sctc(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_sctc"));
+    c.args(args);
+    c
+}
+
+fn faudes(args: &[&str]) -> Command {
+    let mut c = Command::new(python());
+    c.arg(script()).args(args);
+    c
+}
+
+fn mb(bytes: usize) -> f64 {
+    bytes as f64 / 1e6
+}
+
+struct Files {
+    plant: String,
+    spec: String,
+    plant_bytes: usize,
+}
+
+fn write_files(inst: &Instance, dir: &Path) -> Files {
+    let stem = format!("{}-{}", inst.family, inst.name.replace([' ', ','], ""));
+    let plant = dir.join(format!("{stem}-plant.gen"));
+    let spec = dir.join(format!("{stem}-spec.gen"));
+    let text = sctc::faudes::write_gen(&inst.plant);
+    std::fs::write(&plant, &text).unwrap();
+    std::fs::write(&spec, sctc::faudes::write_gen(&inst.spec)).unwrap();
+    Files {
+        plant: plant.display().to_string(),
+        spec: spec.display().to_string(),
+        plant_bytes: text.len(),
+    }
+}
+
+fn main() {
+    let quick = std::env::args().any(|a| a == "--quick");
+    let dir: PathBuf = Path::new(env!("CARGO_TARGET_TMPDIR")).join("gen-io-bench");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    type Make = Box<dyn Fn() -> Instance>;
+    let instances: Vec<Make> = if quick {
+        vec![
+            Box::new(|| formation(50, 100)),
+            Box::new(|| random(2, 10_000, 20, true)),
+        ]
+    } else {
+        vec![
+            Box::new(|| formation(201, 721)),
+            Box::new(|| formation(401, 1441)),
+            Box::new(|| random(2, 10_000, 20, true)),
+            Box::new(|| random(4, 50_000, 20, true)),
+        ]
+    };
+
+    let mut io_rows = Vec::new();
+    let mut proc_rows = Vec::new();
+    for make in &instances {
+        let inst = make();
+        let files = write_files(&inst, &dir);
+        let big = files.plant_bytes > 60_000_000;
+        let repeats = if big { 1 } else { 3 };
+
+        // In memory: read and write the plant.
+        let text = std::fs::read_to_string(&files.plant).unwrap();
+        let src = SourceFile::new(files.plant.clone(), text);
+        let read_secs = median(
+            (0..repeats)
+                .map(|_| {
+                    let t = Instant::now();
+                    std::hint::black_box(sctc::faudes::parse_gen(&src).unwrap());
+                    t.elapsed().as_secs_f64()
+                })
+                .collect(),
+        );
+        let base = CURRENT.load(Ordering::Relaxed);
+        PEAK.store(base, Ordering::Relaxed);
+        let a = sctc::faudes::parse_gen(&src).unwrap();
+        let read_peak = PEAK.load(Ordering::Relaxed) - base;
+        drop(src);
+        let write_secs = median(
+            (0..repeats)
+                .map(|_| {
+                    let t = Instant::now();
+                    std::hint::black_box(sctc::faudes::write_gen(&a));
+                    t.elapsed().as_secs_f64()
+                })
+                .collect(),
+        );
+        drop(a);
+        let n = repeats.to_string();
+        let theirs_read = oracle(&["time-read", &files.plant, &n])["median"]
+            .as_f64()
+            .unwrap();
+        let out = dir.join("faudes-written.gen").display().to_string();
+        let theirs_write = oracle(&["time-write", &files.plant, &out, &n])["median"]
+            .as_f64()
+            .unwrap();
+        // Whole process: info (reading), supcon, compose.
+        let sup = dir.join("sup.gen").display().to_string();
+        let par = dir.join("par.gen").display().to_string();
+        let info = process(repeats, || sctc(&["info", &files.plant]), &[0]);
+        let info_f = process(repeats, || faudes(&["info", &files.plant]), &[0]);
+        let sc = process(
+            repeats,
+            || sctc(&["supcon", &files.plant, &files.spec, "-o", &sup]),
+            &[0, 1],
+        );
+        let sc_f = process(
+            repeats,
+            || faudes(&["supcon", &files.plant, &files.spec, &sup]),
+            &[0],
+        );
+        let co = process(
+            repeats,
+            || sctc(&["compose", &files.plant, &files.spec, "-o", &par]),
+            &[0],
+        );
+        let co_f = process(
+            repeats,
+            || faudes(&["parallel", &files.plant, &files.spec, &par]),
+            &[0],
+        );
+        let size = mb(files.plant_bytes);
+        let row = format!(
+            "| {} {} | {:.1} | {:.0} | {:.0} | {:.1}× | {:.2} | {:.0} | {:.0} | {:.1}× |",
+            inst.family,
+            inst.name,
+            size,
+            size / read_secs,
+            size / theirs_read,
+            theirs_read / read_secs,
+            read_peak as f64 / files.plant_bytes as f64,
+            size / write_secs,
+            size / theirs_write,
+            theirs_write / write_secs,
+        );
+        println!("{row}");
+        io_rows.push(row);
+        let cell = |ours: (f64, u64), theirs: (f64, u64)| {
+            format!(
+                "{:.2} s / {:.0} MB | {:.2} s / {:.0} MB | {:.1}× | {:.2}",
+                ours.0,
+                ours.1 as f64 / 1e6,
+                theirs.0,
+                theirs.1 as f64 / 1e6,
+                theirs.0 / ours.0,
+                ours.1 as f64 / theirs.1 as f64
+            )
+        };
+        let row = format!(
+            "| {} {} | info | {} |\n| | supcon | {} |\n| | compose | {} |",
+            inst.family,
+            inst.name,
+            cell(info, info_f),
+            cell(sc, sc_f),
+            cell(co, co_f)
+        );
+        println!("{row}");
+        proc_rows.push(row);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    println!();
+    println!("In memory (sctc: parse_gen on text in memory, write_gen to a String; libFAUDES: System.Read / Write of the file):");
+    println!();
+    println!(
+        "| instance | plant file (MB) | sctc read (MB/s) | libFAUDES read (MB/s) | read speed-up | sctc read peak heap / file size | sctc write (MB/s) | libFAUDES write (MB/s) | write speed-up |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for r in &io_rows {
+        println!("{r}");
+    }
+    println!();
+    println!("Whole process (wall time / peak RSS; sctc's binary against python3 oracle.py with libFAUDES):");
+    println!();
+    println!(
+        "| instance | command | sctc | libFAUDES | speed-up | sctc memory / libFAUDES memory |"
+    );
+    println!("|---|---|---|---|---:|---:|");
+    for r in &proc_rows {
+        println!("{r}");
+    }
+    println!();
+    println!(
+        "Goals (issue 8): read and write ≥ 300 MB/s, read peak ≤ 2× the file; supcon ≥ 30× and compose ≥ 20× faster than libFAUDES whole process, supcon in less memory."
+    );
+}
