@@ -2,7 +2,7 @@
 //! against libFAUDES in the same run.
 //!
 //! Run with `cargo bench --bench gen_io` (`-- --quick` for small instances
-//! only). libFAUDES runs from the virtual environment under `target/` that
+//! only, `-- --in-memory` to skip the whole-process runs). libFAUDES runs from the virtual environment under `target/` that
 //! the tests use (`tests/faudes/venv.rs`).
 //!
 //! Two kinds of figures, kept apart in the output:
@@ -99,6 +99,9 @@ fn oracle(args: &[&str]) -> serde_json::Value {
 
 /// Wall seconds and peak resident bytes of one run of `cmd`, which must
 /// exit with one of `ok_codes`.
+// The child is reaped by `wait4` (which also gives its rusage), not by
+// `Child::wait`, which clippy cannot see.
+#[allow(clippy::zombie_processes)]
 fn run_measured(cmd: &mut Command, ok_codes: &[i32]) -> (f64, u64) {
     cmd.stdout(std::process::Stdio::null());
     cmd.stderr(std::process::Stdio::piped());
@@ -173,8 +176,35 @@ fn write_files(inst: &Instance, dir: &Path) -> Files {
     }
 }
 
+/// One row of the in-memory table.
+fn io_row(
+    inst: &Instance,
+    files: &Files,
+    read_secs: f64,
+    theirs_read: f64,
+    read_peak: usize,
+    write_secs: f64,
+    theirs_write: f64,
+) -> String {
+    let size = mb(files.plant_bytes);
+    format!(
+        "| {} {} | {:.1} | {:.0} | {:.0} | {:.1}× | {:.2} | {:.0} | {:.0} | {:.1}× |",
+        inst.family,
+        inst.name,
+        size,
+        size / read_secs,
+        size / theirs_read,
+        theirs_read / read_secs,
+        read_peak as f64 / files.plant_bytes as f64,
+        size / write_secs,
+        size / theirs_write,
+        theirs_write / write_secs,
+    )
+}
+
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
+    let in_memory_only = std::env::args().any(|a| a == "--in-memory");
     let dir: PathBuf = Path::new(env!("CARGO_TARGET_TMPDIR")).join("gen-io-bench");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
@@ -236,6 +266,30 @@ fn main() {
         let theirs_write = oracle(&["time-write", &files.plant, &out, &n])["median"]
             .as_f64()
             .unwrap();
+        println!(
+            "{}",
+            io_row(
+                &inst,
+                &files,
+                read_secs,
+                theirs_read,
+                read_peak,
+                write_secs,
+                theirs_write
+            )
+        );
+        io_rows.push(io_row(
+            &inst,
+            &files,
+            read_secs,
+            theirs_read,
+            read_peak,
+            write_secs,
+            theirs_write,
+        ));
+        if in_memory_only {
+            continue;
+        }
         // Whole process: info (reading), supcon, compose.
         let sup = dir.join("sup.gen").display().to_string();
         let par = dir.join("par.gen").display().to_string();
@@ -261,22 +315,6 @@ fn main() {
             || faudes(&["parallel", &files.plant, &files.spec, &par]),
             &[0],
         );
-        let size = mb(files.plant_bytes);
-        let row = format!(
-            "| {} {} | {:.1} | {:.0} | {:.0} | {:.1}× | {:.2} | {:.0} | {:.0} | {:.1}× |",
-            inst.family,
-            inst.name,
-            size,
-            size / read_secs,
-            size / theirs_read,
-            theirs_read / read_secs,
-            read_peak as f64 / files.plant_bytes as f64,
-            size / write_secs,
-            size / theirs_write,
-            theirs_write / write_secs,
-        );
-        println!("{row}");
-        io_rows.push(row);
         let cell = |ours: (f64, u64), theirs: (f64, u64)| {
             format!(
                 "{:.2} s / {:.0} MB | {:.2} s / {:.0} MB | {:.1}× | {:.2}",
@@ -301,7 +339,9 @@ fn main() {
     }
     let _ = std::fs::remove_dir_all(&dir);
     println!();
-    println!("In memory (sctc: parse_gen on text in memory, write_gen to a String; libFAUDES: System.Read / Write of the file):");
+    println!(
+        "In memory (sctc: parse_gen on text in memory, write_gen to a String; libFAUDES: System.Read / Write of the file):"
+    );
     println!();
     println!(
         "| instance | plant file (MB) | sctc read (MB/s) | libFAUDES read (MB/s) | read speed-up | sctc read peak heap / file size | sctc write (MB/s) | libFAUDES write (MB/s) | write speed-up |"
@@ -311,7 +351,9 @@ fn main() {
         println!("{r}");
     }
     println!();
-    println!("Whole process (wall time / peak RSS; sctc's binary against python3 oracle.py with libFAUDES):");
+    println!(
+        "Whole process (wall time / peak RSS; sctc's binary against python3 oracle.py with libFAUDES):"
+    );
     println!();
     println!(
         "| instance | command | sctc | libFAUDES | speed-up | sctc memory / libFAUDES memory |"

@@ -100,9 +100,19 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
+    // The file gets the permissions a plain create would give (0666 less
+    // the umask), or those of the file it replaces; tempfile's default,
+    // 0600, would hide the output from the user's group.
+    use std::os::unix::fs::PermissionsExt as _;
+    let permissions = std::fs::metadata(path)
+        .ok()
+        .filter(|m| m.is_file())
+        .map(|m| m.permissions())
+        .unwrap_or_else(|| std::fs::Permissions::from_mode(0o666));
     let mut tmp = tempfile::Builder::new()
         .prefix(".sctc-")
         .suffix(".tmp")
+        .permissions(permissions)
         .tempfile_in(parent)
         .map_err(io_err(path))?;
     tmp.write_all(bytes)
@@ -650,7 +660,18 @@ mod tests {
         std::os::unix::fs::symlink(&victim, &out).unwrap();
         write_file(&out, b"new").unwrap();
         assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious");
-        assert_eq!(std::fs::read_to_string(&out).unwrap(), "new");
+        // Permissions as a plain create gives them, not tempfile's 0600.
+        use std::os::unix::fs::PermissionsExt as _;
+        let plain = d.join("plain");
+        std::fs::write(&plain, "").unwrap();
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode(&out), mode(&plain));
+        // A replaced file keeps its permissions.
+        std::fs::set_permissions(&out, std::fs::Permissions::from_mode(0o640)).unwrap();
+        write_file(&out, b"newer").unwrap();
+        assert_eq!(mode(&out), 0o640);
+        std::fs::remove_file(&plain).unwrap();
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), "newer");
         assert_eq!(listing(&d), ["sup.gen", "victim"]);
     }
 }

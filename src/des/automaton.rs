@@ -265,6 +265,11 @@ impl Automaton {
         }
     }
 
+    /// The given name of `x`, without a copy; `None` for anonymous states.
+    pub fn given_state_name(&self, x: StateId) -> Option<&str> {
+        self.state_names.get(x as usize)
+    }
+
     /// Appends the name of `x` to `buf` without allocating.
     pub fn write_state_name(&self, x: StateId, buf: &mut String) {
         match self.state_names.get(x as usize) {
@@ -467,45 +472,7 @@ impl AutomatonBuilder {
     /// Packs the collected parts. Runs in O(n + m log d) for maximum out-degree d.
     pub fn build(self) -> Automaton {
         let n = self.num_states;
-        let mut offsets = vec![0u32; n + 1];
-        for (x, _) in &self.transitions {
-            offsets[*x as usize + 1] += 1;
-        }
-        for i in 0..n {
-            offsets[i + 1] += offsets[i];
-        }
-        let mut fill = offsets.clone();
-        let mut edges = vec![
-            Edge {
-                event: 0,
-                target: 0
-            };
-            self.transitions.len()
-        ];
-        for (x, e) in self.transitions {
-            let slot = &mut fill[x as usize];
-            edges[*slot as usize] = e;
-            *slot += 1;
-        }
-        // Sort each row, then drop duplicates while compacting in place.
-        let mut write = 0usize;
-        let mut new_offsets = vec![0u32; n + 1];
-        for x in 0..n {
-            let (lo, hi) = (offsets[x] as usize, offsets[x + 1] as usize);
-            edges[lo..hi].sort_unstable();
-            let mut prev: Option<Edge> = None;
-            for i in lo..hi {
-                let e = edges[i];
-                if prev != Some(e) {
-                    edges[write] = e;
-                    write += 1;
-                    prev = Some(e);
-                }
-            }
-            new_offsets[x + 1] = write as u32;
-        }
-        edges.truncate(write);
-        edges.shrink_to_fit();
+        let (new_offsets, edges) = csr_from_edges(n, self.transitions);
         let mut initial = self.initial;
         initial.sort_unstable();
         initial.dedup();
@@ -522,6 +489,153 @@ impl AutomatonBuilder {
             offsets: new_offsets,
             edges,
         }
+    }
+}
+
+/// Groups `len` items by row with a counting sort: `items()` yields
+/// (row, item) pairs, rows below `n`, and is called twice (count, then
+/// fill). Returns the CSR offsets (`n + 1`) and the items, each row in
+/// the order `items()` gave them. The one counting sort of the crate:
+/// forward rows, reverse rows and minimisation's incoming lists use it.
+pub(crate) fn bucket_by<T: Copy, I: Iterator<Item = (StateId, T)>>(
+    n: usize,
+    len: usize,
+    blank: T,
+    items: impl Fn() -> I,
+) -> (Vec<u32>, Vec<T>) {
+    let mut offsets = vec![0u32; n + 1];
+    for (x, _) in items() {
+        offsets[x as usize + 1] += 1;
+    }
+    for i in 0..n {
+        offsets[i + 1] += offsets[i];
+    }
+    let mut fill = offsets.clone();
+    let mut out = vec![blank; len];
+    for (x, t) in items() {
+        let slot = &mut fill[x as usize];
+        out[*slot as usize] = t;
+        *slot += 1;
+    }
+    (offsets, out)
+}
+
+/// CSR rows from (source, edge) pairs, each row sorted by (event, target)
+/// and free of duplicates. Pairs already in that order — as `.gen` writers
+/// list transitions — are packed in one pass without a sort.
+pub(crate) fn csr_from_edges(n: usize, pairs: Vec<(StateId, Edge)>) -> (Vec<u32>, Vec<Edge>) {
+    let sorted = pairs.windows(2).all(|w| w[0] < w[1]);
+    if sorted {
+        let mut offsets = vec![0u32; n + 1];
+        for (x, _) in &pairs {
+            offsets[*x as usize + 1] += 1;
+        }
+        for i in 0..n {
+            offsets[i + 1] += offsets[i];
+        }
+        return (offsets, pairs.into_iter().map(|(_, e)| e).collect());
+    }
+    let blank = Edge {
+        event: 0,
+        target: 0,
+    };
+    let (offsets, mut edges) = bucket_by(n, pairs.len(), blank, || pairs.iter().copied());
+    drop(pairs);
+    // Sort each row, then drop duplicates while compacting in place.
+    let mut write = 0usize;
+    let mut new_offsets = vec![0u32; n + 1];
+    for x in 0..n {
+        let (lo, hi) = (offsets[x] as usize, offsets[x + 1] as usize);
+        edges[lo..hi].sort_unstable();
+        let mut prev: Option<Edge> = None;
+        for i in lo..hi {
+            let e = edges[i];
+            if prev != Some(e) {
+                edges[write] = e;
+                write += 1;
+                prev = Some(e);
+            }
+        }
+        new_offsets[x + 1] = write as u32;
+    }
+    edges.truncate(write);
+    edges.shrink_to_fit();
+    (new_offsets, edges)
+}
+
+/// Transitions pushed one by one straight into CSR rows. While they come
+/// sorted by (source, event, target) — as `.gen` writers list them — each
+/// costs 8 bytes and no sort; the first one out of order turns the rows
+/// back into (source, edge) pairs for [`csr_from_edges`].
+pub(crate) struct CsrBuilder {
+    n: usize,
+    offsets: Vec<u32>,
+    edges: Vec<Edge>,
+    /// The source and edge pushed last, while sorted.
+    last: Option<(StateId, Edge)>,
+    /// Set once the order breaks.
+    pairs: Option<Vec<(StateId, Edge)>>,
+}
+
+impl CsrBuilder {
+    pub(crate) fn new(n: usize) -> Self {
+        let mut offsets = Vec::with_capacity(n + 1);
+        offsets.push(0);
+        CsrBuilder {
+            n,
+            offsets,
+            edges: Vec::new(),
+            last: None,
+            pairs: None,
+        }
+    }
+
+    #[inline]
+    pub(crate) fn push(&mut self, x: StateId, e: Edge) {
+        if let Some(pairs) = &mut self.pairs {
+            pairs.push((x, e));
+            return;
+        }
+        match self.last {
+            Some(l) if l >= (x, e) => self.unsort((x, e)),
+            _ => {
+                // Close the rows before x.
+                while self.offsets.len() <= x as usize {
+                    self.offsets.push(self.edges.len() as u32);
+                }
+                self.edges.push(e);
+                self.last = Some((x, e));
+            }
+        }
+    }
+
+    #[cold]
+    fn unsort(&mut self, next: (StateId, Edge)) {
+        let mut pairs = Vec::with_capacity(self.edges.len() + 1);
+        let rows = self.offsets.len();
+        for x in 0..rows {
+            let lo = self.offsets[x] as usize;
+            let hi = self
+                .offsets
+                .get(x + 1)
+                .map_or(self.edges.len(), |&h| h as usize);
+            pairs.extend(self.edges[lo..hi].iter().map(|&e| (x as StateId, e)));
+        }
+        pairs.push(next);
+        self.edges = Vec::new();
+        self.pairs = Some(pairs);
+    }
+
+    /// The offsets (`n + 1`) and edges.
+    pub(crate) fn finish(mut self) -> (Vec<u32>, Vec<Edge>) {
+        if let Some(pairs) = self.pairs {
+            return csr_from_edges(self.n, pairs);
+        }
+        while self.offsets.len() <= self.n {
+            self.offsets.push(self.edges.len() as u32);
+        }
+        self.edges.shrink_to_fit();
+        (self.offsets, self.edges)
     }
 }
 
@@ -661,30 +775,21 @@ pub struct Reverse {
 
 impl Reverse {
     pub fn new(a: &Automaton) -> Self {
-        let n = a.num_states();
-        let mut offsets = vec![0u32; n + 1];
-        for e in &a.edges {
-            offsets[e.target as usize + 1] += 1;
-        }
-        for i in 0..n {
-            offsets[i + 1] += offsets[i];
-        }
-        let mut fill = offsets.clone();
-        let mut edges = vec![
-            Edge {
-                event: 0,
-                target: 0
-            };
-            a.edges.len()
-        ];
-        for (x, e, y) in a.transitions() {
-            let slot = &mut fill[y as usize];
-            edges[*slot as usize] = Edge {
-                event: e,
-                target: x,
-            };
-            *slot += 1;
-        }
+        let blank = Edge {
+            event: 0,
+            target: 0,
+        };
+        let (offsets, edges) = bucket_by(a.num_states(), a.edges.len(), blank, || {
+            a.transitions().map(|(x, e, y)| {
+                (
+                    y,
+                    Edge {
+                        event: e,
+                        target: x,
+                    },
+                )
+            })
+        });
         Reverse { offsets, edges }
     }
 

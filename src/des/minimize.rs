@@ -144,19 +144,9 @@ pub fn minimize(a: &Automaton) -> Automaton {
     }
 
     // Incoming transitions of each state.
-    let mut in_off = vec![0u32; n + 1];
-    for &y in &head {
-        in_off[y as usize + 1] += 1;
-    }
-    for i in 0..n {
-        in_off[i + 1] += in_off[i];
-    }
-    let mut fill = in_off.clone();
-    let mut incoming = vec![0u32; m];
-    for (t, &y) in head.iter().enumerate() {
-        incoming[fill[y as usize] as usize] = t as u32;
-        fill[y as usize] += 1;
-    }
+    let (in_off, incoming) = super::automaton::bucket_by(n, m, 0u32, || {
+        head.iter().enumerate().map(|(t, &y)| (y, t as u32))
+    });
 
     let mut b = 1usize;
     let mut c = 0usize;

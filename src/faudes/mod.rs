@@ -50,6 +50,8 @@
 // errors end a parse, so their size never costs anything on the hot path.
 #![allow(clippy::result_large_err)]
 
+mod fast;
+
 use crate::des::{Alphabet, Automaton, AutomatonBuilder, EventId, StateId};
 use crate::diagnostics::{Diagnostic, SourceFile, Span};
 use rustc_hash::FxHashMap;
@@ -1565,6 +1567,9 @@ pub fn parse_gen_with(
     file: &Arc<SourceFile>,
     options: &ReadOptions,
 ) -> Result<Automaton, Diagnostic> {
+    if let Some(a) = fast::parse(&file.text, options) {
+        return Ok(a);
+    }
     let toks = Lexer::new(file).tokenize()?;
     Parser {
         file,
@@ -1619,22 +1624,53 @@ pub fn event_span(file: &Arc<SourceFile>, name: &str) -> Option<Span> {
 /// it is empty, does not start with a letter, contains white space, or is
 /// one of the words libFAUDES reads as numbers.
 fn token(s: &str) -> String {
+    let mut out = String::new();
+    push_token(&mut out, s);
+    out
+}
+
+/// [`token`] appended to `out`, without an allocation for the common name
+/// that needs neither quotes nor escapes.
+fn push_token(out: &mut String, s: &str) {
     let needs_quotes = s.is_empty()
         || !s.as_bytes()[0].is_ascii_alphabetic()
-        || s.chars().any(char::is_whitespace)
+        || (s.bytes().any(|b| b <= b' ' || b >= 0x80) && s.chars().any(char::is_whitespace))
         || matches!(s, "inf" | "true" | "True" | "false" | "False");
     if needs_quotes {
-        format!("\"{}\"", escape(s))
+        out.push('"');
+    }
+    if s.bytes().any(|b| matches!(b, b'<' | b'>' | b'&' | b'"')) {
+        out.push_str(&escape(s));
     } else {
-        escape(s)
+        out.push_str(s);
+    }
+    if needs_quotes {
+        out.push('"');
     }
 }
 
-fn state_token(a: &Automaton, x: StateId, named: bool) -> String {
-    if named {
-        token(&a.state_name(x))
-    } else {
-        (x + 1).to_string()
+/// Appends the decimal digits of `v`.
+fn push_u32(out: &mut String, mut v: u32) {
+    let mut buf = [0u8; 10];
+    let mut i = buf.len();
+    loop {
+        i -= 1;
+        buf[i] = b'0' + (v % 10) as u8;
+        v /= 10;
+        if v == 0 {
+            break;
+        }
+    }
+    // Digits are ASCII.
+    out.push_str(std::str::from_utf8(&buf[i..]).unwrap_or_default());
+}
+
+/// Appends state `x` as the writer refers to it: its name, or its
+/// libFAUDES index (1-based).
+fn push_state(out: &mut String, a: &Automaton, x: StateId, named: bool) {
+    match a.given_state_name(x) {
+        Some(n) if named => push_token(out, n),
+        _ => push_u32(out, x + 1),
     }
 }
 
@@ -1644,16 +1680,28 @@ fn bad_state_names(a: &Automaton) -> (Vec<String>, Vec<(String, usize)>) {
     if !a.has_state_names() {
         return (Vec::new(), Vec::new());
     }
-    let mut count: BTreeMap<String, usize> = BTreeMap::new();
+    // Borrowed names in a hash map: the writer calls this on every
+    // automaton it writes, and a sorted map of owned names cost more than
+    // the rest of the writing. Only the (rare) problems are sorted.
+    let mut count: FxHashMap<&str, usize> = FxHashMap::default();
+    count.reserve(a.num_states());
     for x in 0..a.num_states() as StateId {
-        *count.entry(a.state_name(x)).or_default() += 1;
+        *count
+            .entry(a.given_state_name(x).unwrap_or_default())
+            .or_default() += 1;
     }
-    let invalid = count
+    let mut invalid: Vec<String> = count
         .keys()
         .filter(|n| !is_faudes_symbol(n))
-        .cloned()
+        .map(|n| n.to_string())
         .collect();
-    let shared = count.into_iter().filter(|&(_, c)| c > 1).collect();
+    invalid.sort();
+    let mut shared: Vec<(String, usize)> = count
+        .into_iter()
+        .filter(|&(_, c)| c > 1)
+        .map(|(n, c)| (n.to_string(), c))
+        .collect();
+    shared.sort();
     (invalid, shared)
 }
 
@@ -1690,7 +1738,8 @@ fn state_list(out: &mut String, a: &Automaton, section: &str, xs: &[StateId], na
     }
     let _ = writeln!(out, "<{section}>");
     for &x in xs {
-        let _ = writeln!(out, "{}", state_token(a, x, named));
+        push_state(out, a, x, named);
+        out.push('\n');
     }
     let _ = writeln!(out, "</{section}>");
 }
@@ -1755,7 +1804,8 @@ pub fn write_gen(a: &Automaton) -> String {
     } else if named {
         let _ = writeln!(out, "<States>");
         for x in 0..n as StateId {
-            let _ = writeln!(out, "{}", token(&a.state_name(x)));
+            push_state(&mut out, a, x, true);
+            out.push('\n');
         }
         let _ = writeln!(out, "</States>");
     } else {
@@ -1765,20 +1815,21 @@ pub fn write_gen(a: &Automaton) -> String {
         );
     }
     let _ = writeln!(out);
-    let mut rows: Vec<(StateId, EventId, StateId)> = a.transitions().collect();
-    rows.sort_unstable();
-    if rows.is_empty() {
+    // CSR rows are sorted by (event, target) and come in source order, so
+    // the transitions are already sorted by source, event and target.
+    if a.num_transitions() == 0 {
         let _ = writeln!(out, "<TransRel/>");
     } else {
         let _ = writeln!(out, "<TransRel>");
-        for (x, e, y) in rows {
-            let _ = writeln!(
-                out,
-                "{} {} {}",
-                state_token(a, x, named),
-                token(a.alphabet().name(e)),
-                state_token(a, y, named)
-            );
+        let events: Vec<String> = a.alphabet().iter().map(|(_, e)| token(&e.name)).collect();
+        out.reserve(a.num_transitions() * 16);
+        for (x, e, y) in a.transitions() {
+            push_state(&mut out, a, x, named);
+            out.push(' ');
+            out.push_str(&events[e as usize]);
+            out.push(' ');
+            push_state(&mut out, a, y, named);
+            out.push('\n');
         }
         let _ = writeln!(out, "</TransRel>");
     }

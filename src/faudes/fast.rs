@@ -1,0 +1,786 @@
+//! The fast path of the `.gen` reader: the native format as sctc,
+//! libFAUDES and most tools write it, read at disk speed.
+//!
+//! A zero-copy lexer over the bytes (an iterator of tokens that borrow the
+//! text: no token vector, no `String` per token), a dense table from
+//! libFAUDES' numeric state indices to state ids (a hash only for sparse
+//! indices), state names borrowed from the text until they are copied once
+//! into the automaton's name storage, and transitions packed into CSR rows
+//! without a sort when the file lists them by source, as writers do.
+//!
+//! It keeps no spans. Whenever the input leaves the common subset — an
+//! error of any kind, XML, escapes, attributes after elements, explicit
+//! `name#index`, implicit states or events, a name clash — it gives up
+//! (`None`) and the full reader in `mod.rs` reads the file again, which
+//! either accepts it or reports the error with its exact place. So the
+//! fast path can only make accepted files faster, never change what is
+//! accepted or what an error says; `tests/it/faudes_io.rs` checks that both
+//! paths give the same automaton.
+
+use super::{ReadOptions, is_faudes_symbol, section_position};
+use crate::des::automaton::{CsrBuilder, RawParts, StateNames};
+use crate::des::{Alphabet, Automaton, BitSet, Edge, StateId};
+use rustc_hash::FxHashMap;
+use std::sync::Arc;
+
+/// A token, borrowing its text.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Tok<'a> {
+    /// `<Name ...>`: the name and the raw attribute text; `empty` for `<Name/>`.
+    Begin {
+        name: &'a str,
+        attrs: &'a str,
+        empty: bool,
+    },
+    End(&'a str),
+    Quoted(&'a str),
+    Word(&'a str),
+    Option(&'a str),
+}
+
+impl<'a> Tok<'a> {
+    fn string(self) -> Option<&'a str> {
+        match self {
+            Tok::Quoted(s) | Tok::Word(s) => Some(s),
+            _ => None,
+        }
+    }
+
+    fn index(self) -> Option<&'a str> {
+        match self {
+            Tok::Word(s) if !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()) => Some(s),
+            _ => None,
+        }
+    }
+
+    /// Event flags as a hexadecimal number, as the full reader reads them.
+    fn hex(self) -> Option<u64> {
+        match self {
+            Tok::Word(s) => u64::from_str_radix(s.strip_prefix("0x")?, 16).ok(),
+            _ => None,
+        }
+    }
+
+    /// Something the full reader skips after an element (an attribute).
+    fn is_attribute(self) -> bool {
+        matches!(self, Tok::Option(_) | Tok::Begin { .. }) || self.hex().is_some()
+    }
+}
+
+/// Gives up on the fast path.
+struct Bail;
+
+type R<T> = Result<T, Bail>;
+
+/// The zero-copy lexer: an iterator over the tokens of `text`. Anything the
+/// full lexer would decode (escapes) or reject ends the iteration with
+/// `Err(Bail)`.
+struct Lex<'a> {
+    text: &'a str,
+    pos: usize,
+}
+
+#[inline]
+fn blank(b: u8) -> bool {
+    b.is_ascii_whitespace() || b.is_ascii_control()
+}
+
+impl<'a> Lex<'a> {
+    fn skip_space(&mut self) {
+        let b = self.text.as_bytes();
+        while let Some(&c) = b.get(self.pos) {
+            if blank(c) {
+                self.pos += 1;
+            } else if c == b'%' {
+                match memchr_newline(&b[self.pos..]) {
+                    Some(i) => self.pos += i,
+                    None => self.pos = b.len(),
+                }
+            } else {
+                break;
+            }
+        }
+    }
+
+    fn next_tok(&mut self) -> R<Option<Tok<'a>>> {
+        loop {
+            self.skip_space();
+            let b = self.text.as_bytes();
+            let Some(&c) = b.get(self.pos) else {
+                return Ok(None);
+            };
+            let start = self.pos;
+            match c {
+                b'"' | b'\'' => {
+                    let body = start + 1;
+                    let mut i = body;
+                    while let Some(&d) = b.get(i) {
+                        if d == c {
+                            self.pos = i + 1;
+                            let s = &self.text[body..i];
+                            if s.contains('&') {
+                                return Err(Bail);
+                            }
+                            return Ok(Some(Tok::Quoted(s)));
+                        }
+                        if d == b'<' || d == b'>' || d == b'\n' {
+                            return Err(Bail);
+                        }
+                        i += 1;
+                    }
+                    return Err(Bail);
+                }
+                b'+' => {
+                    let body = start + 1;
+                    let mut i = body;
+                    while let Some(&d) = b.get(i) {
+                        if d == b'+' {
+                            self.pos = i + 1;
+                            return Ok(Some(Tok::Option(&self.text[body..i])));
+                        }
+                        if d == b'<' || d == b'>' || d.is_ascii_whitespace() {
+                            return Err(Bail);
+                        }
+                        i += 1;
+                    }
+                    return Err(Bail);
+                }
+                b'<' => {
+                    let rest = &b[start..];
+                    if rest.starts_with(b"<!--") {
+                        let body = &self.text[start + 4..];
+                        let i = body.find("-->").ok_or(Bail)?;
+                        self.pos = start + 4 + i + 3;
+                        continue;
+                    }
+                    if rest.starts_with(b"<?") || rest.starts_with(b"<!") {
+                        let i = self.text[start..].find('>').ok_or(Bail)?;
+                        self.pos = start + i + 1;
+                        continue;
+                    }
+                    return self.tag(start).map(Some);
+                }
+                b'>' => return Err(Bail),
+                _ => {
+                    let mut i = start;
+                    while let Some(&d) = b.get(i) {
+                        if blank(d) || d == b'<' || d == b'>' {
+                            break;
+                        }
+                        i += 1;
+                    }
+                    self.pos = i;
+                    let s = &self.text[start..i];
+                    if s.contains('&') {
+                        return Err(Bail);
+                    }
+                    return Ok(Some(Tok::Word(s)));
+                }
+            }
+        }
+    }
+
+    /// A tag at `start` (on the `<`).
+    fn tag(&mut self, start: usize) -> R<Tok<'a>> {
+        let b = self.text.as_bytes();
+        let mut i = start + 1;
+        let closing = b.get(i) == Some(&b'/');
+        if closing {
+            i += 1;
+        }
+        let name_start = i;
+        while let Some(&d) = b.get(i) {
+            if d.is_ascii_whitespace() || d == b'>' || d == b'/' || d == b'<' {
+                break;
+            }
+            i += 1;
+        }
+        let name = &self.text[name_start..i];
+        if name.is_empty() {
+            return Err(Bail);
+        }
+        // The attribute text runs to the `>`; quoted values may not hold
+        // `<` or `>` (the full lexer rejects them too), so the first `>`
+        // ends the tag.
+        let close = i + self.text[i..].find('>').ok_or(Bail)?;
+        let inner = &self.text[i..close];
+        if inner.contains('<') || inner.contains('&') {
+            return Err(Bail);
+        }
+        self.pos = close + 1;
+        if closing {
+            return if inner.bytes().all(blank) {
+                Ok(Tok::End(name))
+            } else {
+                Err(Bail)
+            };
+        }
+        let (attrs, empty) = match inner.trim_end_matches(blank_char).strip_suffix('/') {
+            // `<X a=b/>` is an unquoted value `b/` to the full lexer.
+            Some(a) if !a.is_empty() && !a.ends_with(['"', '\'', ' ', '\t', '\n', '\r']) => {
+                return Err(Bail);
+            }
+            Some(a) => (a, true),
+            None => (inner, false),
+        };
+        Ok(Tok::Begin { name, attrs, empty })
+    }
+}
+
+fn blank_char(c: char) -> bool {
+    c.is_ascii_whitespace() || c.is_ascii_control()
+}
+
+fn memchr_newline(b: &[u8]) -> Option<usize> {
+    b.iter().position(|&c| c == b'\n')
+}
+
+/// The value of attribute `key` in a tag's raw attribute text, for the
+/// simple forms `key="v"`, `key='v'` and `key=v`; anything unusual bails.
+fn attr<'a>(attrs: &'a str, key: &str) -> R<Option<&'a str>> {
+    let mut rest = attrs.trim_start_matches(blank_char);
+    while !rest.is_empty() {
+        let eq = rest.find('=').ok_or(Bail)?;
+        let k = rest[..eq].trim_end_matches(blank_char);
+        if k.is_empty() || k.contains(blank_char) {
+            return Err(Bail);
+        }
+        let v = rest[eq + 1..].trim_start_matches(blank_char);
+        let (value, after) = match v.as_bytes().first() {
+            Some(&q @ (b'"' | b'\'')) => {
+                let end = v[1..].find(q as char).ok_or(Bail)?;
+                (&v[1..1 + end], &v[end + 2..])
+            }
+            _ => {
+                let end = v.find(blank_char).unwrap_or(v.len());
+                (&v[..end], &v[end..])
+            }
+        };
+        if k == key {
+            return Ok(Some(value));
+        }
+        rest = after.trim_start_matches(blank_char);
+    }
+    Ok(None)
+}
+
+/// The table from libFAUDES indices to state ids: dense when the indices
+/// are compact (the usual `1..n`), hashed otherwise.
+enum IndexTable {
+    Dense(Vec<StateId>),
+    Hash(FxHashMap<u64, StateId>),
+}
+
+const NONE: StateId = u32::MAX;
+
+impl IndexTable {
+    fn new(indices: impl Iterator<Item = u64> + Clone, n: usize) -> Self {
+        let max = indices.clone().max().unwrap_or(0);
+        if max as usize <= 2 * n + 1024 {
+            let mut t = vec![NONE; max as usize + 1];
+            for (id, idx) in indices.enumerate() {
+                t[idx as usize] = id as StateId;
+            }
+            IndexTable::Dense(t)
+        } else {
+            IndexTable::Hash(
+                indices
+                    .enumerate()
+                    .map(|(id, idx)| (idx, id as StateId))
+                    .collect(),
+            )
+        }
+    }
+
+    #[inline]
+    fn get(&self, idx: u64) -> Option<StateId> {
+        match self {
+            IndexTable::Dense(t) => t.get(idx as usize).copied().filter(|&x| x != NONE),
+            IndexTable::Hash(m) => m.get(&idx).copied(),
+        }
+    }
+}
+
+/// The states of a file: libFAUDES index and name (borrowed), in id order.
+struct States<'a> {
+    decls: Vec<(u64, Option<&'a str>)>,
+    by_index: IndexTable,
+    by_name: FxHashMap<&'a str, StateId>,
+}
+
+impl<'a> States<'a> {
+    fn empty() -> Self {
+        States {
+            decls: Vec::new(),
+            by_index: IndexTable::Dense(Vec::new()),
+            by_name: FxHashMap::default(),
+        }
+    }
+
+    /// [`States::resolve`], trying `guess` first: writers list transitions
+    /// by source, so the source of a transition is mostly the previous one
+    /// or the next state, and a comparison with its name saves a hash
+    /// lookup (a cache miss in a table of a million names).
+    #[inline]
+    fn resolve_near(&self, t: Tok<'a>, guess: StateId) -> R<StateId> {
+        if let Tok::Quoted(name) | Tok::Word(name) = t
+            && t.index().is_none()
+        {
+            for g in [guess, guess.wrapping_add(1)] {
+                if self.decls.get(g as usize).and_then(|d| d.1) == Some(name) {
+                    return Ok(g);
+                }
+            }
+        }
+        self.resolve(t)
+    }
+
+    /// A state reference: an unquoted number is an index, anything else a name.
+    #[inline]
+    fn resolve(&self, t: Tok<'a>) -> R<StateId> {
+        if let Some(d) = t.index() {
+            let idx: u64 = d.parse().map_err(|_| Bail)?;
+            return self.by_index.get(idx).ok_or(Bail);
+        }
+        let name = t.string().ok_or(Bail)?;
+        self.by_name.get(name).copied().ok_or(Bail)
+    }
+}
+
+struct Reader<'a> {
+    lex: Lex<'a>,
+    peeked: Option<Tok<'a>>,
+    options: ReadOptions,
+}
+
+impl<'a> Reader<'a> {
+    #[inline]
+    fn next(&mut self) -> R<Tok<'a>> {
+        match self.peeked.take() {
+            Some(t) => Ok(t),
+            None => self.lex.next_tok()?.ok_or(Bail),
+        }
+    }
+
+    #[inline]
+    fn peek(&mut self) -> R<Option<Tok<'a>>> {
+        if self.peeked.is_none() {
+            self.peeked = self.lex.next_tok()?;
+        }
+        Ok(self.peeked)
+    }
+
+    /// Bails when the next token is an attribute the full reader would skip.
+    #[inline]
+    fn no_attribute(&mut self) -> R<()> {
+        match self.peek()? {
+            Some(t) if t.is_attribute() => Err(Bail),
+            _ => Ok(()),
+        }
+    }
+
+    fn parse_index(d: &str) -> R<u64> {
+        match d.parse::<u64>() {
+            Ok(v) if v >= 1 && v <= u32::MAX as u64 => Ok(v),
+            _ => Err(Bail),
+        }
+    }
+
+    fn alphabet(&mut self, sec: &str) -> R<Alphabet> {
+        let mut alphabet = Alphabet::new();
+        loop {
+            let t = self.next()?;
+            if t == Tok::End(sec) {
+                return Ok(alphabet);
+            }
+            let name = t.string().ok_or(Bail)?;
+            if !is_faudes_symbol(name) || alphabet.contains(name) {
+                return Err(Bail);
+            }
+            let (mut controllable, mut observable) = (false, true);
+            match self.peek()? {
+                Some(Tok::Option(flags)) => {
+                    self.peeked = None;
+                    for c in flags.chars() {
+                        match c {
+                            'C' => controllable = true,
+                            'c' => controllable = false,
+                            'O' => observable = true,
+                            'o' => observable = false,
+                            _ => {}
+                        }
+                    }
+                }
+                Some(a) if a.hex().is_some() => {
+                    self.peeked = None;
+                    let bits = a.hex().unwrap_or(0);
+                    controllable = bits & 0x01 != 0;
+                    observable = bits & 0x02 != 0;
+                }
+                _ => {}
+            }
+            self.no_attribute()?;
+            let id = alphabet.insert(name, controllable);
+            alphabet.event_mut(id).observable = observable;
+        }
+    }
+
+    fn states(&mut self, sec: &str) -> R<States<'a>> {
+        let mut decls: Vec<(u64, Option<&'a str>)> = Vec::new();
+        let mut next_index = 1u64;
+        loop {
+            let t = self.next()?;
+            if t == Tok::End(sec) {
+                break;
+            }
+            match t {
+                Tok::Begin {
+                    name: "Consecutive",
+                    empty: false,
+                    ..
+                } => {
+                    let lo = Self::parse_index(self.next()?.index().ok_or(Bail)?)?;
+                    let hi = Self::parse_index(self.next()?.index().ok_or(Bail)?)?;
+                    if self.next()? != Tok::End("Consecutive") || hi < lo {
+                        return Err(Bail);
+                    }
+                    if (decls.len() as u64).saturating_add(hi - lo + 1)
+                        > self.options.max_states as u64
+                    {
+                        return Err(Bail);
+                    }
+                    decls.extend((lo..=hi).map(|i| (i, None)));
+                    next_index += hi - lo + 1;
+                }
+                _ if t.index().is_some() => {
+                    let idx = Self::parse_index(t.index().unwrap_or_default())?;
+                    decls.push((idx, None));
+                    next_index += 1;
+                }
+                Tok::Quoted(name) | Tok::Word(name) => {
+                    if name.contains('#') || !is_faudes_symbol(name) {
+                        return Err(Bail);
+                    }
+                    decls.push((next_index, Some(name)));
+                    next_index += 1;
+                }
+                _ => return Err(Bail),
+            }
+            self.no_attribute()?;
+        }
+        // States are numbered in increasing libFAUDES index.
+        if !decls.windows(2).all(|w| w[0].0 < w[1].0) {
+            decls.sort_unstable_by_key(|d| d.0);
+            if decls.windows(2).any(|w| w[0].0 == w[1].0) {
+                return Err(Bail);
+            }
+        }
+        let mut by_name = FxHashMap::default();
+        by_name.reserve(decls.len());
+        for (id, d) in decls.iter().enumerate() {
+            if let Some(n) = d.1
+                && by_name.insert(n, id as StateId).is_some()
+            {
+                return Err(Bail);
+            }
+        }
+        let by_index = IndexTable::new(decls.iter().map(|d| d.0), decls.len());
+        Ok(States {
+            decls,
+            by_index,
+            by_name,
+        })
+    }
+
+    fn transrel(&mut self, sec: &str, alphabet: &Alphabet, states: &States<'a>) -> R<CsrBuilder> {
+        let mut out = CsrBuilder::new(states.decls.len());
+        let mut last = 0;
+        loop {
+            let t = self.next()?;
+            if t == Tok::End(sec) {
+                return Ok(out);
+            }
+            let x = states.resolve_near(t, last)?;
+            last = x;
+            let e = self.next()?.string().ok_or(Bail)?;
+            let event = alphabet.get(e).ok_or(Bail)?;
+            let target = states.resolve(self.next()?)?;
+            self.no_attribute()?;
+            out.push(x, Edge { event, target });
+        }
+    }
+
+    fn state_set(&mut self, sec: &str, states: &States<'a>) -> R<Vec<StateId>> {
+        let mut out = Vec::new();
+        loop {
+            let t = self.next()?;
+            if t == Tok::End(sec) {
+                return Ok(out);
+            }
+            out.push(states.resolve(t)?);
+            self.no_attribute()?;
+        }
+    }
+
+    fn parse(&mut self) -> R<Automaton> {
+        let Tok::Begin {
+            name: "Generator",
+            attrs,
+            empty: false,
+        } = self.next()?
+        else {
+            return Err(Bail);
+        };
+        let mut name = attr(attrs, "name")?.unwrap_or("Generator");
+        if let Some(s) = self.peek()?.and_then(Tok::string) {
+            name = s;
+            self.peeked = None;
+        }
+        let mut alphabet: Option<Alphabet> = None;
+        let mut states: Option<States<'a>> = None;
+        let mut trans = None;
+        let (mut initial, mut marked) = (Vec::new(), Vec::new());
+        let mut next_section = 0usize;
+        let mut seen_transrel = false;
+        loop {
+            let (sec, empty) = match self.next()? {
+                Tok::End("Generator") if seen_transrel => break,
+                Tok::Begin { name, empty, .. } => (name, empty),
+                _ => return Err(Bail),
+            };
+            let k = section_position(sec).ok_or(Bail)?;
+            if k < next_section
+                || (k > 2 && !seen_transrel)
+                || matches!(sec, "StateSet" | "TransitionRelation")
+            {
+                return Err(Bail);
+            }
+            next_section = k + 1;
+            match k {
+                0 => {
+                    alphabet = Some(if empty {
+                        Alphabet::new()
+                    } else {
+                        self.alphabet(sec)?
+                    })
+                }
+                1 => {
+                    states = Some(if empty {
+                        States::empty()
+                    } else {
+                        self.states(sec)?
+                    })
+                }
+                2 => {
+                    seen_transrel = true;
+                    if !empty {
+                        // Events and states declared by their use alone
+                        // (no or an empty Alphabet or States) are left to
+                        // the full reader.
+                        let (Some(al), Some(st)) = (&alphabet, &states) else {
+                            return Err(Bail);
+                        };
+                        if al.is_empty() || st.decls.is_empty() {
+                            return Err(Bail);
+                        }
+                        trans = Some(self.transrel(sec, al, st)?);
+                    }
+                }
+                _ => {
+                    if !empty {
+                        let st = states.get_or_insert_with(States::empty);
+                        let set = self.state_set(sec, st)?;
+                        if k == 3 {
+                            initial = set;
+                        } else {
+                            marked = set;
+                        }
+                    }
+                }
+            }
+        }
+        if self.peek()?.is_some() {
+            return Err(Bail);
+        }
+        let states = states.unwrap_or_else(States::empty);
+        let n = states.decls.len();
+        let any_named = states.decls.iter().any(|d| d.1.is_some());
+        let any_anonymous = states.decls.iter().any(|d| d.1.is_none());
+        let dense = states
+            .decls
+            .iter()
+            .enumerate()
+            .all(|(i, d)| d.0 == i as u64 + 1);
+        let mut names = StateNames::new();
+        if any_named && any_anonymous {
+            // An anonymous state is named by its index, which may clash
+            // with a name: the full reader checks and says so.
+            return Err(Bail);
+        } else if any_named {
+            for d in &states.decls {
+                names.push(d.1.unwrap_or_default());
+            }
+        } else if !dense {
+            for d in &states.decls {
+                names.push_with(|buf| {
+                    use std::fmt::Write as _;
+                    let _ = write!(buf, "{}", d.0);
+                });
+            }
+        }
+        let (offsets, edges) = trans.unwrap_or_else(|| CsrBuilder::new(n)).finish();
+        let mut marked_set = BitSet::new(n);
+        for x in marked {
+            marked_set.insert(x as usize);
+        }
+        let a = RawParts {
+            name: name.to_string(),
+            alphabet: Arc::new(alphabet.unwrap_or_default()),
+            state_names: names,
+            initial,
+            marked: marked_set,
+            offsets,
+            edges,
+        }
+        .into_automaton();
+        if !self.options.allow_nondeterminism && !a.is_deterministic() {
+            // The full reader reports both transitions.
+            return Err(Bail);
+        }
+        Ok(a)
+    }
+}
+
+/// Reads `text` on the fast path; `None` when the full reader must.
+pub(super) fn parse(text: &str, options: &ReadOptions) -> Option<Automaton> {
+    Reader {
+        lex: Lex { text, pos: 0 },
+        peeked: None,
+        options: *options,
+    }
+    .parse()
+    .ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Lexer, Parser, ReadOptions, write_gen};
+    use crate::des::random::{RandomParams, SplitMix64, random_alphabet, random_automaton};
+    use crate::des::{Automaton, StateId};
+    use crate::diagnostics::SourceFile;
+
+    /// The full reader alone.
+    fn full(text: &str, options: &ReadOptions) -> Result<Automaton, String> {
+        let f = SourceFile::new("t.gen", text);
+        let toks = Lexer::new(&f).tokenize().map_err(|d| d.message)?;
+        Parser {
+            file: &f,
+            toks,
+            pos: 0,
+            options: *options,
+        }
+        .parse()
+        .map_err(|d| d.message)
+    }
+
+    /// Everything an automaton holds, for comparison.
+    fn parts(a: &Automaton) -> String {
+        let events: Vec<_> = a
+            .alphabet()
+            .iter()
+            .map(|(_, e)| (e.name.clone(), e.controllable, e.observable))
+            .collect();
+        let names: Vec<String> = if a.has_state_names() {
+            (0..a.num_states() as StateId)
+                .map(|x| a.state_name(x))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let trans: Vec<_> = a.transitions().collect();
+        let marked: Vec<_> = a.marked_states().collect();
+        format!(
+            "{} {events:?} {} {names:?} {trans:?} {:?} {marked:?}",
+            a.name,
+            a.num_states(),
+            a.initial()
+        )
+    }
+
+    fn same(text: &str, options: &ReadOptions) -> bool {
+        let fast = super::parse(text, options);
+        match (fast, full(text, options)) {
+            (Some(f), Ok(g)) => {
+                assert_eq!(parts(&f), parts(&g), "{text}");
+                true
+            }
+            (Some(f), Err(e)) => panic!(
+                "fast path accepts what the full reader rejects ({e}): {}\n{text}",
+                parts(&f)
+            ),
+            (None, _) => false,
+        }
+    }
+
+    #[test]
+    fn the_fast_path_reads_what_the_writer_writes_as_the_full_reader_does() {
+        let options = ReadOptions::default();
+        for seed in 0..300u64 {
+            let mut rng = SplitMix64::new(0xfa57_0000 + seed);
+            let alphabet = random_alphabet(&mut rng, 1 + (seed % 5) as usize, 0.5);
+            let params = RandomParams {
+                states: 1 + (seed % 9) as usize,
+                density: 0.4,
+                marked: 0.4,
+                unreachable: (seed % 3 == 1) as usize,
+                blocking: (seed % 4 == 2) as usize,
+                named_states: seed % 2 == 0,
+                initial_states: (seed % 5) as usize % 3,
+                nondeterminism: if seed % 3 == 0 { 0.3 } else { 0.0 },
+            };
+            let a = random_automaton(&mut rng, &format!("g{seed}"), &alphabet, &params);
+            let text = write_gen(&a);
+            assert!(
+                same(&text, &options),
+                "the fast path gave up on the writer's output:\n{text}"
+            );
+            // Strict mode: nondeterministic input goes to the full reader.
+            let strict = ReadOptions {
+                allow_nondeterminism: false,
+                ..options
+            };
+            assert_eq!(same(&text, &strict), a.is_deterministic(), "{text}");
+        }
+    }
+
+    #[test]
+    fn hand_written_files_agree_or_go_to_the_full_reader() {
+        let options = ReadOptions::default();
+        let taken = [
+            "<Generator> \"g\" <Alphabet> a +C+ b 0x03 'c' +o+ </Alphabet> <States> x 'y' </States> <TransRel> x a y y c x </TransRel> </Generator>",
+            "<Generator>\n% comment\n<A> a </A> <S> <Consecutive> 3 5 </Consecutive> 9 </S> <T> 3 a 9 9 a 3 3 a 9 </T> <I> 3 </I> <M> 9 5 </M>\n</Generator>\n",
+            "<?xml version=\"1.0\"?><!-- c --><Generator name='n' ftype=\"System\"><Alphabet/><States/><TransRel/></Generator>",
+            "<Generator><Alphabet> a </Alphabet><States> 2 1 </States><TransRel> 1 a 2 2 a 1 </TransRel><InitStates> 2 </InitStates></Generator>",
+        ];
+        for t in taken {
+            assert!(same(t, &options), "{t}");
+        }
+        // Each of these leaves the common subset: the full reader decides.
+        let left = [
+            "<Generator><Alphabet> a&amp;b </Alphabet><States> x </States><TransRel/></Generator>",
+            "<Generator><Alphabet> a </Alphabet><States> x#3 </States><TransRel/></Generator>",
+            "<Generator><Alphabet> a </Alphabet><States> x 2 </States><TransRel/></Generator>",
+            "<Generator><Alphabet> a </Alphabet><TransRel> x a y </TransRel></Generator>",
+            "<Generator><Alphabet> a </Alphabet><States> x </States><TransRel> x a x +A+ </TransRel></Generator>",
+            "<Generator><Alphabet> a </Alphabet><States> x </States><TransRel> x a x </TransRel></Generator> extra",
+            "<Generator><Alphabet> a </Alphabet><States> x </States><TransRel> x b x </TransRel></Generator>",
+            "<Generator><Alphabet> a </Alphabet><States> x x </States><TransRel/></Generator>",
+            "<Generator><X a=b/><Alphabet/><TransRel/></Generator>",
+            "<Generator><StateSet><State id=\"1\"/></StateSet><TransitionRelation/></Generator>",
+            "<Generator><Alphabet> a </Alphabet><States> <Consecutive> 1 4294967295 </Consecutive> </States><TransRel/></Generator>",
+        ];
+        for t in left {
+            assert!(!same(t, &options), "the fast path took {t}");
+        }
+    }
+}
