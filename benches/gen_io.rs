@@ -129,10 +129,18 @@ fn run_measured(cmd: &mut Command, ok_codes: &[i32]) -> (f64, u64) {
     (secs, usage.ru_maxrss as u64 * 1024)
 }
 
-/// The median over `repeats` runs of time, and the largest peak memory.
+/// The median over `repeats` runs of time, and the largest peak memory; a
+/// command whose first run takes over 5 s runs once (its time is far above
+/// the noise, and libFAUDES' SupCon on the larger instances takes minutes).
 fn process(repeats: usize, mut make: impl FnMut() -> Command, ok: &[i32]) -> (f64, u64) {
-    let runs: Vec<(f64, u64)> = (0..repeats)
-        .map(|_| run_measured(&mut make(), ok))
+    let first = run_measured(&mut make(), ok);
+    let more = if first.0 > 5.0 {
+        0
+    } else {
+        repeats.saturating_sub(1)
+    };
+    let runs: Vec<(f64, u64)> = std::iter::once(first)
+        .chain((0..more).map(|_| run_measured(&mut make(), ok)))
         .collect();
     (
         median(runs.iter().map(|r| r.0).collect()),

@@ -6,34 +6,32 @@ use std::collections::VecDeque;
 
 /// States reachable from an initial state.
 pub fn accessible_set(a: &Automaton) -> BitSet {
-    let mut seen = BitSet::new(a.num_states());
-    let mut stack: Vec<StateId> = Vec::new();
-    for &x in a.initial() {
-        if seen.insert(x as usize) {
-            stack.push(x);
-        }
-    }
-    while let Some(x) = stack.pop() {
-        for e in a.edges(x) {
-            if seen.insert(e.target as usize) {
-                stack.push(e.target);
-            }
-        }
-    }
-    seen
+    closure(a.num_states(), a.initial().iter().copied(), |x| a.edges(x))
 }
 
 /// States from which a marked state can be reached.
 pub fn coaccessible_set(a: &Automaton) -> BitSet {
     let rev = Reverse::new(a);
-    let mut seen = BitSet::new(a.num_states());
+    closure(a.num_states(), a.marked_states(), |y| rev.incoming(y))
+}
+
+/// The states of `0..n` reachable from `seeds` along the edges `next`
+/// gives (forward rows for accessibility, reverse rows for
+/// coaccessibility): one depth-first search for both.
+fn closure<'e>(
+    n: usize,
+    seeds: impl Iterator<Item = StateId>,
+    next: impl Fn(StateId) -> &'e [super::Edge],
+) -> BitSet {
+    let mut seen = BitSet::new(n);
     let mut stack: Vec<StateId> = Vec::new();
-    for x in a.marked_states() {
-        seen.insert(x as usize);
-        stack.push(x);
+    for x in seeds {
+        if seen.insert(x as usize) {
+            stack.push(x);
+        }
     }
-    while let Some(y) = stack.pop() {
-        for e in rev.incoming(y) {
+    while let Some(x) = stack.pop() {
+        for e in next(x) {
             if seen.insert(e.target as usize) {
                 stack.push(e.target);
             }

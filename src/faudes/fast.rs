@@ -494,7 +494,7 @@ impl<'a> Reader<'a> {
 
     fn transrel(&mut self, sec: &str, alphabet: &Alphabet, states: &States<'a>) -> R<CsrBuilder> {
         let mut out = CsrBuilder::new(states.decls.len());
-        let mut last = 0;
+        let (mut last, mut last_event, mut last_target) = (0, 0, 0);
         loop {
             let t = self.next()?;
             if t == Tok::End(sec) {
@@ -502,9 +502,17 @@ impl<'a> Reader<'a> {
             }
             let x = states.resolve_near(t, last)?;
             last = x;
+            // Events and targets follow patterns too (a plant with an
+            // observation event per region lists them in region order):
+            // the previous one or the next is tried before a hash lookup.
             let e = self.next()?.string().ok_or(Bail)?;
-            let event = alphabet.get(e).ok_or(Bail)?;
-            let target = states.resolve(self.next()?)?;
+            let event = [last_event, last_event + 1]
+                .into_iter()
+                .find(|&g| (g as usize) < alphabet.len() && alphabet.name(g) == e)
+                .map_or_else(|| alphabet.get(e).ok_or(Bail), Ok)?;
+            last_event = event;
+            let target = states.resolve_near(self.next()?, last_target)?;
+            last_target = target.wrapping_add(1);
             self.no_attribute()?;
             out.push(x, Edge { event, target });
         }

@@ -1,21 +1,9 @@
 //! The `sctc` binary: exit codes (0 all checks hold, 1 a check fails, 2 bad
 //! input), JSON output, and all-or-nothing writes of `build`.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::PathBuf;
 
-fn sctc(args: &[&str], cwd: &Path) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_sctc"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run sctc");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use crate::common::sctc;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -2,13 +2,11 @@
 //! failure leaves no output file behind.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
+/// The common runner, in the crate's folder (the paths here are absolute).
 fn sctc(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sctc"))
-        .args(args)
-        .output()
-        .expect("run sctc")
+    crate::common::run_sctc(args, Path::new(env!("CARGO_MANIFEST_DIR")))
 }
 
 fn fixture(name: &str) -> String {

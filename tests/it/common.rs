@@ -9,14 +9,20 @@ use sctc::hybrid::*;
 use std::path::Path;
 use std::process::Command;
 
-/// Runs the `sctc` binary in `cwd`: (exit code, stdout, stderr); a
-/// signal's death is exit code -1.
-pub fn sctc(args: &[&str], cwd: &Path) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_sctc"))
+/// Runs the `sctc` binary with `args` in `cwd`: the one runner of the
+/// integration tests.
+pub fn run_sctc(args: &[&str], cwd: &Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_sctc"))
         .args(args)
         .current_dir(cwd)
         .output()
-        .expect("run sctc");
+        .expect("run sctc")
+}
+
+/// [`run_sctc`] as (exit code, stdout, stderr); a signal's death is exit
+/// code -1.
+pub fn sctc(args: &[&str], cwd: &Path) -> (i32, String, String) {
+    let out = run_sctc(args, cwd);
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stdout).into_owned(),

@@ -7,20 +7,8 @@
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn sctc(args: &[&str], cwd: &Path) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_sctc"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run sctc");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use crate::common::sctc;
 
 fn spec() -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
