@@ -224,10 +224,10 @@ fn main() {
         ]
     } else {
         vec![
-            Box::new(|| formation(201, 721)),
-            Box::new(|| formation(401, 1441)),
             Box::new(|| random(2, 10_000, 20, true)),
             Box::new(|| random(4, 50_000, 20, true)),
+            Box::new(|| formation(201, 721)),
+            Box::new(|| formation(401, 1441)),
         ]
     };
 
@@ -313,16 +313,29 @@ fn main() {
             || faudes(&["supcon", &files.plant, &files.spec, &sup]),
             &[0],
         );
-        let co = process(
-            repeats,
-            || sctc(&["compose", &files.plant, &files.spec, "-o", &par]),
-            &[0],
-        );
-        let co_f = process(
-            repeats,
-            || faudes(&["parallel", &files.plant, &files.spec, &par]),
-            &[0],
-        );
+        // libFAUDES' Parallel of the formation plant with its spec (an
+        // alphabet of 145 000 events) had not finished after about three
+        // minutes at 201x721 when the first full run was stopped, so
+        // compose is compared on the random pairs only.
+        let compose = inst.family == "random";
+        let co = if compose {
+            process(
+                repeats,
+                || sctc(&["compose", &files.plant, &files.spec, "-o", &par]),
+                &[0],
+            )
+        } else {
+            (f64::NAN, 0)
+        };
+        let co_f = if compose {
+            process(
+                repeats,
+                || faudes(&["parallel", &files.plant, &files.spec, &par]),
+                &[0],
+            )
+        } else {
+            (f64::NAN, 0)
+        };
         let cell = |ours: (f64, u64), theirs: (f64, u64)| {
             format!(
                 "{:.2} s / {:.0} MB | {:.2} s / {:.0} MB | {:.1}× | {:.2}",
