@@ -12,8 +12,8 @@
 //!   `Write(file)` timed inside Python (which include the disk; the file is
 //!   in the page cache). Peak heap of sctc's reader is measured by a
 //!   counting allocator.
-//! - **whole process**: wall time and peak resident memory (`wait4`'s
-//!   `ru_maxrss`) of `sctc supcon|compose|info` as a user runs them,
+//! - **whole process**: wall time and peak resident memory (`ru_maxrss`
+//!   as `/usr/bin/time -f %M` reports it) of `sctc supcon|compose|info` as a user runs them,
 //!   against `python3 oracle.py supcon|parallel|info` (interpreter start-up
 //!   and `import faudes` included: that is what running libFAUDES costs).
 //!
@@ -98,35 +98,36 @@ fn oracle(args: &[&str]) -> serde_json::Value {
 }
 
 /// Wall seconds and peak resident bytes of one run of `cmd`, which must
-/// exit with one of `ok_codes`.
-// The child is reaped by `wait4` (which also gives its rusage), not by
-// `Child::wait`, which clippy cannot see.
-#[allow(clippy::zombie_processes)]
+/// exit with one of `ok_codes`. The peak comes from `/usr/bin/time`, which
+/// is tiny when it forks the command: the `ru_maxrss` of a child of this
+/// benchmark would include this process's own resident memory at the
+/// spawn (the instances held in memory), as a first run showed.
 fn run_measured(cmd: &mut Command, ok_codes: &[i32]) -> (f64, u64) {
-    cmd.stdout(std::process::Stdio::null());
-    cmd.stderr(std::process::Stdio::piped());
+    let report = Path::new(env!("CARGO_TARGET_TMPDIR")).join("gen-io-maxrss.txt");
+    let mut timed = Command::new("/usr/bin/time");
+    timed
+        .args(["-f", "%M", "-o"])
+        .arg(&report)
+        .arg(cmd.get_program())
+        .args(cmd.get_args())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped());
     let t = Instant::now();
-    let mut child = cmd.spawn().expect("spawn");
-    let mut status = 0;
-    // SAFETY: a zeroed rusage is a valid value; wait4 fills it and reaps
-    // the child (so Child::wait is not called afterwards).
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    let pid = child.id() as libc::pid_t;
-    let r = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
+    let out = timed.output().expect("run /usr/bin/time");
     let secs = t.elapsed().as_secs_f64();
-    assert_eq!(r, pid, "wait4");
-    let mut err = String::new();
-    if let Some(mut e) = child.stderr.take() {
-        use std::io::Read as _;
-        let _ = e.read_to_string(&mut err);
-    }
-    let code = if libc::WIFEXITED(status) {
-        libc::WEXITSTATUS(status)
-    } else {
-        -1
-    };
-    assert!(ok_codes.contains(&code), "{cmd:?} exited {code}: {err}");
-    (secs, usage.ru_maxrss as u64 * 1024)
+    let code = out.status.code().unwrap_or(-1);
+    assert!(
+        ok_codes.contains(&code),
+        "{cmd:?} exited {code}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let kb: u64 = std::fs::read_to_string(&report)
+        .expect("time's report")
+        .lines()
+        .last()
+        .and_then(|l| l.trim().parse().ok())
+        .expect("a peak in KB");
+    (secs, kb * 1024)
 }
 
 /// The median over `repeats` runs of time, and the largest peak memory; a
