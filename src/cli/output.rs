@@ -441,7 +441,7 @@ fn check_writable(dir: &Path, rel: &str, manifest: &BTreeSet<String>) -> Result<
         if last && (m.is_dir() || !manifest.contains(rel)) {
             return Err(OutputError::Refused {
                 path: p,
-                reason: "exists and was not written by sctc; move it away or choose another output folder (nothing was written)".into(),
+                reason: "exists and was not written by sctc; move it away or choose another output folder (nothing was written; a folder an sctc before output manifests wrote has to be removed once by hand)".into(),
             });
         }
     }
