@@ -1,6 +1,7 @@
-//! The lexer of the full `.gen` reader: tokens with their byte spans, so
-//! that every error can point at its place. (The fast path in `fast.rs` has
-//! its own zero-copy lexer, which keeps no spans.)
+//! The lexers of the `.gen` reader: the full reader's, whose tokens carry
+//! their byte spans so that every error can point at its place, and the
+//! fast path's zero-copy lexer ([`zero_copy`]), an iterator of tokens that
+//! borrow the text and keep no spans.
 
 use crate::diagnostics::{Diagnostic, SourceFile, Span};
 use std::sync::Arc;
@@ -389,4 +390,249 @@ pub(super) fn escape(s: &str) -> String {
         }
     }
     out
+}
+
+/// The fast path's lexer (`fast.rs`): tokens borrow the text; anything the
+/// full lexer would decode or reject gives up (`Bail`).
+pub(super) mod zero_copy {
+    /// A token, borrowing its text.
+    #[derive(Clone, Copy, PartialEq, Eq, Debug)]
+    pub(in crate::faudes) enum Tok<'a> {
+        /// `<Name ...>`: the name and the raw attribute text; `empty` for `<Name/>`.
+        Begin {
+            name: &'a str,
+            attrs: &'a str,
+            empty: bool,
+        },
+        End(&'a str),
+        Quoted(&'a str),
+        Word(&'a str),
+        Option(&'a str),
+    }
+
+    impl<'a> Tok<'a> {
+        pub(in crate::faudes) fn string(self) -> Option<&'a str> {
+            match self {
+                Tok::Quoted(s) | Tok::Word(s) => Some(s),
+                _ => None,
+            }
+        }
+
+        pub(in crate::faudes) fn index(self) -> Option<&'a str> {
+            match self {
+                Tok::Word(s) if !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()) => Some(s),
+                _ => None,
+            }
+        }
+
+        /// Event flags as a hexadecimal number, as the full reader reads them.
+        pub(in crate::faudes) fn hex(self) -> Option<u64> {
+            match self {
+                Tok::Word(s) => u64::from_str_radix(s.strip_prefix("0x")?, 16).ok(),
+                _ => None,
+            }
+        }
+
+        /// Something the full reader skips after an element (an attribute).
+        pub(in crate::faudes) fn is_attribute(self) -> bool {
+            matches!(self, Tok::Option(_) | Tok::Begin { .. }) || self.hex().is_some()
+        }
+    }
+
+    /// Gives up on the fast path.
+    pub(in crate::faudes) struct Bail;
+
+    pub(in crate::faudes) type R<T> = Result<T, Bail>;
+
+    /// The zero-copy lexer: an iterator over the tokens of `text`. Anything the
+    /// full lexer would decode (escapes) or reject ends the iteration with
+    /// `Err(Bail)`.
+    pub(in crate::faudes) struct Lex<'a> {
+        pub(in crate::faudes) text: &'a str,
+        pub(in crate::faudes) pos: usize,
+    }
+
+    #[inline]
+    fn blank(b: u8) -> bool {
+        b.is_ascii_whitespace() || b.is_ascii_control()
+    }
+
+    impl<'a> Lex<'a> {
+        fn skip_space(&mut self) {
+            let b = self.text.as_bytes();
+            while let Some(&c) = b.get(self.pos) {
+                if blank(c) {
+                    self.pos += 1;
+                } else if c == b'%' {
+                    match memchr_newline(&b[self.pos..]) {
+                        Some(i) => self.pos += i,
+                        None => self.pos = b.len(),
+                    }
+                } else {
+                    break;
+                }
+            }
+        }
+
+        pub(in crate::faudes) fn next_tok(&mut self) -> R<Option<Tok<'a>>> {
+            loop {
+                self.skip_space();
+                let b = self.text.as_bytes();
+                let Some(&c) = b.get(self.pos) else {
+                    return Ok(None);
+                };
+                let start = self.pos;
+                match c {
+                    b'"' | b'\'' => {
+                        let body = start + 1;
+                        let mut i = body;
+                        while let Some(&d) = b.get(i) {
+                            if d == c {
+                                self.pos = i + 1;
+                                let s = &self.text[body..i];
+                                if s.contains('&') {
+                                    return Err(Bail);
+                                }
+                                return Ok(Some(Tok::Quoted(s)));
+                            }
+                            if d == b'<' || d == b'>' || d == b'\n' {
+                                return Err(Bail);
+                            }
+                            i += 1;
+                        }
+                        return Err(Bail);
+                    }
+                    b'+' => {
+                        let body = start + 1;
+                        let mut i = body;
+                        while let Some(&d) = b.get(i) {
+                            if d == b'+' {
+                                self.pos = i + 1;
+                                return Ok(Some(Tok::Option(&self.text[body..i])));
+                            }
+                            if d == b'<' || d == b'>' || d.is_ascii_whitespace() {
+                                return Err(Bail);
+                            }
+                            i += 1;
+                        }
+                        return Err(Bail);
+                    }
+                    b'<' => {
+                        let rest = &b[start..];
+                        if rest.starts_with(b"<!--") {
+                            let body = &self.text[start + 4..];
+                            let i = body.find("-->").ok_or(Bail)?;
+                            self.pos = start + 4 + i + 3;
+                            continue;
+                        }
+                        if rest.starts_with(b"<?") || rest.starts_with(b"<!") {
+                            let i = self.text[start..].find('>').ok_or(Bail)?;
+                            self.pos = start + i + 1;
+                            continue;
+                        }
+                        return self.tag(start).map(Some);
+                    }
+                    b'>' => return Err(Bail),
+                    _ => {
+                        let mut i = start;
+                        while let Some(&d) = b.get(i) {
+                            if blank(d) || d == b'<' || d == b'>' {
+                                break;
+                            }
+                            i += 1;
+                        }
+                        self.pos = i;
+                        let s = &self.text[start..i];
+                        if s.contains('&') {
+                            return Err(Bail);
+                        }
+                        return Ok(Some(Tok::Word(s)));
+                    }
+                }
+            }
+        }
+
+        /// A tag at `start` (on the `<`).
+        fn tag(&mut self, start: usize) -> R<Tok<'a>> {
+            let b = self.text.as_bytes();
+            let mut i = start + 1;
+            let closing = b.get(i) == Some(&b'/');
+            if closing {
+                i += 1;
+            }
+            let name_start = i;
+            while let Some(&d) = b.get(i) {
+                if d.is_ascii_whitespace() || d == b'>' || d == b'/' || d == b'<' {
+                    break;
+                }
+                i += 1;
+            }
+            let name = &self.text[name_start..i];
+            if name.is_empty() {
+                return Err(Bail);
+            }
+            // The attribute text runs to the `>`; quoted values may not hold
+            // `<` or `>` (the full lexer rejects them too), so the first `>`
+            // ends the tag.
+            let close = i + self.text[i..].find('>').ok_or(Bail)?;
+            let inner = &self.text[i..close];
+            if inner.contains('<') || inner.contains('&') {
+                return Err(Bail);
+            }
+            self.pos = close + 1;
+            if closing {
+                return if inner.bytes().all(blank) {
+                    Ok(Tok::End(name))
+                } else {
+                    Err(Bail)
+                };
+            }
+            let (attrs, empty) = match inner.trim_end_matches(blank_char).strip_suffix('/') {
+                // `<X a=b/>` is an unquoted value `b/` to the full lexer.
+                Some(a) if !a.is_empty() && !a.ends_with(['"', '\'', ' ', '\t', '\n', '\r']) => {
+                    return Err(Bail);
+                }
+                Some(a) => (a, true),
+                None => (inner, false),
+            };
+            Ok(Tok::Begin { name, attrs, empty })
+        }
+    }
+
+    fn blank_char(c: char) -> bool {
+        c.is_ascii_whitespace() || c.is_ascii_control()
+    }
+
+    fn memchr_newline(b: &[u8]) -> Option<usize> {
+        b.iter().position(|&c| c == b'\n')
+    }
+
+    /// The value of attribute `key` in a tag's raw attribute text, for the
+    /// simple forms `key="v"`, `key='v'` and `key=v`; anything unusual bails.
+    pub(in crate::faudes) fn attr<'a>(attrs: &'a str, key: &str) -> R<Option<&'a str>> {
+        let mut rest = attrs.trim_start_matches(blank_char);
+        while !rest.is_empty() {
+            let eq = rest.find('=').ok_or(Bail)?;
+            let k = rest[..eq].trim_end_matches(blank_char);
+            if k.is_empty() || k.contains(blank_char) {
+                return Err(Bail);
+            }
+            let v = rest[eq + 1..].trim_start_matches(blank_char);
+            let (value, after) = match v.as_bytes().first() {
+                Some(&q @ (b'"' | b'\'')) => {
+                    let end = v[1..].find(q as char).ok_or(Bail)?;
+                    (&v[1..1 + end], &v[end + 2..])
+                }
+                _ => {
+                    let end = v.find(blank_char).unwrap_or(v.len());
+                    (&v[..end], &v[end..])
+                }
+            };
+            if k == key {
+                return Ok(Some(value));
+            }
+            rest = after.trim_start_matches(blank_char);
+        }
+        Ok(None)
+    }
 }
