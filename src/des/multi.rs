@@ -16,7 +16,7 @@
 //! string); other inputs are determinised first, as `supcon` does.
 
 use super::automaton::{Alphabet, Automaton, AutomatonBuilder, EventId, StateId};
-use super::determinize::determinize_cow;
+use super::determinize::determinize;
 use rustc_hash::FxHashMap;
 use std::borrow::Cow;
 use std::collections::VecDeque;
@@ -89,7 +89,18 @@ impl Index {
 /// when every component is. An empty list is an error of the caller.
 pub fn parallel_n(components: &[&Automaton], name: &str) -> Joint {
     assert!(!components.is_empty(), "parallel_n needs an automaton");
-    let comps: Vec<Cow<'_, Automaton>> = components.iter().map(|a| determinize_cow(a)).collect();
+    // Only the ceiling of u32 ids limits this subset construction, as in
+    // `determinize`: the components are the callers' own small automata.
+    let comps: Vec<Cow<'_, Automaton>> = components
+        .iter()
+        .map(|a| {
+            if a.is_language_deterministic() {
+                Cow::Borrowed(*a)
+            } else {
+                Cow::Owned(determinize(a))
+            }
+        })
+        .collect();
     let width = comps.len();
     // Union alphabet in component order; for each union event, the
     // components that have it and its local id there.

@@ -532,6 +532,8 @@ impl Elaborator {
         let event = match &err {
             des::DesError::SpecEventNotInPlant { event, .. }
             | des::DesError::ControllabilityMismatch { event, .. } => event,
+            // `check_alphabets` builds nothing, so it never meets a limit.
+            des::DesError::StateLimit { .. } => return self.error(Diagnostic::from(err)),
         };
         let use_span = match &spec_expr.kind {
             AutExprKind::Ref(id) => self

@@ -1,21 +1,9 @@
 //! The `sctc` binary: exit codes (0 all checks hold, 1 a check fails, 2 bad
 //! input), JSON output, and all-or-nothing writes of `build`.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::PathBuf;
 
-fn sctc(args: &[&str], cwd: &Path) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_sctc"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run sctc");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use crate::common::sctc;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -140,6 +128,7 @@ fn rebuild_replaces_previous_output() {
     let d = scratch("rebuild");
     let target = d.join("o");
     std::fs::create_dir_all(&target).unwrap();
+    // A file sctc did not write stays (tests/it/outputs.rs has the rest).
     std::fs::write(target.join("stale.dot"), "old").unwrap();
     let spec = root().join("specs/small_factory.sct");
     let (code, _, _) = sctc(
@@ -152,7 +141,7 @@ fn rebuild_replaces_previous_output() {
         &d,
     );
     assert_eq!(code, 0);
-    assert!(!target.join("stale.dot").exists());
+    assert!(target.join("stale.dot").exists());
     assert!(target.join("SUPER.dot").exists());
 }
 

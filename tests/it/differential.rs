@@ -228,8 +228,8 @@ fn supcon_parallel_and_verdicts_agree_with_libfaudes() {
 }
 
 /// Random single automata for the reachability, determinisation and
-/// minimisation comparisons: nondeterministic, with several initial states,
-/// unreachable and blocking parts, depending on the seed.
+/// minimisation comparisons: nondeterministic, with several initial states
+/// or none, unreachable and blocking parts, depending on the seed.
 fn single(seed: u64) -> Automaton {
     use sctc::des::random::{SplitMix64, random_alphabet, random_automaton};
     let mut rng = SplitMix64::new(0x5eed_0000 + seed);
@@ -241,7 +241,12 @@ fn single(seed: u64) -> Automaton {
         unreachable: (seed % 4 == 1) as usize * 2,
         blocking: (seed % 5 == 2) as usize * 2,
         named_states: seed.is_multiple_of(6),
-        initial_states: 1 + (seed % 4 == 3) as usize,
+        // Seeds 4 mod 11 have no initial state (the empty language).
+        initial_states: if seed % 11 == 4 {
+            0
+        } else {
+            1 + (seed % 4 == 3) as usize
+        },
         nondeterminism: [0.0, 0.3, 0.6][(seed / 2 % 3) as usize],
     };
     random_automaton(&mut rng, &format!("g{seed}"), &alphabet, &params)
@@ -306,6 +311,191 @@ fn trim_determinize_and_minimize_agree_with_libfaudes() {
     assert!(
         nondeterministic > 40,
         "only {nondeterministic} nondeterministic inputs"
+    );
+    assert!(
+        failures.is_empty(),
+        "{} disagreements:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
+/// Language equality on random pairs where one side or both often have no
+/// initial state (the empty language): sctc's verdicts must be libFAUDES'.
+#[test]
+fn langeq_agrees_with_libfaudes_with_and_without_initial_states() {
+    use sctc::des::random::{SplitMix64, random_alphabet, random_automaton};
+    let dir = oracle::scratch("differential_langeq");
+    let n = 300u64;
+    let mut pairs = Vec::new();
+    let mut cmds = Vec::new();
+    for seed in 0..n {
+        let mut rng = SplitMix64::new(0x1a4e_0000 + seed);
+        let alphabet = random_alphabet(&mut rng, 1 + (seed % 3) as usize, 0.5);
+        let side = |rng: &mut SplitMix64, name: &str, initial: usize| {
+            let params = RandomParams {
+                states: 1 + (rng.below(3) as usize),
+                density: 0.4,
+                marked: 0.5,
+                initial_states: initial,
+                ..RandomParams::default()
+            };
+            random_automaton(rng, name, &alphabet, &params)
+        };
+        // Seeds cycle through: A without, B without, both without, neither.
+        let a = side(&mut rng, "A", (seed % 4 == 1 || seed % 4 == 3) as usize);
+        let b = side(&mut rng, "B", (seed % 4 == 0 || seed % 4 == 3) as usize);
+        let (pa, pb) = (
+            dir.join(format!("{seed}.a.gen")),
+            dir.join(format!("{seed}.b.gen")),
+        );
+        std::fs::write(&pa, write_gen(&a)).unwrap();
+        std::fs::write(&pb, write_gen(&b)).unwrap();
+        cmds.push(vec!["langeq".into(), oracle::arg(&pa), oracle::arg(&pb)]);
+        pairs.push((seed, a, b));
+    }
+    let mut failures = Vec::new();
+    let mut unequal = 0;
+    for ((seed, a, b), answer) in pairs.iter().zip(oracle::batch(&dir, &cmds)) {
+        let v = answer.unwrap_or_else(|e| panic!("seed {seed}: libFAUDES langeq failed: {e}"));
+        let r = des::compare(a, b);
+        let ours = (r.generated == Relation::Equal, r.marked == Relation::Equal);
+        unequal += !ours.0 as usize;
+        if serde_json::json!({"generated": ours.0, "marked": ours.1}) != v {
+            failures.push(format!("seed {seed}: sctc {r:?}, libFAUDES {v}"));
+        }
+    }
+    assert!(unequal > 50, "only {unequal} unequal pairs");
+    assert!(
+        failures.is_empty(),
+        "{} disagreements:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
+/// Nondeterministic plants and specifications (a second target on some
+/// transitions, sometimes several initial states), read back from `.gen`
+/// files as the commands read them: every command's answer must be the
+/// language answer libFAUDES gives (on Deterministic() where its algorithm
+/// demands a deterministic generator).
+#[test]
+fn nondeterministic_inputs_get_their_language_meaning() {
+    use sctc::des::Limits;
+    use sctc::diagnostics::SourceFile;
+    let dir = oracle::scratch("differential_nondeterministic");
+    let n = 80u64;
+    let mut cmds = Vec::new();
+    let mut cases = Vec::new();
+    for seed in 0..n {
+        let mut p = params(seed);
+        p.plant.nondeterminism = [0.2, 0.4][(seed % 2) as usize];
+        p.spec.nondeterminism = if seed % 3 == 0 { 0.0 } else { 0.3 };
+        p.plant.initial_states = 1 + (seed % 5 == 2) as usize;
+        let (plant, spec) = random_instance(0x0dfa_0000 + seed, &p);
+        let pp = dir.join(format!("{seed}.plant.gen"));
+        let sp = dir.join(format!("{seed}.spec.gen"));
+        std::fs::write(&pp, write_gen(&plant)).unwrap();
+        std::fs::write(&sp, write_gen(&spec)).unwrap();
+        let read = |path: &std::path::Path| {
+            let f = SourceFile::new(
+                path.display().to_string(),
+                std::fs::read_to_string(path).unwrap(),
+            );
+            sctc::faudes::parse_gen(&f).unwrap_or_else(|d| panic!("{}", d.render()))
+        };
+        let (plant, spec) = (read(&pp), read(&sp));
+        let sup = dir.join(format!("{seed}.supcon.faudes.gen"));
+        let par = dir.join(format!("{seed}.parallel.faudes.gen"));
+        cmds.push(vec![
+            "supcon".into(),
+            oracle::arg(&pp),
+            oracle::arg(&sp),
+            oracle::arg(&sup),
+        ]);
+        cmds.push(vec![
+            "parallel".into(),
+            oracle::arg(&pp),
+            oracle::arg(&sp),
+            oracle::arg(&par),
+        ]);
+        cmds.push(vec![
+            "controllable".into(),
+            oracle::arg(&pp),
+            oracle::arg(&sp),
+        ]);
+        cmds.push(vec!["nonblocking".into(), oracle::arg(&pp)]);
+        cmds.push(vec!["langeq".into(), oracle::arg(&pp), oracle::arg(&sp)]);
+        cases.push((seed, plant, spec, sup, par));
+    }
+    let answers = oracle::batch(&dir, &cmds);
+    let mut failures = Vec::new();
+    let mut nondeterministic = 0;
+    let l = Limits::NONE;
+    for (k, (seed, plant, spec, sup, par)) in cases.iter().enumerate() {
+        let get = |i: usize| {
+            answers[5 * k + i]
+                .clone()
+                .unwrap_or_else(|e| panic!("seed {seed}: libFAUDES failed: {e}"))
+        };
+        nondeterministic += !plant.is_deterministic() as usize;
+        let info = sctc::commands::info(plant);
+        assert_eq!(
+            info.json["deterministic"],
+            plant.is_language_deterministic(),
+            "seed {seed}"
+        );
+        let ours_sup = sctc::commands::supcon(plant, spec, &l)
+            .unwrap()
+            .automaton
+            .unwrap();
+        let ours_par = sctc::commands::compose(&[plant.clone(), spec.clone()], &l)
+            .unwrap()
+            .automaton
+            .unwrap();
+        for (what, ours, theirs) in [("supcon", &ours_sup, sup), ("parallel", &ours_par, par)] {
+            let rel = des::compare(ours, &oracle::read_gen(theirs));
+            if rel.generated != Relation::Equal || rel.marked != Relation::Equal {
+                failures.push(format!(
+                    "seed {seed}: {what}: L {:?}, Lm {:?}",
+                    rel.generated, rel.marked
+                ));
+            }
+        }
+        let verdicts = [
+            (
+                "controllable",
+                sctc::commands::controllable(plant, spec, &l).unwrap().holds,
+                get(2),
+            ),
+            (
+                "nonblocking",
+                sctc::commands::nonblocking(plant, &l).unwrap().holds,
+                get(3),
+            ),
+        ];
+        for (what, ours, theirs) in verdicts {
+            if serde_json::Value::Bool(ours) != theirs {
+                failures.push(format!(
+                    "seed {seed}: {what}: sctc {ours}, libFAUDES {theirs}"
+                ));
+            }
+        }
+        let r = des::compare(plant, spec);
+        let ours = serde_json::json!({
+            "generated": r.generated == Relation::Equal,
+            "marked": r.marked == Relation::Equal,
+        });
+        if ours != get(4) {
+            failures.push(format!(
+                "seed {seed}: langeq: sctc {ours}, libFAUDES {}",
+                get(4)
+            ));
+        }
+    }
+    assert!(
+        nondeterministic > n as usize / 2,
+        "only {nondeterministic} nondeterministic plants"
     );
     assert!(
         failures.is_empty(),

@@ -219,8 +219,10 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 fn read_dir(d: &Path) -> Vec<(String, Vec<u8>)> {
+    // `.sctc/` is sctc's bookkeeping (manifest, lock), not an output.
     let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(d)
         .unwrap()
+        .filter(|e| e.as_ref().is_ok_and(|e| e.file_name() != ".sctc"))
         .map(|e| {
             let e = e.unwrap();
             (

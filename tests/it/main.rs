@@ -16,6 +16,7 @@ mod grammar;
 mod hybrid;
 mod lang_checks;
 mod oracle;
+mod outputs;
 mod paper_faudes;
 mod report_html;
 mod report_json;
