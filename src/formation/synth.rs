@@ -126,7 +126,7 @@ pub fn safety(model: &FormationModel, members: &[usize], cl: &Joint) -> Safety {
 
 /// The placements a supervisor admits: the strings of one `P` event per
 /// follower from its initial state (the interlock places in order).
-fn admitted(sup: &Automaton, n: usize) -> Vec<StateId> {
+pub fn admitted(sup: &Automaton, n: usize) -> Vec<StateId> {
     let mut frontier: Vec<StateId> = sup.initial().to_vec();
     for _ in 0..n {
         let mut next = Vec::new();

@@ -413,6 +413,16 @@ impl Elaborator {
             AutExprKind::Minimize(x) => {
                 Ok(des::minimize(&self.aut_expr(x, None)?).named(result_name))
             }
+            AutExprKind::Derive { partition, leader } if self.is_formation(&partition.name) => {
+                let a = self.formation_derive(partition, leader.as_ref(), &e.span)?;
+                Ok(a.named(result_name))
+            }
+            AutExprKind::FormationSafe(id) => {
+                Ok(self.formation_safe(id, &e.span)?.named(result_name))
+            }
+            AutExprKind::Modular(id) => Ok(self
+                .formation_modular(id, name, &e.span)?
+                .named(result_name)),
             AutExprKind::Derive { partition, leader } => {
                 match self.derive(partition, leader.as_ref(), &e.span) {
                     Ok(a) => {

@@ -30,7 +30,7 @@ pub const MAX_PARTITION_REGIONS: usize = 20_000;
 pub const LABELS: [&str; 5] = ["C0", "Cr_plus", "Cr_minus", "Ctheta_plus", "Ctheta_minus"];
 
 impl Elaborator {
-    fn real(&mut self, e: &ast::Expr) -> Res<f64> {
+    pub(super) fn real(&mut self, e: &ast::Expr) -> Res<f64> {
         let r = expr::eval_real(e, &self.consts);
         self.lift(r)
     }
@@ -48,7 +48,7 @@ impl Elaborator {
         Ok(v as usize)
     }
 
-    fn point(&mut self, p: &Point) -> Res<[f64; 2]> {
+    pub(super) fn point(&mut self, p: &Point) -> Res<[f64; 2]> {
         match p {
             Point::Cartesian(x, y, _) => Ok([self.real(x)?, self.real(y)?]),
             Point::Polar(re, te, _) => {

@@ -19,6 +19,7 @@ mod automata;
 mod checks;
 pub use checks::not_controllable_because;
 mod design;
+pub mod formation;
 
 /// The longest simulation a scenario may ask for, in seconds.
 pub const MAX_DURATION_S: f64 = 1e5;
@@ -99,6 +100,10 @@ pub struct Model {
     pub certified: Option<Arc<hybrid_bridge::Certified>>,
     /// Remarks worth showing the user that are not errors (an empty supcon).
     pub notes: Vec<String>,
+    /// The formations (`formation V { ... }`), in declaration order.
+    pub formations: Vec<Arc<formation::FormationSpec>>,
+    /// The scenarios of formations (`start A = ...`), in declaration order.
+    pub team_scenarios: Vec<formation::TeamScenarioSpec>,
 }
 
 impl Model {
@@ -154,6 +159,8 @@ pub fn elaborate(file: &Arc<SourceFile>, ast: &ast::File) -> Result<Model, Vec<D
         leaders: el.leaders.into_values().collect(),
         certified: el.design.certified.clone(),
         notes: el.notes,
+        formations: el.formations.specs,
+        team_scenarios: el.formations.scenarios,
     })
 }
 
@@ -175,6 +182,7 @@ pub(crate) enum SymbolKind {
     Automaton,
     Leader,
     Scenario,
+    Formation,
 }
 
 impl SymbolKind {
@@ -186,6 +194,7 @@ impl SymbolKind {
             SymbolKind::Automaton => "an automaton",
             SymbolKind::Leader => "a leader",
             SymbolKind::Scenario => "a scenario",
+            SymbolKind::Formation => "a formation",
         }
     }
 }
@@ -227,6 +236,8 @@ pub(crate) struct Elaborator {
     /// Each scenario's supervisor as written, checked once every check is
     /// known (a specification may drive a run once shown controllable).
     pub scenario_supervisors: Vec<ast::Ident>,
+    /// Formations, their joint plants and their scenarios.
+    pub formations: formation::Formations,
 }
 
 /// A `supcon` whose result is empty: a failed result unless a check asks
@@ -263,6 +274,7 @@ impl Elaborator {
             empty_results: Vec::new(),
             expected_empty: HashSet::new(),
             scenario_supervisors: Vec::new(),
+            formations: formation::Formations::default(),
         }
     }
 
@@ -451,9 +463,17 @@ impl Elaborator {
                 self.declare(&l.name, SymbolKind::Leader)?;
                 self.poison_on_error(&l.name.name, |el| el.leader(l))
             }
+            Statement::Simulate(s) if s.fields.iter().any(|f| f.follower.is_some()) => {
+                self.declare(&s.name, SymbolKind::Scenario)?;
+                self.poison_on_error(&s.name.name, |el| el.team_scenario(s))
+            }
             Statement::Simulate(s) => {
                 self.declare(&s.name, SymbolKind::Scenario)?;
                 self.poison_on_error(&s.name.name, |el| el.scenario(s))
+            }
+            Statement::Formation(f) => {
+                self.declare(&f.name, SymbolKind::Formation)?;
+                self.poison_on_error(&f.name.name, |el| el.formation_decl(f))
             }
         }
     }
@@ -676,7 +696,10 @@ fn infer_kind(def: &ast::AutomatonDef) -> AutomatonKind {
     match def {
         ast::AutomatonDef::Explicit(_) => AutomatonKind::Automaton,
         ast::AutomatonDef::Expr(e) => match &e.kind {
-            ast::AutExprKind::Supcon(..) => AutomatonKind::Supervisor,
+            ast::AutExprKind::Supcon(..) | ast::AutExprKind::Modular(_) => {
+                AutomatonKind::Supervisor
+            }
+            ast::AutExprKind::FormationSafe(_) => AutomatonKind::Spec,
             ast::AutExprKind::Derive { .. } | ast::AutExprKind::Quotient { .. } => {
                 AutomatonKind::Plant
             }

@@ -37,6 +37,7 @@ pub enum Statement {
     Leader(LeaderDecl),
     Check(CheckDecl),
     Simulate(ScenarioDecl),
+    Formation(FormationDecl),
 }
 
 /// Binary arithmetic operators.
@@ -289,6 +290,10 @@ pub enum AutExprKind {
         classes: Vec<ClassDef>,
     },
     Supcon(Box<AutExpr>, Box<AutExpr>),
+    /// A formation's safe-state specification `safe(V)`.
+    FormationSafe(Ident),
+    /// A formation's modular supervisor `modular(V)`.
+    Modular(Ident),
     Trim(Box<AutExpr>),
     Minimize(Box<AutExpr>),
 }
@@ -350,6 +355,8 @@ pub enum ScenarioValue {
 #[derive(Clone, Debug, PartialEq)]
 pub struct ScenarioField {
     pub key: Ident,
+    /// The follower a formation scenario's field is about (`start A = ...`).
+    pub follower: Option<Ident>,
     pub value: ScenarioValue,
     pub span: Span,
 }
@@ -358,5 +365,23 @@ pub struct ScenarioField {
 pub struct ScenarioDecl {
     pub name: Ident,
     pub fields: Vec<ScenarioField>,
+    pub span: Span,
+}
+
+/// A follower of a formation: its name and its offset in the leader's frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FollowerDecl {
+    pub name: Ident,
+    pub offset: Point,
+    pub span: Span,
+}
+
+/// `formation V { separation = 1; moves = one_at_a_time; follower A = (-15, 10); ... }`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FormationDecl {
+    pub name: Ident,
+    pub followers: Vec<FollowerDecl>,
+    /// Settings such as `separation = 1;` (key and value).
+    pub fields: Vec<(Ident, Expr)>,
     pub span: Span,
 }

@@ -273,7 +273,13 @@ fn statement(cx: &Ctx, p: Pair<Rule>) -> R<Statement> {
                 let fspan = cx.span(&f);
                 let mut fi = f.into_inner();
                 let key = cx.ident(next(&mut fi, &fspan, "field name")?);
-                let v = next(&mut fi, &fspan, "field value")?;
+                let mut v = next(&mut fi, &fspan, "field value")?;
+                let mut follower = None;
+                if v.as_rule() == Rule::field_follower {
+                    let f = next(&mut v.clone().into_inner(), &fspan, "follower")?;
+                    follower = Some(cx.ident(f));
+                    v = next(&mut fi, &fspan, "field value")?;
+                }
                 let value = match v.as_rule() {
                     Rule::no_leader => ScenarioValue::NoLeader(cx.span(&v)),
                     Rule::point => ScenarioValue::Point(point(cx, v)?),
@@ -282,11 +288,48 @@ fn statement(cx: &Ctx, p: Pair<Rule>) -> R<Statement> {
                 };
                 fields.push(ScenarioField {
                     key,
+                    follower,
                     value,
                     span: fspan,
                 });
             }
             Statement::Simulate(ScenarioDecl { name, fields, span })
+        }
+        Rule::formation_decl => {
+            // The first pair is the `formation` word.
+            next(&mut it, &span, "formation")?;
+            let name = cx.ident(next(&mut it, &span, "name")?);
+            let mut followers = Vec::new();
+            let mut fields = Vec::new();
+            for item in it {
+                let ispan = cx.span(&item);
+                let rule = item.as_rule();
+                let mut ii = item.into_inner();
+                match rule {
+                    Rule::follower_decl => {
+                        next(&mut ii, &ispan, "follower")?;
+                        let fname = cx.ident(next(&mut ii, &ispan, "follower name")?);
+                        let offset = point(cx, next(&mut ii, &ispan, "offset")?)?;
+                        followers.push(FollowerDecl {
+                            name: fname,
+                            offset,
+                            span: ispan,
+                        });
+                    }
+                    Rule::formation_field => {
+                        let key = cx.ident(next(&mut ii, &ispan, "setting")?);
+                        let value = expr(cx, next(&mut ii, &ispan, "value")?)?;
+                        fields.push((key, value));
+                    }
+                    _ => return Err(cx.bug(&p, "a formation item")),
+                }
+            }
+            Statement::Formation(FormationDecl {
+                name,
+                followers,
+                fields,
+                span,
+            })
         }
         _ => return Err(cx.bug(&p, "a statement")),
     })
@@ -488,6 +531,8 @@ fn aut_term(cx: &Ctx, p: Pair<Rule>) -> R<AutExpr> {
             let b = aut_expr(cx, next(&mut it, &span, "specification")?)?;
             AutExprKind::Supcon(Box::new(a), Box::new(b))
         }
+        Rule::safe_spec => AutExprKind::FormationSafe(cx.ident(next(&mut it, &span, "formation")?)),
+        Rule::modular => AutExprKind::Modular(cx.ident(next(&mut it, &span, "formation")?)),
         Rule::trim => {
             AutExprKind::Trim(Box::new(aut_expr(cx, next(&mut it, &span, "automaton")?)?))
         }

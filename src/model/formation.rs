@@ -1,0 +1,637 @@
+//! Formations in `.sct` (docs/formation.md, docs/language.md): the
+//! `formation V { ... }` statement, the automata `derive(V)`, `safe(V)` and
+//! `modular(V)`, the checks `safe(S, V)` and `nonconflicting(A, ...)`, and
+//! scenarios with one start per follower. The work is done by
+//! [`crate::formation`], called as a library; this file resolves names,
+//! evaluates values and turns its errors into diagnostics with spans.
+//!
+//! Every follower reuses the file's certified design (partition, bound,
+//! controllers): the file has one design, so a follower with its own
+//! partition is not expressible yet (the library supports it).
+//!
+//! A formation that fails (a bad setting, a ring-1 conflict, an
+//! uncertified design) still declares its name, poisoned, so its uses stay
+//! silent: one mistake, one error.
+
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use super::{CheckOutcome, Elaborator, Reported, Res, SymbolKind};
+use crate::des::multi::{Joint, parallel_n};
+use crate::des::{self, Automaton};
+use crate::diagnostics::{Diagnostic, Span};
+use crate::formation::{
+    Follower, Formation, FormationError, FormationModel, Moves, Occupancy, synth,
+};
+use crate::hybrid::certificate::CertificateTable;
+use crate::syntax::ast;
+
+/// A checked formation of the model.
+#[derive(Clone)]
+pub struct FormationSpec {
+    pub name: String,
+    pub model: Arc<FormationModel>,
+    /// One certificate table per follower (in follower order).
+    pub certs: Vec<CertificateTable>,
+    pub line: usize,
+}
+
+impl std::fmt::Debug for FormationSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FormationSpec")
+            .field("name", &self.name)
+            .field("followers", &self.model.len())
+            .finish()
+    }
+}
+
+/// A scenario of a formation: one start per follower, in follower order.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct TeamScenarioSpec {
+    pub name: String,
+    pub formation: String,
+    pub supervisor: String,
+    /// Each follower's start in its own frame (m), in follower order.
+    pub starts: Vec<[f64; 2]>,
+    pub duration: f64,
+    pub line: usize,
+}
+
+/// The elaborator's state for formations.
+#[derive(Default)]
+pub(crate) struct Formations {
+    pub specs: Vec<Arc<FormationSpec>>,
+    /// The joint plant G_1 ‖ … ‖ G_N ‖ Seq of each formation, built once.
+    joints: HashMap<String, Arc<Joint>>,
+    pub scenarios: Vec<TeamScenarioSpec>,
+}
+
+impl Elaborator {
+    /// `formation V { separation = 1; moves = one_at_a_time; follower A = (x, y); ... }`.
+    pub(super) fn formation_decl(&mut self, f: &ast::FormationDecl) -> Res<()> {
+        let mut d_min = None;
+        let mut moves = Moves::OneAtATime;
+        let mut seen: HashMap<&str, Span> = HashMap::new();
+        for (key, value) in &f.fields {
+            if let Some(first) = seen.get(key.name.as_str()) {
+                let d = Diagnostic::error(format!("setting `{}` is given twice", key.name))
+                    .at(key.span.clone())
+                    .with_label("second value")
+                    .with_secondary(first.clone(), "first value");
+                return self.error(d);
+            }
+            seen.insert(&key.name, key.span.clone());
+            match key.name.as_str() {
+                "separation" => {
+                    let v = self.real(value)?;
+                    if !(v.is_finite() && v >= 0.0) {
+                        let d = Diagnostic::error(format!(
+                            "the separation must be a distance of at least 0 m, got {v}"
+                        ))
+                        .at(value.span.clone())
+                        .with_label("expected d_min ≥ 0 (0 is the paper's rule)");
+                        return self.error(d);
+                    }
+                    d_min = Some(v);
+                }
+                "moves" => {
+                    moves = match &value.kind {
+                        ast::ExprKind::Var(v) if v == "one_at_a_time" => Moves::OneAtATime,
+                        ast::ExprKind::Var(v) if v == "concurrent" => Moves::Concurrent,
+                        _ => {
+                            let d = Diagnostic::error("unknown kind of moves")
+                                .at(value.span.clone())
+                                .with_label("expected `one_at_a_time` or `concurrent`");
+                            return self.error(d);
+                        }
+                    }
+                }
+                other => {
+                    let d = Diagnostic::error(format!("unknown formation setting `{other}`"))
+                        .at(key.span.clone())
+                        .with_label("not a setting of a formation")
+                        .with_hint("settings: `separation = D;` (m), `moves = one_at_a_time;` or `moves = concurrent;`; followers: `follower A = (x, y);`");
+                    return self.error(d);
+                }
+            }
+        }
+        let Some(d_min) = d_min else {
+            let d = Diagnostic::error(format!(
+                "formation `{}` declares no separation",
+                f.name.name
+            ))
+            .at(f.name.span.clone())
+            .with_label("needs `separation = D;`")
+            .with_hint(
+                "give the distance two followers (and a follower and the leader) must keep, e.g. `separation = 1;` (0 is the paper's rule)",
+            );
+            return self.error(d);
+        };
+        if f.followers.is_empty() {
+            let d = Diagnostic::error(format!("formation `{}` has no follower", f.name.name))
+                .at(f.name.span.clone())
+                .with_label("needs at least one `follower NAME = (x, y);`");
+            return self.error(d);
+        }
+        let mut offsets = Vec::new();
+        let mut names: HashMap<&str, Span> = HashMap::new();
+        for fl in &f.followers {
+            if let Some(first) = names.get(fl.name.name.as_str()) {
+                let d =
+                    Diagnostic::error(format!("two followers are both called `{}`", fl.name.name))
+                        .at(fl.name.span.clone())
+                        .with_label("second follower of this name")
+                        .with_secondary(first.clone(), "first declared here");
+                return self.error(d);
+            }
+            // Event names are `A.C0`, `A.O[1,2]`: a follower's name is their prefix.
+            names.insert(&fl.name.name, fl.name.span.clone());
+            offsets.push(self.point(&fl.offset)?);
+        }
+        let certified = self.certified(&f.name.span)?;
+        let followers: Vec<Follower> = f
+            .followers
+            .iter()
+            .zip(&offsets)
+            .map(|(fl, &offset)| Follower {
+                name: fl.name.name.clone(),
+                offset,
+                design: certified.design.clone(),
+            })
+            .collect();
+        let certs = vec![certified.certs.clone(); followers.len()];
+        let formation = Formation {
+            followers,
+            d_min,
+            moves,
+            occupancy: Occupancy::SourceAndTarget,
+        };
+        let model = match FormationModel::new(formation, &certs) {
+            Ok(m) => m,
+            Err(e) => {
+                let d = self.formation_error(f, &e);
+                return self.error(d);
+            }
+        };
+        self.formations.specs.push(Arc::new(FormationSpec {
+            name: f.name.name.clone(),
+            model: Arc::new(model),
+            certs,
+            line: self.file.line_col(f.span.start).0,
+        }));
+        Ok(())
+    }
+
+    /// A library error, placed at the follower(s) it names.
+    fn formation_error(&self, f: &ast::FormationDecl, e: &FormationError) -> Diagnostic {
+        let at = |name: &str| {
+            f.followers
+                .iter()
+                .find(|fl| fl.name.name == name)
+                .map(|fl| fl.span.clone())
+                .unwrap_or_else(|| f.name.span.clone())
+        };
+        match e {
+            FormationError::RingOneConflict { first, second, .. } => {
+                Diagnostic::error(e.to_string())
+                    .at(at(second))
+                    .with_label("its ring 1 conflicts with another follower's")
+                    .with_secondary(at(first), "the other follower")
+            }
+            FormationError::RingOneAtLeader { follower } => Diagnostic::error(e.to_string())
+                .at(at(follower))
+                .with_label("its place is too close to the leader"),
+            FormationError::NoHold { follower, .. } => Diagnostic::error(e.to_string())
+                .at(at(follower))
+                .with_label("this follower cannot hold everywhere")
+                .with_hint("C0 must be certified in every region of the partition"),
+            _ => Diagnostic::error(e.to_string()).at(f.name.span.clone()),
+        }
+    }
+
+    /// The formation `id` names, or an error (silent when it is poisoned).
+    fn formation_spec(&mut self, id: &ast::Ident) -> Res<Arc<FormationSpec>> {
+        if let Some(s) = self.formations.specs.iter().find(|s| s.name == id.name) {
+            return Ok(s.clone());
+        }
+        if self.is_poisoned(&id.name) {
+            return Err(Reported);
+        }
+        let mut d = Diagnostic::error(format!("undeclared formation `{}`", id.name))
+            .at(id.span.clone())
+            .with_label("no formation of this name is declared before this point");
+        if let Some((k, first)) = self.symbols.get(&id.name) {
+            d = Diagnostic::error(format!(
+                "`{}` is {}, not a formation",
+                id.name,
+                k.describe()
+            ))
+            .at(id.span.clone())
+            .with_label("expected a formation")
+            .with_secondary(first.clone(), "declared here");
+        }
+        self.error(d)
+    }
+
+    /// True when `name` names a declared (or poisoned) formation: `derive(V)`
+    /// is then a formation's joint plant, not a partition's plant.
+    pub(super) fn is_formation(&self, name: &str) -> bool {
+        matches!(self.symbols.get(name), Some((SymbolKind::Formation, _)))
+    }
+
+    fn joint(&mut self, spec: &FormationSpec) -> Arc<Joint> {
+        if let Some(j) = self.formations.joints.get(&spec.name) {
+            return j.clone();
+        }
+        let all: Vec<usize> = (0..spec.model.len()).collect();
+        let j = Arc::new(spec.model.joint_plant(&all));
+        self.formations.joints.insert(spec.name.clone(), j.clone());
+        j
+    }
+
+    /// `derive(V)`: the joint plant G_1 ‖ … ‖ G_N ‖ Seq.
+    pub(super) fn formation_derive(
+        &mut self,
+        id: &ast::Ident,
+        leader: Option<&ast::Ident>,
+        span: &Span,
+    ) -> Res<Automaton> {
+        if let Some(l) = leader {
+            let d = Diagnostic::error("a formation's plant takes no leader")
+                .at(l.span.clone())
+                .with_label("the leader of a formation is at the origin of the leader's frame")
+                .with_hint("write `derive(V)`; every follower avoids the leader by `separation`");
+            return self.error(d);
+        }
+        let spec = self.formation_spec(id)?;
+        let joint = self.joint(&spec);
+        self.adopt_events(joint.automaton.alphabet(), span)?;
+        Ok(joint.automaton.clone())
+    }
+
+    /// `safe(V)`: the joint plant restricted to its safe states.
+    pub(super) fn formation_safe(&mut self, id: &ast::Ident, span: &Span) -> Res<Automaton> {
+        let spec = self.formation_spec(id)?;
+        let joint = self.joint(&spec);
+        self.adopt_events(joint.automaton.alphabet(), span)?;
+        let all: Vec<usize> = (0..spec.model.len()).collect();
+        Ok(spec.model.spec(&all, &joint))
+    }
+
+    /// `modular(V)`: the modules S_k (one per follower) and S_kl (one per
+    /// pair with conflicts) acting together, i.e. their synchronous
+    /// product. When it names a declaration `S`, each module is declared
+    /// too, as `S_A`, `S_AB`, ... (a supervisor each, so build writes them).
+    pub(super) fn formation_modular(
+        &mut self,
+        id: &ast::Ident,
+        name: Option<&str>,
+        span: &Span,
+    ) -> Res<Automaton> {
+        let spec = self.formation_spec(id)?;
+        let modules = match synth::modules(&spec.model) {
+            Ok(m) => m,
+            Err(e) => {
+                let d = Diagnostic::error(e.to_string())
+                    .at(span.clone())
+                    .with_label("in this synthesis");
+                return self.error(d);
+            }
+        };
+        let fs = &spec.model.formation.followers;
+        let mut parts = Vec::new();
+        let mut lines = Vec::new();
+        for m in &modules.modules {
+            let members: String = m.members.iter().map(|&k| fs[k].name.as_str()).collect();
+            lines.push(format!(
+                "S_{members} ({} states; {}controllable, {}nonblocking)",
+                m.supervisor.num_states(),
+                if m.controllable.controllable {
+                    ""
+                } else {
+                    "NOT "
+                },
+                if m.nonblocking.nonblocking {
+                    ""
+                } else {
+                    "NOT "
+                }
+            ));
+            parts.push((members, m.supervisor.clone()));
+        }
+        self.notes.push(format!(
+            "modular({}): {} modules against their own plants: {}",
+            id.name,
+            parts.len(),
+            lines.join(", ")
+        ));
+        let refs: Vec<&Automaton> = parts.iter().map(|(_, a)| a).collect();
+        let product = parallel_n(&refs, "modular").automaton;
+        self.adopt_events(product.alphabet(), span)?;
+        if let Some(name) = name {
+            for (members, a) in parts {
+                let mname = format!("{name}_{members}");
+                let ident = ast::Ident {
+                    name: mname.clone(),
+                    span: span.clone(),
+                };
+                self.declare(&ident, SymbolKind::Automaton)?;
+                self.automata.push(super::ModelAutomaton {
+                    name: mname.clone(),
+                    kind: ast::AutomatonKind::Supervisor,
+                    automaton: a.named(mname),
+                    origin: format!("module of modular({})", id.name),
+                    span: span.clone(),
+                });
+            }
+        }
+        Ok(product)
+    }
+
+    /// `check safe(S, V)` and `check nonconflicting(A, B, ...)`.
+    pub(super) fn formation_check(
+        &mut self,
+        name: &ast::Ident,
+        args: &[ast::AutExpr],
+    ) -> Res<(bool, Option<String>, String)> {
+        if name.name == "nonconflicting" {
+            if args.len() < 2 {
+                let d = Diagnostic::error("`nonconflicting` takes at least two automata")
+                    .at(name.span.clone())
+                    .with_label("expected `nonconflicting(A, B, ...)`");
+                return self.error(d);
+            }
+            let mut parts = Vec::new();
+            for a in args {
+                parts.push(self.aut_expr(a, None)?);
+            }
+            let texts: Vec<String> = args.iter().map(|a| self.expr_text(a)).collect();
+            let refs: Vec<&Automaton> = parts.iter().collect();
+            let product = parallel_n(&refs, "product").automaton;
+            let r = des::is_nonblocking(&product);
+            let both = texts.join(" ‖ ");
+            return Ok(if r.nonblocking {
+                (
+                    true,
+                    None,
+                    format!(
+                        "{} are nonconflicting: every reachable state of {both} ({} states) can reach a state where all are marked",
+                        texts.join(", "),
+                        product.num_states()
+                    ),
+                )
+            } else {
+                (
+                    false,
+                    r.string.as_deref().map(des::show_string),
+                    format!(
+                        "{} conflict: state `{}` of {both} is reachable but cannot reach a state where all are marked ({} blocking state{})",
+                        texts.join(", "),
+                        r.blocking_state.unwrap_or_default(),
+                        r.blocking_states,
+                        if r.blocking_states == 1 { "" } else { "s" }
+                    ),
+                )
+            });
+        }
+        // safe(S, V)
+        let Some(ast::AutExpr {
+            kind: ast::AutExprKind::Ref(fid),
+            ..
+        }) = args.get(1).filter(|_| args.len() == 2)
+        else {
+            let d = Diagnostic::error("`safe` takes a supervisor and a formation")
+                .at(name.span.clone())
+                .with_label("expected `safe(SUPERVISOR, FORMATION)`");
+            return self.error(d);
+        };
+        let s = self.aut_expr(&args[0], None);
+        let spec = self.formation_spec(fid);
+        let (s, spec) = (s?, spec?);
+        let sn = self.expr_text(&args[0]);
+        let all: Vec<usize> = (0..spec.model.len()).collect();
+        let mut comps = spec.model.joint_components(&all);
+        comps.push(s);
+        let refs: Vec<&Automaton> = comps.iter().collect();
+        let cl = parallel_n(&refs, "closed loop");
+        let safety = synth::safety(&spec.model, &all, &cl);
+        let admitted = synth::admitted(&cl.automaton, all.len()).len();
+        let (safe_count, total) = spec.model.count_safe_placements();
+        Ok(if safety.safe {
+            (
+                true,
+                None,
+                format!(
+                    "no reachable state of `{sn}` with `{}`'s plant ({} states) has two followers in conflicting regions, a follower within d_min = {} m of the leader or one leaving ring 1; it admits {admitted} of the {safe_count} safe placements (of {total})",
+                    fid.name,
+                    cl.automaton.num_states(),
+                    spec.model.formation.d_min
+                ),
+            )
+        } else {
+            (
+                false,
+                safety.string.as_deref().map(des::show_string),
+                format!(
+                    "`{sn}` lets the team reach the unsafe state {}",
+                    safety.state.unwrap_or_default()
+                ),
+            )
+        })
+    }
+
+    /// A scenario with `start A = ...` fields: a run of a formation.
+    pub(super) fn team_scenario(&mut self, s: &ast::ScenarioDecl) -> Res<()> {
+        let mut starts: Vec<(ast::Ident, [f64; 2], Span)> = Vec::new();
+        let mut supervisor: Option<ast::Ident> = None;
+        let mut duration = None;
+        for f in &s.fields {
+            match (f.key.name.as_str(), &f.follower, &f.value) {
+                ("start", Some(who), ast::ScenarioValue::Point(p)) => {
+                    if let Some((_, _, first)) = starts.iter().find(|(n, _, _)| n.name == who.name)
+                    {
+                        let d = Diagnostic::error(format!(
+                            "follower `{}` is given two starts",
+                            who.name
+                        ))
+                        .at(f.span.clone())
+                        .with_label("second start")
+                        .with_secondary(first.clone(), "first start");
+                        return self.error(d);
+                    }
+                    let xy = self.point(p)?;
+                    starts.push((who.clone(), xy, f.span.clone()));
+                }
+                ("supervisor", None, ast::ScenarioValue::Expr(e)) => {
+                    let ast::ExprKind::Var(n) = &e.kind else {
+                        let d = Diagnostic::error("expected the name of a supervisor")
+                            .at(e.span.clone())
+                            .with_label("not an automaton name");
+                        return self.error(d);
+                    };
+                    let id = ast::Ident {
+                        name: n.clone(),
+                        span: e.span.clone(),
+                    };
+                    if !self.automata.iter().any(|a| a.name == id.name) {
+                        self.lookup_automaton(&id)?;
+                    }
+                    self.scenario_supervisors.push(id.clone());
+                    supervisor = Some(id);
+                }
+                ("duration", None, ast::ScenarioValue::Expr(e)) => {
+                    let v = self.real(e)?;
+                    if !(v > 0.0 && v <= super::MAX_DURATION_S) {
+                        let d =
+                            Diagnostic::error("`duration` must be positive (and at most 1e5 s)")
+                                .at(e.span.clone())
+                                .with_label("expected a positive time in seconds");
+                        return self.error(d);
+                    }
+                    duration = Some(v);
+                }
+                _ => {
+                    let d = Diagnostic::error(format!(
+                        "`{}` is not a field of a formation's scenario",
+                        f.key.name
+                    ))
+                    .at(f.span.clone())
+                    .with_label("not expected here")
+                    .with_hint(
+                        "a formation's scenario has `start A = (x, y);` per follower (in A's own frame), `supervisor = S;` and `duration = T;`",
+                    );
+                    return self.error(d);
+                }
+            }
+        }
+        // The formation is the one whose followers the starts name.
+        let names: Vec<&str> = starts.iter().map(|(n, _, _)| n.name.as_str()).collect();
+        let found = self.formations.specs.iter().find(|sp| {
+            let fs = &sp.model.formation.followers;
+            fs.len() == names.len() && fs.iter().all(|f| names.contains(&f.name.as_str()))
+        });
+        let Some(spec) = found.cloned() else {
+            let known: Vec<String> = self
+                .formations
+                .specs
+                .iter()
+                .map(|sp| {
+                    let fs: Vec<&str> = sp
+                        .model
+                        .formation
+                        .followers
+                        .iter()
+                        .map(|f| f.name.as_str())
+                        .collect();
+                    format!("`{}` ({})", sp.name, fs.join(", "))
+                })
+                .collect();
+            if self.formations.specs.is_empty()
+                && self.poisoned.iter().any(|p| self.is_formation(p))
+            {
+                return Err(Reported);
+            }
+            let d = Diagnostic::error(format!(
+                "scenario `{}` starts {}, which are not the followers of any formation",
+                s.name.name,
+                names.join(", ")
+            ))
+            .at(s.name.span.clone())
+            .with_label("give one start per follower of one formation")
+            .with_hint(if known.is_empty() {
+                "declare the formation first: `formation V { separation = 1; follower A = (x, y); ... }`".to_string()
+            } else {
+                format!("formations: {}", known.join("; "))
+            });
+            return self.error(d);
+        };
+        let Some(supervisor) = supervisor else {
+            let d = Diagnostic::error(format!("scenario `{}` has no supervisor", s.name.name))
+                .at(s.name.span.clone())
+                .with_label("needs `supervisor = S;`");
+            return self.error(d);
+        };
+        let Some(duration) = duration else {
+            let d = Diagnostic::error(format!("scenario `{}` has no duration", s.name.name))
+                .at(s.name.span.clone())
+                .with_label("needs `duration = T;` (seconds)");
+            return self.error(d);
+        };
+        let ordered: Vec<[f64; 2]> = spec
+            .model
+            .formation
+            .followers
+            .iter()
+            .map(|f| {
+                starts
+                    .iter()
+                    .find(|(n, _, _)| n.name == f.name)
+                    .map(|(_, xy, _)| *xy)
+                    .expect("the formation was chosen by its followers' names")
+            })
+            .collect();
+        // An unsafe start is refused here, naming the pair.
+        let mut regions = Vec::new();
+        for (f, xy) in spec.model.formation.followers.iter().zip(&ordered) {
+            match f.design.partition.locate(*xy) {
+                Some(r) if crate::hybrid::geometry::norm(*xy) > 0.0 => regions.push(r),
+                _ => {
+                    let at = starts
+                        .iter()
+                        .find(|(n, _, _)| n.name == f.name)
+                        .map(|(_, _, sp)| sp.clone())
+                        .unwrap_or_else(|| s.name.span.clone());
+                    let d = Diagnostic::error(format!(
+                        "follower `{}` starts at ({}, {}), outside its horizon",
+                        f.name, xy[0], xy[1]
+                    ))
+                    .at(at)
+                    .with_label("a start is in the follower's own frame, inside its horizon");
+                    return self.error(d);
+                }
+            }
+        }
+        if let Err(e) = spec.model.check_start(&regions) {
+            let who = match &e {
+                FormationError::UnsafeStart { second, .. } => Some(second.clone()),
+                FormationError::StartAtLeader { follower, .. } => Some(follower.clone()),
+                _ => None,
+            };
+            let at = who
+                .and_then(|w| starts.iter().find(|(n, _, _)| n.name == w))
+                .map(|(_, _, sp)| sp.clone())
+                .unwrap_or_else(|| s.name.span.clone());
+            let d = Diagnostic::error(format!("scenario `{}`: {e}", s.name.name))
+                .at(at)
+                .with_label("this start is unsafe");
+            return self.error(d);
+        }
+        self.formations.scenarios.push(TeamScenarioSpec {
+            name: s.name.name.clone(),
+            formation: spec.name.clone(),
+            supervisor: supervisor.name,
+            starts: ordered,
+            duration,
+            line: self.file.line_col(s.span.start).0,
+        });
+        Ok(())
+    }
+}
+
+/// The outcome of a team run as a check of `build` (a run with problems fails).
+pub fn run_outcome(sc: &TeamScenarioSpec, problems: &[String]) -> CheckOutcome {
+    CheckOutcome {
+        name: format!("simulate {}", sc.name),
+        passed: problems.is_empty(),
+        counterexample: None,
+        detail: if problems.is_empty() {
+            format!(
+                "the team run under `{}` has no problems (no separation violation)",
+                sc.supervisor
+            )
+        } else {
+            problems.join("; ")
+        },
+        line: sc.line,
+    }
+}
