@@ -81,3 +81,17 @@ pub fn scenario(name: &str, start: [f64; 2], leader: Option<[f64; 2]>) -> Scenar
         duration: 150.0,
     }
 }
+
+/// Specs of `specs/` too large for the debug-build corpus tests (snapshots,
+/// fuzzing): formation3.sct's automata have about 10^6 states (its DOT
+/// snapshot would be hundreds of MB, and one elaboration takes minutes in a
+/// debug build). Its claims are checked on the release binary
+/// (docs/formation.md), and the same statements on a small formation in
+/// tests/it/formation_lang.rs.
+pub const LARGE_SPECS: &[&str] = &["formation3.sct"];
+
+/// True for a file of [`LARGE_SPECS`].
+pub fn is_large_spec(path: &std::path::Path) -> bool {
+    path.file_name()
+        .is_some_and(|n| LARGE_SPECS.iter().any(|l| n == *l))
+}

@@ -20,6 +20,7 @@ fn corpus() -> Vec<String> {
             .unwrap()
             .map(|e| e.unwrap().path())
             .filter(|p| p.extension().is_some_and(|x| x == "sct"))
+            .filter(|p| !crate::common::is_large_spec(p))
             .collect();
         files.sort();
         v.extend(

@@ -24,6 +24,9 @@ fn load(path: &Path) -> Arc<SourceFile> {
 #[test]
 fn spec_models() {
     insta::glob!("../../specs", "*.sct", |path| {
+        if crate::common::is_large_spec(path) {
+            return;
+        }
         let file = load(path);
         let model = driver::elaborate(&file)
             .unwrap_or_else(|ds| panic!("{}", ds.iter().map(|d| d.render()).collect::<String>()));
@@ -36,6 +39,9 @@ fn spec_models() {
 #[test]
 fn spec_dot() {
     insta::glob!("../../specs", "*.sct", |path| {
+        if crate::common::is_large_spec(path) {
+            return;
+        }
         let file = load(path);
         let model = driver::elaborate(&file).unwrap();
         let mut out = String::new();
@@ -51,6 +57,9 @@ fn spec_dot() {
 #[test]
 fn spec_reports() {
     insta::glob!("../../specs", "*.sct", |path| {
+        if crate::common::is_large_spec(path) {
+            return;
+        }
         let file = load(path);
         let report = driver::check(&file).unwrap();
         insta::with_settings!({ description => file.text.clone(), omit_expression => true }, {

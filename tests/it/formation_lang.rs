@@ -1,0 +1,160 @@
+//! Formations in `.sct` (docs/formation.md): the statements of
+//! specs/formation3.sct on a small formation (two followers on 2 × 6
+//! partitions of radius 6, tests/it/formations/pair.sct), whose checks run
+//! in a debug build in well under a second; every claim passes there, and
+//! each kind of check is also shown failing, with its counterexample.
+
+use sctc::diagnostics::SourceFile;
+use sctc::driver;
+
+const PAIR: &str = include_str!("formations/pair.sct");
+
+/// The pair's design and formation, followed by `rest`.
+fn with_pair(rest: &str) -> String {
+    let head: String = PAIR
+        .lines()
+        .take_while(|l| !l.starts_with("plant G_V"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    format!("{head}{rest}")
+}
+
+fn errors(text: &str) -> Vec<String> {
+    match driver::check(&SourceFile::new("t.sct", text.to_string())) {
+        Ok(_) => panic!("should be rejected"),
+        Err(ds) => ds.iter().map(|d| d.render()).collect(),
+    }
+}
+
+#[test]
+fn every_claim_of_the_small_formation_is_computed_and_holds() {
+    let report = driver::check(&SourceFile::new("pair.sct", PAIR.to_string())).unwrap();
+    let lines: Vec<String> = report
+        .checks
+        .iter()
+        .map(|c| {
+            format!(
+                "{} {}: {}",
+                if c.passed { "ok" } else { "FAIL" },
+                c.name,
+                c.detail
+            )
+        })
+        .collect();
+    insta::assert_snapshot!(lines.join("\n"));
+    assert!(report.checks.iter().all(|c| c.passed));
+    // The modules are declared, so build writes them.
+    let model = driver::elaborate(&SourceFile::new("pair.sct", PAIR.to_string())).unwrap();
+    let names: Vec<&str> = model.automata.iter().map(|a| a.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "G_V", "H_V", "S_mono", "S_mod_A", "S_mod_B", "S_mod_AB", "S_mod"
+        ]
+    );
+    assert_eq!(model.team_scenarios.len(), 1);
+    assert_eq!(
+        model.team_scenarios[0].starts,
+        vec![[5.0, 1.0], [5.0, -1.0]]
+    );
+}
+
+#[test]
+fn the_plant_is_not_safe_and_the_check_says_where() {
+    let text = with_pair("plant G_V = derive(V);\ncheck safe(G_V, V);\n");
+    let report = driver::check(&SourceFile::new("t.sct", text)).unwrap();
+    let c = &report.checks[0];
+    assert!(!c.passed);
+    // A shortest string to an unsafe joint state: two placements.
+    assert_eq!(c.counterexample.as_deref(), Some("A.P[1,4] B.P[2,2]"));
+    assert!(c.detail.contains("A:R[1,4] B:R[2,2]"), "{}", c.detail);
+}
+
+#[test]
+fn conflicting_automata_fail_nonconflicting_with_a_string() {
+    let text = "controllable a, b;\n\
+        automaton X { initial p; marked q; p -a-> q; p -b-> r; }\n\
+        automaton Y { initial s; marked t; s -b-> t; s -a-> u; }\n\
+        check nonconflicting(X, Y);\n";
+    let report = driver::check(&SourceFile::new("t.sct", text.to_string())).unwrap();
+    let c = &report.checks[0];
+    assert!(!c.passed, "{}", c.detail);
+    assert!(c.detail.contains("conflict"), "{}", c.detail);
+    assert!(c.counterexample.is_some());
+}
+
+#[test]
+fn a_design_whose_ring_one_regions_conflict_is_rejected_once() {
+    let text = with_pair("")
+        .replace("(-8, 4)", "(-8, 1)")
+        .replace("(-8, -4)", "(-8, -1)")
+        + &PAIR[PAIR.find("plant G_V").unwrap()..];
+    let es = errors(&text);
+    assert_eq!(es.len(), 1, "{}", es.join("\n"));
+    assert!(
+        es[0].contains("followers `A` and `B` conflict in their ring 1"),
+        "{}",
+        es[0]
+    );
+}
+
+#[test]
+fn an_unsafe_start_is_refused_naming_the_pair() {
+    let text = with_pair(
+        "plant G_V = derive(V);\nspec H_V = safe(V);\nsupervisor S = supcon(G_V, H_V);\n\
+         simulate bad { supervisor = S; start A = (0.5, -5); start B = (0.5, 5); duration = 5; }\n",
+    );
+    let es = errors(&text);
+    assert_eq!(es.len(), 1, "{}", es.join("\n"));
+    assert!(
+        es[0].contains("unsafe start: A in R[2,5] and B in R[2,2]"),
+        "{}",
+        es[0]
+    );
+}
+
+#[test]
+fn formation_mistakes_give_one_error_each() {
+    for (bad, message) in [
+        (
+            "formation W { follower A = (0, 0); speed = 2; }",
+            "unknown formation setting `speed`",
+        ),
+        (
+            "formation W { follower A = (0, 0); }",
+            "formation `W` declares no separation",
+        ),
+        (
+            "formation W { separation = 1; }",
+            "formation `W` has no follower",
+        ),
+        (
+            "formation W { separation = 1; follower A = (0, 0); follower A = (9, 9); }",
+            "two followers are both called `A`",
+        ),
+        (
+            "formation W { separation = -1; follower A = (0, 0); }",
+            "the separation must be",
+        ),
+        (
+            "formation W { separation = 1; moves = sometimes; follower A = (0, 0); }",
+            "unknown kind of moves",
+        ),
+    ] {
+        // Uses of the failed formation stay silent.
+        let text = with_pair(&format!(
+            "{bad}\nplant G_W = derive(W);\nspec H_W = safe(W);\nsupervisor S_W = modular(W);\n"
+        ));
+        let es = errors(&text);
+        assert_eq!(es.len(), 1, "{bad}: {}", es.join("\n"));
+        assert!(es[0].contains(message), "{bad}: {}", es[0]);
+    }
+    let es = errors(&with_pair("plant G = derive(V, leader = L);\n"));
+    assert!(
+        es[0].contains("a formation's plant takes no leader"),
+        "{}",
+        es[0]
+    );
+    let es = errors(&with_pair("spec H = safe(Q);\n"));
+    assert!(es[0].contains("undeclared formation `Q`"), "{}", es[0]);
+}
