@@ -150,6 +150,7 @@ pub fn build(
         );
         all_runs.push(run);
     }
+    team_build_runs(&model, options, &mut report, &mut files, &mut errors);
     if all_runs.len() > 1
         && let Some(certified) = &model.certified
     {
@@ -816,4 +817,330 @@ pub fn simulate(
         system: model.name.clone(),
         runs,
     })
+}
+
+/// The sampling period of a team run's `trajectory.csv` (s).
+pub const TEAM_SAMPLE_PERIOD: f64 = 0.1;
+
+/// Runs a formation's scenario under its supervisor.
+pub fn run_team(
+    model: &Model,
+    sc: &model::formation::TeamScenarioSpec,
+) -> Result<crate::formation::TeamResult, Diagnostic> {
+    let Some(spec) = model.formations.iter().find(|f| f.name == sc.formation) else {
+        return Err(Diagnostic::error(format!(
+            "scenario `{}`: no formation `{}`",
+            sc.name, sc.formation
+        )));
+    };
+    let Some(sup) = model.automaton(&sc.supervisor) else {
+        let names: Vec<&str> = model.automata.iter().map(|a| a.name.as_str()).collect();
+        return Err(
+            Diagnostic::error(format!("no automaton `{}`", sc.supervisor))
+                .with_hint(format!("automata: {}", names.join(", "))),
+        );
+    };
+    check_runnable(model, sup)?;
+    let scenario = crate::formation::TeamScenario {
+        name: sc.name.clone(),
+        starts: sc.starts.clone(),
+        duration: sc.duration,
+        sample_period: TEAM_SAMPLE_PERIOD,
+        script: Vec::new(),
+    };
+    crate::formation::simulate_team(&spec.model, &spec.certs, &sup.automaton, &scenario)
+        .map_err(|e| Diagnostic::error(e.to_string()))
+}
+
+/// The files of a team run: `trajectory.csv`, `summary.json` and the plot
+/// `team.svg` (with `team.png` when there are fonts), each named `PREFIX...`.
+pub fn team_files(
+    model: &Model,
+    run: &crate::formation::TeamResult,
+    formation: &str,
+    prefix: &str,
+    png: Option<&crate::emit::png::Fonts>,
+) -> Result<BTreeMap<String, Vec<u8>>, Diagnostic> {
+    use crate::emit::{team, team_plot};
+    let spec = model
+        .formations
+        .iter()
+        .find(|f| f.name == formation)
+        .ok_or_else(|| Diagnostic::error(format!("no formation `{formation}`")))?;
+    let mut files = BTreeMap::new();
+    files.insert(
+        format!("{prefix}trajectory.csv"),
+        team::trajectory_csv(run).into_bytes(),
+    );
+    files.insert(
+        format!("{prefix}summary.json"),
+        team::summary_json(run).into_bytes(),
+    );
+    let svg = team_plot::team_svg(&spec.model, run, 800.0);
+    add_svg(&mut files, &format!("{prefix}team"), svg, png)?;
+    Ok(files)
+}
+
+/// The problems of a team run, one sentence each (a separation violation
+/// is one of them).
+pub fn team_problems(run: &crate::formation::TeamResult) -> Vec<String> {
+    run.problems
+        .iter()
+        .map(|p| format!("t = {:.3} s: {:?}: {}", p.t, p.kind, p.message))
+        .collect()
+}
+
+/// A `simulate` of a formation: its declared scenarios (all, or the one
+/// named), or one ad-hoc run with a start per follower.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TeamRequest {
+    pub scenario: Option<String>,
+    /// `--start A=X,Y`, one per follower (in that follower's frame).
+    pub starts: Vec<(String, [f64; 2])>,
+    /// `--leader X,Y`: refused, see [`simulate_formation`].
+    pub leader: Option<[f64; 2]>,
+    pub duration: Option<f64>,
+    pub supervisor: Option<String>,
+    pub name: Option<String>,
+    pub png: Option<crate::emit::png::Fonts>,
+}
+
+/// One team run and its files (`trajectory.csv`, `summary.json`, `team.svg`).
+#[derive(Clone, Debug)]
+pub struct TeamRun {
+    pub supervisor: String,
+    pub result: crate::formation::TeamResult,
+    pub files: BTreeMap<String, Vec<u8>>,
+}
+
+/// Every run of a formation `simulate`.
+#[derive(Clone, Debug)]
+pub struct TeamOutput {
+    pub system: String,
+    pub runs: Vec<TeamRun>,
+}
+
+impl TeamOutput {
+    /// True when no run has a problem (a separation violation is one).
+    pub fn all_clean(&self) -> bool {
+        self.runs.iter().all(|r| r.result.problems.is_empty())
+    }
+}
+
+/// Simulates a formation's scenarios, or one ad-hoc run from `--start
+/// A=X,Y ...`. The leader is the origin of the leader's frame, where the
+/// supervisor's leader-forbidden regions were computed, so a `--leader`
+/// elsewhere is refused: the guarantee would not hold for it.
+pub fn simulate_formation(
+    file: &Arc<SourceFile>,
+    request: &TeamRequest,
+) -> Result<TeamOutput, Vec<Diagnostic>> {
+    let one = |d: Diagnostic| vec![d];
+    if request.leader.is_some_and(|l| l != [0.0, 0.0]) {
+        return Err(one(Diagnostic::error(
+            "in a formation the leader is the origin of the leader's frame",
+        )
+        .with_hint("the supervisor keeps every follower d_min away from it there; drop `--leader` (or give `--leader 0,0`)")));
+    }
+    if let Some(d) = request.duration
+        && !(d.is_finite() && d > 0.0 && d <= model::MAX_DURATION_S)
+    {
+        return Err(one(Diagnostic::error(format!(
+            "the duration must be a positive number of seconds (at most 1e5), got {d}"
+        ))));
+    }
+    let model = elaborate(file)?;
+    let mut plan: Vec<model::formation::TeamScenarioSpec> = Vec::new();
+    if request.starts.is_empty() {
+        let chosen: Vec<&model::formation::TeamScenarioSpec> = match &request.scenario {
+            Some(n) => model
+                .team_scenarios
+                .iter()
+                .filter(|s| &s.name == n)
+                .collect(),
+            None => model.team_scenarios.iter().collect(),
+        };
+        if chosen.is_empty() {
+            let names: Vec<&str> = model
+                .team_scenarios
+                .iter()
+                .map(|s| s.name.as_str())
+                .collect();
+            return Err(one(match &request.scenario {
+                Some(n) => Diagnostic::error(format!("no formation scenario `{n}`"))
+                    .with_hint(format!("formation scenarios: {}", names.join(", "))),
+                None => Diagnostic::error("there is no formation scenario to simulate")
+                    .with_hint("declare one with `simulate NAME { start A = (x, y); ... }`, or give `--start A=X,Y` per follower"),
+            }));
+        }
+        for s in chosen {
+            let mut s = s.clone();
+            if let Some(d) = request.duration {
+                s.duration = d;
+            }
+            if let Some(sup) = &request.supervisor {
+                s.supervisor = sup.clone();
+            }
+            plan.push(s);
+        }
+    } else {
+        plan.push(adhoc_team(&model, request).map_err(one)?);
+    }
+    let mut runs = Vec::new();
+    for sc in plan {
+        let result = run_team(&model, &sc).map_err(one)?;
+        let files =
+            team_files(&model, &result, &sc.formation, "", request.png.as_ref()).map_err(one)?;
+        runs.push(TeamRun {
+            supervisor: sc.supervisor.clone(),
+            result,
+            files,
+        });
+    }
+    Ok(TeamOutput {
+        system: model.name.clone(),
+        runs,
+    })
+}
+
+/// The ad-hoc run of `--start A=X,Y ...`: the formation whose followers the
+/// starts name; supervisor and duration from the request or its first scenario.
+fn adhoc_team(
+    model: &Model,
+    request: &TeamRequest,
+) -> Result<model::formation::TeamScenarioSpec, Diagnostic> {
+    let names: Vec<&str> = request.starts.iter().map(|(n, _)| n.as_str()).collect();
+    for (k, n) in names.iter().enumerate() {
+        if names[..k].contains(n) {
+            return Err(Diagnostic::error(format!(
+                "`--start {n}=...` is given twice"
+            )));
+        }
+    }
+    let Some(spec) = model.formations.iter().find(|f| {
+        let fs = &f.model.formation.followers;
+        fs.len() == names.len() && fs.iter().all(|x| names.contains(&x.name.as_str()))
+    }) else {
+        let known: Vec<String> = model
+            .formations
+            .iter()
+            .map(|f| {
+                let fs: Vec<&str> = f
+                    .model
+                    .formation
+                    .followers
+                    .iter()
+                    .map(|x| x.name.as_str())
+                    .collect();
+                format!("`{}` ({})", f.name, fs.join(", "))
+            })
+            .collect();
+        return Err(Diagnostic::error(format!(
+            "the starts name {}, which are not the followers of any formation",
+            names.join(", ")
+        ))
+        .with_hint(if known.is_empty() {
+            "the specification declares no formation".to_string()
+        } else {
+            format!(
+                "give `--start NAME=X,Y` for every follower of one formation: {}",
+                known.join("; ")
+            )
+        }));
+    };
+    let first = model
+        .team_scenarios
+        .iter()
+        .find(|s| s.formation == spec.name);
+    let supervisor = match (&request.supervisor, first) {
+        (Some(s), _) => s.clone(),
+        (None, Some(f)) => f.supervisor.clone(),
+        (None, None) => {
+            return Err(Diagnostic::error(
+                "an ad-hoc run needs a supervisor, and the formation has no scenario to take it from",
+            )
+            .with_hint("give `--supervisor NAME`"));
+        }
+    };
+    let duration = match (request.duration, first) {
+        (Some(d), _) => d,
+        (None, Some(f)) => f.duration,
+        (None, None) => {
+            return Err(Diagnostic::error(
+                "an ad-hoc run needs a duration, and the formation has no scenario to take it from",
+            )
+            .with_hint("give `--duration T` (seconds)"));
+        }
+    };
+    let name = request
+        .name
+        .clone()
+        .unwrap_or_else(|| ADHOC_SCENARIO.to_string());
+    if model.team_scenarios.iter().any(|s| s.name == name)
+        || model.scenarios.iter().any(|s| s.name == name)
+    {
+        return Err(Diagnostic::error(format!(
+            "the ad-hoc run would be named `{name}`, like a declared scenario"
+        ))
+        .with_hint("give it another name with `--name`, so the scenario's outputs stay"));
+    }
+    let starts: Vec<[f64; 2]> = spec
+        .model
+        .formation
+        .followers
+        .iter()
+        .map(|f| {
+            request
+                .starts
+                .iter()
+                .find(|(n, _)| n == &f.name)
+                .map(|(_, p)| *p)
+                .expect("the formation was chosen by its followers' names")
+        })
+        .collect();
+    Ok(model::formation::TeamScenarioSpec {
+        name,
+        formation: spec.name.clone(),
+        supervisor,
+        starts,
+        duration,
+        line: 0,
+    })
+}
+
+/// `build`'s part for formations: each formation scenario is run, its plot
+/// written as `NAME_team.svg` (and PNG), and its problems (a separation
+/// violation is one) make its `simulate NAME` check fail.
+fn team_build_runs(
+    model: &Model,
+    options: &BuildOptions,
+    report: &mut CheckReport,
+    files: &mut BTreeMap<String, Vec<u8>>,
+    errors: &mut Vec<Diagnostic>,
+) {
+    for sc in &model.team_scenarios {
+        let run = match run_team(model, sc) {
+            Ok(r) => r,
+            Err(d) => {
+                errors.push(d);
+                continue;
+            }
+        };
+        let svg = match model.formations.iter().find(|f| f.name == sc.formation) {
+            Some(f) => crate::emit::team_plot::team_svg(&f.model, &run, 800.0),
+            None => continue,
+        };
+        if let Err(d) = add_svg(
+            files,
+            &format!("{}_team", sc.name),
+            svg,
+            options.png.as_ref(),
+        ) {
+            errors.push(d);
+            continue;
+        }
+        report
+            .checks
+            .push(model::formation::run_outcome(sc, &team_problems(&run)));
+    }
 }

@@ -116,9 +116,9 @@ enum Command {
         /// Run only this declared scenario.
         #[arg(long, value_name = "NAME", conflicts_with = "start")]
         scenario: Option<String>,
-        /// Run once from this start instead of the declared scenarios: `X,Y` (m) or `D@A` with the angle's unit (`17@15deg`, `17@0.26rad`).
-        #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true)]
-        start: Option<[f64; 2]>,
+        /// Run once from this start instead of the declared scenarios: `X,Y` (m) or `D@A` with the angle's unit (`17@15deg`, `17@0.26rad`). For a formation, one `NAME=X,Y` per follower, each in that follower's own frame (`--start A=14,6 --start B=14,-6`).
+        #[arg(long, value_name = "X,Y", value_parser = parse_start, allow_hyphen_values = true, action = clap::ArgAction::Append)]
+        start: Vec<(Option<String>, [f64; 2])>,
         /// The leader's position for the `--start` run, `X,Y` or `D@A` (default: no leader).
         #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true, requires = "start")]
         leader: Option<[f64; 2]>,
@@ -240,6 +240,27 @@ fn main() -> ExitCode {
             out,
             format,
         } => {
+            if start.iter().any(|(n, _)| n.is_some()) || is_formation_file(&file) {
+                let request = sctc::driver::TeamRequest {
+                    scenario,
+                    starts: match team_starts(start) {
+                        Ok(s) => s,
+                        Err(d) => return report_errors(&[d], format),
+                    },
+                    leader,
+                    duration,
+                    supervisor,
+                    name,
+                    png: system::fonts(),
+                };
+                return run_simulate_team(&file, &request, out.as_deref(), format);
+            }
+            if start.len() > 1 {
+                let d = Diagnostic::error("`--start` is given several times")
+                    .with_hint("one follower has one start; a formation's starts are named: `--start A=X,Y --start B=X,Y`");
+                return report_errors(&[d], format);
+            }
+            let start = start.first().map(|(_, p)| *p);
             let request = sctc::driver::SimulateRequest {
                 scenario,
                 start,
@@ -675,6 +696,172 @@ fn run_simulate(
                     })
                     .collect(),
             };
+            outln!(
+                "{}",
+                serde_json::to_string_pretty(&body).unwrap_or_default()
+            );
+        }
+    }
+    ExitCode::from(if sims.all_clean() {
+        EXIT_OK
+    } else {
+        EXIT_PROPERTY_FAILS
+    })
+}
+
+/// A `--start`: `X,Y` or `D@A` (see [`parse_point`]), or `NAME=X,Y` for one
+/// follower of a formation (in its own frame).
+fn parse_start(s: &str) -> Result<(Option<String>, [f64; 2]), String> {
+    match s.split_once('=') {
+        Some((name, p)) => {
+            let name = name.trim();
+            if name.is_empty()
+                || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+                || name.starts_with(|c: char| c.is_ascii_digit())
+            {
+                return Err(format!(
+                    "`{name}` is not a follower's name (expected `NAME=X,Y`, e.g. `A=14,6`)"
+                ));
+            }
+            Ok((Some(name.to_string()), parse_point(p)?))
+        }
+        None => Ok((None, parse_point(s)?)),
+    }
+}
+
+/// Every start of a formation run must name its follower.
+fn team_starts(
+    starts: Vec<(Option<String>, [f64; 2])>,
+) -> Result<Vec<(String, [f64; 2])>, Diagnostic> {
+    starts
+        .into_iter()
+        .map(|(n, p)| {
+            n.map(|n| (n, p)).ok_or_else(|| {
+                Diagnostic::error("a formation's `--start` names its follower")
+                    .with_hint("give one `--start NAME=X,Y` per follower, e.g. `--start A=14,6 --start B=14,-6`")
+            })
+        })
+        .collect()
+}
+
+/// True when the file declares a formation (its scenarios are team runs).
+/// A quick look at the text: the parse itself happens in the driver.
+fn is_formation_file(path: &Path) -> bool {
+    std::fs::read_to_string(path).is_ok_and(|t| {
+        t.lines()
+            .any(|l| l.trim_start().starts_with("formation ") && l.contains('{'))
+    })
+}
+
+fn run_simulate_team(
+    path: &Path,
+    request: &sctc::driver::TeamRequest,
+    out: Option<&Path>,
+    format: Format,
+) -> ExitCode {
+    let result = read_source(path).and_then(|f| sctc::driver::simulate_formation(&f, request));
+    let sims = match result {
+        Ok(s) => s,
+        Err(d) => return report_errors(&d, format),
+    };
+    let name = |r: &sctc::driver::TeamRun| r.result.scenario.name.clone();
+    let mut units: Vec<(PathBuf, output::Files)> = Vec::new();
+    let mut dirs: Vec<PathBuf> = Vec::new();
+    match out {
+        Some(dir) if sims.runs.len() == 1 => {
+            units.push((dir.to_path_buf(), sims.runs[0].files.clone()));
+            dirs.push(dir.to_path_buf());
+        }
+        Some(dir) => {
+            let mut files = output::Files::new();
+            for run in &sims.runs {
+                for (f, bytes) in &run.files {
+                    files.insert(format!("{}/{f}", name(run)), bytes.clone());
+                }
+                dirs.push(dir.join(name(run)));
+            }
+            units.push((dir.to_path_buf(), files));
+        }
+        None => {
+            for run in &sims.runs {
+                let dir = Path::new("out")
+                    .join(&sims.system)
+                    .join("sim")
+                    .join(name(run));
+                units.push((dir.clone(), run.files.clone()));
+                dirs.push(dir);
+            }
+        }
+    }
+    let refs: Vec<(&Path, &output::Files)> = units.iter().map(|(d, f)| (d.as_path(), f)).collect();
+    if let Err(e) = output::write_all_or_nothing(&refs) {
+        let shown: Vec<String> = units.iter().map(|(d, _)| d.display().to_string()).collect();
+        let d = Diagnostic::error(format!("cannot write `{}`: {e}", shown.join("`, `")))
+            .with_hint("nothing was written; check that the folders' parents are writable");
+        return report_errors(&[d], format);
+    }
+    match format {
+        Format::Text => {
+            for (run, dir) in sims.runs.iter().zip(&dirs) {
+                let r = &run.result;
+                outln!(
+                    "{} under {}: {} ({} events, closest pair {} and {} at {:.3} m, t = {:.2} s)",
+                    r.scenario.name,
+                    run.supervisor,
+                    if r.problems.is_empty() {
+                        "no problems"
+                    } else {
+                        "PROBLEMS"
+                    },
+                    r.events.len(),
+                    r.min_pair.0,
+                    r.min_pair.1,
+                    r.min_pair_distance,
+                    r.min_pair_time
+                );
+                for f in &r.followers {
+                    outln!(
+                        "  {}: ring 1 at {}, final distance {:.3} m in {}, closest to the leader {:.3} m",
+                        f.follower,
+                        f.reached_ring1_at
+                            .map_or("never".to_string(), |t| format!("{t:.2} s")),
+                        f.final_distance,
+                        f.final_region,
+                        f.min_leader_distance
+                    );
+                }
+                for p in sctc::driver::team_problems(r) {
+                    outln!("  problem: {p}");
+                }
+                outln!(
+                    "wrote {} files for {} to {}",
+                    run.files.len(),
+                    r.scenario.name,
+                    dir.display()
+                );
+            }
+        }
+        Format::Json => {
+            let runs: Vec<serde_json::Value> = sims
+                .runs
+                .iter()
+                .zip(&dirs)
+                .map(|(run, d)| {
+                    let summary: serde_json::Value = serde_json::from_slice(
+                        run.files
+                            .get("summary.json")
+                            .map(Vec::as_slice)
+                            .unwrap_or(b"{}"),
+                    )
+                    .unwrap_or_default();
+                    serde_json::json!({ "dir": d.display().to_string(), "summary": summary })
+                })
+                .collect();
+            let body = serde_json::json!({
+                "system": sims.system,
+                "clean": sims.all_clean(),
+                "runs": runs,
+            });
             outln!(
                 "{}",
                 serde_json::to_string_pretty(&body).unwrap_or_default()

@@ -242,6 +242,9 @@ pub struct CheckReport {
     /// `sctc simulate`'s `summary.json`.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub simulations: Vec<crate::emit::sim::RunSummary>,
+    /// Formations: followers, offsets and conflicting region pairs.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub formations: Vec<crate::emit::team::FormationEntry>,
     pub notes: Vec<String>,
 }
 
@@ -259,6 +262,11 @@ impl CheckReport {
             checks: model.checks.clone(),
             scenarios: model.scenarios.clone(),
             simulations: Vec::new(),
+            formations: model
+                .formations
+                .iter()
+                .map(|f| crate::emit::team::formation_entry(&f.name, &f.model))
+                .collect(),
             notes: model.notes.clone(),
         }
     }

@@ -117,8 +117,8 @@ pub fn summary_json(run: &TeamResult) -> String {
     out
 }
 
-#[derive(Serialize)]
-struct PairEntry {
+#[derive(Clone, Debug, Serialize)]
+pub struct PairEntry {
     first: String,
     second: String,
     count: usize,
@@ -126,15 +126,16 @@ struct PairEntry {
     pairs: Vec<(String, String, f64)>,
 }
 
-#[derive(Serialize)]
-struct LeaderEntry {
+#[derive(Clone, Debug, Serialize)]
+pub struct LeaderEntry {
     follower: String,
     leader_regions: Vec<String>,
     forbidden: Vec<(String, f64)>,
 }
 
-#[derive(Serialize)]
-struct Separation {
+/// The separation facts of a formation (the `formations` entries of `report.json`).
+#[derive(Clone, Debug, Serialize)]
+pub struct Separation {
     d_min: f64,
     conflicts: Vec<PairEntry>,
     leader: Vec<LeaderEntry>,
@@ -143,8 +144,41 @@ struct Separation {
 /// The separation part of `report.json`: the conflicting region pairs of
 /// every pair of followers and each follower's leader-forbidden regions.
 pub fn separation_json(model: &FormationModel) -> String {
+    let mut out = serde_json::to_string_pretty(&separation(model)).unwrap_or_else(|_| "{}".into());
+    out.push('\n');
+    out
+}
+
+/// A formation in `report.json`: its name, followers and offsets, and its
+/// separation facts (as [`separation_json`]).
+#[derive(Clone, Debug, Serialize)]
+pub struct FormationEntry {
+    pub name: String,
+    /// (follower, offset in the leader's frame (m)).
+    pub followers: Vec<(String, [f64; 2])>,
+    #[serde(flatten)]
+    pub separation: Separation,
+}
+
+/// [`FormationEntry`] of the formation `name`.
+pub fn formation_entry(name: &str, model: &FormationModel) -> FormationEntry {
+    FormationEntry {
+        name: name.to_string(),
+        followers: model
+            .formation
+            .followers
+            .iter()
+            .map(|f| (f.name.clone(), f.offset))
+            .collect(),
+        separation: separation(model),
+    }
+}
+
+/// The separation facts: every pair of followers' conflicting regions and
+/// each follower's leader-forbidden regions.
+pub fn separation(model: &FormationModel) -> Separation {
     let fs = &model.formation.followers;
-    let s = Separation {
+    Separation {
         d_min: model.formation.d_min,
         conflicts: model
             .conflicts
@@ -175,8 +209,5 @@ pub fn separation_json(model: &FormationModel) -> String {
                     .collect(),
             })
             .collect(),
-    };
-    let mut out = serde_json::to_string_pretty(&s).unwrap_or_else(|_| "{}".into());
-    out.push('\n');
-    out
+    }
 }
