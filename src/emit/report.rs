@@ -27,9 +27,18 @@ pub struct AutomatonSummary {
     pub events: Vec<EventSummary>,
     pub initial: Vec<String>,
     pub marked: Vec<String>,
-    /// Every transition, by names (the rows of `sctc show`).
+    /// Every transition, by names (the rows of `sctc show`); empty past
+    /// [`TABLE_LIMIT`] transitions (then `transition_table_omitted`).
     pub transition_table: Vec<crate::emit::table::TransitionRow>,
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub transition_table_omitted: bool,
 }
+
+/// The most transitions listed in a report's table: a formation's joint
+/// automata have millions (specs/formation3.sct: 3.6 M per automaton),
+/// which would make report.json and report.html gigabytes; their `.gen`
+/// files hold every transition.
+pub const TABLE_LIMIT: usize = 100_000;
 
 impl AutomatonSummary {
     pub fn of(a: &Automaton, kind: &str, origin: &str) -> Self {
@@ -49,7 +58,12 @@ impl AutomatonSummary {
                 .collect(),
             initial: a.initial().iter().map(|&x| a.state_name(x)).collect(),
             marked: a.marked_states().map(|x| a.state_name(x)).collect(),
-            transition_table: crate::emit::table::TransitionTable::of(a).transitions,
+            transition_table: if a.num_transitions() <= TABLE_LIMIT {
+                crate::emit::table::TransitionTable::of(a).transitions
+            } else {
+                Vec::new()
+            },
+            transition_table_omitted: a.num_transitions() > TABLE_LIMIT,
         }
     }
 }

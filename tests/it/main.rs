@@ -11,6 +11,7 @@ mod differential;
 mod drawings;
 mod faudes_io;
 mod followers;
+mod formation_cli;
 mod formation_lang;
 mod fuzz_lang;
 mod grammar;

@@ -1,0 +1,156 @@
+//! `sctc simulate` and `sctc build` on a formation (the small pair of
+//! tests/it/formations/pair.sct; specs/formation3.sct takes ~10 s in a
+//! release build and is measured in docs/formation.md).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn sctc(args: &[&str], cwd: &Path) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_sctc"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sctc-formation-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    std::fs::copy(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/tests/it/formations/pair.sct"),
+        d.join("pair.sct"),
+    )
+    .unwrap();
+    d
+}
+
+#[test]
+fn simulate_writes_the_team_files_for_a_declared_scenario_and_an_adhoc_start() {
+    let d = scratch("sim");
+    let (code, out, err) = sctc(&["simulate", "pair.sct"], &d);
+    assert_eq!(code, 0, "{out}{err}");
+    let dir = d.join("out/pair/sim/v");
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    let expected: Vec<&str> = if names.iter().any(|n| n == "team.png") {
+        vec!["summary.json", "team.png", "team.svg", "trajectory.csv"]
+    } else {
+        vec!["summary.json", "team.svg", "trajectory.csv"]
+    };
+    assert_eq!(names, expected);
+    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    assert!(csv.starts_with("t,follower,x,y,X,Y,ring,sector,label\n"));
+    // Every sample time has one row per follower.
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len() % 2, 0);
+    for pair in rows.chunks(2) {
+        let t0 = pair[0].split(',').next();
+        assert_eq!(t0, pair[1].split(',').next());
+        assert!(pair[0].contains(",A,") && pair[1].contains(",B,"));
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["clean"], true);
+    assert!(summary["min_pair_distance"].as_f64().unwrap() >= 1.0);
+    for f in summary["followers"].as_array().unwrap() {
+        assert!(f["reached_ring1_at"].as_f64().is_some(), "{f}");
+    }
+    // The same run from the command line, each start in its own frame.
+    let (code, out, err) = sctc(
+        &[
+            "simulate",
+            "pair.sct",
+            "--start",
+            "A=5,1",
+            "--start",
+            "B=5,-1",
+            "--duration",
+            "30",
+            "-o",
+            "adhoc",
+        ],
+        &d,
+    );
+    assert_eq!(code, 0, "{out}{err}");
+    let a = std::fs::read_to_string(d.join("adhoc/trajectory.csv")).unwrap();
+    assert_eq!(
+        a, csv,
+        "the ad-hoc run with the scenario's starts is the scenario's run"
+    );
+}
+
+#[test]
+fn an_unsafe_or_incomplete_start_is_refused_and_nothing_is_written() {
+    let d = scratch("bad");
+    let (code, _, err) = sctc(
+        &[
+            "simulate", "pair.sct", "--start", "A=0.5,-5", "--start", "B=0.5,5",
+        ],
+        &d,
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("unsafe start: A in R[2,5] and B in R[2,2]"),
+        "{err}"
+    );
+    let (code, _, err) = sctc(&["simulate", "pair.sct", "--start", "A=1,1"], &d);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("not the followers of any formation"), "{err}");
+    let (code, _, err) = sctc(
+        &[
+            "simulate", "pair.sct", "--start", "A=5,1", "--start", "B=5,-1", "--leader", "3,0",
+        ],
+        &d,
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("the leader is the origin"), "{err}");
+    assert!(!d.join("out").exists());
+}
+
+#[test]
+fn build_writes_the_modules_the_team_plot_and_the_conflicts() {
+    let d = scratch("build");
+    let (code, out, err) = sctc(&["build", "pair.sct", "-o", "b"], &d);
+    assert_eq!(code, 0, "{out}{err}");
+    for f in [
+        "S_mono.gen",
+        "S_mod.gen",
+        "S_mod_A.gen",
+        "S_mod_B.gen",
+        "S_mod_AB.gen",
+        "v_team.svg",
+    ] {
+        assert!(d.join("b").join(f).exists(), "{f}");
+    }
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("b/report.json")).unwrap()).unwrap();
+    let f = &report["formations"][0];
+    assert_eq!(f["name"], "V");
+    assert_eq!(f["d_min"], 1.0);
+    let c = &f["conflicts"][0];
+    assert_eq!(
+        (c["first"].as_str(), c["second"].as_str()),
+        (Some("A"), Some("B"))
+    );
+    assert_eq!(
+        c["count"].as_u64().unwrap() as usize,
+        c["pairs"].as_array().unwrap().len()
+    );
+    assert!(c["count"].as_u64().unwrap() > 0);
+    let run = report["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "simulate v")
+        .unwrap();
+    assert_eq!(run["passed"], true);
+}
