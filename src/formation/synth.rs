@@ -165,7 +165,7 @@ fn loop_checks(
 }
 
 /// Placements that are safe but not admitted, with the reason.
-fn refused(model: &FormationModel, joint: &Joint, sup: &Automaton) -> Vec<Refused> {
+pub fn refused(model: &FormationModel, joint: &Joint, sup: &Automaton) -> Vec<Refused> {
     let n = model.len();
     let admitted_set: std::collections::BTreeSet<Vec<Region>> = placements_of(model, joint, sup, n);
     let mut out = Vec::new();

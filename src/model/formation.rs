@@ -410,6 +410,29 @@ impl Elaborator {
         let (s, spec) = (s?, spec?);
         let sn = self.expr_text(&args[0]);
         let all: Vec<usize> = (0..spec.model.len()).collect();
+        // Safe placements the supervisor does not admit, with the reason
+        // (no safe route, or every route can be forced into a conflict).
+        let refused = if s.initial().is_empty() {
+            Vec::new()
+        } else {
+            let joint = self.joint(&spec);
+            synth::refused(&spec.model, &joint, &s)
+        };
+        let fs = &spec.model.formation.followers;
+        let refused_text = match refused.first() {
+            None => String::new(),
+            Some(r) => format!(
+                "; it refuses {} safe placement{}, e.g. {}: {}",
+                refused.len(),
+                if refused.len() == 1 { "" } else { "s" },
+                fs.iter()
+                    .zip(&r.placement)
+                    .map(|(f, reg)| format!("{} in {reg}", f.name))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                r.reason
+            ),
+        };
         let mut comps = spec.model.joint_components(&all);
         comps.push(s);
         let refs: Vec<&Automaton> = comps.iter().collect();
@@ -422,7 +445,7 @@ impl Elaborator {
                 true,
                 None,
                 format!(
-                    "no reachable state of `{sn}` with `{}`'s plant ({} states) has two followers in conflicting regions, a follower within d_min = {} m of the leader or one leaving ring 1; it admits {admitted} of the {safe_count} safe placements (of {total})",
+                    "no reachable state of `{sn}` with `{}`'s plant ({} states) has two followers in conflicting regions, a follower within d_min = {} m of the leader or one leaving ring 1; it admits {admitted} of the {safe_count} safe placements (of {total}){refused_text}",
                     fid.name,
                     cl.automaton.num_states(),
                     spec.model.formation.d_min

@@ -158,3 +158,20 @@ fn formation_mistakes_give_one_error_each() {
     let es = errors(&with_pair("spec H = safe(Q);\n"));
     assert!(es[0].contains("undeclared formation `Q`"), "{}", es[0]);
 }
+
+#[test]
+fn placements_that_cannot_reach_the_formation_are_reported_with_the_reason() {
+    // Without C_r^- no follower can move inwards: only the placements
+    // with both followers already in ring 1 are admitted, and the
+    // supervisor is not emptied by the others.
+    let text = with_pair("plant G_V = derive(V);\nspec H_V = safe(V);\nsupervisor S = supcon(G_V, H_V);\ncheck safe(S, V);\n")
+        .replace("controller C0, Cr_plus, Cr_minus,", "controller C0, Cr_plus,");
+    let report = driver::check(&SourceFile::new("t.sct", text)).unwrap();
+    let c = &report.checks[0];
+    assert!(c.passed, "{}", c.detail);
+    assert!(
+        c.detail.contains("it admits 36 of the 131 safe placements (of 144); it refuses 95 safe placements, e.g. A in R[1,1], B in R[2,1]: no safe sequence of moves reaches the formation from here"),
+        "{}",
+        c.detail
+    );
+}
