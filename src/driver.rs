@@ -1144,3 +1144,14 @@ fn team_build_runs(
             .push(model::formation::run_outcome(sc, &team_problems(&run)));
     }
 }
+
+/// True when the file parses and declares a formation: its scenarios are
+/// team runs (`sctc simulate` then takes [`simulate_formation`]'s path).
+/// Parsing only, no elaboration: cheap even for a large formation.
+pub fn declares_formation(file: &Arc<SourceFile>) -> bool {
+    crate::syntax::parse(file).is_ok_and(|ast| {
+        ast.statements
+            .iter()
+            .any(|s| matches!(s, crate::syntax::ast::Statement::Formation(_)))
+    })
+}

@@ -744,13 +744,10 @@ fn team_starts(
         .collect()
 }
 
-/// True when the file declares a formation (its scenarios are team runs).
-/// A quick look at the text: the parse itself happens in the driver.
+/// True when the file declares a formation (its scenarios are team runs);
+/// a file that cannot be read or parsed takes the usual path, which reports why.
 fn is_formation_file(path: &Path) -> bool {
-    std::fs::read_to_string(path).is_ok_and(|t| {
-        t.lines()
-            .any(|l| l.trim_start().starts_with("formation ") && l.contains('{'))
-    })
+    read_file(path).is_ok_and(|f| sctc::driver::declares_formation(&f))
 }
 
 fn run_simulate_team(
