@@ -14,7 +14,7 @@ fn cached_corpus() -> &'static [String] {
 
 fn corpus() -> Vec<String> {
     let mut v = Vec::new();
-    for dir in ["specs", "tests/it/errors"] {
+    for dir in ["specs", "tests/it/errors", "tests/it/formations"] {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(dir);
         let mut files: Vec<_> = std::fs::read_dir(dir)
             .unwrap()
