@@ -308,6 +308,15 @@ pub fn report_html(
             esc(&short_list(&a.marked))
         );
         h.push_str(&img(files, &format!("{}.svg", a.name), &a.name));
+        if a.transition_table_omitted {
+            // Millions of rows (a formation's joint automata): the .gen file has them.
+            let _ = writeln!(
+                h,
+                "<p>transition table omitted ({} transitions, more than the report lists); every transition is in <code>{}.gen</code></p>",
+                a.transitions,
+                esc(&a.name)
+            );
+        }
         let table = format!("{id}-table");
         let _ = writeln!(
             h,
