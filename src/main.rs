@@ -473,6 +473,44 @@ fn gen_command(
     })
 }
 
+/// Writes the files of simulation runs, all or nothing, and returns each
+/// run's folder: by default `out/<system>/sim/<run>/`; with `-o DIR`, DIR
+/// itself for one run, or one sub-folder per run inside it.
+fn write_runs(
+    system: &str,
+    runs: &[(String, &output::Files)],
+    out: Option<&Path>,
+) -> Result<Vec<PathBuf>, Diagnostic> {
+    let mut units: Vec<(PathBuf, output::Files)> = Vec::new();
+    let mut dirs: Vec<PathBuf> = Vec::new();
+    match out {
+        Some(dir) if runs.len() == 1 => {
+            units.push((dir.to_path_buf(), runs[0].1.clone()));
+            dirs.push(dir.to_path_buf());
+        }
+        Some(dir) => {
+            let mut files = output::Files::new();
+            for (name, run_files) in runs {
+                for (f, bytes) in run_files.iter() {
+                    files.insert(format!("{name}/{f}"), bytes.clone());
+                }
+                dirs.push(dir.join(name));
+            }
+            units.push((dir.to_path_buf(), files));
+        }
+        None => {
+            for (name, run_files) in runs {
+                let dir = Path::new("out").join(system).join("sim").join(name);
+                units.push((dir.clone(), (*run_files).clone()));
+                dirs.push(dir);
+            }
+        }
+    }
+    let refs: Vec<(&Path, &output::Files)> = units.iter().map(|(d, f)| (d.as_path(), f)).collect();
+    output::write_folders(&refs).map_err(|e| output_error(&e))?;
+    Ok(dirs)
+}
+
 /// The diagnostic of a failed write, saying truthfully whether the
 /// outputs are as they were.
 fn output_error(e: &output::OutputError) -> Diagnostic {
@@ -726,40 +764,15 @@ fn run_simulate(
         Ok(s) => s,
         Err(d) => return report_errors(&d, format),
     };
-    // The folders to write: one per run by default; with -o, the folder
-    // itself for one run, or one sub-folder per run inside it.
-    let mut units: Vec<(PathBuf, output::Files)> = Vec::new();
-    let mut dirs: Vec<PathBuf> = Vec::new();
-    match out {
-        Some(dir) if sims.runs.len() == 1 => {
-            units.push((dir.to_path_buf(), sims.runs[0].files.clone()));
-            dirs.push(dir.to_path_buf());
-        }
-        Some(dir) => {
-            let mut files = output::Files::new();
-            for run in &sims.runs {
-                for (name, bytes) in &run.files {
-                    files.insert(format!("{}/{name}", run.name()), bytes.clone());
-                }
-                dirs.push(dir.join(run.name()));
-            }
-            units.push((dir.to_path_buf(), files));
-        }
-        None => {
-            for run in &sims.runs {
-                let dir = Path::new("out")
-                    .join(&sims.system)
-                    .join("sim")
-                    .join(run.name());
-                units.push((dir.clone(), run.files.clone()));
-                dirs.push(dir);
-            }
-        }
-    }
-    let refs: Vec<(&Path, &output::Files)> = units.iter().map(|(d, f)| (d.as_path(), f)).collect();
-    if let Err(e) = output::write_folders(&refs) {
-        return report_errors(&[output_error(&e)], format);
-    }
+    let runs: Vec<(String, &output::Files)> = sims
+        .runs
+        .iter()
+        .map(|r| (r.name().to_string(), &r.files))
+        .collect();
+    let dirs = match write_runs(&sims.system, &runs, out) {
+        Ok(dirs) => dirs,
+        Err(d) => return report_errors(&[d], format),
+    };
     let summaries: Vec<sctc::emit::sim::RunSummary> =
         sims.runs.iter().map(|r| r.summary.clone()).collect();
     match format {
@@ -880,42 +893,15 @@ fn run_simulate_team(
         Ok(s) => s,
         Err(d) => return report_errors(&d, format),
     };
-    let name = |r: &sctc::driver::TeamRun| r.result.scenario.name.clone();
-    let mut units: Vec<(PathBuf, output::Files)> = Vec::new();
-    let mut dirs: Vec<PathBuf> = Vec::new();
-    match out {
-        Some(dir) if sims.runs.len() == 1 => {
-            units.push((dir.to_path_buf(), sims.runs[0].files.clone()));
-            dirs.push(dir.to_path_buf());
-        }
-        Some(dir) => {
-            let mut files = output::Files::new();
-            for run in &sims.runs {
-                for (f, bytes) in &run.files {
-                    files.insert(format!("{}/{f}", name(run)), bytes.clone());
-                }
-                dirs.push(dir.join(name(run)));
-            }
-            units.push((dir.to_path_buf(), files));
-        }
-        None => {
-            for run in &sims.runs {
-                let dir = Path::new("out")
-                    .join(&sims.system)
-                    .join("sim")
-                    .join(name(run));
-                units.push((dir.clone(), run.files.clone()));
-                dirs.push(dir);
-            }
-        }
-    }
-    let refs: Vec<(&Path, &output::Files)> = units.iter().map(|(d, f)| (d.as_path(), f)).collect();
-    if let Err(e) = output::write_all_or_nothing(&refs) {
-        let shown: Vec<String> = units.iter().map(|(d, _)| d.display().to_string()).collect();
-        let d = Diagnostic::error(format!("cannot write `{}`: {e}", shown.join("`, `")))
-            .with_hint("nothing was written; check that the folders' parents are writable");
-        return report_errors(&[d], format);
-    }
+    let runs: Vec<(String, &output::Files)> = sims
+        .runs
+        .iter()
+        .map(|r| (r.result.scenario.name.clone(), &r.files))
+        .collect();
+    let dirs = match write_runs(&sims.system, &runs, out) {
+        Ok(dirs) => dirs,
+        Err(d) => return report_errors(&[d], format),
+    };
     match format {
         Format::Text => {
             for (run, dir) in sims.runs.iter().zip(&dirs) {

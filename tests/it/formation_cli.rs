@@ -39,6 +39,8 @@ fn simulate_writes_the_team_files_for_a_declared_scenario_and_an_adhoc_start() {
     let mut names: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        // `.sctc/` is the folder's manifest and lock, not an output.
+        .filter(|n| n != ".sctc")
         .collect();
     names.sort();
     let expected: Vec<&str> = if names.iter().any(|n| n == "team.png") {
