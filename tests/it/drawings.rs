@@ -274,6 +274,7 @@ fn builtin_builds_are_byte_identical_from_run_to_run() {
 #[test]
 fn graphviz_renderer_draws_through_dot() {
     // CI installs Graphviz (.ci/run); the renderer must work there.
+    crate::system_tools::require("dot", "graphviz");
     let d = scratch("gv");
     let spec = root().join("specs/small_factory.sct");
     let (code, err) = sctc_build(&spec, &d, "graphviz");

@@ -7,15 +7,10 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const CHROMIUM: &str = "/usr/bin/chromium";
-
 fn chromium(name: &str, args: &[&str], url: &str) -> (String, String) {
-    assert!(
-        Path::new(CHROMIUM).exists(),
-        "{CHROMIUM} is missing: .ci/run installs it (apt-get install chromium)"
-    );
+    let chromium = crate::system_tools::require("chromium", "chromium");
     let profile = std::env::temp_dir().join(format!("sctc-chromium-{name}-{}", std::process::id()));
-    let o = Command::new(CHROMIUM)
+    let o = Command::new(chromium)
         .args([
             "--headless",
             "--no-sandbox",
