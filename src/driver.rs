@@ -606,6 +606,36 @@ struct PlannedRun {
     supervisor: String,
 }
 
+/// An ad-hoc run's supervisor and duration: the request's, else those of
+/// `first`, the scenario it takes them from; `none` says why there is none.
+fn adhoc_defaults(
+    supervisor: Option<&str>,
+    duration: Option<f64>,
+    first: Option<(&str, f64)>,
+    none: &str,
+) -> Result<(String, f64), Diagnostic> {
+    let supervisor = match (supervisor, first) {
+        (Some(s), _) => s.to_string(),
+        (None, Some((s, _))) => s.to_string(),
+        (None, None) => {
+            return Err(Diagnostic::error(format!(
+                "an ad-hoc run needs a supervisor, and {none} to take it from"
+            ))
+            .with_hint("give `--supervisor NAME`"));
+        }
+    };
+    let duration = match (duration, first) {
+        (Some(d), _) | (None, Some((_, d))) => d,
+        (None, None) => {
+            return Err(Diagnostic::error(format!(
+                "an ad-hoc run needs a duration, and {none} to take it from"
+            ))
+            .with_hint("give `--duration T` (seconds)"));
+        }
+    };
+    Ok((supervisor, duration))
+}
+
 /// Chooses the runs of a request, or says why the request does not fit the model.
 fn plan_runs(model: &Model, request: &SimulateRequest) -> Result<Vec<PlannedRun>, Diagnostic> {
     request.validate()?;
@@ -620,26 +650,12 @@ fn plan_runs(model: &Model, request: &SimulateRequest) -> Result<Vec<PlannedRun>
     let mut runs = Vec::new();
     if let Some(start) = request.start {
         let first = model.scenarios.first();
-        let supervisor = match (&request.supervisor, first) {
-            (Some(s), _) => s.clone(),
-            (None, Some(f)) => f.supervisor.clone(),
-            (None, None) => {
-                return Err(Diagnostic::error(
-                    "an ad-hoc run needs a supervisor, and the specification declares no scenario to take it from",
-                )
-                .with_hint("give `--supervisor NAME`"));
-            }
-        };
-        let duration = match (request.duration, first) {
-            (Some(d), _) => d,
-            (None, Some(f)) => f.duration,
-            (None, None) => {
-                return Err(Diagnostic::error(
-                    "an ad-hoc run needs a duration, and the specification declares no scenario to take it from",
-                )
-                .with_hint("give `--duration T` (seconds)"));
-            }
-        };
+        let (supervisor, duration) = adhoc_defaults(
+            request.supervisor.as_deref(),
+            request.duration,
+            first.map(|f| (f.supervisor.as_str(), f.duration)),
+            "the specification declares no scenario",
+        )?;
         let name = request.name.as_deref().unwrap_or(ADHOC_SCENARIO);
         if model.scenarios.iter().any(|s| s.name == name) {
             return Err(Diagnostic::error(format!(
@@ -1052,26 +1068,12 @@ fn adhoc_team(
         .team_scenarios
         .iter()
         .find(|s| s.formation == spec.name);
-    let supervisor = match (&request.supervisor, first) {
-        (Some(s), _) => s.clone(),
-        (None, Some(f)) => f.supervisor.clone(),
-        (None, None) => {
-            return Err(Diagnostic::error(
-                "an ad-hoc run needs a supervisor, and the formation has no scenario to take it from",
-            )
-            .with_hint("give `--supervisor NAME`"));
-        }
-    };
-    let duration = match (request.duration, first) {
-        (Some(d), _) => d,
-        (None, Some(f)) => f.duration,
-        (None, None) => {
-            return Err(Diagnostic::error(
-                "an ad-hoc run needs a duration, and the formation has no scenario to take it from",
-            )
-            .with_hint("give `--duration T` (seconds)"));
-        }
-    };
+    let (supervisor, duration) = adhoc_defaults(
+        request.supervisor.as_deref(),
+        request.duration,
+        first.map(|f| (f.supervisor.as_str(), f.duration)),
+        "the formation has no scenario",
+    )?;
     let name = request
         .name
         .clone()
