@@ -100,12 +100,7 @@ pub fn build(
             continue;
         };
         let scenario = model::hybrid_bridge::scenario(sc);
-        let run = match model::hybrid_bridge::run_scenario(
-            certified,
-            &sup.automaton,
-            &scenario,
-            &mut |_| {},
-        ) {
+        let run = match run_scenario(certified, &sup.automaton, &scenario, &mut |_| {}) {
             Ok(run) => run,
             Err(d) => {
                 errors.push(d);
@@ -125,11 +120,7 @@ pub fn build(
                 continue;
             }
         }
-        let problems: Vec<String> = run
-            .problems
-            .iter()
-            .map(model::hybrid_bridge::describe_problem)
-            .collect();
+        let problems: Vec<String> = run.problems.iter().map(describe_problem).collect();
         report.checks.push(model::CheckOutcome {
             name: format!("simulate {}", sc.name),
             passed: problems.is_empty(),
@@ -791,7 +782,7 @@ pub fn simulate(
             .automaton(&planned.supervisor)
             .expect("plan_runs checked the supervisor");
         let sc = &planned.scenario;
-        let result = model::hybrid_bridge::run_scenario(certified, &sup.automaton, sc, &mut |t| {
+        let result = run_scenario(certified, &sup.automaton, sc, &mut |t| {
             progress(SimProgress {
                 run: k,
                 runs: count,
@@ -1156,4 +1147,25 @@ pub fn declares_formation(file: &Arc<SourceFile>) -> bool {
             .iter()
             .any(|s| matches!(s, crate::syntax::ast::Statement::Formation(_)))
     })
+}
+
+/// Runs one scenario under `supervisor` (the driver runs simulations; the
+/// model layer only describes them), calling `progress` with the
+/// simulated time as the run advances (see
+/// [`crate::hybrid::simulate_with_progress`]). A scenario that cannot be run at
+/// all (a start outside the horizon, in the leader's region, ...) is an
+/// error; problems found during the run are in the result.
+fn run_scenario(
+    c: &model::hybrid_bridge::Certified,
+    supervisor: &crate::des::Automaton,
+    scenario: &crate::hybrid::Scenario,
+    progress: &mut dyn FnMut(f64),
+) -> Result<crate::hybrid::SimResult, Diagnostic> {
+    crate::hybrid::simulate_with_progress(&c.design, &c.certs, supervisor, scenario, progress)
+        .map_err(|e| e.to_diagnostic())
+}
+
+/// A problem of a run in one line: when, where and what.
+fn describe_problem(p: &crate::hybrid::simulate::Problem) -> String {
+    format!("t = {:.2} s in {}: {}", p.t, p.region, p.message)
 }

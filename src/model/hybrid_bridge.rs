@@ -421,23 +421,3 @@ pub fn scenario(spec: &super::ScenarioSpec) -> hybrid::Scenario {
         duration: spec.duration,
     }
 }
-
-/// Runs one scenario under `supervisor`, calling `progress` with the
-/// simulated time as the run advances (see
-/// [`hybrid::simulate_with_progress`]). A scenario that cannot be run at
-/// all (a start outside the horizon, in the leader's region, ...) is an
-/// error; problems found during the run are in the result.
-pub fn run_scenario(
-    c: &Certified,
-    supervisor: &Automaton,
-    scenario: &hybrid::Scenario,
-    progress: &mut dyn FnMut(f64),
-) -> Result<hybrid::SimResult, Diagnostic> {
-    hybrid::simulate_with_progress(&c.design, &c.certs, supervisor, scenario, progress)
-        .map_err(|e| e.to_diagnostic())
-}
-
-/// A problem of a run in one line: when, where and what.
-pub fn describe_problem(p: &hybrid::simulate::Problem) -> String {
-    format!("t = {:.2} s in {}: {}", p.t, p.region, p.message)
-}
