@@ -122,8 +122,6 @@ fn yes_no(b: bool) -> &'static str {
     if b { "yes" } else { "no" }
 }
 
-use crate::des::show_string as string;
-
 pub fn supcon(plant: &Automaton, spec: &Automaton, limits: &Limits) -> Result<Outcome, DesError> {
     let r = des::supcon_with(plant, spec, limits)?;
     let s = &r.supervisor;
@@ -233,15 +231,14 @@ pub fn nonblocking(g: &Automaton, limits: &Limits) -> Result<Outcome, DesError> 
         &det
     };
     let nb = des::is_nonblocking(g);
-    let text = match (&nb.blocking_state, &nb.string) {
-        (Some(x), Some(s)) => format!(
-            "{} is blocking: {} reachable states cannot reach a marked state, e.g. {} after `{}`\n",
+    let text = match &nb.counterexample {
+        Some(cx) => format!(
+            "{} is blocking: {} reachable states cannot reach a marked state, e.g. {} after `{cx}`\n",
             g.name,
             nb.blocking_states,
-            x,
-            string(s)
+            cx.state.as_deref().unwrap_or_default(),
         ),
-        _ => format!("{} is nonblocking\n", g.name),
+        None => format!("{} is nonblocking\n", g.name),
     };
     Ok(Outcome {
         holds: nb.nonblocking,
@@ -259,29 +256,18 @@ pub fn langeq(a: &Automaton, b: &Automaton, limits: &Limits) -> Result<Outcome, 
             Relation::Equal => format!("{lang}({}) = {lang}({})", a.name, b.name),
             Relation::Subset { witness } => format!(
                 "{lang}({}) ⊂ {lang}({}): `{}` is only in {}",
-                a.name,
-                b.name,
-                string(witness),
-                b.name
+                a.name, b.name, witness, b.name
             ),
             Relation::Superset { witness } => format!(
                 "{lang}({}) ⊃ {lang}({}): `{}` is only in {}",
-                a.name,
-                b.name,
-                string(witness),
-                a.name
+                a.name, b.name, witness, a.name
             ),
             Relation::Incomparable {
                 only_in_a,
                 only_in_b,
             } => format!(
                 "{lang}({}) and {lang}({}) are incomparable: `{}` is only in {}, `{}` only in {}",
-                a.name,
-                b.name,
-                string(only_in_a),
-                a.name,
-                string(only_in_b),
-                b.name
+                a.name, b.name, only_in_a, a.name, only_in_b, b.name
             ),
         };
         let _ = writeln!(text, "{line}");

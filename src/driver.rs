@@ -140,6 +140,7 @@ pub fn build(
                 problems.join("; ")
             },
             line: sc.line,
+            shown_controllable: None,
         });
         report
             .simulations
@@ -714,12 +715,14 @@ fn plan_runs(model: &Model, request: &SimulateRequest) -> Result<Vec<PlannedRun>
 /// plant, a closed loop) would be simulated as if it were a controller.
 fn check_runnable(model: &Model, a: &model::ModelAutomaton) -> Result<(), Diagnostic> {
     use crate::syntax::ast::AutomatonKind;
-    let shown = |c: &model::CheckOutcome| {
-        c.passed && c.name.starts_with(&format!("controllable({},", a.name))
-    };
+    let shown = model
+        .automata
+        .iter()
+        .position(|m| m.name == a.name)
+        .is_some_and(|i| model.shown_controllable(i));
     match a.kind {
         AutomatonKind::Supervisor => Ok(()),
-        AutomatonKind::Spec if model.checks.iter().any(shown) => Ok(()),
+        AutomatonKind::Spec if shown => Ok(()),
         kind => {
             let what = match kind {
                 AutomatonKind::Plant => "a plant",

@@ -14,12 +14,14 @@
 //! supervisor is the same); the paper's plant, which starts in every
 //! detection state, determinises at almost no cost.
 
-use super::automaton::{Automaton, BitSet, EventId, Reverse, StateId, restrict};
+use super::automaton::{Alphabet, Automaton, BitSet, EventId, Reverse, StateId, restrict};
 use super::compose::{Sync, compose_pruned, compose_raw, pair_names};
 use super::determinize::determinize_cow;
 use super::limits::Limits;
 use super::reach::BfsTree;
 use serde::Serialize;
+use serde::ser::SerializeStruct;
+use std::sync::Arc;
 
 /// Why a DES operation could not be carried out on its inputs.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -92,12 +94,107 @@ pub struct Offender {
     pub event: String,
 }
 
-/// A shortest string s ∈ L(G) ∩ L(H) and an uncontrollable σ with
-/// sσ ∈ L(G) \ L(H).
-#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+/// A counterexample as data, the one type of every witness (controllability,
+/// nonblocking, language relations, the model's checks): a string of events
+/// as ids of `alphabet`; for a controllability failure the uncontrollable
+/// event the plant can take after it (an id of the same alphabet); and, where
+/// relevant, the name of the state the string reaches; for a livelock, the
+/// events of the cycle that can repeat forever after the string. Names are
+/// looked up only at the edge: [`Counterexample::names`], `Display` (text)
+/// and the JSON form `{"string": [names], "uncontrollable_event": name,
+/// "state": name, "cycle": [names]}` (the optional keys left out when absent).
+#[derive(Clone, Debug)]
 pub struct Counterexample {
-    pub string: Vec<String>,
-    pub event: String,
+    /// The alphabet the event ids index (shared with the automaton).
+    pub alphabet: Arc<Alphabet>,
+    pub string: Vec<EventId>,
+    pub uncontrollable_event: Option<EventId>,
+    pub state: Option<String>,
+    pub cycle: Option<Vec<EventId>>,
+}
+
+impl Counterexample {
+    /// A plain string of `a`'s events.
+    pub fn of(a: &Automaton, string: Vec<EventId>) -> Self {
+        Counterexample {
+            alphabet: a.alphabet_arc().clone(),
+            string,
+            uncontrollable_event: None,
+            state: None,
+            cycle: None,
+        }
+    }
+
+    /// The string's events by name.
+    pub fn names(&self) -> Vec<String> {
+        self.string
+            .iter()
+            .map(|&e| self.alphabet.name(e).to_string())
+            .collect()
+    }
+
+    /// The cycle's events by name, if any.
+    pub fn cycle_names(&self) -> Option<Vec<String>> {
+        self.cycle.as_ref().map(|c| {
+            c.iter()
+                .map(|&e| self.alphabet.name(e).to_string())
+                .collect()
+        })
+    }
+
+    /// The uncontrollable event's name, if any.
+    pub fn uncontrollable_name(&self) -> Option<&str> {
+        self.uncontrollable_event.map(|e| self.alphabet.name(e))
+    }
+}
+
+/// Text: the events separated by spaces (`ε` when empty), then
+/// `then σ` for a controllability failure.
+impl std::fmt::Display for Counterexample {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&super::show_string(&self.names()))?;
+        if let Some(u) = self.uncontrollable_name() {
+            write!(f, " then {u}")?;
+        }
+        if let Some(c) = self.cycle_names() {
+            write!(f, " then forever {}", super::show_string(&c))?;
+        }
+        Ok(())
+    }
+}
+
+/// Equal when they name the same events and state (the alphabets may be
+/// different objects numbering events differently).
+impl PartialEq for Counterexample {
+    fn eq(&self, other: &Self) -> bool {
+        self.names() == other.names()
+            && self.uncontrollable_name() == other.uncontrollable_name()
+            && self.state == other.state
+            && self.cycle_names() == other.cycle_names()
+    }
+}
+
+impl Eq for Counterexample {}
+
+impl Serialize for Counterexample {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let n = 1
+            + usize::from(self.uncontrollable_event.is_some())
+            + usize::from(self.state.is_some())
+            + usize::from(self.cycle.is_some());
+        let mut st = s.serialize_struct("Counterexample", n)?;
+        st.serialize_field("string", &self.names())?;
+        if let Some(u) = self.uncontrollable_name() {
+            st.serialize_field("uncontrollable_event", u)?;
+        }
+        if let Some(x) = &self.state {
+            st.serialize_field("state", x)?;
+        }
+        if let Some(c) = self.cycle_names() {
+            st.serialize_field("cycle", &c)?;
+        }
+        st.end()
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
@@ -155,9 +252,14 @@ pub fn is_controllable_with(
                     continue;
                 }
                 if counterexample.is_none() {
+                    // The string's ids are the product's; so is σ's, so
+                    // that one alphabet indexes the whole counterexample.
                     counterexample = Some(Counterexample {
-                        string: tree.string_to(&prod, k),
-                        event: name.clone(),
+                        alphabet: prod.alphabet_arc().clone(),
+                        string: tree.events_to(k),
+                        uncontrollable_event: prod.alphabet().get(&name),
+                        state: Some(format!("({}, {})", plant.state_name(x), spec.state_name(y))),
+                        cycle: None,
                     });
                 }
                 offenders.push(Offender {
@@ -178,10 +280,9 @@ pub fn is_controllable_with(
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
 pub struct Nonblocking {
     pub nonblocking: bool,
-    /// A reachable state from which no marked state can be reached.
-    pub blocking_state: Option<String>,
-    /// A shortest string that reaches it.
-    pub string: Option<Vec<String>>,
+    /// A shortest string to a reachable state from which no marked state
+    /// can be reached, with that state.
+    pub counterexample: Option<Counterexample>,
     /// How many reachable states block.
     pub blocking_states: usize,
 }
@@ -200,8 +301,10 @@ pub fn is_nonblocking(g: &Automaton) -> Nonblocking {
     }
     Nonblocking {
         nonblocking: first.is_none(),
-        blocking_state: first.map(|x| g.state_name(x)),
-        string: first.map(|x| tree.string_to(g, x)),
+        counterexample: first.map(|x| Counterexample {
+            state: Some(g.state_name(x)),
+            ..Counterexample::of(g, tree.events_to(x))
+        }),
         blocking_states: count,
     }
 }

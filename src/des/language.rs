@@ -11,7 +11,7 @@
 //! is the shortest string of L(A) that L(B) lacks.
 
 use super::automaton::{Automaton, EventId, StateId};
-use super::control::DesError;
+use super::control::{Counterexample, DesError};
 use super::determinize::determinize_with;
 use super::limits::Limits;
 use rustc_hash::FxHashMap;
@@ -32,7 +32,7 @@ const DEAD: StateId = u32::MAX;
 
 /// Ok when `kind`(a) ⊆ `kind`(b); otherwise a shortest string of a's
 /// language that b's lacks.
-pub fn included(a: &Automaton, b: &Automaton, kind: Lang) -> Result<(), Vec<String>> {
+pub fn included(a: &Automaton, b: &Automaton, kind: Lang) -> Result<(), Counterexample> {
     match included_with(a, b, kind, &Limits::NONE)
         .expect("an inclusion test without limits outgrew u32 state ids")
     {
@@ -42,13 +42,13 @@ pub fn included(a: &Automaton, b: &Automaton, kind: Lang) -> Result<(), Vec<Stri
 }
 
 /// [`included`] within `limits` (det(B) and the pairs both count): `None`
-/// when included, else a shortest witness.
+/// when included, else a shortest witness (over a's alphabet).
 fn included_with(
     a: &Automaton,
     b: &Automaton,
     kind: Lang,
     limits: &Limits,
-) -> Result<Option<Vec<String>>, DesError> {
+) -> Result<Option<Counterexample>, DesError> {
     let b = determinize_with(b, limits)?;
     let what = || format!("the inclusion test of `{}` in `{}`", a.name, b.name);
     // a's events in b (by name), or NONE.
@@ -70,16 +70,14 @@ fn included_with(
         }
     }
     let string = |nodes_parent: &[(u32, EventId)], mut k: u32, last: Option<EventId>| {
-        let mut s: Vec<String> = last
-            .map(|e| vec![a.alphabet().name(e).to_string()])
-            .unwrap_or_default();
+        let mut s: Vec<EventId> = last.into_iter().collect();
         while nodes_parent[k as usize].0 != u32::MAX {
             let (p, e) = nodes_parent[k as usize];
-            s.push(a.alphabet().name(e).to_string());
+            s.push(e);
             k = p;
         }
         s.reverse();
-        s
+        Counterexample::of(a, s)
     };
     while let Some(k) = queue.pop_front() {
         limits.check(what, k as usize, nodes.len(), 0)?;
@@ -118,18 +116,20 @@ fn included_with(
 #[serde(tag = "relation", rename_all = "snake_case")]
 pub enum Relation {
     Equal,
-    /// A's language is a proper subset of B's; `witness` is in B's only.
+    /// A's language is a proper subset of B's; `witness` is in B's only
+    /// (over B's alphabet).
     Subset {
-        witness: Vec<String>,
+        witness: Counterexample,
     },
-    /// A's language is a proper superset of B's; `witness` is in A's only.
+    /// A's language is a proper superset of B's; `witness` is in A's only
+    /// (over A's alphabet).
     Superset {
-        witness: Vec<String>,
+        witness: Counterexample,
     },
     /// Neither includes the other.
     Incomparable {
-        only_in_a: Vec<String>,
-        only_in_b: Vec<String>,
+        only_in_a: Counterexample,
+        only_in_b: Counterexample,
     },
 }
 

@@ -1,7 +1,7 @@
 //! Reachability: accessible, coaccessible and trim parts, and shortest
 //! strings to states (breadth-first search with parent pointers).
 
-use super::automaton::{Automaton, BitSet, Reverse, StateId, restrict};
+use super::automaton::{Automaton, BitSet, EventId, Reverse, StateId, restrict};
 use std::collections::VecDeque;
 
 /// States reachable from an initial state.
@@ -91,19 +91,27 @@ impl BfsTree {
         BfsTree { parent, order }
     }
 
-    /// A shortest string from an initial state to `x`, as event names.
-    pub fn string_to(&self, a: &Automaton, x: StateId) -> Vec<String> {
+    /// A shortest string from an initial state to `x`, as event ids of `a`.
+    pub fn events_to(&self, x: StateId) -> Vec<EventId> {
         let mut s = Vec::new();
         let mut cur = x;
         while let Some(&(p, e)) = self.parent.get(cur as usize) {
             if p == ROOT || p == UNSEEN {
                 break;
             }
-            s.push(a.alphabet().name(e).to_string());
+            s.push(e);
             cur = p;
         }
         s.reverse();
         s
+    }
+
+    /// A shortest string from an initial state to `x`, as event names.
+    pub fn string_to(&self, a: &Automaton, x: StateId) -> Vec<String> {
+        self.events_to(x)
+            .into_iter()
+            .map(|e| a.alphabet().name(e).to_string())
+            .collect()
     }
 }
 

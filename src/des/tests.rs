@@ -98,8 +98,15 @@ fn small_factory_known_answer() {
     let c = is_controllable(&plant, &spec).unwrap();
     assert!(!c.controllable);
     let cx = c.counterexample.unwrap();
-    assert_eq!(cx.string, ["11", "10", "11"]);
-    assert_eq!(cx.event, "10");
+    assert_eq!(cx.names(), ["11", "10", "11"]);
+    assert_eq!(cx.uncontrollable_name(), Some("10"));
+    // The ids index the alphabet the counterexample carries; text and JSON
+    // are rendered from them.
+    assert_eq!(cx.to_string(), "11 10 11 then 10");
+    assert_eq!(
+        serde_json::to_value(&cx).unwrap()["uncontrollable_event"],
+        "10"
+    );
 }
 
 #[test]
@@ -169,19 +176,20 @@ fn several_initial_states_are_language_semantics() {
     assert_eq!(sup.supervisor.num_states(), 0);
     let c = is_controllable(&plant, &spec).unwrap();
     assert!(!c.controllable);
-    assert_eq!(c.counterexample.unwrap().string, ["u"]);
+    assert_eq!(c.counterexample.unwrap().names(), ["u"]);
 }
 
 #[test]
 fn language_relations_give_shortest_witnesses() {
     let a = aut("A", &[("0", "a", "1"), ("1", "b", "2")], &["0"], &["2"]);
     let b = aut("B", &[("0", "a", "1")], &["0"], &["1"]);
+    let names = |r: Result<(), Counterexample>| r.map_err(|w| w.names());
     assert_eq!(
-        included(&a, &b, Lang::Generated),
+        names(included(&a, &b, Lang::Generated)),
         Err(vec!["a".into(), "b".into()])
     );
-    assert_eq!(included(&b, &a, Lang::Generated), Ok(()));
-    assert_eq!(included(&b, &a, Lang::Marked), Err(vec!["a".into()]));
+    assert_eq!(names(included(&b, &a, Lang::Generated)), Ok(()));
+    assert_eq!(names(included(&b, &a, Lang::Marked)), Err(vec!["a".into()]));
     let r = compare(&a, &b);
     assert_eq!(r.generated.symbol(), "⊃");
     assert_eq!(r.marked.symbol(), "incomparable");
@@ -197,8 +205,13 @@ fn nonblocking_reports_a_blocking_state() {
     );
     let nb = is_nonblocking(&g);
     assert!(!nb.nonblocking);
-    assert_eq!(nb.blocking_state.as_deref(), Some("2"));
-    assert_eq!(nb.string.unwrap(), ["b"]);
+    let cx = nb.counterexample.unwrap();
+    assert_eq!(cx.state.as_deref(), Some("2"));
+    assert_eq!(cx.names(), ["b"]);
+    assert_eq!(
+        serde_json::to_string(&cx).unwrap(),
+        r#"{"string":["b"],"state":"2"}"#
+    );
     assert_eq!(nb.blocking_states, 2);
 }
 
@@ -351,6 +364,7 @@ proptest! {
             match included(&a, &b, kind) {
                 Ok(()) => prop_assert!(brute.is_none(), "missed witness {:?}", brute),
                 Err(w) => {
+                    let w = w.names();
                     let (ma, mb) = (member(&a, &w), member(&b, &w));
                     prop_assert!([ma.0 && !mb.0, ma.1 && !mb.1][idx], "bogus witness {:?}", w);
                     if let Some(bw) = brute { prop_assert!(w.len() <= bw.len()); }

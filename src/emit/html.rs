@@ -242,21 +242,37 @@ pub fn report_html(
         .flat_map(|a| a.events.iter().map(|e| e.name.as_str()))
         .collect();
     for c in &report.checks {
-        let cex = c.counterexample.as_deref().map_or(String::new(), |s| {
-            s.split_whitespace()
-                .map(|t| {
-                    let name = t.trim_matches(|ch: char| ch == ',' || ch == ';');
-                    if known_events.contains(name) {
-                        format!(
-                            "<a class=\"ev\" href=\"#automata\" data-name=\"{0}\">{0}</a>",
-                            esc(name)
-                        )
-                    } else {
-                        esc(t)
-                    }
-                })
-                .collect::<Vec<_>>()
-                .join(" ")
+        // Built from the structured counterexample: each event (of the
+        // string, the uncontrollable event, the cycle) links to the automata
+        // section when some automaton of the report has it.
+        let link = |name: &str| {
+            if known_events.contains(name) {
+                format!(
+                    "<a class=\"ev\" href=\"#automata\" data-name=\"{0}\">{0}</a>",
+                    esc(name)
+                )
+            } else {
+                esc(name)
+            }
+        };
+        let cex = c.counterexample.as_ref().map_or(String::new(), |cx| {
+            let names = cx.names();
+            let mut t = if names.is_empty() {
+                "ε".to_string()
+            } else {
+                names.iter().map(|n| link(n)).collect::<Vec<_>>().join(" ")
+            };
+            if let Some(u) = cx.uncontrollable_name() {
+                t.push_str(&format!(" then <span class=\"unc\">{}</span>", link(u)));
+            }
+            if let Some(cy) = cx.cycle_names() {
+                let cy: Vec<String> = cy.iter().map(|n| link(n)).collect();
+                t.push_str(&format!(" then forever {}", cy.join(" ")));
+            }
+            if let Some(x) = &cx.state {
+                t.push_str(&format!(" <span class=\"state\">(state {})</span>", esc(x)));
+            }
+            t
         });
         let _ = writeln!(
             h,

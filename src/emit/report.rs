@@ -368,8 +368,11 @@ impl CheckReport {
             let verdict = if c.passed { "ok  " } else { "FAIL" };
             let _ = writeln!(out, "  {verdict} line {:>3}: {}", c.line, c.name);
             let _ = writeln!(out, "              {}", c.detail);
-            if let Some(s) = &c.counterexample {
-                let _ = writeln!(out, "              counterexample: {s}");
+            if let Some(cx) = &c.counterexample {
+                let _ = writeln!(out, "              counterexample: {cx}");
+                if let Some(x) = &cx.state {
+                    let _ = writeln!(out, "              state: {x}");
+                }
             }
         }
         for n in &self.notes {

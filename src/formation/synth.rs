@@ -20,7 +20,8 @@ use super::model::{FormationModel, Local};
 use crate::des::multi::{Joint, parallel_n};
 use crate::des::reach::BfsTree;
 use crate::des::{
-    self, Automaton, Controllability, DesError, LanguageRelation, Nonblocking, StateId,
+    self, Automaton, Controllability, Counterexample, DesError, LanguageRelation, Nonblocking,
+    StateId,
 };
 use crate::hybrid::geometry::Region;
 
@@ -28,8 +29,9 @@ use crate::hybrid::geometry::Region;
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
 pub struct Safety {
     pub safe: bool,
-    /// A shortest string to an unsafe state.
-    pub string: Option<Vec<String>>,
+    /// A shortest string to an unsafe state (event ids of the closed loop),
+    /// with that state.
+    pub counterexample: Option<Counterexample>,
     /// That state's local states, e.g. `A:T[2,3>1,3] B:R[1,2]`.
     pub state: Option<String>,
 }
@@ -110,16 +112,20 @@ pub fn safety(model: &FormationModel, members: &[usize], cl: &Joint) -> Safety {
     for &k in &tree.order {
         let t = &cl.tuple(k)[..members.len()];
         if !model.joint_safe(members, t) {
+            let state = describe(model, members, t);
             return Safety {
                 safe: false,
-                string: Some(tree.string_to(&cl.automaton, k)),
-                state: Some(describe(model, members, t)),
+                counterexample: Some(Counterexample {
+                    state: Some(state.clone()),
+                    ..Counterexample::of(&cl.automaton, tree.events_to(k))
+                }),
+                state: Some(state),
             };
         }
     }
     Safety {
         safe: true,
-        string: None,
+        counterexample: None,
         state: None,
     }
 }

@@ -320,28 +320,28 @@ pub struct ClosedLoopVerdict {
     pub controllability_counterexample: Option<Counterexample>,
     pub nonblocking: bool,
     /// A shortest string to a state from which ring 1 cannot be reached.
-    pub blocking_string: Option<Vec<String>>,
+    pub blocking_string: Option<Counterexample>,
     /// No reachable cycle avoids the marked states, so every run reaches
     /// ring 1 (nonblocking alone only says it can).
     pub livelock_free: bool,
     /// A shortest string to a state of such a cycle, then the cycle's events.
-    pub livelock: Option<(Vec<String>, Vec<String>)>,
+    pub livelock: Option<Counterexample>,
     /// Every reachable closed-loop state whose plant state is a region
     /// state R\[i,j\] enables a controllable event: the follower always has
     /// a controller to run (a region state without one leaves the
     /// continuous layer with no vector field).
     pub always_commanded: bool,
     /// A shortest string to a region state where no controller is enabled.
-    pub uncommanded_string: Option<Vec<String>>,
+    pub uncommanded_string: Option<Counterexample>,
     /// Once in ring 1 the follower stays there: no reachable transition
     /// leads from a ring-1 plant state (R\[1,j\] or d\[1,j\]) to a plant state
     /// outside ring 1.
     pub stays_in_ring1: bool,
     /// A shortest string to a ring-1 state followed by the event that leaves ring 1.
-    pub ring1_exit_string: Option<Vec<String>>,
+    pub ring1_exit_string: Option<Counterexample>,
     /// Never enters the forbidden region (the leader's), when there is one.
     pub collision_free: bool,
-    pub collision_string: Option<Vec<String>>,
+    pub collision_string: Option<Counterexample>,
     /// Number of reachable closed-loop states.
     pub states: usize,
     /// The check could not be made: the supervisor could not be composed
@@ -510,7 +510,7 @@ pub fn verify_closed_loop_avoiding(
         .copied()
         .find(|&x| forbidden_ids.contains(&plant_of(x)));
     let collision_free = collision.is_none();
-    let collision_string = collision.map(|x| tree.string_to(&cl, x));
+    let collision_string = collision.map(|x| Counterexample::of(&cl, tree.events_to(x)));
 
     let uncommanded = tree.order.iter().copied().find(|&x| {
         kinds[plant_of(x) as usize].0 == StateKind::Region
@@ -520,7 +520,7 @@ pub fn verify_closed_loop_avoiding(
                 .any(|e| cl.alphabet().is_controllable(e.event))
     });
     let always_commanded = uncommanded.is_none();
-    let uncommanded_string = uncommanded.map(|x| tree.string_to(&cl, x));
+    let uncommanded_string = uncommanded.map(|x| Counterexample::of(&cl, tree.events_to(x)));
 
     let in_ring1 = |x: StateId| {
         let (k, r) = kinds[plant_of(x) as usize];
@@ -537,9 +537,9 @@ pub fn verify_closed_loop_avoiding(
     });
     let stays_in_ring1 = ring1_exit.is_none();
     let ring1_exit_string = ring1_exit.map(|(x, e)| {
-        let mut s = tree.string_to(&cl, x);
-        s.push(cl.alphabet().name(e).to_string());
-        s
+        let mut s = tree.events_to(x);
+        s.push(e);
+        Counterexample::of(&cl, s)
     });
 
     let livelock = find_livelock(&cl, &tree);
@@ -554,7 +554,7 @@ pub fn verify_closed_loop_avoiding(
         controllable: ctrl.controllable,
         controllability_counterexample: ctrl.counterexample,
         nonblocking: nb.nonblocking,
-        blocking_string: nb.string,
+        blocking_string: nb.counterexample,
         livelock_free: livelock.is_none(),
         livelock,
         always_commanded,
@@ -568,11 +568,11 @@ pub fn verify_closed_loop_avoiding(
     }
 }
 
-/// A reachable cycle of unmarked states, as (string to it, cycle events).
+/// A reachable cycle of unmarked states: the string to it, and the cycle's events.
 /// Kahn's peeling on the unmarked reachable subgraph leaves exactly the
 /// states on or after such cycles; walking predecessors inside that rest
 /// must repeat a state, which lies on a cycle.
-fn find_livelock(a: &Automaton, tree: &des::reach::BfsTree) -> Option<(Vec<String>, Vec<String>)> {
+fn find_livelock(a: &Automaton, tree: &des::reach::BfsTree) -> Option<Counterexample> {
     let n = a.num_states();
     let mut inside = BitSet::new(n);
     for &x in &tree.order {
@@ -641,10 +641,13 @@ fn find_livelock(a: &Automaton, tree: &des::reach::BfsTree) -> Option<(Vec<Strin
             .iter()
             .find(|e| e.target as usize == y)
             .expect("consecutive cycle states are connected");
-        events.push(a.alphabet().name(e.event).to_string());
+        events.push(e.event);
     }
     let entry = cyc[0] as StateId;
-    Some((tree.string_to(a, entry), events))
+    Some(Counterexample {
+        cycle: Some(events),
+        ..Counterexample::of(a, tree.events_to(entry))
+    })
 }
 
 /// Checks the supervisor against the leader plant of every region: S ‖

@@ -460,27 +460,23 @@ impl Elaborator {
                 // G_ref); say which relation actually holds.
                 let rel = des::compare(&g, &a);
                 let (gn, qn) = (of.name.as_str(), result_name.as_str());
-                let show = |l: &str, r: &des::Relation| {
-                    let w = super::checks::show_string;
-                    match r {
-                        des::Relation::Equal => format!("{l}({gn}) = {l}({qn})"),
-                        des::Relation::Subset { witness } => format!(
-                            "{l}({gn}) ⊂ {l}({qn}), e.g. `{}` is only in {l}({qn})",
-                            w(witness)
-                        ),
-                        des::Relation::Superset { witness } => format!(
-                            "{l}({gn}) ⊃ {l}({qn}), e.g. `{}` is only in {l}({gn})",
-                            w(witness)
-                        ),
-                        des::Relation::Incomparable {
-                            only_in_a,
-                            only_in_b,
-                        } => format!(
-                            "{l}({gn}) and {l}({qn}) are incomparable (`{}` is only in the first, `{}` only in the second)",
-                            w(only_in_a),
-                            w(only_in_b)
-                        ),
-                    }
+                let show = |l: &str, r: &des::Relation| match r {
+                    des::Relation::Equal => format!("{l}({gn}) = {l}({qn})"),
+                    des::Relation::Subset { witness } => format!(
+                        "{l}({gn}) ⊂ {l}({qn}), e.g. `{}` is only in {l}({qn})",
+                        witness
+                    ),
+                    des::Relation::Superset { witness } => format!(
+                        "{l}({gn}) ⊃ {l}({qn}), e.g. `{}` is only in {l}({gn})",
+                        witness
+                    ),
+                    des::Relation::Incomparable {
+                        only_in_a,
+                        only_in_b,
+                    } => format!(
+                        "{l}({gn}) and {l}({qn}) are incomparable (`{}` is only in the first, `{}` only in the second)",
+                        only_in_a, only_in_b
+                    ),
                 };
                 self.notes.push(format!(
                     "{}; {}",

@@ -1,12 +1,17 @@
 //! The `check` statements: controllability, nonblocking, determinism,
 //! language inclusion and equality, and collision freedom with a leader.
-//! Each check becomes a [`CheckOutcome`] with a counterexample string when
-//! it fails; malformed checks (wrong arguments) are diagnostics.
+//! Each check becomes a [`CheckOutcome`] with a counterexample when it
+//! fails (event ids with the alphabet they index, [`des::Counterexample`],
+//! rendered only by the emitters); malformed checks (wrong arguments) are
+//! diagnostics.
 
 use super::{CheckOutcome, Elaborator, Res, hybrid_bridge};
 use crate::des::{self, Lang};
 use crate::diagnostics::Diagnostic;
-use crate::syntax::ast::{self, CheckKind, LangKind, Relation};
+use crate::syntax::ast::{self, AutExprKind, CheckKind, LangKind, Relation};
+
+/// A check's verdict, counterexample and one-sentence detail.
+type Verdict = (bool, Option<des::Counterexample>, String);
 
 /// A string of events for reports: space-separated, `ε` when empty.
 pub use crate::des::show_string;
@@ -16,8 +21,8 @@ pub use crate::des::show_string;
 pub fn not_controllable_because(ce: &des::Counterexample, plant: &str, spec: &str) -> String {
     format!(
         "after `{}`, the plant `{plant}` can take the uncontrollable event `{}` but `{spec}` forbids it",
-        show_string(&ce.string),
-        ce.event
+        show_string(&ce.names()),
+        ce.uncontrollable_name().unwrap_or_default()
     )
 }
 
@@ -36,12 +41,24 @@ impl Elaborator {
                 self.property_check(name, args, leader.as_ref(), c)?
             }
         };
+        // The automaton a passing `controllable(H, G)` shows controllable,
+        // when H is a name: a scenario may then run H as its supervisor.
+        let shown_controllable = match &c.kind {
+            CheckKind::Property { name, args, .. } if passed && name.name == "controllable" => {
+                match args.first().map(|a| &a.kind) {
+                    Some(AutExprKind::Ref(id)) => self.automaton_index(&id.name),
+                    _ => None,
+                }
+            }
+            _ => None,
+        };
         self.checks.push(CheckOutcome {
             name: c.text.clone(),
             passed,
             counterexample,
             detail,
             line,
+            shown_controllable,
         });
         Ok(())
     }
@@ -51,7 +68,7 @@ impl Elaborator {
         left: &(LangKind, ast::AutExpr),
         relation: Relation,
         right: &(LangKind, ast::AutExpr),
-    ) -> Res<(bool, Option<String>, String)> {
+    ) -> Res<Verdict> {
         if left.0 != right.0 {
             let d =
                 Diagnostic::error("a language relation must compare languages of the same kind")
@@ -69,25 +86,25 @@ impl Elaborator {
         };
         let an = self.expr_text(&left.1);
         let bn = self.expr_text(&right.1);
-        let in_a_only = |w: &[String]| {
+        let in_a_only = |w: des::Counterexample| {
             (
                 false,
-                Some(show_string(w)),
+                Some(w),
                 format!("this string is in {lname}({an}) but not in {lname}({bn})"),
             )
         };
         match relation {
             Relation::Included => Ok(match des::included(&a, &b, kind) {
                 Ok(()) => (true, None, format!("{lname}({an}) ⊆ {lname}({bn})")),
-                Err(w) => in_a_only(&w),
+                Err(w) => in_a_only(w),
             }),
             Relation::Equal => Ok(match des::language::relation(&a, &b, kind) {
                 des::Relation::Equal => (true, None, format!("{lname}({an}) = {lname}({bn})")),
                 des::Relation::Superset { witness: w }
-                | des::Relation::Incomparable { only_in_a: w, .. } => in_a_only(&w),
+                | des::Relation::Incomparable { only_in_a: w, .. } => in_a_only(w),
                 des::Relation::Subset { witness: w } => (
                     false,
-                    Some(show_string(&w)),
+                    Some(w),
                     format!(
                         "{lname}({an}) ⊂ {lname}({bn}): this string is in {lname}({bn}) but not in {lname}({an})"
                     ),
@@ -123,7 +140,7 @@ impl Elaborator {
         args: &[ast::AutExpr],
         leader: Option<&ast::Ident>,
         c: &ast::CheckDecl,
-    ) -> Res<(bool, Option<String>, String)> {
+    ) -> Res<Verdict> {
         if leader.is_some() && name.name != "collision_free" {
             let d = Diagnostic::error(format!("`{}` takes no leader", name.name))
                 .at(c.span.clone())
@@ -148,7 +165,7 @@ impl Elaborator {
                     Ok(r) => {
                         let (cx, detail) = match &r.counterexample {
                             Some(ce) => (
-                                Some(format!("{} then {}", show_string(&ce.string), ce.event)),
+                                Some(ce.clone()),
                                 format!(
                                     "{} ({} offending state pair{})",
                                     not_controllable_because(ce, &gn, &hn),
@@ -182,10 +199,10 @@ impl Elaborator {
                 } else {
                     Ok((
                         false,
-                        r.string.as_deref().map(show_string),
+                        r.counterexample.clone(),
                         format!(
                             "state `{}` is reachable but cannot reach a marked state ({} blocking state{})",
-                            r.blocking_state.unwrap_or_default(),
+                            r.counterexample.and_then(|c| c.state).unwrap_or_default(),
                             r.blocking_states,
                             if r.blocking_states == 1 { "" } else { "s" }
                         ),
@@ -232,7 +249,7 @@ impl Elaborator {
                         .order
                         .iter()
                         .find(|&&x| a.is_marked(x))
-                        .map(|&x| show_string(&tree.string_to(&a, x)));
+                        .map(|&x| des::Counterexample::of(&a, tree.events_to(x)));
                     (
                         false,
                         w,

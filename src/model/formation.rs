@@ -353,7 +353,7 @@ impl Elaborator {
         &mut self,
         name: &ast::Ident,
         args: &[ast::AutExpr],
-    ) -> Res<(bool, Option<String>, String)> {
+    ) -> Res<(bool, Option<des::Counterexample>, String)> {
         if name.name == "nonconflicting" {
             if args.len() < 2 {
                 let d = Diagnostic::error("`nonconflicting` takes at least two automata")
@@ -383,11 +383,11 @@ impl Elaborator {
             } else {
                 (
                     false,
-                    r.string.as_deref().map(des::show_string),
+                    r.counterexample.clone(),
                     format!(
                         "{} conflict: state `{}` of {both} is reachable but cannot reach a state where all are marked ({} blocking state{})",
                         texts.join(", "),
-                        r.blocking_state.unwrap_or_default(),
+                        r.counterexample.and_then(|c| c.state).unwrap_or_default(),
                         r.blocking_states,
                         if r.blocking_states == 1 { "" } else { "s" }
                     ),
@@ -454,7 +454,7 @@ impl Elaborator {
         } else {
             (
                 false,
-                safety.string.as_deref().map(des::show_string),
+                safety.counterexample,
                 format!(
                     "`{sn}` lets the team reach the unsafe state {}",
                     safety.state.unwrap_or_default()
@@ -656,5 +656,6 @@ pub fn run_outcome(sc: &TeamScenarioSpec, problems: &[String]) -> CheckOutcome {
             problems.join("; ")
         },
         line: sc.line,
+        shown_controllable: None,
     }
 }

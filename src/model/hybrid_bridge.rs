@@ -8,7 +8,7 @@
 //! here, so errors from this layer are about the geometry itself.
 
 use super::expr::RealExpr;
-use crate::des::Automaton;
+use crate::des::{Automaton, Counterexample};
 use crate::diagnostics::{Diagnostic, Span};
 use crate::hybrid;
 use std::collections::BTreeMap;
@@ -280,51 +280,43 @@ pub fn derive_plant(c: &Certified, leader: Option<(usize, usize)>) -> Automaton 
     }
 }
 
-/// Why a closed-loop verdict failed, in one sentence, and its string.
-fn explain(v: &hybrid::plant::ClosedLoopVerdict) -> (String, Option<String>) {
-    if !v.collision_free {
-        let s = v.collision_string.as_deref().map(crate::des::show_string);
-        return ("the follower enters the leader's region".into(), s);
-    }
-    if !v.controllable {
-        let s = v
-            .controllability_counterexample
-            .as_ref()
-            .map(|c| format!("{} then {}", crate::des::show_string(&c.string), c.event));
-        return (
-            "the supervisor would have to disable an uncontrollable event".into(),
-            s,
-        );
-    }
-    if !v.nonblocking {
-        return (
-            "the closed loop can reach a state from which ring 1 is unreachable".into(),
-            v.blocking_string.as_deref().map(crate::des::show_string),
-        );
-    }
-    if !v.livelock_free {
-        let s = v.livelock.as_ref().map(|(to, cycle)| {
-            format!(
-                "{} then forever {}",
-                crate::des::show_string(to),
-                crate::des::show_string(cycle)
-            )
-        });
-        return ("the closed loop can cycle forever outside ring 1".into(), s);
-    }
-    if !v.always_commanded {
-        return (
-            "the supervisor leaves the follower in a region with no controller enabled".into(),
-            v.uncommanded_string.as_deref().map(crate::des::show_string),
-        );
-    }
-    if !v.stays_in_ring1 {
-        return (
-            "the follower can leave ring 1 again after reaching it".into(),
-            v.ring1_exit_string.as_deref().map(crate::des::show_string),
-        );
-    }
-    ("the closed loop fails".into(), None)
+/// Why a closed-loop verdict failed, in one sentence, and its
+/// counterexample (event ids of the closed loop, rendered at the edge).
+fn explain(v: &hybrid::plant::ClosedLoopVerdict) -> (String, Option<Counterexample>) {
+    let (why, s) = if !v.collision_free {
+        (
+            "the follower enters the leader's region",
+            &v.collision_string,
+        )
+    } else if !v.controllable {
+        (
+            "the supervisor would have to disable an uncontrollable event",
+            &v.controllability_counterexample,
+        )
+    } else if !v.nonblocking {
+        (
+            "the closed loop can reach a state from which ring 1 is unreachable",
+            &v.blocking_string,
+        )
+    } else if !v.livelock_free {
+        (
+            "the closed loop can cycle forever outside ring 1",
+            &v.livelock,
+        )
+    } else if !v.always_commanded {
+        (
+            "the supervisor leaves the follower in a region with no controller enabled",
+            &v.uncommanded_string,
+        )
+    } else if !v.stays_in_ring1 {
+        (
+            "the follower can leave ring 1 again after reaching it",
+            &v.ring1_exit_string,
+        )
+    } else {
+        ("the closed loop fails", &None)
+    };
+    (why.to_string(), s.clone())
 }
 
 /// Whether the supervisor keeps the follower out of the leader's region
@@ -336,7 +328,7 @@ pub fn collision_free(
     c: &Certified,
     supervisor: &Automaton,
     leader: Option<(usize, usize)>,
-) -> Result<(bool, Option<String>, String), Diagnostic> {
+) -> Result<(bool, Option<Counterexample>, String), Diagnostic> {
     let verdict_in = |l: hybrid::Region| hybrid::LeaderVerdict {
         leader: l,
         verdict: hybrid::plant::verify_closed_loop(

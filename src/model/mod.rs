@@ -51,12 +51,17 @@ pub struct CheckOutcome {
     /// The check as written, e.g. `controllable(H, G)`.
     pub name: String,
     pub passed: bool,
-    /// When it failed: the offending string (events separated by spaces, `ε`
-    /// for the empty string) and what goes wrong after it.
-    pub counterexample: Option<String>,
+    /// When it failed: the offending string as event ids (with the alphabet
+    /// they index), the uncontrollable event after it for a controllability
+    /// failure, and the state where relevant. Rendered only by the emitters.
+    pub counterexample: Option<crate::des::Counterexample>,
     /// One sentence explaining the verdict.
     pub detail: String,
     pub line: usize,
+    /// For a passing `controllable(H, G)` whose H is a name: H's index in
+    /// [`Model::automata`]. What lets a scenario run H as its supervisor.
+    #[serde(skip)]
+    pub shown_controllable: Option<usize>,
 }
 
 /// A simulation scenario with every value evaluated.
@@ -110,6 +115,14 @@ impl Model {
     pub fn automaton(&self, name: &str) -> Option<&ModelAutomaton> {
         self.automata.iter().find(|a| a.name == name)
     }
+
+    /// Whether a passing `check controllable(...)` shows the automaton at
+    /// `index` (of [`Model::automata`]) controllable.
+    pub fn shown_controllable(&self, index: usize) -> bool {
+        self.checks
+            .iter()
+            .any(|c| c.passed && c.shown_controllable == Some(index))
+    }
 }
 
 /// Elaborates a parsed file. All errors found are returned together.
@@ -139,6 +152,7 @@ pub fn elaborate(file: &Arc<SourceFile>, ast: &ast::File) -> Result<Model, Vec<D
                 name: format!("{} is not empty", r.synthesis),
                 passed: false,
                 counterexample: None,
+                shown_controllable: None,
                 detail: format!(
                     "the supervisor `{}` is empty: {}; every check on it holds vacuously (write `check empty({});` if this is intended)",
                     r.name, r.reason, r.name
@@ -307,13 +321,14 @@ impl Elaborator {
     /// passing `check controllable(SPEC, ...)` shows controllable: a plant
     /// or a closed loop would be run as if it were a controller.
     fn check_drives_simulation(&mut self, id: &ast::Ident) {
-        let Some(a) = self.automata.iter().find(|a| a.name == id.name) else {
+        let Some(index) = self.automaton_index(&id.name) else {
             return;
         };
+        let a = &self.automata[index];
         let shown = self
             .checks
             .iter()
-            .any(|c| c.passed && c.name.starts_with(&format!("controllable({},", id.name)));
+            .any(|c| c.passed && c.shown_controllable == Some(index));
         let what = match a.kind {
             AutomatonKind::Supervisor => return,
             AutomatonKind::Spec if shown => return,
@@ -334,6 +349,11 @@ impl Elaborator {
             "give a supervisor (`supervisor S = supcon(G, H);`), or check a specification with `check controllable(H, G);`",
         );
         self.diags.push(d);
+    }
+
+    /// The index in `automata` of the automaton declared as `name`.
+    fn automaton_index(&self, name: &str) -> Option<usize> {
+        self.automata.iter().position(|a| a.name == name)
     }
 
     /// True when `name` was declared by a statement that failed.

@@ -49,7 +49,11 @@ fn failing_check_exits_1_with_counterexample() {
     assert_eq!(code, 1);
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
     assert_eq!(v["checks"][0]["passed"], false);
-    assert_eq!(v["checks"][0]["counterexample"], "a then u");
+    // Event names as data, the uncontrollable event apart from the string.
+    assert_eq!(
+        v["checks"][0]["counterexample"],
+        serde_json::json!({"string": ["a"], "uncontrollable_event": "u", "state": "(1, 1)"})
+    );
 }
 
 #[test]

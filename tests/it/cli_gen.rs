@@ -73,7 +73,11 @@ fn failing_properties_exit_1_with_a_counterexample() {
     let o = sctc(&["controllable", &plant, &spec, "--format", "json"]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["controllable"], false);
-    assert_eq!(v["counterexample"]["event"], "10");
+    assert_eq!(
+        v["counterexample"]["string"],
+        serde_json::json!(["11", "10", "11"])
+    );
+    assert_eq!(v["counterexample"]["uncontrollable_event"], "10");
     assert_eq!(v["offenders"].as_array().unwrap().len(), 3);
 
     let o = sctc(&["langeq", &plant, &spec]);
@@ -144,7 +148,7 @@ fn langeq_knows_that_no_initial_state_is_the_empty_language() {
     assert_eq!(o.status.code(), Some(1), "{o:?}");
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["generated"]["relation"], "superset");
-    assert_eq!(v["generated"]["witness"], serde_json::json!([]));
+    assert_eq!(v["generated"]["witness"]["string"], serde_json::json!([]));
     assert_eq!(v["marked"]["relation"], "equal");
     assert_eq!(sctc(&["langeq", &a, &a]).status.code(), Some(0));
 }

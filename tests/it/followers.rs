@@ -418,7 +418,7 @@ fn a_transit_must_occupy_its_source_region() {
     assert!(!verdict.safe);
     insta::assert_snapshot!(format!(
         "{}\n{}",
-        sctc::des::show_string(verdict.string.as_ref().unwrap()),
+        verdict.counterexample.as_ref().unwrap(),
         verdict.state.unwrap()
     ));
     let good = monolithic(&sound).unwrap();

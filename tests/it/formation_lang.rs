@@ -66,7 +66,10 @@ fn the_plant_is_not_safe_and_the_check_says_where() {
     let c = &report.checks[0];
     assert!(!c.passed);
     // A shortest string to an unsafe joint state: two placements.
-    assert_eq!(c.counterexample.as_deref(), Some("A.P[1,4] B.P[2,2]"));
+    assert_eq!(
+        c.counterexample.as_ref().map(|x| x.to_string()).as_deref(),
+        Some("A.P[1,4] B.P[2,2]")
+    );
     assert!(c.detail.contains("A:R[1,4] B:R[2,2]"), "{}", c.detail);
 }
 

@@ -95,7 +95,7 @@ fn refinement_over_approximates_and_the_relation_is_computed() {
         panic!("expected L(G) ⊂ L(G_ref), got {:?}", rel.generated);
     };
     assert!(des::included(&g, &r, des::Lang::Generated).is_ok());
-    assert!(!witness.is_empty());
+    assert!(!witness.string.is_empty());
     assert!(matches!(rel.marked, Relation::Subset { .. }));
     // A plant whose ring index does not matter and with one sector per class
     // collapses exactly: a single ring and a single class per state kind.
@@ -172,8 +172,8 @@ fn s_f_alone_collides_with_a_leader_inside_the_horizon() {
                 j: v.leader.j,
             };
             assert_eq!(
-                s,
-                &[
+                s.names(),
+                [
                     from.observation_name(),
                     OB.to_string(),
                     "Cr_minus".to_string()
@@ -217,7 +217,10 @@ fn closed_loop_defects_are_reported_with_strings() {
     let v = verify_closed_loop(&g, &deaf, None);
     assert!(!v.controllable);
     let ce = v.controllability_counterexample.unwrap();
-    assert_eq!((ce.string.len(), ce.event.as_str()), (0, "O[3,5]"));
+    assert_eq!(
+        (ce.string.len(), ce.uncontrollable_name()),
+        (0, Some("O[3,5]"))
+    );
     // One that may also turn forever in the outer rings: nonblocking, but a livelock.
     b.add_transition(outer, turn, wait);
     let o35 = b.add_event("O[3,5]", false);
@@ -226,8 +229,9 @@ fn closed_loop_defects_are_reported_with_strings() {
     let v = verify_closed_loop(&g, &restless, None);
     assert!(v.controllable && v.nonblocking, "{v:?}");
     assert!(!v.livelock_free);
-    let (to, cycle) = v.livelock.unwrap();
-    assert!(cycle.iter().any(|e| e == "Ctheta_plus"), "{to:?} {cycle:?}");
+    let l = v.livelock.unwrap();
+    let cycle = l.cycle_names().unwrap();
+    assert!(cycle.iter().any(|e| e == "Ctheta_plus"), "{l}");
 }
 
 /// S_f with its ring-1 behaviour changed: `Hold` is the paper's (C0),
@@ -301,9 +305,17 @@ fn the_follower_must_reach_ring_1_with_a_controller_and_stay_there() {
             "{variant:?}: {v:?}"
         );
         assert_eq!(v.always_commanded, commanded, "{variant:?}");
-        assert_eq!(v.uncommanded_string, owned(c_str), "{variant:?}");
+        assert_eq!(
+            v.uncommanded_string.map(|c| c.names()),
+            owned(c_str),
+            "{variant:?}"
+        );
         assert_eq!(v.stays_in_ring1, stays, "{variant:?}");
-        assert_eq!(v.ring1_exit_string, owned(s_str), "{variant:?}");
+        assert_eq!(
+            v.ring1_exit_string.map(|c| c.names()),
+            owned(s_str),
+            "{variant:?}"
+        );
         assert_eq!(v.ok, commanded && stays, "{variant:?}");
     }
 }
@@ -383,7 +395,7 @@ fn a_leader_on_a_boundary_forbids_every_region_it_touches() {
     let one = leader_plant(&d, &c, d.partition.locate(point).unwrap());
     let v = verify_closed_loop_avoiding(&one, &s, &touched);
     assert!(!v.collision_free && !v.ok, "{v:?}");
-    assert_eq!(v.collision_string.unwrap(), Vec::<String>::new());
+    assert_eq!(v.collision_string.unwrap().names(), Vec::<String>::new());
     // One region is the old construction.
     let single = leader_plant_in(&d, &c, &[Region { i: 3, j: 1 }]);
     let old = leader_plant(&d, &c, Region { i: 3, j: 1 });

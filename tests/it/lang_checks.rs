@@ -24,10 +24,16 @@ fn check(src: &str, expected: &[(&str, bool, Option<&str>)]) {
     let file = SourceFile::new("case.sct", src);
     let report = driver::check(&file)
         .unwrap_or_else(|ds| panic!("{}", ds.iter().map(|d| d.render()).collect::<String>()));
+    let texts: Vec<Option<String>> = report
+        .checks
+        .iter()
+        .map(|c| c.counterexample.as_ref().map(|x| x.to_string()))
+        .collect();
     let got: Vec<(&str, bool, Option<&str>)> = report
         .checks
         .iter()
-        .map(|c| (c.name.as_str(), c.passed, c.counterexample.as_deref()))
+        .zip(&texts)
+        .map(|(c, t)| (c.name.as_str(), c.passed, t.as_deref()))
         .collect();
     assert_eq!(got, expected, "{}", report.to_text());
 }
@@ -73,7 +79,8 @@ fn the_refined_plant_over_approximates_the_plant() {
     assert!(!c[1].passed, "{:?}", c[1]);
     // The witness is in L(G_ref) but not in L(G): G_ref forgot which ring
     // the follower is in, so it allows a move G does not.
-    let w = c[1].counterexample.as_deref().unwrap();
+    let w = c[1].counterexample.as_ref().unwrap().to_string();
+    let w = w.as_str();
     assert!(
         c[1].detail.contains("in L(G_ref) but not in L(G)"),
         "{}",
@@ -116,7 +123,12 @@ fn the_formation_supervisor_alone_collides_with_a_leader() {
     );
     // The shortest collision: observe R[4,1], get the warning Ob (which S_f
     // ignores), move inwards into the leader's region anyway.
-    assert_eq!(c[0].counterexample.as_deref(), Some("O[4,1] Ob Cr_minus"));
+    let cx = c[0].counterexample.as_ref().unwrap();
+    assert_eq!(cx.names(), ["O[4,1]", "Ob", "Cr_minus"]);
+    assert_eq!(
+        serde_json::to_string(cx).unwrap(),
+        r#"{"string":["O[4,1]","Ob","Cr_minus"]}"#
+    );
     // Leaders in the outermost ring are never on an inward path: 36 of 48 fail.
     assert!(
         !c[1].passed && c[1].detail.contains("36 leader regions fail"),
@@ -322,4 +334,41 @@ fn an_empty_supervisor_fails_unless_expected() {
         "{}",
         report.checks[0].detail
     );
+}
+
+/// A passing `controllable(H, G)` records, as data, which automaton it
+/// showed controllable (its index in the model), and only then: a failing
+/// check, a composed first argument or another check kind records nothing.
+/// The scenario validation asks this instead of matching the check's text.
+#[test]
+fn a_passing_controllable_check_records_the_automaton_it_shows_controllable() {
+    let text = "controllable a; uncontrollable u;\n\
+                plant G { initial 0; marked 0; 0 -a-> 1; 1 -u-> 0; }\n\
+                spec H { initial 0; marked 0; 0 -a-> 1; 1 -u-> 0; }\n\
+                spec K { alphabet u; initial 0; marked 0; 0 -a-> 1; }\n\
+                spec HH { initial 0; marked 0; 0 -a-> 1; 1 -u-> 0; }\n\
+                check controllable(H, G);\n\
+                check controllable(K, G);\n\
+                check controllable(HH || H, G);\n\
+                check nonblocking(HH);\n";
+    let model = driver::elaborate(&SourceFile::new("shown.sct", text.to_string())).unwrap();
+    let index = |n: &str| model.automata.iter().position(|a| a.name == n).unwrap();
+    let shown: Vec<(bool, Option<usize>)> = model
+        .checks
+        .iter()
+        .map(|c| (c.passed, c.shown_controllable))
+        .collect();
+    assert_eq!(
+        shown,
+        [
+            (true, Some(index("H"))),
+            (false, None),
+            (true, None),
+            (true, None)
+        ]
+    );
+    assert!(model.shown_controllable(index("H")));
+    assert!(!model.shown_controllable(index("K")));
+    // HH is controllable, but no check shows it: a composition is not HH.
+    assert!(!model.shown_controllable(index("HH")));
 }
