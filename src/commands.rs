@@ -199,7 +199,9 @@ pub fn controllable(
             let _ = writeln!(
                 text,
                 "  ({}, {}) disables {}",
-                o.plant_state, o.spec_state, o.event
+                o.plant_state,
+                o.spec_state,
+                c.alphabet.name(o.event)
             );
         }
         if c.offenders.len() > 20 {

@@ -86,12 +86,13 @@ pub fn check_alphabets(plant: &Automaton, spec: &Automaton) -> Result<(), DesErr
 
 /// One violation of controllability: in the reachable product state
 /// (plant_state, spec_state) the plant can take the uncontrollable `event`
-/// and the specification cannot.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+/// (an id of [`Controllability::alphabet`], the plant's) and the
+/// specification cannot.
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Offender {
     pub plant_state: String,
     pub spec_state: String,
-    pub event: String,
+    pub event: EventId,
 }
 
 /// A counterexample as data, the one type of every witness (controllability,
@@ -197,12 +198,42 @@ impl Serialize for Counterexample {
     }
 }
 
-#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Debug)]
 pub struct Controllability {
     pub controllable: bool,
     pub counterexample: Option<Counterexample>,
     /// Every offending (state pair, event), in breadth-first order.
     pub offenders: Vec<Offender>,
+    /// The alphabet the offenders' event ids index (the plant's; the
+    /// counterexample carries its own).
+    pub alphabet: Arc<Alphabet>,
+}
+
+/// JSON: `{"controllable", "counterexample", "offenders": [{"plant_state",
+/// "spec_state", "event"}]}`, events by name.
+impl Serialize for Controllability {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        #[derive(Serialize)]
+        struct Named<'a> {
+            plant_state: &'a str,
+            spec_state: &'a str,
+            event: &'a str,
+        }
+        let offenders: Vec<Named> = self
+            .offenders
+            .iter()
+            .map(|o| Named {
+                plant_state: &o.plant_state,
+                spec_state: &o.spec_state,
+                event: self.alphabet.name(o.event),
+            })
+            .collect();
+        let mut st = s.serialize_struct("Controllability", 3)?;
+        st.serialize_field("controllable", &self.controllable)?;
+        st.serialize_field("counterexample", &self.counterexample)?;
+        st.serialize_field("offenders", &offenders)?;
+        st.end()
+    }
 }
 
 /// Is L(H) ∩ L(G) controllable with respect to L(G) and the plant's
@@ -247,7 +278,7 @@ pub fn is_controllable_with(
                 // lists the same event twice in a row; report it once.
                 let name = plant.alphabet().name(ev).to_string();
                 if offenders.last().is_some_and(|o: &Offender| {
-                    o.event == name && o.plant_state == plant.state_name(x)
+                    o.event == ev && o.plant_state == plant.state_name(x)
                 }) {
                     continue;
                 }
@@ -265,7 +296,7 @@ pub fn is_controllable_with(
                 offenders.push(Offender {
                     plant_state: plant.state_name(x),
                     spec_state: spec.state_name(y),
-                    event: name,
+                    event: ev,
                 });
             }
         }
@@ -274,6 +305,7 @@ pub fn is_controllable_with(
         controllable: offenders.is_empty(),
         counterexample,
         offenders,
+        alphabet: plant.alphabet_arc().clone(),
     })
 }
 

@@ -58,3 +58,53 @@ fn units_are_named_and_transitions_listed() {
             && t["controllable"] == false)
     );
 }
+
+/// One fact, one shape: a counterexample in `report.json` and in the `.gen`
+/// commands' `--format json` is the same object, events by name, the
+/// uncontrollable event of a controllability failure given separately, and
+/// the state reached; a language witness and a blocking string likewise.
+#[test]
+fn counterexamples_have_one_json_shape_in_report_json_and_the_gen_commands() {
+    let d = crate::oracle::scratch("report_json_cex");
+    let spec = d.join("fail.sct");
+    std::fs::write(
+        &spec,
+        "controllable a; uncontrollable u;\n\
+         plant G { initial 0; marked 0; 0 -a-> 1; 1 -u-> 0; }\n\
+         spec H { alphabet u; initial 0; marked 0; 0 -a-> 1; }\n\
+         check controllable(H, G);\n\
+         check nonblocking(H);\n\
+         check L(G) <= L(H);\n",
+    )
+    .unwrap();
+    let (code, _, err) = crate::common::sctc(&["build", "fail.sct", "-o", "out"], &d);
+    assert_eq!(code, 1, "{err}");
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("out/report.json")).unwrap()).unwrap();
+    let cex: Vec<&serde_json::Value> = report["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| &c["counterexample"])
+        .collect();
+    assert_eq!(
+        cex,
+        [
+            &serde_json::json!({"string": ["a"], "uncontrollable_event": "u", "state": "(1, 1)"}),
+            &serde_json::json!({"string": ["a"], "state": "1"}),
+            &serde_json::json!({"string": ["a", "u"]}),
+        ]
+    );
+    let json = |args: &[&str]| -> serde_json::Value {
+        let (_, out, err) = crate::common::sctc(args, &d);
+        serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out} {err}"))
+    };
+    let c = json(&["controllable", "out/G.gen", "out/H.gen", "--format", "json"]);
+    assert_eq!(&c["counterexample"], cex[0]);
+    assert_eq!(c["offenders"][0]["event"], "u");
+    let n = json(&["nonblocking", "out/H.gen", "--format", "json"]);
+    assert_eq!(&n["counterexample"], cex[1]);
+    let l = json(&["langeq", "out/G.gen", "out/H.gen", "--format", "json"]);
+    assert_eq!(l["generated"]["relation"], "superset");
+    assert_eq!(&l["generated"]["witness"], cex[2]);
+}
