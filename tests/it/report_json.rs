@@ -108,3 +108,31 @@ fn counterexamples_have_one_json_shape_in_report_json_and_the_gen_commands() {
     assert_eq!(l["generated"]["relation"], "superset");
     assert_eq!(&l["generated"]["witness"], cex[2]);
 }
+
+/// Every check kind with a witness, failing, as the text report renders its
+/// structured counterexample and as report.json gives it.
+#[test]
+fn failing_checks_render_their_counterexamples() {
+    let file = sctc::diagnostics::SourceFile::new(
+        "failing.sct",
+        "controllable a, b; uncontrollable u;\n\
+         plant G { initial 0; marked 0; 0 -a-> 1; 1 -u-> 0; 0 -b-> 2; }\n\
+         spec H { alphabet u; initial 0; marked 0; 0 -a-> 1; }\n\
+         check controllable(H, G);\n\
+         check nonblocking(G);\n\
+         check L(G) <= L(H);\n\
+         check Lm(H) == Lm(G);\n\
+         check empty(G);\n\
+         check nonconflicting(G, H);\n"
+            .to_string(),
+    );
+    let report = sctc::driver::check(&file).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&report.to_json()).unwrap();
+    let cex: Vec<String> = json["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| format!("{}: {}", c["name"], c["counterexample"]))
+        .collect();
+    insta::assert_snapshot!(format!("{}\n{}", report.to_text(), cex.join("\n")));
+}
