@@ -241,10 +241,22 @@ pub fn report_html(
         .iter()
         .flat_map(|a| a.events.iter().map(|e| e.name.as_str()))
         .collect();
+    // States that appear in some transition table: a counterexample's state
+    // links to them (the click filters the tables by its name, as an
+    // event's does). A product's state, in no table, stays text.
+    let known_states: std::collections::BTreeSet<&str> = report
+        .automata
+        .iter()
+        .flat_map(|a| {
+            a.transition_table
+                .iter()
+                .flat_map(|t| [t.source.as_str(), t.target.as_str()])
+        })
+        .collect();
     for c in &report.checks {
         // Built from the structured counterexample: each event (of the
-        // string, the uncontrollable event, the cycle) links to the automata
-        // section when some automaton of the report has it.
+        // string, the uncontrollable event, the cycle) and the state link to
+        // the automata section when some automaton of the report has them.
         let link = |name: &str| {
             if known_events.contains(name) {
                 format!(
@@ -270,7 +282,15 @@ pub fn report_html(
                 t.push_str(&format!(" then forever {}", cy.join(" ")));
             }
             if let Some(x) = &cx.state {
-                t.push_str(&format!(" <span class=\"state\">(state {})</span>", esc(x)));
+                let x = if known_states.contains(x.as_str()) {
+                    format!(
+                        "<a class=\"ev\" href=\"#automata\" data-name=\"{0}\">{0}</a>",
+                        esc(x)
+                    )
+                } else {
+                    esc(x)
+                };
+                t.push_str(&format!(" <span class=\"state\">(state {x})</span>"));
             }
             t
         });

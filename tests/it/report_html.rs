@@ -151,11 +151,22 @@ fn a_failed_check_shows_its_counterexample_events_as_links() {
         "controllable a; uncontrollable u;\n\
          plant G { initial 0; marked 0; 0 -a-> 1; 1 -u-> 0; }\n\
          spec H { alphabet u; initial 0; marked 0; 0 -a-> 1; }\n\
-         check controllable(H, G);\n",
+         check controllable(H, G);\n\
+         check nonblocking(H);\n",
     );
     let out = sctc::driver::build(&file, &sctc::driver::BuildOptions::default()).unwrap();
     let html = String::from_utf8(out.files["report.html"].clone()).unwrap();
     assert!(html.contains("<td class=\"fail\">FAILS</td>"), "{html}");
+    // The uncontrollable event stands apart; a state of H's table links to
+    // it, the product's pair state (in no table) stays text.
+    assert!(
+        html.contains("then <span class=\"unc\"><a class=\"ev\" href=\"#automata\" data-name=\"u\">u</a></span> <span class=\"state\">(state (1, 1))</span>"),
+        "{html}"
+    );
+    assert!(
+        html.contains("<span class=\"state\">(state <a class=\"ev\" href=\"#automata\" data-name=\"1\">1</a>)</span>"),
+        "{html}"
+    );
     for e in ["a", "u"] {
         assert!(
             html.contains(&format!(
