@@ -372,3 +372,31 @@ fn a_passing_controllable_check_records_the_automaton_it_shows_controllable() {
     // HH is controllable, but no check shows it: a composition is not HH.
     assert!(!model.shown_controllable(index("HH")));
 }
+
+/// A specification shown controllable may drive a scenario however the
+/// check is spelled (the check records H's id; matching the text
+/// `controllable(H,` missed `controllable( H , G )`), and one that no
+/// passing check shows controllable may not.
+#[test]
+fn a_scenario_may_run_a_specification_a_check_shows_controllable() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/formation.sct");
+    let base = std::fs::read_to_string(path).unwrap();
+    let scenario = "simulate by_spec { supervisor = H; start = 17 @ 15deg; duration = 1; }\n";
+    let spaced = base.replace("check controllable(H, G);", "check controllable( H ,G );");
+    assert_ne!(spaced, base);
+    let file = SourceFile::new("spaced.sct", format!("{spaced}{scenario}"));
+    let model = driver::elaborate(&file)
+        .unwrap_or_else(|ds| panic!("{}", ds.iter().map(|d| d.render()).collect::<String>()));
+    assert!(model.scenarios.iter().any(|s| s.supervisor == "H"));
+    let unchecked = base.replace("check controllable(H, G);", "");
+    let file = SourceFile::new("unchecked.sct", format!("{unchecked}{scenario}"));
+    let ds = driver::elaborate(&file).unwrap_err();
+    assert_eq!(ds.len(), 1);
+    assert!(
+        ds[0]
+            .message
+            .contains("`H` is a specification no passing `check controllable` shows controllable"),
+        "{}",
+        ds[0].message
+    );
+}
