@@ -241,22 +241,58 @@ pub fn report_html(
         .iter()
         .flat_map(|a| a.events.iter().map(|e| e.name.as_str()))
         .collect();
+    // States that appear in some transition table: a counterexample's state
+    // links to them (the click filters the tables by its name, as an
+    // event's does). A product's state, in no table, stays text.
+    let known_states: std::collections::BTreeSet<&str> = report
+        .automata
+        .iter()
+        .flat_map(|a| {
+            a.transition_table
+                .iter()
+                .flat_map(|t| [t.source.as_str(), t.target.as_str()])
+        })
+        .collect();
     for c in &report.checks {
-        let cex = c.counterexample.as_deref().map_or(String::new(), |s| {
-            s.split_whitespace()
-                .map(|t| {
-                    let name = t.trim_matches(|ch: char| ch == ',' || ch == ';');
-                    if known_events.contains(name) {
-                        format!(
-                            "<a class=\"ev\" href=\"#automata\" data-name=\"{0}\">{0}</a>",
-                            esc(name)
-                        )
-                    } else {
-                        esc(t)
-                    }
-                })
-                .collect::<Vec<_>>()
-                .join(" ")
+        // Built from the structured counterexample: each event (of the
+        // string, the uncontrollable event, the cycle) and the state link to
+        // the automata section when some automaton of the report has them.
+        let link = |name: &str| {
+            if known_events.contains(name) {
+                format!(
+                    "<a class=\"ev\" href=\"#automata\" data-name=\"{0}\">{0}</a>",
+                    esc(name)
+                )
+            } else {
+                esc(name)
+            }
+        };
+        let cex = c.counterexample.as_ref().map_or(String::new(), |cx| {
+            let names = cx.names();
+            let mut t = if names.is_empty() {
+                "ε".to_string()
+            } else {
+                names.iter().map(|n| link(n)).collect::<Vec<_>>().join(" ")
+            };
+            if let Some(u) = cx.uncontrollable_name() {
+                t.push_str(&format!(" then <span class=\"unc\">{}</span>", link(u)));
+            }
+            if let Some(cy) = cx.cycle_names() {
+                let cy: Vec<String> = cy.iter().map(|n| link(n)).collect();
+                t.push_str(&format!(" then forever {}", cy.join(" ")));
+            }
+            if let Some(x) = &cx.state {
+                let x = if known_states.contains(x.as_str()) {
+                    format!(
+                        "<a class=\"ev\" href=\"#automata\" data-name=\"{0}\">{0}</a>",
+                        esc(x)
+                    )
+                } else {
+                    esc(x)
+                };
+                t.push_str(&format!(" <span class=\"state\">(state {x})</span>"));
+            }
+            t
         });
         let _ = writeln!(
             h,

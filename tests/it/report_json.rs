@@ -58,3 +58,81 @@ fn units_are_named_and_transitions_listed() {
             && t["controllable"] == false)
     );
 }
+
+/// One fact, one shape: a counterexample in `report.json` and in the `.gen`
+/// commands' `--format json` is the same object, events by name, the
+/// uncontrollable event of a controllability failure given separately, and
+/// the state reached; a language witness and a blocking string likewise.
+#[test]
+fn counterexamples_have_one_json_shape_in_report_json_and_the_gen_commands() {
+    let d = crate::oracle::scratch("report_json_cex");
+    let spec = d.join("fail.sct");
+    std::fs::write(
+        &spec,
+        "controllable a; uncontrollable u;\n\
+         plant G { initial 0; marked 0; 0 -a-> 1; 1 -u-> 0; }\n\
+         spec H { alphabet u; initial 0; marked 0; 0 -a-> 1; }\n\
+         check controllable(H, G);\n\
+         check nonblocking(H);\n\
+         check L(G) <= L(H);\n",
+    )
+    .unwrap();
+    let (code, _, err) = crate::common::sctc(&["build", "fail.sct", "-o", "out"], &d);
+    assert_eq!(code, 1, "{err}");
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("out/report.json")).unwrap()).unwrap();
+    let cex: Vec<&serde_json::Value> = report["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| &c["counterexample"])
+        .collect();
+    assert_eq!(
+        cex,
+        [
+            &serde_json::json!({"string": ["a"], "uncontrollable_event": "u", "state": "(1, 1)"}),
+            &serde_json::json!({"string": ["a"], "state": "1"}),
+            &serde_json::json!({"string": ["a", "u"]}),
+        ]
+    );
+    let json = |args: &[&str]| -> serde_json::Value {
+        let (_, out, err) = crate::common::sctc(args, &d);
+        serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out} {err}"))
+    };
+    let c = json(&["controllable", "out/G.gen", "out/H.gen", "--format", "json"]);
+    assert_eq!(&c["counterexample"], cex[0]);
+    assert_eq!(c["offenders"][0]["event"], "u");
+    let n = json(&["nonblocking", "out/H.gen", "--format", "json"]);
+    assert_eq!(&n["counterexample"], cex[1]);
+    let l = json(&["langeq", "out/G.gen", "out/H.gen", "--format", "json"]);
+    assert_eq!(l["generated"]["relation"], "superset");
+    assert_eq!(&l["generated"]["witness"], cex[2]);
+}
+
+/// Every check kind with a witness, failing, as the text report renders its
+/// structured counterexample and as report.json gives it.
+#[test]
+fn failing_checks_render_their_counterexamples() {
+    let file = sctc::diagnostics::SourceFile::new(
+        "failing.sct",
+        "controllable a, b; uncontrollable u;\n\
+         plant G { initial 0; marked 0; 0 -a-> 1; 1 -u-> 0; 0 -b-> 2; }\n\
+         spec H { alphabet u; initial 0; marked 0; 0 -a-> 1; }\n\
+         check controllable(H, G);\n\
+         check nonblocking(G);\n\
+         check L(G) <= L(H);\n\
+         check Lm(H) == Lm(G);\n\
+         check empty(G);\n\
+         check nonconflicting(G, H);\n"
+            .to_string(),
+    );
+    let report = sctc::driver::check(&file).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&report.to_json()).unwrap();
+    let cex: Vec<String> = json["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| format!("{}: {}", c["name"], c["counterexample"]))
+        .collect();
+    insta::assert_snapshot!(format!("{}\n{}", report.to_text(), cex.join("\n")));
+}
