@@ -149,16 +149,11 @@ impl Elaborator {
         Ok(())
     }
 
+    /// `partition P { ... }`. The first partition is the file's design
+    /// (`derive`, regions `R[i,j]`, leaders, scenarios); later ones are
+    /// followers' partitions, named by `follower A = (x, y) { partition = P2; }`.
     pub(super) fn partition(&mut self, p: &ast::PartitionDecl) -> Res<()> {
-        if let Some((name, _, _, first)) = &self.design.partition {
-            let d = Diagnostic::error(format!(
-                "only one partition per file; `{name}` is already declared"
-            ))
-            .at(p.name.span.clone())
-            .with_label("second partition")
-            .with_secondary(first.clone(), "first partition");
-            return self.error(d);
-        }
+        let extra = self.design.partition.is_some();
         let mut fields: HashMap<&str, &ast::PartitionField> = HashMap::new();
         for f in &p.fields {
             const FIELDS: [&str; 5] = ["horizon", "rings", "sectors", "radii", "angles"];
@@ -364,6 +359,12 @@ impl Elaborator {
             .with_hint("use fewer rings or sectors");
             return self.error(d);
         }
+        if extra {
+            self.formations
+                .partitions
+                .insert(p.name.name.clone(), (radii, angles, p.name.span.clone()));
+            return Ok(());
+        }
         self.design.partition = Some((p.name.name.clone(), radii, angles, p.name.span.clone()));
         self.design.changed();
         Ok(())
@@ -382,7 +383,20 @@ impl Elaborator {
                 .with_secondary(first.clone(), "first bound");
             return self.error(d);
         }
-        let spec = match b {
+        let spec = self.bound_spec(b)?;
+        self.design.bound = Some((spec, span));
+        self.design.changed();
+        Ok(())
+    }
+
+    /// The value of a bound declaration (the file's, or a follower's own).
+    pub(super) fn bound_spec(&mut self, b: &ast::BoundDecl) -> Res<BoundSpec> {
+        let span = match b {
+            ast::BoundDecl::Disk { span, .. } | ast::BoundDecl::Polygon { span, .. } => {
+                span.clone()
+            }
+        };
+        Ok(match b {
             ast::BoundDecl::Disk { radius, .. } => {
                 let r = self.real(radius)?;
                 if r <= 0.0 {
@@ -419,10 +433,7 @@ impl Elaborator {
                 }
                 BoundSpec::Polygon { vertices: vs }
             }
-        };
-        self.design.bound = Some((spec, span));
-        self.design.changed();
-        Ok(())
+        })
     }
 
     pub(super) fn controller(&mut self, c: &ast::ControllerDecl) -> Res<()> {
@@ -631,6 +642,18 @@ impl Elaborator {
         }
         match &self.design.partition {
             Some((name, ..)) if *name == partition.name => {}
+            Some((name, _, _, first))
+                if self.formations.partitions.contains_key(&partition.name) =>
+            {
+                let d = Diagnostic::error(format!(
+                    "`derive` takes the file's partition `{name}`, not a follower's partition"
+                ))
+                .at(partition.span.clone())
+                .with_label("a partition for followers of a formation")
+                .with_secondary(first.clone(), format!("the file's partition is `{name}`"))
+                .with_hint("a formation's joint plant, with every follower's own partition, is `derive(V)`");
+                return self.error(d);
+            }
             Some((name, _, _, first)) => {
                 let d = Diagnostic::error(format!("undeclared partition `{}`", partition.name))
                     .at(partition.span.clone())
@@ -698,34 +721,50 @@ impl Elaborator {
             }
             Err(errors) => {
                 self.design.certify_failed = true;
-                for e in errors {
-                    let label = e.label.as_deref();
-                    let vertex_span = label
-                        .zip(e.vertex)
-                        .and_then(|(l, k)| self.design.vertex_spans.get(l).map(|s| s[k].clone()));
-                    let controller_span =
-                        label.and_then(|l| self.design.controllers.get(l).map(|(_, s)| s.clone()));
-                    let d = e.diagnostic;
-                    let d = if d.span.is_some() {
-                        d
-                    } else if let Some(v) = vertex_span {
-                        let d = d.at(v);
-                        match controller_span {
-                            Some(c) => d.with_secondary(c, "in this controller"),
-                            None => d,
-                        }
-                    } else {
-                        d.at(controller_span.unwrap_or_else(|| span.clone()))
-                    };
-                    let d = if d.label.is_none() {
-                        d.with_label("this controller")
-                    } else {
-                        d
-                    };
-                    self.diags.push(d);
-                }
+                self.report_certify_errors(errors, span, None);
                 Err(super::Reported)
             }
+        }
+    }
+
+    /// Reports failed certificates at the failing vertex value (or the
+    /// controller's declaration, or `span`), one diagnostic each; `design`
+    /// adds a note at the design they were certified in (a follower's).
+    pub(super) fn report_certify_errors(
+        &mut self,
+        errors: Vec<hybrid_bridge::CertifyError>,
+        span: &Span,
+        design: Option<(Span, String)>,
+    ) {
+        for e in errors {
+            let label = e.label.as_deref();
+            let vertex_span = label
+                .zip(e.vertex)
+                .and_then(|(l, k)| self.design.vertex_spans.get(l).map(|s| s[k].clone()));
+            let controller_span =
+                label.and_then(|l| self.design.controllers.get(l).map(|(_, s)| s.clone()));
+            let d = e.diagnostic;
+            let d = if d.span.is_some() {
+                d
+            } else if let Some(v) = vertex_span {
+                let d = d.at(v);
+                match controller_span {
+                    Some(c) => d.with_secondary(c, "in this controller"),
+                    None => d,
+                }
+            } else {
+                d.at(controller_span.unwrap_or_else(|| span.clone()))
+            };
+            let d = if d.label.is_none() {
+                d.with_label("this controller")
+            } else {
+                d
+            };
+            let d = match &design {
+                Some((at, what)) => d.with_secondary(at.clone(), what.clone()),
+                None => d,
+            };
+            self.diags.push(d);
         }
     }
 

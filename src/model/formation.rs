@@ -5,15 +5,19 @@
 //! [`crate::formation`], called as a library; this file resolves names,
 //! evaluates values and turns its errors into diagnostics with spans.
 //!
-//! Every follower reuses the file's certified design (partition, bound,
-//! controllers): the file has one design, so a follower with its own
-//! partition is not expressible yet (the library supports it).
+//! A follower reuses the file's certified design (partition, bound,
+//! controllers) unless it names its own: `follower C = (-30, 0) {
+//! partition = P2; bound |u| < 1.0; }`, where `P2` is any declared
+//! partition (the first `partition` of a file is the file's; later ones
+//! are followers'). The file's controller declarations are certified on
+//! each distinct (partition, bound) once; followers with the same design
+//! share the certificate table, and an infeasible one is reported once.
 //!
 //! A formation that fails (a bad setting, a ring-1 conflict, an
 //! uncertified design) still declares its name, poisoned, so its uses stay
 //! silent: one mistake, one error.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::sync::Arc;
 
 use super::{CheckOutcome, Elaborator, Reported, Res, SymbolKind};
@@ -24,6 +28,7 @@ use crate::formation::{
     Follower, Formation, FormationError, FormationModel, Moves, Occupancy, synth,
 };
 use crate::hybrid::certificate::CertificateTable;
+use crate::model::hybrid_bridge::{self, Certified, DesignSpec};
 use crate::syntax::ast;
 
 /// A checked formation of the model.
@@ -64,6 +69,12 @@ pub(crate) struct Formations {
     /// The joint plant G_1 ‖ … ‖ G_N ‖ Seq of each formation, built once.
     joints: HashMap<String, Arc<Joint>>,
     pub scenarios: Vec<TeamScenarioSpec>,
+    /// The partitions declared after the file's: followers' partitions,
+    /// by name (radii, angles, where the name is written).
+    pub partitions: BTreeMap<String, (Vec<f64>, Vec<f64>, Span)>,
+    /// Followers' own designs, certified once each, by (partition, where the
+    /// bound is written); `None` when certifying failed (reported once).
+    certified: HashMap<(String, Option<usize>), Option<Arc<Certified>>>,
 }
 
 impl Elaborator {
@@ -148,18 +159,31 @@ impl Elaborator {
             names.insert(&fl.name.name, fl.name.span.clone());
             offsets.push(self.point(&fl.offset)?);
         }
-        let certified = self.certified(&f.name.span)?;
+        // Each follower's certified design; all are tried, so that two
+        // followers with different bad designs each get their error.
+        let mut designs = Vec::new();
+        let mut failed = false;
+        for fl in &f.followers {
+            match self.follower_design(fl) {
+                Ok(c) => designs.push(c),
+                Err(Reported) => failed = true,
+            }
+        }
+        if failed {
+            return Err(Reported);
+        }
         let followers: Vec<Follower> = f
             .followers
             .iter()
             .zip(&offsets)
-            .map(|(fl, &offset)| Follower {
+            .zip(&designs)
+            .map(|((fl, &offset), c)| Follower {
                 name: fl.name.name.clone(),
                 offset,
-                design: certified.design.clone(),
+                design: c.design.clone(),
             })
             .collect();
-        let certs = vec![certified.certs.clone(); followers.len()];
+        let certs: Vec<CertificateTable> = designs.iter().map(|c| c.certs.clone()).collect();
         let formation = Formation {
             followers,
             d_min,
@@ -180,6 +204,130 @@ impl Elaborator {
             line: self.file.line_col(f.span.start).0,
         }));
         Ok(())
+    }
+
+    /// The certified design of follower `fl`: the file's, or its own
+    /// partition and bound with the file's controllers, certified once per
+    /// distinct (partition, bound).
+    fn follower_design(&mut self, fl: &ast::FollowerDecl) -> Res<Arc<Certified>> {
+        let Some(own) = &fl.design else {
+            return self.certified(&fl.name.span);
+        };
+        if let [first, second, ..] = own.bounds.as_slice() {
+            let span = |b: &ast::BoundDecl| match b {
+                ast::BoundDecl::Disk { span, .. } | ast::BoundDecl::Polygon { span, .. } => {
+                    span.clone()
+                }
+            };
+            let d = Diagnostic::error(format!(
+                "follower `{}` is given two velocity bounds",
+                fl.name.name
+            ))
+            .at(span(second))
+            .with_label("second bound")
+            .with_secondary(span(first), "first bound");
+            return self.error(d);
+        }
+        let file_partition = self.design.partition.as_ref().map(|(n, ..)| n.clone());
+        let partition = match &own.partition {
+            Some(p) if Some(&p.name) != file_partition.as_ref() => {
+                match self.formations.partitions.get(&p.name) {
+                    Some((radii, angles, _)) => {
+                        Some((p.name.clone(), radii.clone(), angles.clone()))
+                    }
+                    None if self.is_poisoned(&p.name) => return Err(Reported),
+                    None => {
+                        let mut known: Vec<String> = file_partition.iter().cloned().collect();
+                        known.extend(self.formations.partitions.keys().cloned());
+                        let mut d = Diagnostic::error(format!("undeclared partition `{}`", p.name))
+                            .at(p.span.clone())
+                            .with_label("no partition of this name is declared before this point");
+                        d = match self.symbols.get(&p.name) {
+                            Some((k, first)) => Diagnostic::error(format!(
+                                "`{}` is {}, not a partition",
+                                p.name,
+                                k.describe()
+                            ))
+                            .at(p.span.clone())
+                            .with_label("expected a partition")
+                            .with_secondary(first.clone(), "declared here"),
+                            None if known.is_empty() => d.with_hint(
+                                "declare it first: `partition P2 { horizon = 7.5; rings = 3; sectors = 8; }`",
+                            ),
+                            None => d.with_hint(format!(
+                                "partitions: {}",
+                                known
+                                    .iter()
+                                    .map(|k| format!("`{k}`"))
+                                    .collect::<Vec<_>>()
+                                    .join(", ")
+                            )),
+                        };
+                        return self.error(d);
+                    }
+                }
+            }
+            // The file's partition (named, or not named).
+            _ => None,
+        };
+        let bound = match own.bounds.first() {
+            Some(b) => Some((self.bound_spec(b)?, b)),
+            None => None,
+        };
+        if partition.is_none() && bound.is_none() {
+            return self.certified(&fl.name.span);
+        }
+        // The rest of the design is the file's: its controllers, and its
+        // partition or bound where the follower gives none.
+        let Some(file) = self.design_for(&own.span)? else {
+            return Err(Reported);
+        };
+        let key = (
+            partition
+                .as_ref()
+                .map_or(file.partition_name.clone(), |p| p.0.clone()),
+            bound.as_ref().map(|(_, b)| match b {
+                ast::BoundDecl::Disk { span, .. } | ast::BoundDecl::Polygon { span, .. } => {
+                    span.start
+                }
+            }),
+        );
+        if let Some(c) = self.formations.certified.get(&key) {
+            return c.clone().ok_or(Reported);
+        }
+        let (partition_name, radii, angles) = partition.unwrap_or((
+            file.partition_name.clone(),
+            file.radii.clone(),
+            file.angles.clone(),
+        ));
+        let spec = DesignSpec {
+            partition_name: partition_name.clone(),
+            radii,
+            angles,
+            bound: bound.as_ref().map(|(b, _)| b.clone()).or(file.bound),
+            controllers: file.controllers,
+        };
+        match hybrid_bridge::certify(&spec) {
+            Ok(c) => {
+                let c = Arc::new(c);
+                self.formations.certified.insert(key, Some(c.clone()));
+                Ok(c)
+            }
+            Err(errors) => {
+                self.formations.certified.insert(key, None);
+                let what = format!(
+                    "in follower `{}`'s design (partition `{partition_name}`{})",
+                    fl.name.name,
+                    if bound.is_some() {
+                        ", its own bound"
+                    } else {
+                        ", the file's bound"
+                    }
+                );
+                self.report_certify_errors(errors, &own.span, Some((own.span.clone(), what)));
+                Err(Reported)
+            }
+        }
     }
 
     /// A library error, placed at the follower(s) it names.

@@ -373,6 +373,19 @@ pub struct ScenarioDecl {
 pub struct FollowerDecl {
     pub name: Ident,
     pub offset: Point,
+    /// The follower's own design `{ partition = P2; bound ...; }`, if given.
+    pub design: Option<FollowerDesign>,
+    pub span: Span,
+}
+
+/// A follower's own design: each part not given is the file's (the
+/// controllers always are, certified on this partition and bound).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FollowerDesign {
+    /// `partition = P2;`: a declared partition's name.
+    pub partition: Option<Ident>,
+    /// `bound |u| < 1.0;` (each given one, in order; more than one is an error).
+    pub bounds: Vec<BoundDecl>,
     pub span: Span,
 }
 

@@ -141,21 +141,7 @@ fn statement(cx: &Ctx, p: Pair<Rule>) -> R<Statement> {
             }
             Statement::Partition(PartitionDecl { name, fields, span })
         }
-        Rule::bound_decl => {
-            let b = next(&mut it, &span, "bound")?;
-            let bspan = cx.span(&b);
-            match b.as_rule() {
-                Rule::disk => {
-                    let radius = expr(cx, next(&mut b.into_inner(), &bspan, "radius")?)?;
-                    Statement::Bound(BoundDecl::Disk { radius, span })
-                }
-                Rule::polygon => {
-                    let vertices = b.into_inner().map(|q| point(cx, q)).collect::<R<_>>()?;
-                    Statement::Bound(BoundDecl::Polygon { vertices, span })
-                }
-                _ => return Err(cx.bug(&b, "a bound")),
-            }
-        }
+        Rule::bound_decl => Statement::Bound(bound_decl(cx, p)?),
         Rule::controller_decl => {
             let labels = name_list(cx, next(&mut it, &span, "labels")?)?;
             let b = next(&mut it, &span, "controller body")?;
@@ -310,9 +296,14 @@ fn statement(cx: &Ctx, p: Pair<Rule>) -> R<Statement> {
                         next(&mut ii, &ispan, "follower")?;
                         let fname = cx.ident(next(&mut ii, &ispan, "follower name")?);
                         let offset = point(cx, next(&mut ii, &ispan, "offset")?)?;
+                        let design = match ii.next() {
+                            Some(d) => Some(follower_design(cx, d)?),
+                            None => None,
+                        };
                         followers.push(FollowerDecl {
                             name: fname,
                             offset,
+                            design,
                             span: ispan,
                         });
                     }
@@ -685,4 +676,47 @@ fn primary(cx: &Ctx, p: Pair<Rule>) -> R<Expr> {
         _ => return Err(cx.bug(&p, "an expression")),
     };
     Ok(Expr { kind, span })
+}
+
+/// `bound |u| < 1.5;` or `bound polygon [...];` (a statement, or inside a
+/// follower's design).
+fn bound_decl(cx: &Ctx, p: Pair<Rule>) -> R<BoundDecl> {
+    let span = cx.span(&p);
+    let mut it = p.into_inner();
+    let b = next(&mut it, &span, "bound")?;
+    let bspan = cx.span(&b);
+    Ok(match b.as_rule() {
+        Rule::disk => {
+            let radius = expr(cx, next(&mut b.into_inner(), &bspan, "radius")?)?;
+            BoundDecl::Disk { radius, span }
+        }
+        Rule::polygon => {
+            let vertices = b.into_inner().map(|q| point(cx, q)).collect::<R<_>>()?;
+            BoundDecl::Polygon { vertices, span }
+        }
+        _ => return Err(cx.bug(&b, "a bound")),
+    })
+}
+
+/// A follower's own design `{ partition = P2; bound |u| < 1; }`.
+fn follower_design(cx: &Ctx, p: Pair<Rule>) -> R<FollowerDesign> {
+    let span = cx.span(&p);
+    let mut partition = None;
+    let mut bounds = Vec::new();
+    for item in p.into_inner() {
+        let ispan = cx.span(&item);
+        match item.as_rule() {
+            Rule::follower_partition => {
+                let name = next(&mut item.into_inner(), &ispan, "partition name")?;
+                partition = Some(cx.ident(name));
+            }
+            Rule::bound_decl => bounds.push(bound_decl(cx, item)?),
+            _ => return Err(cx.bug(&item, "a follower's design")),
+        }
+    }
+    Ok(FollowerDesign {
+        partition,
+        bounds,
+        span,
+    })
 }

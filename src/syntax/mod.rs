@@ -145,6 +145,8 @@ fn rule_name(rule: Rule) -> &'static str {
         Rule::formation_kw => "`formation`",
         Rule::formation_item => "`follower NAME = (x, y);` or a setting such as `separation = 1;`",
         Rule::follower_decl => "a follower `follower A = (x, y);`",
+        Rule::follower_design => "a follower's design `{ partition = P2; bound |u| < 1; }`",
+        Rule::follower_partition => "a follower's partition `partition = P2;`",
         Rule::follower_kw => "`follower`",
         Rule::formation_field => "a formation setting such as `separation = 1;`",
         Rule::cartesian => "a vector `(x, y)`",
