@@ -156,8 +156,20 @@ pub struct FormationEntry {
     pub name: String,
     /// (follower, offset in the leader's frame (m)).
     pub followers: Vec<(String, [f64; 2])>,
+    /// Each follower's own design (followers may differ), in follower order.
+    pub designs: Vec<FollowerDesignEntry>,
     #[serde(flatten)]
     pub separation: Separation,
+}
+
+/// A follower's design in `report.json`: its partition and velocity bound.
+#[derive(Clone, Debug, Serialize)]
+pub struct FollowerDesignEntry {
+    pub follower: String,
+    /// Ring radii r_0 < … < r_M (m); the last is the horizon.
+    pub radii: Vec<f64>,
+    pub sectors: usize,
+    pub bound: String,
 }
 
 /// [`FormationEntry`] of the formation `name`.
@@ -169,6 +181,17 @@ pub fn formation_entry(name: &str, model: &FormationModel) -> FormationEntry {
             .followers
             .iter()
             .map(|f| (f.name.clone(), f.offset))
+            .collect(),
+        designs: model
+            .formation
+            .followers
+            .iter()
+            .map(|f| FollowerDesignEntry {
+                follower: f.name.clone(),
+                radii: f.design.partition.radii().to_vec(),
+                sectors: f.design.partition.sectors(),
+                bound: f.design.bound.describe(),
+            })
             .collect(),
         separation: separation(model),
     }

@@ -12,6 +12,7 @@ mod drawings;
 mod faudes_io;
 mod followers;
 mod formation_cli;
+mod formation_designs;
 mod formation_lang;
 mod fuzz_lang;
 mod grammar;
