@@ -12,17 +12,19 @@
 //!        └──certify──▶ G_k (U, R, T[s>t]) ──model──▶ G ‖ Seq, H ──synth──▶ monolithic / modular + checks
 //! ```
 
+pub mod choice;
 pub mod conflict;
 pub mod implicit;
 pub mod model;
 pub mod simulate;
 pub mod synth;
 
+pub use choice::TeamChoice;
 pub use conflict::{Footprint, PairConflicts, conflicting_pairs, leader_forbidden};
 pub use model::{
     Follower, FollowerPlant, Formation, FormationError, FormationModel, Local, Moves, Occupancy,
 };
-pub use simulate::{TeamResult, TeamScenario, TeamSimError, simulate_team};
+pub use simulate::{TeamResult, TeamScenario, TeamSimError, simulate_team, simulate_team_with};
 pub use synth::{
     LoopChecks, ModularLoop, Module, Modules, Monolithic, Safety, modular_loop, modules, monolithic,
 };

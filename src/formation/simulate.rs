@@ -8,12 +8,13 @@
 //!   is checked ([`FormationModel::check_start`]: an unsafe placement is
 //!   refused naming the pair); the supervisor takes the placement events
 //!   `k.P[i,j]` in follower order and must admit them;
-//! - the supervisor is maximally permissive, so a run needs a choice: at
-//!   every supervisor state the command taken is the enabled move (not C0)
-//!   that leads to a supervisor state nearest (fewest events) to a marked
-//!   one, ties broken by event order; commands are taken while one lowers
-//!   the distance, the other followers hold with C0. With one move at a
-//!   time that is one follower moving, the rest holding in their regions;
+//! - the supervisor is maximally permissive, so a run needs a choice; it is
+//!   made from the modular supervisor's modules alone ([`TeamChoice`]: per
+//!   follower the exit label that most lowers its own module's rank, among
+//!   those every sharing module and the run's supervisor enable, followers
+//!   asked in order), which is what the generated team controller computes
+//!   too (`emit::team_rust`). With one move at a time that is one follower
+//!   moving, the rest holding in their regions with C0;
 //! - between two events every follower's field is fixed. Each follower is
 //!   integrated by the single-follower simulator's [`integrate_segment`]
 //!   (same Dormand–Prince scheme and crossing location) up to its own next
@@ -38,9 +39,9 @@
 
 use serde::Serialize;
 
-use super::model::FormationModel;
-use crate::des::automaton::Reverse;
-use crate::des::{Automaton, BitSet, StateId};
+use super::choice::TeamChoice;
+use super::model::{FormationModel, Moves};
+use crate::des::{Automaton, StateId};
 use crate::hybrid::certificate::CertificateTable;
 use crate::hybrid::geometry::{Edge, Label, Region, norm};
 use crate::hybrid::simulate::{DENSE_POINTS, DenseOutput, SegmentEnd, integrate_segment};
@@ -151,37 +152,16 @@ pub enum TeamSimError {
     },
     #[error("scenario `{scenario}`: the supervisor refuses this placement ({event})")]
     Refused { scenario: String, event: String },
+    #[error("scenario `{scenario}`: the modules of the choice rule: {message}")]
+    Modules { scenario: String, message: String },
 }
 
-/// The supervisor with the distance of each state to a marked one.
+/// The run's supervisor, stepped by event name.
 struct Guide<'a> {
     sup: &'a Automaton,
-    dist: Vec<u32>,
 }
 
-impl<'a> Guide<'a> {
-    fn new(sup: &'a Automaton) -> Self {
-        let n = sup.num_states();
-        let rev = Reverse::new(sup);
-        let mut dist = vec![u32::MAX; n];
-        let mut seen = BitSet::new(n);
-        let mut queue = std::collections::VecDeque::new();
-        for x in sup.marked_states() {
-            seen.insert(x as usize);
-            dist[x as usize] = 0;
-            queue.push_back(x);
-        }
-        while let Some(y) = queue.pop_front() {
-            for e in rev.incoming(y) {
-                if seen.insert(e.target as usize) {
-                    dist[e.target as usize] = dist[y as usize] + 1;
-                    queue.push_back(e.target);
-                }
-            }
-        }
-        Guide { sup, dist }
-    }
-
+impl Guide<'_> {
     fn step(&self, s: StateId, name: &str) -> Option<StateId> {
         let e = self.sup.alphabet().get(name)?;
         self.sup.successor(s, e)
@@ -202,11 +182,28 @@ struct Body {
 }
 
 /// Simulates the team under `sup` (a supervisor over the joint plant's
-/// events, e.g. the monolithic one) from `scenario` (see the module header).
+/// events, e.g. the monolithic one) from `scenario` (see the module header),
+/// choosing moves by the modules of `synth::modules(model)`.
 pub fn simulate_team(
     model: &FormationModel,
     certs: &[CertificateTable],
     sup: &Automaton,
+    scenario: &TeamScenario,
+) -> Result<TeamResult, TeamSimError> {
+    let modules = super::synth::modules(model).map_err(|e| TeamSimError::Modules {
+        scenario: scenario.name.clone(),
+        message: e.to_string(),
+    })?;
+    let choice = TeamChoice::new(&modules, model.len());
+    simulate_team_with(model, certs, sup, &choice, scenario)
+}
+
+/// [`simulate_team`] with the choice rule's modules already built.
+pub fn simulate_team_with(
+    model: &FormationModel,
+    certs: &[CertificateTable],
+    sup: &Automaton,
+    choice: &TeamChoice,
     scenario: &TeamScenario,
 ) -> Result<TeamResult, TeamSimError> {
     let fs = &model.formation.followers;
@@ -241,8 +238,8 @@ pub fn simulate_team(
             scenario: name.clone(),
             source,
         })?;
-    let guide = Guide::new(sup);
-    let Some(&s0) = sup.initial().first() else {
+    let guide = Guide { sup };
+    let (Some(&s0), Some(mut ms)) = (sup.initial().first(), choice.initial()) else {
         return Err(TeamSimError::Refused {
             scenario: name,
             event: "the supervisor is empty".into(),
@@ -252,9 +249,9 @@ pub fn simulate_team(
     let mut events = Vec::new();
     for (f, r) in fs.iter().zip(&regions) {
         let ev = format!("{}.P[{},{}]", f.name, r.i, r.j);
-        match guide.step(s, &ev) {
-            Some(next) => s = next,
-            None => {
+        match (guide.step(s, &ev), choice.step(&ms, &ev)) {
+            (Some(next), Some(m)) => (s, ms) = (next, m),
+            _ => {
                 return Err(TeamSimError::Refused {
                     scenario: name,
                     event: ev,
@@ -300,13 +297,13 @@ pub fn simulate_team(
             }) else {
                 break;
             };
-            let Some(next) = guide.step(s, ev) else {
+            let (Some(next), Some(m)) = (guide.step(s, ev), choice.step(&ms, ev)) else {
                 break;
             };
             if bodies[k].label != Label::C0 {
                 break;
             }
-            s = next;
+            (s, ms) = (next, m);
             if label != Label::C0 {
                 let cert = certs[k]
                     .get(bodies[k].region, label)
@@ -320,36 +317,32 @@ pub fn simulate_team(
             });
             script.remove(0);
         }
-        loop {
-            let here = guide.dist[s as usize];
-            let mut best: Option<(u32, usize, Label, StateId)> = None;
-            for (k, f) in fs.iter().enumerate() {
-                if bodies[k].label != Label::C0 {
-                    continue;
-                }
-                for l in &Label::ALL[1..] {
-                    let ev = format!("{}.{}", f.name, l.event_name());
-                    if let Some(next) = guide.step(s, &ev) {
-                        let d = guide.dist[next as usize];
-                        if d < here && best.is_none_or(|b| d < b.0) {
-                            best = Some((d, k, *l, next));
-                        }
-                    }
-                }
+        // The choice rule (module header): followers in order, each holding
+        // one asked once; under one move at a time only while nobody moves.
+        for (k, f) in fs.iter().enumerate() {
+            let moving = bodies.iter().any(|b| b.label != Label::C0);
+            if bodies[k].label != Label::C0
+                || (moving && model.formation.moves == Moves::OneAtATime)
+            {
+                continue;
             }
-            let Some((_, k, label, next)) = best else {
-                break;
+            let Some(label) = choice.choose(&ms, k, &f.name, |ev| guide.step(s, ev).is_some())
+            else {
+                continue;
             };
-            s = next;
+            let ev = format!("{}.{}", f.name, label.event_name());
+            s = guide
+                .step(s, &ev)
+                .expect("the choice admits only enabled events");
+            ms = choice
+                .step(&ms, &ev)
+                .expect("the choice admits only enabled events");
             let cert = certs[k]
                 .get(bodies[k].region, label)
                 .expect("the plant offers only certified labels");
             bodies[k].label = label;
             bodies[k].deadline = cert.exit_time_bound.map(|b| t + b * (1.0 + 1e-6) + 1e-9);
-            events.push(TeamEvent {
-                t,
-                event: format!("{}.{}", fs[k].name, label.event_name()),
-            });
+            events.push(TeamEvent { t, event: ev });
         }
         for (k, f) in fs.iter().enumerate() {
             if bodies[k].label == Label::C0 && guide.step(s, &format!("{}.C0", f.name)).is_none() {
@@ -504,13 +497,13 @@ pub fn simulate_team(
             b.ring1_at = Some(t);
         }
         let ev = format!("{fname}.{}", next.observation_name());
-        match guide.step(s, &ev) {
-            Some(x) => s = x,
-            None => {
+        match (guide.step(s, &ev), choice.step(&ms, &ev)) {
+            (Some(x), Some(m)) => (s, ms) = (x, m),
+            _ => {
                 run.problem(
                     t,
                     TeamProblemKind::RejectedObservation,
-                    format!("the supervisor refuses {ev}"),
+                    format!("the supervisor or a module refuses {ev}"),
                 );
                 break 'run;
             }
