@@ -106,7 +106,7 @@ impl CodegenError {
 }
 
 /// The smallest unsigned integer type that holds every value up to `max`.
-fn uint_for(max: usize) -> (&'static str, usize) {
+pub(crate) fn uint_for(max: usize) -> (&'static str, usize) {
     if max <= u8::MAX as usize {
         ("u8", 1)
     } else if max <= u16::MAX as usize {
@@ -118,11 +118,11 @@ fn uint_for(max: usize) -> (&'static str, usize) {
 
 /// A float literal that reads back to the same bits (`{:?}` prints the
 /// shortest round-trip form and always has a `.` or an exponent).
-fn lit(x: f64) -> String {
+pub(crate) fn lit(x: f64) -> String {
     format!("{x:?}")
 }
 
-fn list<T: ToString>(items: impl IntoIterator<Item = T>) -> String {
+pub(crate) fn list<T: ToString>(items: impl IntoIterator<Item = T>) -> String {
     items
         .into_iter()
         .map(|x| x.to_string())
@@ -131,7 +131,7 @@ fn list<T: ToString>(items: impl IntoIterator<Item = T>) -> String {
 }
 
 /// The label's variant name in the generated `Label` enum.
-fn variant(label: Label) -> &'static str {
+pub(crate) fn variant(label: Label) -> &'static str {
     match label {
         Label::C0 => "C0",
         Label::RPlus => "CrPlus",
@@ -142,7 +142,7 @@ fn variant(label: Label) -> &'static str {
 }
 
 /// A string literal for the generated code (Rust's escapes).
-fn str_lit(s: &str) -> String {
+pub(crate) fn str_lit(s: &str) -> String {
     format!("{s:?}")
 }
 
@@ -245,23 +245,10 @@ pub fn controller_rs(
     }
     let (eoff_t, eoff_b) = uint_for(enabled.len());
 
-    // The vertex velocity table of every feasible (region, label).
-    let mut controller_index = vec![None; n_regions * 5];
-    let mut vertex_values: Vec<[[f64; 2]; 4]> = Vec::new();
-    for (k, &r) in regions.iter().enumerate() {
-        for (m, l) in Label::ALL.into_iter().enumerate() {
-            if let Some(c) = certs.get(r, l).filter(|c| c.feasible) {
-                if c.vertex_values.iter().flatten().any(|v| !v.is_finite()) {
-                    return Err(CodegenError::NonFinite {
-                        region: r,
-                        label: l.event_name(),
-                    });
-                }
-                controller_index[k * 5 + m] = Some(vertex_values.len());
-                vertex_values.push(c.vertex_values);
-            }
-        }
-    }
+    let VertexTable {
+        controller_index,
+        vertex_values,
+    } = vertex_table(design, certs)?;
     let (ctrl_t, ctrl_b) = uint_for(vertex_values.len());
 
     let mut label_events = [0usize; 5];
@@ -368,54 +355,7 @@ pub fn controller_rs(
          pub const TABLE_BYTES: usize = {table_bytes};"
     );
 
-    // Partition.
-    let _ = writeln!(
-        w,
-        "/// Number of rings (n_r − 1); ring 1 is the innermost.\npub const RINGS: usize = {};\n\
-         /// Number of sectors (n_θ − 1), anticlockwise from the positive x axis.\npub const SECTORS: usize = {};\n\
-         /// Number of regions, RINGS × SECTORS.\npub const REGIONS: usize = {n_regions};\n\
-         /// The radii r_1 = 0 < … < r_{{n_r}} = R_m in metres: ring i is [RADII[i−1], RADII[i]]. ({} bytes)\n\
-         pub static RADII: [f64; {}] = [{}];\n\
-         /// The angles θ_1 = 0 < … < θ_{{n_θ}} = 2π in radians: sector j is [ANGLES[j−1], ANGLES[j]]. ({} bytes)\n\
-         pub static ANGLES: [f64; {}] = [{}];",
-        p.rings(),
-        p.sectors(),
-        size("RADII"),
-        p.rings() + 1,
-        list(p.radii().iter().map(|&x| lit(x))),
-        size("ANGLES"),
-        p.sectors() + 1,
-        list(p.angles().iter().map(|&x| lit(x))),
-    );
-    let _ = writeln!(
-        w,
-        "/// A region R[i,j]: 1-based ring `i` (1 innermost) and sector `j`.\n\
-         #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]\n\
-         pub struct Region {{ pub i: {ring_t}, pub j: {ring_t} }}\n\
-         impl Region {{\n\
-         /// The region's index in ring-major order (R[1,1] is 0, R[1,2] is 1, …), as the tables use it.\n\
-         pub const fn index(self) -> usize {{ (self.i as usize - 1) * SECTORS + (self.j as usize - 1) }}\n\
-         /// Whether the region is one of the partition's (1 ≤ i ≤ RINGS, 1 ≤ j ≤ SECTORS).\n\
-         pub const fn is_valid(self) -> bool {{ self.i >= 1 && self.j >= 1 && self.i as usize <= RINGS && self.j as usize <= SECTORS }}\n\
-         }}"
-    );
-    let _ = writeln!(
-        w,
-        "/// The controller labels: the invariant controller C0 and the exit controllers C_r^+, C_r^−, C_θ^+, C_θ^−.\n\
-         #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]\n\
-         pub enum Label {{ {} }}\n\
-         impl Label {{\n\
-         /// Every label, in the fixed order the tables use (and in which a command is picked when a supervisor enables several).\n\
-         pub const ALL: [Label; 5] = [{}];\n\
-         /// The label's event name.\n\
-         pub const fn name(self) -> &'static str {{ match self {{ {} }} }}\n\
-         /// The label's position in [`Label::ALL`].\n\
-         pub const fn index(self) -> usize {{ self as usize }}\n\
-         }}",
-        list(Label::ALL.map(variant)),
-        list(Label::ALL.map(|l| format!("Label::{}", variant(l)))),
-        list(Label::ALL.map(|l| format!("Label::{} => {}", variant(l), str_lit(l.event_name())))),
-    );
+    emit_partition(w, p, ring_t);
 
     // Events.
     let _ = writeln!(
@@ -507,17 +447,107 @@ pub fn controller_rs(
     );
 
     o.push_str(RUNTIME);
+    o.push_str(SUPERVISOR_RUNTIME);
     o.push_str(MATH);
     let o = escape_doc_brackets(&o);
     let file = syn::parse_file(&o).map_err(|e| CodegenError::Internal(e.to_string()))?;
     Ok(prettyplease::unparse(&file))
 }
 
+/// The vertex velocity table of every feasible (region, label).
+pub(crate) struct VertexTable {
+    /// `controller_index[region * 5 + label]`: the row in `vertex_values`.
+    pub controller_index: Vec<Option<usize>>,
+    pub vertex_values: Vec<[[f64; 2]; 4]>,
+}
+
+/// The certified vertex velocities of `design`, refusing non-finite ones.
+pub(crate) fn vertex_table(
+    design: &HybridDesign,
+    certs: &CertificateTable,
+) -> Result<VertexTable, CodegenError> {
+    let regions: Vec<Region> = design.partition.regions().collect();
+    let mut controller_index = vec![None; regions.len() * 5];
+    let mut vertex_values: Vec<[[f64; 2]; 4]> = Vec::new();
+    for (k, &r) in regions.iter().enumerate() {
+        for (m, l) in Label::ALL.into_iter().enumerate() {
+            if let Some(c) = certs.get(r, l).filter(|c| c.feasible) {
+                if c.vertex_values.iter().flatten().any(|v| !v.is_finite()) {
+                    return Err(CodegenError::NonFinite {
+                        region: r,
+                        label: l.event_name(),
+                    });
+                }
+                controller_index[k * 5 + m] = Some(vertex_values.len());
+                vertex_values.push(c.vertex_values);
+            }
+        }
+    }
+    Ok(VertexTable {
+        controller_index,
+        vertex_values,
+    })
+}
+
+/// The partition's constants, `Region` and `Label` (shared with
+/// `emit::team_rust`); `ring_t` is the integer type of ring and sector.
+pub(crate) fn emit_partition(w: &mut String, p: &crate::hybrid::Partition, ring_t: &str) {
+    // Partition.
+    let _ = writeln!(
+        w,
+        "/// Number of rings (n_r − 1); ring 1 is the innermost.\npub const RINGS: usize = {};\n\
+         /// Number of sectors (n_θ − 1), anticlockwise from the positive x axis.\npub const SECTORS: usize = {};\n\
+         /// Number of regions, RINGS × SECTORS.\npub const REGIONS: usize = {};\n\
+         /// The radii r_1 = 0 < … < r_{{n_r}} = R_m in metres: ring i is [RADII[i−1], RADII[i]]. ({} bytes)\n\
+         pub static RADII: [f64; {}] = [{}];\n\
+         /// The angles θ_1 = 0 < … < θ_{{n_θ}} = 2π in radians: sector j is [ANGLES[j−1], ANGLES[j]]. ({} bytes)\n\
+         pub static ANGLES: [f64; {}] = [{}];",
+        p.rings(),
+        p.sectors(),
+        p.rings() * p.sectors(),
+        (p.rings() + 1) * 8,
+        p.rings() + 1,
+        list(p.radii().iter().map(|&x| lit(x))),
+        (p.sectors() + 1) * 8,
+        p.sectors() + 1,
+        list(p.angles().iter().map(|&x| lit(x))),
+    );
+    let _ = writeln!(
+        w,
+        "/// A region R[i,j]: 1-based ring `i` (1 innermost) and sector `j`.\n\
+         #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]\n\
+         pub struct Region {{ pub i: {ring_t}, pub j: {ring_t} }}\n\
+         impl Region {{\n\
+         /// The region's index in ring-major order (R[1,1] is 0, R[1,2] is 1, …), as the tables use it.\n\
+         pub const fn index(self) -> usize {{ (self.i as usize - 1) * SECTORS + (self.j as usize - 1) }}\n\
+         /// Whether the region is one of the partition's (1 ≤ i ≤ RINGS, 1 ≤ j ≤ SECTORS).\n\
+         pub const fn is_valid(self) -> bool {{ self.i >= 1 && self.j >= 1 && self.i as usize <= RINGS && self.j as usize <= SECTORS }}\n\
+         }}"
+    );
+    let _ = writeln!(
+        w,
+        "/// The controller labels: the invariant controller C0 and the exit controllers C_r^+, C_r^−, C_θ^+, C_θ^−.\n\
+         #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]\n\
+         pub enum Label {{ {} }}\n\
+         impl Label {{\n\
+         /// Every label, in the fixed order the tables use (and in which a command is picked when a supervisor enables several).\n\
+         pub const ALL: [Label; 5] = [{}];\n\
+         /// The label's event name.\n\
+         pub const fn name(self) -> &'static str {{ match self {{ {} }} }}\n\
+         /// The label's position in [`Label::ALL`].\n\
+         pub const fn index(self) -> usize {{ self as usize }}\n\
+         }}",
+        list(Label::ALL.map(variant)),
+        list(Label::ALL.map(|l| format!("Label::{}", variant(l)))),
+        list(Label::ALL.map(|l| format!("Label::{} => {}", variant(l), str_lit(l.event_name())))),
+    );
+}
+
 /// Escapes the brackets of the paper's notation (R\[i,j\], O\[i,j\],
 /// RADII\[i−1\]) in doc comments, which rustdoc would otherwise take for
 /// broken intra-doc links. Brackets inside code spans and those of real
 /// links, written `` [`Item`] ``, are kept.
-fn escape_doc_brackets(code: &str) -> String {
+pub(crate) fn escape_doc_brackets(code: &str) -> String {
     let mut out = String::with_capacity(code.len() + code.len() / 50);
     for line in code.split_inclusive('\n') {
         let trimmed = line.trim_start();
@@ -542,9 +572,9 @@ fn escape_doc_brackets(code: &str) -> String {
     out
 }
 
-/// The code that does not depend on the design: lookups, the Detector, the
-/// Actuator and the Supervisor.
-const RUNTIME: &str = r#"
+/// The code that does not depend on the design: the Detector and the
+/// Actuator (shared with `emit::team_rust`).
+pub(crate) const RUNTIME: &str = r#"
 /// The Detector: the region that contains (x, y), or `None` outside the
 /// control horizon (or for a non-finite point). Rings and sectors are
 /// half-open, [r_i, r_{i+1}) and [θ_j, θ_{j+1}), except that the outer circle
@@ -610,6 +640,10 @@ pub fn velocity(region: Region, label: Label, x: f64, y: f64) -> Option<[f64; 2]
     Some(out)
 }
 
+"#;
+
+/// The supervisor's lookups and state machine.
+const SUPERVISOR_RUNTIME: &str = r#"
 /// The target of `state` under `event`, if the supervisor has that transition.
 pub fn successor(state: State, event: Event) -> Option<State> {
     let lo = TRANSITION_OFFSETS[state as usize] as usize;
@@ -752,7 +786,7 @@ impl Supervisor {
 "#;
 
 /// `sqrt`, `hypot`, `atan` and `atan2` for `core`, where `f64` has none.
-const MATH: &str = r#"
+pub(crate) const MATH: &str = r#"
 /// Elementary functions `core` lacks. `sqrt` and `hypot` start from the
 /// division-free inverse square root iteration and correct the result with
 /// residuals computed exactly by Dekker's product; `sqrt` is then correctly
