@@ -17,3 +17,4 @@ pub mod svg;
 pub mod table;
 pub mod team;
 pub mod team_plot;
+pub mod team_rust;

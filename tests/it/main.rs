@@ -26,4 +26,5 @@ mod show_cli;
 mod simulate_accuracy;
 mod simulate_cli;
 mod snapshots_lang;
+mod team_codegen;
 mod textbook;

@@ -1,0 +1,265 @@
+//! Tests of the generated team controller (`emit::team_rust`) for the
+//! small formation tests/it/formations/pair.sct: the generated file is
+//! checked in under tests/it/team_generated/ (a test fails when it is
+//! stale; `SCTC_BLESS=1` rewrites it) and serves as its snapshot, it is
+//! compiled with rustc under `#![no_std]` (one invocation for every module),
+//! and, compiled into this binary, its `Team` drives both followers through
+//! the simulator's own integrator to the same joint run as
+//! `formation::simulate_team`: the same commands and observations, at the
+//! same times and positions to 1e-9.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use sctc::diagnostics::SourceFile;
+use sctc::driver;
+use sctc::emit::team_rust::team_controller_rs;
+use sctc::formation::synth;
+use sctc::hybrid::simulate::{SegmentEnd, integrate_segment};
+use sctc::hybrid::{Label, Region};
+
+// rustfmt would reformat the prettyplease output and make it stale.
+#[rustfmt::skip]
+#[path = "team_generated/pair.rs"]
+mod team_pair;
+
+use team_pair::{Team, follower_a, follower_b};
+
+const PAIR: &str = include_str!("formations/pair.sct");
+
+fn model() -> sctc::model::Model {
+    driver::elaborate(&SourceFile::new("pair.sct", PAIR.to_string())).unwrap()
+}
+
+fn generate(model: &sctc::model::Model) -> String {
+    let spec = &model.formations[0];
+    let modules = synth::modules(&spec.model).unwrap();
+    team_controller_rs(
+        &spec.model,
+        &spec.certs,
+        &modules,
+        &spec.name,
+        "tests/it/formations/pair.sct",
+        "test",
+    )
+    .unwrap()
+}
+
+fn checked_in() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/it/team_generated/pair.rs")
+}
+
+#[test]
+fn the_checked_in_team_controller_is_up_to_date_and_deterministic() {
+    let m = model();
+    let code = generate(&m);
+    assert_eq!(code, generate(&m), "two generations differ");
+    if std::env::var_os("SCTC_BLESS").is_some() {
+        std::fs::write(checked_in(), &code).unwrap();
+    }
+    let on_disk = std::fs::read_to_string(checked_in()).unwrap_or_default();
+    assert!(
+        on_disk == code,
+        "tests/it/team_generated/pair.rs is stale; rerun with SCTC_BLESS=1 and review the diff"
+    );
+    // One module per follower and one avoidance supervisor for the pair.
+    assert_eq!(team_pair::NUM_MODULES, 3);
+    assert!(code.contains("pub mod follower_a") && code.contains("pub mod avoid_a_b"));
+}
+
+#[test]
+fn the_team_controller_compiles_under_no_std() {
+    let dir = std::env::temp_dir().join(format!("sctc-team-codegen-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("team_controller.rs"), generate(&model())).unwrap();
+    let lib = dir.join("lib.rs");
+    std::fs::write(
+        &lib,
+        "#![no_std]\n#[path = \"team_controller.rs\"]\npub mod team_controller;\n",
+    )
+    .unwrap();
+    let out = Command::new("rustc")
+        .args(["--edition", "2024", "--crate-type", "lib", "-D", "warnings"])
+        .arg("--out-dir")
+        .arg(&dir)
+        .arg(&lib)
+        .output()
+        .expect("rustc runs");
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(
+        out.status.success(),
+        "the team controller does not compile under no_std:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// The generated Detector of follower k: (ring, sector, region index).
+fn locate(k: usize, y: [f64; 2]) -> (usize, usize, usize) {
+    match k {
+        0 => follower_a::locate(y[0], y[1]).map(|r| (r.i as usize, r.j as usize, r.index())),
+        _ => follower_b::locate(y[0], y[1]).map(|r| (r.i as usize, r.j as usize, r.index())),
+    }
+    .expect("inside the horizon")
+}
+
+/// The generated Actuator of follower k.
+fn velocity(k: usize, (i, j): (usize, usize), label: u8, q: [f64; 2]) -> [f64; 2] {
+    match k {
+        0 => follower_a::velocity(
+            follower_a::Region {
+                i: i as _,
+                j: j as _,
+            },
+            follower_a::Label::ALL[label as usize],
+            q[0],
+            q[1],
+        ),
+        _ => follower_b::velocity(
+            follower_b::Region {
+                i: i as _,
+                j: j as _,
+            },
+            follower_b::Label::ALL[label as usize],
+            q[0],
+            q[1],
+        ),
+    }
+    .expect("a certified controller")
+}
+
+#[test]
+fn the_generated_team_flies_the_joint_run_like_the_simulator() {
+    let model = model();
+    let spec = &model.formations[0];
+    let sc = &model.team_scenarios[0];
+    let reference = driver::run_team(&model, sc).unwrap();
+    assert!(reference.problems.is_empty(), "{:?}", reference.problems);
+    let fs = &spec.model.formation.followers;
+    let n = fs.len();
+    let mut team = Team::new();
+    let mut events: Vec<(f64, String)> = Vec::new();
+    let mut y: Vec<[f64; 2]> = sc.starts.clone();
+    let mut at: Vec<(usize, usize)> = Vec::new();
+    for k in 0..n {
+        let (i, j, idx) = locate(k, y[k]);
+        team.place(k, idx).unwrap();
+        events.push((0.0, format!("{}.P[{i},{j}]", fs[k].name)));
+        at.push((i, j));
+    }
+    let mut deadline: Vec<Option<f64>> = vec![None; n];
+    let mut t = 0.0;
+    loop {
+        let commanded = team.decide();
+        for k in 0..n {
+            if commanded & (1 << k) != 0 {
+                let l = Label::ALL[team.label(k) as usize];
+                events.push((t, format!("{}.{}", fs[k].name, l.event_name())));
+                let r = Region {
+                    i: at[k].0,
+                    j: at[k].1,
+                };
+                let cert = spec.certs[k].get(r, l).unwrap();
+                deadline[k] = cert.exit_time_bound.map(|b| t + b * (1.0 + 1e-6) + 1e-9);
+            }
+            assert!(
+                team.label(k) != 0 || team.may_hold(k),
+                "no C0 for holding follower {k}"
+            );
+        }
+        if t >= sc.duration {
+            break;
+        }
+        // Each follower to its own next crossing; the earliest is the event.
+        let fly = |k: usize, y0: [f64; 2], until: f64| {
+            let g = fs[k].design.partition.region(at[k].0, at[k].1);
+            let label = team.label(k);
+            let exit = Label::ALL[label as usize].exit_edge();
+            let (mut tk, mut yk) = (t, y0);
+            let end = integrate_segment(
+                &g,
+                &|q| velocity(k, at[k], label, q),
+                &mut tk,
+                &mut yk,
+                until,
+                deadline[k],
+                exit,
+                |_, _, _| {},
+            );
+            (tk, yk, end)
+        };
+        let tentative: Vec<_> = (0..n).map(|k| fly(k, y[k], sc.duration)).collect();
+        let first = (0..n)
+            .filter(|&k| !matches!(tentative[k].2, SegmentEnd::Horizon))
+            .min_by(|&a, &b| tentative[a].0.total_cmp(&tentative[b].0));
+        let t_next = first.map_or(sc.duration, |k| tentative[k].0);
+        let mut crossing = None;
+        for k in 0..n {
+            if Some(k) == first || first.is_none() {
+                y[k] = tentative[k].1;
+                if Some(k) == first {
+                    crossing = Some(k);
+                }
+                continue;
+            }
+            let (_, yk, end) = fly(k, y[k], t_next);
+            y[k] = yk;
+            if !matches!(end, SegmentEnd::Horizon) && crossing.is_none() {
+                crossing = Some(k);
+            }
+        }
+        t = t_next;
+        let Some(k) = crossing else { continue };
+        assert!(
+            matches!(tentative[k].2, SegmentEnd::Crossed(_)) || Some(k) != first,
+            "follower {k}: {:?}",
+            tentative[k].2
+        );
+        // As in codegen.rs: a crossing exactly on a circle belongs to the
+        // outer ring, so the Detector is asked a nanosecond further along.
+        let label = team.label(k);
+        let v = velocity(k, at[k], label, y[k]);
+        let (mut i, mut j, mut idx) = locate(k, y[k]);
+        if (i, j) == at[k] {
+            (i, j, idx) = locate(k, [y[k][0] + 1e-9 * v[0], y[k][1] + 1e-9 * v[1]]);
+        }
+        at[k] = (i, j);
+        team.observe(k, idx).unwrap();
+        deadline[k] = None;
+        events.push((t, format!("{}.O[{i},{j}]", fs[k].name)));
+    }
+    let names: Vec<&str> = events.iter().map(|e| e.1.as_str()).collect();
+    let expected: Vec<&str> = reference.events.iter().map(|e| e.event.as_str()).collect();
+    assert_eq!(
+        names, expected,
+        "the command and observation sequences differ"
+    );
+    let worst_time = events
+        .iter()
+        .zip(&reference.events)
+        .map(|(a, b)| (a.0 - b.t).abs())
+        .fold(0.0, f64::max);
+    assert!(worst_time < 1e-9, "event times differ by {worst_time:e} s");
+    for (k, f) in reference.followers.iter().enumerate() {
+        let d = (y[k][0].hypot(y[k][1]) - f.final_distance).abs();
+        assert!(
+            d < 1e-9,
+            "{}: final distance differs by {d:e} m",
+            f.follower
+        );
+        assert_eq!(
+            (at[k].0, at[k].1),
+            (f.final_region.i, f.final_region.j),
+            "{}",
+            f.follower
+        );
+    }
+    // The run commands both followers and ends in the formation.
+    assert!(reference.followers.iter().all(|f| f.final_region.i == 1));
+    assert!(
+        names
+            .iter()
+            .filter(|e| !e.contains(".O[") && !e.contains(".P["))
+            .count()
+            >= 2
+    );
+}
