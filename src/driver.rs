@@ -151,6 +151,7 @@ pub fn build(
         all_runs.push(run);
     }
     team_build_runs(&model, options, &mut report, &mut files, &mut errors);
+    team_controllers(file, &model, &mut files, &mut errors);
     if all_runs.len() > 1
         && let Some(certified) = &model.certified
     {
@@ -1142,6 +1143,38 @@ fn team_build_runs(
         report
             .checks
             .push(model::formation::run_outcome(sc, &team_problems(&run)));
+    }
+}
+
+/// `build`'s generated team controller of each formation,
+/// `NAME_team_controller.rs` (`emit::team_rust`: one `no_std` file with a
+/// module per follower and per avoidance supervisor, and the `Team`).
+fn team_controllers(
+    file: &Arc<SourceFile>,
+    model: &Model,
+    files: &mut BTreeMap<String, Vec<u8>>,
+    errors: &mut Vec<Diagnostic>,
+) {
+    for f in &model.formations {
+        let code = crate::formation::synth::modules(&f.model)
+            .map_err(|e| Diagnostic::error(e.to_string()))
+            .and_then(|modules| {
+                crate::emit::team_rust::team_controller_rs(
+                    &f.model,
+                    &f.certs,
+                    &modules,
+                    &f.name,
+                    &file.name,
+                    env!("CARGO_PKG_VERSION"),
+                )
+                .map_err(|e| e.to_diagnostic())
+            });
+        match code {
+            Ok(code) => {
+                files.insert(format!("{}_team_controller.rs", f.name), code.into_bytes());
+            }
+            Err(d) => errors.push(d),
+        }
     }
 }
 

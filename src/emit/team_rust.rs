@@ -84,12 +84,7 @@ fn module_csr(
 
 /// Writes a module's state type, initial state, CSR tables and `successor`.
 /// Returns the tables' bytes.
-fn emit_module_tables(
-    w: &mut String,
-    sup: &Automaton,
-    event_t: usize,
-    csr: &Csr,
-) -> usize {
+fn emit_module_tables(w: &mut String, sup: &Automaton, event_t: usize, csr: &Csr) -> usize {
     let (offsets, events, targets) = csr;
     let n = sup.num_states();
     let (state_t, state_b) = uint_for(n.saturating_sub(1));

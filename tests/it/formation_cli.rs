@@ -130,6 +130,7 @@ fn build_writes_the_modules_the_team_plot_and_the_conflicts() {
         "S_mod_B.gen",
         "S_mod_AB.gen",
         "v_team.svg",
+        "V_team_controller.rs",
     ] {
         assert!(d.join("b").join(f).exists(), "{f}");
     }
