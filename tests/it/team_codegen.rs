@@ -18,6 +18,8 @@ use sctc::formation::synth;
 use sctc::hybrid::simulate::{SegmentEnd, integrate_segment};
 use sctc::hybrid::{Label, Region};
 
+use crate::common::centre;
+
 // rustfmt would reformat the prettyplease output and make it stale.
 #[rustfmt::skip]
 #[path = "team_generated/pair.rs"]
@@ -127,18 +129,20 @@ fn velocity(k: usize, (i, j): (usize, usize), label: u8, q: [f64; 2]) -> [f64; 2
     .expect("a certified controller")
 }
 
-#[test]
-fn the_generated_team_flies_the_joint_run_like_the_simulator() {
-    let model = model();
-    let spec = &model.formations[0];
-    let sc = &model.team_scenarios[0];
-    let reference = driver::run_team(&model, sc).unwrap();
-    assert!(reference.problems.is_empty(), "{:?}", reference.problems);
+/// The generated `Team`'s joint run from `starts`, scheduled as
+/// `formation::simulate_team` schedules the simulator's: every follower to
+/// its own next crossing, the earliest is the next event. Returns the
+/// events with their times, the final positions and regions.
+fn fly_team(
+    spec: &sctc::model::formation::FormationSpec,
+    starts: &[[f64; 2]],
+    duration: f64,
+) -> (Vec<(f64, String)>, Vec<[f64; 2]>, Vec<(usize, usize)>) {
     let fs = &spec.model.formation.followers;
     let n = fs.len();
     let mut team = Team::new();
     let mut events: Vec<(f64, String)> = Vec::new();
-    let mut y: Vec<[f64; 2]> = sc.starts.clone();
+    let mut y: Vec<[f64; 2]> = starts.to_vec();
     let mut at: Vec<(usize, usize)> = Vec::new();
     for k in 0..n {
         let (i, j, idx) = locate(k, y[k]);
@@ -166,10 +170,9 @@ fn the_generated_team_flies_the_joint_run_like_the_simulator() {
                 "no C0 for holding follower {k}"
             );
         }
-        if t >= sc.duration {
+        if t >= duration {
             break;
         }
-        // Each follower to its own next crossing; the earliest is the event.
         let fly = |k: usize, y0: [f64; 2], until: f64| {
             let g = fs[k].design.partition.region(at[k].0, at[k].1);
             let label = team.label(k);
@@ -187,37 +190,35 @@ fn the_generated_team_flies_the_joint_run_like_the_simulator() {
             );
             (tk, yk, end)
         };
-        let tentative: Vec<_> = (0..n).map(|k| fly(k, y[k], sc.duration)).collect();
+        let tentative: Vec<_> = (0..n).map(|k| fly(k, y[k], duration)).collect();
         let first = (0..n)
             .filter(|&k| !matches!(tentative[k].2, SegmentEnd::Horizon))
             .min_by(|&a, &b| tentative[a].0.total_cmp(&tentative[b].0));
-        let t_next = first.map_or(sc.duration, |k| tentative[k].0);
+        let t_next = first.map_or(duration, |k| tentative[k].0);
         let mut crossing = None;
         for k in 0..n {
             if Some(k) == first || first.is_none() {
                 y[k] = tentative[k].1;
                 if Some(k) == first {
-                    crossing = Some(k);
+                    crossing = Some((k, tentative[k].2));
                 }
                 continue;
             }
             let (_, yk, end) = fly(k, y[k], t_next);
             y[k] = yk;
             if !matches!(end, SegmentEnd::Horizon) && crossing.is_none() {
-                crossing = Some(k);
+                crossing = Some((k, end));
             }
         }
         t = t_next;
-        let Some(k) = crossing else { continue };
+        let Some((k, end)) = crossing else { continue };
         assert!(
-            matches!(tentative[k].2, SegmentEnd::Crossed(_)) || Some(k) != first,
-            "follower {k}: {:?}",
-            tentative[k].2
+            matches!(end, SegmentEnd::Crossed(_)),
+            "follower {k}: {end:?}"
         );
         // As in codegen.rs: a crossing exactly on a circle belongs to the
         // outer ring, so the Detector is asked a nanosecond further along.
-        let label = team.label(k);
-        let v = velocity(k, at[k], label, y[k]);
+        let v = velocity(k, at[k], team.label(k), y[k]);
         let (mut i, mut j, mut idx) = locate(k, y[k]);
         if (i, j) == at[k] {
             (i, j, idx) = locate(k, [y[k][0] + 1e-9 * v[0], y[k][1] + 1e-9 * v[1]]);
@@ -227,6 +228,17 @@ fn the_generated_team_flies_the_joint_run_like_the_simulator() {
         deadline[k] = None;
         events.push((t, format!("{}.O[{i},{j}]", fs[k].name)));
     }
+    (events, y, at)
+}
+
+/// Asserts that the generated team's run equals the simulator's: the same
+/// events in the same order, times within 1e-9 s, the same final regions
+/// and final positions within 1e-9 m. Returns the worst time difference.
+fn assert_same_team_run(
+    generated: &(Vec<(f64, String)>, Vec<[f64; 2]>, Vec<(usize, usize)>),
+    reference: &sctc::formation::TeamResult,
+) -> f64 {
+    let (events, y, at) = generated;
     let names: Vec<&str> = events.iter().map(|e| e.1.as_str()).collect();
     let expected: Vec<&str> = reference.events.iter().map(|e| e.event.as_str()).collect();
     assert_eq!(
@@ -247,19 +259,84 @@ fn the_generated_team_flies_the_joint_run_like_the_simulator() {
             f.follower
         );
         assert_eq!(
-            (at[k].0, at[k].1),
+            at[k],
             (f.final_region.i, f.final_region.j),
             "{}",
             f.follower
         );
     }
+    worst_time
+}
+
+#[test]
+fn the_generated_team_flies_the_joint_run_like_the_simulator() {
+    let model = model();
+    let spec = &model.formations[0];
+    let sc = &model.team_scenarios[0];
+    let reference = driver::run_team(&model, sc).unwrap();
+    assert!(reference.problems.is_empty(), "{:?}", reference.problems);
+    let generated = fly_team(spec, &sc.starts, sc.duration);
+    assert_same_team_run(&generated, &reference);
     // The run commands both followers and ends in the formation.
     assert!(reference.followers.iter().all(|f| f.final_region.i == 1));
-    assert!(
-        names
-            .iter()
-            .filter(|e| !e.contains(".O[") && !e.contains(".P["))
-            .count()
-            >= 2
+    for f in ["A.", "B."] {
+        assert!(
+            generated
+                .0
+                .iter()
+                .any(|e| e.1.starts_with(f) && e.1.contains("_")),
+            "{f} is never commanded"
+        );
+    }
+}
+
+#[test]
+fn the_generated_team_flies_like_the_simulator_from_every_admitted_placement() {
+    // Both followers start at the polar centre of any pair of regions; the
+    // placements the supervisor refuses (unsafe, or no way to the
+    // formation) are skipped, and every other run must agree.
+    let model = model();
+    let spec = &model.formations[0];
+    let sup = &model.automaton("S_mono").unwrap().automaton;
+    let modules = synth::modules(&spec.model).unwrap();
+    let choice = sctc::formation::TeamChoice::new(&modules, spec.model.len());
+    let p = &spec.model.formation.followers[0].design.partition;
+    let regions: Vec<Region> = p.regions().collect();
+    let (mut runs, mut formed, mut worst) = (0, 0, 0.0f64);
+    for &a in &regions {
+        for &b in &regions {
+            let starts = vec![centre(p, a), centre(p, b)];
+            let sc = sctc::formation::TeamScenario {
+                name: format!("{a} {b}"),
+                starts: starts.clone(),
+                duration: 30.0,
+                sample_period: 1.0,
+                script: Vec::new(),
+            };
+            let Ok(reference) =
+                sctc::formation::simulate_team_with(&spec.model, &spec.certs, sup, &choice, &sc)
+            else {
+                continue;
+            };
+            assert!(
+                reference.problems.is_empty(),
+                "{a} {b}: {:?}",
+                reference.problems
+            );
+            worst = worst.max(assert_same_team_run(
+                &fly_team(spec, &starts, 30.0),
+                &reference,
+            ));
+            runs += 1;
+            if reference.followers.iter().all(|f| f.final_region.i == 1) {
+                formed += 1;
+            }
+        }
+    }
+    assert!(runs >= 20, "only {runs} placements were admitted");
+    // The choice rule never gets stuck here: every admitted run forms.
+    assert_eq!(formed, runs, "runs that end outside the formation");
+    eprintln!(
+        "{runs} joint runs agree ({formed} reach the formation in 30 s); worst event time difference {worst:e} s"
     );
 }
