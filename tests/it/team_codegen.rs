@@ -129,6 +129,9 @@ fn velocity(k: usize, (i, j): (usize, usize), label: u8, q: [f64; 2]) -> [f64; 2
     .expect("a certified controller")
 }
 
+/// A generated run: events with times, final positions, final regions.
+type TeamRun = (Vec<(f64, String)>, Vec<[f64; 2]>, Vec<(usize, usize)>);
+
 /// The generated `Team`'s joint run from `starts`, scheduled as
 /// `formation::simulate_team` schedules the simulator's: every follower to
 /// its own next crossing, the earliest is the next event. Returns the
@@ -137,7 +140,7 @@ fn fly_team(
     spec: &sctc::model::formation::FormationSpec,
     starts: &[[f64; 2]],
     duration: f64,
-) -> (Vec<(f64, String)>, Vec<[f64; 2]>, Vec<(usize, usize)>) {
+) -> TeamRun {
     let fs = &spec.model.formation.followers;
     let n = fs.len();
     let mut team = Team::new();
@@ -234,10 +237,7 @@ fn fly_team(
 /// Asserts that the generated team's run equals the simulator's: the same
 /// events in the same order, times within 1e-9 s, the same final regions
 /// and final positions within 1e-9 m. Returns the worst time difference.
-fn assert_same_team_run(
-    generated: &(Vec<(f64, String)>, Vec<[f64; 2]>, Vec<(usize, usize)>),
-    reference: &sctc::formation::TeamResult,
-) -> f64 {
+fn assert_same_team_run(generated: &TeamRun, reference: &sctc::formation::TeamResult) -> f64 {
     let (events, y, at) = generated;
     let names: Vec<&str> = events.iter().map(|e| e.1.as_str()).collect();
     let expected: Vec<&str> = reference.events.iter().map(|e| e.event.as_str()).collect();
