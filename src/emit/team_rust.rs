@@ -445,10 +445,10 @@ impl Team {
     /// (under one move at a time: only while nobody moves) takes the exit
     /// label whose successor in its own module has the smallest rank,
     /// strictly below the current one, among the labels every module that
-    /// shares it enables (ties: the first label). Returns the followers that
-    /// were commanded, as a bit set.
-    pub fn decide(&mut self) -> u32 {
-        let mut commanded = 0;
+    /// shares it enables (ties: the first label). Returns which followers
+    /// were commanded.
+    pub fn decide(&mut self) -> [bool; FOLLOWERS] {
+        let mut commanded = [false; FOLLOWERS];
         for k in 0..FOLLOWERS {
             let moving = self.labels.iter().any(|&l| l != 0);
             if self.labels[k] != 0 || (moving && ONE_AT_A_TIME) {
@@ -469,7 +469,7 @@ impl Team {
             if let Some((_, l, next)) = best {
                 self.states = next;
                 self.labels[k] = l;
-                commanded |= 1 << k;
+                commanded[k] = true;
             }
         }
         commanded

@@ -158,7 +158,7 @@ fn fly_team(
     loop {
         let commanded = team.decide();
         for k in 0..n {
-            if commanded & (1 << k) != 0 {
+            if commanded[k] {
                 let l = Label::ALL[team.label(k) as usize];
                 events.push((t, format!("{}.{}", fs[k].name, l.event_name())));
                 let r = Region {
