@@ -277,6 +277,12 @@ fn the_generated_team_flies_the_joint_run_like_the_simulator() {
     assert!(reference.problems.is_empty(), "{:?}", reference.problems);
     let generated = fly_team(spec, &sc.starts, sc.duration);
     assert_same_team_run(&generated, &reference);
+    // The choice comes from the modules: the run under the modules' own
+    // product S_mod is the run under S_mono.
+    let mut under_mod = sc.clone();
+    under_mod.supervisor = "S_mod".into();
+    let r = driver::run_team(&model, &under_mod).unwrap();
+    assert_eq!(r.events, reference.events);
     // The run commands both followers and ends in the formation.
     assert!(reference.followers.iter().all(|f| f.final_region.i == 1));
     for f in ["A.", "B."] {
