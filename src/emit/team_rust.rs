@@ -83,8 +83,8 @@ fn module_csr(
 }
 
 /// Writes a module's state type, initial state, CSR tables and `successor`.
-/// Returns the tables' bytes.
-fn emit_module_tables(w: &mut String, sup: &Automaton, event_t: usize, csr: &Csr) -> usize {
+/// `n_events` sizes the event type.
+fn emit_module_tables(w: &mut String, sup: &Automaton, n_events: usize, csr: &Csr) {
     let (offsets, events, targets) = csr;
     let n = sup.num_states();
     let (state_t, state_b) = uint_for(n.saturating_sub(1));
@@ -113,7 +113,11 @@ fn emit_module_tables(w: &mut String, sup: &Automaton, event_t: usize, csr: &Csr
         evs = list(events),
         tgs = list(targets),
     );
-    (n + 1) * toff_b + events.len() * (state_b + uint_for(event_t).1)
+    let bytes = (n + 1) * toff_b + events.len() * (state_b + uint_for(n_events).1);
+    let _ = writeln!(
+        w,
+        "/// Bytes of this module's transition tables.\npub const TABLE_BYTES: usize = {bytes};"
+    );
 }
 
 /// Rust module name of a follower (lower case, unique).

@@ -516,6 +516,8 @@ pub mod follower_a {
             Err(_) => None,
         }
     }
+    /// Bytes of this module's transition tables.
+    pub const TABLE_BYTES: usize = 212;
     /// No marked state is reachable.
     pub const NO_RANK: u8 = 4;
     /// The choice rule's rank: events from each state to a marked one (or [`NO_RANK`]).
@@ -1002,6 +1004,8 @@ pub mod follower_b {
             Err(_) => None,
         }
     }
+    /// Bytes of this module's transition tables.
+    pub const TABLE_BYTES: usize = 212;
     /// No marked state is reachable.
     pub const NO_RANK: u8 = 4;
     /// The choice rule's rank: events from each state to a marked one (or [`NO_RANK`]).
@@ -1379,6 +1383,8 @@ pub mod avoid_a_b {
             Err(_) => None,
         }
     }
+    /// Bytes of this module's transition tables.
+    pub const TABLE_BYTES: usize = 9725;
 }
 /// Number of modules (followers' own, then avoidance supervisors).
 pub const NUM_MODULES: usize = 3;
