@@ -131,3 +131,33 @@ impl<'a> TeamChoice<'a> {
         best.map(|b| b.1)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::des::AutomatonBuilder;
+
+    #[test]
+    fn the_rank_counts_events_to_the_nearest_marked_state() {
+        // a -x-> b -x-> c (marked), a -y-> c, d has no way to a marked state.
+        let mut b = AutomatonBuilder::new("S");
+        let (x, y) = (b.add_event("x", true), b.add_event("y", true));
+        let s: Vec<StateId> = ["a", "b", "c", "d"].iter().map(|n| b.state(n)).collect();
+        b.set_initial(s[0]);
+        b.set_marked(s[2]);
+        b.add_transition(s[0], x, s[1]);
+        b.add_transition(s[1], x, s[2]);
+        b.add_transition(s[0], y, s[2]);
+        b.add_transition(s[3], x, s[0]);
+        let a = b.build();
+        assert_eq!(distance_to_marked(&a), vec![1, 1, 0, 2]);
+        let mut b = AutomatonBuilder::new("T");
+        let s0 = b.state("a");
+        let s1 = b.state("b");
+        b.set_initial(s0);
+        b.set_marked(s0);
+        let e = b.add_event("x", true);
+        b.add_transition(s1, e, s1);
+        assert_eq!(distance_to_marked(&b.build()), vec![0, u32::MAX]);
+    }
+}
