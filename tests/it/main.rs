@@ -28,4 +28,5 @@ mod simulate_accuracy;
 mod simulate_cli;
 mod snapshots_lang;
 mod system_tools;
+mod team_codegen;
 mod textbook;
