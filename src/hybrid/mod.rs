@@ -26,4 +26,4 @@ pub use plant::{
     LeaderVerdict, PlantError, derive_plant, leader_plant, leader_plant_in, paper_classes, refine,
     verify_all_leaders, verify_closed_loop_avoiding,
 };
-pub use simulate::{Scenario, SimError, SimReport, SimResult, simulate, simulate_with_progress};
+pub use simulate::{Scenario, SimError, SimResult, simulate, simulate_with_progress};

@@ -199,32 +199,6 @@ impl SimResult {
     pub fn clean(&self) -> bool {
         self.problems.is_empty()
     }
-
-    /// The run without its samples, for the JSON report.
-    pub fn report(&self) -> SimReport {
-        SimReport {
-            scenario: self.scenario.clone(),
-            leader_region: self.leader_region,
-            clean: self.clean(),
-            summary: self.summary.clone(),
-            problems: self.problems.clone(),
-            events: self.events.clone(),
-            samples: self.samples.len(),
-        }
-    }
-}
-
-/// What a report shows of a run: everything but the samples themselves.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct SimReport {
-    pub scenario: Scenario,
-    pub leader_region: Option<Region>,
-    pub clean: bool,
-    pub summary: Summary,
-    pub problems: Vec<Problem>,
-    pub events: Vec<LoggedEvent>,
-    /// How many samples the run has.
-    pub samples: usize,
 }
 
 /// Integrator settings; fixed so that runs are reproducible.

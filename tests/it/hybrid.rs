@@ -608,17 +608,19 @@ fn bad_scenarios_are_rejected() {
 
 #[test]
 fn the_run_report_serialises_without_samples() {
+    // A run has one JSON shape, `RunSummary` (report.json and summary.json).
     let (d, c) = paper();
     let sup = s_f(&d.partition, false);
     let res = simulate(&d, &c, &sup, &scenario("json", [17.0, 2.0], None)).unwrap();
-    let json = serde_json::to_value(res.report()).unwrap();
+    let json = serde_json::to_value(sctc::emit::sim::RunSummary::of(&res, "S_f")).unwrap();
     assert_eq!(json["clean"], true);
-    assert_eq!(json["summary"]["final_region"]["i"], 1);
+    assert!(json["final_region"].as_str().unwrap().starts_with("R[1,"));
     assert_eq!(
         json["samples"].as_u64().unwrap() as usize,
         res.samples.len()
     );
-    assert_eq!(json["events"][0]["event"], "O[4,1]");
+    assert_eq!(json["events"].as_u64().unwrap() as usize, res.events.len());
+    assert_eq!(json["regions_visited"][0], "R[4,1]");
     let certs = serde_json::to_value(&c).unwrap();
     assert_eq!(
         certs["certificates"].as_array().unwrap().len(),
