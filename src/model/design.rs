@@ -9,7 +9,7 @@ use super::{Elaborator, LeaderSpec, Res, ScenarioSpec};
 use crate::des::Automaton;
 use crate::diagnostics::{Diagnostic, Span};
 use crate::syntax::ast::{self, FieldValue, Point};
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::f64::consts::TAU;
 use std::sync::Arc;
 
@@ -436,7 +436,12 @@ impl Elaborator {
         })
     }
 
-    pub(super) fn controller(&mut self, c: &ast::ControllerDecl) -> Res<()> {
+    /// The vertex values of controller declaration `c` (top level or a
+    /// follower's), with where each explicit value is written.
+    pub(super) fn controller_spec(
+        &mut self,
+        c: &ast::ControllerDecl,
+    ) -> Res<(ControllerSpec, Option<[Span; 4]>)> {
         let mut vertex_spans: Option<[Span; 4]> = None;
         let spec = match &c.body {
             ast::ControllerBody::Auto { args, span } => {
@@ -558,16 +563,29 @@ impl Elaborator {
             }
         };
         for l in &c.labels {
-            if !l.indices.is_empty() || !LABELS.contains(&l.base.name.as_str()) {
-                let d = Diagnostic::error(format!(
-                    "`{}` is not a controller label",
-                    self.file.text[l.span.start..l.span.end].trim()
-                ))
-                .at(l.span.clone())
-                .with_label("expected a controller label")
-                .with_hint(format!("labels: {}", LABELS.join(", ")));
-                return self.error(d);
-            }
+            self.controller_label(l)?;
+        }
+        Ok((spec, vertex_spans))
+    }
+
+    /// Checks that `l` names one of the five controller labels.
+    fn controller_label(&mut self, l: &ast::Name) -> Res<()> {
+        if !l.indices.is_empty() || !LABELS.contains(&l.base.name.as_str()) {
+            let d = Diagnostic::error(format!(
+                "`{}` is not a controller label",
+                self.file.text[l.span.start..l.span.end].trim()
+            ))
+            .at(l.span.clone())
+            .with_label("expected a controller label")
+            .with_hint(format!("labels: {}", LABELS.join(", ")));
+            return self.error(d);
+        }
+        Ok(())
+    }
+
+    pub(super) fn controller(&mut self, c: &ast::ControllerDecl) -> Res<()> {
+        let (spec, vertex_spans) = self.controller_spec(c)?;
+        for l in &c.labels {
             if let Some((_, first)) = self.design.controllers.get(&l.base.name) {
                 let d =
                     Diagnostic::error(format!("controller `{}` is declared twice", l.base.name))
@@ -721,7 +739,7 @@ impl Elaborator {
             }
             Err(errors) => {
                 self.design.certify_failed = true;
-                self.report_certify_errors(errors, span, None);
+                self.report_certify_errors(errors, span, None, &BTreeMap::new());
                 Err(super::Reported)
             }
         }
@@ -729,20 +747,31 @@ impl Elaborator {
 
     /// Reports failed certificates at the failing vertex value (or the
     /// controller's declaration, or `span`), one diagnostic each; `design`
-    /// adds a note at the design they were certified in (a follower's).
+    /// adds a note at the design they were certified in (a follower's);
+    /// `own` are the follower's own controllers (label, where it is written,
+    /// where its vertex values are), which are placed there, not at the file's.
     pub(super) fn report_certify_errors(
         &mut self,
         errors: Vec<hybrid_bridge::CertifyError>,
         span: &Span,
         design: Option<(Span, String)>,
+        own: &BTreeMap<String, (Span, Option<[Span; 4]>)>,
     ) {
         for e in errors {
             let label = e.label.as_deref();
-            let vertex_span = label
-                .zip(e.vertex)
-                .and_then(|(l, k)| self.design.vertex_spans.get(l).map(|s| s[k].clone()));
-            let controller_span =
-                label.and_then(|l| self.design.controllers.get(l).map(|(_, s)| s.clone()));
+            let (vertex_span, controller_span) = match label.and_then(|l| own.get(l)) {
+                Some((at, vertices)) => (
+                    e.vertex
+                        .and_then(|k| vertices.as_ref().map(|v| v[k].clone())),
+                    Some(at.clone()),
+                ),
+                None => (
+                    label
+                        .zip(e.vertex)
+                        .and_then(|(l, k)| self.design.vertex_spans.get(l).map(|s| s[k].clone())),
+                    label.and_then(|l| self.design.controllers.get(l).map(|(_, s)| s.clone())),
+                ),
+            };
             let d = e.diagnostic;
             let d = if d.span.is_some() {
                 d

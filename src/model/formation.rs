@@ -28,7 +28,7 @@ use crate::formation::{
     Follower, Formation, FormationError, FormationModel, Moves, Occupancy, synth,
 };
 use crate::hybrid::certificate::CertificateTable;
-use crate::model::hybrid_bridge::{self, Certified, DesignSpec};
+use crate::model::hybrid_bridge::{self, Certified, ControllerSpec, DesignSpec};
 use crate::syntax::ast;
 
 /// A checked formation of the model.
@@ -73,8 +73,9 @@ pub(crate) struct Formations {
     /// by name (radii, angles, where the name is written).
     pub partitions: BTreeMap<String, (Vec<f64>, Vec<f64>, Span)>,
     /// Followers' own designs, certified once each, by (partition, where the
-    /// bound is written); `None` when certifying failed (reported once).
-    certified: HashMap<(String, Option<usize>), Option<Arc<Certified>>>,
+    /// bound is written, the follower's own controllers as text); `None`
+    /// when certifying failed (reported once).
+    certified: HashMap<(String, Option<usize>, String), Option<Arc<Certified>>>,
 }
 
 impl Elaborator {
@@ -207,8 +208,8 @@ impl Elaborator {
     }
 
     /// The certified design of follower `fl`: the file's, or its own
-    /// partition and bound with the file's controllers, certified once per
-    /// distinct (partition, bound).
+    /// partition, bound and controllers (each label not redeclared is the
+    /// file's), certified once per distinct (partition, bound, controllers).
     fn follower_design(&mut self, fl: &ast::FollowerDecl) -> Res<Arc<Certified>> {
         let Some(own) = &fl.design else {
             return self.certified(&fl.name.span);
@@ -274,7 +275,30 @@ impl Elaborator {
             Some(b) => Some((self.bound_spec(b)?, b)),
             None => None,
         };
-        if partition.is_none() && bound.is_none() {
+        // The follower's own controllers, by label: the vertex values, where
+        // the label is written and where each explicit value is written.
+        let mut controllers: BTreeMap<String, (ControllerSpec, Span, Option<[Span; 4]>)> =
+            BTreeMap::new();
+        for c in &own.controllers {
+            let (spec, vertices) = self.controller_spec(c)?;
+            for l in &c.labels {
+                if let Some((_, first, _)) = controllers.get(&l.base.name) {
+                    let d = Diagnostic::error(format!(
+                        "controller `{}` is declared twice in follower `{}`'s design",
+                        l.base.name, fl.name.name
+                    ))
+                    .at(l.span.clone())
+                    .with_label("second declaration")
+                    .with_secondary(first.clone(), "first declared here");
+                    return self.error(d);
+                }
+                controllers.insert(
+                    l.base.name.clone(),
+                    (spec.clone(), l.span.clone(), vertices.clone()),
+                );
+            }
+        }
+        if partition.is_none() && bound.is_none() && controllers.is_empty() {
             return self.certified(&fl.name.span);
         }
         // The rest of the design is the file's: its controllers, and its
@@ -291,6 +315,14 @@ impl Elaborator {
                     span.start
                 }
             }),
+            // By value: two followers writing the same controllers share.
+            format!(
+                "{:?}",
+                controllers
+                    .iter()
+                    .map(|(k, (c, ..))| (k, c))
+                    .collect::<Vec<_>>()
+            ),
         );
         if let Some(c) = self.formations.certified.get(&key) {
             return c.clone().ok_or(Reported);
@@ -305,7 +337,13 @@ impl Elaborator {
             radii,
             angles,
             bound: bound.as_ref().map(|(b, _)| b.clone()).or(file.bound),
-            controllers: file.controllers,
+            controllers: {
+                let mut all = file.controllers;
+                for (k, (c, ..)) in &controllers {
+                    all.insert(k.clone(), c.clone());
+                }
+                all
+            },
         };
         match hybrid_bridge::certify(&spec) {
             Ok(c) => {
@@ -316,15 +354,29 @@ impl Elaborator {
             Err(errors) => {
                 self.formations.certified.insert(key, None);
                 let what = format!(
-                    "in follower `{}`'s design (partition `{partition_name}`{})",
+                    "in follower `{}`'s design (partition `{partition_name}`{}{})",
                     fl.name.name,
                     if bound.is_some() {
                         ", its own bound"
                     } else {
                         ", the file's bound"
+                    },
+                    if controllers.is_empty() {
+                        ""
+                    } else {
+                        ", its own controllers"
                     }
                 );
-                self.report_certify_errors(errors, &own.span, Some((own.span.clone(), what)));
+                let spans = controllers
+                    .into_iter()
+                    .map(|(k, (_, at, vertices))| (k, (at, vertices)))
+                    .collect();
+                self.report_certify_errors(
+                    errors,
+                    &own.span,
+                    Some((own.span.clone(), what)),
+                    &spans,
+                );
                 Err(Reported)
             }
         }

@@ -378,14 +378,17 @@ pub struct FollowerDecl {
     pub span: Span,
 }
 
-/// A follower's own design: each part not given is the file's (the
-/// controllers always are, certified on this partition and bound).
+/// A follower's own design: each part not given is the file's (controllers
+/// label by label: a label not redeclared here is the file's).
 #[derive(Clone, Debug, PartialEq)]
 pub struct FollowerDesign {
     /// `partition = P2;`: a declared partition's name.
     pub partition: Option<Ident>,
     /// `bound |u| < 1.0;` (each given one, in order; more than one is an error).
     pub bounds: Vec<BoundDecl>,
+    /// `controller C0 = { ... }` / `controller Cr_plus = auto(...);`, as at
+    /// the top level: they replace the file's declaration of those labels.
+    pub controllers: Vec<ControllerDecl>,
     pub span: Span,
 }
 

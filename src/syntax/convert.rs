@@ -142,37 +142,7 @@ fn statement(cx: &Ctx, p: Pair<Rule>) -> R<Statement> {
             Statement::Partition(PartitionDecl { name, fields, span })
         }
         Rule::bound_decl => Statement::Bound(bound_decl(cx, p)?),
-        Rule::controller_decl => {
-            let labels = name_list(cx, next(&mut it, &span, "labels")?)?;
-            let b = next(&mut it, &span, "controller body")?;
-            let bspan = cx.span(&b);
-            let body = match b.as_rule() {
-                Rule::vertex_block => {
-                    let mut vertices = Vec::new();
-                    for v in b.into_inner() {
-                        let vspan = cx.span(&v);
-                        let mut vi = v.into_inner();
-                        let vertex = cx.ident(next(&mut vi, &vspan, "vertex")?);
-                        let value = point(cx, next(&mut vi, &vspan, "vertex value")?)?;
-                        vertices.push(VertexValue {
-                            vertex,
-                            value,
-                            span: vspan,
-                        });
-                    }
-                    ControllerBody::Explicit {
-                        vertices,
-                        span: bspan,
-                    }
-                }
-                Rule::auto_design => {
-                    let args = b.into_inner().map(|a| named_arg(cx, a)).collect::<R<_>>()?;
-                    ControllerBody::Auto { args, span: bspan }
-                }
-                _ => return Err(cx.bug(&b, "a controller")),
-            };
-            Statement::Controller(ControllerDecl { labels, body, span })
-        }
+        Rule::controller_decl => Statement::Controller(controller_decl(cx, p)?),
         Rule::event_decl => Statement::Events(event_decl(cx, p, Vec::new())?),
         Rule::automaton_decl => {
             let mut first = next(&mut it, &span, "kind or name")?;
@@ -698,11 +668,48 @@ fn bound_decl(cx: &Ctx, p: Pair<Rule>) -> R<BoundDecl> {
     })
 }
 
+/// `controller C0, ... = { v0 = ...; ... }` or `= auto(speed = 1, margin = 0.05);`
+/// (top level, or inside a follower's design).
+fn controller_decl(cx: &Ctx, p: Pair<Rule>) -> R<ControllerDecl> {
+    let span = cx.span(&p);
+    let mut it = p.into_inner();
+    let labels = name_list(cx, next(&mut it, &span, "labels")?)?;
+    let b = next(&mut it, &span, "controller body")?;
+    let bspan = cx.span(&b);
+    let body = match b.as_rule() {
+        Rule::vertex_block => {
+            let mut vertices = Vec::new();
+            for v in b.into_inner() {
+                let vspan = cx.span(&v);
+                let mut vi = v.into_inner();
+                let vertex = cx.ident(next(&mut vi, &vspan, "vertex")?);
+                let value = point(cx, next(&mut vi, &vspan, "vertex value")?)?;
+                vertices.push(VertexValue {
+                    vertex,
+                    value,
+                    span: vspan,
+                });
+            }
+            ControllerBody::Explicit {
+                vertices,
+                span: bspan,
+            }
+        }
+        Rule::auto_design => {
+            let args = b.into_inner().map(|a| named_arg(cx, a)).collect::<R<_>>()?;
+            ControllerBody::Auto { args, span: bspan }
+        }
+        _ => return Err(cx.bug(&b, "a controller")),
+    };
+    Ok(ControllerDecl { labels, body, span })
+}
+
 /// A follower's own design `{ partition = P2; bound |u| < 1; }`.
 fn follower_design(cx: &Ctx, p: Pair<Rule>) -> R<FollowerDesign> {
     let span = cx.span(&p);
     let mut partition = None;
     let mut bounds = Vec::new();
+    let mut controllers = Vec::new();
     for item in p.into_inner() {
         let ispan = cx.span(&item);
         match item.as_rule() {
@@ -711,12 +718,14 @@ fn follower_design(cx: &Ctx, p: Pair<Rule>) -> R<FollowerDesign> {
                 partition = Some(cx.ident(name));
             }
             Rule::bound_decl => bounds.push(bound_decl(cx, item)?),
+            Rule::controller_decl => controllers.push(controller_decl(cx, item)?),
             _ => return Err(cx.bug(&item, "a follower's design")),
         }
     }
     Ok(FollowerDesign {
         partition,
         bounds,
+        controllers,
         span,
     })
 }

@@ -273,3 +273,126 @@ fn other_mistakes_in_a_followers_design() {
     let text = with_b("{ partition = P; }", rest);
     assert!(driver::check(&SourceFile::new("t.sct", text)).is_ok());
 }
+
+const OWN: &str = include_str!("formations/own_controllers.sct");
+
+/// The speeds |u(v_k)| of `label`'s feasible certificates (auto puts every
+/// vertex value at its speed under a disk bound).
+fn speeds(t: &CertificateTable, label: Label) -> Vec<f64> {
+    t.certificates
+        .iter()
+        .filter(|c| c.label == label && c.feasible)
+        .flat_map(|c| c.vertex_values.map(|[x, y]| (x * x + y * y).sqrt()))
+        .collect()
+}
+
+#[test]
+fn a_followers_own_controllers_are_certified_with_its_speed() {
+    let file = SourceFile::new("own_controllers.sct", OWN.to_string());
+    let model = driver::elaborate(&file).unwrap();
+    let spec = &model.formations[0];
+    // The library, on the file's partition and bound, with each follower's
+    // radial controllers at its own speed and the others at the file's.
+    let with_radial = |speed: f64| {
+        let mut d = auto_design(6.0, 2, 6, 1.5);
+        for l in [Label::RPlus, Label::RMinus] {
+            d.controllers.insert(
+                l,
+                ControllerDesign::Auto {
+                    speed,
+                    margin: 0.05,
+                },
+            );
+        }
+        d
+    };
+    let fs = &spec.model.formation.followers;
+    for (k, speed) in [(0, 0.8), (1, 1.2)] {
+        let lib = with_radial(speed);
+        assert_eq!(
+            format!("{:?}", fs[k].design.controllers),
+            format!("{:?}", lib.controllers)
+        );
+        assert_eq!(spec.certs[k], certify(&lib));
+        for label in [Label::RPlus, Label::RMinus] {
+            let s = speeds(&spec.certs[k], label);
+            assert!(!s.is_empty());
+            assert!(s.iter().all(|v| (v - speed).abs() < 1e-9), "{s:?}");
+        }
+        // Labels not redeclared are the file's (speed 1).
+        let s = speeds(&spec.certs[k], Label::C0);
+        assert!(!s.is_empty() && s.iter().all(|v| (v - 1.0).abs() < 1e-9));
+    }
+    // Same partition and bound, different controllers: certified apart.
+    assert_ne!(spec.certs[0], spec.certs[1]);
+    let report = driver::check(&file).unwrap();
+    assert_eq!(report.checks.len(), 3);
+    assert!(report.checks.iter().all(|c| c.passed));
+}
+
+#[test]
+fn followers_writing_the_same_controllers_share_them() {
+    // A third follower repeats A's block: the same design and certificates.
+    let text = OWN.replace(
+        "    follower B",
+        "    follower C = (-16, 0) { controller Cr_plus, Cr_minus = auto(speed = 0.8, margin = 0.05); }\n    follower B",
+    );
+    let text: String = text
+        .lines()
+        .take_while(|l| !l.starts_with("plant"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let model = driver::elaborate(&SourceFile::new("t.sct", text)).unwrap();
+    let spec = &model.formations[0];
+    let fs = &spec.model.formation.followers;
+    assert_eq!(fs[0].name, "A");
+    assert_eq!(fs[1].name, "C");
+    assert_eq!(
+        format!("{:?}", fs[0].design.controllers),
+        format!("{:?}", fs[1].design.controllers)
+    );
+    assert_eq!(spec.certs[0], spec.certs[1]);
+    assert_ne!(spec.certs[1], spec.certs[2]);
+}
+
+#[test]
+fn an_infeasible_vertex_value_in_a_followers_controller_is_one_error_in_its_block() {
+    // B's own C0 has v1 at speed 1.6, outside the file's bound |u| < 1.5.
+    let block = "{\n        controller C0 = {\n            v0 = 1 @ pi/2 + theta_j - 0.1*(theta_j1 - theta_j);\n            v1 = 1.6 @ pi/2 + theta_j1 + 0.1*(theta_j1 - theta_j);\n            v2 = 1 @ 3*pi/2 + theta_j1 + 0.1*(theta_j1 - theta_j);\n            v3 = 1 @ 3*pi/2 + theta_j - 0.1*(theta_j1 - theta_j);\n        }\n    }";
+    let text = OWN.replace(
+        "{ controller Cr_plus, Cr_minus = auto(speed = 1.2, margin = 0.05); }",
+        block,
+    );
+    assert!(text.contains("v1 = 1.6"));
+    let e = errors(&text);
+    assert_eq!(e.len(), 1, "{e:#?}");
+    assert!(e[0].contains("u(v1)"), "{}", e[0]);
+    assert!(e[0].contains("in follower `B`'s design"), "{}", e[0]);
+    insta::assert_snapshot!(e.join("\n"));
+    // At 1.4 the same controller is certified.
+    let ok = text.replace("v1 = 1.6", "v1 = 1.4");
+    assert!(driver::check(&SourceFile::new("t.sct", ok)).is_ok());
+}
+
+#[test]
+fn other_mistakes_in_a_followers_controllers() {
+    let own = "{ controller Cr_plus, Cr_minus = auto(speed = 1.2, margin = 0.05); }";
+    let with = |block: &str| OWN.replace(own, block);
+    // One label twice in one block.
+    let e = errors(&with(
+        "{ controller Cr_plus = auto(speed = 1.2); controller Cr_plus = auto(speed = 1.1); }",
+    ));
+    assert_eq!(e.len(), 1, "{e:#?}");
+    assert!(e[0].contains("declared twice in follower `B`"), "{}", e[0]);
+    // Not a label.
+    let e = errors(&with("{ controller Cx = auto(speed = 1.2); }"));
+    assert_eq!(e.len(), 1, "{e:#?}");
+    assert!(e[0].contains("`Cx` is not a controller label"), "{}", e[0]);
+    // A bad auto speed.
+    let e = errors(&with("{ controller C0 = auto(speed = -1); }"));
+    assert_eq!(e.len(), 1, "{e:#?}");
+    assert!(e[0].contains("positive speed"), "{}", e[0]);
+    // Redeclaring a label the file declares is not an error.
+    let text = with("{ controller C0 = auto(speed = 1.1, margin = 0.05); }");
+    assert!(driver::check(&SourceFile::new("t.sct", text)).is_ok());
+}
