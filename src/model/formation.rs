@@ -7,11 +7,13 @@
 //!
 //! A follower reuses the file's certified design (partition, bound,
 //! controllers) unless it names its own: `follower C = (-30, 0) {
-//! partition = P2; bound |u| < 1.0; }`, where `P2` is any declared
-//! partition (the first `partition` of a file is the file's; later ones
-//! are followers'). The file's controller declarations are certified on
-//! each distinct (partition, bound) once; followers with the same design
-//! share the certificate table, and an infeasible one is reported once.
+//! partition = P2; bound |u| < 1.0; controller C0 = auto(speed = 0.8); }`,
+//! where `P2` is any declared partition (the first `partition` of a file is
+//! the file's; later ones are followers'). The follower's own controller
+//! declarations replace the file's of those labels; the result is
+//! certified once per distinct (partition, bound, own controllers);
+//! followers with the same design share the certificate table, and an
+//! infeasible one is reported once.
 //!
 //! A formation that fails (a bad setting, a ring-1 conflict, an
 //! uncertified design) still declares its name, poisoned, so its uses stay

@@ -1,8 +1,9 @@
 //! Followers with their own design in `.sct` (docs/formation.md, "A
 //! follower's own design"): `follower B = (x, y) { partition = P2; bound
-//! |u| < 1.2; }`. The conflict geometry, safe placements and supervisors
-//! computed through the `.sct` path are compared with the library computed
-//! directly on the same partitions (the case of
+//! |u| < 1.2; controller C0 = auto(speed = 0.8); }`. The conflict geometry,
+//! safe placements, supervisors and (for a follower's own controllers) the
+//! certificates computed through the `.sct` path are compared with the
+//! library computed directly on the same designs (the case of
 //! `followers::followers_with_different_partitions_are_checked_the_same_way`),
 //! and each mistake in a follower's design gives one error.
 
