@@ -2,7 +2,8 @@
 //! against libFAUDES in the same run.
 //!
 //! Run with `cargo bench --bench gen_io` (`-- --quick` for small instances
-//! only, `-- --in-memory` to skip the whole-process runs). libFAUDES runs from the virtual environment under `target/` that
+//! only, `-- --in-memory` to skip the whole-process runs, `-- --read-only` for
+//! sctc's in-memory read alone). libFAUDES runs from the virtual environment under `target/` that
 //! the tests use (`tests/faudes/venv.rs`).
 //!
 //! Two kinds of figures, kept apart in the output:
@@ -214,6 +215,8 @@ fn io_row(
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     let in_memory_only = std::env::args().any(|a| a == "--in-memory");
+    // sctc's in-memory read alone (no libFAUDES, no writes): for profiling.
+    let read_only = std::env::args().any(|a| a == "--read-only");
     let dir: PathBuf = Path::new(env!("CARGO_TARGET_TMPDIR")).join("gen-io-bench");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
@@ -234,11 +237,25 @@ fn main() {
 
     let mut io_rows = Vec::new();
     let mut proc_rows = Vec::new();
-    for make in &instances {
+    // `--only 1,3`: the instances at those positions alone (profiling).
+    let only: Option<Vec<usize>> = std::env::args()
+        .skip_while(|a| a != "--only")
+        .nth(1)
+        .map(|l| l.split(',').filter_map(|i| i.parse().ok()).collect());
+    for (k, make) in instances.iter().enumerate() {
+        if only.as_ref().is_some_and(|o| !o.contains(&k)) {
+            continue;
+        }
         let inst = make();
         let files = write_files(&inst, &dir);
         let big = files.plant_bytes > 60_000_000;
-        let repeats = if big { 1 } else { 3 };
+        let repeats = if big {
+            1
+        } else if read_only {
+            21
+        } else {
+            3
+        };
 
         // In memory: read and write the plant.
         let text = std::fs::read_to_string(&files.plant).unwrap();
@@ -257,6 +274,17 @@ fn main() {
         let a = sctc::faudes::parse_gen(&src).unwrap();
         let read_peak = PEAK.load(Ordering::Relaxed) - base;
         drop(src);
+        if read_only {
+            println!(
+                "{} {}: {:.1} MB, sctc read {:.0} MB/s, peak heap / file {:.2}",
+                inst.family,
+                inst.name,
+                mb(files.plant_bytes),
+                mb(files.plant_bytes) / read_secs,
+                read_peak as f64 / files.plant_bytes as f64
+            );
+            continue;
+        }
         let write_secs = median(
             (0..repeats)
                 .map(|_| {

@@ -21,7 +21,9 @@ use super::lex::zero_copy::{Bail, Lex, R, Tok, attr};
 use super::{ReadOptions, is_faudes_symbol, section_position};
 use crate::des::automaton::{CsrBuilder, RawParts, StateNames};
 use crate::des::{Alphabet, Automaton, BitSet, Edge, StateId};
-use rustc_hash::FxHashMap;
+use hashbrown::HashTable;
+use rustc_hash::{FxBuildHasher, FxHashMap};
+use std::hash::BuildHasher;
 use std::sync::Arc;
 
 /// The table from libFAUDES indices to state ids: dense when the indices
@@ -61,33 +63,49 @@ impl IndexTable {
     }
 }
 
-/// The states of a file: libFAUDES index and name (borrowed), in id order.
-struct States<'a> {
-    decls: Vec<(u64, Option<&'a str>)>,
+/// The states of a file: libFAUDES indices in id order, and the names
+/// (copied once, in id order, into the automaton's own name storage).
+struct States {
+    indices: Vec<u64>,
     by_index: IndexTable,
-    by_name: FxHashMap<&'a str, StateId>,
+    names: StateNames,
+    /// Name → id, the table holding ids only: a key is compared against
+    /// `names`, whose text is dense (a few bytes per state), so a lookup
+    /// touches a 4-byte slot and that text instead of a 24-byte entry
+    /// and the file's text far away, and costs no memory per name.
+    by_name: HashTable<StateId>,
 }
 
-impl<'a> States<'a> {
+#[inline]
+fn name_hash(name: &str) -> u64 {
+    FxBuildHasher.hash_one(name)
+}
+
+impl States {
     fn empty() -> Self {
         States {
-            decls: Vec::new(),
+            indices: Vec::new(),
             by_index: IndexTable::Dense(Vec::new()),
-            by_name: FxHashMap::default(),
+            names: StateNames::new(),
+            by_name: HashTable::new(),
         }
+    }
+
+    fn len(&self) -> usize {
+        self.indices.len()
     }
 
     /// [`States::resolve`], trying `guess` first: writers list transitions
     /// by source, so the source of a transition is mostly the previous one
     /// or the next state, and a comparison with its name saves a hash
-    /// lookup (a cache miss in a table of a million names).
+    /// lookup.
     #[inline]
-    fn resolve_near(&self, t: Tok<'a>, guess: StateId) -> R<StateId> {
+    fn resolve_near(&self, t: Tok<'_>, guess: StateId) -> R<StateId> {
         if let Tok::Quoted(name) | Tok::Word(name) = t
-            && t.index().is_none()
+            && !self.names.is_empty()
         {
             for g in [guess, guess.wrapping_add(1)] {
-                if self.decls.get(g as usize).and_then(|d| d.1) == Some(name) {
+                if self.names.get(g as usize) == Some(name) {
                     return Ok(g);
                 }
             }
@@ -97,13 +115,18 @@ impl<'a> States<'a> {
 
     /// A state reference: an unquoted number is an index, anything else a name.
     #[inline]
-    fn resolve(&self, t: Tok<'a>) -> R<StateId> {
+    fn resolve(&self, t: Tok<'_>) -> R<StateId> {
         if let Some(d) = t.index() {
             let idx: u64 = d.parse().map_err(|_| Bail)?;
             return self.by_index.get(idx).ok_or(Bail);
         }
         let name = t.string().ok_or(Bail)?;
-        self.by_name.get(name).copied().ok_or(Bail)
+        self.by_name
+            .find(name_hash(name), |&id| {
+                self.names.get(id as usize) == Some(name)
+            })
+            .copied()
+            .ok_or(Bail)
     }
 }
 
@@ -185,8 +208,9 @@ impl<'a> Reader<'a> {
         }
     }
 
-    fn states(&mut self, sec: &str) -> R<States<'a>> {
-        let mut decls: Vec<(u64, Option<&'a str>)> = Vec::new();
+    fn states(&mut self, sec: &str) -> R<States> {
+        let mut st = States::empty();
+        let mut anonymous = false;
         let mut next_index = 1u64;
         loop {
             let t = self.next()?;
@@ -204,56 +228,66 @@ impl<'a> Reader<'a> {
                     if self.next()? != Tok::End("Consecutive") || hi < lo {
                         return Err(Bail);
                     }
-                    if (decls.len() as u64).saturating_add(hi - lo + 1)
+                    if (st.len() as u64).saturating_add(hi - lo + 1)
                         > self.options.max_states as u64
                     {
                         return Err(Bail);
                     }
-                    decls.extend((lo..=hi).map(|i| (i, None)));
+                    st.indices.extend(lo..=hi);
+                    anonymous = true;
                     next_index += hi - lo + 1;
                 }
                 _ if t.index().is_some() => {
                     let idx = Self::parse_index(t.index().unwrap_or_default())?;
-                    decls.push((idx, None));
+                    st.indices.push(idx);
+                    anonymous = true;
                     next_index += 1;
                 }
                 Tok::Quoted(name) | Tok::Word(name) => {
                     if name.contains('#') || !is_faudes_symbol(name) {
                         return Err(Bail);
                     }
-                    decls.push((next_index, Some(name)));
+                    let id = st.len() as StateId;
+                    let hash = name_hash(name);
+                    let States { names, by_name, .. } = &mut st;
+                    match by_name.entry(
+                        hash,
+                        |&k| names.get(k as usize) == Some(name),
+                        |&k| name_hash(names.get(k as usize).unwrap_or_default()),
+                    ) {
+                        // A name clash: the full reader says where.
+                        hashbrown::hash_table::Entry::Occupied(_) => return Err(Bail),
+                        hashbrown::hash_table::Entry::Vacant(v) => {
+                            v.insert(id);
+                        }
+                    }
+                    names.push(name);
+                    st.indices.push(next_index);
                     next_index += 1;
                 }
                 _ => return Err(Bail),
             }
+            // An anonymous state is named by its index, which may clash
+            // with a name: the full reader checks and says so.
+            if anonymous && !st.names.is_empty() {
+                return Err(Bail);
+            }
             self.no_attribute()?;
         }
-        // States are numbered in increasing libFAUDES index.
-        if !decls.windows(2).all(|w| w[0].0 < w[1].0) {
-            decls.sort_unstable_by_key(|d| d.0);
-            if decls.windows(2).any(|w| w[0].0 == w[1].0) {
+        // States are numbered in increasing libFAUDES index (names come
+        // in increasing order, so only anonymous states are ever sorted).
+        if !st.indices.windows(2).all(|w| w[0] < w[1]) {
+            st.indices.sort_unstable();
+            if st.indices.windows(2).any(|w| w[0] == w[1]) {
                 return Err(Bail);
             }
         }
-        let mut by_name = FxHashMap::default();
-        by_name.reserve(decls.len());
-        for (id, d) in decls.iter().enumerate() {
-            if let Some(n) = d.1
-                && by_name.insert(n, id as StateId).is_some()
-            {
-                return Err(Bail);
-            }
-        }
-        let by_index = IndexTable::new(decls.iter().map(|d| d.0), decls.len());
-        Ok(States {
-            decls,
-            by_index,
-            by_name,
-        })
+        st.by_index = IndexTable::new(st.indices.iter().copied(), st.len());
+        Ok(st)
     }
 
-    fn transrel(&mut self, sec: &str, alphabet: &Alphabet, states: &States<'a>) -> R<CsrBuilder> {
-        let mut out = CsrBuilder::new(states.decls.len());
+    fn transrel(&mut self, sec: &str, alphabet: &Alphabet, states: &States) -> R<CsrBuilder> {
+        let mut out = CsrBuilder::new(states.len());
         let (mut last, mut last_event, mut last_target) = (0, 0, 0);
         loop {
             let t = self.next()?;
@@ -278,7 +312,7 @@ impl<'a> Reader<'a> {
         }
     }
 
-    fn state_set(&mut self, sec: &str, states: &States<'a>) -> R<Vec<StateId>> {
+    fn state_set(&mut self, sec: &str, states: &States) -> R<Vec<StateId>> {
         let mut out = Vec::new();
         loop {
             let t = self.next()?;
@@ -305,7 +339,7 @@ impl<'a> Reader<'a> {
             self.peeked = None;
         }
         let mut alphabet: Option<Alphabet> = None;
-        let mut states: Option<States<'a>> = None;
+        let mut states: Option<States> = None;
         let mut trans = None;
         let (mut initial, mut marked) = (Vec::new(), Vec::new());
         let mut next_section = 0usize;
@@ -348,7 +382,7 @@ impl<'a> Reader<'a> {
                         let (Some(al), Some(st)) = (&alphabet, &states) else {
                             return Err(Bail);
                         };
-                        if al.is_empty() || st.decls.is_empty() {
+                        if al.is_empty() || st.len() == 0 {
                             return Err(Bail);
                         }
                         trans = Some(self.transrel(sec, al, st)?);
@@ -371,28 +405,18 @@ impl<'a> Reader<'a> {
             return Err(Bail);
         }
         let states = states.unwrap_or_else(States::empty);
-        let n = states.decls.len();
-        let any_named = states.decls.iter().any(|d| d.1.is_some());
-        let any_anonymous = states.decls.iter().any(|d| d.1.is_none());
+        let n = states.len();
         let dense = states
-            .decls
+            .indices
             .iter()
             .enumerate()
-            .all(|(i, d)| d.0 == i as u64 + 1);
-        let mut names = StateNames::new();
-        if any_named && any_anonymous {
-            // An anonymous state is named by its index, which may clash
-            // with a name: the full reader checks and says so.
-            return Err(Bail);
-        } else if any_named {
-            for d in &states.decls {
-                names.push(d.1.unwrap_or_default());
-            }
-        } else if !dense {
-            for d in &states.decls {
+            .all(|(i, &d)| d == i as u64 + 1);
+        let mut names = states.names;
+        if names.is_empty() && !dense {
+            for d in &states.indices {
                 names.push_with(|buf| {
                     use std::fmt::Write as _;
-                    let _ = write!(buf, "{}", d.0);
+                    let _ = write!(buf, "{d}");
                 });
             }
         }
