@@ -286,28 +286,46 @@ impl<'a> Reader<'a> {
         Ok(st)
     }
 
+    /// The next token, a plain word read without the general lexer when
+    /// it is one (see [`Lex::plain_word`]).
+    #[inline]
+    fn next_plain(&mut self) -> R<Tok<'a>> {
+        if self.peeked.is_none()
+            && let Some(w) = self.lex.plain_word()
+        {
+            return Ok(Tok::Word(w));
+        }
+        self.next()
+    }
+
     fn transrel(&mut self, sec: &str, alphabet: &Alphabet, states: &States) -> R<CsrBuilder> {
         let mut out = CsrBuilder::new(states.len());
         let (mut last, mut last_event, mut last_target) = (0, 0, 0);
+        let mut first = true;
         loop {
-            let t = self.next()?;
+            let t = self.next_plain()?;
             if t == Tok::End(sec) {
                 return Ok(out);
             }
+            // An attribute after the previous transition (the full reader
+            // skips it): the general path checked it by a peek.
+            if !first && t.is_attribute() {
+                return Err(Bail);
+            }
+            first = false;
             let x = states.resolve_near(t, last)?;
             last = x;
             // Events and targets follow patterns too (a plant with an
             // observation event per region lists them in region order):
             // the previous one or the next is tried before a hash lookup.
-            let e = self.next()?.string().ok_or(Bail)?;
+            let e = self.next_plain()?.string().ok_or(Bail)?;
             let event = [last_event, last_event + 1]
                 .into_iter()
                 .find(|&g| (g as usize) < alphabet.len() && alphabet.name(g) == e)
                 .map_or_else(|| alphabet.get(e).ok_or(Bail), Ok)?;
             last_event = event;
-            let target = states.resolve_near(self.next()?, last_target)?;
+            let target = states.resolve_near(self.next_plain()?, last_target)?;
             last_target = target.wrapping_add(1);
-            self.no_attribute()?;
             out.push(x, Edge { event, target });
         }
     }

@@ -426,14 +426,18 @@ pub(super) mod zero_copy {
         }
 
         /// Event flags as a hexadecimal number, as the full reader reads them.
+        #[inline]
         pub(in crate::faudes) fn hex(self) -> Option<u64> {
             match self {
-                Tok::Word(s) => u64::from_str_radix(s.strip_prefix("0x")?, 16).ok(),
+                Tok::Word(s) if s.as_bytes().starts_with(b"0x") => {
+                    u64::from_str_radix(&s[2..], 16).ok()
+                }
                 _ => None,
             }
         }
 
         /// Something the full reader skips after an element (an attribute).
+        #[inline]
         pub(in crate::faudes) fn is_attribute(self) -> bool {
             matches!(self, Tok::Option(_) | Tok::Begin { .. }) || self.hex().is_some()
         }
@@ -550,6 +554,39 @@ pub(super) mod zero_copy {
                     }
                 }
             }
+        }
+
+        /// The next token when it is a plain unquoted word (what writers put
+        /// in `TransRel`), read without building a [`Tok`]; `None`, with the
+        /// cursor unmoved past blanks, for anything else, which the caller
+        /// then reads with [`Lex::next_tok`]. Words are delimited exactly as
+        /// there, and one holding `&` is left to `next_tok` (which bails).
+        #[inline]
+        pub(in crate::faudes) fn plain_word(&mut self) -> Option<&'a str> {
+            let b = self.text.as_bytes();
+            let mut i = self.pos;
+            while let Some(&c) = b.get(i) {
+                if !blank(c) {
+                    break;
+                }
+                i += 1;
+            }
+            let start = i;
+            match b.get(i) {
+                None | Some(b'"' | b'\'' | b'+' | b'<' | b'>' | b'%') => return None,
+                _ => {}
+            }
+            while let Some(&d) = b.get(i) {
+                if blank(d) || d == b'<' || d == b'>' || d == b'&' {
+                    break;
+                }
+                i += 1;
+            }
+            if b.get(i) == Some(&b'&') {
+                return None;
+            }
+            self.pos = i;
+            self.text.get(start..i)
         }
 
         /// A tag at `start` (on the `<`).
