@@ -461,6 +461,20 @@ pub(super) mod zero_copy {
         b.is_ascii_whitespace() || b.is_ascii_control()
     }
 
+    /// Bytes that end a plain word: blanks (as [`blank`]), `<`, `>` and `&`
+    /// (one table load a byte instead of five comparisons).
+    static WORD_END: [bool; 256] = {
+        let mut t = [false; 256];
+        let mut i = 0;
+        while i < 256 {
+            let b = i as u8;
+            t[i] =
+                b.is_ascii_whitespace() || b.is_ascii_control() || matches!(b, b'<' | b'>' | b'&');
+            i += 1;
+        }
+        t
+    };
+
     impl<'a> Lex<'a> {
         fn skip_space(&mut self) {
             let b = self.text.as_bytes();
@@ -577,7 +591,7 @@ pub(super) mod zero_copy {
                 _ => {}
             }
             while let Some(&d) = b.get(i) {
-                if blank(d) || d == b'<' || d == b'>' || d == b'&' {
+                if WORD_END[d as usize] {
                     break;
                 }
                 i += 1;
