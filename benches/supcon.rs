@@ -18,49 +18,12 @@
 //! of the synthesis alone (reading files excluded on both sides).
 
 use sctc::des;
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-/// Counts live heap bytes and their peak, so the memory column is measured
-/// rather than estimated.
-struct Counting;
-
-static CURRENT: AtomicUsize = AtomicUsize::new(0);
-static PEAK: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc(layout) };
-        if !p.is_null() {
-            let now = CURRENT.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
-            PEAK.fetch_max(now, Ordering::Relaxed);
-        }
-        p
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) };
-        CURRENT.fetch_sub(layout.size(), Ordering::Relaxed);
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let p = unsafe { System.realloc(ptr, layout, new_size) };
-        if !p.is_null() {
-            if new_size >= layout.size() {
-                let now = CURRENT.fetch_add(new_size - layout.size(), Ordering::Relaxed)
-                    + (new_size - layout.size());
-                PEAK.fetch_max(now, Ordering::Relaxed);
-            } else {
-                CURRENT.fetch_sub(layout.size() - new_size, Ordering::Relaxed);
-            }
-        }
-        p
-    }
-}
-
-#[global_allocator]
-static ALLOCATOR: Counting = Counting;
+#[path = "alloc.rs"]
+mod alloc;
 
 #[path = "instances.rs"]
 mod instances;
@@ -146,10 +109,7 @@ fn measure(inst: &Instance, dir: &Path) -> Row {
     let sctc_supcon = time(repeats, || des::supcon(&inst.plant, &inst.spec).unwrap());
 
     // Memory: the peak of live heap above what was live before the call.
-    let base = CURRENT.load(Ordering::Relaxed);
-    PEAK.store(base, Ordering::Relaxed);
-    let sup = des::supcon(&inst.plant, &inst.spec).unwrap();
-    let peak = PEAK.load(Ordering::Relaxed) - base;
+    let (sup, peak) = alloc::peak_of(|| des::supcon(&inst.plant, &inst.spec).unwrap());
 
     // One libFAUDES call times SupCon and reports the size of its result,
     // which must be sctc's: a benchmark of a wrong answer means nothing.
