@@ -30,6 +30,29 @@ pub const MAX_PARTITION_REGIONS: usize = 20_000;
 pub const LABELS: [&str; 5] = ["C0", "Cr_plus", "Cr_minus", "Ctheta_plus", "Ctheta_minus"];
 
 impl Elaborator {
+    /// A scenario's `supervisor = NAME;`: the name of a declared automaton
+    /// (what kind it is, and whether it may drive a run, is checked once all
+    /// checks are known). Shared by single-follower and team scenarios.
+    pub(super) fn scenario_supervisor(&mut self, e: &ast::Expr) -> Res<ast::Ident> {
+        let ast::ExprKind::Var(name) = &e.kind else {
+            let d = Diagnostic::error("expected the name of a supervisor")
+                .at(e.span.clone())
+                .with_label("not an automaton name");
+            return self.error(d);
+        };
+        let id = ast::Ident {
+            name: name.clone(),
+            span: e.span.clone(),
+        };
+        // Only the error path of the lookup is wanted here: a supervisor
+        // that exists need not be copied to be checked.
+        if !self.automata.iter().any(|a| a.name == id.name) {
+            self.lookup_automaton(&id)?;
+        }
+        self.scenario_supervisors.push(id.clone());
+        Ok(id)
+    }
+
     pub(super) fn real(&mut self, e: &ast::Expr) -> Res<f64> {
         let r = expr::eval_real(e, &self.consts);
         self.lift(r)
@@ -930,23 +953,7 @@ impl Elaborator {
                     }
                 }
                 ("supervisor", ast::ScenarioValue::Expr(e)) => {
-                    let ast::ExprKind::Var(name) = &e.kind else {
-                        let d = Diagnostic::error("expected the name of a supervisor")
-                            .at(e.span.clone())
-                            .with_label("not an automaton name");
-                        return self.error(d);
-                    };
-                    let id = ast::Ident {
-                        name: name.clone(),
-                        span: e.span.clone(),
-                    };
-                    // Only the error path of the lookup is wanted here: a
-                    // supervisor that exists need not be copied to be checked.
-                    if !self.automata.iter().any(|a| a.name == id.name) {
-                        self.lookup_automaton(&id)?;
-                    }
-                    self.scenario_supervisors.push(id);
-                    supervisor = Some(name.clone());
+                    supervisor = Some(self.scenario_supervisor(e)?.name);
                 }
                 ("duration", ast::ScenarioValue::Expr(e)) => {
                     let v = self.real(e)?;

@@ -688,21 +688,7 @@ impl Elaborator {
                     starts.push((who.clone(), xy, f.span.clone()));
                 }
                 ("supervisor", None, ast::ScenarioValue::Expr(e)) => {
-                    let ast::ExprKind::Var(n) = &e.kind else {
-                        let d = Diagnostic::error("expected the name of a supervisor")
-                            .at(e.span.clone())
-                            .with_label("not an automaton name");
-                        return self.error(d);
-                    };
-                    let id = ast::Ident {
-                        name: n.clone(),
-                        span: e.span.clone(),
-                    };
-                    if !self.automata.iter().any(|a| a.name == id.name) {
-                        self.lookup_automaton(&id)?;
-                    }
-                    self.scenario_supervisors.push(id.clone());
-                    supervisor = Some(id);
+                    supervisor = Some(self.scenario_supervisor(e)?);
                 }
                 ("duration", None, ast::ScenarioValue::Expr(e)) => {
                     let v = self.real(e)?;
