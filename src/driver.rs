@@ -859,8 +859,18 @@ pub fn run_team(
         sample_period: TEAM_SAMPLE_PERIOD,
         script: Vec::new(),
     };
-    crate::formation::simulate_team(&spec.model, &spec.certs, &sup.automaton, &scenario)
-        .map_err(|e| Diagnostic::error(e.to_string()))
+    let modules = spec
+        .modules()
+        .map_err(|e| Diagnostic::error(format!("team run `{}`: {e}", sc.name)))?;
+    let choice = crate::formation::TeamChoice::new(modules, spec.model.len());
+    crate::formation::simulate_team_with(
+        &spec.model,
+        &spec.certs,
+        &sup.automaton,
+        &choice,
+        &scenario,
+    )
+    .map_err(|e| Diagnostic::error(e.to_string()))
 }
 
 /// The files of a team run: `trajectory.csv`, `summary.json` and the plot
@@ -1152,13 +1162,14 @@ fn team_controllers(
     errors: &mut Vec<Diagnostic>,
 ) {
     for f in &model.formations {
-        let code = crate::formation::synth::modules(&f.model)
+        let code = f
+            .modules()
             .map_err(|e| Diagnostic::error(e.to_string()))
             .and_then(|modules| {
                 crate::emit::team_rust::team_controller_rs(
                     &f.model,
                     &f.certs,
-                    &modules,
+                    modules,
                     &f.name,
                     &file.name,
                     env!("CARGO_PKG_VERSION"),

@@ -41,6 +41,20 @@ pub struct FormationSpec {
     /// One certificate table per follower (in follower order).
     pub certs: Vec<CertificateTable>,
     pub line: usize,
+    /// The modular supervisor's components, synthesised on first use: by
+    /// `modular(V)`, by build's team controller and by every team run.
+    modules: std::sync::OnceLock<Result<Arc<synth::Modules>, crate::des::DesError>>,
+}
+
+impl FormationSpec {
+    /// The formation's modules (`synth::modules`), synthesised once however
+    /// many stages ask for them.
+    pub fn modules(&self) -> Result<&synth::Modules, crate::des::DesError> {
+        self.modules
+            .get_or_init(|| synth::modules(&self.model).map(Arc::new))
+            .as_deref()
+            .map_err(Clone::clone)
+    }
 }
 
 impl std::fmt::Debug for FormationSpec {
@@ -205,6 +219,7 @@ impl Elaborator {
             model: Arc::new(model),
             certs,
             line: self.file.line_col(f.span.start).0,
+            modules: std::sync::OnceLock::new(),
         }));
         Ok(())
     }
@@ -491,7 +506,7 @@ impl Elaborator {
         span: &Span,
     ) -> Res<Automaton> {
         let spec = self.formation_spec(id)?;
-        let modules = match synth::modules(&spec.model) {
+        let modules = match spec.modules() {
             Ok(m) => m,
             Err(e) => {
                 let d = Diagnostic::error(e.to_string())
