@@ -219,12 +219,7 @@ fn supcon_parallel_and_verdicts_agree_with_libfaudes() {
             "{count} of {n} {what}; tune the generator so both outcomes occur"
         );
     }
-    assert!(
-        failures.is_empty(),
-        "{} disagreements:\n{}",
-        failures.len(),
-        failures.join("\n")
-    );
+    assert_agrees(&failures);
 }
 
 /// Random single automata for the reachability, determinisation and
@@ -312,12 +307,7 @@ fn trim_determinize_and_minimize_agree_with_libfaudes() {
         nondeterministic > 40,
         "only {nondeterministic} nondeterministic inputs"
     );
-    assert!(
-        failures.is_empty(),
-        "{} disagreements:\n{}",
-        failures.len(),
-        failures.join("\n")
-    );
+    assert_agrees(&failures);
 }
 
 /// Language equality on random pairs where one side or both often have no
@@ -366,12 +356,7 @@ fn langeq_agrees_with_libfaudes_with_and_without_initial_states() {
         }
     }
     assert!(unequal > 50, "only {unequal} unequal pairs");
-    assert!(
-        failures.is_empty(),
-        "{} disagreements:\n{}",
-        failures.len(),
-        failures.join("\n")
-    );
+    assert_agrees(&failures);
 }
 
 /// Nondeterministic plants and specifications (a second target on some
@@ -497,6 +482,11 @@ fn nondeterministic_inputs_get_their_language_meaning() {
         nondeterministic > n as usize / 2,
         "only {nondeterministic} nondeterministic plants"
     );
+    assert_agrees(&failures);
+}
+
+/// Fails with every disagreement with libFAUDES listed, one a line.
+fn assert_agrees(failures: &[String]) {
     assert!(
         failures.is_empty(),
         "{} disagreements:\n{}",
