@@ -102,3 +102,36 @@ pub fn random(seed: u64, plant_states: usize, spec_states: usize, named: bool) -
         spec,
     }
 }
+
+/// `inst` with the plant's and the specification's states renamed out of
+/// any pattern a reader could compute (`q0, q1, …` become names such as
+/// `busy_1041` in a shuffled order), as files from other tools name them:
+/// every reference is then a lookup by name. (`benches/gen_io.rs` alone
+/// uses it.)
+#[allow(dead_code)]
+pub fn unpatterned(inst: Instance) -> Instance {
+    const WORDS: [&str; 8] = ["idle", "busy", "down", "full", "empty", "wait", "ready", "done"];
+    let rename = |a: Automaton| {
+        let n = a.num_states();
+        // k ↦ k·p mod n is a permutation when p and n are coprime.
+        let p = (7919..).find(|p| gcd(*p, n) == 1).unwrap_or(1);
+        let names: Vec<String> = (0..n)
+            .map(|k| {
+                let m = k * p % n;
+                format!("{}_{}", WORDS[m % WORDS.len()], m / WORDS.len())
+            })
+            .collect();
+        a.with_state_names(names)
+    };
+    Instance {
+        name: format!("{} unpatterned", inst.name),
+        plant: rename(inst.plant),
+        spec: rename(inst.spec),
+        ..inst
+    }
+}
+
+#[allow(dead_code)]
+fn gcd(a: usize, b: usize) -> usize {
+    if b == 0 { a } else { gcd(b, a % b) }
+}

@@ -13,8 +13,10 @@
 //! state. Algorithms with language semantics deal with both explicitly (see
 //! `determinize::language_deterministic`).
 
-use rustc_hash::FxHashMap;
+use hashbrown::HashTable;
+use rustc_hash::{FxBuildHasher, FxHashMap};
 use serde::Serialize;
+use std::hash::BuildHasher;
 use std::sync::Arc;
 
 /// Index of a state in an [`Automaton`].
@@ -34,10 +36,26 @@ pub struct Event {
 /// An interned set of events. Event ids are positions in insertion order,
 /// so an alphabet built in a deterministic order numbers its events the same
 /// way every time.
-#[derive(Clone, Debug, Default)]
+///
+/// Each name is stored once, in its [`Event`]; the index is a table of
+/// ids hashed by those names (a plant with an observation event per region
+/// has hundreds of thousands of events, and a second copy of every name as
+/// a map key doubled the alphabet's memory and allocations).
+#[derive(Clone, Default)]
 pub struct Alphabet {
     events: Vec<Event>,
-    index: FxHashMap<String, EventId>,
+    index: HashTable<EventId>,
+}
+
+#[inline]
+fn name_hash(name: &str) -> u64 {
+    FxBuildHasher.hash_one(name)
+}
+
+impl std::fmt::Debug for Alphabet {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_list().entries(&self.events).finish()
+    }
 }
 
 impl Alphabet {
@@ -45,32 +63,54 @@ impl Alphabet {
         Self::default()
     }
 
+    /// An empty alphabet with room for `n` events.
+    pub fn with_capacity(n: usize) -> Self {
+        Alphabet {
+            events: Vec::with_capacity(n),
+            index: HashTable::with_capacity(n),
+        }
+    }
+
     /// Interns `name`. An event that is already present keeps its id and
     /// attributes.
     pub fn insert(&mut self, name: &str, controllable: bool) -> EventId {
-        if let Some(&id) = self.index.get(name) {
-            return id;
+        let Alphabet { events, index } = self;
+        let entry = index.entry(
+            name_hash(name),
+            |&id| events[id as usize].name == name,
+            |&id| name_hash(&events[id as usize].name),
+        );
+        match entry {
+            hashbrown::hash_table::Entry::Occupied(o) => *o.get(),
+            hashbrown::hash_table::Entry::Vacant(v) => {
+                let id = events.len() as EventId;
+                events.push(Event {
+                    name: name.to_string(),
+                    controllable,
+                    observable: true,
+                });
+                v.insert(id);
+                id
+            }
         }
-        let id = self.events.len() as EventId;
-        self.events.push(Event {
-            name: name.to_string(),
-            controllable,
-            observable: true,
-        });
-        self.index.insert(name.to_string(), id);
-        id
     }
 
+    #[inline]
     pub fn get(&self, name: &str) -> Option<EventId> {
-        self.index.get(name).copied()
+        self.index
+            .find(name_hash(name), |&id| self.events[id as usize].name == name)
+            .copied()
     }
 
     pub fn event(&self, id: EventId) -> &Event {
         &self.events[id as usize]
     }
 
-    pub fn event_mut(&mut self, id: EventId) -> &mut Event {
-        &mut self.events[id as usize]
+    /// Sets an event's attributes (its name, the key of the index, stays).
+    pub fn set_attributes(&mut self, id: EventId, controllable: bool, observable: bool) {
+        let e = &mut self.events[id as usize];
+        e.controllable = controllable;
+        e.observable = observable;
     }
 
     pub fn name(&self, id: EventId) -> &str {
@@ -97,7 +137,7 @@ impl Alphabet {
     }
 
     pub fn contains(&self, name: &str) -> bool {
-        self.index.contains_key(name)
+        self.get(name).is_some()
     }
 }
 
@@ -133,10 +173,30 @@ impl StateNames {
         self.ends.push(self.buf.len() as u32);
     }
 
+    /// Empty names with room for `n` names of `bytes` bytes in all.
+    pub fn with_capacity(n: usize, bytes: usize) -> Self {
+        StateNames {
+            buf: String::with_capacity(bytes),
+            ends: Vec::with_capacity(n),
+        }
+    }
+
     pub fn get(&self, i: usize) -> Option<&str> {
         let end = *self.ends.get(i)? as usize;
         let start = if i == 0 { 0 } else { self.ends[i - 1] as usize };
         Some(&self.buf[start..end])
+    }
+
+    /// [`StateNames::get`] as bytes, without the check that the slice
+    /// falls on character boundaries (a reader's lookups compare bytes).
+    #[inline]
+    pub fn get_bytes(&self, i: usize) -> Option<&[u8]> {
+        let end = *self.ends.get(i)? as usize;
+        let start = match i.checked_sub(1) {
+            Some(j) => self.ends[j] as usize,
+            None => 0,
+        };
+        self.buf.as_bytes().get(start..end)
     }
 
     pub fn len(&self) -> usize {
@@ -571,8 +631,9 @@ pub(crate) struct CsrBuilder {
     n: usize,
     offsets: Vec<u32>,
     edges: Vec<Edge>,
-    /// The source and edge pushed last, while sorted.
-    last: Option<(StateId, Edge)>,
+    /// The source and edge pushed last, while sorted (meaningless before
+    /// the first push, which `edges.is_empty()` tells).
+    last: (StateId, Edge),
     /// Set once the order breaks.
     pairs: Option<Vec<(StateId, Edge)>>,
 }
@@ -585,27 +646,57 @@ impl CsrBuilder {
             n,
             offsets,
             edges: Vec::new(),
-            last: None,
+            last: (
+                0,
+                Edge {
+                    event: 0,
+                    target: 0,
+                },
+            ),
             pairs: None,
         }
     }
 
+    /// [`CsrBuilder::new`] with room for `edges` transitions.
+    pub(crate) fn with_capacity(n: usize, edges: usize) -> Self {
+        let mut b = CsrBuilder::new(n);
+        b.edges.reserve_exact(edges);
+        b
+    }
+
+    /// Adds a transition. The common case — in order, after the first —
+    /// is one comparison and a push (a reader calls this per transition).
     #[inline]
     pub(crate) fn push(&mut self, x: StateId, e: Edge) {
+        if (x, e) > self.last && self.pairs.is_none() && !self.edges.is_empty() {
+            if x as usize >= self.offsets.len() {
+                self.close_rows(x);
+            }
+            self.edges.push(e);
+            self.last = (x, e);
+        } else {
+            self.push_slow(x, e);
+        }
+    }
+
+    /// The first transition, or one out of order (or after that).
+    #[cold]
+    fn push_slow(&mut self, x: StateId, e: Edge) {
         if let Some(pairs) = &mut self.pairs {
             pairs.push((x, e));
-            return;
+        } else if self.edges.is_empty() {
+            self.close_rows(x);
+            self.edges.push(e);
+            self.last = (x, e);
+        } else {
+            self.unsort((x, e));
         }
-        match self.last {
-            Some(l) if l >= (x, e) => self.unsort((x, e)),
-            _ => {
-                // Close the rows before x.
-                while self.offsets.len() <= x as usize {
-                    self.offsets.push(self.edges.len() as u32);
-                }
-                self.edges.push(e);
-                self.last = Some((x, e));
-            }
+    }
+
+    /// Closes the rows before `x`.
+    fn close_rows(&mut self, x: StateId) {
+        while self.offsets.len() <= x as usize {
+            self.offsets.push(self.edges.len() as u32);
         }
     }
 

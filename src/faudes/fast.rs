@@ -18,37 +18,49 @@
 //! give the same automaton.
 
 use super::lex::zero_copy::{Bail, Lex, R, Tok, attr};
+use super::name_table::{BATCH, NameTable, same};
 use super::{ReadOptions, is_faudes_symbol, section_position};
 use crate::des::automaton::{CsrBuilder, RawParts, StateNames};
-use crate::des::{Alphabet, Automaton, BitSet, Edge, StateId};
-use hashbrown::HashTable;
-use rustc_hash::{FxBuildHasher, FxHashMap};
-use std::hash::BuildHasher;
+use crate::des::{Alphabet, Automaton, BitSet, Edge, EventId, StateId};
+use rustc_hash::FxHashMap;
 use std::sync::Arc;
 
-/// The table from libFAUDES indices to state ids: dense when the indices
-/// are compact (the usual `1..n`), hashed otherwise.
+/// The table from libFAUDES indices to state ids: none at all for the
+/// usual `1..n` (and for named states, which are numbered so), dense when
+/// the indices are compact, hashed otherwise.
 enum IndexTable {
+    /// Index `i` is state `i - 1`, for `1 ≤ i ≤ n`.
+    Identity(usize),
     Dense(Vec<StateId>),
-    Hash(FxHashMap<u64, StateId>),
+    Hash(FxHashMap<u32, StateId>),
 }
 
 const NONE: StateId = u32::MAX;
 
 impl IndexTable {
-    fn new(indices: impl Iterator<Item = u64> + Clone, n: usize) -> Self {
-        let max = indices.clone().max().unwrap_or(0);
-        if max as usize <= 2 * n + 1024 {
-            let mut t = vec![NONE; max as usize + 1];
-            for (id, idx) in indices.enumerate() {
+    /// The table of `indices` (distinct, in id order).
+    fn new(indices: &[u32]) -> Self {
+        let n = indices.len();
+        if indices
+            .iter()
+            .enumerate()
+            .all(|(i, &d)| d as usize == i + 1)
+        {
+            return IndexTable::Identity(n);
+        }
+        let max = indices.iter().copied().max().unwrap_or(0) as usize;
+        if max <= 2 * n + 1024 {
+            let mut t = vec![NONE; max + 1];
+            for (id, &idx) in indices.iter().enumerate() {
                 t[idx as usize] = id as StateId;
             }
             IndexTable::Dense(t)
         } else {
             IndexTable::Hash(
                 indices
+                    .iter()
                     .enumerate()
-                    .map(|(id, idx)| (idx, id as StateId))
+                    .map(|(id, &idx)| (idx, id as StateId))
                     .collect(),
             )
         }
@@ -57,42 +69,120 @@ impl IndexTable {
     #[inline]
     fn get(&self, idx: u64) -> Option<StateId> {
         match self {
+            &IndexTable::Identity(n) => (1..=n as u64).contains(&idx).then(|| (idx - 1) as StateId),
             IndexTable::Dense(t) => t.get(idx as usize).copied().filter(|&x| x != NONE),
-            IndexTable::Hash(m) => m.get(&idx).copied(),
+            IndexTable::Hash(m) => m.get(&u32::try_from(idx).ok()?).copied(),
         }
+    }
+}
+
+/// State names of one common form, `prefix` followed by the decimal
+/// number `base + id` (`q0, q1, …`, `s1, s2, …`: what most tools write), so
+/// that a name is resolved by arithmetic instead of a hash lookup.
+#[derive(Clone, Copy)]
+struct Numbered<'a> {
+    prefix: &'a str,
+    base: u64,
+}
+
+impl<'a> Numbered<'a> {
+    /// A name as a non-empty prefix and its trailing number, written
+    /// without leading zeros (`q01` is not `q1`: no split, so that every
+    /// number has one spelling and the names of a numbered set are exactly
+    /// `prefix + (base + id)`).
+    #[inline]
+    fn split(name: &str) -> Option<(&str, u64)> {
+        let b = name.as_bytes();
+        // The digits from the end, their value accumulated on the way.
+        let (mut i, mut v, mut scale) = (b.len(), 0u64, 1u64);
+        while i > 0 && b.len() - i < 18 {
+            let d = b[i - 1].wrapping_sub(b'0');
+            if d > 9 {
+                break;
+            }
+            v += u64::from(d) * scale;
+            scale *= 10;
+            i -= 1;
+        }
+        let digits = b.len() - i;
+        let leading_zero = digits > 1 && b[i] == b'0';
+        // 18 digits and more left is a longer number: not split.
+        let longer = i > 0 && b[i - 1].is_ascii_digit();
+        if digits == 0 || i == 0 || leading_zero || longer {
+            return None;
+        }
+        Some((&name[..i], v))
+    }
+
+    /// The id of the state `name` names, when it is one of the first `n`.
+    /// Equivalent to [`Numbered::split`] and a comparison (a prefix from
+    /// `split` ends in no digit, so `name` splits into it exactly when the
+    /// rest is all digits), but reads the digits forwards once, which this
+    /// test on every state reference of a file needs.
+    #[inline]
+    fn id(self, name: &str, n: usize) -> Option<StateId> {
+        let b = name.as_bytes();
+        let p = self.prefix.as_bytes();
+        let digits = b.get(p.len()..)?;
+        let leading_zero = digits.len() > 1 && digits[0] == b'0';
+        if digits.is_empty() || digits.len() > 18 || leading_zero || !same(&b[..p.len()], p) {
+            return None;
+        }
+        let mut v = 0u64;
+        for &c in digits {
+            let d = c.wrapping_sub(b'0');
+            if d > 9 {
+                return None;
+            }
+            v = v * 10 + u64::from(d);
+        }
+        let k = v.checked_sub(self.base)?;
+        (k < n as u64).then_some(k as StateId)
     }
 }
 
 /// The states of a file: libFAUDES indices in id order, and the names
 /// (copied once, in id order, into the automaton's own name storage).
-struct States {
-    indices: Vec<u64>,
+struct States<'a> {
+    n: usize,
+    /// The indices of anonymous states (named states have `1..=n`, kept
+    /// by `by_index` alone).
+    indices: Vec<u32>,
     by_index: IndexTable,
     names: StateNames,
-    /// Name → id, the table holding ids only: a key is compared against
-    /// `names`, whose text is dense (a few bytes per state), so a lookup
-    /// touches a 4-byte slot and that text instead of a 24-byte entry
-    /// and the file's text far away, and costs no memory per name.
-    by_name: HashTable<StateId>,
+    /// Set when every name is numbered (then `by_name` stays empty).
+    numbered: Option<Numbered<'a>>,
+    /// Name → id for names out of any pattern (else empty).
+    by_name: NameTable,
 }
 
-#[inline]
-fn name_hash(name: &str) -> u64 {
-    FxBuildHasher.hash_one(name)
-}
-
-impl States {
+impl<'a> States<'a> {
     fn empty() -> Self {
         States {
+            n: 0,
             indices: Vec::new(),
-            by_index: IndexTable::Dense(Vec::new()),
+            by_index: IndexTable::Identity(0),
             names: StateNames::new(),
-            by_name: HashTable::new(),
+            numbered: None,
+            by_name: NameTable::with_capacity(0),
         }
     }
 
     fn len(&self) -> usize {
-        self.indices.len()
+        self.n
+    }
+
+    /// Whether state `id` is named `name`.
+    #[inline]
+    fn is(&self, id: StateId, name: &str) -> bool {
+        self.names
+            .get_bytes(id as usize)
+            .is_some_and(|n| same(n, name.as_bytes()))
+    }
+
+    /// Whether names are looked up in `by_name`.
+    fn hashed(&self) -> bool {
+        self.numbered.is_none() && !self.names.is_empty()
     }
 
     /// [`States::resolve`], trying `guess` first: writers list transitions
@@ -102,10 +192,11 @@ impl States {
     #[inline]
     fn resolve_near(&self, t: Tok<'_>, guess: StateId) -> R<StateId> {
         if let Tok::Quoted(name) | Tok::Word(name) = t
+            && self.numbered.is_none()
             && !self.names.is_empty()
         {
             for g in [guess, guess.wrapping_add(1)] {
-                if self.names.get(g as usize) == Some(name) {
+                if self.is(g, name) {
                     return Ok(g);
                 }
             }
@@ -116,17 +207,132 @@ impl States {
     /// A state reference: an unquoted number is an index, anything else a name.
     #[inline]
     fn resolve(&self, t: Tok<'_>) -> R<StateId> {
-        if let Some(d) = t.index() {
-            let idx: u64 = d.parse().map_err(|_| Bail)?;
+        if let Some(idx) = t.index_value()? {
             return self.by_index.get(idx).ok_or(Bail);
         }
         let name = t.string().ok_or(Bail)?;
-        self.by_name
-            .find(name_hash(name), |&id| {
-                self.names.get(id as usize) == Some(name)
-            })
-            .copied()
-            .ok_or(Bail)
+        if let Some(numbered) = self.numbered {
+            return numbered.id(name, self.len()).ok_or(Bail);
+        }
+        self.by_name.find(&self.names, name.as_bytes()).ok_or(Bail)
+    }
+}
+
+/// The events looked up last, direct-mapped by a few bytes of the name:
+/// a small alphabet used in no particular order (a random plant) is then
+/// resolved by one comparison instead of a hash lookup.
+struct EventCache([EventId; 256]);
+
+impl EventCache {
+    const EMPTY: EventId = EventId::MAX;
+
+    fn new() -> Self {
+        EventCache([Self::EMPTY; 256])
+    }
+
+    #[inline]
+    fn get(&mut self, alphabet: &Alphabet, name: &str) -> R<EventId> {
+        let b = name.as_bytes();
+        let (&first, &last) = b.first().zip(b.last()).ok_or(Bail)?;
+        let k = (b.len() * 37 + usize::from(first) * 11 + usize::from(last)) & 255;
+        let id = self.0[k];
+        if id != Self::EMPTY && same(alphabet.name(id).as_bytes(), b) {
+            return Ok(id);
+        }
+        let id = alphabet.get(name).ok_or(Bail)?;
+        self.0[k] = id;
+        Ok(id)
+    }
+}
+
+/// State references waiting for a batched lookup by name, in file order.
+struct Lookups<'a> {
+    len: usize,
+    /// The name, or empty when `id` already holds the state (no state has
+    /// an empty name).
+    key: [&'a [u8]; BATCH],
+    id: [StateId; BATCH],
+}
+
+impl<'a> Lookups<'a> {
+    fn new() -> Self {
+        Lookups {
+            len: 0,
+            key: [&[]; BATCH],
+            id: [0; BATCH],
+        }
+    }
+
+    fn is_full(&self) -> bool {
+        self.len == BATCH
+    }
+
+    /// Adds a reference: an index is resolved at once, a name waits.
+    #[inline]
+    fn push(&mut self, t: Tok<'a>, states: &States) -> R<()> {
+        let k = self.len;
+        match t.index_value()? {
+            Some(idx) => {
+                self.id[k] = states.by_index.get(idx).ok_or(Bail)?;
+                self.key[k] = &[];
+            }
+            None => match t.string() {
+                Some(name) if !name.is_empty() => self.key[k] = name.as_bytes(),
+                _ => return Err(Bail),
+            },
+        }
+        self.len += 1;
+        Ok(())
+    }
+
+    /// The states of the references pushed, in order; empties the batch.
+    fn resolve(&mut self, states: &States) -> R<&[StateId]> {
+        let n = std::mem::take(&mut self.len);
+        states
+            .by_name
+            .find_batch(&states.names, &self.key[..n], &mut self.id)
+            .ok_or(Bail)?;
+        Ok(&self.id[..n])
+    }
+}
+
+/// Transitions whose targets wait for a batched lookup, in file order.
+struct Pending<'a> {
+    source: [StateId; BATCH],
+    event: [EventId; BATCH],
+    targets: Lookups<'a>,
+}
+
+impl<'a> Pending<'a> {
+    fn new() -> Self {
+        Pending {
+            source: [0; BATCH],
+            event: [0; BATCH],
+            targets: Lookups::new(),
+        }
+    }
+
+    #[inline]
+    fn push(&mut self, x: StateId, event: EventId, t: Tok<'a>, states: &States) -> R<()> {
+        let k = self.targets.len;
+        self.source[k] = x;
+        self.event[k] = event;
+        self.targets.push(t, states)
+    }
+
+    /// Resolves the targets and pushes the transitions.
+    fn flush(&mut self, states: &States, out: &mut CsrBuilder) -> R<()> {
+        let targets = self.targets.resolve(states)?;
+        for (k, &target) in targets.iter().enumerate() {
+            out.push(
+                self.source[k],
+                Edge {
+                    event: self.event[k],
+                    target,
+                },
+            );
+        }
+        Ok(())
     }
 }
 
@@ -170,10 +376,11 @@ impl<'a> Reader<'a> {
     }
 
     fn alphabet(&mut self, sec: &str) -> R<Alphabet> {
-        let mut alphabet = Alphabet::new();
+        let (lines, _) = self.lex.lines_until_end(sec);
+        let mut alphabet = Alphabet::with_capacity(lines);
         loop {
             let t = self.next()?;
-            if t == Tok::End(sec) {
+            if t.is_end(sec) {
                 return Ok(alphabet);
             }
             let name = t.string().ok_or(Bail)?;
@@ -204,17 +411,20 @@ impl<'a> Reader<'a> {
             }
             self.no_attribute()?;
             let id = alphabet.insert(name, controllable);
-            alphabet.event_mut(id).observable = observable;
+            alphabet.set_attributes(id, controllable, observable);
         }
     }
 
-    fn states(&mut self, sec: &str) -> R<States> {
+    fn states(&mut self, sec: &str) -> R<States<'a>> {
+        let (lines, bytes) = self.lex.lines_until_end(sec);
         let mut st = States::empty();
+        st.names = StateNames::with_capacity(lines, bytes.saturating_sub(lines));
         let mut anonymous = false;
-        let mut next_index = 1u64;
+        let mut hashed = false;
+        let mut first = true;
         loop {
-            let t = self.next()?;
-            if t == Tok::End(sec) {
+            let t = self.next_plain()?;
+            if t.is_end(sec) {
                 break;
             }
             match t {
@@ -222,7 +432,7 @@ impl<'a> Reader<'a> {
                     name: "Consecutive",
                     empty: false,
                     ..
-                } => {
+                } if first => {
                     let lo = Self::parse_index(self.next()?.index().ok_or(Bail)?)?;
                     let hi = Self::parse_index(self.next()?.index().ok_or(Bail)?)?;
                     if self.next()? != Tok::End("Consecutive") || hi < lo {
@@ -233,46 +443,56 @@ impl<'a> Reader<'a> {
                     {
                         return Err(Bail);
                     }
-                    st.indices.extend(lo..=hi);
+                    // (`parse_index` bounds both by `u32::MAX`.)
+                    st.indices.extend(lo as u32..=hi as u32);
+                    st.n = st.indices.len();
                     anonymous = true;
-                    next_index += hi - lo + 1;
                 }
+                // An attribute after the previous state (the full reader
+                // skips it) is left to the full reader.
+                _ if !first && t.is_attribute() => return Err(Bail),
                 _ if t.index().is_some() => {
                     let idx = Self::parse_index(t.index().unwrap_or_default())?;
-                    st.indices.push(idx);
+                    st.indices.push(idx as u32);
+                    st.n += 1;
                     anonymous = true;
-                    next_index += 1;
                 }
                 Tok::Quoted(name) | Tok::Word(name) => {
-                    if name.contains('#') || !is_faudes_symbol(name) {
+                    // (A symbol holds no `#`: no `name#index` here.)
+                    if !is_faudes_symbol(name) {
                         return Err(Bail);
                     }
                     let id = st.len() as StateId;
-                    let hash = name_hash(name);
-                    let States { names, by_name, .. } = &mut st;
-                    match by_name.entry(
-                        hash,
-                        |&k| names.get(k as usize) == Some(name),
-                        |&k| name_hash(names.get(k as usize).unwrap_or_default()),
-                    ) {
-                        // A name clash: the full reader says where.
-                        hashbrown::hash_table::Entry::Occupied(_) => return Err(Bail),
-                        hashbrown::hash_table::Entry::Vacant(v) => {
-                            v.insert(id);
-                        }
+                    if !hashed {
+                        let numbered = match (st.numbered, id) {
+                            (None, 0) => {
+                                st.numbered = Numbered::split(name)
+                                    .map(|(prefix, base)| Numbered { prefix, base });
+                                st.numbered.is_some()
+                            }
+                            (Some(n), _) => n.id(name, id as usize + 1) == Some(id),
+                            (None, _) => false,
+                        };
+                        // Out of the pattern: the names go into `by_name`
+                        // once all are read.
+                        hashed = !numbered;
                     }
-                    names.push(name);
-                    st.indices.push(next_index);
-                    next_index += 1;
+                    st.names.push(name);
+                    st.n += 1;
                 }
                 _ => return Err(Bail),
             }
+            first = false;
             // An anonymous state is named by its index, which may clash
             // with a name: the full reader checks and says so.
             if anonymous && !st.names.is_empty() {
                 return Err(Bail);
             }
-            self.no_attribute()?;
+        }
+        if hashed {
+            st.numbered = None;
+            // A name clash: the full reader says where.
+            st.by_name = NameTable::build(&st.names).ok_or(Bail)?;
         }
         // States are numbered in increasing libFAUDES index (names come
         // in increasing order, so only anonymous states are ever sorted).
@@ -282,7 +502,11 @@ impl<'a> Reader<'a> {
                 return Err(Bail);
             }
         }
-        st.by_index = IndexTable::new(st.indices.iter().copied(), st.len());
+        st.by_index = if st.names.is_empty() {
+            IndexTable::new(&st.indices)
+        } else {
+            IndexTable::Identity(st.n)
+        };
         Ok(st)
     }
 
@@ -299,12 +523,17 @@ impl<'a> Reader<'a> {
     }
 
     fn transrel(&mut self, sec: &str, alphabet: &Alphabet, states: &States) -> R<CsrBuilder> {
-        let mut out = CsrBuilder::new(states.len());
+        let (lines, _) = self.lex.lines_until_end(sec);
+        let mut out = CsrBuilder::with_capacity(states.len(), lines);
+        let mut pending = Pending::new();
+        let mut events = EventCache::new();
+        let hashed = states.hashed();
         let (mut last, mut last_event, mut last_target) = (0, 0, 0);
         let mut first = true;
         loop {
             let t = self.next_plain()?;
-            if t == Tok::End(sec) {
+            if t.is_end(sec) {
+                pending.flush(states, &mut out)?;
                 return Ok(out);
             }
             // An attribute after the previous transition (the full reader
@@ -319,12 +548,24 @@ impl<'a> Reader<'a> {
             // observation event per region lists them in region order):
             // the previous one or the next is tried before a hash lookup.
             let e = self.next_plain()?.string().ok_or(Bail)?;
-            let event = [last_event, last_event + 1]
-                .into_iter()
-                .find(|&g| (g as usize) < alphabet.len() && alphabet.name(g) == e)
-                .map_or_else(|| alphabet.get(e).ok_or(Bail), Ok)?;
+            let event = match [last_event, last_event + 1].into_iter().find(|&g| {
+                (g as usize) < alphabet.len() && same(alphabet.name(g).as_bytes(), e.as_bytes())
+            }) {
+                Some(g) => g,
+                None => events.get(alphabet, e)?,
+            };
             last_event = event;
-            let target = states.resolve_near(self.next_plain()?, last_target)?;
+            let t = self.next_plain()?;
+            if hashed {
+                // Targets are where a random file's lookups miss the
+                // cache: they are resolved a batch at a time.
+                pending.push(x, event, t, states)?;
+                if pending.targets.is_full() {
+                    pending.flush(states, &mut out)?;
+                }
+                continue;
+            }
+            let target = states.resolve_near(t, last_target)?;
             last_target = target.wrapping_add(1);
             out.push(x, Edge { event, target });
         }
@@ -332,13 +573,28 @@ impl<'a> Reader<'a> {
 
     fn state_set(&mut self, sec: &str, states: &States) -> R<Vec<StateId>> {
         let mut out = Vec::new();
+        let mut batch = Lookups::new();
+        let mut first = true;
         loop {
-            let t = self.next()?;
-            if t == Tok::End(sec) {
+            let t = self.next_plain()?;
+            if t.is_end(sec) {
+                out.extend_from_slice(batch.resolve(states)?);
                 return Ok(out);
             }
-            out.push(states.resolve(t)?);
-            self.no_attribute()?;
+            // An attribute after a state: the full reader skips it.
+            if !first && t.is_attribute() {
+                return Err(Bail);
+            }
+            first = false;
+            if states.hashed() {
+                // Marked states are a random sample: looked up in batches.
+                batch.push(t, states)?;
+                if batch.is_full() {
+                    out.extend_from_slice(batch.resolve(states)?);
+                }
+            } else {
+                out.push(states.resolve(t)?);
+            }
         }
     }
 
@@ -424,11 +680,7 @@ impl<'a> Reader<'a> {
         }
         let states = states.unwrap_or_else(States::empty);
         let n = states.len();
-        let dense = states
-            .indices
-            .iter()
-            .enumerate()
-            .all(|(i, &d)| d == i as u64 + 1);
+        let dense = matches!(states.by_index, IndexTable::Identity(_));
         let mut names = states.names;
         if names.is_empty() && !dense {
             for d in &states.indices {
@@ -592,5 +844,106 @@ mod tests {
         for t in left {
             assert!(!same(t, &options), "the fast path took {t}");
         }
+    }
+
+    /// A random automaton of `n` states (named by `name`), written out.
+    fn written(seed: u64, n: usize, name: impl Fn(usize) -> String) -> String {
+        let mut rng = SplitMix64::new(seed);
+        let alphabet = random_alphabet(&mut rng, 4, 0.5);
+        let params = RandomParams {
+            states: n,
+            density: 0.5,
+            marked: 0.3,
+            named_states: false,
+            ..RandomParams::default()
+        };
+        let a = random_automaton(&mut rng, "g", &alphabet, &params);
+        let names: Vec<String> = (0..n).map(name).collect();
+        write_gen(&a.with_state_names(names))
+    }
+
+    #[test]
+    fn every_naming_scheme_reads_as_the_full_reader_reads_it() {
+        let options = ReadOptions::default();
+        let n = 300; // several batches of lookups, and the table grows
+        type Naming = Box<dyn Fn(usize) -> String>;
+        let schemes: [(&str, Naming); 7] = [
+            ("numbered from 0", Box::new(|k| format!("q{k}"))),
+            ("numbered from 1", Box::new(|k| format!("s{}", k + 1))),
+            (
+                "numbered from 7, long prefix",
+                Box::new(|k| format!("M1.idle_{}", k + 7)),
+            ),
+            (
+                "numbers shuffled",
+                Box::new(|k| format!("q{}", (k * 7919) % 300)),
+            ),
+            ("leading zeros", Box::new(|k| format!("q{k:03}"))),
+            (
+                "the pattern breaks late",
+                Box::new(|k| {
+                    if k == 299 {
+                        "last".into()
+                    } else {
+                        format!("q{k}")
+                    }
+                }),
+            ),
+            (
+                "words",
+                Box::new(|k| format!("{}|{}", ["idle", "busy", "down"][k % 3], k / 3)),
+            ),
+        ];
+        for (what, name) in &schemes {
+            for seed in 0..4 {
+                let text = written(0x5eed_0000 + seed, n, name);
+                assert!(
+                    same(&text, &options),
+                    "{what}: the fast path gave up:\n{text}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_reference_to_no_state_goes_to_the_full_reader_under_every_scheme() {
+        let options = ReadOptions::default();
+        // `q01` is not `q1`, `q300` is one past the last, `q-1` and `q`
+        // are no numbers: none may resolve to a state.
+        type Naming = fn(usize) -> String;
+        let schemes: [(&str, Naming); 2] = [
+            ("numbered", |k| format!("q{k}")),
+            ("shuffled", |k| format!("q{}", (k * 7919) % 300)),
+        ];
+        for (what, name) in schemes {
+            let text = written(0x5eed_1000, 300, name);
+            assert!(same(&text, &options), "{what}");
+            for bad in ["q01", "q300", "q-1", "q", "q1x", "Q1"] {
+                let broken = text.replacen(
+                    "\n</TransRel>",
+                    &format!("\nq1 {} {bad}\n</TransRel>", "a"),
+                    1,
+                );
+                let event = text
+                    .split("<Alphabet>")
+                    .nth(1)
+                    .and_then(|t| t.split_whitespace().next())
+                    .unwrap_or_default();
+                let broken = broken.replace("\nq1 a ", &format!("\nq1 {event} "));
+                assert!(
+                    super::parse(&broken, &options).is_none(),
+                    "{what}: {bad} resolved"
+                );
+                assert!(full(&broken, &options).is_err(), "{what}: {bad}");
+            }
+        }
+        // Two states of one name, out of any pattern (the writer never
+        // writes that: it is edited in): the full reader says where.
+        let text = written(0x5eed_2000, 300, |k| format!("x{}", (k * 7919) % 300));
+        assert!(same(&text, &options));
+        let clash = text.replacen("\nx0\n", "\nx1\n", 1);
+        assert_ne!(clash, text);
+        assert!(super::parse(&clash, &options).is_none());
+        assert!(full(&clash, &options).is_err());
     }
 }

@@ -425,6 +425,32 @@ pub(super) mod zero_copy {
             }
         }
 
+        /// [`Tok::index`] and its value in one pass over the digits:
+        /// `Ok(None)` when the token is not an index, `Err` when it is one
+        /// too large for a `u64` (the full reader says so).
+        #[inline]
+        pub(in crate::faudes) fn index_value(self) -> R<Option<u64>> {
+            let Tok::Word(s) = self else {
+                return Ok(None);
+            };
+            let b = s.as_bytes();
+            if b.is_empty() || !b[0].is_ascii_digit() {
+                return Ok(None);
+            }
+            let mut v = 0u64;
+            for &c in b {
+                let d = c.wrapping_sub(b'0');
+                if d > 9 {
+                    return Ok(None);
+                }
+                v = v
+                    .checked_mul(10)
+                    .and_then(|v| v.checked_add(d as u64))
+                    .ok_or(Bail)?;
+            }
+            Ok(Some(v))
+        }
+
         /// Event flags as a hexadecimal number, as the full reader reads them.
         #[inline]
         pub(in crate::faudes) fn hex(self) -> Option<u64> {
@@ -439,7 +465,19 @@ pub(super) mod zero_copy {
         /// Something the full reader skips after an element (an attribute).
         #[inline]
         pub(in crate::faudes) fn is_attribute(self) -> bool {
-            matches!(self, Tok::Option(_) | Tok::Begin { .. }) || self.hex().is_some()
+            match self {
+                Tok::Option(_) | Tok::Begin { .. } => true,
+                // The cheap test first: this runs on every transition.
+                Tok::Word(s) => s.as_bytes().starts_with(b"0x") && self.hex().is_some(),
+                _ => false,
+            }
+        }
+
+        /// Whether this is the end tag of section `sec` (a test on every
+        /// token of a section, kept clear of the derived comparison).
+        #[inline(always)]
+        pub(in crate::faudes) fn is_end(self, sec: &str) -> bool {
+            matches!(self, Tok::End(name) if name.len() == sec.len() && name == sec)
         }
     }
 
@@ -474,6 +512,41 @@ pub(super) mod zero_copy {
         }
         t
     };
+
+    /// The length of the word at the start of `b`: up to the first byte
+    /// of [`WORD_END`], found eight bytes at a time. In each 64-bit word, a
+    /// byte's high bit is set where it is at most 0x20 or equal to 0x7f,
+    /// `<`, `>` or `&`; the lowest such bit is exact (the borrows of the
+    /// subtractions run upwards only), so it marks the first word end.
+    #[inline]
+    fn word_len(b: &[u8]) -> usize {
+        const ONES: u64 = 0x0101_0101_0101_0101;
+        const HIGH: u64 = 0x8080_8080_8080_8080;
+        #[inline(always)]
+        fn zero_bytes(x: u64) -> u64 {
+            x.wrapping_sub(ONES) & !x & HIGH
+        }
+        let mut i = 0;
+        while let Some(chunk) = b.get(i..i + 8) {
+            let x = u64::from_le_bytes(chunk.try_into().unwrap_or_default());
+            let ends = (x.wrapping_sub(0x21 * ONES) & !x & HIGH)
+                | zero_bytes(x ^ (0x7f * ONES))
+                | zero_bytes(x ^ (u64::from(b'<') * ONES))
+                | zero_bytes(x ^ (u64::from(b'>') * ONES))
+                | zero_bytes(x ^ (u64::from(b'&') * ONES));
+            if ends != 0 {
+                return i + ends.trailing_zeros() as usize / 8;
+            }
+            i += 8;
+        }
+        while let Some(&d) = b.get(i) {
+            if WORD_END[d as usize] {
+                break;
+            }
+            i += 1;
+        }
+        i
+    }
 
     impl<'a> Lex<'a> {
         fn skip_space(&mut self) {
@@ -590,17 +663,29 @@ pub(super) mod zero_copy {
                 None | Some(b'"' | b'\'' | b'+' | b'<' | b'>' | b'%') => return None,
                 _ => {}
             }
-            while let Some(&d) = b.get(i) {
-                if WORD_END[d as usize] {
-                    break;
-                }
-                i += 1;
-            }
+            i += word_len(&b[i..]);
             if b.get(i) == Some(&b'&') {
                 return None;
             }
             self.pos = i;
             self.text.get(start..i)
+        }
+
+        /// The number of lines and bytes from the cursor to the first
+        /// `</sec`, a capacity hint for a section that lists one item a line, as
+        /// writers do (0 when the end is not found; a hint only, so a
+        /// file that puts items on one line merely grows its vectors).
+        pub(in crate::faudes) fn lines_until_end(&self, sec: &str) -> (usize, usize) {
+            let b = &self.text.as_bytes()[self.pos.min(self.text.len())..];
+            let mut needle = Vec::with_capacity(sec.len() + 2);
+            needle.extend_from_slice(b"</");
+            needle.extend_from_slice(sec.as_bytes());
+            match memchr::memmem::find(b, &needle) {
+                // memchr's count is vectorised (a plain filter-count was
+                // not, and took a seventh of the read).
+                Some(end) => (memchr::memchr_iter(b'\n', &b[..end]).count(), end),
+                None => (0, 0),
+            }
         }
 
         /// A tag at `start` (on the `<`).
@@ -655,7 +740,7 @@ pub(super) mod zero_copy {
     }
 
     fn memchr_newline(b: &[u8]) -> Option<usize> {
-        b.iter().position(|&c| c == b'\n')
+        memchr::memchr(b'\n', b)
     }
 
     /// The value of attribute `key` in a tag's raw attribute text, for the
@@ -685,5 +770,31 @@ pub(super) mod zero_copy {
             rest = after.trim_start_matches(blank_char);
         }
         Ok(None)
+    }
+
+    #[cfg(test)]
+    mod tests {
+        use super::{WORD_END, word_len};
+
+        #[test]
+        fn the_word_at_a_time_scan_stops_where_the_byte_loop_does() {
+            let slow = |b: &[u8]| {
+                b.iter()
+                    .position(|&d| WORD_END[d as usize])
+                    .unwrap_or(b.len())
+            };
+            // Every byte value at every position of a 20-byte word of
+            // letters, and each with a non-ASCII byte before it.
+            for end in 0..=255u8 {
+                for at in 0..20 {
+                    for lead in [b'a', 0xc3] {
+                        let mut w = vec![b'q'; 20];
+                        w[0] = lead;
+                        w[at] = end;
+                        assert_eq!(word_len(&w), slow(&w), "{end:#x} at {at} after {lead:#x}");
+                    }
+                }
+            }
+        }
     }
 }

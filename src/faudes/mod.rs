@@ -54,6 +54,7 @@ mod assemble;
 mod error;
 mod fast;
 mod lex;
+mod name_table;
 mod native;
 mod write;
 mod xml;

@@ -321,9 +321,7 @@ impl<'a> Parser<'a> {
             }
             self.skip_attributes()?;
             let id = alphabet.insert(&name, controllable);
-            let e = alphabet.event_mut(id);
-            e.controllable = controllable;
-            e.observable = observable;
+            alphabet.set_attributes(id, controllable, observable);
         }
     }
 

@@ -64,9 +64,7 @@ impl Parser<'_> {
             _ => {}
         })?;
         let id = alphabet.insert(&name, controllable);
-        let e = alphabet.event_mut(id);
-        e.controllable = controllable;
-        e.observable = observable;
+        alphabet.set_attributes(id, controllable, observable);
         Ok(())
     }
 
