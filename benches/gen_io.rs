@@ -30,7 +30,7 @@ mod instances;
 #[path = "../tests/faudes/venv.rs"]
 mod venv;
 
-use instances::{Instance, formation, random, unpatterned};
+use instances::{Instance, Naming, formation, random, unpatterned};
 
 #[path = "alloc.rs"]
 mod alloc;
@@ -196,7 +196,8 @@ fn main() {
         vec![
             Box::new(|| random(2, 10_000, 20, true)),
             Box::new(|| random(4, 50_000, 20, true)),
-            Box::new(|| unpatterned(random(4, 50_000, 20, true))),
+            Box::new(|| unpatterned(random(4, 50_000, 20, true), Naming::Words)),
+            Box::new(|| unpatterned(random(4, 50_000, 20, true), Naming::Shuffled)),
             Box::new(|| formation(201, 721)),
             Box::new(|| formation(401, 1441)),
         ]

@@ -103,14 +103,26 @@ pub fn random(seed: u64, plant_states: usize, spec_states: usize, named: bool) -
     }
 }
 
-/// `inst` with the plant's and the specification's states renamed out of
-/// any pattern a reader could compute (`q0, q1, …` become names such as
-/// `busy_1041` in a shuffled order), as files from other tools name them:
-/// every reference is then a lookup by name. (`benches/gen_io.rs` alone
-/// uses it.)
+/// How [`unpatterned`] names states.
 #[allow(dead_code)]
-pub fn unpatterned(inst: Instance) -> Instance {
-    const WORDS: [&str; 8] = ["idle", "busy", "down", "full", "empty", "wait", "ready", "done"];
+#[derive(Clone, Copy)]
+pub enum Naming {
+    /// `busy_1041`: a word and a number, as other tools name states.
+    Words,
+    /// `q1041`: the shortest names, so the most lookups per megabyte, and
+    /// the worst case for a reader.
+    Shuffled,
+}
+
+/// `inst` with the plant's and the specification's states renamed out of
+/// any pattern a reader could compute (state k gets number k·p mod n, in
+/// a shuffled order): every reference is then a lookup by name.
+/// (`benches/gen_io.rs` alone uses it.)
+#[allow(dead_code)]
+pub fn unpatterned(inst: Instance, naming: Naming) -> Instance {
+    const WORDS: [&str; 8] = [
+        "idle", "busy", "down", "full", "empty", "wait", "ready", "done",
+    ];
     let rename = |a: Automaton| {
         let n = a.num_states();
         // k ↦ k·p mod n is a permutation when p and n are coprime.
@@ -118,13 +130,20 @@ pub fn unpatterned(inst: Instance) -> Instance {
         let names: Vec<String> = (0..n)
             .map(|k| {
                 let m = k * p % n;
-                format!("{}_{}", WORDS[m % WORDS.len()], m / WORDS.len())
+                match naming {
+                    Naming::Words => format!("{}_{}", WORDS[m % WORDS.len()], m / WORDS.len()),
+                    Naming::Shuffled => format!("q{m}"),
+                }
             })
             .collect();
         a.with_state_names(names)
     };
+    let what = match naming {
+        Naming::Words => "unpatterned",
+        Naming::Shuffled => "shuffled",
+    };
     Instance {
-        name: format!("{} unpatterned", inst.name),
+        name: format!("{}, {what}", inst.name),
         plant: rename(inst.plant),
         spec: rename(inst.spec),
         ..inst

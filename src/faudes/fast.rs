@@ -225,6 +225,8 @@ struct EventCache([EventId; 256]);
 
 impl EventCache {
     const EMPTY: EventId = EventId::MAX;
+    /// An alphabet this small is looked up in the cache alone.
+    const SMALL: usize = 256;
 
     fn new() -> Self {
         EventCache([Self::EMPTY; 256])
@@ -268,7 +270,7 @@ impl<'a> Lookups<'a> {
     }
 
     /// Adds a reference: an index is resolved at once, a name waits.
-    #[inline]
+    #[inline(always)]
     fn push(&mut self, t: Tok<'a>, states: &States) -> R<()> {
         let k = self.len;
         match t.index_value()? {
@@ -544,15 +546,21 @@ impl<'a> Reader<'a> {
             first = false;
             let x = states.resolve_near(t, last)?;
             last = x;
-            // Events and targets follow patterns too (a plant with an
-            // observation event per region lists them in region order):
-            // the previous one or the next is tried before a hash lookup.
+            // A small alphabet's names stay in L1: the cache finds an event
+            // by one comparison. A large one's do not, but its events follow
+            // patterns (a plant with an observation event per region lists
+            // them in region order): the previous one or the next is tried
+            // before the cache and a hash lookup. Targets follow patterns too.
             let e = self.next_plain()?.string().ok_or(Bail)?;
-            let event = match [last_event, last_event + 1].into_iter().find(|&g| {
-                (g as usize) < alphabet.len() && same(alphabet.name(g).as_bytes(), e.as_bytes())
-            }) {
-                Some(g) => g,
-                None => events.get(alphabet, e)?,
+            let event = if alphabet.len() <= EventCache::SMALL {
+                events.get(alphabet, e)?
+            } else {
+                match [last_event, last_event + 1].into_iter().find(|&g| {
+                    (g as usize) < alphabet.len() && same(alphabet.name(g).as_bytes(), e.as_bytes())
+                }) {
+                    Some(g) => g,
+                    None => events.get(alphabet, e)?,
+                }
             };
             last_event = event;
             let t = self.next_plain()?;

@@ -494,9 +494,10 @@ pub(super) mod zero_copy {
         pub(in crate::faudes) pos: usize,
     }
 
-    #[inline]
+    #[inline(always)]
     fn blank(b: u8) -> bool {
-        b.is_ascii_whitespace() || b.is_ascii_control()
+        // ASCII white space and controls: everything up to the space, and DEL.
+        b <= b' ' || b == 0x7f
     }
 
     /// Bytes that end a plain word: blanks (as [`blank`]), `<`, `>` and `&`
@@ -518,8 +519,12 @@ pub(super) mod zero_copy {
     /// byte's high bit is set where it is at most 0x20 or equal to 0x7f,
     /// `<`, `>` or `&`; the lowest such bit is exact (the borrows of the
     /// subtractions run upwards only), so it marks the first word end.
+    ///
+    /// Returns the length and the byte that ends the word (`None` at the
+    /// end of the text), taken from the loaded word rather than loaded
+    /// again once the length is known.
     #[inline]
-    fn word_len(b: &[u8]) -> usize {
+    fn word_len(b: &[u8]) -> (usize, Option<u8>) {
         const ONES: u64 = 0x0101_0101_0101_0101;
         const HIGH: u64 = 0x8080_8080_8080_8080;
         #[inline(always)]
@@ -535,17 +540,18 @@ pub(super) mod zero_copy {
                 | zero_bytes(x ^ (u64::from(b'>') * ONES))
                 | zero_bytes(x ^ (u64::from(b'&') * ONES));
             if ends != 0 {
-                return i + ends.trailing_zeros() as usize / 8;
+                let bit = ends.trailing_zeros();
+                return (i + bit as usize / 8, Some((x >> (bit & !7)) as u8));
             }
             i += 8;
         }
         while let Some(&d) = b.get(i) {
             if WORD_END[d as usize] {
-                break;
+                return (i, Some(d));
             }
             i += 1;
         }
-        i
+        (i, None)
     }
 
     impl<'a> Lex<'a> {
@@ -663,10 +669,11 @@ pub(super) mod zero_copy {
                 None | Some(b'"' | b'\'' | b'+' | b'<' | b'>' | b'%') => return None,
                 _ => {}
             }
-            i += word_len(&b[i..]);
-            if b.get(i) == Some(&b'&') {
+            let (len, end) = word_len(&b[i..]);
+            if end == Some(b'&') {
                 return None;
             }
+            i += len;
             self.pos = i;
             self.text.get(start..i)
         }
@@ -779,9 +786,11 @@ pub(super) mod zero_copy {
         #[test]
         fn the_word_at_a_time_scan_stops_where_the_byte_loop_does() {
             let slow = |b: &[u8]| {
-                b.iter()
+                let len = b
+                    .iter()
                     .position(|&d| WORD_END[d as usize])
-                    .unwrap_or(b.len())
+                    .unwrap_or(b.len());
+                (len, b.get(len).copied())
             };
             // Every byte value at every position of a 20-byte word of
             // letters, and each with a non-ASCII byte before it.

@@ -70,11 +70,21 @@ use std::sync::Arc;
 /// True when libFAUDES accepts `name` as an event or state name: non-empty
 /// printable ASCII without blanks, `"` or `#`.
 pub fn is_faudes_symbol(name: &str) -> bool {
-    !name.is_empty()
-        && name
-            .bytes()
-            .all(|b| b.is_ascii_graphic() && b != b'"' && b != b'#')
+    !name.is_empty() && name.bytes().all(|b| SYMBOL_BYTE[b as usize])
 }
+
+/// The bytes of a symbol: ASCII graphic but `"` and `#` (a table, as the
+/// fast reader tests every name of a file).
+static SYMBOL_BYTE: [bool; 256] = {
+    let mut t = [false; 256];
+    let mut i = 0;
+    while i < 256 {
+        let b = i as u8;
+        t[i] = b.is_ascii_graphic() && b != b'"' && b != b'#';
+        i += 1;
+    }
+    t
+};
 
 /// The sections of a native `.gen` file, in the order libFAUDES reads them.
 pub(super) const SECTIONS: [(&str, &str); 5] = [

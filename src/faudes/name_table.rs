@@ -27,7 +27,8 @@ const EMPTY: u64 = u64::MAX;
 pub(super) const BATCH: usize = 64;
 
 /// Byte equality for the short strings state names are, without a call
-/// to `memcmp`: two overlapping word loads cover 4 to 16 bytes.
+/// to `memcmp`: two overlapping word loads cover 4 to 16 bytes, three
+/// byte loads 1 to 3.
 #[inline(always)]
 pub(super) fn same(a: &[u8], b: &[u8]) -> bool {
     let n = a.len();
@@ -37,7 +38,9 @@ pub(super) fn same(a: &[u8], b: &[u8]) -> bool {
     let w8 = |s: &[u8], i: usize| u64::from_le_bytes(s[i..i + 8].try_into().unwrap_or_default());
     let w4 = |s: &[u8], i: usize| u32::from_le_bytes(s[i..i + 4].try_into().unwrap_or_default());
     match n {
-        0..4 => a.iter().zip(b).all(|(x, y)| x == y),
+        0 => true,
+        // The first, middle and last bytes are all of them.
+        1..4 => a[0] == b[0] && a[n / 2] == b[n / 2] && a[n - 1] == b[n - 1],
         4..8 => w4(a, 0) == w4(b, 0) && w4(a, n - 4) == w4(b, n - 4),
         8..=16 => w8(a, 0) == w8(b, 0) && w8(a, n - 8) == w8(b, n - 8),
         _ => a == b,
