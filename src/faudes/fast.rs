@@ -2,11 +2,15 @@
 //! libFAUDES and most tools write it, read at disk speed.
 //!
 //! The zero-copy lexer of `lex.rs` over the bytes (an iterator of tokens
-//! that borrow the text: no token vector, no `String` per token), a dense table from
-//! libFAUDES' numeric state indices to state ids (a hash only for sparse
-//! indices), state names borrowed from the text until they are copied once
-//! into the automaton's name storage, and transitions packed into CSR rows
-//! without a sort when the file lists them by source, as writers do.
+//! that borrow the text: no token vector, no `String` per token); no table
+//! from libFAUDES' numeric state indices to ids when they are the usual
+//! `1..n`, a dense one when compact, a hash only for sparse indices; state
+//! names borrowed from the text until they are copied once into the
+//! automaton's name storage, and resolved by arithmetic when they follow
+//! the pattern `prefix + number` ([`Numbered`]), else by a table looked
+//! up a batch of targets at a time (`name_table.rs`); sections reserved
+//! from their line counts; transitions packed into CSR rows without a
+//! sort when the file lists them by source, as writers do.
 //!
 //! It keeps no spans. Whenever the input leaves the common subset — an
 //! error of any kind, XML, escapes, attributes after elements, explicit
@@ -189,11 +193,13 @@ impl<'a> States<'a> {
     /// by source, so the source of a transition is mostly the previous one
     /// or the next state, and a comparison with its name saves a hash
     /// lookup.
+    /// An unquoted number is an index even where a state is named by it
+    /// (`"5"`), so it never takes the guess.
     #[inline]
     fn resolve_near(&self, t: Tok<'_>, guess: StateId) -> R<StateId> {
         if let Tok::Quoted(name) | Tok::Word(name) = t
-            && self.numbered.is_none()
-            && !self.names.is_empty()
+            && self.hashed()
+            && t.index_value()?.is_none()
         {
             for g in [guess, guess.wrapping_add(1)] {
                 if self.is(g, name) {
@@ -827,6 +833,9 @@ mod tests {
     fn hand_written_files_agree_or_go_to_the_full_reader() {
         let options = ReadOptions::default();
         let taken = [
+            // An unquoted number is an index, also beside states named by
+            // numbers: `1` here is state "2" (index 1), not state "1".
+            "<Generator><Alphabet> a </Alphabet><States> \"2\" \"1\" </States><TransRel> \"2\" a \"1\" 1 a 2 </TransRel></Generator>",
             "<Generator> \"g\" <Alphabet> a +C+ b 0x03 'c' +o+ </Alphabet> <States> x 'y' </States> <TransRel> x a y y c x </TransRel> </Generator>",
             "<Generator>\n% comment\n<A> a </A> <S> <Consecutive> 3 5 </Consecutive> 9 </S> <T> 3 a 9 9 a 3 3 a 9 </T> <I> 3 </I> <M> 9 5 </M>\n</Generator>\n",
             "<?xml version=\"1.0\"?><!-- c --><Generator name='n' ftype=\"System\"><Alphabet/><States/><TransRel/></Generator>",
