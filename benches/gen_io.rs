@@ -312,24 +312,20 @@ fn main() {
         // minutes at 201x721 when the first full run was stopped, so
         // compose is compared on the random pairs only.
         let compose = inst.family == "random";
-        let co = if compose {
+        let co = compose.then(|| {
             process(
                 repeats,
                 || sctc(&["compose", &files.plant, &files.spec, "-o", &par]),
                 &[0],
             )
-        } else {
-            (f64::NAN, 0)
-        };
-        let co_f = if compose {
+        });
+        let co_f = compose.then(|| {
             process(
                 repeats,
                 || faudes(&["parallel", &files.plant, &files.spec, &par]),
                 &[0],
             )
-        } else {
-            (f64::NAN, 0)
-        };
+        });
         let cell = |ours: (f64, u64), theirs: (f64, u64)| {
             format!(
                 "{:.2} s / {:.0} MB | {:.2} s / {:.0} MB | {:.1}× | {:.2}",
@@ -341,14 +337,16 @@ fn main() {
                 ours.1 as f64 / theirs.1 as f64
             )
         };
-        let row = format!(
-            "| {} {} | info | {} |\n| | supcon | {} |\n| | compose | {} |",
+        let mut row = format!(
+            "| {} {} | info | {} |\n| | supcon | {} |",
             inst.family,
             inst.name,
             cell(info, info_f),
             cell(sc, sc_f),
-            cell(co, co_f)
         );
+        if let (Some(co), Some(co_f)) = (co, co_f) {
+            row += &format!("\n| | compose | {} |", cell(co, co_f));
+        }
         println!("{row}");
         proc_rows.push(row);
     }

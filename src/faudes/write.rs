@@ -22,21 +22,29 @@ fn token(s: &str) -> String {
 /// [`token`] appended to `out`, without an allocation for the common name
 /// that needs neither quotes nor escapes.
 fn push_token(out: &mut String, s: &str) {
-    let needs_quotes = s.is_empty()
-        || !s.as_bytes()[0].is_ascii_alphabetic()
-        || (s.bytes().any(|b| b <= b' ' || b >= 0x80) && s.chars().any(char::is_whitespace))
-        || matches!(s, "inf" | "true" | "True" | "false" | "False");
-    if needs_quotes {
+    let quoted = needs_quotes(s);
+    if quoted {
         out.push('"');
     }
-    if s.bytes().any(|b| matches!(b, b'<' | b'>' | b'&' | b'"')) {
+    if needs_escapes(s) {
         out.push_str(&escape(s));
     } else {
         out.push_str(s);
     }
-    if needs_quotes {
+    if quoted {
         out.push('"');
     }
+}
+
+fn needs_quotes(s: &str) -> bool {
+    s.is_empty()
+        || !s.as_bytes()[0].is_ascii_alphabetic()
+        || (s.bytes().any(|b| b <= b' ' || b >= 0x80) && s.chars().any(char::is_whitespace))
+        || matches!(s, "inf" | "true" | "True" | "false" | "False")
+}
+
+fn needs_escapes(s: &str) -> bool {
+    s.bytes().any(|b| matches!(b, b'<' | b'>' | b'&' | b'"'))
 }
 
 /// Appends the decimal digits of `v`.
@@ -55,12 +63,50 @@ fn push_u32(out: &mut String, mut v: u32) {
     out.push_str(std::str::from_utf8(&buf[i..]).unwrap_or_default());
 }
 
-/// Appends state `x` as the writer refers to it: its name, or its
-/// libFAUDES index (1-based).
-fn push_state(out: &mut String, a: &Automaton, x: StateId, named: bool) {
-    match a.given_state_name(x) {
-        Some(n) if named => push_token(out, n),
-        _ => push_u32(out, x + 1),
+/// How the writer refers to the states of one automaton: by name or by
+/// libFAUDES index (1-based). Names are checked for quotes and escapes once
+/// each, not at every reference: a product's transitions name two states
+/// each, and the checks were a third of writing it.
+struct StateRefs<'a> {
+    a: &'a Automaton,
+    named: bool,
+    /// Every name is written as it is (no quotes, no escapes).
+    plain: bool,
+    /// The names' mean length, for reserving the output.
+    mean_len: usize,
+}
+
+impl<'a> StateRefs<'a> {
+    fn new(a: &'a Automaton, named: bool) -> Self {
+        let (mut plain, mut total) = (true, 0usize);
+        if named {
+            for x in 0..a.num_states() as StateId {
+                let name = a.given_state_name(x).unwrap_or_default();
+                plain &= !needs_quotes(name) && !needs_escapes(name);
+                total += name.len();
+            }
+        }
+        let n = a.num_states().max(1);
+        let mean_len = if named {
+            total / n
+        } else {
+            n.ilog10() as usize + 1
+        };
+        StateRefs {
+            a,
+            named,
+            plain,
+            mean_len,
+        }
+    }
+
+    #[inline]
+    fn push(&self, out: &mut String, x: StateId) {
+        match self.a.given_state_name(x) {
+            Some(n) if self.named && self.plain => out.push_str(n),
+            Some(n) if self.named => push_token(out, n),
+            _ => push_u32(out, x + 1),
+        }
     }
 }
 
@@ -121,14 +167,14 @@ pub fn gen_name_problems(a: &Automaton) -> Vec<String> {
     out
 }
 
-fn state_list(out: &mut String, a: &Automaton, section: &str, xs: &[StateId], named: bool) {
+fn state_list(out: &mut String, refs: &StateRefs, section: &str, xs: &[StateId]) {
     if xs.is_empty() {
         let _ = writeln!(out, "<{section}/>");
         return;
     }
     let _ = writeln!(out, "<{section}>");
     for &x in xs {
-        push_state(out, a, x, named);
+        refs.push(out, x);
         out.push('\n');
     }
     let _ = writeln!(out, "</{section}>");
@@ -189,12 +235,14 @@ pub fn write_gen(a: &Automaton) -> String {
             let _ = writeln!(out, "%   {} = {name}", x + 1);
         }
     }
+    let refs = StateRefs::new(a, named);
     if n == 0 {
         let _ = writeln!(out, "<States/>");
     } else if named {
         let _ = writeln!(out, "<States>");
+        out.reserve(n * (refs.mean_len + 1));
         for x in 0..n as StateId {
-            push_state(&mut out, a, x, true);
+            refs.push(&mut out, x);
             out.push('\n');
         }
         let _ = writeln!(out, "</States>");
@@ -212,21 +260,22 @@ pub fn write_gen(a: &Automaton) -> String {
     } else {
         let _ = writeln!(out, "<TransRel>");
         let events: Vec<String> = a.alphabet().iter().map(|(_, e)| token(&e.name)).collect();
-        out.reserve(a.num_transitions() * 16);
+        // A line: two states, an event (a short one assumed), three blanks.
+        out.reserve(a.num_transitions() * (2 * refs.mean_len + 8));
         for (x, e, y) in a.transitions() {
-            push_state(&mut out, a, x, named);
+            refs.push(&mut out, x);
             out.push(' ');
             out.push_str(&events[e as usize]);
             out.push(' ');
-            push_state(&mut out, a, y, named);
+            refs.push(&mut out, y);
             out.push('\n');
         }
         let _ = writeln!(out, "</TransRel>");
     }
     let _ = writeln!(out);
-    state_list(&mut out, a, "InitStates", a.initial(), named);
+    state_list(&mut out, &refs, "InitStates", a.initial());
     let marked: Vec<StateId> = a.marked_states().collect();
-    state_list(&mut out, a, "MarkedStates", &marked, named);
+    state_list(&mut out, &refs, "MarkedStates", &marked);
     let _ = writeln!(out);
     let _ = writeln!(out, "</Generator>");
     out
