@@ -9,9 +9,10 @@
 //! time the processor waits for each in turn. A batch runs the same step
 //! for all its keys before the next step, so the misses of different keys
 //! overlap ([`NameTable::find_batch`]). Each slot holds 32 bits of the
-//! name's hash beside the id, so the probe (linear, at a load of at most
-//! 0.7) finds the one candidate without touching any name, and only that
-//! candidate's name is compared.
+//! name's hash beside the id, so the probe (linear; the load is a half
+//! when the table is sized from the States section, at most 0.7 before it
+//! grows) finds the one candidate without touching any name, and only
+//! that candidate's name is compared.
 
 use crate::des::StateId;
 use crate::des::automaton::StateNames;
@@ -120,8 +121,9 @@ impl NameTable {
         if i + 1 == self.slots.len() { 0 } else { i + 1 }
     }
 
-    /// The first slot from `key`'s home on that is empty or whose tag is
-    /// `key`'s and whose state (unless `skip` says no) is named `key`.
+    /// Probes from the home slot of hash `h`: the first slot holding `h`'s
+    /// tag and a state that `accept` takes (`Some` of it), or else the
+    /// first empty slot (`None`, and where to insert).
     #[inline]
     fn probe(&self, h: u64, mut accept: impl FnMut(StateId) -> bool) -> (usize, Option<StateId>) {
         let t = tag(h);
