@@ -11,21 +11,7 @@ fn main() {
         .unwrap_or_else(|| "formation-v.svg".into());
     let d = HybridDesign::paper();
     let c = certify(&d);
-    let f = |name: &str, x: f64, y: f64| Follower {
-        name: name.into(),
-        offset: [x, y],
-        design: d.clone(),
-    };
-    let formation = Formation {
-        followers: vec![
-            f("A", -15.0, 10.0),
-            f("B", -15.0, -10.0),
-            f("C", -30.0, 0.0),
-        ],
-        d_min: 1.0,
-        moves: Moves::OneAtATime,
-        occupancy: Occupancy::SourceAndTarget,
-    };
+    let formation = Formation::v(&d);
     let certs = vec![c.clone(), c.clone(), c];
     let model = FormationModel::new(formation, &certs).expect("valid formation");
     let mono = monolithic(&model).expect("alphabets agree");

@@ -181,22 +181,23 @@ impl StateNames {
         }
     }
 
-    pub fn get(&self, i: usize) -> Option<&str> {
+    /// Where name `i` lies in the buffer.
+    #[inline]
+    fn range(&self, i: usize) -> Option<std::ops::Range<usize>> {
         let end = *self.ends.get(i)? as usize;
-        let start = if i == 0 { 0 } else { self.ends[i - 1] as usize };
-        Some(&self.buf[start..end])
+        let start = i.checked_sub(1).map_or(0, |j| self.ends[j] as usize);
+        Some(start..end)
+    }
+
+    pub fn get(&self, i: usize) -> Option<&str> {
+        self.buf.get(self.range(i)?)
     }
 
     /// [`StateNames::get`] as bytes, without the check that the slice
     /// falls on character boundaries (a reader's lookups compare bytes).
     #[inline]
     pub fn get_bytes(&self, i: usize) -> Option<&[u8]> {
-        let end = *self.ends.get(i)? as usize;
-        let start = match i.checked_sub(1) {
-            Some(j) => self.ends[j] as usize,
-            None => 0,
-        };
-        self.buf.as_bytes().get(start..end)
+        self.buf.as_bytes().get(self.range(i)?)
     }
 
     pub fn len(&self) -> usize {

@@ -148,7 +148,6 @@ impl<'a> Numbered<'a> {
 /// The states of a file: libFAUDES indices in id order, and the names
 /// (copied once, in id order, into the automaton's own name storage).
 struct States<'a> {
-    n: usize,
     /// The indices of anonymous states (named states have `1..=n`, kept
     /// by `by_index` alone).
     indices: Vec<u32>,
@@ -163,7 +162,6 @@ struct States<'a> {
 impl<'a> States<'a> {
     fn empty() -> Self {
         States {
-            n: 0,
             indices: Vec::new(),
             by_index: IndexTable::Identity(0),
             names: StateNames::new(),
@@ -172,8 +170,9 @@ impl<'a> States<'a> {
         }
     }
 
+    /// The number of states: anonymous and named states never mix.
     fn len(&self) -> usize {
-        self.n
+        self.indices.len().max(self.names.len())
     }
 
     /// Whether state `id` is named `name`.
@@ -453,7 +452,6 @@ impl<'a> Reader<'a> {
                     }
                     // (`parse_index` bounds both by `u32::MAX`.)
                     st.indices.extend(lo as u32..=hi as u32);
-                    st.n = st.indices.len();
                     anonymous = true;
                 }
                 // An attribute after the previous state (the full reader
@@ -462,7 +460,6 @@ impl<'a> Reader<'a> {
                 _ if t.index().is_some() => {
                     let idx = Self::parse_index(t.index().unwrap_or_default())?;
                     st.indices.push(idx as u32);
-                    st.n += 1;
                     anonymous = true;
                 }
                 Tok::Quoted(name) | Tok::Word(name) => {
@@ -486,7 +483,6 @@ impl<'a> Reader<'a> {
                         hashed = !numbered;
                     }
                     st.names.push(name);
-                    st.n += 1;
                 }
                 _ => return Err(Bail),
             }
@@ -513,7 +509,7 @@ impl<'a> Reader<'a> {
         st.by_index = if st.names.is_empty() {
             IndexTable::new(&st.indices)
         } else {
-            IndexTable::Identity(st.n)
+            IndexTable::Identity(st.names.len())
         };
         Ok(st)
     }

@@ -94,6 +94,29 @@ pub struct Formation {
     pub occupancy: Occupancy,
 }
 
+impl Formation {
+    /// The V of issue 11 and docs/formation.md: A (−15, 10), B (−15, −10)
+    /// and C (−30, 0), each flying `design`, d_min = 1 m, one move at a
+    /// time, a transit occupying its source and target regions.
+    pub fn v(design: &HybridDesign) -> Formation {
+        let f = |name: &str, x: f64, y: f64| Follower {
+            name: name.into(),
+            offset: [x, y],
+            design: design.clone(),
+        };
+        Formation {
+            followers: vec![
+                f("A", -15.0, 10.0),
+                f("B", -15.0, -10.0),
+                f("C", -30.0, 0.0),
+            ],
+            d_min: 1.0,
+            moves: Moves::OneAtATime,
+            occupancy: Occupancy::SourceAndTarget,
+        }
+    }
+}
+
 /// Everything derived from a formation before synthesis.
 pub struct FormationModel {
     pub formation: Formation,

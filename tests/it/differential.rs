@@ -93,24 +93,7 @@ fn supcon_parallel_and_verdicts_agree_with_libfaudes() {
         std::fs::write(&sp, write_gen(&spec)).unwrap();
         let sup = dir.join(format!("{seed}.supcon.faudes.gen"));
         let par = dir.join(format!("{seed}.parallel.faudes.gen"));
-        cmds.push(vec![
-            "supcon".into(),
-            oracle::arg(&pp),
-            oracle::arg(&sp),
-            oracle::arg(&sup),
-        ]);
-        cmds.push(vec![
-            "parallel".into(),
-            oracle::arg(&pp),
-            oracle::arg(&sp),
-            oracle::arg(&par),
-        ]);
-        cmds.push(vec![
-            "controllable".into(),
-            oracle::arg(&pp),
-            oracle::arg(&sp),
-        ]);
-        cmds.push(vec!["nonblocking".into(), oracle::arg(&pp)]);
+        cmds.extend(verdict_commands(&pp, &sp, &sup, &par));
         instances.push((seed, plant, spec, sup, par, pp, sp));
     }
     let answers = oracle::batch(&dir, &cmds);
@@ -392,24 +375,7 @@ fn nondeterministic_inputs_get_their_language_meaning() {
         let (plant, spec) = (read(&pp), read(&sp));
         let sup = dir.join(format!("{seed}.supcon.faudes.gen"));
         let par = dir.join(format!("{seed}.parallel.faudes.gen"));
-        cmds.push(vec![
-            "supcon".into(),
-            oracle::arg(&pp),
-            oracle::arg(&sp),
-            oracle::arg(&sup),
-        ]);
-        cmds.push(vec![
-            "parallel".into(),
-            oracle::arg(&pp),
-            oracle::arg(&sp),
-            oracle::arg(&par),
-        ]);
-        cmds.push(vec![
-            "controllable".into(),
-            oracle::arg(&pp),
-            oracle::arg(&sp),
-        ]);
-        cmds.push(vec!["nonblocking".into(), oracle::arg(&pp)]);
+        cmds.extend(verdict_commands(&pp, &sp, &sup, &par));
         cmds.push(vec!["langeq".into(), oracle::arg(&pp), oracle::arg(&sp)]);
         cases.push((seed, plant, spec, sup, par));
     }
@@ -493,4 +459,31 @@ fn assert_agrees(failures: &[String]) {
         failures.len(),
         failures.join("\n")
     );
+}
+
+/// The oracle's four commands on one plant/spec pair, in the order the
+/// answers are read: supcon (written to `sup`), parallel (to `par`),
+/// controllable, nonblocking.
+fn verdict_commands(
+    pp: &std::path::Path,
+    sp: &std::path::Path,
+    sup: &std::path::Path,
+    par: &std::path::Path,
+) -> [Vec<String>; 4] {
+    [
+        vec![
+            "supcon".into(),
+            oracle::arg(pp),
+            oracle::arg(sp),
+            oracle::arg(sup),
+        ],
+        vec![
+            "parallel".into(),
+            oracle::arg(pp),
+            oracle::arg(sp),
+            oracle::arg(par),
+        ],
+        vec!["controllable".into(), oracle::arg(pp), oracle::arg(sp)],
+        vec!["nonblocking".into(), oracle::arg(pp)],
+    ]
 }
