@@ -23,7 +23,7 @@
 
 use super::lex::zero_copy::{Bail, Lex, R, Tok, attr};
 use super::name_table::{BATCH, NameTable, same};
-use super::{ReadOptions, is_faudes_symbol, section_position};
+use super::{ReadOptions, hex_flags, is_faudes_symbol, option_flags, section_position};
 use crate::des::automaton::{CsrBuilder, RawParts, StateNames};
 use crate::des::{Alphabet, Automaton, BitSet, Edge, EventId, StateId};
 use rustc_hash::FxHashMap;
@@ -394,28 +394,19 @@ impl<'a> Reader<'a> {
             if !is_faudes_symbol(name) || alphabet.contains(name) {
                 return Err(Bail);
             }
-            let (mut controllable, mut observable) = (false, true);
+            let mut attributes = (false, true);
             match self.peek()? {
                 Some(Tok::Option(flags)) => {
                     self.peeked = None;
-                    for c in flags.chars() {
-                        match c {
-                            'C' => controllable = true,
-                            'c' => controllable = false,
-                            'O' => observable = true,
-                            'o' => observable = false,
-                            _ => {}
-                        }
-                    }
+                    attributes = option_flags(flags, attributes);
                 }
                 Some(a) if a.hex().is_some() => {
                     self.peeked = None;
-                    let bits = a.hex().unwrap_or(0);
-                    controllable = bits & 0x01 != 0;
-                    observable = bits & 0x02 != 0;
+                    attributes = hex_flags(a.hex().unwrap_or(0));
                 }
                 _ => {}
             }
+            let (controllable, observable) = attributes;
             self.no_attribute()?;
             let id = alphabet.insert(name, controllable);
             alphabet.set_attributes(id, controllable, observable);

@@ -121,6 +121,26 @@ pub(super) fn flag_value(attrs: &[(String, String)]) -> bool {
     !matches!(attr(attrs, "value"), Some("false" | "False" | "0"))
 }
 
+/// An event's `(controllable, observable)` after the native format's
+/// option token (`+C+`, `+o+`, …: the text between the pluses) is applied
+/// to `attributes`. Forcible and high/low level flags are accepted and
+/// dropped: supervisory control here needs neither.
+pub(super) fn option_flags(flags: &str, attributes: (bool, bool)) -> (bool, bool) {
+    flags.chars().fold(attributes, |(c, o), f| match f {
+        'C' => (true, o),
+        'c' => (false, o),
+        'O' => (c, true),
+        'o' => (c, false),
+        _ => (c, o),
+    })
+}
+
+/// An event's `(controllable, observable)` from libFAUDES' hexadecimal
+/// attribute word (bit 0 controllable, bit 1 observable).
+pub(super) fn hex_flags(bits: u64) -> (bool, bool) {
+    (bits & 0x01 != 0, bits & 0x02 != 0)
+}
+
 /// How strict [`parse_gen_with`] is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ReadOptions {

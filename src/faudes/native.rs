@@ -6,7 +6,7 @@
 use super::assemble::{build, implicit_state, state_label};
 use super::error::missing_transrel;
 use super::lex::{Tok, TokKind};
-use super::{ReadOptions, SECTIONS, is_faudes_symbol, section_position};
+use super::{ReadOptions, SECTIONS, hex_flags, is_faudes_symbol, option_flags, section_position};
 use crate::des::{Alphabet, Automaton, AutomatonBuilder, EventId};
 use crate::diagnostics::{Diagnostic, SourceFile, Span};
 use rustc_hash::FxHashMap;
@@ -302,21 +302,10 @@ impl<'a> Parser<'a> {
             if let Some(a) = self.peek().cloned() {
                 if let TokKind::Option(flags) = &a.kind {
                     self.pos += 1;
-                    for c in flags.chars() {
-                        match c {
-                            'C' => controllable = true,
-                            'c' => controllable = false,
-                            'O' => observable = true,
-                            'o' => observable = false,
-                            // Forcible and high/low level flags are accepted and
-                            // dropped: supervisory control here needs neither.
-                            _ => {}
-                        }
-                    }
+                    (controllable, observable) = option_flags(flags, (controllable, observable));
                 } else if let Some(bits) = a.hex() {
                     self.pos += 1;
-                    controllable = bits & 0x01 != 0;
-                    observable = bits & 0x02 != 0;
+                    (controllable, observable) = hex_flags(bits);
                 }
             }
             self.skip_attributes()?;
@@ -637,7 +626,7 @@ impl<'a> Parser<'a> {
 
     /// Checks that transition `(x, ev, y)`, written at `span`, keeps the
     /// transition function deterministic (unless the options allow
-    /// nondeterminism), and remembers it in `first`.
+    /// nondeterminism), and remembers it in `first` (only then).
     pub(super) fn record(
         &self,
         first: &mut FxHashMap<(u64, EventId), (u64, usize, usize)>,
@@ -646,8 +635,13 @@ impl<'a> Parser<'a> {
         (x, ev, y): (u64, EventId, u64),
         (start, end): (usize, usize),
     ) -> Result<(), Diagnostic> {
+        // The map serves this error alone: nothing to remember when
+        // nondeterminism is allowed (the default).
+        if self.options.allow_nondeterminism {
+            return Ok(());
+        }
         match first.get(&(x, ev)) {
-            Some(&(y0, s, e)) if y0 != y && !self.options.allow_nondeterminism => {
+            Some(&(y0, s, e)) if y0 != y => {
                 let sname = state_label(states, x);
                 Err(Diagnostic::error(format!(
                     "nondeterministic transition: state {sname} has two targets for event \"{}\": {} and {}",
