@@ -27,8 +27,8 @@ use std::time::Instant;
 
 #[path = "instances.rs"]
 mod instances;
-#[path = "../tests/faudes/venv.rs"]
-mod venv;
+#[path = "oracle.rs"]
+mod oracle;
 
 use instances::{Instance, Naming, formation, random, unpatterned};
 
@@ -38,30 +38,6 @@ mod alloc;
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
-}
-
-fn python() -> PathBuf {
-    venv::python().unwrap_or_else(|e| panic!("libFAUDES oracle: {e}"))
-}
-
-fn script() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/faudes/oracle.py")
-}
-
-fn oracle(args: &[&str]) -> serde_json::Value {
-    let out = Command::new(python())
-        .arg(script())
-        .args(args)
-        .output()
-        .expect("run the oracle");
-    assert!(
-        out.status.success(),
-        "oracle {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    // faudes prints warnings on stdout before the answer.
-    let text = String::from_utf8_lossy(&out.stdout);
-    serde_json::from_str(text.lines().last().unwrap_or("")).expect("oracle JSON")
 }
 
 /// Wall seconds and peak resident bytes of one run of `cmd`, which must
@@ -123,9 +99,7 @@ fn sctc(args: &[&str]) -> Command {
 }
 
 fn faudes(args: &[&str]) -> Command {
-    let mut c = Command::new(python());
-    c.arg(script()).args(args);
-    c
+    oracle::command(args)
 }
 
 fn mb(bytes: usize) -> f64 {
@@ -261,26 +235,14 @@ fn main() {
         );
         drop(a);
         let n = repeats.to_string();
-        let theirs_read = oracle(&["time-read", &files.plant, &n])["median"]
+        let theirs_read = oracle::json(&["time-read", &files.plant, &n])["median"]
             .as_f64()
             .unwrap();
         let out = dir.join("faudes-written.gen").display().to_string();
-        let theirs_write = oracle(&["time-write", &files.plant, &out, &n])["median"]
+        let theirs_write = oracle::json(&["time-write", &files.plant, &out, &n])["median"]
             .as_f64()
             .unwrap();
-        println!(
-            "{}",
-            io_row(
-                &inst,
-                &files,
-                read_secs,
-                theirs_read,
-                read_peak,
-                write_secs,
-                theirs_write
-            )
-        );
-        io_rows.push(io_row(
+        let row = io_row(
             &inst,
             &files,
             read_secs,
@@ -288,7 +250,9 @@ fn main() {
             read_peak,
             write_secs,
             theirs_write,
-        ));
+        );
+        println!("{row}");
+        io_rows.push(row);
         if in_memory_only {
             continue;
         }

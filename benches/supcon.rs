@@ -19,7 +19,6 @@
 
 use sctc::des;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::time::Instant;
 
 #[path = "alloc.rs"]
@@ -50,25 +49,8 @@ fn time<T>(repeats: usize, mut f: impl FnMut() -> T) -> f64 {
     )
 }
 
-#[path = "../tests/faudes/venv.rs"]
-mod venv;
-
-fn oracle(args: &[&str]) -> serde_json::Value {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/faudes/oracle.py");
-    let python = venv::python().unwrap_or_else(|e| panic!("libFAUDES oracle: {e}"));
-    let out = Command::new(&python)
-        .arg(&script)
-        .args(args)
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run python3 {}: {e}", script.display()));
-    assert!(
-        out.status.success(),
-        "libFAUDES oracle failed ({:?}): {}",
-        args,
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("oracle prints JSON")
-}
+#[path = "oracle.rs"]
+mod oracle;
 
 struct Row {
     family: &'static str,
@@ -120,7 +102,7 @@ fn measure(inst: &Instance, dir: &Path) -> Row {
         1_000..100_000 => "11",
         _ => "1",
     };
-    let faudes = oracle(&["time-supcon", &p, &s, faudes_repeats]);
+    let faudes = oracle::json(&["time-supcon", &p, &s, faudes_repeats]);
     assert_eq!(
         (faudes["states"].as_u64(), faudes["transitions"].as_u64()),
         (

@@ -176,7 +176,8 @@ pub fn build(
     for m in &model.automata {
         let d = dot::to_dot(&m.automaton);
         if options.svg {
-            let (s, note) = svg::render(&m.automaton, partition, &options.renderer);
+            let (s, note) =
+                svg::render_with_dot(&m.automaton, Some(&d), partition, &options.renderer);
             add_svg(&mut files, &m.name, s, options.png.as_ref()).map_err(|d| vec![d])?;
             report.notes.extend(note);
         }
@@ -834,16 +835,24 @@ pub fn simulate(
 pub const TEAM_SAMPLE_PERIOD: f64 = 0.1;
 
 /// Runs a formation's scenario under its supervisor.
+/// The formation a team scenario flies.
+fn team_formation<'m>(
+    model: &'m Model,
+    sc: &model::formation::TeamScenarioSpec,
+) -> Result<&'m model::formation::FormationSpec, Diagnostic> {
+    model.formation(&sc.formation).ok_or_else(|| {
+        Diagnostic::error(format!(
+            "scenario `{}`: no formation `{}`",
+            sc.name, sc.formation
+        ))
+    })
+}
+
 pub fn run_team(
     model: &Model,
     sc: &model::formation::TeamScenarioSpec,
 ) -> Result<crate::formation::TeamResult, Diagnostic> {
-    let Some(spec) = model.formations.iter().find(|f| f.name == sc.formation) else {
-        return Err(Diagnostic::error(format!(
-            "scenario `{}`: no formation `{}`",
-            sc.name, sc.formation
-        )));
-    };
+    let spec = team_formation(model, sc)?;
     let Some(sup) = model.automaton(&sc.supervisor) else {
         let names: Vec<&str> = model.automata.iter().map(|a| a.name.as_str()).collect();
         return Err(
@@ -884,9 +893,7 @@ pub fn team_files(
 ) -> Result<BTreeMap<String, Vec<u8>>, Diagnostic> {
     use crate::emit::{team, team_plot};
     let spec = model
-        .formations
-        .iter()
-        .find(|f| f.name == formation)
+        .formation(formation)
         .ok_or_else(|| Diagnostic::error(format!("no formation `{formation}`")))?;
     let mut files = BTreeMap::new();
     files.insert(
@@ -1126,17 +1133,15 @@ fn team_build_runs(
     errors: &mut Vec<Diagnostic>,
 ) {
     for sc in &model.team_scenarios {
-        let run = match run_team(model, sc) {
-            Ok(r) => r,
-            Err(d) => {
-                errors.push(d);
-                continue;
-            }
-        };
-        let svg = match model.formations.iter().find(|f| f.name == sc.formation) {
-            Some(f) => crate::emit::team_plot::team_svg(&f.model, &run, 800.0),
-            None => continue,
-        };
+        let (spec, run) =
+            match team_formation(model, sc).and_then(|f| Ok((f, run_team(model, sc)?))) {
+                Ok(r) => r,
+                Err(d) => {
+                    errors.push(d);
+                    continue;
+                }
+            };
+        let svg = crate::emit::team_plot::team_svg(&spec.model, &run, 800.0);
         if let Err(d) = add_svg(
             files,
             &format!("{}_team", sc.name),

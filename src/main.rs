@@ -466,11 +466,7 @@ fn gen_command(
             serde_json::to_string_pretty(&outcome.json).unwrap_or_default()
         ),
     }
-    ExitCode::from(if outcome.holds {
-        EXIT_OK
-    } else {
-        EXIT_PROPERTY_FAILS
-    })
+    exit_code(outcome.holds)
 }
 
 /// Writes the files of simulation runs, all or nothing, and returns each
@@ -553,12 +549,13 @@ fn read_source(path: &Path) -> Result<Arc<SourceFile>, Vec<Diagnostic>> {
     read_file(path).map_err(|d| vec![d])
 }
 
+/// Exit 0 when the property holds, 1 when it fails.
+fn exit_code(holds: bool) -> ExitCode {
+    ExitCode::from(if holds { EXIT_OK } else { EXIT_PROPERTY_FAILS })
+}
+
 fn verdict(report: &sctc::driver::CheckReport) -> ExitCode {
-    ExitCode::from(if report.all_passed() {
-        EXIT_OK
-    } else {
-        EXIT_PROPERTY_FAILS
-    })
+    exit_code(report.all_passed())
 }
 
 fn run_check(path: &Path, format: Format) -> ExitCode {
@@ -834,11 +831,7 @@ fn run_simulate(
             );
         }
     }
-    ExitCode::from(if sims.all_clean() {
-        EXIT_OK
-    } else {
-        EXIT_PROPERTY_FAILS
-    })
+    exit_code(sims.all_clean())
 }
 
 /// A `--start`: `X,Y` or `D@A` (see [`parse_point`]), or `NAME=X,Y` for one
@@ -970,9 +963,5 @@ fn run_simulate_team(
             );
         }
     }
-    ExitCode::from(if sims.all_clean() {
-        EXIT_OK
-    } else {
-        EXIT_PROPERTY_FAILS
-    })
+    exit_code(sims.all_clean())
 }

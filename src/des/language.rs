@@ -12,7 +12,7 @@
 
 use super::automaton::{Automaton, EventId, StateId};
 use super::control::{Counterexample, DesError};
-use super::determinize::determinize_with;
+use super::determinize::determinize_cow;
 use super::limits::Limits;
 use rustc_hash::FxHashMap;
 use serde::Serialize;
@@ -49,7 +49,17 @@ fn included_with(
     kind: Lang,
     limits: &Limits,
 ) -> Result<Option<Counterexample>, DesError> {
-    let b = determinize_with(b, limits)?;
+    included_in_det(a, &*determinize_cow(b, limits)?, kind, limits)
+}
+
+/// [`included_with`] with `b` already deterministic (as `determinize_cow`
+/// gives it), so that a comparison determinises each side once.
+fn included_in_det(
+    a: &Automaton,
+    b: &Automaton,
+    kind: Lang,
+    limits: &Limits,
+) -> Result<Option<Counterexample>, DesError> {
     let what = || format!("the inclusion test of `{}` in `{}`", a.name, b.name);
     // a's events in b (by name), or NONE.
     let map: Vec<EventId> = a
@@ -163,10 +173,23 @@ fn relation_with(
     kind: Lang,
     limits: &Limits,
 ) -> Result<Relation, DesError> {
+    let (det_a, det_b) = (determinize_cow(a, limits)?, determinize_cow(b, limits)?);
+    relation_det(a, &det_a, b, &det_b, kind, limits)
+}
+
+/// [`relation_with`] given each side's determinisation.
+fn relation_det(
+    a: &Automaton,
+    det_a: &Automaton,
+    b: &Automaton,
+    det_b: &Automaton,
+    kind: Lang,
+    limits: &Limits,
+) -> Result<Relation, DesError> {
     Ok(
         match (
-            included_with(a, b, kind, limits)?,
-            included_with(b, a, kind, limits)?,
+            included_in_det(a, det_b, kind, limits)?,
+            included_in_det(b, det_a, kind, limits)?,
         ) {
             (None, None) => Relation::Equal,
             (None, Some(w)) => Relation::Subset { witness: w },
@@ -190,8 +213,10 @@ pub fn compare_with(
     b: &Automaton,
     limits: &Limits,
 ) -> Result<LanguageRelation, DesError> {
+    // Each side is determinised once for all four inclusion tests.
+    let (det_a, det_b) = (determinize_cow(a, limits)?, determinize_cow(b, limits)?);
     Ok(LanguageRelation {
-        generated: relation_with(a, b, Lang::Generated, limits)?,
-        marked: relation_with(a, b, Lang::Marked, limits)?,
+        generated: relation_det(a, &det_a, b, &det_b, Lang::Generated, limits)?,
+        marked: relation_det(a, &det_a, b, &det_b, Lang::Marked, limits)?,
     })
 }

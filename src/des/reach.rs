@@ -105,14 +105,6 @@ impl BfsTree {
         s.reverse();
         s
     }
-
-    /// A shortest string from an initial state to `x`, as event names.
-    pub fn string_to(&self, a: &Automaton, x: StateId) -> Vec<String> {
-        self.events_to(x)
-            .into_iter()
-            .map(|e| a.alphabet().name(e).to_string())
-            .collect()
-    }
 }
 
 #[cfg(test)]

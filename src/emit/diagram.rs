@@ -214,11 +214,6 @@ fn regions_of(a: &Automaton, p: &Partition) -> Option<Vec<OnPlane>> {
         .collect()
 }
 
-/// True when [`partition_svg`] can draw `a` on `p`.
-pub fn fits_partition(a: &Automaton, p: &Partition) -> bool {
-    a.num_states() > 0 && regions_of(a, p).is_some()
-}
-
 /// The SVG of a plant derived from `p` drawn on the partition: rings of
 /// equal width around a hole wide enough for the innermost sector's
 /// states, each state inside its region (`R` for a region state, `d` for

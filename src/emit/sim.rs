@@ -13,14 +13,14 @@ use crate::hybrid::geometry::{Partition, Region};
 use crate::hybrid::simulate::{ProblemKind, SimResult};
 
 /// Decimals of times in the CSV files.
-const T_DECIMALS: usize = 9;
+pub(crate) const T_DECIMALS: usize = 9;
 /// Decimals of positions and velocities in the CSV files: fine enough that
 /// speeds recomputed from the CSV agree with the summary to 1e-9.
-const X_DECIMALS: usize = 12;
+pub(crate) const X_DECIMALS: usize = 12;
 
 /// `v` with `decimals` fixed decimals; a value that rounds to zero is
 /// written without a sign, so `-0.000…` never appears.
-fn fixed(v: f64, decimals: usize) -> String {
+pub(crate) fn fixed(v: f64, decimals: usize) -> String {
     let s = format!("{v:.decimals$}");
     match s.strip_prefix('-') {
         Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_string(),

@@ -53,6 +53,18 @@ pub fn render(
     partition: Option<&Partition>,
     renderer: &Renderer,
 ) -> (String, Option<String>) {
+    render_with_dot(a, None, partition, renderer)
+}
+
+/// [`render`] given `a`'s DOT text when the caller already has it (a build
+/// writes `NAME.dot` too), so that Graphviz is not handed a second copy
+/// made for it alone.
+pub fn render_with_dot(
+    a: &Automaton,
+    dot_text: Option<&str>,
+    partition: Option<&Partition>,
+    renderer: &Renderer,
+) -> (String, Option<String>) {
     if a.num_states() <= dot::SUMMARY_LIMIT
         && let Some(svg) = partition.and_then(|p| diagram::partition_svg(a, p))
     {
@@ -68,16 +80,22 @@ pub fn render(
                 a.num_states()
             )),
         ),
-        Renderer::Dot(run) => match run(&dot::to_dot(a)) {
-            Ok(svg) => (svg, None),
-            Err(e) => (
-                builtin(a),
-                Some(format!(
-                    "{}.svg was drawn by sctc's own renderer: the DOT renderer failed ({e})",
-                    a.name
-                )),
-            ),
-        },
+        Renderer::Dot(run) => {
+            let drawn = match dot_text {
+                Some(text) => run(text),
+                None => run(&dot::to_dot(a)),
+            };
+            match drawn {
+                Ok(svg) => (svg, None),
+                Err(e) => (
+                    builtin(a),
+                    Some(format!(
+                        "{}.svg was drawn by sctc's own renderer: the DOT renderer failed ({e})",
+                        a.name
+                    )),
+                ),
+            }
+        }
     }
 }
 

@@ -11,17 +11,8 @@ use serde::Serialize;
 use crate::formation::model::FormationModel;
 use crate::formation::simulate::{TeamProblemKind, TeamResult};
 
-/// Decimals of times and positions in the CSV (as `emit::sim`).
-const T_DECIMALS: usize = 9;
-const X_DECIMALS: usize = 12;
-
-fn fixed(v: f64, decimals: usize) -> String {
-    let s = format!("{v:.decimals$}");
-    match s.strip_prefix('-') {
-        Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_string(),
-        _ => s,
-    }
-}
+// Times and positions are written as a single vehicle's run writes them.
+use super::sim::{T_DECIMALS, X_DECIMALS, fixed};
 
 /// Header `t,follower,x,y,X,Y,ring,sector,label`: the time (s), the
 /// follower, its position in its own frame (x, y) and in the leader's frame

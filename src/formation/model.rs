@@ -179,8 +179,6 @@ pub enum FormationError {
         distance: f64,
         d_min: f64,
     },
-    #[error("follower `{follower}` starts outside its horizon")]
-    StartOutside { follower: String },
 }
 
 /// Follower k's plant (module header).

@@ -116,6 +116,13 @@ impl Model {
         self.automata.iter().find(|a| a.name == name)
     }
 
+    pub fn formation(&self, name: &str) -> Option<&formation::FormationSpec> {
+        self.formations
+            .iter()
+            .find(|f| f.name == name)
+            .map(|f| &**f)
+    }
+
     /// Whether a passing `check controllable(...)` shows the automaton at
     /// `index` (of [`Model::automata`]) controllable.
     pub fn shown_controllable(&self, index: usize) -> bool {
