@@ -362,8 +362,10 @@ pub fn simulate_team_with(
         }
         // Each follower up to its own next crossing (tentatively), then the
         // earliest of them is the next event.
-        let mut tentative: Vec<(f64, [f64; 2], SegmentEnd, Vec<DenseOutput>)> = Vec::new();
-        for (k, b) in bodies.iter().enumerate() {
+        // Follower k from t in its region under its controller, up to
+        // `until` (or its crossing): where it ends, its state, how, and
+        // the steps on the way.
+        let advance = |k: usize, b: &Body, until: f64| {
             let (mut tk, mut yk) = (t, b.y);
             let mut steps = Vec::new();
             let g = fs[k].design.partition.region(b.region.i, b.region.j);
@@ -376,13 +378,18 @@ pub fn simulate_team_with(
                 &|q| g.interpolate(&u, q),
                 &mut tk,
                 &mut yk,
-                scenario.duration,
+                until,
                 b.deadline,
                 b.label.exit_edge(),
                 |_, _, d| steps.push(d.clone()),
             );
-            tentative.push((tk, yk, end, steps));
-        }
+            (tk, yk, end, steps)
+        };
+        let mut tentative: Vec<(f64, [f64; 2], SegmentEnd, Vec<DenseOutput>)> = bodies
+            .iter()
+            .enumerate()
+            .map(|(k, b)| advance(k, b, scenario.duration))
+            .collect();
         let first = (0..n)
             .filter(|&k| !matches!(tentative[k].2, SegmentEnd::Horizon))
             .min_by(|&a, &b| tentative[a].0.total_cmp(&tentative[b].0));
@@ -400,23 +407,7 @@ pub fn simulate_team_with(
                 }
                 continue;
             }
-            let (mut tk, mut yk) = (t, b.y);
-            let mut steps = Vec::new();
-            let g = fs[k].design.partition.region(b.region.i, b.region.j);
-            let u = certs[k]
-                .get(b.region, b.label)
-                .expect("certified")
-                .vertex_values;
-            let end = integrate_segment(
-                &g,
-                &|q| g.interpolate(&u, q),
-                &mut tk,
-                &mut yk,
-                t_next,
-                b.deadline,
-                b.label.exit_edge(),
-                |_, _, d| steps.push(d.clone()),
-            );
+            let (_, yk, end, steps) = advance(k, b, t_next);
             b.y = yk;
             b.steps = steps;
             if !matches!(end, SegmentEnd::Horizon) && crossing.is_none() {
