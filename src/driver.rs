@@ -121,18 +121,12 @@ pub fn build(
             }
         }
         let problems: Vec<String> = run.problems.iter().map(describe_problem).collect();
-        report.checks.push(model::CheckOutcome {
-            name: format!("simulate {}", sc.name),
-            passed: problems.is_empty(),
-            counterexample: None,
-            detail: if problems.is_empty() {
-                format!("the run under `{}` has no problems", sc.supervisor)
-            } else {
-                problems.join("; ")
-            },
-            line: sc.line,
-            shown_controllable: None,
-        });
+        report.checks.push(model::CheckOutcome::simulation(
+            &sc.name,
+            sc.line,
+            &problems,
+            format!("the run under `{}` has no problems", sc.supervisor),
+        ));
         report
             .simulations
             .push(crate::emit::sim::RunSummary::of(&run, &sc.supervisor));

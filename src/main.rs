@@ -264,7 +264,11 @@ fn main() -> ExitCode {
             out,
             format,
         } => {
-            if start.iter().any(|(n, _)| n.is_some()) || is_formation_file(&file) {
+            // Read once: the file says whether it flies a formation, and
+            // its errors are reported where the run would read it.
+            let source = read_source(&file);
+            let formation = source.as_ref().is_ok_and(sctc::driver::declares_formation);
+            if start.iter().any(|(n, _)| n.is_some()) || formation {
                 let request = sctc::driver::TeamRequest {
                     scenario,
                     starts: match team_starts(start) {
@@ -277,7 +281,7 @@ fn main() -> ExitCode {
                     name,
                     png: system::fonts(),
                 };
-                return run_simulate_team(&file, &request, out.as_deref(), format);
+                return run_simulate_team(source, &request, out.as_deref(), format);
             }
             if start.len() > 1 {
                 let d = Diagnostic::error("`--start` is given several times")
@@ -294,7 +298,7 @@ fn main() -> ExitCode {
                 png: system::fonts(),
                 name,
             };
-            run_simulate(&file, &request, out.as_deref(), format)
+            run_simulate(source, &request, out.as_deref(), format)
         }
         Command::Show {
             file,
@@ -737,7 +741,7 @@ fn state_counter(format: Format) -> indicatif::ProgressBar {
 }
 
 fn run_simulate(
-    path: &Path,
+    source: Result<Arc<SourceFile>, Vec<Diagnostic>>,
     request: &sctc::driver::SimulateRequest,
     out: Option<&Path>,
     format: Format,
@@ -755,7 +759,7 @@ fn run_simulate(
         let done = (p.t / p.duration).clamp(0.0, 1.0);
         bar.set_position(p.run as u64 * STEPS + (done * STEPS as f64) as u64);
     };
-    let result = read_source(path).and_then(|f| sctc::driver::simulate(&f, request, &mut progress));
+    let result = source.and_then(|f| sctc::driver::simulate(&f, request, &mut progress));
     bar.finish_and_clear();
     let sims = match result {
         Ok(s) => s,
@@ -871,17 +875,13 @@ fn team_starts(
 
 /// True when the file declares a formation (its scenarios are team runs);
 /// a file that cannot be read or parsed takes the usual path, which reports why.
-fn is_formation_file(path: &Path) -> bool {
-    read_file(path).is_ok_and(|f| sctc::driver::declares_formation(&f))
-}
-
 fn run_simulate_team(
-    path: &Path,
+    source: Result<Arc<SourceFile>, Vec<Diagnostic>>,
     request: &sctc::driver::TeamRequest,
     out: Option<&Path>,
     format: Format,
 ) -> ExitCode {
-    let result = read_source(path).and_then(|f| sctc::driver::simulate_formation(&f, request));
+    let result = source.and_then(|f| sctc::driver::simulate_formation(&f, request));
     let sims = match result {
         Ok(s) => s,
         Err(d) => return report_errors(&d, format),
@@ -942,13 +942,8 @@ fn run_simulate_team(
                 .iter()
                 .zip(&dirs)
                 .map(|(run, d)| {
-                    let summary: serde_json::Value = serde_json::from_slice(
-                        run.files
-                            .get("summary.json")
-                            .map(Vec::as_slice)
-                            .unwrap_or(b"{}"),
-                    )
-                    .unwrap_or_default();
+                    let summary = serde_json::to_value(sctc::emit::team::summary(&run.result))
+                        .unwrap_or_default();
                     serde_json::json!({ "dir": d.display().to_string(), "summary": summary })
                 })
                 .collect();

@@ -37,7 +37,7 @@ pub fn trajectory_csv(run: &TeamResult) -> String {
 }
 
 #[derive(Serialize)]
-struct FollowerEntry<'a> {
+pub struct FollowerEntry<'a> {
     follower: &'a str,
     start: [f64; 2],
     reached_ring1_at: Option<f64>,
@@ -47,14 +47,16 @@ struct FollowerEntry<'a> {
 }
 
 #[derive(Serialize)]
-struct ProblemEntry<'a> {
+pub struct ProblemEntry<'a> {
     t: f64,
     kind: TeamProblemKind,
     message: &'a str,
 }
 
+/// A team run's summary, as `summary.json` holds it (and `simulate
+/// --format json` prints it).
 #[derive(Serialize)]
-struct Summary<'a> {
+pub struct Summary<'a> {
     scenario: &'a str,
     duration: f64,
     end_time: f64,
@@ -70,7 +72,14 @@ struct Summary<'a> {
 
 /// `summary.json`, pretty-printed, ending with a line break.
 pub fn summary_json(run: &TeamResult) -> String {
-    let s = Summary {
+    let mut out = serde_json::to_string_pretty(&summary(run)).unwrap_or_else(|_| "{}".into());
+    out.push('\n');
+    out
+}
+
+/// The summary of `run`.
+pub fn summary(run: &TeamResult) -> Summary<'_> {
+    Summary {
         scenario: &run.scenario.name,
         duration: run.scenario.duration,
         end_time: run.end_time,
@@ -102,10 +111,7 @@ pub fn summary_json(run: &TeamResult) -> String {
                 message: &p.message,
             })
             .collect(),
-    };
-    let mut out = serde_json::to_string_pretty(&s).unwrap_or_else(|_| "{}".into());
-    out.push('\n');
-    out
+    }
 }
 
 #[derive(Clone, Debug, Serialize)]

@@ -394,11 +394,7 @@ impl Elaborator {
     }
 
     pub(super) fn bound(&mut self, b: &ast::BoundDecl) -> Res<()> {
-        let span = match b {
-            ast::BoundDecl::Disk { span, .. } | ast::BoundDecl::Polygon { span, .. } => {
-                span.clone()
-            }
-        };
+        let span = b.span().clone();
         if let Some((_, first)) = &self.design.bound {
             let d = Diagnostic::error("the velocity bound is given twice")
                 .at(span)
@@ -414,11 +410,7 @@ impl Elaborator {
 
     /// The value of a bound declaration (the file's, or a follower's own).
     pub(super) fn bound_spec(&mut self, b: &ast::BoundDecl) -> Res<BoundSpec> {
-        let span = match b {
-            ast::BoundDecl::Disk { span, .. } | ast::BoundDecl::Polygon { span, .. } => {
-                span.clone()
-            }
-        };
+        let span = b.span().clone();
         Ok(match b {
             ast::BoundDecl::Disk { radius, .. } => {
                 let r = self.real(radius)?;

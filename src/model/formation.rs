@@ -232,11 +232,7 @@ impl Elaborator {
             return self.certified(&fl.name.span);
         };
         if let [first, second, ..] = own.bounds.as_slice() {
-            let span = |b: &ast::BoundDecl| match b {
-                ast::BoundDecl::Disk { span, .. } | ast::BoundDecl::Polygon { span, .. } => {
-                    span.clone()
-                }
-            };
+            let span = |b: &ast::BoundDecl| b.span().clone();
             let d = Diagnostic::error(format!(
                 "follower `{}` is given two velocity bounds",
                 fl.name.name
@@ -327,11 +323,7 @@ impl Elaborator {
             partition
                 .as_ref()
                 .map_or(file.partition_name.clone(), |p| p.0.clone()),
-            bound.as_ref().map(|(_, b)| match b {
-                ast::BoundDecl::Disk { span, .. } | ast::BoundDecl::Polygon { span, .. } => {
-                    span.start
-                }
-            }),
+            bound.as_ref().map(|(_, b)| b.span().start),
             // By value: two followers writing the same controllers share.
             format!(
                 "{:?}",
@@ -846,19 +838,13 @@ impl Elaborator {
 
 /// The outcome of a team run as a check of `build` (a run with problems fails).
 pub fn run_outcome(sc: &TeamScenarioSpec, problems: &[String]) -> CheckOutcome {
-    CheckOutcome {
-        name: format!("simulate {}", sc.name),
-        passed: problems.is_empty(),
-        counterexample: None,
-        detail: if problems.is_empty() {
-            format!(
-                "the team run under `{}` has no problems (no separation violation)",
-                sc.supervisor
-            )
-        } else {
-            problems.join("; ")
-        },
-        line: sc.line,
-        shown_controllable: None,
-    }
+    CheckOutcome::simulation(
+        &sc.name,
+        sc.line,
+        problems,
+        format!(
+            "the team run under `{}` has no problems (no separation violation)",
+            sc.supervisor
+        ),
+    )
 }

@@ -64,6 +64,26 @@ pub struct CheckOutcome {
     pub shown_controllable: Option<usize>,
 }
 
+impl CheckOutcome {
+    /// The outcome of `simulate NAME` (written at `line`): passed when the
+    /// run had no problems, which the detail then lists; `clean` says what
+    /// a run without problems shows.
+    pub fn simulation(name: &str, line: usize, problems: &[String], clean: String) -> Self {
+        CheckOutcome {
+            name: format!("simulate {name}"),
+            passed: problems.is_empty(),
+            counterexample: None,
+            detail: if problems.is_empty() {
+                clean
+            } else {
+                problems.join("; ")
+            },
+            line,
+            shown_controllable: None,
+        }
+    }
+}
+
 /// A simulation scenario with every value evaluated.
 #[derive(Clone, Debug, Serialize)]
 pub struct ScenarioSpec {

@@ -160,6 +160,15 @@ pub enum BoundDecl {
     Polygon { vertices: Vec<Point>, span: Span },
 }
 
+impl BoundDecl {
+    /// The whole declaration.
+    pub fn span(&self) -> &Span {
+        match self {
+            BoundDecl::Disk { span, .. } | BoundDecl::Polygon { span, .. } => span,
+        }
+    }
+}
+
 /// `v0 = 1 @ theta_j;`
 #[derive(Clone, Debug, PartialEq)]
 pub struct VertexValue {
