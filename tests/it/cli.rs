@@ -31,14 +31,7 @@ fn check_passes_with_exit_0() {
 fn failing_check_exits_1_with_counterexample() {
     let d = scratch("fail");
     let spec = d.join("fail.sct");
-    std::fs::write(
-        &spec,
-        "controllable a; uncontrollable u;\n\
-         plant G { initial 0; marked 0; 0 -a-> 1; 1 -u-> 0; }\n\
-         spec H { alphabet u; initial 0; marked 0; 0 -a-> 1; }\n\
-         check controllable(H, G);\n",
-    )
-    .unwrap();
+    std::fs::write(&spec, crate::common::FAIL_SCT).unwrap();
     let (code, out, _) = sctc(&["check", spec.to_str().unwrap()], &d);
     assert_eq!(code, 1, "{out}");
     assert!(
@@ -256,42 +249,26 @@ fn simulate_arguments_are_checked() {
     assert_eq!(code, 2);
     assert!(err.contains("the angle `15` needs its unit"), "{err}");
     // A plant is not a supervisor; H is a specification shown controllable.
-    let (code, _, err) = sctc(
-        &[
-            "simulate",
-            spec,
-            "--start",
-            "17@15deg",
-            "--supervisor",
-            "G",
-            "-o",
-            o,
-        ],
-        &root(),
-    );
-    assert_eq!(code, 2);
-    assert!(
-        err.contains("`G` is a plant, so it cannot drive a simulation"),
-        "{err}"
-    );
-    let (code, _, err) = sctc(
-        &[
-            "simulate",
-            spec,
-            "--start",
-            "17@15deg",
-            "--supervisor",
-            "G_cl",
-            "-o",
-            o,
-        ],
-        &root(),
-    );
-    assert_eq!(code, 2);
-    assert!(
-        err.contains("`G_cl` is an automaton that is not a supervisor"),
-        "{err}"
-    );
+    for (supervisor, why) in [
+        ("G", "`G` is a plant, so it cannot drive a simulation"),
+        ("G_cl", "`G_cl` is an automaton that is not a supervisor"),
+    ] {
+        let (code, _, err) = sctc(
+            &[
+                "simulate",
+                spec,
+                "--start",
+                "17@15deg",
+                "--supervisor",
+                supervisor,
+                "-o",
+                o,
+            ],
+            &root(),
+        );
+        assert_eq!(code, 2);
+        assert!(err.contains(why), "{err}");
+    }
     // The run's name is a folder name and must not hide a declared scenario.
     let (code, _, err) = sctc(
         &[

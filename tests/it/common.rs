@@ -118,3 +118,38 @@ pub fn is_large_spec(path: &std::path::Path) -> bool {
     path.file_name()
         .is_some_and(|n| LARGE_SPECS.iter().any(|l| n == *l))
 }
+
+/// One line a check of a report, `ok NAME: DETAIL` or `FAIL NAME: DETAIL`
+/// (what the snapshots of the formation tests hold).
+pub fn check_lines(report: &sctc::driver::CheckReport) -> Vec<String> {
+    report
+        .checks
+        .iter()
+        .map(|c| {
+            format!(
+                "{} {}: {}",
+                if c.passed { "ok" } else { "FAIL" },
+                c.name,
+                c.detail
+            )
+        })
+        .collect()
+}
+
+/// The rendered errors of a spec text that `check` must reject.
+pub fn rejected(text: &str) -> Vec<String> {
+    match sctc::driver::check(&sctc::diagnostics::SourceFile::new(
+        "t.sct",
+        text.to_string(),
+    )) {
+        Ok(_) => panic!("should be rejected"),
+        Err(ds) => ds.iter().map(|d| d.render()).collect(),
+    }
+}
+
+/// A spec whose `controllable(H, G)` fails (after `a`, G may do the
+/// uncontrollable `u`, which H forbids); tests append further checks.
+pub const FAIL_SCT: &str = "controllable a; uncontrollable u;\n\
+     plant G { initial 0; marked 0; 0 -a-> 1; 1 -u-> 0; }\n\
+     spec H { alphabet u; initial 0; marked 0; 0 -a-> 1; }\n\
+     check controllable(H, G);\n";

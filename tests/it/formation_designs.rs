@@ -7,6 +7,7 @@
 //! `followers::followers_with_different_partitions_are_checked_the_same_way`),
 //! and each mistake in a follower's design gives one error.
 
+use crate::common::{check_lines, rejected};
 use sctc::diagnostics::SourceFile;
 use sctc::driver;
 use sctc::formation::*;
@@ -31,13 +32,6 @@ fn with_b(block: &str, rest: &str) -> String {
         })
         .collect();
     format!("{head}{rest}")
-}
-
-fn errors(text: &str) -> Vec<String> {
-    match driver::check(&SourceFile::new("t.sct", text.to_string())) {
-        Ok(_) => panic!("should be rejected"),
-        Err(ds) => ds.iter().map(|d| d.render()).collect(),
-    }
 }
 
 /// The file's controllers as the library's designs: every label `auto`
@@ -157,18 +151,7 @@ fn each_follower_uses_its_own_design_and_the_library_agrees() {
 #[test]
 fn every_claim_of_the_two_design_formation_is_computed_and_holds() {
     let report = driver::check(&SourceFile::new("designs.sct", DESIGNS.to_string())).unwrap();
-    let lines: Vec<String> = report
-        .checks
-        .iter()
-        .map(|c| {
-            format!(
-                "{} {}: {}",
-                if c.passed { "ok" } else { "FAIL" },
-                c.name,
-                c.detail
-            )
-        })
-        .collect();
+    let lines = check_lines(&report);
     assert!(report.checks.iter().all(|c| c.passed), "{lines:#?}");
     insta::assert_snapshot!(lines.join("\n"));
 }
@@ -191,14 +174,14 @@ fn the_team_run_starts_each_follower_in_its_own_horizon() {
         "plant G_V = derive(V);\nspec H_V = safe(V);\nsupervisor S = supcon(G_V, H_V);\n\
          simulate w { supervisor = S; start A = (5, 1); start B = (7.4, 0); duration = 1; }\n",
     );
-    let e = errors(&text);
+    let e = rejected(&text);
     assert_eq!(e.len(), 1, "{e:#?}");
     assert!(e[0].contains("outside its horizon"), "{}", e[0]);
 }
 
 #[test]
 fn an_unknown_partition_is_one_error() {
-    let e = errors(&with_b(
+    let e = rejected(&with_b(
         "{ partition = P3; }",
         "plant G_V = derive(V);\nspec H_V = safe(V);\nsupervisor S = supcon(G_V, H_V);\n",
     ));
@@ -216,7 +199,7 @@ fn an_infeasible_bound_of_one_follower_is_one_error_at_the_vertex() {
     let text = format!(
         "{text}plant G_V = derive(V);\nspec H_V = safe(V);\nsupervisor S = supcon(G_V, H_V);\ncheck safe(S, V);\n"
     );
-    let e = errors(&text);
+    let e = rejected(&text);
     assert_eq!(e.len(), 1, "{e:#?}");
     assert!(e[0].contains("u(v1)"), "{}", e[0]);
     assert!(e[0].contains("in follower `B`'s design"), "{}", e[0]);
@@ -242,7 +225,7 @@ fn two_followers_sharing_a_failing_design_get_one_error() {
     let text = format!(
         "{text}\nformation V {{\n    separation = 1;\n    follower A = (-8, 4) {{ partition = P2; }}\n    follower B = (-8, -5) {{ partition = P2; }}\n}}\nplant G_V = derive(V);\n"
     );
-    let e = errors(&text);
+    let e = rejected(&text);
     assert_eq!(e.len(), 1, "{e:#?}");
     assert!(e[0].contains("u(v1)"), "{}", e[0]);
     assert!(e[0].contains("in follower `A`'s design"), "{}", e[0]);
@@ -255,19 +238,19 @@ fn two_followers_sharing_a_failing_design_get_one_error() {
 fn other_mistakes_in_a_followers_design() {
     let rest = "plant G_V = derive(V);\n";
     // Two bounds in one block.
-    let e = errors(&with_b("{ bound |u| < 1.2; bound |u| < 1.0; }", rest));
+    let e = rejected(&with_b("{ bound |u| < 1.2; bound |u| < 1.0; }", rest));
     assert_eq!(e.len(), 1, "{e:#?}");
     assert!(e[0].contains("two velocity bounds"), "{}", e[0]);
     // A name that is not a partition.
-    let e = errors(&with_b("{ partition = A; }", rest));
+    let e = rejected(&with_b("{ partition = A; }", rest));
     assert_eq!(e.len(), 1, "{e:#?}");
     assert!(e[0].contains("undeclared partition `A`"), "{}", e[0]);
     // derive takes the file's partition, not a follower's.
-    let e = errors(&with_b("{ partition = P2; }", "plant G = derive(P2);\n"));
+    let e = rejected(&with_b("{ partition = P2; }", "plant G = derive(P2);\n"));
     assert_eq!(e.len(), 1, "{e:#?}");
     insta::assert_snapshot!("derive_of_a_followers_partition", e.join("\n"));
     // A bad bound value.
-    let e = errors(&with_b("{ bound |u| < -1; }", rest));
+    let e = rejected(&with_b("{ bound |u| < -1; }", rest));
     assert_eq!(e.len(), 1, "{e:#?}");
     assert!(e[0].contains("must be positive"), "{}", e[0]);
     // The file's partition named explicitly is the file's design.
@@ -365,7 +348,7 @@ fn an_infeasible_vertex_value_in_a_followers_controller_is_one_error_in_its_bloc
         block,
     );
     assert!(text.contains("v1 = 1.6"));
-    let e = errors(&text);
+    let e = rejected(&text);
     assert_eq!(e.len(), 1, "{e:#?}");
     assert!(e[0].contains("u(v1)"), "{}", e[0]);
     assert!(e[0].contains("in follower `B`'s design"), "{}", e[0]);
@@ -380,17 +363,17 @@ fn other_mistakes_in_a_followers_controllers() {
     let own = "{ controller Cr_plus, Cr_minus = auto(speed = 1.2, margin = 0.05); }";
     let with = |block: &str| OWN.replace(own, block);
     // One label twice in one block.
-    let e = errors(&with(
+    let e = rejected(&with(
         "{ controller Cr_plus = auto(speed = 1.2); controller Cr_plus = auto(speed = 1.1); }",
     ));
     assert_eq!(e.len(), 1, "{e:#?}");
     assert!(e[0].contains("declared twice in follower `B`"), "{}", e[0]);
     // Not a label.
-    let e = errors(&with("{ controller Cx = auto(speed = 1.2); }"));
+    let e = rejected(&with("{ controller Cx = auto(speed = 1.2); }"));
     assert_eq!(e.len(), 1, "{e:#?}");
     assert!(e[0].contains("`Cx` is not a controller label"), "{}", e[0]);
     // A bad auto speed.
-    let e = errors(&with("{ controller C0 = auto(speed = -1); }"));
+    let e = rejected(&with("{ controller C0 = auto(speed = -1); }"));
     assert_eq!(e.len(), 1, "{e:#?}");
     assert!(e[0].contains("positive speed"), "{}", e[0]);
     // Redeclaring a label the file declares is not an error.

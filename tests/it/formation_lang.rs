@@ -4,6 +4,7 @@
 //! in a debug build in well under a second; every claim passes there, and
 //! each kind of check is also shown failing, with its counterexample.
 
+use crate::common::{check_lines, rejected};
 use sctc::diagnostics::SourceFile;
 use sctc::driver;
 
@@ -19,28 +20,10 @@ fn with_pair(rest: &str) -> String {
     format!("{head}{rest}")
 }
 
-fn errors(text: &str) -> Vec<String> {
-    match driver::check(&SourceFile::new("t.sct", text.to_string())) {
-        Ok(_) => panic!("should be rejected"),
-        Err(ds) => ds.iter().map(|d| d.render()).collect(),
-    }
-}
-
 #[test]
 fn every_claim_of_the_small_formation_is_computed_and_holds() {
     let report = driver::check(&SourceFile::new("pair.sct", PAIR.to_string())).unwrap();
-    let lines: Vec<String> = report
-        .checks
-        .iter()
-        .map(|c| {
-            format!(
-                "{} {}: {}",
-                if c.passed { "ok" } else { "FAIL" },
-                c.name,
-                c.detail
-            )
-        })
-        .collect();
+    let lines = check_lines(&report);
     insta::assert_snapshot!(lines.join("\n"));
     assert!(report.checks.iter().all(|c| c.passed));
     // The modules are declared, so build writes them.
@@ -92,7 +75,7 @@ fn a_design_whose_ring_one_regions_conflict_is_rejected_once() {
         .replace("(-8, 4)", "(-8, 1)")
         .replace("(-8, -4)", "(-8, -1)")
         + &PAIR[PAIR.find("plant G_V").unwrap()..];
-    let es = errors(&text);
+    let es = rejected(&text);
     assert_eq!(es.len(), 1, "{}", es.join("\n"));
     assert!(
         es[0].contains("followers `A` and `B` conflict in their ring 1"),
@@ -107,7 +90,7 @@ fn an_unsafe_start_is_refused_naming_the_pair() {
         "plant G_V = derive(V);\nspec H_V = safe(V);\nsupervisor S = supcon(G_V, H_V);\n\
          simulate bad { supervisor = S; start A = (0.5, -5); start B = (0.5, 5); duration = 5; }\n",
     );
-    let es = errors(&text);
+    let es = rejected(&text);
     assert_eq!(es.len(), 1, "{}", es.join("\n"));
     assert!(
         es[0].contains("unsafe start: A in R[2,5] and B in R[2,2]"),
@@ -148,17 +131,17 @@ fn formation_mistakes_give_one_error_each() {
         let text = with_pair(&format!(
             "{bad}\nplant G_W = derive(W);\nspec H_W = safe(W);\nsupervisor S_W = modular(W);\n"
         ));
-        let es = errors(&text);
+        let es = rejected(&text);
         assert_eq!(es.len(), 1, "{bad}: {}", es.join("\n"));
         assert!(es[0].contains(message), "{bad}: {}", es[0]);
     }
-    let es = errors(&with_pair("plant G = derive(V, leader = L);\n"));
+    let es = rejected(&with_pair("plant G = derive(V, leader = L);\n"));
     assert!(
         es[0].contains("a formation's plant takes no leader"),
         "{}",
         es[0]
     );
-    let es = errors(&with_pair("spec H = safe(Q);\n"));
+    let es = rejected(&with_pair("spec H = safe(Q);\n"));
     assert!(es[0].contains("undeclared formation `Q`"), "{}", es[0]);
 }
 

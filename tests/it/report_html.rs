@@ -143,11 +143,7 @@ fn a_report_without_design_or_scenarios_loads_cleanly() {
 fn a_failed_check_shows_its_counterexample_events_as_links() {
     let file = sctc::diagnostics::SourceFile::new(
         "fail.sct",
-        "controllable a; uncontrollable u;\n\
-         plant G { initial 0; marked 0; 0 -a-> 1; 1 -u-> 0; }\n\
-         spec H { alphabet u; initial 0; marked 0; 0 -a-> 1; }\n\
-         check controllable(H, G);\n\
-         check nonblocking(H);\n",
+        format!("{}check nonblocking(H);\n", crate::common::FAIL_SCT),
     );
     let out = sctc::driver::build(&file, &sctc::driver::BuildOptions::default()).unwrap();
     let html = String::from_utf8(out.files["report.html"].clone()).unwrap();

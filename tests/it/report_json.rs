@@ -69,12 +69,10 @@ fn counterexamples_have_one_json_shape_in_report_json_and_the_gen_commands() {
     let spec = d.join("fail.sct");
     std::fs::write(
         &spec,
-        "controllable a; uncontrollable u;\n\
-         plant G { initial 0; marked 0; 0 -a-> 1; 1 -u-> 0; }\n\
-         spec H { alphabet u; initial 0; marked 0; 0 -a-> 1; }\n\
-         check controllable(H, G);\n\
-         check nonblocking(H);\n\
-         check L(G) <= L(H);\n",
+        format!(
+            "{}check nonblocking(H);\ncheck L(G) <= L(H);\n",
+            crate::common::FAIL_SCT
+        ),
     )
     .unwrap();
     let (code, _, err) = crate::common::sctc(&["build", "fail.sct", "-o", "out"], &d);
