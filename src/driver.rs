@@ -1039,24 +1039,8 @@ fn adhoc_team(
             )));
         }
     }
-    let Some(spec) = model.formations.iter().find(|f| {
-        let fs = &f.model.formation.followers;
-        fs.len() == names.len() && fs.iter().all(|x| names.contains(&x.name.as_str()))
-    }) else {
-        let known: Vec<String> = model
-            .formations
-            .iter()
-            .map(|f| {
-                let fs: Vec<&str> = f
-                    .model
-                    .formation
-                    .followers
-                    .iter()
-                    .map(|x| x.name.as_str())
-                    .collect();
-                format!("`{}` ({})", f.name, fs.join(", "))
-            })
-            .collect();
+    let Some(spec) = model.formations.iter().find(|f| f.has_followers(&names)) else {
+        let known: Vec<String> = model.formations.iter().map(|f| f.describe()).collect();
         return Err(Diagnostic::error(format!(
             "the starts name {}, which are not the followers of any formation",
             names.join(", ")
@@ -1093,18 +1077,9 @@ fn adhoc_team(
         .with_hint("give it another name with `--name`, so the scenario's outputs stay"));
     }
     let starts: Vec<[f64; 2]> = spec
-        .model
-        .formation
-        .followers
-        .iter()
-        .map(|f| {
-            request
-                .starts
-                .iter()
-                .find(|(n, _)| n == &f.name)
-                .map(|(_, p)| *p)
-                .expect("the formation was chosen by its followers' names")
-        })
+        .in_follower_order(&request.starts, |(n, _)| n.as_str())
+        .into_iter()
+        .map(|(_, p)| *p)
         .collect();
     Ok(model::formation::TeamScenarioSpec {
         name,

@@ -47,6 +47,44 @@ pub struct FormationSpec {
 }
 
 impl FormationSpec {
+    /// Whether `names` are this formation's followers (each once, any order).
+    pub fn has_followers(&self, names: &[&str]) -> bool {
+        let fs = &self.model.formation.followers;
+        fs.len() == names.len() && fs.iter().all(|f| names.contains(&f.name.as_str()))
+    }
+
+    /// `items`, one a follower (as [`FormationSpec::has_followers`] has
+    /// checked, named by `name`), in follower order.
+    pub fn in_follower_order<'t, T>(
+        &self,
+        items: &'t [T],
+        name: impl Fn(&T) -> &str,
+    ) -> Vec<&'t T> {
+        self.model
+            .formation
+            .followers
+            .iter()
+            .map(|f| {
+                items
+                    .iter()
+                    .find(|t| name(t) == f.name)
+                    .expect("the formation was chosen by its followers' names")
+            })
+            .collect()
+    }
+
+    /// The formation for a message: `` `V` (A, B, C) ``.
+    pub fn describe(&self) -> String {
+        let fs: Vec<&str> = self
+            .model
+            .formation
+            .followers
+            .iter()
+            .map(|f| f.name.as_str())
+            .collect();
+        format!("`{}` ({})", self.name, fs.join(", "))
+    }
+
     /// The formation's modules (`synth::modules`), synthesised once however
     /// many stages ask for them.
     pub fn modules(&self) -> Result<&synth::Modules, crate::des::DesError> {
@@ -724,25 +762,17 @@ impl Elaborator {
         }
         // The formation is the one whose followers the starts name.
         let names: Vec<&str> = starts.iter().map(|(n, _, _)| n.name.as_str()).collect();
-        let found = self.formations.specs.iter().find(|sp| {
-            let fs = &sp.model.formation.followers;
-            fs.len() == names.len() && fs.iter().all(|f| names.contains(&f.name.as_str()))
-        });
+        let found = self
+            .formations
+            .specs
+            .iter()
+            .find(|sp| sp.has_followers(&names));
         let Some(spec) = found.cloned() else {
             let known: Vec<String> = self
                 .formations
                 .specs
                 .iter()
-                .map(|sp| {
-                    let fs: Vec<&str> = sp
-                        .model
-                        .formation
-                        .followers
-                        .iter()
-                        .map(|f| f.name.as_str())
-                        .collect();
-                    format!("`{}` ({})", sp.name, fs.join(", "))
-                })
+                .map(|sp| sp.describe())
                 .collect();
             if self.formations.specs.is_empty()
                 && self.poisoned.iter().any(|p| self.is_formation(p))
@@ -776,17 +806,9 @@ impl Elaborator {
             return self.error(d);
         };
         let ordered: Vec<[f64; 2]> = spec
-            .model
-            .formation
-            .followers
-            .iter()
-            .map(|f| {
-                starts
-                    .iter()
-                    .find(|(n, _, _)| n.name == f.name)
-                    .map(|(_, xy, _)| *xy)
-                    .expect("the formation was chosen by its followers' names")
-            })
+            .in_follower_order(&starts, |(n, _, _)| n.name.as_str())
+            .into_iter()
+            .map(|(_, xy, _)| *xy)
             .collect();
         // An unsafe start is refused here, naming the pair.
         let mut regions = Vec::new();
