@@ -33,8 +33,12 @@ fn chromium(name: &str, args: &[&str], url: &str) -> (String, String) {
     )
 }
 
-fn built(name: &str) -> PathBuf {
-    built_from(name, "specs/formation.sct")
+/// specs/formation.sct's report.html, built once for the tests that open
+/// it in the browser (each build runs every check and scenario).
+fn formation_report() -> PathBuf {
+    static PAGE: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    PAGE.get_or_init(|| built_from("formation", "specs/formation.sct"))
+        .clone()
 }
 
 fn built_from(name: &str, spec: &str) -> PathBuf {
@@ -51,7 +55,7 @@ fn built_from(name: &str, spec: &str) -> PathBuf {
 
 #[test]
 fn report_loads_in_chromium_with_every_section_and_no_network() {
-    let page = built("load");
+    let page = formation_report();
     let html = std::fs::read_to_string(&page).unwrap();
     // Self-contained: nothing refers outside the file.
     for bad in ["src=\"http", "href=\"http", "<link", "@import", "url(http"] {
@@ -94,7 +98,7 @@ fn report_loads_in_chromium_with_every_section_and_no_network() {
 
 #[test]
 fn report_screenshot_is_not_blank() {
-    let page = built("shot");
+    let page = formation_report();
     let shot = page.with_file_name("shot.png");
     let (_, log) = chromium(
         "shot",
@@ -170,7 +174,7 @@ fn a_failed_check_shows_its_counterexample_events_as_links() {
 
 #[test]
 fn the_tables_filter_in_the_browser() {
-    let page = built("filter");
+    let page = formation_report();
     let url = format!("file://{}#filter-Cr_minus", page.display());
     let (dom, log) = chromium("filter", &["--dump-dom"], &url);
     assert!(!log.contains(":CONSOLE"), "{log}");

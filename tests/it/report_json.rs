@@ -2,13 +2,17 @@
 //! loose bounds named, a `units` block for the other numbers, and every
 //! automaton's transitions.
 
-fn report() -> serde_json::Value {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/formation.sct");
-    let file = sctc::diagnostics::SourceFile::new(
-        path.display().to_string(),
-        std::fs::read_to_string(&path).unwrap(),
-    );
-    serde_json::from_str(&sctc::driver::check(&file).unwrap().to_json()).unwrap()
+/// specs/formation.sct's report.json, checked once for the tests here.
+fn report() -> &'static serde_json::Value {
+    static REPORT: std::sync::OnceLock<serde_json::Value> = std::sync::OnceLock::new();
+    REPORT.get_or_init(|| {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/formation.sct");
+        let file = sctc::diagnostics::SourceFile::new(
+            path.display().to_string(),
+            std::fs::read_to_string(&path).unwrap(),
+        );
+        serde_json::from_str(&sctc::driver::check(&file).unwrap().to_json()).unwrap()
+    })
 }
 
 #[test]
