@@ -516,32 +516,43 @@ impl SimulateRequest {
                     .with_hint("give `--start X,Y` too, or declare the leader in the scenario"),
             );
         }
-        if let Some(d) = self.duration
-            && !(d.is_finite() && d > 0.0 && d <= model::MAX_DURATION_S)
-        {
-            return Err(Diagnostic::error(format!(
-                "the duration must be a positive number of seconds (at most 1e5), got {d}"
-            )));
-        }
+        check_duration(self.duration)?;
         if let Some(n) = &self.name {
             if self.start.is_none() {
                 return Err(Diagnostic::error("`--name` names an ad-hoc run")
                     .with_hint("give `--start X,Y` too; a declared scenario has its own name"));
             }
-            // It becomes a folder name: no separators, no `..`.
-            if n.is_empty()
-                || !n
-                    .chars()
-                    .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
-            {
-                return Err(Diagnostic::error(format!(
-                    "the run name `{n}` may only use letters, digits, `_` and `-`"
-                ))
-                .with_hint("it names the run's output folder, e.g. `--name far_start`"));
-            }
+            check_run_name(n)?;
         }
         Ok(())
     }
+}
+
+/// A `--duration`: positive, finite, at most [`model::MAX_DURATION_S`].
+fn check_duration(duration: Option<f64>) -> Result<(), Diagnostic> {
+    match duration {
+        Some(d) if !(d.is_finite() && d > 0.0 && d <= model::MAX_DURATION_S) => {
+            Err(Diagnostic::error(format!(
+                "the duration must be a positive number of seconds (at most 1e5), got {d}"
+            )))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// A `--name`: it becomes a folder name, so no separators and no `..`.
+fn check_run_name(n: &str) -> Result<(), Diagnostic> {
+    if n.is_empty()
+        || !n
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    {
+        return Err(Diagnostic::error(format!(
+            "the run name `{n}` may only use letters, digits, `_` and `-`"
+        ))
+        .with_hint("it names the run's output folder, e.g. `--name far_start`"));
+    }
+    Ok(())
 }
 
 /// How far `simulate` has got: run `run` (0-based) of `runs`, at simulated
@@ -964,12 +975,11 @@ pub fn simulate_formation(
         )
         .with_hint("the supervisor keeps every follower d_min away from it there; drop `--leader` (or give `--leader 0,0`)")));
     }
-    if let Some(d) = request.duration
-        && !(d.is_finite() && d > 0.0 && d <= model::MAX_DURATION_S)
-    {
-        return Err(one(Diagnostic::error(format!(
-            "the duration must be a positive number of seconds (at most 1e5), got {d}"
-        ))));
+    check_duration(request.duration).map_err(one)?;
+    // A team run's name is a folder name too (it was not checked here, so
+    // `--name ../x` wrote outside `sim/`).
+    if let Some(n) = &request.name {
+        check_run_name(n).map_err(one)?;
     }
     let model = elaborate(file)?;
     let mut plan: Vec<model::formation::TeamScenarioSpec> = Vec::new();

@@ -2,21 +2,8 @@
 //! tests/it/formations/pair.sct; specs/formation3.sct takes ~10 s in a
 //! release build and is measured in docs/formation.md).
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn sctc(args: &[&str], cwd: &Path) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_sctc"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use crate::common::sctc;
+use std::path::PathBuf;
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("sctc-formation-cli-{name}-{}", std::process::id()));
@@ -115,6 +102,27 @@ fn an_unsafe_or_incomplete_start_is_refused_and_nothing_is_written() {
     );
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("the leader is the origin"), "{err}");
+    assert!(!d.join("out").exists());
+}
+
+/// A team run's `--name` is a folder name, checked as a single run's is:
+/// `../x` used to put the run beside `sim/` instead of in it.
+#[test]
+fn a_team_run_name_that_leaves_its_folder_is_refused_and_nothing_is_written() {
+    let d = scratch("name");
+    for bad in ["../escaped", "a/b", ""] {
+        let (code, _, err) = sctc(
+            &[
+                "simulate", "pair.sct", "--start", "A=4,1", "--start", "B=4,-1", "--name", bad,
+            ],
+            &d,
+        );
+        assert_eq!(code, 2, "{bad}: {err}");
+        assert!(
+            err.contains("may only use letters, digits, `_` and `-`"),
+            "{bad}: {err}"
+        );
+    }
     assert!(!d.join("out").exists());
 }
 
