@@ -318,6 +318,12 @@ pub const SCENARIO_OUTPUTS: &[&str] = &[
     "distance.png",
 ];
 
+/// What `build` writes for a formation scenario `NAME`: `NAME_` + each suffix.
+pub const TEAM_SCENARIO_OUTPUTS: &[&str] = &["team.svg", "team.png"];
+
+/// What `build` writes for a formation `NAME`: `NAME_` + each suffix.
+pub const FORMATION_OUTPUTS: &[&str] = &["team_controller.rs"];
+
 /// Rejects a spec in which two declarations would write the same file of
 /// a build folder (an automaton `fig23_trajectory` and scenario `fig23`'s
 /// plot, an automaton `design` and the design map), compared without case
@@ -342,31 +348,50 @@ pub fn check_output_names(model: &Model) -> Result<(), Diagnostic> {
             )
         })
         .collect();
-    for m in &model.automata {
-        for suffix in AUTOMATON_OUTPUTS {
-            let f = format!("{}{suffix}", m.name);
+    // Each declaration's files: its name followed by each suffix.
+    let mut claim = |stem: String, suffixes: &[&str], what: String, span: Option<&Span>| {
+        for suffix in suffixes {
+            let f = format!("{stem}{suffix}");
             owners.push((
                 f.to_lowercase(),
                 f,
                 Owner {
-                    what: format!("automaton `{}`", m.name),
-                    span: Some(m.span.clone()),
+                    what: what.clone(),
+                    span: span.cloned(),
                 },
             ));
         }
+    };
+    for m in &model.automata {
+        let what = format!("automaton `{}`", m.name);
+        claim(m.name.clone(), AUTOMATON_OUTPUTS, what, Some(&m.span));
     }
     for sc in &model.scenarios {
-        for suffix in SCENARIO_OUTPUTS {
-            let f = format!("{}_{suffix}", sc.name);
-            owners.push((
-                f.to_lowercase(),
-                f,
-                Owner {
-                    what: format!("scenario `{}`", sc.name),
-                    span: Some(sc.span.clone()),
-                },
-            ));
-        }
+        let what = format!("scenario `{}`", sc.name);
+        claim(
+            format!("{}_", sc.name),
+            SCENARIO_OUTPUTS,
+            what,
+            Some(&sc.span),
+        );
+    }
+    for sc in &model.team_scenarios {
+        let what = format!("scenario `{}`", sc.name);
+        claim(
+            format!("{}_", sc.name),
+            TEAM_SCENARIO_OUTPUTS,
+            what,
+            sc.span.as_ref(),
+        );
+    }
+    for f in &model.formations {
+        let what = format!("formation `{}`", f.name);
+        claim(
+            format!("{}_", f.name),
+            FORMATION_OUTPUTS,
+            what,
+            Some(&f.span),
+        );
     }
     let mut seen: BTreeMap<String, usize> = BTreeMap::new();
     for (k, (key, _, _)) in owners.iter().enumerate() {
@@ -1098,6 +1123,7 @@ fn adhoc_team(
         starts,
         duration,
         line: 0,
+        span: None,
     })
 }
 

@@ -41,6 +41,8 @@ pub struct FormationSpec {
     /// One certificate table per follower (in follower order).
     pub certs: Vec<CertificateTable>,
     pub line: usize,
+    /// The formation's name where it is declared.
+    pub span: Span,
     /// The modular supervisor's components, synthesised on first use: by
     /// `modular(V)`, by build's team controller and by every team run.
     modules: std::sync::OnceLock<Result<Arc<synth::Modules>, crate::des::DesError>>,
@@ -114,6 +116,9 @@ pub struct TeamScenarioSpec {
     pub starts: Vec<[f64; 2]>,
     pub duration: f64,
     pub line: usize,
+    /// The scenario's name where it is declared (`None` for an ad-hoc run).
+    #[serde(skip)]
+    pub span: Option<Span>,
 }
 
 /// The elaborator's state for formations.
@@ -257,6 +262,7 @@ impl Elaborator {
             model: Arc::new(model),
             certs,
             line: self.file.line_col(f.span.start).0,
+            span: f.name.span.clone(),
             modules: std::sync::OnceLock::new(),
         }));
         Ok(())
@@ -853,6 +859,7 @@ impl Elaborator {
             starts: ordered,
             duration,
             line: self.file.line_col(s.span.start).0,
+            span: Some(s.name.span.clone()),
         });
         Ok(())
     }

@@ -161,3 +161,31 @@ fn placements_that_cannot_reach_the_formation_are_reported_with_the_reason() {
         c.detail
     );
 }
+
+/// A formation scenario's plot and a formation's generated controller are
+/// build outputs too: a declaration whose files would be theirs is rejected
+/// at the declaration instead of one file silently replacing the other.
+#[test]
+fn a_declaration_named_like_a_team_output_is_rejected_at_it() {
+    let cases = [
+        (
+            format!("{PAIR}plant v_team = derive(V);\n"),
+            "automaton `v_team` would write `v_team.svg`, which scenario `v` also writes",
+        ),
+        (
+            with_pair(
+                "formation v {\n    separation = 1;\n    follower A = (-8, 4);\n    follower B = (-8, -4);\n}\n",
+            ),
+            "formation `v` would write `v_team_controller.rs`, which formation `V` also writes",
+        ),
+    ];
+    for (text, message) in cases {
+        let file = SourceFile::new("pair.sct", text);
+        let Err(es) = driver::build(&file, &driver::BuildOptions::default()) else {
+            panic!("accepted; expected: {message}");
+        };
+        let e: Vec<String> = es.iter().map(|d| d.render()).collect();
+        assert_eq!(e.len(), 1, "{e:#?}");
+        assert!(e[0].contains(message), "{}", e[0]);
+    }
+}
