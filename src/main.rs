@@ -900,7 +900,7 @@ fn run_simulate_team(
             for (run, dir) in sims.runs.iter().zip(&dirs) {
                 let r = &run.result;
                 outln!(
-                    "{} under {}: {} ({} events, closest pair {} and {} at {:.3} m, t = {:.2} s)",
+                    "{} under {}: {} ({} events, {})",
                     r.scenario.name,
                     run.supervisor,
                     if r.problems.is_empty() {
@@ -909,10 +909,11 @@ fn run_simulate_team(
                         "PROBLEMS"
                     },
                     r.events.len(),
-                    r.min_pair.0,
-                    r.min_pair.1,
-                    r.min_pair_distance,
-                    r.min_pair_time
+                    r.closest_pair()
+                        .map_or("a single follower".to_string(), |p| format!(
+                            "closest pair {} and {} at {:.3} m, t = {:.2} s",
+                            p.followers[0], p.followers[1], p.distance, p.t
+                        ))
                 );
                 for f in &r.followers {
                     outln!(

@@ -62,9 +62,10 @@ pub struct Summary<'a> {
     end_time: f64,
     clean: bool,
     followers: Vec<FollowerEntry<'a>>,
-    min_pair_distance: f64,
-    min_pair: [&'a str; 2],
-    min_pair_time: f64,
+    /// `null` for a single follower (no pair).
+    min_pair_distance: Option<f64>,
+    min_pair: Option<[&'a str; 2]>,
+    min_pair_time: Option<f64>,
     samples: usize,
     events: usize,
     problems: Vec<ProblemEntry<'a>>,
@@ -97,9 +98,9 @@ pub fn summary(run: &TeamResult) -> Summary<'_> {
                 min_leader_distance: f.min_leader_distance,
             })
             .collect(),
-        min_pair_distance: run.min_pair_distance,
-        min_pair: [&run.min_pair.0, &run.min_pair.1],
-        min_pair_time: run.min_pair_time,
+        min_pair_distance: run.closest_pair().map(|p| p.distance),
+        min_pair: run.closest_pair().map(|p| p.followers),
+        min_pair_time: run.closest_pair().map(|p| p.t),
         samples: run.samples.len(),
         events: run.events.len(),
         problems: run

@@ -12,6 +12,10 @@ const COLOURS: [&str; 6] = [
     "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf",
 ];
 
+/// About the width of the text `leader` at the picture's 13 px sans-serif
+/// (six letters of about 6.5 px).
+const LEADER_LABEL_PX: f64 = 40.0;
+
 /// The picture (see the module header), `width` pixels wide.
 pub fn team_svg(model: &FormationModel, run: &TeamResult, width: f64) -> String {
     let fs = &model.formation.followers;
@@ -38,11 +42,16 @@ pub fn team_svg(model: &FormationModel, run: &TeamResult, width: f64) -> String 
     let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
     let _ = writeln!(
         s,
-        r#"<text x="10" y="20">{}: {} followers in the leader's frame, d_min = {} m, min pairwise distance {:.2} m</text>"#,
+        r#"<text x="10" y="20">{}: {} follower{} in the leader's frame, d_min = {} m, {}</text>"#,
         run.scenario.name,
         fs.len(),
+        if fs.len() == 1 { "" } else { "s" },
         model.formation.d_min,
-        run.min_pair_distance
+        run.closest_pair()
+            .map_or("no pair".to_string(), |p| format!(
+                "min pairwise distance {:.2} m",
+                p.distance
+            ))
     );
     for (k, f) in fs.iter().enumerate() {
         let c = COLOURS[k % COLOURS.len()];
@@ -96,12 +105,19 @@ pub fn team_svg(model: &FormationModel, run: &TeamResult, width: f64) -> String 
             f.name
         );
     }
+    // The label goes left of the marker where the right edge would cut it
+    // (a leader at the edge of the followers' horizons).
+    let (label_x, anchor) = if px(0.0) + 8.0 + LEADER_LABEL_PX > width {
+        (px(0.0) - 8.0, r#" text-anchor="end""#)
+    } else {
+        (px(0.0) + 8.0, "")
+    };
     let _ = writeln!(
         s,
-        r#"<rect x="{:.2}" y="{:.2}" width="10" height="10" fill="black"/><text x="{:.2}" y="{:.2}">leader</text>"#,
+        r#"<rect x="{:.2}" y="{:.2}" width="10" height="10" fill="black"/><text x="{:.2}" y="{:.2}"{anchor}>leader</text>"#,
         px(0.0) - 5.0,
         py(0.0) - 5.0,
-        px(0.0) + 8.0,
+        label_x,
         py(0.0) + 4.0
     );
     s.push_str("</svg>\n");

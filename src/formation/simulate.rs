@@ -123,11 +123,34 @@ pub struct TeamResult {
     pub events: Vec<TeamEvent>,
     pub problems: Vec<TeamProblem>,
     pub followers: Vec<FollowerSummary>,
-    /// The smallest distance between two followers over the run, and when.
+    /// The smallest distance between two followers over the run, and when
+    /// (infinite for a single follower: see [`TeamResult::closest_pair`]).
     pub min_pair_distance: f64,
     pub min_pair: (String, String),
     pub min_pair_time: f64,
     pub end_time: f64,
+}
+
+/// The two followers that came closest in a run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClosestPair<'a> {
+    pub followers: [&'a str; 2],
+    /// Their distance (m) and when (s).
+    pub distance: f64,
+    pub t: f64,
+}
+
+impl TeamResult {
+    /// The closest pair of followers; `None` when the formation has a
+    /// single follower, so that no pair is ever reported that was not
+    /// measured.
+    pub fn closest_pair(&self) -> Option<ClosestPair<'_>> {
+        (self.followers.len() >= 2).then(|| ClosestPair {
+            followers: [&self.min_pair.0, &self.min_pair.1],
+            distance: self.min_pair_distance,
+            t: self.min_pair_time,
+        })
+    }
 }
 
 /// Why a team run cannot start.

@@ -165,3 +165,32 @@ fn build_writes_the_modules_the_team_plot_and_the_conflicts() {
         .unwrap();
     assert_eq!(run["passed"], true);
 }
+
+/// A formation of one follower has no pair: nothing reports one (the run
+/// used to print "closest pair A and A at inf m" and write that pair).
+#[test]
+fn a_single_follower_run_reports_no_pair() {
+    let d = scratch("one");
+    let one: String = std::fs::read_to_string(d.join("pair.sct"))
+        .unwrap()
+        .lines()
+        .filter(|l| !l.contains("follower B") && !l.contains("start B"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(d.join("one.sct"), one).unwrap();
+    let (code, out, err) = sctc(&["simulate", "one.sct"], &d);
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("a single follower"), "{out}");
+    assert!(!out.contains("closest pair"), "{out}");
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("out/pair/sim/v/summary.json")).unwrap())
+            .unwrap();
+    for key in ["min_pair_distance", "min_pair", "min_pair_time"] {
+        assert!(summary[key].is_null(), "{key}: {}", summary[key]);
+    }
+    let svg = std::fs::read_to_string(d.join("out/pair/sim/v/team.svg")).unwrap();
+    assert!(
+        svg.contains("no pair") && !svg.contains("inf m"),
+        "the plot's title"
+    );
+}
