@@ -53,6 +53,37 @@ impl Elaborator {
         Ok(id)
     }
 
+    /// A scenario's `duration = T;`: positive and at most
+    /// [`super::MAX_DURATION_S`]. Shared by single-follower and team scenarios.
+    pub(super) fn scenario_duration(&mut self, e: &ast::Expr) -> Res<f64> {
+        let v = self.real(e)?;
+        if !(v > 0.0 && v <= super::MAX_DURATION_S) {
+            let d = Diagnostic::error("`duration` must be positive (and at most 1e5 s)")
+                .at(e.span.clone())
+                .with_label("expected a positive time in seconds");
+            return self.error(d);
+        }
+        Ok(v)
+    }
+
+    /// Refuses a scenario field given a second time (`seen` holds the
+    /// fields given so far). Shared by single-follower and team scenarios.
+    pub(super) fn field_once<'f>(
+        &mut self,
+        seen: &mut HashMap<&'f str, Span>,
+        key: &'f ast::Ident,
+    ) -> Res<()> {
+        if let Some(first) = seen.get(key.name.as_str()) {
+            let d = Diagnostic::error(format!("field `{}` is given twice", key.name))
+                .at(key.span.clone())
+                .with_label("second value")
+                .with_secondary(first.clone(), "first value");
+            return self.error(d);
+        }
+        seen.insert(&key.name, key.span.clone());
+        Ok(())
+    }
+
     pub(super) fn real(&mut self, e: &ast::Expr) -> Res<f64> {
         let r = expr::eval_real(e, &self.consts);
         self.lift(r)
@@ -910,14 +941,7 @@ impl Elaborator {
         let mut supervisor = None;
         let mut seen: HashMap<&str, Span> = HashMap::new();
         for f in &s.fields {
-            if let Some(first) = seen.get(f.key.name.as_str()) {
-                let d = Diagnostic::error(format!("field `{}` is given twice", f.key.name))
-                    .at(f.key.span.clone())
-                    .with_label("second value")
-                    .with_secondary(first.clone(), "first value");
-                return self.error(d);
-            }
-            seen.insert(&f.key.name, f.key.span.clone());
+            self.field_once(&mut seen, &f.key)?;
             match (f.key.name.as_str(), &f.value) {
                 ("start", ast::ScenarioValue::Point(p)) => {
                     let xy = self.point(p)?;
@@ -948,15 +972,7 @@ impl Elaborator {
                     supervisor = Some(self.scenario_supervisor(e)?.name);
                 }
                 ("duration", ast::ScenarioValue::Expr(e)) => {
-                    let v = self.real(e)?;
-                    if v <= 0.0 || v > super::MAX_DURATION_S {
-                        let d =
-                            Diagnostic::error("`duration` must be positive (and at most 1e5 s)")
-                                .at(e.span.clone())
-                                .with_label("expected a positive time in seconds");
-                        return self.error(d);
-                    }
-                    duration = Some(v);
+                    duration = Some(self.scenario_duration(e)?);
                 }
                 (key @ ("start" | "leader" | "duration" | "supervisor"), _) => {
                     let expected = match key {

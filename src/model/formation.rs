@@ -721,7 +721,13 @@ impl Elaborator {
         let mut starts: Vec<(ast::Ident, [f64; 2], Span)> = Vec::new();
         let mut supervisor: Option<ast::Ident> = None;
         let mut duration = None;
+        // Fields other than a follower's start may be given once (a
+        // follower's second start has its own message below).
+        let mut seen: HashMap<&str, Span> = HashMap::new();
         for f in &s.fields {
+            if f.follower.is_none() {
+                self.field_once(&mut seen, &f.key)?;
+            }
             match (f.key.name.as_str(), &f.follower, &f.value) {
                 ("start", Some(who), ast::ScenarioValue::Point(p)) => {
                     if let Some((_, _, first)) = starts.iter().find(|(n, _, _)| n.name == who.name)
@@ -742,15 +748,7 @@ impl Elaborator {
                     supervisor = Some(self.scenario_supervisor(e)?);
                 }
                 ("duration", None, ast::ScenarioValue::Expr(e)) => {
-                    let v = self.real(e)?;
-                    if !(v > 0.0 && v <= super::MAX_DURATION_S) {
-                        let d =
-                            Diagnostic::error("`duration` must be positive (and at most 1e5 s)")
-                                .at(e.span.clone())
-                                .with_label("expected a positive time in seconds");
-                        return self.error(d);
-                    }
-                    duration = Some(v);
+                    duration = Some(self.scenario_duration(e)?);
                 }
                 _ => {
                     let d = Diagnostic::error(format!(

@@ -189,3 +189,26 @@ fn a_declaration_named_like_a_team_output_is_rejected_at_it() {
         assert!(e[0].contains(message), "{}", e[0]);
     }
 }
+
+/// A formation's scenario refuses a field given twice, as a single
+/// follower's does (it used to keep the last value without a word).
+#[test]
+fn a_team_scenario_field_given_twice_is_one_error() {
+    let text = PAIR.replace(
+        "    supervisor = S_mono;\n",
+        "    supervisor = S_mono;\n    supervisor = S_mod;\n",
+    );
+    assert_ne!(text, PAIR);
+    let es = rejected(&text);
+    assert_eq!(es.len(), 1, "{es:#?}");
+    assert!(
+        es[0].contains("field `supervisor` is given twice"),
+        "{}",
+        es[0]
+    );
+    assert!(
+        es[0].contains("second value") && es[0].contains("first value"),
+        "{}",
+        es[0]
+    );
+}
