@@ -22,4 +22,5 @@ pub mod faudes;
 pub mod formation;
 pub mod hybrid;
 pub mod model;
+pub mod symbolic;
 pub mod syntax;

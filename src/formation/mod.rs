@@ -17,6 +17,7 @@ pub mod conflict;
 pub mod implicit;
 pub mod model;
 pub mod simulate;
+pub mod symbolic;
 pub mod synth;
 
 pub use choice::TeamChoice;

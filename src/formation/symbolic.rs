@@ -1,0 +1,104 @@
+//! A formation's monolithic supervisor on the symbolic engine
+//! (`crate::symbolic`): the same problem as `synth::monolithic` — plants
+//! G_1, …, G_N and the interlock Seq, the safe states as a state
+//! requirement — without building the joint product, so that teams of
+//! four and five fit.
+//!
+//! The safety predicate is `FormationModel::joint_safe` written over the
+//! followers' local states: per follower the states `alone_safe` admits,
+//! and per pair of followers the local-state pairs `pair_safe` refuses.
+
+use super::model::{FormationModel, Local};
+use crate::des::StateId;
+use crate::symbolic::{self, Options, Predicate, Problem, Role, SymbolicError, System};
+
+/// The formation as a symbolic problem: components G_1, …, G_N, Seq (in
+/// that order, as `FormationModel::joint_components`).
+pub fn problem(model: &FormationModel) -> Problem {
+    let all: Vec<usize> = (0..model.len()).collect();
+    let components = model
+        .joint_components(&all)
+        .into_iter()
+        .map(|a| (Role::Plant, a))
+        .collect();
+    let mut invariants = Vec::new();
+    for k in 0..model.len() {
+        let states: Vec<StateId> = local_states(model, k)
+            .filter(|&(_, s)| model.alone_safe(k, s))
+            .map(|(x, _)| x)
+            .collect();
+        invariants.push(Predicate::In {
+            component: k,
+            states,
+        });
+    }
+    for k in 0..model.len() {
+        for l in k + 1..model.len() {
+            let mut tuples = Vec::new();
+            for (x, sk) in local_states(model, k) {
+                for (y, sl) in local_states(model, l) {
+                    if !model.pair_safe(k, sk, l, sl) {
+                        tuples.push(vec![x, y]);
+                    }
+                }
+            }
+            if !tuples.is_empty() {
+                invariants.push(Predicate::Not(Box::new(Predicate::Tuples {
+                    components: vec![k, l],
+                    tuples,
+                })));
+            }
+        }
+    }
+    Problem {
+        components,
+        invariants,
+    }
+}
+
+fn local_states(model: &FormationModel, k: usize) -> impl Iterator<Item = (StateId, Local)> + '_ {
+    model.plants[k]
+        .states
+        .iter()
+        .enumerate()
+        .map(|(x, &s)| (x as StateId, s))
+}
+
+/// The symbolic monolithic supervisor of a formation and its checks.
+pub struct SymbolicMonolithic {
+    pub stats: symbolic::SupconStats,
+    pub verification: symbolic::Verification,
+    /// Placements (one region per follower) the supervisor admits.
+    pub admitted: f64,
+    /// Seconds of the independent verification.
+    pub verify_seconds: f64,
+}
+
+/// Encodes, synthesises and verifies (controllable, nonblocking, safe,
+/// admitted placements), keeping only the figures.
+pub fn monolithic(
+    model: &FormationModel,
+    options: Options,
+) -> Result<SymbolicMonolithic, SymbolicError> {
+    let system = System::new(&problem(model), options)?;
+    let sup = system.supcon()?;
+    let t = std::time::Instant::now();
+    let verification = sup.verify()?;
+    let admitted = admitted(&sup, model.len())?;
+    let verify_seconds = t.elapsed().as_secs_f64();
+    Ok(SymbolicMonolithic {
+        stats: sup.stats(),
+        verification,
+        admitted,
+        verify_seconds,
+    })
+}
+
+/// The placements a supervisor admits: the interlock places the N
+/// followers first, one `P` event each, and no other event changes the
+/// state before (C0 is a self-loop), so they are the states at distance N
+/// from the initial state.
+pub fn admitted(sup: &symbolic::Supervisor<'_>, n: usize) -> Result<f64, SymbolicError> {
+    let layers = sup.system.forward_layers(&sup.reachable)?;
+    Ok(layers.get(n).map_or(0.0, |l| sup.system.count(l)))
+}

@@ -1,0 +1,479 @@
+//! The fixpoints: forward and backward breadth-first search by event
+//! clusters, supcon (the nonblocking backward fixpoint nested with the
+//! controllability one), the controllability and nonblocking checks, and
+//! shortest counterexamples read back out of the search's layers.
+//!
+//! Searches go frontier by frontier: each round takes the image (or
+//! preimage) of the states found in the previous round only, under every
+//! cluster, so round k's new states are exactly those at distance k. That
+//! is what makes a counterexample shortest and a backward layer a rank.
+
+use super::dd::{Bdd, DdError};
+use super::system::{Role, SymbolicError, System};
+use crate::des::{Counterexample, EventId, StateId};
+use std::time::Instant;
+
+/// A string of events and the state (component tuple) it reaches.
+pub(crate) type Witness = (Vec<EventId>, Vec<StateId>);
+
+/// Which events a search follows.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Events {
+    All,
+    Uncontrollable,
+}
+
+/// A breadth-first search's result: the set and, when asked for, its
+/// layers (layer k = the states first found in round k).
+pub struct Search {
+    pub set: Bdd,
+    pub layers: Vec<Bdd>,
+    pub rounds: usize,
+}
+
+/// Time per phase, in order.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct Phases(pub Vec<(String, f64)>);
+
+impl Phases {
+    pub(crate) fn time<T>(&mut self, name: &str, f: impl FnOnce() -> T) -> T {
+        let t = Instant::now();
+        let v = f();
+        self.0.push((name.to_string(), t.elapsed().as_secs_f64()));
+        v
+    }
+
+    pub fn total(&self) -> f64 {
+        self.0.iter().map(|p| p.1).sum()
+    }
+}
+
+impl System {
+    /// The successors of `s` under a cluster: ∃x. s ∧ T, next renamed to current.
+    pub(crate) fn image(&self, s: &Bdd, k: usize) -> Result<Bdd, DdError> {
+        let c = &self.clusters[k];
+        let i = self.dd.and_exists(s, &c.relation, &c.cube)?;
+        self.dd.rename(&i, &c.to_current)
+    }
+
+    /// The predecessors of `s` under a cluster: ∃x'. T ∧ s[x := x'].
+    pub(crate) fn preimage(&self, s: &Bdd, k: usize) -> Result<Bdd, DdError> {
+        let c = &self.clusters[k];
+        let p = self.dd.rename(s, &c.to_next)?;
+        self.dd.and_exists(&p, &c.relation, &c.cube_next)
+    }
+
+    /// The predecessors of `s` under one event, through `relation`.
+    pub(crate) fn event_preimage(
+        &self,
+        s: &Bdd,
+        e: EventId,
+        plant_only: bool,
+    ) -> Result<Bdd, DdError> {
+        let ev = &self.events[e as usize];
+        let c = &self.clusters[ev.cluster];
+        let p = self.dd.rename(s, &c.to_next)?;
+        let rel = if plant_only {
+            &ev.plant_relation
+        } else {
+            &ev.relation
+        };
+        self.dd.and_exists(&p, rel, &c.cube_next)
+    }
+
+    fn follows(&self, k: usize, which: Events) -> bool {
+        which == Events::All || !self.clusters[k].controllable
+    }
+
+    /// States reachable from `from` inside `within` (from ∧ within first).
+    pub(crate) fn forward(
+        &self,
+        from: &Bdd,
+        within: &Bdd,
+        layers: bool,
+    ) -> Result<Search, DdError> {
+        let dd = &self.dd;
+        let mut set = dd.and(from, within)?;
+        let mut front = set.clone();
+        let mut out = Vec::new();
+        let mut rounds = 0;
+        let f = dd.f();
+        while front != f {
+            if layers {
+                out.push(front.clone());
+            }
+            rounds += 1;
+            let mut new = dd.f();
+            for k in 0..self.clusters.len() {
+                new = dd.or(&new, &self.image(&front, k)?)?;
+            }
+            front = dd.and_not(&dd.and(&new, within)?, &set)?;
+            set = dd.or(&set, &front)?;
+            dd.sample();
+        }
+        Ok(Search {
+            set,
+            layers: out,
+            rounds,
+        })
+    }
+
+    /// States inside `within` that reach `target ∧ within` by `which` events.
+    pub(crate) fn backward(
+        &self,
+        target: &Bdd,
+        within: &Bdd,
+        which: Events,
+        layers: bool,
+    ) -> Result<Search, DdError> {
+        let dd = &self.dd;
+        let mut set = dd.and(target, within)?;
+        let mut front = set.clone();
+        let mut out = Vec::new();
+        let mut rounds = 0;
+        let f = dd.f();
+        while front != f {
+            if layers {
+                out.push(front.clone());
+            }
+            rounds += 1;
+            let mut new = dd.f();
+            for k in 0..self.clusters.len() {
+                if self.follows(k, which) {
+                    new = dd.or(&new, &self.preimage(&front, k)?)?;
+                }
+            }
+            front = dd.and_not(&dd.and(&new, within)?, &set)?;
+            set = dd.or(&set, &front)?;
+            dd.sample();
+        }
+        Ok(Search {
+            set,
+            layers: out,
+            rounds,
+        })
+    }
+
+    /// Where the plants can take an uncontrollable event that a requirement
+    /// automaton cannot.
+    pub(crate) fn forbidden_uncontrollable(&self) -> Result<Bdd, DdError> {
+        let dd = &self.dd;
+        let mut bad = dd.f();
+        for (e, ev) in self.events.iter().enumerate() {
+            if self.alphabet.is_controllable(e as EventId) {
+                continue;
+            }
+            let b = dd.and_not(&ev.plant_enabled, &ev.requirement_enabled)?;
+            bad = dd.or(&bad, &b)?;
+        }
+        Ok(bad)
+    }
+
+    /// A shortest string from the initial state to a state of `target`,
+    /// read back from forward layers: the events, and the tuple reached.
+    pub(crate) fn shortest_to(
+        &self,
+        layers: &[Bdd],
+        target: &Bdd,
+        which: Events,
+    ) -> Result<Option<Witness>, DdError> {
+        let dd = &self.dd;
+        let f = dd.f();
+        let Some(i) = layers
+            .iter()
+            .map(|l| dd.and(l, target))
+            .position(|x| x.map_or(true, |x| x != f))
+        else {
+            return Ok(None);
+        };
+        let hit = dd.and(&layers[i], target)?;
+        let mut tuple = self.pick(&hit).expect("the layer meets the target");
+        let mut string = Vec::with_capacity(i);
+        for j in (0..i).rev() {
+            let here = self.state(&tuple)?;
+            let mut found = None;
+            for e in 0..self.events.len() as EventId {
+                if which == Events::Uncontrollable && self.alphabet.is_controllable(e) {
+                    continue;
+                }
+                let pre = self.event_preimage(&here, e, false)?;
+                let p = dd.and(&pre, &layers[j])?;
+                if p != f {
+                    found = Some((e, p));
+                    break;
+                }
+            }
+            let (e, p) = found.expect("a state of layer j+1 has a predecessor in layer j");
+            string.push(e);
+            tuple = self.pick(&p).expect("nonempty");
+        }
+        string.reverse();
+        Ok(Some((string, tuple)))
+    }
+
+    fn counterexample(&self, string: Vec<EventId>, state: Option<String>) -> Counterexample {
+        Counterexample {
+            alphabet: self.alphabet.clone(),
+            string,
+            uncontrollable_event: None,
+            state,
+            cycle: None,
+        }
+    }
+
+    /// Forward layers from the initial state inside `within`: layer k holds
+    /// the states at distance k.
+    pub fn forward_layers(&self, within: &Bdd) -> Result<Vec<Bdd>, DdError> {
+        Ok(self.forward(&self.initial, within, true)?.layers)
+    }
+
+    /// The reachable states of the product of every component.
+    pub fn reachable(&self) -> Result<Search, DdError> {
+        self.forward(&self.initial, &self.valid, true)
+    }
+
+    /// Is the requirement automata's behaviour controllable with respect
+    /// to the plants (`des::is_controllable` for sets of components)?
+    pub fn is_controllable(&self) -> Result<Controllability, SymbolicError> {
+        let mut phases = Phases::default();
+        let reach = phases.time("reach", || self.reachable())?;
+        let dd = &self.dd;
+        let mut offending_pairs = 0.0;
+        let mut any = dd.f();
+        for (e, ev) in self.events.iter().enumerate() {
+            if self.alphabet.is_controllable(e as EventId) {
+                continue;
+            }
+            let b = dd.and(
+                &reach.set,
+                &dd.and_not(&ev.plant_enabled, &ev.requirement_enabled)?,
+            )?;
+            offending_pairs += self.count(&b);
+            any = dd.or(&any, &b)?;
+        }
+        let counterexample = match self.shortest_to(&reach.layers, &any, Events::All)? {
+            None => None,
+            Some((string, tuple)) => {
+                let u = (0..self.events.len() as EventId).find(|&e| {
+                    let ev = &self.events[e as usize];
+                    !self.alphabet.is_controllable(e)
+                        && self.contains(&ev.plant_enabled, &tuple)
+                        && !self.contains(&ev.requirement_enabled, &tuple)
+                });
+                Some(Counterexample {
+                    uncontrollable_event: u,
+                    ..self.counterexample(string, Some(self.state_name(&tuple)))
+                })
+            }
+        };
+        Ok(Controllability {
+            controllable: counterexample.is_none(),
+            counterexample,
+            offending_pairs,
+            reachable_states: self.count(&reach.set),
+            phases,
+        })
+    }
+
+    /// Is the product of every component nonblocking (every reachable
+    /// state reaches a marked one)?
+    pub fn is_nonblocking(&self) -> Result<Nonblocking, SymbolicError> {
+        let mut phases = Phases::default();
+        let reach = phases.time("reach", || self.reachable())?;
+        let co = phases.time("coreach", || {
+            self.backward(&self.marked, &reach.set, Events::All, false)
+        })?;
+        let blocking = self.dd.and_not(&reach.set, &co.set)?;
+        let counterexample = self
+            .shortest_to(&reach.layers, &blocking, Events::All)?
+            .map(|(s, t)| self.counterexample(s, Some(self.state_name(&t))));
+        Ok(Nonblocking {
+            nonblocking: counterexample.is_none(),
+            counterexample,
+            blocking_states: self.count(&blocking),
+            reachable_states: self.count(&reach.set),
+            phases,
+        })
+    }
+
+    /// Does every reachable state satisfy the state requirements?
+    pub fn is_safe(&self) -> Result<Safety, SymbolicError> {
+        let reach = self.reachable()?;
+        let bad = self.dd.and_not(&reach.set, &self.invariant)?;
+        let counterexample = self
+            .shortest_to(&reach.layers, &bad, Events::All)?
+            .map(|(s, t)| self.counterexample(s, Some(self.state_name(&t))));
+        Ok(Safety {
+            safe: counterexample.is_none(),
+            unsafe_states: self.count(&bad),
+            counterexample,
+        })
+    }
+
+    /// The supremal controllable and nonblocking sublanguage (`des::supcon`
+    /// for sets of components), as a predicate and its reachable part.
+    pub fn supcon(&self) -> Result<super::Supervisor<'_>, SymbolicError> {
+        let dd = &self.dd;
+        let mut phases = Phases::default();
+        let reach = phases.time("reach", || self.forward(&self.initial, &self.valid, false))?;
+        let domain = if self.options.full_domain {
+            self.valid.clone()
+        } else {
+            reach.set.clone()
+        };
+        let bad0 = dd.or(&self.forbidden_uncontrollable()?, &dd.not(&self.invariant)?)?;
+        let mut good = dd.and_not(&domain, &bad0)?;
+        let mut rounds = 0;
+        let f = dd.f();
+        let t = Instant::now();
+        let (mut t_ctrl, mut t_nb) = (0.0, 0.0);
+        loop {
+            rounds += 1;
+            // Controllability: what reaches a removed state by
+            // uncontrollable events goes too.
+            let t0 = Instant::now();
+            let removed = dd.and_not(&domain, &good)?;
+            let forced = self.backward(&removed, &domain, Events::Uncontrollable, false)?;
+            good = dd.and_not(&good, &forced.set)?;
+            t_ctrl += t0.elapsed().as_secs_f64();
+            if dd.and(&good, &self.initial)? == f {
+                break;
+            }
+            // Nonblocking: what cannot reach a marked state inside `good` goes.
+            let t0 = Instant::now();
+            let co = self.backward(&dd.and(&self.marked, &good)?, &good, Events::All, false)?;
+            t_nb += t0.elapsed().as_secs_f64();
+            if co.set == good {
+                break;
+            }
+            good = co.set;
+        }
+        let _ = t;
+        phases.0.push(("controllability".into(), t_ctrl));
+        phases.0.push(("nonblocking".into(), t_nb));
+        let sup = phases.time("supervisor reach", || {
+            self.forward(&self.initial, &good, false)
+        })?;
+        let empty_reason = if sup.set == f {
+            Some(self.explain_empty(&reach.set, &bad0)?)
+        } else {
+            None
+        };
+        dd.sample();
+        Ok(super::Supervisor {
+            system: self,
+            predicate: good,
+            reachable: sup.set,
+            rounds,
+            product_reachable: reach.set,
+            empty_reason,
+            phases,
+            ranking: std::cell::OnceCell::new(),
+        })
+    }
+
+    /// Why supcon is empty, in the explicit engine's words where it can.
+    fn explain_empty(&self, reach: &Bdd, bad0: &Bdd) -> Result<String, DdError> {
+        let dd = &self.dd;
+        let f = dd.f();
+        for (r, a) in &self.components {
+            if a.initial().is_empty() {
+                return Ok(match r {
+                    Role::Plant => format!("the plant `{}` has no initial state", a.name),
+                    Role::Requirement => {
+                        format!("the specification `{}` has no initial state", a.name)
+                    }
+                });
+            }
+        }
+        if dd.and(reach, &self.marked)? == f {
+            return Ok(
+                "no marked state is reachable: no state is marked in both plant and specification"
+                    .into(),
+            );
+        }
+        // A shortest uncontrollable string from the initial state to a state
+        // that must go whatever the supervisor does.
+        let unc = self.forward_uncontrollable(reach)?;
+        if let Some((string, tuple)) = self.shortest_to(&unc, bad0, Events::Uncontrollable)? {
+            let names: Vec<&str> = string.iter().map(|&e| self.alphabet.name(e)).collect();
+            let s = if names.is_empty() {
+                "at the initial state".to_string()
+            } else {
+                format!("after the uncontrollable string `{}`", names.join(" "))
+            };
+            let forbidden = (0..self.events.len() as EventId).find(|&e| {
+                let ev = &self.events[e as usize];
+                !self.alphabet.is_controllable(e)
+                    && self.contains(&ev.plant_enabled, &tuple)
+                    && !self.contains(&ev.requirement_enabled, &tuple)
+            });
+            return Ok(match forbidden {
+                Some(u) => format!(
+                    "{s} the plant can take the uncontrollable event `{}`, which the specification forbids; the initial state cannot be kept",
+                    self.alphabet.name(u)
+                ),
+                None => format!(
+                    "{s} a state requirement is violated (state {}); the initial state cannot be kept",
+                    self.state_name(&tuple)
+                ),
+            });
+        }
+        Ok("from the initial state no marked state can be reached under control; the initial state cannot be kept".into())
+    }
+
+    /// Forward layers from the initial state by uncontrollable events only.
+    fn forward_uncontrollable(&self, within: &Bdd) -> Result<Vec<Bdd>, DdError> {
+        let dd = &self.dd;
+        let mut set = dd.and(&self.initial, within)?;
+        let mut front = set.clone();
+        let mut out = Vec::new();
+        let f = dd.f();
+        while front != f {
+            out.push(front.clone());
+            let mut new = dd.f();
+            for k in 0..self.clusters.len() {
+                if !self.clusters[k].controllable {
+                    new = dd.or(&new, &self.image(&front, k)?)?;
+                }
+            }
+            front = dd.and_not(&dd.and(&new, within)?, &set)?;
+            set = dd.or(&set, &front)?;
+        }
+        Ok(out)
+    }
+}
+
+/// [`System::is_controllable`]'s answer.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Controllability {
+    pub controllable: bool,
+    /// A shortest string to a reachable state where a plant can take an
+    /// uncontrollable event (`uncontrollable_event`) that a requirement
+    /// cannot, with that state.
+    pub counterexample: Option<Counterexample>,
+    /// Reachable (state, uncontrollable event) pairs that offend.
+    pub offending_pairs: f64,
+    pub reachable_states: f64,
+    pub phases: Phases,
+}
+
+/// [`System::is_nonblocking`]'s answer.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Nonblocking {
+    pub nonblocking: bool,
+    /// A shortest string to a reachable state that cannot reach a marked one.
+    pub counterexample: Option<Counterexample>,
+    pub blocking_states: f64,
+    pub reachable_states: f64,
+    pub phases: Phases,
+}
+
+/// [`System::is_safe`]'s answer.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Safety {
+    pub safe: bool,
+    /// A shortest string to a reachable state outside the state requirements.
+    pub counterexample: Option<Counterexample>,
+    pub unsafe_states: f64,
+}

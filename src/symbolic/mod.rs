@@ -1,0 +1,30 @@
+//! The symbolic engine: supervisory control on binary decision diagrams,
+//! with the interface of the explicit one (`des::supcon`,
+//! `des::is_controllable`, `des::is_nonblocking`) for a set of plant and
+//! requirement automata plus state requirements, so that problems whose
+//! product the explicit engine cannot build still fit.
+//!
+//! - `dd.rs`: the OxiDD manager and the operations the engine uses, counted;
+//! - `order.rs`: the static variable order (FORCE);
+//! - `system.rs`: the encoding (location bits per component, a relation
+//!   per event over its participants only, clustered by participants);
+//! - `fixpoint.rs`: breadth-first searches by clusters, supcon, the checks,
+//!   shortest counterexamples;
+//! - `supervisor.rs`: what a symbolic supervisor answers (counts, checks,
+//!   enabledness, rank, guards) and its export to an explicit automaton.
+//!
+//! Like `des/`, it does no I/O and knows nothing of partitions or files.
+
+pub mod dd;
+pub mod fixpoint;
+pub mod order;
+pub mod supervisor;
+pub mod system;
+
+pub use dd::{DEFAULT_MAX_NODES, DdError, NodeTable, OpCounts, TableNode};
+pub use fixpoint::{Controllability, Nonblocking, Phases, Safety, Search};
+pub use supervisor::{Guard, SupconStats, Supervisor, Verification};
+pub use system::{Options, OrderChoice, Predicate, Problem, Role, SymbolicError, System};
+
+#[cfg(test)]
+mod tests;
