@@ -187,7 +187,8 @@ impl System {
             return Ok(None);
         };
         let hit = dd.and(&layers[i], target)?;
-        let mut tuple = self.pick(&hit).expect("the layer meets the target");
+        let reached = self.pick(&hit).expect("the layer meets the target");
+        let mut tuple = reached.clone();
         let mut string = Vec::with_capacity(i);
         for j in (0..i).rev() {
             let here = self.state(&tuple)?;
@@ -208,7 +209,7 @@ impl System {
             tuple = self.pick(&p).expect("nonempty");
         }
         string.reverse();
-        Ok(Some((string, tuple)))
+        Ok(Some((string, reached)))
     }
 
     fn counterexample(&self, string: Vec<EventId>, state: Option<String>) -> Counterexample {

@@ -27,6 +27,7 @@ mod show_cli;
 mod simulate_accuracy;
 mod simulate_cli;
 mod snapshots_lang;
+mod symbolic;
 mod system_tools;
 mod team_codegen;
 mod textbook;

@@ -1,0 +1,280 @@
+//! Two engines, one answer: the symbolic engine (`sctc::symbolic`) and the
+//! explicit one (`sctc::des`) on every instance where the explicit one
+//! fits — random plant/specification pairs (deterministic or not, several
+//! initial states, blocking and unreachable states, partial specification
+//! alphabets), random compositions of several plants and requirements, the
+//! textbook problems, and formations of two and three followers. Compared:
+//! supcon's emptiness, state count and languages (L and Lm, through the
+//! symbolic supervisor's export), the verdicts and counterexample lengths
+//! of the controllability and nonblocking checks, and every symbolic
+//! counterexample replayed in the explicit automata.
+
+use sctc::des::random::{self, InstanceParams, RandomParams, SplitMix64};
+use sctc::des::{self, Automaton, EventId, Relation, StateId};
+use sctc::diagnostics::SourceFile;
+use sctc::symbolic::{Options, Problem, System};
+
+fn compose(parts: &[&Automaton]) -> Automaton {
+    let dets: Vec<Automaton> = parts.iter().map(|a| des::determinize(a)).collect();
+    let refs: Vec<&Automaton> = dets.iter().collect();
+    des::parallel_all(&refs)
+}
+
+/// Replays `string` (ids of `alphabet`) in `a` (deterministic); the state
+/// reached, if the string is in L(a). Events `a` lacks are self-loops.
+fn replay(a: &Automaton, alphabet: &des::Alphabet, string: &[EventId]) -> Option<StateId> {
+    let mut x = *a.initial().first()?;
+    for &e in string {
+        match a.alphabet().get(alphabet.name(e)) {
+            Some(le) => x = a.successor(x, le)?,
+            None => continue,
+        }
+    }
+    Some(x)
+}
+
+/// Both engines on plants ‖ requirements; returns a one-line summary.
+fn agree(name: &str, plants: &[&Automaton], specs: &[&Automaton]) -> String {
+    let g = compose(plants);
+    let h = compose(specs);
+    let sys = System::new(&Problem::new(plants, specs), Options::default())
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+
+    // supcon
+    let ex = des::supcon(&g, &h).unwrap();
+    let sup = sys.supcon().unwrap();
+    assert_eq!(
+        sup.is_empty(),
+        ex.empty_reason.is_some(),
+        "{name}: emptiness ({:?} / {:?})",
+        sup.empty_reason,
+        ex.empty_reason
+    );
+    assert_eq!(
+        sup.states(),
+        ex.supervisor.num_states() as f64,
+        "{name}: supervisor states"
+    );
+    let exported = sup.to_automaton(1 << 20).unwrap();
+    assert_eq!(exported.num_states(), ex.supervisor.num_states(), "{name}");
+    assert_eq!(
+        exported.num_transitions(),
+        ex.supervisor.num_transitions(),
+        "{name}: transitions"
+    );
+    if !sup.is_empty() {
+        let rel = des::compare(&exported, &ex.supervisor);
+        assert_eq!(rel.generated, Relation::Equal, "{name}: L");
+        assert_eq!(rel.marked, Relation::Equal, "{name}: Lm");
+        let v = sup.verify().unwrap();
+        assert!(v.controllable && v.nonblocking && v.safe, "{name}: {v:?}");
+    }
+
+    // controllability of the requirements
+    let ce = des::is_controllable(&g, &h).unwrap();
+    let cs = sys.is_controllable().unwrap();
+    assert_eq!(cs.controllable, ce.controllable, "{name}: controllable");
+    if let (Some(a), Some(b)) = (&cs.counterexample, &ce.counterexample) {
+        assert_eq!(a.string.len(), b.string.len(), "{name}: shortest string");
+        // The symbolic witness is real: after it the plant can take the
+        // uncontrollable event and the specification cannot.
+        let u = a.uncontrollable_event.expect("an uncontrollable event");
+        let gx = replay(&g, &a.alphabet, &a.string).expect("in L(G)");
+        let hx = replay(&h, &a.alphabet, &a.string).expect("in L(H)");
+        let un = a.alphabet.name(u);
+        assert!(
+            g.successor(gx, g.alphabet().get(un).unwrap()).is_some(),
+            "{name}"
+        );
+        let hu = h.alphabet().get(un).expect("the spec has the event");
+        assert!(h.successor(hx, hu).is_none(), "{name}");
+    }
+    if ce.controllable && g.is_language_deterministic() {
+        assert_eq!(cs.offending_pairs, 0.0);
+    }
+
+    // nonblocking of the product
+    let prod = des::determinize(&des::parallel(&g, &h));
+    let ne = des::is_nonblocking(&prod);
+    let ns = sys.is_nonblocking().unwrap();
+    assert_eq!(ns.nonblocking, ne.nonblocking, "{name}: nonblocking");
+    if let (Some(a), Some(b)) = (&ns.counterexample, &ne.counterexample) {
+        assert_eq!(
+            a.string.len(),
+            b.string.len(),
+            "{name}: shortest blocking string"
+        );
+        let x = replay(&prod, &a.alphabet, &a.string).expect("in L");
+        assert!(
+            !des::reach::coaccessible_set(&prod).contains(x as usize),
+            "{name}: the witness blocks"
+        );
+    }
+    if plants
+        .iter()
+        .chain(specs)
+        .all(|a| a.is_language_deterministic())
+    {
+        assert_eq!(ns.blocking_states, ne.blocking_states as f64, "{name}");
+        assert_eq!(ns.reachable_states, prod.num_states() as f64, "{name}");
+    }
+    format!(
+        "{name}: {} states, controllable {}, nonblocking {}",
+        ex.supervisor.num_states(),
+        ce.controllable,
+        ne.nonblocking
+    )
+}
+
+#[test]
+fn random_pairs_agree() {
+    let variants = [
+        InstanceParams::default(),
+        InstanceParams {
+            events: 6,
+            spec_alphabet: 0.6,
+            plant: RandomParams {
+                states: 7,
+                blocking: 2,
+                unreachable: 1,
+                ..RandomParams::default()
+            },
+            spec: RandomParams {
+                states: 5,
+                density: 0.5,
+                ..RandomParams::default()
+            },
+            ..InstanceParams::default()
+        },
+        InstanceParams {
+            events: 5,
+            plant: RandomParams {
+                states: 6,
+                nondeterminism: 0.3,
+                initial_states: 2,
+                ..RandomParams::default()
+            },
+            spec: RandomParams {
+                states: 4,
+                nondeterminism: 0.2,
+                initial_states: 0,
+                ..RandomParams::default()
+            },
+            ..InstanceParams::default()
+        },
+        InstanceParams {
+            events: 5,
+            controllable: 0.3,
+            spec: RandomParams {
+                states: 6,
+                initial_states: 3,
+                nondeterminism: 0.2,
+                marked: 0.6,
+                ..RandomParams::default()
+            },
+            ..InstanceParams::default()
+        },
+    ];
+    let mut outcomes = std::collections::BTreeSet::new();
+    for (v, params) in variants.iter().enumerate() {
+        for seed in 0..60 {
+            let (plant, spec) = random::random_instance(seed, params);
+            let line = agree(&format!("variant {v} seed {seed}"), &[&plant], &[&spec]);
+            let empty = line.contains(": 0 states");
+            outcomes.insert((empty, line.contains("controllable true")));
+        }
+    }
+    // The instances exercise both answers of each question.
+    assert_eq!(outcomes.len(), 4, "{outcomes:?}");
+}
+
+#[test]
+fn random_compositions_agree() {
+    for seed in 0..40 {
+        let mut rng = SplitMix64::new(1000 + seed);
+        let alphabet = random::random_alphabet(&mut rng, 7, 0.5);
+        let p = RandomParams {
+            states: 3,
+            density: 0.4,
+            marked: 0.5,
+            ..RandomParams::default()
+        };
+        let plants: Vec<Automaton> = (0..3)
+            .map(|k| {
+                let sub = random::random_subalphabet(&mut rng, &alphabet, 0.5);
+                random::random_automaton(&mut rng, &format!("G{k}"), &sub, &p)
+            })
+            .collect();
+        // Requirements over events the plants have, with the plants'
+        // controllability.
+        let used: Vec<random::RandomEvent> = alphabet
+            .iter()
+            .filter(|e| plants.iter().any(|g| g.alphabet().contains(&e.name)))
+            .cloned()
+            .collect();
+        let specs: Vec<Automaton> = (0..2)
+            .map(|k| {
+                let sub = random::random_subalphabet(&mut rng, &used, 0.5);
+                random::random_automaton(&mut rng, &format!("H{k}"), &sub, &p)
+            })
+            .collect();
+        let pr: Vec<&Automaton> = plants.iter().collect();
+        let sr: Vec<&Automaton> = specs.iter().collect();
+        agree(&format!("composition {seed}"), &pr, &sr);
+    }
+}
+
+fn fixture(rel: &str) -> Automaton {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(rel);
+    let text = std::fs::read_to_string(&p).unwrap();
+    sctc::faudes::parse_gen(&SourceFile::new(rel, text)).unwrap()
+}
+
+#[test]
+fn textbook_problems_agree() {
+    let sf = ["mach1", "mach2", "buf", "br"].map(|f| fixture(&format!("small_factory/{f}.gen")));
+    let line = agree("small factory", &[&sf[0], &sf[1]], &[&sf[2], &sf[3]]);
+    assert!(line.contains(": 12 states"), "{line}");
+    let tl = ["m1", "m2", "tu", "b1", "b2"].map(|f| fixture(&format!("transfer_line/{f}.gen")));
+    let line = agree(
+        "transfer line",
+        &[&tl[0], &tl[1], &tl[2]],
+        &[&tl[3], &tl[4]],
+    );
+    assert!(line.contains(": 28 states"), "{line}");
+}
+
+mod formations {
+    use sctc::des::{self, Relation};
+    use sctc::formation::{self, FormationModel};
+    use sctc::symbolic::{Options, System};
+
+    /// The symbolic monolithic supervisor against `synth::monolithic`:
+    /// states, transitions, L and Lm, admitted placements, checks.
+    fn agree(model: &FormationModel) {
+        let mono = formation::monolithic(model).unwrap();
+        let sys = System::new(&formation::symbolic::problem(model), Options::default()).unwrap();
+        let sup = sys.supcon().unwrap();
+        assert_eq!(sup.states(), mono.supervisor.num_states() as f64);
+        let a = sup.to_automaton(2_000_000).unwrap();
+        assert_eq!(a.num_transitions(), mono.supervisor.num_transitions());
+        let rel = des::compare(&a, &mono.supervisor);
+        assert_eq!(rel.generated, Relation::Equal);
+        assert_eq!(rel.marked, Relation::Equal);
+        let v = sup.verify().unwrap();
+        assert!(v.controllable && v.nonblocking && v.safe, "{v:?}");
+        let admitted = formation::symbolic::admitted(&sup, model.len()).unwrap();
+        assert_eq!(admitted, mono.checks.admitted as f64);
+    }
+
+    #[test]
+    fn a_pair_and_the_v_agree() {
+        let (f, certs) = crate::followers::v_formation();
+        let mut pair = f.clone();
+        pair.followers.truncate(2);
+        agree(&FormationModel::new(pair, &certs[..2]).unwrap());
+        agree(&FormationModel::new(f, &certs).unwrap());
+    }
+}
