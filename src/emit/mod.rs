@@ -6,6 +6,8 @@
 pub mod design_map;
 pub mod diagram;
 pub mod dot;
+pub mod guard_runtime;
+pub mod guard_rust;
 pub mod html;
 pub mod layout;
 pub mod plot;

@@ -15,6 +15,7 @@
 //!
 //! Like `des/`, it does no I/O and knows nothing of partitions or files.
 
+pub mod controller;
 pub mod dd;
 pub mod fixpoint;
 pub mod order;

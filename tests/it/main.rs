@@ -16,6 +16,7 @@ mod formation_designs;
 mod formation_lang;
 mod fuzz_lang;
 mod grammar;
+mod guard_codegen;
 mod hybrid;
 mod lang_checks;
 mod oracle;
