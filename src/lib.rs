@@ -18,6 +18,7 @@ pub mod des;
 pub mod diagnostics;
 pub mod driver;
 pub mod emit;
+pub mod engine;
 pub mod faudes;
 pub mod formation;
 pub mod hybrid;

@@ -82,6 +82,31 @@ struct LimitArgs {
     max_states: usize,
 }
 
+/// `--engine`, on every synthesis and check of `.gen` files.
+#[derive(clap::Args, Clone, Copy)]
+struct EngineArgs {
+    /// Explicit states, decision diagrams, or explicit until the product of the inputs' state counts passes 10^7.
+    #[arg(long, value_enum, default_value_t = EngineChoice::Auto)]
+    engine: EngineChoice,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum EngineChoice {
+    Explicit,
+    Symbolic,
+    Auto,
+}
+
+impl From<EngineChoice> for sctc::engine::Engine {
+    fn from(e: EngineChoice) -> Self {
+        match e {
+            EngineChoice::Explicit => sctc::engine::Engine::Explicit,
+            EngineChoice::Symbolic => sctc::engine::Engine::Symbolic,
+            EngineChoice::Auto => sctc::engine::Engine::Auto,
+        }
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Check a .sct specification: elaborate it and run its checks.
@@ -173,6 +198,8 @@ enum Command {
         out: Option<PathBuf>,
         #[command(flatten)]
         limits: LimitArgs,
+        #[command(flatten)]
+        engine: EngineArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -197,6 +224,8 @@ enum Command {
         spec: PathBuf,
         #[command(flatten)]
         limits: LimitArgs,
+        #[command(flatten)]
+        engine: EngineArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -206,6 +235,8 @@ enum Command {
         automaton: PathBuf,
         #[command(flatten)]
         limits: LimitArgs,
+        #[command(flatten)]
+        engine: EngineArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -311,10 +342,14 @@ fn main() -> ExitCode {
             spec,
             out,
             limits,
+            engine,
             format,
-        } => gen_command(&[&plant, &spec], out.as_deref(), format, limits, |a, l| {
-            sctc::commands::supcon(&a[0], &a[1], l)
-        }),
+        } => {
+            let export = out.is_some();
+            gen_command(&[&plant, &spec], out.as_deref(), format, limits, |a, l| {
+                sctc::engine::supcon(&a[0], &a[1], l, engine.engine.into(), export)
+            })
+        }
         Command::Compose {
             automata,
             out,
@@ -323,23 +358,25 @@ fn main() -> ExitCode {
         } => {
             let paths: Vec<&Path> = automata.iter().map(PathBuf::as_path).collect();
             gen_command(&paths, out.as_deref(), format, limits, |a, l| {
-                sctc::commands::compose(a, l)
+                Ok(sctc::commands::compose(a, l)?)
             })
         }
         Command::Controllable {
             plant,
             spec,
             limits,
+            engine,
             format,
         } => gen_command(&[&plant, &spec], None, format, limits, |a, l| {
-            sctc::commands::controllable(&a[0], &a[1], l)
+            sctc::engine::controllable(&a[0], &a[1], l, engine.engine.into())
         }),
         Command::Nonblocking {
             automaton,
             limits,
+            engine,
             format,
         } => gen_command(&[&automaton], None, format, limits, |a, l| {
-            sctc::commands::nonblocking(&a[0], l)
+            sctc::engine::nonblocking(&a[0], l, engine.engine.into())
         }),
         Command::Langeq {
             a,
@@ -347,7 +384,7 @@ fn main() -> ExitCode {
             limits,
             format,
         } => gen_command(&[&a, &b], None, format, limits, |g, l| {
-            sctc::commands::langeq(&g[0], &g[1], l)
+            Ok(sctc::commands::langeq(&g[0], &g[1], l)?)
         }),
         Command::Info {
             automaton,
@@ -411,7 +448,7 @@ fn gen_command(
     out: Option<&Path>,
     format: Format,
     limits: LimitArgs,
-    op: impl FnOnce(&[Automaton], &sctc::des::Limits) -> Result<Outcome, sctc::des::DesError>,
+    op: impl FnOnce(&[Automaton], &sctc::des::Limits) -> Result<Outcome, sctc::engine::EngineError>,
 ) -> ExitCode {
     let read: Vec<Result<(Automaton, Arc<SourceFile>), Diagnostic>> = std::thread::scope(|s| {
         let handles: Vec<_> = inputs
@@ -455,7 +492,7 @@ fn gen_command(
         Err(e) => {
             // In the two-file commands the second file is the specification.
             let spec = if files.len() == 2 { files.get(1) } else { None };
-            return report_errors(&[sctc::commands::diagnostic(e, spec)], format);
+            return report_errors(&[sctc::engine::diagnostic(e, spec)], format);
         }
     };
     if let (Some(path), Some(a)) = (out, &outcome.automaton)

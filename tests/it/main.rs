@@ -9,6 +9,7 @@ mod codegen;
 mod common;
 mod differential;
 mod drawings;
+mod engine_cli;
 mod faudes_io;
 mod followers;
 mod formation_cli;

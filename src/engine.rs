@@ -1,0 +1,215 @@
+//! Which engine answers a synthesis or a check (`--engine
+//! explicit|symbolic|auto`), and the `.gen` commands `supcon`,
+//! `controllable` and `nonblocking` on the symbolic engine, returning the
+//! same [`Outcome`] as their explicit twins in `commands.rs` (whether the
+//! property holds, text, JSON, the automaton to write).
+//!
+//! `auto` takes the explicit engine while the product of the inputs' state
+//! counts, the explicit engine's worst case, stays at or below
+//! [`AUTO_LIMIT`], and the symbolic engine past it.
+
+use crate::commands::{self, Outcome, info_of};
+use crate::des::{Automaton, DesError, Limits};
+use crate::symbolic::{Options, Problem, SymbolicError, System};
+use serde_json::json;
+use std::fmt::Write as _;
+
+/// The engines.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub enum Engine {
+    Explicit,
+    Symbolic,
+    /// Explicit up to [`AUTO_LIMIT`] states of the product bound, symbolic past it.
+    #[default]
+    Auto,
+}
+
+/// The product bound past which `auto` chooses the symbolic engine: ten
+/// million states, which the explicit engine composes in about a second
+/// and 1 GB on this project's machine.
+pub const AUTO_LIMIT: f64 = 1e7;
+
+impl Engine {
+    /// The engine that runs on inputs whose product bound is `bound`.
+    pub fn resolve(self, bound: f64) -> Engine {
+        match self {
+            Engine::Auto if bound > AUTO_LIMIT => Engine::Symbolic,
+            Engine::Auto => Engine::Explicit,
+            e => e,
+        }
+    }
+}
+
+fn bound(automata: &[&Automaton]) -> f64 {
+    automata.iter().map(|a| a.num_states() as f64).product()
+}
+
+/// Why a command failed on either engine.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum EngineError {
+    #[error(transparent)]
+    Des(#[from] DesError),
+    #[error(transparent)]
+    Symbolic(SymbolicError),
+}
+
+impl From<SymbolicError> for EngineError {
+    fn from(e: SymbolicError) -> Self {
+        match e {
+            // Alphabet problems and state limits are the explicit engine's
+            // errors, with their located diagnostics.
+            SymbolicError::Des(d) => EngineError::Des(d),
+            other => EngineError::Symbolic(other),
+        }
+    }
+}
+
+/// The diagnostic of a failed command (`commands::diagnostic` for the
+/// explicit engine's errors, which can point into the specification file).
+pub fn diagnostic(
+    e: EngineError,
+    spec_file: Option<&std::sync::Arc<crate::diagnostics::SourceFile>>,
+) -> crate::diagnostics::Diagnostic {
+    match e {
+        EngineError::Des(d) => commands::diagnostic(d, spec_file),
+        EngineError::Symbolic(s) => crate::diagnostics::Diagnostic::error(s.to_string()).with_hint(
+            "the symbolic engine's node capacity is fixed per run; `--engine explicit` builds the product instead",
+        ),
+    }
+}
+
+fn system(plant: &Automaton, spec: Option<&Automaton>) -> Result<System, EngineError> {
+    let specs: Vec<&Automaton> = spec.into_iter().collect();
+    Ok(System::new(
+        &Problem::new(&[plant], &specs),
+        Options::default(),
+    )?)
+}
+
+/// A count as text: exact below 2^53, else in scientific notation.
+fn count(n: f64) -> String {
+    if n < 9.007_199_254_740_992e15 {
+        format!("{n:.0}")
+    } else {
+        format!("{n:.3e}")
+    }
+}
+
+/// `supcon` on the chosen engine. `export`: build the explicit supervisor
+/// (for `-o`), within `limits.max_states`.
+pub fn supcon(
+    plant: &Automaton,
+    spec: &Automaton,
+    limits: &Limits,
+    engine: Engine,
+    export: bool,
+) -> Result<Outcome, EngineError> {
+    if engine.resolve(bound(&[plant, spec])) == Engine::Explicit {
+        return Ok(commands::supcon(plant, spec, limits)?);
+    }
+    let sys = system(plant, Some(spec))?;
+    let sup = sys.supcon()?;
+    let stats = sup.stats();
+    let mut text = format!(
+        "supcon({}, {}) [symbolic]: {} states (predicate {} states, product {} reachable states, {} fixpoint rounds, peak {} nodes, {:.3} s)\n",
+        plant.name,
+        spec.name,
+        count(stats.supervisor_states),
+        count(stats.predicate_states),
+        count(stats.product_reachable),
+        stats.rounds,
+        stats.peak_nodes,
+        stats.phases.iter().map(|p| p.1).sum::<f64>()
+    );
+    if let Some(why) = &sup.empty_reason {
+        let _ = writeln!(text, "the supervisor is empty: {why}");
+    }
+    let automaton = if export {
+        let mut a = sup.to_automaton(limits.max_states)?;
+        a.name = format!("supcon({},{})", plant.name, spec.name);
+        Some(a)
+    } else {
+        None
+    };
+    Ok(Outcome {
+        holds: sup.empty_reason.is_none(),
+        json: json!({
+            "engine": "symbolic",
+            "supervisor": automaton.as_ref().map(info_of),
+            "states": stats.supervisor_states,
+            "empty": sup.empty_reason.is_some(),
+            "empty_reason": sup.empty_reason,
+            "statistics": stats,
+        }),
+        text,
+        automaton,
+    })
+}
+
+/// `controllable` on the chosen engine.
+pub fn controllable(
+    plant: &Automaton,
+    spec: &Automaton,
+    limits: &Limits,
+    engine: Engine,
+) -> Result<Outcome, EngineError> {
+    if engine.resolve(bound(&[plant, spec])) == Engine::Explicit {
+        return Ok(commands::controllable(plant, spec, limits)?);
+    }
+    let c = system(plant, Some(spec))?.is_controllable()?;
+    let mut text = String::new();
+    if c.controllable {
+        let _ = writeln!(
+            text,
+            "{} is controllable with respect to {} [symbolic]",
+            spec.name, plant.name
+        );
+    } else {
+        let _ = writeln!(
+            text,
+            "{} is not controllable with respect to {} [symbolic]",
+            spec.name, plant.name
+        );
+        if let Some(cx) = &c.counterexample {
+            let _ = writeln!(
+                text,
+                "{}",
+                crate::model::not_controllable_because(cx, &plant.name, &spec.name)
+            );
+        }
+        let _ = writeln!(
+            text,
+            "{} offending (state, event) pairs",
+            count(c.offending_pairs)
+        );
+    }
+    Ok(Outcome {
+        holds: c.controllable,
+        json: json!({"engine": "symbolic", "controllable": c.controllable, "counterexample": c.counterexample, "offending_pairs": c.offending_pairs}),
+        text,
+        automaton: None,
+    })
+}
+
+/// `nonblocking` on the chosen engine.
+pub fn nonblocking(g: &Automaton, limits: &Limits, engine: Engine) -> Result<Outcome, EngineError> {
+    if engine.resolve(bound(&[g])) == Engine::Explicit {
+        return Ok(commands::nonblocking(g, limits)?);
+    }
+    let nb = system(g, None)?.is_nonblocking()?;
+    let text = match &nb.counterexample {
+        Some(cx) => format!(
+            "{} is blocking [symbolic]: {} reachable states cannot reach a marked state, e.g. {} after `{cx}`\n",
+            g.name,
+            count(nb.blocking_states),
+            cx.state.as_deref().unwrap_or_default(),
+        ),
+        None => format!("{} is nonblocking [symbolic]\n", g.name),
+    };
+    Ok(Outcome {
+        holds: nb.nonblocking,
+        json: json!({"engine": "symbolic", "nonblocking": nb.nonblocking, "counterexample": nb.counterexample, "blocking_states": nb.blocking_states}),
+        text,
+        automaton: None,
+    })
+}

@@ -1,0 +1,93 @@
+//! `--engine explicit|symbolic|auto` on the `.gen` commands: both engines
+//! give the same verdicts and exit codes, the same supervisor (languages,
+//! through `langeq`), and the symbolic engine says it ran.
+
+use crate::common::sctc;
+use std::path::{Path, PathBuf};
+
+fn dir(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("engine-{name}"));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn fixture(rel: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(rel)
+        .display()
+        .to_string()
+}
+
+#[test]
+fn both_engines_answer_alike_on_the_small_factory() {
+    let d = dir("small_factory");
+    let f = |n: &str| fixture(&format!("small_factory/{n}.gen"));
+    assert_eq!(
+        sctc(
+            &["compose", &f("mach1"), &f("mach2"), "-o", "plant.gen"],
+            &d
+        )
+        .0,
+        0
+    );
+    assert_eq!(
+        sctc(&["compose", &f("buf"), &f("br"), "-o", "spec.gen"], &d).0,
+        0
+    );
+    for engine in ["explicit", "symbolic", "auto"] {
+        let out = format!("sup_{engine}.gen");
+        let (code, text, err) = sctc(
+            &[
+                "supcon",
+                "plant.gen",
+                "spec.gen",
+                "--engine",
+                engine,
+                "-o",
+                &out,
+            ],
+            &d,
+        );
+        assert_eq!(code, 0, "{engine}: {err}");
+        assert_eq!(text.contains("[symbolic]"), engine == "symbolic", "{text}");
+        assert!(text.contains("12 states"), "{engine}: {text}");
+        let (code, text, _) = sctc(
+            &["controllable", "plant.gen", "spec.gen", "--engine", engine],
+            &d,
+        );
+        assert_eq!(code, 1, "{engine}: {text}");
+        assert!(text.contains("after `11 10 11`"), "{engine}: {text}");
+        let (code, _, _) = sctc(&["nonblocking", &out, "--engine", engine], &d);
+        assert_eq!(code, 0, "{engine}");
+        let (code, _, _) = sctc(&["controllable", "plant.gen", &out, "--engine", engine], &d);
+        assert_eq!(code, 0, "{engine}: the supervisor is controllable");
+    }
+    let (code, text, _) = sctc(&["langeq", "sup_explicit.gen", "sup_symbolic.gen"], &d);
+    assert_eq!(code, 0, "{text}");
+    // A blocking automaton: the plant with nothing marked but its start
+    // is still nonblocking; the buffer's spec alone with an extra dead end is not.
+    std::fs::write(
+        d.join("dead.gen"),
+        "<Generator> \"dead\" <Alphabet> a b </Alphabet> <States> 1 2 3 </States>\n<TransRel> 1 a 2 1 b 3 2 a 1 </TransRel> <InitStates> 1 </InitStates> <MarkedStates> 1 </MarkedStates> </Generator>\n",
+    )
+    .unwrap();
+    for engine in ["explicit", "symbolic"] {
+        let (code, text, err) = sctc(&["nonblocking", "dead.gen", "--engine", engine], &d);
+        assert_eq!(code, 1, "{engine}: {text}{err}");
+        assert!(
+            text.contains("1 reachable states cannot reach a marked state, e.g. 3 after `b`"),
+            "{engine}: {text}"
+        );
+    }
+}
+
+#[test]
+fn a_bad_engine_name_is_one_clear_error() {
+    let d = dir("bad_engine");
+    let (code, _, err) = sctc(&["nonblocking", "x.gen", "--engine", "bdd"], &d);
+    assert_eq!(code, 2);
+    assert!(err.contains("invalid value 'bdd'"), "{err}");
+    assert!(err.contains("explicit, symbolic, auto"), "{err}");
+}
