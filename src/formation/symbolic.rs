@@ -9,6 +9,7 @@
 //! and per pair of followers the local-state pairs `pair_safe` refuses.
 
 use super::model::{FormationModel, Local};
+use super::synth::Modules;
 use crate::des::StateId;
 use crate::symbolic::{self, Options, Predicate, Problem, Role, SymbolicError, System};
 
@@ -101,4 +102,54 @@ pub fn monolithic(
 pub fn admitted(sup: &symbolic::Supervisor<'_>, n: usize) -> Result<f64, SymbolicError> {
     let layers = sup.system.forward_layers(&sup.reachable)?;
     Ok(layers.get(n).map_or(0.0, |l| sup.system.count(l)))
+}
+
+/// The modular supervisor's closed loop on the symbolic engine, and its
+/// relation to the monolithic one.
+pub struct SymbolicModular {
+    /// The modules, as requirements, against G ‖ Seq.
+    pub controllable: symbolic::Controllability,
+    /// G ‖ Seq ‖ every module is nonblocking.
+    pub nonconflicting: symbolic::Nonblocking,
+    pub safety: symbolic::Safety,
+    /// L and Lm of the modular closed loop against the monolithic one.
+    pub relation: symbolic::LoopRelation,
+    pub seconds: f64,
+}
+
+/// Checks the modular closed loop G ‖ Seq ‖ S_1 ‖ … (the modules from
+/// `synth::modules`) symbolically — controllable, nonconflicting, safe —
+/// and compares its languages with the monolithic supervisor `mono`
+/// (computed on `mono.system`, whose components are G_1, …, G_N, Seq as
+/// [`problem`] lays them out), moved into the modular system's manager.
+pub fn modular(
+    model: &FormationModel,
+    modules: &Modules,
+    mono: &symbolic::Supervisor<'_>,
+    options: Options,
+) -> Result<SymbolicModular, SymbolicError> {
+    let t = std::time::Instant::now();
+    let mut p = problem(model);
+    let plants = p.components.len();
+    for m in &modules.modules {
+        p.components.push((Role::Requirement, m.supervisor.clone()));
+    }
+    let sys = System::new(&p, options)?;
+    let controllable = sys.is_controllable()?;
+    let nonconflicting = sys.is_nonblocking()?;
+    let safety = sys.is_safe()?;
+    let table = mono
+        .system
+        .dd()
+        .table_of(std::slice::from_ref(&mono.reachable));
+    let map: Vec<usize> = (0..plants).collect();
+    let predicate = sys.import(&table, &mono.system.table_vars(), &map)?;
+    let relation = sys.compare_with_predicate(&predicate[0])?;
+    Ok(SymbolicModular {
+        controllable,
+        nonconflicting,
+        safety,
+        relation,
+        seconds: t.elapsed().as_secs_f64(),
+    })
 }

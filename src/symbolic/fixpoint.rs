@@ -478,3 +478,88 @@ pub struct Safety {
     pub counterexample: Option<Counterexample>,
     pub unsafe_states: f64,
 }
+
+/// [`System::compare_with_predicate`]'s answer: how the closed loop of
+/// every component (plants ‖ requirement automata) relates to the plants
+/// restricted to a predicate's states, on the strings both generate.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct LoopRelation {
+    /// L equal: at every jointly reached state the two enable the same events.
+    pub generated_equal: bool,
+    /// Lm equal: L equal and the two mark the same jointly reached states.
+    pub marked_equal: bool,
+    /// Jointly reached states.
+    pub joint_states: f64,
+    /// A shortest string after which they differ, and the state; with the
+    /// event one enables and the other does not (in `uncontrollable_event`'s
+    /// place: the differing event, whatever its kind), or none for marking.
+    pub counterexample: Option<Counterexample>,
+}
+
+impl System {
+    /// Compares L and Lm of two closed loops over the same plants: `self`'s
+    /// product of every component (plants ‖ requirements), and the plants
+    /// restricted to the states of `predicate` (a function of the plants'
+    /// locations only, e.g. a monolithic supervisor imported with
+    /// [`System::import`]), whose marked states are the plants'. Both are
+    /// deterministic, so the languages are equal exactly when, on every
+    /// state both reach by the same string, they enable the same events
+    /// (and mark alike).
+    pub fn compare_with_predicate(&self, predicate: &Bdd) -> Result<LoopRelation, SymbolicError> {
+        let dd = &self.dd;
+        let joint = self.forward(&self.initial, predicate, true)?;
+        let mut plant_marked = dd.t();
+        let mut req_marked = dd.t();
+        for (c, (r, a)) in self.components.iter().enumerate() {
+            let m: Vec<u128> = a.marked_states().map(u128::from).collect();
+            let set = super::system::set_of(dd, &self.bits[c], &m)?;
+            match r {
+                Role::Plant => plant_marked = dd.and(&plant_marked, &set)?,
+                Role::Requirement => req_marked = dd.and(&req_marked, &set)?,
+            }
+        }
+        let mut differ = dd.f();
+        for (e, ev) in self.events.iter().enumerate() {
+            let in_predicate = self.event_preimage(predicate, e as EventId, true)?;
+            let mono = dd.and(&ev.plant_enabled, &in_predicate)?;
+            let modular = dd.and(&ev.plant_enabled, &ev.requirement_enabled)?;
+            let one = dd.or(&dd.and_not(&mono, &modular)?, &dd.and_not(&modular, &mono)?)?;
+            differ = dd.or(&differ, &dd.and(&joint.set, &one)?)?;
+        }
+        let generated_equal = super::dd::is_false(&differ);
+        let marks_differ = dd.and(&joint.set, &dd.and_not(&plant_marked, &req_marked)?)?;
+        let marked_equal = generated_equal && super::dd::is_false(&marks_differ);
+        let target = if generated_equal {
+            &marks_differ
+        } else {
+            &differ
+        };
+        let counterexample = match self.shortest_to(&joint.layers, target, Events::All)? {
+            None => None,
+            Some((string, tuple)) => {
+                let event = (!generated_equal).then(|| {
+                    (0..self.events.len() as EventId)
+                        .find(|&e| {
+                            let ev = &self.events[e as usize];
+                            let en = self.contains(&ev.plant_enabled, &tuple);
+                            let next_in = self
+                                .event_preimage(predicate, e, true)
+                                .is_ok_and(|p| self.contains(&p, &tuple));
+                            en && (next_in != self.contains(&ev.requirement_enabled, &tuple))
+                        })
+                        .expect("a differing state has a differing event")
+                });
+                Some(Counterexample {
+                    uncontrollable_event: event,
+                    ..self.counterexample(string, Some(self.state_name(&tuple)))
+                })
+            }
+        };
+        Ok(LoopRelation {
+            generated_equal,
+            marked_equal,
+            joint_states: self.count(&joint.set),
+            counterexample,
+        })
+    }
+}

@@ -23,7 +23,7 @@ pub mod supervisor;
 pub mod system;
 
 pub use dd::{DEFAULT_MAX_NODES, DdError, NodeTable, OpCounts, TableNode};
-pub use fixpoint::{Controllability, Nonblocking, Phases, Safety, Search};
+pub use fixpoint::{Controllability, LoopRelation, Nonblocking, Phases, Safety, Search};
 pub use supervisor::{Guard, SupconStats, Supervisor, Verification};
 pub use system::{Options, OrderChoice, Predicate, Problem, Role, SymbolicError, System};
 

@@ -278,3 +278,71 @@ mod formations {
         agree(&FormationModel::new(f, &certs).unwrap());
     }
 }
+
+mod team_specs {
+    use sctc::diagnostics::SourceFile;
+    use sctc::formation::FormationModel;
+    use std::sync::Arc;
+
+    pub fn spec_model(file: &str) -> Arc<FormationModel> {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
+        let src = SourceFile::new(file, std::fs::read_to_string(&path).unwrap());
+        let model = sctc::driver::elaborate(&src).unwrap_or_else(|d| panic!("{file}: {d:?}"));
+        model.formations[0].model.clone()
+    }
+
+    /// The pairs with conflicting regions, by name, and the followers whose
+    /// horizon holds the leader: what the files' comments say.
+    fn shape(m: &FormationModel) -> (Vec<String>, Vec<String>) {
+        let name = |k: usize| m.formation.followers[k].name.clone();
+        let pairs = m
+            .conflicts
+            .iter()
+            .filter(|c| !c.pairs.is_empty())
+            .map(|c| format!("{}-{}", name(c.first), name(c.second)))
+            .collect();
+        let leader = (0..m.len())
+            .filter(|&k| !m.leader_regions[k].is_empty())
+            .map(name)
+            .collect();
+        (pairs, leader)
+    }
+
+    /// Four followers, monolithic, on the symbolic engine: synthesised,
+    /// then checked afresh (controllable, nonblocking, safe), with every
+    /// safe placement admitted.
+    #[test]
+    fn formation4_is_synthesised_and_checked_symbolically() {
+        use sctc::formation::symbolic;
+        use sctc::symbolic::{Options, System};
+        let m = spec_model("specs/formation4.sct");
+        let sys = System::new(&symbolic::problem(&m), Options::default()).unwrap();
+        let sup = sys.supcon().unwrap();
+        let v = sup.verify().unwrap();
+        assert!(v.controllable && v.nonblocking && v.safe, "{v:?}");
+        let (safe, _) = m.count_safe_placements();
+        assert_eq!(symbolic::admitted(&sup, 4).unwrap(), safe as f64);
+        assert_eq!(sup.states(), SUPERVISOR4);
+    }
+
+    /// The states of formation4.sct's monolithic supervisor (as measured by
+    /// `cargo bench --bench symbolic`, docs/benchmarks.md).
+    const SUPERVISOR4: f64 = 48_463_242.0;
+
+    #[test]
+    fn the_team_specs_have_the_conflicts_and_leader_regions_they_claim() {
+        let m4 = spec_model("specs/formation4.sct");
+        let (pairs, leader) = shape(&m4);
+        assert_eq!(pairs, ["A-B", "A-C", "A-D", "B-C", "B-D", "C-D"]);
+        assert_eq!(leader, ["A", "B"]);
+        let m5 = spec_model("specs/formation5.sct");
+        let (pairs, leader) = shape(&m5);
+        assert_eq!(
+            pairs,
+            [
+                "A-B", "A-C", "A-D", "A-E", "B-C", "B-D", "B-E", "C-D", "C-E", "D-E"
+            ]
+        );
+        assert_eq!(leader, ["A", "B"]);
+    }
+}
