@@ -20,7 +20,8 @@
 //! built, exceeds `--max-states` (default 30 000 000) is not run, and the
 //! table says so with that count. `-- --quick` runs N = 2, 3 on 4 × 12 only.
 
-use sctc::formation::{self, Follower, Formation, FormationModel, Local, Moves, Occupancy};
+use sctc::formation::{self, Follower, Formation, FormationModel, Moves, Occupancy};
+use sctc::hybrid::PlantState;
 use sctc::hybrid::{
     CertificateTable, ControllerDesign, HybridDesign, Label, Partition, VelocityBound, certify,
 };
@@ -94,9 +95,10 @@ fn joint_estimate(m: &FormationModel) -> f64 {
         .plants
         .iter()
         .map(|p| {
-            p.states
+            p.plant
+                .states
                 .iter()
-                .filter(|s| matches!(s, Local::Transit { .. }))
+                .filter(|s| matches!(s, PlantState::Transit { .. }))
                 .count() as f64
         })
         .collect();
@@ -194,7 +196,7 @@ fn main() {
         }
         if est <= max_states {
             let ((ml, rel), s, peak) = measure(|| {
-                let ml = formation::modular_loop(&m, &mods).expect("alphabets agree");
+                let ml = formation::modular_product(&m, &mods).expect("alphabets agree");
                 let rel = mono
                     .as_ref()
                     .map(|mono| formation::synth::relation(&ml, mono));

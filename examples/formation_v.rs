@@ -15,22 +15,26 @@ fn main() {
     let certs = vec![c.clone(), c.clone(), c];
     let model = FormationModel::new(formation, &certs).expect("valid formation");
     let mono = monolithic(&model).expect("alphabets agree");
+    let lp = ExplicitLoop::new(&model, &mono.supervisor).expect("a state-based supervisor");
+    let rule = TeamPolicy::of(&lp).expect("the move rule");
     let sc = TeamScenario {
         name: "V".into(),
+        supervisor: "S_mono".into(),
         starts: vec![[14.0, 6.0], [14.0, -6.0], [15.0, 1.0]],
         duration: 60.0,
-        sample_period: 0.25,
         script: vec![],
     };
-    let run = simulate_team(&model, &certs, &mono.supervisor, &sc).expect("safe start");
+    let run = simulate_team(&model, &certs, &mono.supervisor, &rule, &sc).expect("safe start");
     for e in &run.events {
-        println!("{:8.3} {}", e.t, e.event);
+        println!("{:8.3} {}.{}", e.t, run.followers[e.follower].name, e.event);
     }
     println!("problems: {}", run.problems.len());
-    println!(
-        "min pairwise distance {:.3} m ({}, {}) at t = {:.3} s",
-        run.min_pair_distance, run.min_pair.0, run.min_pair.1, run.min_pair_time
-    );
+    if let Some(p) = run.closest_pair {
+        println!(
+            "min pairwise distance {:.3} m ({}, {}) at t = {:.3} s",
+            p.distance, run.followers[p.followers[0]].name, run.followers[p.followers[1]].name, p.t
+        );
+    }
     std::fs::write(&out, sctc::emit::team_plot::team_svg(&model, &run, 900.0))
         .expect("write the picture");
     println!("wrote {out}");

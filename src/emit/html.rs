@@ -16,7 +16,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 /// The event log of one run, as `events.csv` text, by scenario name.
-pub type EventLogs = BTreeMap<String, String>;
+pub type EventLogs = BTreeMap<String, Vec<crate::emit::sim::EventRow>>;
 
 const STYLE: &str = r#"
 body{font-family:Helvetica,Arial,sans-serif;margin:0;color:#1f2933;background:#fafbfc}
@@ -132,27 +132,6 @@ fn anchor(kind: &str, name: &str) -> String {
         })
         .collect();
     format!("{kind}-{clean}")
-}
-
-/// Splits a CSV line on commas outside quotes (the events.csv format).
-fn csv_fields(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match c {
-            '"' if quoted && chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            '"' => quoted = !quoted,
-            ',' if !quoted => out.push(std::mem::take(&mut cur)),
-            _ => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
 }
 
 /// A list of state names, cut after 12 with a count of the rest (the
@@ -381,66 +360,115 @@ pub fn report_html(
         }
         for s in &report.simulations {
             let id = anchor("scenario", &s.scenario);
+            let team = s.followers.len() > 1;
             let _ = writeln!(
                 h,
-                "<h3 id=\"{id}\">{} <small>(supervisor {})</small></h3><p class=\"{}\">{}</p>",
+                "<h3 id=\"{id}\">{} <small>(supervisor {}{})</small></h3><p class=\"{}\">{}</p>",
                 esc(&s.scenario),
                 esc(&s.supervisor),
+                if team {
+                    format!(", {} followers", s.followers.len())
+                } else {
+                    String::new()
+                },
                 if s.clean { "pass" } else { "fail" },
                 if s.clean {
-                    "no problems"
+                    "no problems, every follower in ring 1 at the end".to_string()
                 } else {
-                    "problems found"
+                    format!("{} problems", s.problems.len())
                 }
             );
             let _ = writeln!(
                 h,
-                "<table><tr><th>start (m)</th><td>({:.3}, {:.3})</td></tr><tr><th>end</th><td>t = {:.2} s in {}, {:.3} m from the desired position</td></tr><tr><th>reached ring 1</th><td>{}</td></tr><tr><th>max speed</th><td>{:.3} m/s</td></tr><tr><th>regions visited</th><td>{}</td></tr></table>",
-                s.start[0],
-                s.start[1],
-                s.end_time,
-                esc(&s.final_region),
-                s.final_distance,
-                s.reached_ring1_at
-                    .map_or("never".to_string(), |t| format!("at t = {t:.2} s")),
-                s.max_speed,
-                esc(&s.regions_visited.join(" → "))
+                "<table><thead><tr><th>follower</th><th>start (m)</th><th>end</th><th>reached ring 1</th><th>max speed</th><th>closest to the leader</th><th>regions visited</th></tr></thead><tbody>"
             );
-            for p in &s.problems {
+            for f in &s.followers {
                 let _ = writeln!(
                     h,
-                    "<p class=\"fail\">t = {:.2} s in {}: {}</p>",
+                    "<tr><td>{}</td><td>({:.3}, {:.3}) in {}</td><td>t = {:.2} s in {}, {:.3} m from its place</td><td>{}</td><td>{:.3} m/s</td><td>{}</td><td>{}</td></tr>",
+                    esc(&f.follower),
+                    f.start[0],
+                    f.start[1],
+                    esc(&f.start_region),
+                    s.end_time,
+                    esc(&f.final_region),
+                    f.final_distance,
+                    f.reached_ring1_at
+                        .map_or("never".to_string(), |t| format!("at t = {t:.2} s")),
+                    f.max_speed,
+                    f.min_leader_distance
+                        .map_or("no leader".to_string(), |d| format!("{d:.3} m")),
+                    esc(&f.regions_visited.join(" → "))
+                );
+            }
+            h.push_str("</tbody></table>\n");
+            if let Some(p) = &s.closest_pair {
+                let _ = writeln!(
+                    h,
+                    "<p>Closest pair: {} and {}, {:.3} m apart at t = {:.2} s (d_min = {} m).</p>",
+                    esc(&p.followers[0]),
+                    esc(&p.followers[1]),
+                    p.distance,
                     p.t,
-                    esc(&p.region),
+                    s.d_min
+                );
+            }
+            for p in &s.problems {
+                let who = p
+                    .follower
+                    .as_deref()
+                    .map_or(String::new(), |f| format!("{f}: "));
+                let at = p
+                    .region
+                    .as_deref()
+                    .map_or(String::new(), |r| format!(" in {r}"));
+                let _ = writeln!(
+                    h,
+                    "<p class=\"fail\">{}t = {:.2} s{}: {}</p>",
+                    esc(&who),
+                    p.t,
+                    esc(&at),
                     esc(&p.message)
                 );
             }
-            for plot in ["trajectory", "velocity", "distance"] {
+            for plot in crate::driver::outputs::PLOTS {
                 h.push_str(&img(files, &format!("{}_{plot}.svg", s.scenario), plot));
             }
             if let Some(log) = logs.get(&s.scenario) {
                 let table = format!("{id}-events");
-                let rows: Vec<&str> = log.lines().skip(1).collect();
                 let _ = writeln!(
                     h,
-                    "<details><summary>event log ({} events)</summary><input class=\"search\" type=\"search\" placeholder=\"filter\" data-table=\"{table}\"> <span id=\"{table}-count\"></span><table id=\"{table}\"><thead><tr><th>t (s)</th><th>event</th><th>region</th><th>command</th><th>plant state</th></tr></thead><tbody>",
-                    rows.len()
+                    "<details><summary>event log ({} events)</summary><input class=\"search\" type=\"search\" placeholder=\"filter\" data-table=\"{table}\"> <span id=\"{table}-count\"></span><table id=\"{table}\"><thead><tr><th>t (s)</th><th>follower</th><th>event</th><th>region</th><th>command</th><th>plant state</th></tr></thead><tbody>",
+                    log.len()
                 );
-                for line in rows {
-                    h.push_str("<tr>");
-                    for (k, f) in csv_fields(line).iter().enumerate() {
-                        // The event and the command link to the transition tables.
-                        if (k == 1 || k == 3) && known_events.contains(f.as_str()) {
-                            let _ = write!(
-                                h,
-                                "<td><a class=\"ev\" href=\"#automata\" data-name=\"{0}\">{0}</a></td>",
-                                esc(f)
-                            );
-                        } else {
-                            let _ = write!(h, "<td>{}</td>", esc(f));
-                        }
+                // The event and the command link to the transition tables.
+                let link = |name: &str, shown: &str| {
+                    if known_events.contains(name) {
+                        format!(
+                            "<td><a class=\"ev\" href=\"#automata\" data-name=\"{}\">{}</a></td>",
+                            esc(name),
+                            esc(shown)
+                        )
+                    } else {
+                        format!("<td>{}</td>", esc(shown))
                     }
-                    h.push_str("</tr>\n");
+                };
+                for r in log {
+                    let prefix = r.name.strip_suffix(r.event.as_str()).unwrap_or("");
+                    let _ = writeln!(
+                        h,
+                        "<tr><td>{:.9}</td><td>{}</td>{}<td>{}</td>{}<td>{}</td></tr>",
+                        r.t,
+                        esc(&r.follower),
+                        link(&r.name, &r.event),
+                        esc(&r.region),
+                        if r.command.is_empty() {
+                            "<td></td>".to_string()
+                        } else {
+                            link(&format!("{prefix}{}", r.command), &r.command)
+                        },
+                        esc(&r.state)
+                    );
                 }
                 h.push_str("</tbody></table></details>\n");
             }
@@ -469,13 +497,5 @@ mod tests {
         ] {
             assert_eq!(base64(i.as_bytes()), o);
         }
-    }
-
-    #[test]
-    fn csv_fields_keep_quoted_commas() {
-        assert_eq!(
-            csv_fields("1.0,\"O[1,2]\",\"R[1,2]\",C0,\"a\"\"b\""),
-            vec!["1.0", "O[1,2]", "R[1,2]", "C0", "a\"b"]
-        );
     }
 }

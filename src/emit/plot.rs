@@ -1,11 +1,20 @@
 //! SVG plots of simulation runs, drawn with `plotters`' SVG backend only
 //! (no font or system libraries: text is emitted as SVG `<text>` and laid
 //! out by plotters' built-in size estimate):
-//! - [`trajectory_svg`]: the partition, the trajectories with their start
-//!   and end, the leader with its region and the desired position (the
-//!   paper's Figs. 23 and 26; with several runs, all of them together);
-//! - [`velocity_svg`]: V_x and V_y over time with the speed bound (Fig. 24);
-//! - [`distance_svg`]: the distance to the desired position over time (Fig. 25).
+//! - [`trajectory_svg`]: the partition, the trajectories of single-follower
+//!   runs with their start and end, the leader with its region and the
+//!   desired position (the paper's Figs. 23 and 26; with several runs, all
+//!   of them together); a team's run is drawn in the leader's frame by
+//!   `team_plot`;
+//! - [`velocity_svg`]: each follower's speed |u| over time against its
+//!   bound — the bound is on |u|, so the speed is what shows a violation
+//!   (Fig. 24 plots V_x and V_y, which can stay inside ±1.5 while |u| does
+//!   not);
+//! - [`distance_svg`]: each follower's distance to its desired position
+//!   over time, with its ring-1 boundary (Fig. 25).
+//!
+//! The velocity and distance plots take any [`Run`], one curve per
+//! follower, so a team and a single follower have the same plots.
 //!
 //! Each plot has its legend in a column of its own to the right of the
 //! data, so it never covers a curve; reference lines (bounds, ring 1) are
@@ -16,8 +25,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::f64::consts::TAU;
 
-use crate::hybrid::geometry::{HybridDesign, VelocityBound};
-use crate::hybrid::simulate::SimResult;
+use crate::hybrid::geometry::{HybridDesign, VelocityBound, norm};
+use crate::hybrid::run::Run;
 
 /// A plot could not be drawn (plotters reported an error).
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -130,7 +139,7 @@ where
 /// the desired position (the origin of the relative frame).
 pub fn trajectory_svg(
     design: &HybridDesign,
-    runs: &[&SimResult],
+    runs: &[&Run],
     title: &str,
 ) -> Result<String, PlotError> {
     let p = &design.partition;
@@ -160,7 +169,7 @@ pub fn trajectory_svg(
         // Leader regions first, so that lines are drawn over them.
         let mut leaders = std::collections::BTreeSet::new();
         for run in runs {
-            if let Some(l) = run.leader_region {
+            for l in run.leader.iter().flat_map(|l| l.regions.iter().flatten()) {
                 leaders.insert((l.i, l.j));
             }
         }
@@ -186,19 +195,20 @@ pub fn trajectory_svg(
                 .map_err(err)?;
         }
         let mut keys: Vec<(Key, String)> = Vec::new();
-        for (k, run) in runs.iter().enumerate() {
+        for (k, (run, f)) in runs
+            .iter()
+            .flat_map(|r| r.followers.iter().map(move |f| (r, f)))
+            .enumerate()
+        {
             let colour = PALETTE[k % PALETTE.len()];
             chart
                 .draw_series(LineSeries::new(
-                    run.samples.iter().map(|s| (s.x, s.y)),
+                    f.samples.iter().map(|s| (s.x[0], s.x[1])),
                     colour.stroke_width(2),
                 ))
                 .map_err(err)?;
-            keys.push((
-                Key::Line(colour),
-                format!("trajectory {}", run.scenario.name),
-            ));
-            let s = run.scenario.start;
+            keys.push((Key::Line(colour), format!("trajectory {}", run.name)));
+            let s = f.start;
             chart
                 .draw_series(std::iter::once(Circle::new(
                     (s[0], s[1]),
@@ -206,18 +216,19 @@ pub fn trajectory_svg(
                     colour.filled(),
                 )))
                 .map_err(err)?;
-            if let Some(e) = run.samples.last() {
+            if let Some(e) = f.samples.last() {
+                let [ex, ey] = e.x;
                 chart
                     .draw_series(std::iter::once(Rectangle::new(
                         [
-                            (e.x - r * 0.012, e.y - r * 0.012),
-                            (e.x + r * 0.012, e.y + r * 0.012),
+                            (ex - r * 0.012, ey - r * 0.012),
+                            (ex + r * 0.012, ey + r * 0.012),
                         ],
                         colour.filled(),
                     )))
                     .map_err(err)?;
             }
-            if let Some(l) = run.scenario.leader {
+            if let Some(l) = run.leader.as_ref().map(|l| l.position) {
                 chart
                     .draw_series(std::iter::once(Cross::new(
                         (l[0], l[1]),
@@ -238,8 +249,8 @@ pub fn trajectory_svg(
         keys.push((Key::Square(RGBColor(80, 80, 80)), "end".to_string()));
         let led: Vec<&str> = runs
             .iter()
-            .filter(|r| r.scenario.leader.is_some())
-            .map(|r| r.scenario.name.as_str())
+            .filter(|r| r.leader.is_some())
+            .map(|r| r.name.as_str())
             .collect();
         if !led.is_empty() {
             // With several runs, say whose leader it is.
@@ -274,88 +285,125 @@ fn arc(r: f64, a: f64, b: f64) -> Vec<(f64, f64)> {
         .collect()
 }
 
-fn time_range(run: &SimResult) -> std::ops::Range<f64> {
-    let end = run.samples.last().map_or(1.0, |s| s.t).max(1e-9);
+fn time_range(run: &Run) -> std::ops::Range<f64> {
+    let end = run
+        .followers
+        .iter()
+        .filter_map(|f| f.samples.last())
+        .map(|s| s.t)
+        .fold(0.0, f64::max)
+        .max(1e-9);
     0.0..end
 }
 
-/// V_x and V_y over time, with the speed bound ±v for a disk bound (the
-/// largest |component| of a polygon bound's vertices otherwise).
-pub fn velocity_svg(design: &HybridDesign, run: &SimResult) -> Result<String, PlotError> {
-    let (vmax, bound_name) = match &design.bound {
-        VelocityBound::Disk { radius } => (*radius, format!("bound |u| < {radius} m/s")),
-        VelocityBound::Polygon { vertices } => (
-            vertices
+/// A follower's label in a legend: its name in a team, nothing alone.
+fn who(run: &Run, k: usize) -> String {
+    if run.followers.len() == 1 {
+        String::new()
+    } else {
+        format!("{} ", run.followers[k].name)
+    }
+}
+
+/// Each follower's speed |u| over time against its bound (`designs[k]` is
+/// follower k's design): a disk bound is a dashed line at its radius; a
+/// polygon bound allows a different speed in each direction, so it is drawn
+/// as the bound in the direction of the follower's velocity at each sample.
+pub fn velocity_svg(designs: &[&HybridDesign], run: &Run) -> Result<String, PlotError> {
+    let bound_at = |k: usize, v: [f64; 2]| designs[k].bound.max_speed_in(v[1].atan2(v[0]));
+    let top = run
+        .followers
+        .iter()
+        .enumerate()
+        .flat_map(|(k, f)| {
+            f.samples
                 .iter()
-                .map(|v| v[0].abs().max(v[1].abs()))
-                .fold(0.0, f64::max),
-            "largest component of the bound".to_string(),
-        ),
-    };
-    let lim = vmax * 1.15;
+                .map(move |s| norm(s.v).max(bound_at(k, s.v)))
+        })
+        .fold(0.0, f64::max)
+        .max(1e-9);
+    let lim = top * 1.15;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (760 + LEGEND_W, 440)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
         let (plot, side) = root.split_horizontally(760);
         let mut chart = ChartBuilder::on(&plot)
-            .caption(
-                format!("Velocities: {}", run.scenario.name),
-                ("sans-serif", CAPTION),
-            )
+            .caption(format!("Speed: {}", run.name), ("sans-serif", CAPTION))
             .margin(12)
             .x_label_area_size(44)
             .y_label_area_size(60)
-            .build_cartesian_2d(time_range(run), -lim..lim)
+            .build_cartesian_2d(time_range(run), 0.0..lim)
             .map_err(err)?;
         chart
             .configure_mesh()
             .light_line_style(RGBColor(235, 235, 235))
             .bold_line_style(RGBColor(215, 215, 215))
             .x_desc("t (s)")
-            .y_desc("velocity (m/s)")
+            .y_desc("|u| (m/s)")
             .axis_desc_style(("sans-serif", AXIS_DESC))
             .label_style(("sans-serif", TICKS))
             .draw()
             .map_err(err)?;
         let t_end = time_range(run).end;
-        for s in [vmax, -vmax] {
-            reference(&mut chart, 0.0, t_end, s, REFERENCE)?;
+        let mut keys = Vec::new();
+        let mut bound_keys = Vec::new();
+        let mut bounds_drawn: Vec<String> = Vec::new();
+        for (k, f) in run.followers.iter().enumerate() {
+            let colour = PALETTE[k % PALETTE.len()];
+            let bound = &designs[k].bound;
+            let desc = bound.describe();
+            if !bounds_drawn.contains(&desc) {
+                match bound {
+                    VelocityBound::Disk { radius } => {
+                        reference(&mut chart, 0.0, t_end, *radius, REFERENCE)?
+                    }
+                    VelocityBound::Polygon { .. } => {
+                        chart
+                            .draw_series(DashedLineSeries::new(
+                                f.samples.iter().map(|s| (s.t, bound_at(k, s.v))),
+                                10,
+                                6,
+                                REFERENCE.stroke_width(2),
+                            ))
+                            .map_err(err)?;
+                    }
+                }
+                let what = match bound {
+                    VelocityBound::Disk { .. } => format!("bound {desc} m/s"),
+                    VelocityBound::Polygon { .. } => {
+                        format!("{}bound in the direction of u", who(run, k))
+                    }
+                };
+                bound_keys.push((Key::Dashed(REFERENCE), what));
+                bounds_drawn.push(desc);
+            }
+            chart
+                .draw_series(LineSeries::new(
+                    f.samples.iter().map(|s| (s.t, norm(s.v))),
+                    colour.stroke_width(2),
+                ))
+                .map_err(err)?;
+            keys.push((Key::Line(colour), format!("{}|u|", who(run, k))));
         }
-        chart
-            .draw_series(LineSeries::new(
-                run.samples.iter().map(|s| (s.t, s.vx)),
-                PALETTE[0].stroke_width(2),
-            ))
-            .map_err(err)?;
-        chart
-            .draw_series(LineSeries::new(
-                run.samples.iter().map(|s| (s.t, s.vy)),
-                PALETTE[3].stroke_width(2),
-            ))
-            .map_err(err)?;
-        legend(
-            &side,
-            &[
-                (Key::Line(PALETTE[0]), "Vx".to_string()),
-                (Key::Line(PALETTE[3]), "Vy".to_string()),
-                (Key::Dashed(REFERENCE), format!("± {bound_name}")),
-            ],
-        )?;
+        keys.extend(bound_keys);
+        legend(&side, &keys)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
 }
 
-/// |x(t)|, the distance to the desired position, over time, with the outer
-/// radius of ring 1 (the goal) for reference.
-pub fn distance_svg(design: &HybridDesign, run: &SimResult) -> Result<String, PlotError> {
-    let r1 = design.partition.radii()[1];
+/// Each follower's distance to its desired position over time, with the
+/// outer radius of its ring 1 (the goal) for reference.
+pub fn distance_svg(designs: &[&HybridDesign], run: &Run) -> Result<String, PlotError> {
+    let r1 = |k: usize| designs[k].partition.radii()[1];
     let dmax = run
-        .samples
+        .followers
         .iter()
-        .map(|s| s.x.hypot(s.y))
-        .fold(r1, f64::max)
+        .enumerate()
+        .flat_map(|(k, f)| f.samples.iter().map(move |s| norm(s.x).max(r1(k))))
+        .fold(0.0, f64::max)
+        .max(1e-9)
         * 1.1;
     let mut svg = String::new();
     {
@@ -364,7 +412,7 @@ pub fn distance_svg(design: &HybridDesign, run: &SimResult) -> Result<String, Pl
         let (plot, side) = root.split_horizontally(760);
         let mut chart = ChartBuilder::on(&plot)
             .caption(
-                format!("Distance to the desired position: {}", run.scenario.name),
+                format!("Distance to the desired position: {}", run.name),
                 ("sans-serif", CAPTION),
             )
             .margin(12)
@@ -383,20 +431,26 @@ pub fn distance_svg(design: &HybridDesign, run: &SimResult) -> Result<String, Pl
             .draw()
             .map_err(err)?;
         let t_end = time_range(run).end;
-        reference(&mut chart, 0.0, t_end, r1, RING1)?;
-        chart
-            .draw_series(LineSeries::new(
-                run.samples.iter().map(|s| (s.t, s.x.hypot(s.y))),
-                PALETTE[0].stroke_width(2),
-            ))
-            .map_err(err)?;
-        legend(
-            &side,
-            &[
-                (Key::Line(PALETTE[0]), "|x|".to_string()),
-                (Key::Dashed(RING1), format!("ring 1 boundary, {r1} m")),
-            ],
-        )?;
+        let mut keys = Vec::new();
+        let mut rings: Vec<f64> = Vec::new();
+        for (k, f) in run.followers.iter().enumerate() {
+            let colour = PALETTE[k % PALETTE.len()];
+            chart
+                .draw_series(LineSeries::new(
+                    f.samples.iter().map(|s| (s.t, norm(s.x))),
+                    colour.stroke_width(2),
+                ))
+                .map_err(err)?;
+            keys.push((Key::Line(colour), format!("{}|x|", who(run, k))));
+            if !rings.contains(&r1(k)) {
+                rings.push(r1(k));
+            }
+        }
+        for &r in &rings {
+            reference(&mut chart, 0.0, t_end, r, RING1)?;
+            keys.push((Key::Dashed(RING1), format!("ring 1 boundary, {r} m")));
+        }
+        legend(&side, &keys)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
@@ -437,6 +491,7 @@ mod tests {
             &inwards(&design),
             &Scenario {
                 name: "Fig. 23".into(),
+                supervisor: "S_f".into(),
                 start: [17.0, 2.0],
                 leader: None,
                 duration: 60.0,
@@ -450,10 +505,10 @@ mod tests {
             t.matches("<polyline").count() > 4 + 12,
             "circles, rays, trajectory"
         );
-        let v = velocity_svg(&design, &run).unwrap();
-        assert!(v.contains("Vx") && v.contains("Vy") && v.contains("t (s)"));
+        let v = velocity_svg(&[&design], &run).unwrap();
+        assert!(v.contains("|u| (m/s)") && v.contains("t (s)"));
         assert!(v.contains("bound |u| &lt; 1.5 m/s"), "{v}");
-        let d = distance_svg(&design, &run).unwrap();
+        let d = distance_svg(&[&design], &run).unwrap();
         assert!(d.contains("|x| (m)") && d.contains("ring 1 boundary, 5 m"));
         for entry in [
             "start",

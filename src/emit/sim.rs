@@ -1,16 +1,20 @@
-//! The files of `sctc simulate`, as strings: the trajectory and the event
-//! log as CSV, the run's summary as JSON, and the text table of runs.
+//! The files of a simulation run, as strings — the same for a single
+//! follower and for a team (a [`Run`] of one or more followers): the
+//! trajectory and the event log as CSV, the run's summary as JSON (the shape
+//! of `summary.json`, of each run in `report.json` and of `simulate
+//! --format json`), and the text table of runs.
 //!
 //! Everything here is deterministic: floats are written with a fixed number
 //! of decimals in the CSV files (so a diff of two runs is a diff of
 //! numbers) and as the shortest round-trip form in JSON, fields in a fixed
-//! order, rows in simulation order.
+//! order, rows in time order then follower order. Names are made here from
+//! the run's typed events and states.
 
 use serde::Serialize;
-use std::collections::BTreeMap;
 
-use crate::hybrid::geometry::{Partition, Region};
-use crate::hybrid::simulate::{ProblemKind, SimResult};
+use crate::hybrid::geometry::Region;
+use crate::hybrid::plant_model::PlantEvent;
+use crate::hybrid::run::{ProblemKind, Run};
 
 /// Decimals of times in the CSV files.
 pub(crate) const T_DECIMALS: usize = 9;
@@ -38,61 +42,110 @@ fn field(s: &str) -> String {
     }
 }
 
-/// One line per sample, header `t,x,y,vx,vy,ring,sector,label`: the time
-/// (s), the position and velocity in the relative frame (m, m/s), the
-/// region whose controller produced the velocity (1-based ring and sector)
-/// and that controller's event name. A sample at a region crossing belongs
-/// to the region being left (its field moved the follower there).
-pub fn trajectory_csv(run: &SimResult) -> String {
-    let mut out = String::from("t,x,y,vx,vy,ring,sector,label\n");
-    for s in &run.samples {
+/// One line per sample of every follower, in time order (then follower
+/// order), header `t,follower,x,y,X,Y,vx,vy,ring,sector,label`: the time
+/// (s), the follower, its position in its own frame (x, y) and in the
+/// common frame (X, Y; the leader's frame for a team, the same as x, y for
+/// a single follower), its velocity (m/s), the region whose controller
+/// produced the velocity (1-based ring and sector) and that controller's
+/// event name. A sample at a region crossing belongs to the region being
+/// left (its field moved the follower there).
+pub fn trajectory_csv(run: &Run) -> String {
+    let mut rows: Vec<(f64, usize, usize)> = run
+        .followers
+        .iter()
+        .enumerate()
+        .flat_map(|(k, f)| f.samples.iter().enumerate().map(move |(i, s)| (s.t, k, i)))
+        .collect();
+    rows.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    let mut out = String::from("t,follower,x,y,X,Y,vx,vy,ring,sector,label\n");
+    for (_, k, i) in rows {
+        let f = &run.followers[k];
+        let s = &f.samples[i];
+        let big = f.to_common(s.x);
         out.push_str(&format!(
-            "{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{}\n",
             fixed(s.t, T_DECIMALS),
-            fixed(s.x, X_DECIMALS),
-            fixed(s.y, X_DECIMALS),
-            fixed(s.vx, X_DECIMALS),
-            fixed(s.vy, X_DECIMALS),
-            s.ring,
-            s.sector,
-            field(&s.label)
+            field(&f.name),
+            fixed(s.x[0], X_DECIMALS),
+            fixed(s.x[1], X_DECIMALS),
+            fixed(big[0], X_DECIMALS),
+            fixed(big[1], X_DECIMALS),
+            fixed(s.v[0], X_DECIMALS),
+            fixed(s.v[1], X_DECIMALS),
+            s.region.i,
+            s.region.j,
+            field(s.label.event_name())
         ));
     }
     out
 }
 
-/// The closed loop's event log, header `t,event,region,command,plant_state`:
-/// the time of the event, its name (`O[i,j]`, `Ob` or a controller), the
-/// region the follower is in at that moment (the one observed last), the
-/// command in force from that instant on (the controller event the
-/// supervisor answers with at the same time; empty when it gives none, e.g.
-/// when the run stops there), and the plant state after the event.
-pub fn events_csv(partition: &Partition, run: &SimResult) -> String {
-    let observed: BTreeMap<String, Region> = partition
-        .regions()
-        .map(|r| (r.observation_name(), r))
-        .collect();
-    let is_command = |e: &str| crate::hybrid::Label::from_event_name(e).is_some();
-    let mut out = String::from("t,event,region,command,plant_state\n");
-    let mut region: Option<Region> = None;
-    for (k, e) in run.events.iter().enumerate() {
-        if let Some(&r) = observed.get(&e.event) {
-            region = Some(r);
-        }
-        // The command in force after this instant: the first controller
-        // event from here on, if it happens at the same time.
-        let command = run.events[k..]
-            .iter()
-            .take_while(|n| n.t == e.t)
-            .find(|n| is_command(&n.event))
-            .map_or("", |n| n.event.as_str());
+/// One row of the event log.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EventRow {
+    pub t: f64,
+    pub follower: String,
+    pub event: String,
+    /// The event's name in its plant's alphabet (`A.O[1,2]` for a team's
+    /// follower A), which report.html links to the transition tables.
+    pub name: String,
+    /// The region the follower is in at that moment (the one observed or
+    /// placed in last); empty before that.
+    pub region: String,
+    /// The command in force for this follower from that instant on: its
+    /// controller event at the same time, if any.
+    pub command: String,
+    /// The follower's plant state after the event.
+    pub state: String,
+}
+
+/// The closed loop's event log as rows (for `events.csv` and report.html).
+pub fn event_rows(run: &Run) -> Vec<EventRow> {
+    let mut region: Vec<Option<Region>> = vec![None; run.followers.len()];
+    run.events
+        .iter()
+        .enumerate()
+        .map(|(k, e)| {
+            if let PlantEvent::Observe(r) | PlantEvent::Place(r) = e.event {
+                region[e.follower] = Some(r);
+            }
+            let command = run.events[k..]
+                .iter()
+                .take_while(|n| n.t == e.t)
+                .filter(|n| n.follower == e.follower)
+                .find_map(|n| n.event.label())
+                .map_or(String::new(), |l| l.event_name().to_string());
+            // (`f` below: the follower whose event this is.)
+            let f = &run.followers[e.follower];
+            EventRow {
+                t: e.t,
+                follower: f.name.clone(),
+                event: e.event.to_string(),
+                name: format!("{}{}", f.prefix, e.event),
+                region: region[e.follower]
+                    .map(|r| r.to_string())
+                    .unwrap_or_default(),
+                command,
+                state: e.state.to_string(),
+            }
+        })
+        .collect()
+}
+
+/// The closed loop's event log, header
+/// `t,follower,event,region,command,plant_state` ([`EventRow`]).
+pub fn events_csv(run: &Run) -> String {
+    let mut out = String::from("t,follower,event,region,command,plant_state\n");
+    for r in event_rows(run) {
         out.push_str(&format!(
-            "{},{},{},{},{}\n",
-            fixed(e.t, T_DECIMALS),
-            field(&e.event),
-            field(&region.map(|r| r.to_string()).unwrap_or_default()),
-            field(command),
-            field(&e.plant_state)
+            "{},{},{},{},{},{}\n",
+            fixed(r.t, T_DECIMALS),
+            field(&r.follower),
+            field(&r.event),
+            field(&r.region),
+            field(&r.command),
+            field(&r.state)
         ));
     }
     out
@@ -102,9 +155,53 @@ pub fn events_csv(partition: &Partition, run: &SimResult) -> String {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ProblemEntry {
     pub t: f64,
-    pub region: String,
+    /// The follower it concerns (`null`: the team, e.g. a pair too close).
+    pub follower: Option<String>,
+    pub region: Option<String>,
     pub kind: ProblemKind,
     pub message: String,
+}
+
+/// One follower of a run, as written in `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FollowerSummary {
+    pub follower: String,
+    /// Its desired position in the common frame (m; 0 for a single follower).
+    pub offset: [f64; 2],
+    /// Its start in its own frame (m).
+    pub start: [f64; 2],
+    pub start_region: String,
+    /// When it first was in ring 1 (s; 0 when it started there).
+    pub reached_ring1_at: Option<f64>,
+    /// Its distance to its desired position at the end (m).
+    pub final_distance: f64,
+    pub final_region: String,
+    /// The largest |u| over its samples (m/s).
+    pub max_speed: f64,
+    /// Its smallest distance to the leader along the trajectory (m), between
+    /// samples too (the closest approach over each integrator step).
+    pub min_leader_distance: Option<f64>,
+    /// Regions in the order visited (no consecutive repeats).
+    pub regions_visited: Vec<String>,
+    pub samples: usize,
+    pub events: usize,
+}
+
+/// The leader of a run, as written in `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LeaderSummary {
+    /// In the common frame (m).
+    pub position: [f64; 2],
+    /// Per follower, the regions holding it.
+    pub regions: Vec<Vec<String>>,
+}
+
+/// The closest pair of a team run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PairSummary {
+    pub followers: [String; 2],
+    pub distance: f64,
+    pub t: f64,
 }
 
 /// What `summary.json` holds: the scenario as run and its outcome.
@@ -112,60 +209,75 @@ pub struct ProblemEntry {
 pub struct RunSummary {
     pub scenario: String,
     pub supervisor: String,
-    /// The follower's start in the relative frame (m).
-    pub start: [f64; 2],
-    /// The leader's position (m), if there is a leader.
-    pub leader: Option<[f64; 2]>,
-    pub leader_region: Option<String>,
     /// The scenario's duration (s).
     pub duration: f64,
-    /// True when the run has no problems.
-    pub clean: bool,
-    /// When the follower first was in ring 1 (s; 0 when it started there).
-    pub reached_ring1_at: Option<f64>,
-    /// |x| at the end: the distance to the desired position (m).
-    pub final_distance: f64,
-    pub final_region: String,
     /// When the run ended (s): the duration, or earlier when it stopped on a problem.
     pub end_time: f64,
-    /// The largest |v| over the samples (m/s).
-    pub max_speed: f64,
-    /// The smallest distance to the leader along the trajectory (m), between
-    /// samples too (the closest approach over each integrator step).
-    pub min_leader_distance: Option<f64>,
-    /// Regions in the order visited (no consecutive repeats).
-    pub regions_visited: Vec<String>,
-    pub samples: usize,
+    /// True when the run has no problems (every follower in ring 1 at the end among them).
+    pub clean: bool,
+    /// When every follower had reached ring 1 (s), if all did.
+    pub reached_formation_at: Option<f64>,
+    /// The separation the run is measured against (m; 0 without one).
+    pub d_min: f64,
+    pub leader: Option<LeaderSummary>,
+    pub followers: Vec<FollowerSummary>,
+    /// Two or more followers: the pair that came closest.
+    pub closest_pair: Option<PairSummary>,
     pub events: usize,
     pub problems: Vec<ProblemEntry>,
 }
 
 impl RunSummary {
-    pub fn of(run: &SimResult, supervisor: &str) -> RunSummary {
-        let s = &run.summary;
+    pub fn of(run: &Run) -> RunSummary {
+        let names = |k: usize| run.followers[k].name.clone();
         RunSummary {
-            scenario: run.scenario.name.clone(),
-            supervisor: supervisor.to_string(),
-            start: run.scenario.start,
-            leader: run.scenario.leader,
-            leader_region: run.leader_region.map(|r| r.to_string()),
-            duration: run.scenario.duration,
+            scenario: run.name.clone(),
+            supervisor: run.supervisor.clone(),
+            duration: run.duration,
+            end_time: run.end_time,
             clean: run.clean(),
-            reached_ring1_at: s.reached_ring1_at,
-            final_distance: s.final_distance,
-            final_region: s.final_region.to_string(),
-            end_time: s.end_time,
-            max_speed: s.max_speed,
-            min_leader_distance: s.min_leader_distance,
-            regions_visited: s.regions_visited.iter().map(|r| r.to_string()).collect(),
-            samples: run.samples.len(),
+            reached_formation_at: run.reached_formation_at(),
+            d_min: run.d_min,
+            leader: run.leader.as_ref().map(|l| LeaderSummary {
+                position: l.position,
+                regions: l
+                    .regions
+                    .iter()
+                    .map(|rs| rs.iter().map(|r| r.to_string()).collect())
+                    .collect(),
+            }),
+            followers: run
+                .followers
+                .iter()
+                .enumerate()
+                .map(|(k, f)| FollowerSummary {
+                    follower: f.name.clone(),
+                    offset: f.offset,
+                    start: f.start,
+                    start_region: f.start_region.to_string(),
+                    reached_ring1_at: f.reached_ring1_at,
+                    final_distance: f.final_distance,
+                    final_region: f.final_region.to_string(),
+                    max_speed: f.max_speed,
+                    min_leader_distance: f.min_leader_distance,
+                    regions_visited: f.regions_visited.iter().map(|r| r.to_string()).collect(),
+                    samples: f.samples.len(),
+                    events: run.events.iter().filter(|e| e.follower == k).count(),
+                })
+                .collect(),
+            closest_pair: run.closest_pair.map(|p| PairSummary {
+                followers: [names(p.followers[0]), names(p.followers[1])],
+                distance: p.distance,
+                t: p.t,
+            }),
             events: run.events.len(),
             problems: run
                 .problems
                 .iter()
                 .map(|p| ProblemEntry {
                     t: p.t,
-                    region: p.region.to_string(),
+                    follower: p.follower.map(names),
+                    region: p.region.map(|r| r.to_string()),
                     kind: p.kind,
                     message: p.message.clone(),
                 })
@@ -181,12 +293,14 @@ impl RunSummary {
     }
 }
 
-/// A short table with one row per run (scenario, supervisor, when ring 1
-/// was reached, final distance, largest speed, smallest distance to the
-/// leader, number of problems), then each problem on its own line.
+/// A short table with one row per follower of every run (scenario,
+/// follower, supervisor, when ring 1 was reached, final distance, largest
+/// speed, smallest distance to the leader, the run's problems), each run's
+/// closest pair, then each problem on its own line.
 pub fn runs_table(runs: &[RunSummary]) -> String {
     let header = [
         "scenario",
+        "follower",
         "supervisor",
         "ring 1 at (s)",
         "final distance (m)",
@@ -195,21 +309,27 @@ pub fn runs_table(runs: &[RunSummary]) -> String {
         "problems",
     ];
     let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.3}"));
-    let rows: Vec<[String; 7]> = runs
-        .iter()
-        .map(|r| {
-            [
+    let mut rows: Vec<[String; 8]> = Vec::new();
+    for r in runs {
+        for f in &r.followers {
+            let own = r
+                .problems
+                .iter()
+                .filter(|p| p.follower.as_deref().is_none_or(|n| n == f.follower))
+                .count();
+            rows.push([
                 r.scenario.clone(),
+                f.follower.clone(),
                 r.supervisor.clone(),
-                r.reached_ring1_at
+                f.reached_ring1_at
                     .map_or("never".to_string(), |v| format!("{v:.3}")),
-                format!("{:.3}", r.final_distance),
-                format!("{:.3}", r.max_speed),
-                opt(r.min_leader_distance),
-                r.problems.len().to_string(),
-            ]
-        })
-        .collect();
+                format!("{:.3}", f.final_distance),
+                format!("{:.3}", f.max_speed),
+                opt(f.min_leader_distance),
+                own.to_string(),
+            ]);
+        }
+    }
     let widths: Vec<usize> = (0..header.len())
         .map(|c| {
             rows.iter()
@@ -226,7 +346,7 @@ pub fn runs_table(runs: &[RunSummary]) -> String {
                 s.push_str("  ");
             }
             // Text left-aligned, numbers right-aligned.
-            if c < 2 {
+            if c < 3 {
                 s.push_str(&format!("{cell:<w$}", w = widths[c]));
             } else {
                 s.push_str(&format!("{cell:>w$}", w = widths[c]));
@@ -239,10 +359,24 @@ pub fn runs_table(runs: &[RunSummary]) -> String {
         out.push_str(&line(&row.iter().map(String::as_str).collect::<Vec<_>>()));
     }
     for r in runs {
-        for p in &r.problems {
+        if let Some(p) = &r.closest_pair {
             out.push_str(&format!(
-                "  {}: t = {:.2} s in {}: {}\n",
-                r.scenario, p.t, p.region, p.message
+                "  {}: closest pair {} and {} at {:.3} m, t = {:.2} s (d_min = {} m)\n",
+                r.scenario, p.followers[0], p.followers[1], p.distance, p.t, r.d_min
+            ));
+        }
+        for p in &r.problems {
+            let who = p
+                .follower
+                .as_deref()
+                .map_or(String::new(), |f| format!("{f} "));
+            let at = p
+                .region
+                .as_deref()
+                .map_or(String::new(), |g| format!(" in {g}"));
+            out.push_str(&format!(
+                "  {}: {who}t = {:.2} s{at}: {}\n",
+                r.scenario, p.t, p.message
             ));
         }
     }
@@ -252,48 +386,71 @@ pub fn runs_table(runs: &[RunSummary]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::hybrid::simulate::{LoggedEvent, Sample, Scenario, Summary};
+    use crate::hybrid::geometry::Label;
+    use crate::hybrid::plant_model::PlantState;
+    use crate::hybrid::run::{FollowerRun, Problem, RunEvent, Sample};
 
-    fn run() -> SimResult {
-        let sample = |t: f64, x: f64, ring: usize, label: &str| Sample {
+    fn region(i: usize, j: usize) -> Region {
+        Region { i, j }
+    }
+
+    fn run() -> Run {
+        let sample = |t: f64, x: f64, ring: usize, label: Label| Sample {
             t,
-            x,
-            y: -0.0,
-            vx: -1e-15,
-            vy: 0.5,
-            ring,
-            sector: 1,
-            label: label.into(),
+            x: [x, -0.0],
+            v: [-1e-15, 0.5],
+            region: region(ring, 1),
+            label,
         };
-        let ev = |t: f64, e: &str, x: &str| LoggedEvent {
+        let ev = |t: f64, event: PlantEvent, state: PlantState| RunEvent {
             t,
-            event: e.into(),
-            plant_state: x.into(),
+            follower: 0,
+            event,
+            state,
         };
-        SimResult {
-            scenario: Scenario {
-                name: "s".into(),
+        Run {
+            name: "s".into(),
+            supervisor: "S".into(),
+            duration: 2.0,
+            end_time: 2.0,
+            d_min: 0.0,
+            leader: None,
+            followers: vec![FollowerRun {
+                name: "F".into(),
+                prefix: String::new(),
+                offset: [0.0, 0.0],
                 start: [12.0, 0.0],
-                leader: None,
-                duration: 2.0,
-            },
-            leader_region: None,
-            samples: vec![sample(0.0, 12.0, 3, "Cr_minus"), sample(1.5, 9.0, 2, "C0")],
-            events: vec![
-                ev(0.0, "O[3,1]", "R[3,1]"),
-                ev(0.0, "Cr_minus", "d[2,1]"),
-                ev(1.0, "O[2,1]", "R[2,1]"),
-            ],
-            summary: Summary {
+                start_region: region(3, 1),
+                samples: vec![
+                    sample(0.0, 12.0, 3, Label::RMinus),
+                    sample(1.5, 9.0, 2, Label::C0),
+                ],
+                regions_visited: vec![region(3, 1), region(2, 1)],
                 reached_ring1_at: None,
                 final_distance: 9.0,
-                final_region: Region { i: 2, j: 1 },
-                end_time: 2.0,
+                final_region: region(2, 1),
                 max_speed: 0.5,
                 min_leader_distance: None,
-                regions_visited: vec![Region { i: 3, j: 1 }, Region { i: 2, j: 1 }],
-            },
+            }],
+            events: vec![
+                ev(
+                    0.0,
+                    PlantEvent::Observe(region(3, 1)),
+                    PlantState::Rest(region(3, 1)),
+                ),
+                ev(
+                    0.0,
+                    PlantEvent::Command(Label::RMinus),
+                    PlantState::Detect(region(2, 1)),
+                ),
+                ev(
+                    1.0,
+                    PlantEvent::Observe(region(2, 1)),
+                    PlantState::Rest(region(2, 1)),
+                ),
+            ],
             problems: vec![],
+            closest_pair: None,
         }
     }
 
@@ -301,45 +458,45 @@ mod tests {
     fn trajectory_rows_have_fixed_decimals_and_no_negative_zero() {
         let csv = trajectory_csv(&run());
         let lines: Vec<&str> = csv.lines().collect();
-        assert_eq!(lines[0], "t,x,y,vx,vy,ring,sector,label");
+        assert_eq!(lines[0], "t,follower,x,y,X,Y,vx,vy,ring,sector,label");
         assert_eq!(
             lines[1],
-            "0.000000000,12.000000000000,0.000000000000,0.000000000000,0.500000000000,3,1,Cr_minus"
+            "0.000000000,F,12.000000000000,0.000000000000,12.000000000000,0.000000000000,0.000000000000,0.500000000000,3,1,Cr_minus"
         );
         assert_eq!(lines.len(), 3);
     }
 
     #[test]
     fn event_log_quotes_names_with_commas_and_names_the_command() {
-        let p = Partition::uniform(20.0, 4, 12).unwrap();
-        let csv = events_csv(&p, &run());
+        let csv = events_csv(&run());
         let lines: Vec<&str> = csv.lines().collect();
-        assert_eq!(lines[0], "t,event,region,command,plant_state");
+        assert_eq!(lines[0], "t,follower,event,region,command,plant_state");
         assert_eq!(
             lines[1],
-            "0.000000000,\"O[3,1]\",\"R[3,1]\",Cr_minus,\"R[3,1]\""
+            "0.000000000,F,\"O[3,1]\",\"R[3,1]\",Cr_minus,\"R[3,1]\""
         );
         assert_eq!(
             lines[2],
-            "0.000000000,Cr_minus,\"R[3,1]\",Cr_minus,\"d[2,1]\""
+            "0.000000000,F,Cr_minus,\"R[3,1]\",Cr_minus,\"d[2,1]\""
         );
         // No answer at t = 1: the command is empty.
-        assert_eq!(lines[3], "1.000000000,\"O[2,1]\",\"R[2,1]\",,\"R[2,1]\"");
+        assert_eq!(lines[3], "1.000000000,F,\"O[2,1]\",\"R[2,1]\",,\"R[2,1]\"");
     }
 
     #[test]
     fn table_lists_runs_and_problems() {
-        let mut r = RunSummary::of(&run(), "S");
-        let t = runs_table(std::slice::from_ref(&r));
-        assert!(t.lines().nth(1).unwrap().starts_with("s         S"), "{t}");
+        let mut r = run();
+        let t = runs_table(&[RunSummary::of(&r)]);
+        assert!(t.lines().nth(1).unwrap().starts_with("s         F"), "{t}");
         assert!(t.contains("never") && t.contains("9.000"), "{t}");
-        r.problems.push(ProblemEntry {
+        r.problems.push(Problem {
             t: 1.25,
-            region: "R[2,1]".into(),
+            follower: Some(0),
+            region: Some(region(2, 1)),
             kind: ProblemKind::Stall,
             message: "stuck".into(),
         });
-        let t = runs_table(&[r]);
-        assert!(t.ends_with("  s: t = 1.25 s in R[2,1]: stuck\n"), "{t}");
+        let t = runs_table(&[RunSummary::of(&r)]);
+        assert!(t.ends_with("  s: F t = 1.25 s in R[2,1]: stuck\n"), "{t}");
     }
 }

@@ -6,7 +6,7 @@
 use std::fmt::Write;
 
 use crate::formation::model::FormationModel;
-use crate::formation::simulate::TeamResult;
+use crate::hybrid::run::Run;
 
 const COLOURS: [&str; 6] = [
     "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf",
@@ -17,7 +17,7 @@ const COLOURS: [&str; 6] = [
 const LEADER_LABEL_PX: f64 = 40.0;
 
 /// The picture (see the module header), `width` pixels wide.
-pub fn team_svg(model: &FormationModel, run: &TeamResult, width: f64) -> String {
+pub fn team_svg(model: &FormationModel, run: &Run, width: f64) -> String {
     let fs = &model.formation.followers;
     // Bounds: every horizon and the leader.
     let (mut x0, mut x1, mut y0, mut y1) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
@@ -43,15 +43,14 @@ pub fn team_svg(model: &FormationModel, run: &TeamResult, width: f64) -> String 
     let _ = writeln!(
         s,
         r#"<text x="10" y="20">{}: {} follower{} in the leader's frame, d_min = {} m, {}</text>"#,
-        run.scenario.name,
+        run.name,
         fs.len(),
         if fs.len() == 1 { "" } else { "s" },
         model.formation.d_min,
-        run.closest_pair()
-            .map_or("no pair".to_string(), |p| format!(
-                "min pairwise distance {:.2} m",
-                p.distance
-            ))
+        run.closest_pair.map_or("no pair".to_string(), |p| format!(
+            "min pairwise distance {:.2} m",
+            p.distance
+        ))
     );
     for (k, f) in fs.iter().enumerate() {
         let c = COLOURS[k % COLOURS.len()];
@@ -73,25 +72,29 @@ pub fn team_svg(model: &FormationModel, run: &TeamResult, width: f64) -> String 
                 py(f.offset[1] + r * a.sin())
             );
         }
-        let pts: Vec<String> = run
+        let fr = &run.followers[k];
+        let pts: Vec<String> = fr
             .samples
             .iter()
-            .filter(|x| x.follower == f.name)
-            .map(|x| format!("{:.2},{:.2}", px(x.big_x), py(x.big_y)))
+            .map(|x| {
+                let [bx, by] = fr.to_common(x.x);
+                format!("{:.2},{:.2}", px(bx), py(by))
+            })
             .collect();
         let _ = writeln!(
             s,
             r#"<polyline points="{}" fill="none" stroke="{c}" stroke-width="2"/>"#,
             pts.join(" ")
         );
-        if let Some(first) = run.samples.iter().find(|x| x.follower == f.name) {
+        if let Some(first) = fr.samples.first() {
+            let [bx, by] = fr.to_common(first.x);
             let _ = writeln!(
                 s,
                 r#"<circle cx="{:.2}" cy="{:.2}" r="4" fill="{c}"/><text x="{:.2}" y="{:.2}" fill="{c}">{} start</text>"#,
-                px(first.big_x),
-                py(first.big_y),
-                px(first.big_x) + 6.0,
-                py(first.big_y) - 6.0,
+                px(bx),
+                py(by),
+                px(bx) + 6.0,
+                py(by) - 6.0,
                 f.name
             );
         }

@@ -12,19 +12,22 @@
 //!        └──certify──▶ G_k (U, R, T[s>t]) ──model──▶ G ‖ Seq, H ──synth──▶ monolithic / modular + checks
 //! ```
 
-pub mod choice;
+pub mod closed_loop;
 pub mod conflict;
 pub mod implicit;
 pub mod model;
+pub mod policy;
 pub mod simulate;
 pub mod synth;
 
-pub use choice::TeamChoice;
+pub use closed_loop::{ExplicitLoop, JointLoop, LoopError, ModularLoop, Step};
 pub use conflict::{Footprint, PairConflicts, conflicting_pairs, leader_forbidden};
 pub use model::{
-    Follower, FollowerPlant, Formation, FormationError, FormationModel, Local, Moves, Occupancy,
+    Follower, FollowerPlant, Formation, FormationError, FormationModel, Moves, Occupancy,
 };
-pub use simulate::{TeamResult, TeamScenario, TeamSimError, simulate_team, simulate_team_with};
+pub use policy::{MoveRule, RuleCheck, RuleFailure, TeamPolicy, verify};
+pub use simulate::{TeamScenario, TeamSimError, simulate_team};
 pub use synth::{
-    LoopChecks, ModularLoop, Module, Modules, Monolithic, Safety, modular_loop, modules, monolithic,
+    LoopChecks, ModularProduct, Module, Modules, Monolithic, Safety, modular_product, modules,
+    monolithic,
 };

@@ -34,10 +34,11 @@ use serde::Serialize;
 
 use super::conflict::{PairConflicts, conflicting_pairs, leader_forbidden};
 use crate::des::multi::{Joint, parallel_n};
-use crate::des::{Automaton, AutomatonBuilder, BitSet, StateId, restrict};
+use crate::des::{Automaton, AutomatonBuilder, BitSet, EventId, StateId, restrict};
 use crate::hybrid::certificate::CertificateTable;
 use crate::hybrid::geometry::{HybridDesign, Label, Region};
 use crate::hybrid::plant::label_target;
+use crate::hybrid::plant_model::{PlantBuilder, PlantEvent, PlantModel, PlantState};
 
 /// One follower: its name, its desired position relative to the leader (in
 /// the leader's frame) and its own hybrid design.
@@ -67,22 +68,30 @@ pub enum Occupancy {
     TargetOnly,
 }
 
-/// What a local plant state means.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Local {
-    Unplaced,
-    Rest(Region),
-    Transit { from: Region, to: Region },
-}
-
-/// A follower's plant and the meaning of each of its states.
+/// A follower's plant, with the meaning of each of its states (`U`,
+/// `R[i,j]`, `T[s>t]`) and events (`k.C0`, `k.O[i,j]`, `k.P[i,j]`).
 #[derive(Clone, Debug)]
 pub struct FollowerPlant {
-    pub plant: Automaton,
-    pub states: Vec<Local>,
+    pub plant: PlantModel,
     /// `rest[index]` = the state R\[i,j\] of the region with ring-major
     /// index `index`.
     pub rest: Vec<StateId>,
+}
+
+impl FollowerPlant {
+    pub fn automaton(&self) -> &Automaton {
+        &self.plant.automaton
+    }
+
+    /// The meaning of state `x`.
+    pub fn state(&self, x: StateId) -> PlantState {
+        self.plant.states[x as usize]
+    }
+
+    /// The meaning of event `e`.
+    pub fn event(&self, e: EventId) -> PlantEvent {
+        self.plant.events[e as usize]
+    }
 }
 
 /// A formation problem.
@@ -159,8 +168,30 @@ pub enum FormationError {
     NoFollowers,
     #[error("the separation d_min must be finite and at least 0, not {0}")]
     BadSeparation(f64),
+    #[error("{follower}: {source}")]
+    Start {
+        follower: String,
+        source: crate::hybrid::simulate::StartError,
+    },
     #[error(
-        "unsafe start: {first} in {a} and {second} in {b} are {distance:.3} m apart, closer than d_min = {d_min} m"
+        "unsafe start: {first} and {second} start {distance:.3} m apart, closer than d_min = {d_min} m"
+    )]
+    StartsTooClose {
+        first: String,
+        second: String,
+        distance: f64,
+        d_min: f64,
+    },
+    #[error(
+        "unsafe start: {follower} starts {distance:.3} m from the leader, closer than d_min = {d_min} m"
+    )]
+    StartNearLeader {
+        follower: String,
+        distance: f64,
+        d_min: f64,
+    },
+    #[error(
+        "unsafe start: {first} in {a} and {second} in {b} may come within d_min = {d_min} m of each other (the regions come {distance:.3} m close; the starts are {points:.3} m apart), so the supervisor admits no such placement"
     )]
     UnsafeStart {
         first: String,
@@ -168,15 +199,17 @@ pub enum FormationError {
         a: Region,
         b: Region,
         distance: f64,
+        points: f64,
         d_min: f64,
     },
     #[error(
-        "unsafe start: {follower} in {region} is {distance:.3} m from the leader, closer than d_min = {d_min} m"
+        "unsafe start: {follower} in {region} may come within d_min = {d_min} m of the leader (the region comes {distance:.3} m close; the start is {point:.3} m away), so the supervisor admits no such placement"
     )]
     StartAtLeader {
         follower: String,
         region: Region,
         distance: f64,
+        point: f64,
         d_min: f64,
     },
 }
@@ -190,32 +223,25 @@ pub fn follower_plant(
     let p = &design.partition;
     let regions: Vec<Region> = p.regions().collect();
     let idx = |r: Region| (r.i - 1) * p.sectors() + (r.j - 1);
-    let mut b = AutomatonBuilder::new(format!("G_{name}"));
+    let mut b = PlantBuilder::new(format!("G_{name}"), format!("{name}."));
+    // Events in a fixed order: labels, observations, placements.
     for l in Label::ALL {
-        b.add_event(&format!("{name}.{}", l.event_name()), true);
+        b.event(PlantEvent::Command(l));
     }
-    for r in &regions {
-        b.add_event(&format!("{name}.{}", r.observation_name()), false);
+    for &r in &regions {
+        b.event(PlantEvent::Observe(r));
     }
-    for r in &regions {
-        b.add_event(&format!("{name}.P[{},{}]", r.i, r.j), true);
+    for &r in &regions {
+        b.event(PlantEvent::Place(r));
     }
-    let mut states = vec![Local::Unplaced];
-    let u = b.state("U");
+    let u = b.state(PlantState::Unplaced);
     b.set_initial(u);
     let rest: Vec<StateId> = regions
         .iter()
-        .map(|&r| {
-            states.push(Local::Rest(r));
-            b.state(&r.state_name())
-        })
+        .map(|&r| b.state(PlantState::Rest(r)))
         .collect();
     for (k, &r) in regions.iter().enumerate() {
-        let pe = b
-            .alphabet()
-            .get(&format!("{name}.P[{},{}]", r.i, r.j))
-            .unwrap();
-        b.add_transition(u, pe, rest[k]);
+        b.transition(u, PlantEvent::Place(r), rest[k]);
         if r.i == 1 {
             b.set_marked(rest[k]);
         }
@@ -226,31 +252,21 @@ pub fn follower_plant(
             let Some(t) = label_target(p, r, label) else {
                 continue;
             };
-            let e = b
-                .alphabet()
-                .get(&format!("{name}.{}", label.event_name()))
-                .unwrap();
             if label == Label::C0 || t == r {
-                b.add_transition(rest[k], e, rest[k]);
+                b.transition(rest[k], PlantEvent::Command(label), rest[k]);
                 continue;
             }
-            let tn = format!("T[{},{}>{},{}]", r.i, r.j, t.i, t.j);
-            let fresh = b.find_state(&tn).is_none();
-            let x = b.state(&tn);
+            let transit = PlantState::Transit { from: r, to: t };
+            let fresh = !b.has_state(transit);
+            let x = b.state(transit);
             if fresh {
-                states.push(Local::Transit { from: r, to: t });
-                let o = b
-                    .alphabet()
-                    .get(&format!("{name}.{}", t.observation_name()))
-                    .unwrap();
-                b.add_transition(x, o, rest[idx(t)]);
+                b.transition(x, PlantEvent::Observe(t), rest[idx(t)]);
             }
-            b.add_transition(rest[k], e, x);
+            b.transition(rest[k], PlantEvent::Command(label), x);
         }
     }
     FollowerPlant {
         plant: b.build(),
-        states,
         rest,
     }
 }
@@ -271,27 +287,20 @@ pub fn interlock(members: &[(&str, &FollowerPlant)], moves: Moves) -> Automaton 
     };
     b.set_initial(place[0]);
     b.set_marked(idle);
-    for (k, (name, fp)) in members.iter().enumerate() {
+    for (k, (_, fp)) in members.iter().enumerate() {
         let after = if k + 1 < n { place[k + 1] } else { idle };
-        for (_, ev) in fp.plant.alphabet().iter() {
-            let local = &ev.name[name.len() + 1..];
-            if local == Label::C0.event_name() {
+        for (id, ev) in fp.automaton().alphabet().iter() {
+            let meaning = fp.event(id);
+            if meaning == PlantEvent::Command(Label::C0) {
                 // Holding is never restricted by the interlock.
                 continue;
             }
             let e = b.add_event(&ev.name, ev.controllable);
-            if local.starts_with("P[") {
-                b.add_transition(place[k], e, after);
-            } else if local.starts_with("O[") {
-                match moves {
-                    Moves::OneAtATime => b.add_transition(moving[k], e, idle),
-                    Moves::Concurrent => b.add_transition(idle, e, idle),
-                }
-            } else {
-                match moves {
-                    Moves::OneAtATime => b.add_transition(idle, e, moving[k]),
-                    Moves::Concurrent => b.add_transition(idle, e, idle),
-                }
+            match (meaning, moves) {
+                (PlantEvent::Place(_), _) => b.add_transition(place[k], e, after),
+                (_, Moves::Concurrent) => b.add_transition(idle, e, idle),
+                (PlantEvent::Observe(_), Moves::OneAtATime) => b.add_transition(moving[k], e, idle),
+                (_, Moves::OneAtATime) => b.add_transition(idle, e, moving[k]),
             }
         }
     }
@@ -445,11 +454,15 @@ impl FormationModel {
     }
 
     /// The regions a local state occupies under the formation's occupancy rule.
-    pub fn occupies(&self, s: Local) -> impl Iterator<Item = Region> {
+    pub fn occupies(&self, s: PlantState) -> impl Iterator<Item = Region> {
         let (a, b) = match s {
-            Local::Unplaced => (None, None),
-            Local::Rest(r) => (Some(r), None),
-            Local::Transit { from, to } => match self.formation.occupancy {
+            PlantState::Unplaced => (None, None),
+            // A formation follower's plant has no detection or warning
+            // states; were it given one, it would occupy that region.
+            PlantState::Rest(r) | PlantState::Detect(r) | PlantState::LeaderAhead(r) => {
+                (Some(r), None)
+            }
+            PlantState::Transit { from, to } => match self.formation.occupancy {
                 Occupancy::SourceAndTarget => (Some(from), Some(to)),
                 Occupancy::TargetOnly => (Some(to), None),
             },
@@ -458,15 +471,15 @@ impl FormationModel {
     }
 
     /// Is the local state pair (of k and l) free of conflicts?
-    pub fn pair_safe(&self, k: usize, sk: Local, l: usize, sl: Local) -> bool {
+    pub fn pair_safe(&self, k: usize, sk: PlantState, l: usize, sl: PlantState) -> bool {
         self.occupies(sk)
             .all(|a| self.occupies(sl).all(|b| !self.conflict(k, a, l, b)))
     }
 
     /// Is the local state of follower k admissible on its own: not near the
     /// leader, not leaving ring 1 outward?
-    pub fn alone_safe(&self, k: usize, s: Local) -> bool {
-        if let Local::Transit { from, to } = s
+    pub fn alone_safe(&self, k: usize, s: PlantState) -> bool {
+        if let PlantState::Transit { from, to } = s
             && from.i == 1
             && to.i > 1
         {
@@ -475,23 +488,69 @@ impl FormationModel {
         self.occupies(s).all(|r| !self.forbidden(k, r))
     }
 
-    /// Checks a start (one region per follower, at rest) and names the first
-    /// offending pair.
-    pub fn check_start(&self, start: &[Region]) -> Result<(), FormationError> {
+    /// The one rule for a team's starts (each in its follower's own frame,
+    /// in follower order), in `check`, `build` and `simulate`: every start
+    /// flyable ([`check_start`]); no two starts, nor a start and the leader,
+    /// closer than d_min; and no placement the abstraction must refuse (a
+    /// region within d_min of the leader, a conflicting pair of regions). The
+    /// first offence is named with the distances that matter: the points'
+    /// and the regions'. Returns each follower's region.
+    ///
+    /// [`check_start`]: crate::hybrid::simulate::check_start
+    pub fn check_placement(&self, starts: &[[f64; 2]]) -> Result<Vec<Region>, FormationError> {
         let fs = &self.formation.followers;
         let d_min = self.formation.d_min;
-        for (k, &r) in start.iter().enumerate() {
+        let mut regions = Vec::with_capacity(fs.len());
+        for (f, &p) in fs.iter().zip(starts) {
+            let r =
+                crate::hybrid::simulate::check_start(&f.design.partition, p).map_err(|source| {
+                    FormationError::Start {
+                        follower: f.name.clone(),
+                        source,
+                    }
+                })?;
+            regions.push(r);
+        }
+        // In the leader's frame.
+        let at = |k: usize| {
+            let o = fs[k].offset;
+            [starts[k][0] + o[0], starts[k][1] + o[1]]
+        };
+        let dist = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
+        for k in 0..fs.len() {
+            let d = dist(at(k), [0.0, 0.0]);
+            if d < d_min {
+                return Err(FormationError::StartNearLeader {
+                    follower: fs[k].name.clone(),
+                    distance: d,
+                    d_min,
+                });
+            }
+            for l in k + 1..fs.len() {
+                let d = dist(at(k), at(l));
+                if d < d_min {
+                    return Err(FormationError::StartsTooClose {
+                        first: fs[k].name.clone(),
+                        second: fs[l].name.clone(),
+                        distance: d,
+                        d_min,
+                    });
+                }
+            }
+        }
+        for (k, &r) in regions.iter().enumerate() {
             if let Some(&(_, d)) = self.leader_forbidden[k].iter().find(|(x, _)| *x == r) {
                 return Err(FormationError::StartAtLeader {
                     follower: fs[k].name.clone(),
                     region: r,
                     distance: d,
+                    point: dist(at(k), [0.0, 0.0]),
                     d_min,
                 });
             }
         }
         for c in &self.conflicts {
-            let (a, b) = (start[c.first], start[c.second]);
+            let (a, b) = (regions[c.first], regions[c.second]);
             if let Some(&(_, _, distance)) = c.pairs.iter().find(|(x, y, _)| *x == a && *y == b) {
                 return Err(FormationError::UnsafeStart {
                     first: fs[c.first].name.clone(),
@@ -499,11 +558,12 @@ impl FormationModel {
                     a,
                     b,
                     distance,
+                    points: dist(at(c.first), at(c.second)),
                     d_min,
                 });
             }
         }
-        Ok(())
+        Ok(regions)
     }
 
     /// How many placements (one region per follower) are safe.
@@ -548,7 +608,7 @@ impl FormationModel {
             .collect();
         let mut v: Vec<Automaton> = members
             .iter()
-            .map(|&k| self.plants[k].plant.clone())
+            .map(|&k| self.plants[k].automaton().clone())
             .collect();
         v.push(interlock(&named, self.formation.moves));
         v
@@ -565,10 +625,10 @@ impl FormationModel {
     /// Is the joint state (tuple of local plant states of `members`, first
     /// entries of a tuple) safe?
     pub fn joint_safe(&self, members: &[usize], tuple: &[StateId]) -> bool {
-        let locals: Vec<Local> = members
+        let locals: Vec<PlantState> = members
             .iter()
             .zip(tuple)
-            .map(|(&k, &x)| self.plants[k].states[x as usize])
+            .map(|(&k, &x)| self.plants[k].state(x))
             .collect();
         for (a, &k) in members.iter().enumerate() {
             if !self.alone_safe(k, locals[a]) {

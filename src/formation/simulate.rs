@@ -1,26 +1,28 @@
 //! The team in continuous time: every follower integrated under its own
 //! multi-affine controller, region crossings of any follower turned into
 //! that follower's observation event at its own time, and the joint
-//! supervisor stepped on them.
+//! supervisor stepped on them. The result is a [`Run`], the type a single
+//! follower's run has too.
 //!
 //! How it runs:
-//! - the start of each follower (in its own frame) is located and the start
-//!   is checked ([`FormationModel::check_start`]: an unsafe placement is
-//!   refused naming the pair); the supervisor takes the placement events
-//!   `k.P[i,j]` in follower order and must admit them;
-//! - the supervisor is maximally permissive, so a run needs a choice; it is
-//!   made from the modular supervisor's modules alone ([`TeamChoice`]: per
-//!   follower the exit label that most lowers its own module's rank, among
-//!   those every sharing module and the run's supervisor enable, followers
-//!   asked in order), which is what the generated team controller computes
-//!   too (`emit::team_rust`). With one move at a time that is one follower
-//!   moving, the rest holding in their regions with C0;
+//! - the starts (each in its follower's frame) are checked by the one rule
+//!   of every team start, [`FormationModel::check_placement`] (an unsafe
+//!   placement is refused naming the pair); the supervisor takes the
+//!   placement events `k.P[i,j]` in follower order and must admit them;
+//! - the supervisor is maximally permissive, so a run needs a choice: a
+//!   [`MoveRule`] makes it from the followers' local plant states — the
+//!   team's rule is [`super::policy::TeamPolicy`], live by construction,
+//!   which the generated team controller (`emit::team_rust`) looks up in
+//!   the same table. At every event time the rule is asked until it waits;
+//!   every command must be allowed by the run's supervisor (else a
+//!   `Blocked` problem), and every follower at rest holds with C0, which the
+//!   supervisor must allow too;
 //! - between two events every follower's field is fixed. Each follower is
 //!   integrated by the single-follower simulator's [`integrate_segment`]
 //!   (same Dormand–Prince scheme and crossing location) up to its own next
 //!   crossing; the earliest crossing over the team is the next event, and
 //!   the others are integrated up to that time. The crossing follower's
-//!   observation goes to the supervisor, which may then command anyone;
+//!   observation goes to the supervisor;
 //! - separation is measured on the trajectories themselves: the pairwise
 //!   distances in the leader's frame are evaluated on every follower's dense
 //!   output at the ends and [`DENSE_POINTS`] interior points of every step
@@ -31,126 +33,38 @@
 //!   d_min to another follower or to the leader is a problem of the run,
 //!   as are a crossing through an edge other than the commanded exit (or
 //!   any crossing under C0), a stall past the certified exit-time bound, an
-//!   observation the supervisor refuses and a supervisor that enables no C0
-//!   for a holding follower. Entering a region that conflicts with the
-//!   region another follower is physically in at that moment (whatever the
-//!   supervisor believes) is reported as `RegionConflict`: the region-level
-//!   guarantee the supervisor is meant to give.
+//!   observation the supervisor refuses, |u| outside a follower's bound, and
+//!   a follower outside ring 1 at the end. Entering a region that conflicts
+//!   with the region another follower is physically in at that moment
+//!   (whatever the supervisor believes) is reported as `RegionConflict`: the
+//!   region-level guarantee the supervisor is meant to give.
 
 use serde::Serialize;
 
-use super::choice::TeamChoice;
-use super::model::{FormationModel, Moves};
-use crate::des::{Automaton, StateId};
+use super::model::FormationModel;
+use super::policy::MoveRule;
+use crate::des::{Automaton, EventId, StateId};
 use crate::hybrid::certificate::CertificateTable;
 use crate::hybrid::geometry::{Edge, Label, Region, norm};
+use crate::hybrid::plant_model::{PlantEvent, PlantState, event_map};
+use crate::hybrid::run::{
+    ClosestPair, FollowerRun, Problem, ProblemKind, Run, RunEvent, RunLeader, Sample,
+};
 use crate::hybrid::simulate::{DENSE_POINTS, DenseOutput, SegmentEnd, integrate_segment};
 
-/// One run of the team.
+/// One run of the team to make.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TeamScenario {
     pub name: String,
+    /// The name of the supervisor that drives it (for the run's record).
+    pub supervisor: String,
     /// Each follower's start in its own frame (m), in follower order.
     pub starts: Vec<[f64; 2]>,
     pub duration: f64,
-    /// The common sampling period of `trajectory.csv` (s).
-    pub sample_period: f64,
     /// Commands to issue first, in order, each as soon as the supervisor
-    /// enables it (before the nearest-to-formation choice); for replaying a
-    /// chosen run, such as a counterexample.
-    pub script: Vec<String>,
-}
-
-/// One follower at one sample time.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct TeamSample {
-    pub t: f64,
-    pub follower: String,
-    /// Position in the follower's frame.
-    pub x: f64,
-    pub y: f64,
-    /// Position in the leader's frame.
-    #[serde(rename = "X")]
-    pub big_x: f64,
-    #[serde(rename = "Y")]
-    pub big_y: f64,
-    pub ring: usize,
-    pub sector: usize,
-    pub label: String,
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct TeamEvent {
-    pub t: f64,
-    pub event: String,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-pub enum TeamProblemKind {
-    Separation,
-    /// Two followers are physically in a conflicting pair of regions.
-    RegionConflict,
-    LeaderSeparation,
-    WrongExit,
-    Stall,
-    LeftHorizon,
-    RejectedObservation,
-    Blocked,
-    IntegratorFailure,
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct TeamProblem {
-    pub t: f64,
-    pub kind: TeamProblemKind,
-    pub message: String,
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct FollowerSummary {
-    pub follower: String,
-    pub reached_ring1_at: Option<f64>,
-    /// Distance to the desired position at the end.
-    pub final_distance: f64,
-    pub final_region: Region,
-    pub min_leader_distance: f64,
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct TeamResult {
-    pub scenario: TeamScenario,
-    pub samples: Vec<TeamSample>,
-    pub events: Vec<TeamEvent>,
-    pub problems: Vec<TeamProblem>,
-    pub followers: Vec<FollowerSummary>,
-    /// The smallest distance between two followers over the run, and when
-    /// (infinite for a single follower: see [`TeamResult::closest_pair`]).
-    pub min_pair_distance: f64,
-    pub min_pair: (String, String),
-    pub min_pair_time: f64,
-    pub end_time: f64,
-}
-
-/// The two followers that came closest in a run.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ClosestPair<'a> {
-    pub followers: [&'a str; 2],
-    /// Their distance (m) and when (s).
-    pub distance: f64,
-    pub t: f64,
-}
-
-impl TeamResult {
-    /// The closest pair of followers; `None` when the formation has a
-    /// single follower, so that no pair is ever reported that was not
-    /// measured.
-    pub fn closest_pair(&self) -> Option<ClosestPair<'_>> {
-        (self.followers.len() >= 2).then(|| ClosestPair {
-            followers: [&self.min_pair.0, &self.min_pair.1],
-            distance: self.min_pair_distance,
-            t: self.min_pair_time,
-        })
-    }
+    /// enables it and its follower is at rest (before the rule is asked);
+    /// for replaying a chosen run, such as a counterexample.
+    pub script: Vec<(usize, Label)>,
 }
 
 /// Why a team run cannot start.
@@ -158,16 +72,8 @@ impl TeamResult {
 pub enum TeamSimError {
     #[error("scenario `{0}`: give one start per follower")]
     WrongStarts(String),
-    #[error(
-        "scenario `{scenario}`: the duration and sample period must be positive numbers of seconds"
-    )]
+    #[error("scenario `{scenario}`: the duration must be a positive number of seconds")]
     BadTimes { scenario: String },
-    #[error("scenario `{scenario}`: follower `{follower}` starts at ({}, {}), outside its horizon", point[0], point[1])]
-    StartOutside {
-        scenario: String,
-        follower: String,
-        point: [f64; 2],
-    },
     #[error("scenario `{scenario}`: {source}")]
     Unsafe {
         scenario: String,
@@ -175,216 +81,259 @@ pub enum TeamSimError {
     },
     #[error("scenario `{scenario}`: the supervisor refuses this placement ({event})")]
     Refused { scenario: String, event: String },
-    #[error("scenario `{scenario}`: the modules of the choice rule: {message}")]
-    Modules { scenario: String, message: String },
 }
 
-/// The run's supervisor, stepped by event name.
+/// The run's supervisor, stepped on each follower's plant events.
 struct Guide<'a> {
     sup: &'a Automaton,
+    /// `to_sup[k][e]`: the supervisor's id of follower k's plant event e.
+    to_sup: Vec<Vec<Option<EventId>>>,
+    s: StateId,
 }
 
 impl Guide<'_> {
-    fn step(&self, s: StateId, name: &str) -> Option<StateId> {
-        let e = self.sup.alphabet().get(name)?;
-        self.sup.successor(s, e)
+    /// The supervisor's state after follower k's event `e`, if it allows it
+    /// (an event outside its alphabet is not restricted).
+    fn after(&self, k: usize, e: EventId) -> Option<StateId> {
+        match self.to_sup[k][e as usize] {
+            None => Some(self.s),
+            Some(se) => self.sup.successor(self.s, se),
+        }
     }
 }
 
-/// One follower's continuous state.
+/// One follower's continuous and discrete state.
 struct Body {
     y: [f64; 2],
     region: Region,
     label: Label,
+    /// Its local plant state.
+    local: StateId,
     /// When the active exit label must have crossed by.
     deadline: Option<f64>,
-    ring1_at: Option<f64>,
-    min_leader: f64,
     /// The steps of the current slice.
     steps: Vec<DenseOutput>,
+    run: FollowerRun,
 }
 
 /// Simulates the team under `sup` (a supervisor over the joint plant's
-/// events, e.g. the monolithic one) from `scenario` (see the module header),
-/// choosing moves by the modules of `synth::modules(model)`.
+/// events, e.g. the monolithic one) from `scenario`, with moves chosen by
+/// `rule` (see the module header).
 pub fn simulate_team(
     model: &FormationModel,
     certs: &[CertificateTable],
     sup: &Automaton,
+    rule: &dyn MoveRule,
     scenario: &TeamScenario,
-) -> Result<TeamResult, TeamSimError> {
-    let modules = super::synth::modules(model).map_err(|e| TeamSimError::Modules {
-        scenario: scenario.name.clone(),
-        message: e.to_string(),
-    })?;
-    let choice = TeamChoice::new(&modules, model.len());
-    simulate_team_with(model, certs, sup, &choice, scenario)
-}
-
-/// [`simulate_team`] with the choice rule's modules already built.
-pub fn simulate_team_with(
-    model: &FormationModel,
-    certs: &[CertificateTable],
-    sup: &Automaton,
-    choice: &TeamChoice,
-    scenario: &TeamScenario,
-) -> Result<TeamResult, TeamSimError> {
+) -> Result<Run, TeamSimError> {
     let fs = &model.formation.followers;
     let n = fs.len();
     let name = scenario.name.clone();
     if scenario.starts.len() != n {
         return Err(TeamSimError::WrongStarts(name));
     }
-    if !(scenario.duration.is_finite()
-        && scenario.duration > 0.0
-        && scenario.sample_period.is_finite()
-        && scenario.sample_period > 0.0)
-    {
+    if !(scenario.duration.is_finite() && scenario.duration > 0.0) {
         return Err(TeamSimError::BadTimes { scenario: name });
     }
-    let mut regions = Vec::with_capacity(n);
-    for (f, &p) in fs.iter().zip(&scenario.starts) {
-        match f.design.partition.locate(p) {
-            Some(r) if norm(p) > 0.0 => regions.push(r),
-            _ => {
-                return Err(TeamSimError::StartOutside {
-                    scenario: name,
-                    follower: f.name.clone(),
-                    point: p,
-                });
-            }
-        }
-    }
-    model
-        .check_start(&regions)
-        .map_err(|source| TeamSimError::Unsafe {
-            scenario: name.clone(),
-            source,
-        })?;
-    let guide = Guide { sup };
-    let (Some(&s0), Some(mut ms)) = (sup.initial().first(), choice.initial()) else {
+    let regions =
+        model
+            .check_placement(&scenario.starts)
+            .map_err(|source| TeamSimError::Unsafe {
+                scenario: name.clone(),
+                source,
+            })?;
+    let Some(&s0) = sup.initial().first() else {
         return Err(TeamSimError::Refused {
             scenario: name,
             event: "the supervisor is empty".into(),
         });
     };
-    let mut s = s0;
+    let mut guide = Guide {
+        sup,
+        to_sup: model
+            .plants
+            .iter()
+            .map(|p| event_map(p.automaton(), sup))
+            .collect(),
+        s: s0,
+    };
     let mut events = Vec::new();
-    for (f, r) in fs.iter().zip(&regions) {
-        let ev = format!("{}.P[{},{}]", f.name, r.i, r.j);
-        match (guide.step(s, &ev), choice.step(&ms, &ev)) {
-            (Some(next), Some(m)) => (s, ms) = (next, m),
-            _ => {
-                return Err(TeamSimError::Refused {
-                    scenario: name,
-                    event: ev,
-                });
-            }
-        }
-        events.push(TeamEvent { t: 0.0, event: ev });
-    }
     let leader_at = |k: usize| [-fs[k].offset[0], -fs[k].offset[1]];
-    let mut bodies: Vec<Body> = (0..n)
-        .map(|k| Body {
-            y: scenario.starts[k],
-            region: regions[k],
+    let mut bodies: Vec<Body> = Vec::with_capacity(n);
+    for (k, f) in fs.iter().enumerate() {
+        let fp = &model.plants[k];
+        let r = regions[k];
+        let place = PlantEvent::Place(r);
+        let e = fp
+            .plant
+            .event(place)
+            .expect("every region has its placement");
+        let unplaced = fp.plant.state(PlantState::Unplaced);
+        let local = unplaced.and_then(|u| fp.plant.successor(u, place));
+        let (Some(next), Some(local)) = (guide.after(k, e), local) else {
+            return Err(TeamSimError::Refused {
+                scenario: name,
+                event: format!("{}.{place}", f.name),
+            });
+        };
+        guide.s = next;
+        events.push(RunEvent {
+            t: 0.0,
+            follower: k,
+            event: place,
+            state: fp.state(local),
+        });
+        let start = scenario.starts[k];
+        bodies.push(Body {
+            y: start,
+            region: r,
             label: Label::C0,
+            local,
             deadline: None,
-            ring1_at: (regions[k].i == 1).then_some(0.0),
-            min_leader: norm([
-                scenario.starts[k][0] - leader_at(k)[0],
-                scenario.starts[k][1] - leader_at(k)[1],
-            ]),
             steps: Vec::new(),
-        })
-        .collect();
+            run: FollowerRun {
+                name: f.name.clone(),
+                prefix: fp.plant.prefix.clone(),
+                offset: f.offset,
+                start,
+                start_region: r,
+                samples: Vec::new(),
+                regions_visited: vec![r],
+                reached_ring1_at: (r.i == 1).then_some(0.0),
+                final_distance: norm(start),
+                final_region: r,
+                max_speed: 0.0,
+                min_leader_distance: Some(norm([
+                    start[0] - leader_at(k)[0],
+                    start[1] - leader_at(k)[1],
+                ])),
+            },
+        });
+    }
     let mut run = TeamRun {
         model,
-        scenario,
-        samples: Vec::new(),
         problems: Vec::new(),
         min_pair: (f64::INFINITY, 0, 0, 0.0),
-        next_sample: 0.0,
         reported_pairs: Vec::new(),
         reported_leader: vec![false; n],
     };
     let mut t = 0.0;
     let mut script = scenario.script.clone();
+    let mut locals: Vec<StateId> = bodies.iter().map(|b| b.local).collect();
+    let mut started = false;
     'run: loop {
-        // Commands: the enabled moves nearest the formation, one at a time,
-        // while one brings the supervisor closer to a marked state.
-        while let Some(ev) = script.first() {
-            let Some((k, label)) = fs.iter().enumerate().find_map(|(k, f)| {
-                let local = ev.strip_prefix(f.name.as_str())?.strip_prefix('.')?;
-                Label::from_event_name(local).map(|l| (k, l))
-            }) else {
-                break;
+        // Commands at this instant: the script's first, then the rule's,
+        // until the rule waits (one command per follower at most).
+        let mut issued = 0;
+        loop {
+            let (k, label, scripted) = match script.first() {
+                Some(&(k, label))
+                    if bodies[k].label == Label::C0
+                        && model.plants[k]
+                            .plant
+                            .event(PlantEvent::Command(label))
+                            .and_then(|e| guide.after(k, e))
+                            .is_some() =>
+                {
+                    (k, label, true)
+                }
+                _ => {
+                    for (k, b) in bodies.iter().enumerate() {
+                        locals[k] = b.local;
+                    }
+                    match rule.decide(&locals) {
+                        Some((k, label)) => (k, label, false),
+                        None => break,
+                    }
+                }
             };
-            let (Some(next), Some(m)) = (guide.step(s, ev), choice.step(&ms, ev)) else {
-                break;
-            };
-            if bodies[k].label != Label::C0 {
-                break;
+            if scripted {
+                script.remove(0);
             }
-            (s, ms) = (next, m);
-            if label != Label::C0 {
-                let cert = certs[k]
-                    .get(bodies[k].region, label)
-                    .expect("the plant offers only certified labels");
-                bodies[k].label = label;
-                bodies[k].deadline = cert.exit_time_bound.map(|b| t + b * (1.0 + 1e-6) + 1e-9);
-            }
-            events.push(TeamEvent {
-                t,
-                event: ev.clone(),
-            });
-            script.remove(0);
-        }
-        // The choice rule (module header): followers in order, each holding
-        // one asked once; under one move at a time only while nobody moves.
-        for (k, f) in fs.iter().enumerate() {
-            let moving = bodies.iter().any(|b| b.label != Label::C0);
-            if bodies[k].label != Label::C0
-                || (moving && model.formation.moves == Moves::OneAtATime)
-            {
-                continue;
-            }
-            let Some(label) = choice.choose(&ms, k, &f.name, |ev| guide.step(s, ev).is_some())
-            else {
-                continue;
-            };
-            let ev = format!("{}.{}", f.name, label.event_name());
-            s = guide
-                .step(s, &ev)
-                .expect("the choice admits only enabled events");
-            ms = choice
-                .step(&ms, &ev)
-                .expect("the choice admits only enabled events");
-            let cert = certs[k]
-                .get(bodies[k].region, label)
-                .expect("the plant offers only certified labels");
-            bodies[k].label = label;
-            bodies[k].deadline = cert.exit_time_bound.map(|b| t + b * (1.0 + 1e-6) + 1e-9);
-            events.push(TeamEvent { t, event: ev });
-        }
-        for (k, f) in fs.iter().enumerate() {
-            if bodies[k].label == Label::C0 && guide.step(s, &format!("{}.C0", f.name)).is_none() {
+            let fp = &model.plants[k];
+            let cmd = PlantEvent::Command(label);
+            let allowed = (bodies[k].label == Label::C0 && label != Label::C0)
+                .then(|| fp.plant.event(cmd))
+                .flatten()
+                .and_then(|e| {
+                    Some((
+                        guide.after(k, e)?,
+                        fp.automaton().successor(bodies[k].local, e)?,
+                    ))
+                });
+            let Some((s, local)) = allowed else {
                 run.problem(
                     t,
-                    TeamProblemKind::Blocked,
+                    Some(k),
+                    Some(bodies[k].region),
+                    ProblemKind::Blocked,
+                    format!(
+                        "the move rule commands {}.{cmd} in {}, which the supervisor or the plant refuses",
+                        fs[k].name, bodies[k].region
+                    ),
+                );
+                break 'run;
+            };
+            guide.s = s;
+            let b = &mut bodies[k];
+            let cert = certs[k]
+                .get(b.region, label)
+                .expect("the plant offers only certified labels");
+            b.label = label;
+            b.local = local;
+            b.deadline = cert
+                .exit_time_bound
+                .map(|bound| t + bound * (1.0 + 1e-6) + 1e-9);
+            events.push(RunEvent {
+                t,
+                follower: k,
+                event: cmd,
+                state: fp.state(local),
+            });
+            issued += 1;
+            if issued > n + scenario.script.len() {
+                run.problem(
+                    t,
+                    Some(k),
+                    Some(bodies[k].region),
+                    ProblemKind::Blocked,
+                    "the move rule keeps commanding at one instant".to_string(),
+                );
+                break 'run;
+            }
+        }
+        for (k, f) in fs.iter().enumerate() {
+            let b = &bodies[k];
+            if b.label != Label::C0 {
+                continue;
+            }
+            let hold = model.plants[k].plant.event(PlantEvent::Command(Label::C0));
+            if hold.and_then(|e| guide.after(k, e)).is_none() {
+                run.problem(
+                    t,
+                    Some(k),
+                    Some(b.region),
+                    ProblemKind::Blocked,
                     format!(
                         "the supervisor enables neither a move nor C0 for {} in {}",
-                        f.name, bodies[k].region
+                        f.name, b.region
                     ),
                 );
                 break 'run;
             }
         }
+        if !started {
+            // The first sample of each follower, under the controller the
+            // first decisions gave it (as a single follower's run starts).
+            started = true;
+            for (k, b) in bodies.iter_mut().enumerate() {
+                let v = field_at(model, certs, k, b);
+                sample(b, t, v);
+            }
+        }
         if t >= scenario.duration {
             break;
         }
-        // Each follower up to its own next crossing (tentatively), then the
-        // earliest of them is the next event.
         // Follower k from t in its region under its controller, up to
         // `until` (or its crossing): where it ends, its state, how, and
         // the steps on the way.
@@ -408,6 +357,8 @@ pub fn simulate_team_with(
             );
             (tk, yk, end, steps)
         };
+        // Each follower up to its own next crossing (tentatively), then the
+        // earliest of them is the next event.
         let mut tentative: Vec<(f64, [f64; 2], SegmentEnd, Vec<DenseOutput>)> = bodies
             .iter()
             .enumerate()
@@ -419,10 +370,10 @@ pub fn simulate_team_with(
         let t_next = first.map_or(scenario.duration, |k| tentative[k].0);
         let mut crossing: Option<(usize, SegmentEnd)> = None;
         for k in 0..n {
-            let b = &mut bodies[k];
             // The tentative run is the real one for the earliest crossing,
             // and for everybody when nobody crosses before the end.
             if Some(k) == first || first.is_none() {
+                let b = &mut bodies[k];
                 b.y = tentative[k].1;
                 b.steps = std::mem::take(&mut tentative[k].3);
                 if Some(k) == first {
@@ -430,7 +381,8 @@ pub fn simulate_team_with(
                 }
                 continue;
             }
-            let (_, yk, end, steps) = advance(k, b, t_next);
+            let (_, yk, end, steps) = advance(k, &bodies[k], t_next);
+            let b = &mut bodies[k];
             b.y = yk;
             b.steps = steps;
             if !matches!(end, SegmentEnd::Horizon) && crossing.is_none() {
@@ -438,66 +390,73 @@ pub fn simulate_team_with(
                 crossing = Some((k, end));
             }
         }
+        for (k, b) in bodies.iter_mut().enumerate() {
+            record_steps(model, certs, k, b, &mut run, t_next);
+        }
         run.measure(&mut bodies, t, t_next);
         t = t_next;
         let Some((k, end)) = crossing else {
             continue;
         };
-        let b = &mut bodies[k];
         let fname = &fs[k].name;
+        let b = &mut bodies[k];
         let edge: Edge = match end {
             SegmentEnd::Crossed(e) => e,
             SegmentEnd::Stall => {
-                run.problem(
-                    t,
-                    TeamProblemKind::Stall,
-                    format!(
-                        "{fname} under {} did not leave {} within its certified exit-time bound",
-                        b.label.event_name(),
-                        b.region
-                    ),
+                let message = format!(
+                    "{fname} under {} did not leave {} within its certified exit-time bound",
+                    b.label.event_name(),
+                    b.region
                 );
+                run.problem(t, Some(k), Some(b.region), ProblemKind::Stall, message);
                 break 'run;
             }
             SegmentEnd::IntegratorFailure => {
-                run.problem(
-                    t,
-                    TeamProblemKind::IntegratorFailure,
-                    format!("{fname}: the step size fell below 1e-10 s"),
-                );
+                let message = format!("{fname}: the step size fell below 1e-10 s");
+                let kind = ProblemKind::IntegratorFailure;
+                run.problem(t, Some(k), Some(b.region), kind, message);
                 break 'run;
             }
             SegmentEnd::Horizon => unreachable!("a horizon end is not a crossing"),
         };
         if b.label.exit_edge() != Some(edge) {
-            run.problem(
-                t,
-                TeamProblemKind::WrongExit,
-                format!(
-                    "{fname} under {} left {} through {}",
-                    b.label.event_name(),
-                    b.region,
-                    edge.name()
-                ),
+            let message = format!(
+                "{fname} under {} left {} through {}",
+                b.label.event_name(),
+                b.region,
+                edge.name()
             );
+            run.problem(t, Some(k), Some(b.region), ProblemKind::WrongExit, message);
             break 'run;
         }
         let Some(next) = fs[k].design.partition.neighbour(b.region, edge) else {
+            let message = format!("{fname} left its control horizon");
             run.problem(
                 t,
-                TeamProblemKind::LeftHorizon,
-                format!("{fname} left its control horizon"),
+                Some(k),
+                Some(b.region),
+                ProblemKind::LeftHorizon,
+                message,
             );
             break 'run;
         };
         b.region = next;
         b.label = Label::C0;
+        b.deadline = None;
+        if b.run.regions_visited.last() != Some(&next) {
+            b.run.regions_visited.push(next);
+        }
+        if next.i == 1 && b.run.reached_ring1_at.is_none() {
+            b.run.reached_ring1_at = Some(t);
+        }
         for (l, other) in fs.iter().enumerate() {
             let r = if l == k { continue } else { bodies[l].region };
             if model.conflict(k, next, l, r) {
                 run.problem(
                     t,
-                    TeamProblemKind::RegionConflict,
+                    Some(k),
+                    Some(next),
+                    ProblemKind::RegionConflict,
                     format!(
                         "{fname} entered {next} while {} is in {r}: a conflicting pair of regions",
                         other.name
@@ -505,58 +464,151 @@ pub fn simulate_team_with(
                 );
             }
         }
+        let fp = &model.plants[k];
+        let obs = PlantEvent::Observe(next);
         let b = &mut bodies[k];
-        b.deadline = None;
-        if next.i == 1 && b.ring1_at.is_none() {
-            b.ring1_at = Some(t);
-        }
-        let ev = format!("{fname}.{}", next.observation_name());
-        match (guide.step(s, &ev), choice.step(&ms, &ev)) {
-            (Some(x), Some(m)) => (s, ms) = (x, m),
-            _ => {
-                run.problem(
-                    t,
-                    TeamProblemKind::RejectedObservation,
-                    format!("the supervisor or a module refuses {ev}"),
-                );
-                break 'run;
-            }
-        }
-        events.push(TeamEvent { t, event: ev });
+        let allowed = fp
+            .plant
+            .event(obs)
+            .and_then(|e| Some((guide.after(k, e)?, fp.automaton().successor(b.local, e)?)));
+        let Some((s, local)) = allowed else {
+            run.problem(
+                t,
+                Some(k),
+                Some(next),
+                ProblemKind::RejectedObservation,
+                format!("the supervisor refuses {fname}.{obs}"),
+            );
+            break 'run;
+        };
+        guide.s = s;
+        b.local = local;
+        events.push(RunEvent {
+            t,
+            follower: k,
+            event: obs,
+            state: fp.state(local),
+        });
     }
-    run.sample_now(&bodies, t);
-    let followers = fs
-        .iter()
-        .zip(&bodies)
-        .map(|(f, b)| FollowerSummary {
-            follower: f.name.clone(),
-            reached_ring1_at: b.ring1_at,
-            final_distance: norm(b.y),
-            final_region: b.region,
-            min_leader_distance: b.min_leader,
-        })
-        .collect();
+    // The last sample of everyone at the end.
+    for (k, b) in bodies.iter_mut().enumerate() {
+        if b.run.samples.last().is_none_or(|s| s.t < t) {
+            let v = field_at(model, certs, k, b);
+            sample(b, t, v);
+        }
+    }
     let (d, a, b, when) = run.min_pair;
-    Ok(TeamResult {
-        scenario: scenario.clone(),
-        samples: run.samples,
+    let mut out = Run {
+        name: scenario.name.clone(),
+        supervisor: scenario.supervisor.clone(),
+        duration: scenario.duration,
+        end_time: t,
+        d_min: model.formation.d_min,
+        leader: Some(RunLeader {
+            position: [0.0, 0.0],
+            regions: model.leader_regions.clone(),
+        }),
+        followers: bodies
+            .into_iter()
+            .map(|b| FollowerRun {
+                final_distance: norm(b.y),
+                final_region: b.region,
+                ..b.run
+            })
+            .collect(),
         events,
         problems: run.problems,
-        followers,
-        min_pair_distance: d,
-        min_pair: (fs[a].name.clone(), fs[b].name.clone()),
-        min_pair_time: when,
-        end_time: t,
-    })
+        closest_pair: (n >= 2).then_some(ClosestPair {
+            followers: [a, b],
+            distance: d,
+            t: when,
+        }),
+    };
+    out.check_goal();
+    Ok(out)
+}
+
+/// The field of follower k's active controller at its position.
+fn field_at(model: &FormationModel, certs: &[CertificateTable], k: usize, b: &Body) -> [f64; 2] {
+    let g = model.formation.followers[k]
+        .design
+        .partition
+        .region(b.region.i, b.region.j);
+    let u = certs[k]
+        .get(b.region, b.label)
+        .expect("certified")
+        .vertex_values;
+    g.interpolate(&u, b.y)
+}
+
+fn sample(b: &mut Body, t: f64, v: [f64; 2]) {
+    b.run.max_speed = b.run.max_speed.max(norm(v));
+    b.run.samples.push(Sample {
+        t,
+        x: b.y,
+        v,
+        region: b.region,
+        label: b.label,
+    });
+}
+
+/// A sample at every step end of follower k's slice (up to `t1`), and the
+/// velocity bound checked there (once per slice).
+fn record_steps(
+    model: &FormationModel,
+    certs: &[CertificateTable],
+    k: usize,
+    b: &mut Body,
+    run: &mut TeamRun,
+    t1: f64,
+) {
+    let f = &model.formation.followers[k];
+    let g = f.design.partition.region(b.region.i, b.region.j);
+    let u = certs[k]
+        .get(b.region, b.label)
+        .expect("certified")
+        .vertex_values;
+    let mut reported = false;
+    let ends: Vec<(f64, [f64; 2])> = b
+        .steps
+        .iter()
+        .map(|d| (d.t_end(), d.at(d.t_end())))
+        .filter(|&(t, _)| t <= t1)
+        .collect();
+    for (t, y) in ends {
+        let v = g.interpolate(&u, y);
+        b.run.max_speed = b.run.max_speed.max(norm(v));
+        b.run.samples.push(Sample {
+            t,
+            x: y,
+            v,
+            region: b.region,
+            label: b.label,
+        });
+        if !reported && f.design.bound.slack(v) <= 0.0 {
+            reported = true;
+            run.problem(
+                t,
+                Some(k),
+                Some(b.region),
+                ProblemKind::VelocityBound,
+                format!(
+                    "{}'s velocity ({:.4}, {:.4}), speed {:.4}, is outside the bound {}",
+                    f.name,
+                    v[0],
+                    v[1],
+                    norm(v),
+                    f.design.bound.describe()
+                ),
+            );
+        }
+    }
 }
 
 struct TeamRun<'a> {
     model: &'a FormationModel,
-    scenario: &'a TeamScenario,
-    samples: Vec<TeamSample>,
-    problems: Vec<TeamProblem>,
+    problems: Vec<Problem>,
     min_pair: (f64, usize, usize, f64),
-    next_sample: f64,
     reported_pairs: Vec<(usize, usize)>,
     reported_leader: Vec<bool>,
 }
@@ -569,8 +621,21 @@ fn position(steps: &[DenseOutput], y_end: [f64; 2], t: f64) -> [f64; 2] {
 }
 
 impl TeamRun<'_> {
-    fn problem(&mut self, t: f64, kind: TeamProblemKind, message: String) {
-        self.problems.push(TeamProblem { t, kind, message });
+    fn problem(
+        &mut self,
+        t: f64,
+        follower: Option<usize>,
+        region: Option<Region>,
+        kind: ProblemKind,
+        message: String,
+    ) {
+        self.problems.push(Problem {
+            t,
+            follower,
+            region,
+            kind,
+            message,
+        });
     }
 
     fn leader_frame(&self, k: usize, y: [f64; 2]) -> [f64; 2] {
@@ -578,7 +643,7 @@ impl TeamRun<'_> {
         [y[0] + o[0], y[1] + o[1]]
     }
 
-    /// Separation over the slice [t0, t1] and the common samples in it.
+    /// Separation over the slice [t0, t1].
     fn measure(&mut self, bodies: &mut [Body], t0: f64, t1: f64) {
         let n = bodies.len();
         let fs = &self.model.formation.followers;
@@ -609,7 +674,9 @@ impl TeamRun<'_> {
                         self.reported_pairs.push((a, b));
                         self.problem(
                             t,
-                            TeamProblemKind::Separation,
+                            None,
+                            None,
+                            ProblemKind::Separation,
                             format!(
                                 "{} and {} are {d:.4} m apart, closer than d_min = {d_min} m",
                                 fs[a].name, fs[b].name
@@ -621,50 +688,26 @@ impl TeamRun<'_> {
         }
         for k in 0..n {
             let leader = [-fs[k].offset[0], -fs[k].offset[1]];
-            for d in &bodies[k].steps {
-                bodies[k].min_leader = bodies[k].min_leader.min(d.min_distance_to(leader));
+            let b = &mut bodies[k];
+            let mut m = b.run.min_leader_distance.unwrap_or(f64::INFINITY);
+            for d in &b.steps {
+                m = m.min(d.min_distance_to(leader));
             }
-            if bodies[k].min_leader < d_min && !self.reported_leader[k] {
+            b.run.min_leader_distance = Some(m);
+            if m < d_min && !self.reported_leader[k] {
                 self.reported_leader[k] = true;
+                let region = bodies[k].region;
                 self.problem(
                     t1,
-                    TeamProblemKind::LeaderSeparation,
+                    Some(k),
+                    Some(region),
+                    ProblemKind::LeaderSeparation,
                     format!(
-                        "{} came within {:.4} m of the leader, closer than d_min = {d_min} m",
-                        fs[k].name, bodies[k].min_leader
+                        "{} came within {m:.4} m of the leader, closer than d_min = {d_min} m",
+                        fs[k].name
                     ),
                 );
             }
-        }
-        while self.next_sample < t1 {
-            let t = self.next_sample;
-            for (k, b) in bodies.iter().enumerate() {
-                let y = position(&b.steps, b.y, t);
-                self.push_sample(k, b, y, t);
-            }
-            self.next_sample += self.scenario.sample_period;
-        }
-    }
-
-    fn push_sample(&mut self, k: usize, b: &Body, y: [f64; 2], t: f64) {
-        let big = self.leader_frame(k, y);
-        self.samples.push(TeamSample {
-            t,
-            follower: self.model.formation.followers[k].name.clone(),
-            x: y[0],
-            y: y[1],
-            big_x: big[0],
-            big_y: big[1],
-            ring: b.region.i,
-            sector: b.region.j,
-            label: b.label.event_name().to_string(),
-        });
-    }
-
-    /// The final sample of every follower at `t`.
-    fn sample_now(&mut self, bodies: &[Body], t: f64) {
-        for (k, b) in bodies.iter().enumerate() {
-            self.push_sample(k, b, b.y, t);
         }
     }
 }

@@ -16,7 +16,8 @@
 
 use serde::Serialize;
 
-use super::model::{FormationModel, Local};
+use super::closed_loop::event_roles;
+use super::model::FormationModel;
 use crate::des::multi::{Joint, parallel_n};
 use crate::des::reach::BfsTree;
 use crate::des::{
@@ -24,6 +25,7 @@ use crate::des::{
     StateId,
 };
 use crate::hybrid::geometry::Region;
+use crate::hybrid::plant_model::{PlantEvent, event_map};
 
 /// Safety of a closed loop: the first unsafe reachable state, if any.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
@@ -81,7 +83,7 @@ pub struct Modules {
 }
 
 /// The modular closed loop and its checks.
-pub struct ModularLoop {
+pub struct ModularProduct {
     pub closed_loop: Joint,
     /// Nonconflicting = the composed closed loop is nonblocking.
     pub checks: LoopChecks,
@@ -92,14 +94,11 @@ fn describe(model: &FormationModel, members: &[usize], tuple: &[StateId]) -> Str
         .iter()
         .zip(tuple)
         .map(|(&k, &x)| {
-            let name = &model.formation.followers[k].name;
-            match model.plants[k].states[x as usize] {
-                Local::Unplaced => format!("{name}:U"),
-                Local::Rest(r) => format!("{name}:{r}"),
-                Local::Transit { from, to } => {
-                    format!("{name}:T[{},{}>{},{}]", from.i, from.j, to.i, to.j)
-                }
-            }
+            format!(
+                "{}:{}",
+                model.formation.followers[k].name,
+                model.plants[k].state(x)
+            )
         })
         .collect::<Vec<_>>()
         .join(" ")
@@ -130,16 +129,17 @@ pub fn safety(model: &FormationModel, members: &[usize], cl: &Joint) -> Safety {
     }
 }
 
-/// The placements a supervisor admits: the strings of one `P` event per
-/// follower from its initial state (the interlock places in order).
-pub fn admitted(sup: &Automaton, n: usize) -> Vec<StateId> {
+/// The placements a supervisor admits: the states after its strings of one
+/// placement event per follower from its initial state (the interlock
+/// places in order).
+pub fn admitted(model: &FormationModel, sup: &Automaton, n: usize) -> Vec<StateId> {
+    let roles = event_roles(model, sup);
     let mut frontier: Vec<StateId> = sup.initial().to_vec();
     for _ in 0..n {
         let mut next = Vec::new();
         for &x in &frontier {
             for e in sup.edges(x) {
-                let name = sup.alphabet().name(e.event);
-                if name.contains(".P[") {
+                if matches!(roles[e.event as usize], Some((_, PlantEvent::Place(_)))) {
                     next.push(e.target);
                 }
             }
@@ -165,7 +165,7 @@ fn loop_checks(
         controllable: des::is_controllable(plant, &cl.automaton)?,
         nonblocking: des::is_nonblocking(&cl.automaton),
         safety: safety(model, members, &cl),
-        admitted: admitted(&cl.automaton, members.len()).len(),
+        admitted: admitted(model, &cl.automaton, members.len()).len(),
     };
     Ok((checks, cl))
 }
@@ -177,14 +177,16 @@ pub fn refused(model: &FormationModel, joint: &Joint, sup: &Automaton) -> Vec<Re
     let mut out = Vec::new();
     let all: Vec<usize> = (0..n).collect();
     // Walk the plant's placement strings; each leaf is a placement.
-    for leaf in admitted(&joint.automaton, n) {
+    for leaf in admitted(model, &joint.automaton, n) {
         let t = &joint.tuple(leaf)[..n];
         let placement: Vec<Region> = t
             .iter()
             .enumerate()
-            .map(|(k, &x)| match model.plants[k].states[x as usize] {
-                Local::Rest(r) => r,
-                _ => unreachable!("a placement leaf has every follower at rest"),
+            .map(|(k, &x)| {
+                model.plants[k]
+                    .state(x)
+                    .region()
+                    .expect("a placement leaf has every follower at rest")
             })
             .collect();
         if !model.joint_safe(&all, t) || admitted_set.contains(&placement) {
@@ -210,18 +212,19 @@ fn placements_of(
     n: usize,
 ) -> std::collections::BTreeSet<Vec<Region>> {
     let g = &joint.automaton;
+    let roles = event_roles(model, sup);
+    let to_plant = event_map(sup, g);
     let mut out = std::collections::BTreeSet::new();
     let mut frontier: Vec<(StateId, StateId)> = vec![(sup.initial()[0], g.initial()[0])];
     for _ in 0..n {
         let mut next = Vec::new();
         for &(x, y) in &frontier {
             for e in sup.edges(x) {
-                let name = sup.alphabet().name(e.event);
-                if name.contains(".P[") {
-                    let ge = g.alphabet().get(name).unwrap();
-                    if let Some(y2) = g.successor(y, ge) {
-                        next.push((e.target, y2));
-                    }
+                if matches!(roles[e.event as usize], Some((_, PlantEvent::Place(_))))
+                    && let Some(ge) = to_plant[e.event as usize]
+                    && let Some(y2) = g.successor(y, ge)
+                {
+                    next.push((e.target, y2));
                 }
             }
         }
@@ -231,9 +234,11 @@ fn placements_of(
         let t = joint.tuple(y);
         out.insert(
             (0..n)
-                .map(|k| match model.plants[k].states[t[k] as usize] {
-                    Local::Rest(r) => r,
-                    _ => unreachable!("a placement has every follower at rest"),
+                .map(|k| {
+                    model.plants[k]
+                        .state(t[k])
+                        .region()
+                        .expect("a placement has every follower at rest")
                 })
                 .collect(),
         );
@@ -327,10 +332,7 @@ fn pair_spec(model: &FormationModel, members: &[usize], joint: &Joint) -> Automa
     let mut keep = des::BitSet::new(n);
     for x in 0..n {
         let t = joint.tuple(x as StateId);
-        let (sk, sl) = (
-            model.plants[k].states[t[0] as usize],
-            model.plants[l].states[t[1] as usize],
-        );
+        let (sk, sl) = (model.plants[k].state(t[0]), model.plants[l].state(t[1]));
         if model.pair_safe(k, sk, l, sl) {
             keep.insert(x);
         }
@@ -339,7 +341,10 @@ fn pair_spec(model: &FormationModel, members: &[usize], joint: &Joint) -> Automa
 }
 
 /// The modular closed loop: G_1 ‖ … ‖ G_N ‖ Seq ‖ every module, and its checks.
-pub fn modular_loop(model: &FormationModel, modules: &Modules) -> Result<ModularLoop, DesError> {
+pub fn modular_product(
+    model: &FormationModel,
+    modules: &Modules,
+) -> Result<ModularProduct, DesError> {
     let all: Vec<usize> = (0..model.len()).collect();
     let mut components = model.joint_components(&all);
     let plant_refs: Vec<&Automaton> = components.iter().collect();
@@ -355,15 +360,15 @@ pub fn modular_loop(model: &FormationModel, modules: &Modules) -> Result<Modular
         controllable: des::is_controllable(&plant.automaton, &cl.automaton)?,
         nonblocking: des::is_nonblocking(&cl.automaton),
         safety: safety(model, &all, &cl),
-        admitted: admitted(&cl.automaton, all.len()).len(),
+        admitted: admitted(model, &cl.automaton, all.len()).len(),
     };
-    Ok(ModularLoop {
+    Ok(ModularProduct {
         closed_loop: cl,
         checks,
     })
 }
 
 /// L and Lm of the modular closed loop against the monolithic supervisor.
-pub fn relation(modular: &ModularLoop, mono: &Monolithic) -> LanguageRelation {
+pub fn relation(modular: &ModularProduct, mono: &Monolithic) -> LanguageRelation {
     des::compare(&modular.closed_loop.automaton, &mono.supervisor)
 }

@@ -15,6 +15,8 @@
 pub mod certificate;
 pub mod geometry;
 pub mod plant;
+pub mod plant_model;
+pub mod run;
 pub mod simulate;
 
 pub use certificate::{Certificate, CertificateTable, Infeasibility, SampledCheck, certify};
@@ -26,4 +28,6 @@ pub use plant::{
     LeaderVerdict, PlantError, derive_plant, leader_plant, leader_plant_in, paper_classes, refine,
     verify_all_leaders, verify_closed_loop_avoiding,
 };
-pub use simulate::{Scenario, SimError, SimResult, simulate, simulate_with_progress};
+pub use plant_model::{PlantBuilder, PlantEvent, PlantModel, PlantState};
+pub use run::{FollowerRun, Problem, ProblemKind, Run, RunEvent};
+pub use simulate::{Scenario, SimError, StartError, check_start, simulate, simulate_with_progress};

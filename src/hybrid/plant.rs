@@ -50,13 +50,13 @@ use std::collections::BTreeMap;
 
 use super::certificate::CertificateTable;
 use super::geometry::{HybridDesign, Label, Partition, Region};
+use super::plant_model::{PlantBuilder, PlantEvent, PlantModel, PlantState};
 use crate::des::{
     self, Automaton, AutomatonBuilder, BitSet, Counterexample, LanguageRelation, StateId,
 };
 use crate::diagnostics::Diagnostic;
 
-/// The leader's warning event.
-pub const OB: &str = "Ob";
+pub use super::plant_model::OB;
 
 /// Why a refinement could not be built.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -88,16 +88,18 @@ impl PlantError {
     }
 }
 
-fn builder_with_events(name: &str, p: &Partition) -> AutomatonBuilder {
-    let mut b = AutomatonBuilder::new(name);
+/// A plant builder over the events every plant of partition `p` has, in a
+/// fixed order: the five labels, then `O[i,j]` in ring-major order.
+fn builder_with_events(name: &str, p: &Partition) -> PlantBuilder {
+    let mut b = PlantBuilder::new(name, "");
     // All five controllable events are always in the alphabet, so that a
     // specification mentioning a label the design lacks still shares it
     // with the plant (and the plant simply never takes it).
     for l in Label::ALL {
-        b.add_event(l.event_name(), true);
+        b.event(PlantEvent::Command(l));
     }
     for r in p.regions() {
-        b.add_event(&r.observation_name(), false);
+        b.event(PlantEvent::Observe(r));
     }
     b
 }
@@ -116,16 +118,19 @@ pub fn label_target(p: &Partition, region: Region, label: Label) -> Option<Regio
 /// Adds R\[i,j\] and d\[i,j\] for every region (all R first, then all d, in
 /// ring-major order) and the controllable transitions of feasible labels.
 fn add_regions_and_commands(
-    b: &mut AutomatonBuilder,
+    b: &mut PlantBuilder,
     design: &HybridDesign,
     certs: &CertificateTable,
 ) -> (Vec<StateId>, Vec<StateId>) {
     let p = &design.partition;
     let regions: Vec<Region> = p.regions().collect();
-    let rs: Vec<StateId> = regions.iter().map(|r| b.state(&r.state_name())).collect();
+    let rs: Vec<StateId> = regions
+        .iter()
+        .map(|&r| b.state(PlantState::Rest(r)))
+        .collect();
     let ds: Vec<StateId> = regions
         .iter()
-        .map(|r| b.state(&r.detection_name()))
+        .map(|&r| b.state(PlantState::Detect(r)))
         .collect();
     let index = |r: Region| (r.i - 1) * p.sectors() + (r.j - 1);
     for (k, &region) in regions.iter().enumerate() {
@@ -136,13 +141,12 @@ fn add_regions_and_commands(
             let Some(target) = label_target(p, region, label) else {
                 continue;
             };
-            let e = b.alphabet().get(label.event_name()).unwrap();
             let to = if label == Label::C0 {
                 rs[k]
             } else {
                 ds[index(target)]
             };
-            b.add_transition(rs[k], e, to);
+            b.transition(rs[k], PlantEvent::Command(label), to);
         }
         if region.i == 1 {
             b.set_marked(rs[k]);
@@ -152,13 +156,12 @@ fn add_regions_and_commands(
 }
 
 /// The plant G of Sec. 5.2 with the notes' corrections (see the module header).
-pub fn derive_plant(design: &HybridDesign, certs: &CertificateTable) -> Automaton {
+pub fn derive_plant(design: &HybridDesign, certs: &CertificateTable) -> PlantModel {
     let p = &design.partition;
     let mut b = builder_with_events("G", p);
     let (rs, ds) = add_regions_and_commands(&mut b, design, certs);
     for (k, region) in p.regions().enumerate() {
-        let o = b.alphabet().get(&region.observation_name()).unwrap();
-        b.add_transition(ds[k], o, rs[k]);
+        b.transition(ds[k], PlantEvent::Observe(region), rs[k]);
         b.set_initial(ds[k]);
     }
     b.build()
@@ -166,7 +169,7 @@ pub fn derive_plant(design: &HybridDesign, certs: &CertificateTable) -> Automato
 
 /// The leader-modified plant for a leader in region `leader` (construction
 /// in the module header).
-pub fn leader_plant(design: &HybridDesign, certs: &CertificateTable, leader: Region) -> Automaton {
+pub fn leader_plant(design: &HybridDesign, certs: &CertificateTable, leader: Region) -> PlantModel {
     leader_plant_in(design, certs, &[leader])
 }
 
@@ -180,7 +183,7 @@ pub fn leader_plant_in(
     design: &HybridDesign,
     certs: &CertificateTable,
     leader: &[Region],
-) -> Automaton {
+) -> PlantModel {
     let p = &design.partition;
     let name = leader
         .iter()
@@ -188,21 +191,20 @@ pub fn leader_plant_in(
         .collect::<Vec<_>>()
         .join("+");
     let mut b = builder_with_events(&format!("G_leader{name}"), p);
-    let ob = b.add_event(OB, false);
+    b.event(PlantEvent::LeaderWarning);
     let (rs, ds) = add_regions_and_commands(&mut b, design, certs);
     for (k, region) in p.regions().enumerate() {
-        let o = b.alphabet().get(&region.observation_name()).unwrap();
         let leader_ahead = region.i > 1
             && leader.contains(&Region {
                 i: region.i - 1,
                 j: region.j,
             });
         if leader_ahead {
-            let warn = b.state(&format!("b[{},{}]", region.i, region.j));
-            b.add_transition(ds[k], o, warn);
-            b.add_transition(warn, ob, rs[k]);
+            let warn = b.state(PlantState::LeaderAhead(region));
+            b.transition(ds[k], PlantEvent::Observe(region), warn);
+            b.transition(warn, PlantEvent::LeaderWarning, rs[k]);
         } else {
-            b.add_transition(ds[k], o, rs[k]);
+            b.transition(ds[k], PlantEvent::Observe(region), rs[k]);
         }
         if !leader.contains(&region) {
             b.set_initial(ds[k]);
@@ -380,67 +382,27 @@ pub struct LeaderVerdict {
     pub verdict: ClosedLoopVerdict,
 }
 
-/// The kind of a plant state, read from the names [`derive_plant`] and
-/// [`leader_plant`] give: R\[i,j\] (region), d\[i,j\] (detection) or
-/// b\[i,j\] (leader ahead).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum StateKind {
-    Region,
-    Detection,
-    Warning,
-}
-
-/// Parses `R[i,j]`, `d[i,j]` or `b[i,j]`.
-fn parse_plant_state(name: &str) -> Option<(StateKind, Region)> {
-    let kind = match name.as_bytes().first()? {
-        b'R' => StateKind::Region,
-        b'd' => StateKind::Detection,
-        b'b' => StateKind::Warning,
-        _ => return None,
-    };
-    let (i, j) = name[1..]
-        .strip_prefix('[')?
-        .strip_suffix(']')?
-        .split_once(',')?;
-    let parse = |s: &str| {
-        (!s.is_empty() && s.bytes().all(|c| c.is_ascii_digit()))
-            .then(|| s.parse::<usize>().ok())
-            .flatten()
-            .filter(|&n| n > 0)
-    };
-    Some((
-        kind,
-        Region {
-            i: parse(i)?,
-            j: parse(j)?,
-        },
-    ))
-}
-
-/// Every plant state classified by kind and region, indexed by `StateId`.
-/// Names are read once here; all later tests compare state ids.
-fn classify_plant_states(plant: &Automaton) -> Result<Vec<(StateKind, Region)>, String> {
-    let kinds = (0..plant.num_states() as StateId)
-        .map(|x| {
-            let name = plant.state_name(x);
-            parse_plant_state(&name).ok_or_else(|| {
-                format!(
-                    "the plant `{}` has the state `{name}`, which is not a region state R[i,j], a detection state d[i,j] or a leader-warning state b[i,j]; the closed loop is checked on the unreduced plant (the derived or the leader plant), not on a quotient, because ring 1 and the leader's region must be known states",
-                    plant.name
-                )
-            })
-        })
-        .collect::<Result<Vec<_>, String>>()?;
-    if !kinds
+/// Whether `plant` has a ring-1 region state: without one, reaching and
+/// staying in ring 1 cannot be checked (a vacuous pass otherwise).
+fn has_ring1(plant: &PlantModel) -> Result<(), String> {
+    if plant
+        .states
         .iter()
-        .any(|&(k, r)| k == StateKind::Region && r.i == 1)
+        .any(|s| matches!(s, PlantState::Rest(r) if r.i == 1))
     {
-        return Err(format!(
+        Ok(())
+    } else {
+        Err(format!(
             "the plant `{}` has no ring-1 region state R[1,j], so reaching and staying in ring 1 cannot be checked",
-            plant.name
-        ));
+            plant.automaton.name
+        ))
     }
-    Ok(kinds)
+}
+
+/// In ring 1 for the closed-loop checks: a region or detection state of
+/// ring 1 (a leader warning b\[1,j\] cannot exist: nothing is behind ring 0).
+fn in_ring1(s: PlantState) -> bool {
+    matches!(s, PlantState::Rest(r) | PlantState::Detect(r) if r.i == 1)
 }
 
 /// Checks S ‖ plant: controllability of the closed-loop language with
@@ -449,15 +411,13 @@ fn classify_plant_states(plant: &Automaton) -> Result<Vec<(StateKind, Region)>, 
 /// reached and, when `forbidden` is given, that no state of that region is
 /// ever entered.
 ///
-/// The plant must be the unreduced plant of [`derive_plant`] or
-/// [`leader_plant`]: its states are classified once by their names (R\[i,j\],
-/// d\[i,j\], b\[i,j\]) and every test on the closed loop then compares the
-/// plant component of a product state, by id, through
-/// [`des::parallel_with_pairs`]. A plant without those states (a quotient
-/// by [`refine`], or a renamed plant) gives a verdict with `error` set
-/// rather than a vacuous pass.
+/// The plant is a [`PlantModel`] (the unreduced plant of [`derive_plant`]
+/// or [`leader_plant`]), whose state table says what each state is; every
+/// test on the closed loop compares the plant component of a product
+/// state, by id, through [`des::parallel_with_pairs`]. A quotient by
+/// [`refine`] has no such table, so it cannot be checked here at all.
 pub fn verify_closed_loop(
-    plant: &Automaton,
+    plant: &PlantModel,
     supervisor: &Automaton,
     forbidden: Option<Region>,
 ) -> ClosedLoopVerdict {
@@ -467,33 +427,29 @@ pub fn verify_closed_loop(
 /// [`verify_closed_loop`] with every region of `forbidden` to be avoided
 /// (a leader on a boundary occupies several, see [`leader_plant_in`]).
 pub fn verify_closed_loop_avoiding(
-    plant: &Automaton,
+    model: &PlantModel,
     supervisor: &Automaton,
     forbidden: &[Region],
 ) -> ClosedLoopVerdict {
+    let plant = &model.automaton;
     // The leader's regions first: without their states a collision check
     // would find nothing to hit and pass silently.
     let mut forbidden_ids: Vec<StateId> = Vec::new();
     for &r in forbidden {
-        match (
-            plant.find_state(&r.state_name()),
-            plant.find_state(&r.detection_name()),
-        ) {
+        let (rest, detect) = (PlantState::Rest(r), PlantState::Detect(r));
+        match (model.state(rest), model.state(detect)) {
             (Some(x), Some(d)) => forbidden_ids.extend([x, d]),
             _ => {
                 return ClosedLoopVerdict::failed(format!(
-                    "the plant `{}` has no state for the leader's region {r} ({} and {} are needed); check the supervisor on the unreduced leader plant, not on a quotient",
+                    "the plant `{}` has no state for the leader's region {r} ({rest} and {detect} are needed)",
                     plant.name,
-                    r.state_name(),
-                    r.detection_name()
                 ));
             }
         }
     }
-    let kinds = match classify_plant_states(plant) {
-        Ok(k) => k,
-        Err(e) => return ClosedLoopVerdict::failed(e),
-    };
+    if let Err(e) = has_ring1(model) {
+        return ClosedLoopVerdict::failed(e);
+    }
     let ctrl = match des::is_controllable(plant, supervisor) {
         Ok(c) => c,
         Err(e) => return ClosedLoopVerdict::failed(e.to_string()),
@@ -513,7 +469,7 @@ pub fn verify_closed_loop_avoiding(
     let collision_string = collision.map(|x| Counterexample::of(&cl, tree.events_to(x)));
 
     let uncommanded = tree.order.iter().copied().find(|&x| {
-        kinds[plant_of(x) as usize].0 == StateKind::Region
+        matches!(model.meaning(plant_of(x)), PlantState::Rest(_))
             && !cl
                 .edges(x)
                 .iter()
@@ -522,10 +478,7 @@ pub fn verify_closed_loop_avoiding(
     let always_commanded = uncommanded.is_none();
     let uncommanded_string = uncommanded.map(|x| Counterexample::of(&cl, tree.events_to(x)));
 
-    let in_ring1 = |x: StateId| {
-        let (k, r) = kinds[plant_of(x) as usize];
-        r.i == 1 && k != StateKind::Warning
-    };
+    let in_ring1 = |x: StateId| in_ring1(model.meaning(plant_of(x)));
     let ring1_exit = tree.order.iter().copied().find_map(|x| {
         if !in_ring1(x) {
             return None;
@@ -710,16 +663,17 @@ pub fn all_leaders_ok(
     certs: &CertificateTable,
     supervisor: &Automaton,
 ) -> Option<Vec<bool>> {
-    let plant = leader_plant_in(design, certs, &[]);
+    let model = leader_plant_in(design, certs, &[]);
+    let plant = &model.automaton;
     let sup = supervisor;
     let [s0] = *sup.initial() else {
         return None;
     };
-    if sup.first_nondeterminism().is_some() || des::control::check_alphabets(&plant, sup).is_err() {
+    if sup.first_nondeterminism().is_some() || des::control::check_alphabets(plant, sup).is_err() {
         return None;
     }
     let p = &design.partition;
-    let kinds = classify_plant_states(&plant).ok()?;
+    has_ring1(&model).ok()?;
     let np = plant.num_states();
     let ns = sup.num_states();
     let n = ns * np;
@@ -730,22 +684,22 @@ pub fn all_leaders_ok(
     if n > MAX_PAIRS {
         return None;
     }
-    // Plant state ids by region, read once from the names.
+    // Plant state ids by region, from the plant's state table.
     let regions: Vec<Region> = p.regions().collect();
     let index = |r: Region| (r.i - 1) * p.sectors() + (r.j - 1);
     let mut r_id = vec![StateId::MAX; regions.len()];
     let mut d_id = vec![StateId::MAX; regions.len()];
-    for (x, &(k, r)) in kinds.iter().enumerate() {
-        match k {
-            StateKind::Region => r_id[index(r)] = x as StateId,
-            StateKind::Detection => d_id[index(r)] = x as StateId,
-            StateKind::Warning => return None,
+    for (x, &s) in model.states.iter().enumerate() {
+        match s {
+            PlantState::Rest(r) => r_id[index(r)] = x as StateId,
+            PlantState::Detect(r) => d_id[index(r)] = x as StateId,
+            _ => return None,
         }
     }
     if r_id.contains(&StateId::MAX) || d_id.contains(&StateId::MAX) {
         return None;
     }
-    let ob_plant = plant.alphabet().get(OB)?;
+    let ob_plant = model.event(PlantEvent::LeaderWarning)?;
     // The supervisor's id of each plant event (u32::MAX: not in its alphabet).
     let sev: Vec<u32> = plant
         .alphabet()
@@ -800,10 +754,7 @@ pub fn all_leaders_ok(
     let sup_of = |v: usize| v / np;
     let marked =
         |v: usize| sup.is_marked(sup_of(v) as StateId) && plant.is_marked(plant_of(v) as StateId);
-    let in_ring1 = |x: usize| {
-        let (k, r) = kinds[x];
-        r.i == 1 && k != StateKind::Warning
-    };
+    let in_ring1 = |x: usize| in_ring1(model.states[x]);
     // Local flags (the same in every leader's closed loop, see above).
     let local_bad = |v: usize| -> bool {
         let (s, x) = (sup_of(v), plant_of(v));
@@ -812,7 +763,8 @@ pub fn all_leaders_ok(
         let disables = plant.edges(x as StateId).iter().any(|e| {
             !ctrl(e.event) && sev[e.event as usize] != u32::MAX && step(s, e.event).is_none()
         });
-        let uncommanded = kinds[x].0 == StateKind::Region && !row.iter().any(|&e| ctrl(e));
+        let uncommanded =
+            matches!(model.states[x], PlantState::Rest(_)) && !row.iter().any(|&e| ctrl(e));
         let leaves_ring1 = in_ring1(x) && succ(v).iter().any(|&t| !in_ring1(plant_of(t as usize)));
         disables || uncommanded || leaves_ring1
     };

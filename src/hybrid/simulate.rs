@@ -59,21 +59,76 @@
 use serde::Serialize;
 
 use super::certificate::CertificateTable;
-use super::geometry::{Edge, HybridDesign, Label, Region, RegionGeom, norm};
-use super::plant::{OB, derive_plant, leader_plant};
-use crate::des::{Automaton, StateId};
+use super::geometry::{Edge, HybridDesign, Label, Partition, Region, RegionGeom, norm};
+use super::plant::{derive_plant, leader_plant};
+use super::plant_model::{PlantEvent, PlantModel, PlantState, event_map};
+use super::run::{FollowerRun, Problem, ProblemKind, Run, RunEvent, RunLeader, SINGLE_FOLLOWER};
+use crate::des::{Automaton, EventId, StateId};
 use crate::diagnostics::Diagnostic;
 
-/// One simulation run to make.
+/// One single-follower run to make.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Scenario {
     pub name: String,
+    /// The name of the supervisor that drives it (for the run's record).
+    pub supervisor: String,
     /// The follower's start in the relative frame (m).
     pub start: [f64; 2],
     /// The leader's fixed position in the relative frame, if it is inside the horizon.
     pub leader: Option<[f64; 2]>,
     /// Simulated time (s).
     pub duration: f64,
+}
+
+/// Why a start cannot be flown: the one rule for every start, of a single
+/// follower or of a team's follower, in `check`, `build` and `simulate`
+/// ([`check_start`]).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum StartError {
+    #[error(
+        "the start ({}, {}) is {} m from the desired position, outside the control horizon of radius {r_max}", short(point[0]), short(point[1]), short(norm(*point))
+    )]
+    Outside { point: [f64; 2], r_max: f64 },
+    #[error("{}", at_place(*distance, *min_distance))]
+    AtPlace { distance: f64, min_distance: f64 },
+}
+
+/// A coordinate for a message: at most 6 decimals, no trailing zeros.
+fn short(v: f64) -> String {
+    let s = format!("{v:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.into() }
+}
+
+fn at_place(distance: f64, min_distance: f64) -> String {
+    if distance == 0.0 {
+        "the start is the desired position itself (the origin of the follower's frame), where the multi-affine field is multi-valued: the follower is at its place already".to_string()
+    } else {
+        format!(
+            "the start is {distance:.2e} m from the desired position, nearer than {min_distance:.2e} m ({ORIGIN_CLEARANCE:e} of the horizon radius), where the integrator's absolute tolerance of {ATOL:e} m is no longer small against the distance: the follower is at its place already"
+        )
+    }
+}
+
+/// The region a start lies in, or why it cannot be flown: inside the
+/// horizon (the closed disc, as [`Partition::locate`] has it) and at least
+/// [`ORIGIN_CLEARANCE`]·R_m from the desired position (see there).
+pub fn check_start(p: &Partition, start: [f64; 2]) -> Result<Region, StartError> {
+    let Some(region) = p.locate(start) else {
+        return Err(StartError::Outside {
+            point: start,
+            r_max: p.r_max(),
+        });
+    };
+    let distance = norm(start);
+    let min_distance = ORIGIN_CLEARANCE * p.r_max();
+    if distance < min_distance {
+        return Err(StartError::AtPlace {
+            distance,
+            min_distance,
+        });
+    }
+    Ok(region)
 }
 
 /// Why a scenario cannot be simulated at all.
@@ -83,25 +138,10 @@ pub enum SimError {
         "scenario `{scenario}`: the duration must be a positive number of seconds, got {value}"
     )]
     BadDuration { scenario: String, value: f64 },
-    #[error(
-        "scenario `{scenario}`: the start ({}, {}) is outside the control horizon of radius {r_max}", point[0], point[1]
-    )]
-    StartOutside {
+    #[error("scenario `{scenario}`: {source}")]
+    Start {
         scenario: String,
-        point: [f64; 2],
-        r_max: f64,
-    },
-    #[error(
-        "scenario `{scenario}`: the start is the origin, where the multi-affine field is multi-valued (the follower is already at the desired position)"
-    )]
-    StartAtOrigin { scenario: String },
-    #[error(
-        "scenario `{scenario}`: the start is {distance:.2e} m from the origin, nearer than {min_distance:.2e} m ({ORIGIN_CLEARANCE:e} of the horizon radius), where the integrator's absolute tolerance of {ATOL:e} m is no longer small against the distance and the run could report exits that did not happen (the follower is at the desired position already)"
-    )]
-    StartNearOrigin {
-        scenario: String,
-        distance: f64,
-        min_distance: f64,
+        source: StartError,
     },
     #[error(
         "scenario `{scenario}`: the leader ({}, {}) is outside the control horizon of radius {r_max}; leave it out instead", point[0], point[1]
@@ -118,86 +158,7 @@ pub enum SimError {
 impl SimError {
     pub fn to_diagnostic(&self) -> Diagnostic {
         Diagnostic::error(self.to_string())
-            .with_hint("a scenario starts strictly inside the control horizon, away from the origin and the leader")
-    }
-}
-
-/// One point of the trajectory.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Sample {
-    pub t: f64,
-    pub x: f64,
-    pub y: f64,
-    pub vx: f64,
-    pub vy: f64,
-    pub ring: usize,
-    pub sector: usize,
-    /// The active controller's event name.
-    pub label: String,
-}
-
-/// One event of the closed loop.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct LoggedEvent {
-    pub t: f64,
-    pub event: String,
-    /// The plant state after the event.
-    pub plant_state: String,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-pub enum ProblemKind {
-    WrongExit,
-    VelocityBound,
-    Stall,
-    Collision,
-    LeftHorizon,
-    Blocked,
-    AmbiguousSupervisor,
-    RejectedObservation,
-    IntegratorFailure,
-}
-
-/// Something that went wrong in the run, with where and when.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Problem {
-    pub t: f64,
-    pub region: Region,
-    pub kind: ProblemKind,
-    pub message: String,
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Summary {
-    /// When the follower first was in ring 1 (0 when it started there).
-    pub reached_ring1_at: Option<f64>,
-    /// |x| at the end: the distance to the desired position (the origin).
-    pub final_distance: f64,
-    pub final_region: Region,
-    pub end_time: f64,
-    /// The largest |u| over the samples.
-    pub max_speed: f64,
-    /// The closest approach to the leader along the trajectory, between
-    /// samples too (`None` without a leader).
-    pub min_leader_distance: Option<f64>,
-    /// Regions in the order visited (no repeats of consecutive entries).
-    pub regions_visited: Vec<Region>,
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct SimResult {
-    pub scenario: Scenario,
-    pub leader_region: Option<Region>,
-    pub samples: Vec<Sample>,
-    pub events: Vec<LoggedEvent>,
-    pub summary: Summary,
-    pub problems: Vec<Problem>,
-}
-
-impl SimResult {
-    /// True when nothing went wrong.
-    pub fn clean(&self) -> bool {
-        self.problems.is_empty()
+            .with_hint("a scenario starts inside the control horizon, away from the desired position and the leader")
     }
 }
 
@@ -210,53 +171,79 @@ const ATOL: f64 = 1e-10;
 const H_MAX: f64 = 0.25;
 const H_MIN: f64 = 1e-10;
 
-/// The least distance of a start from the origin, as a fraction of the
-/// horizon radius R_m (2e-5 m for the paper's 20 m). Nearer, the absolute
-/// tolerance (1e-10 m) is a sizeable fraction of the distance, so the
-/// computed angle of the state, and with it the sector edges' clearances,
-/// can be off by more than the start's own clearance: starts at 1e-9 m
-/// were reported leaving R\[1,1\] through E_theta^- although the exact
+/// The least distance of a start from the desired position (the origin of
+/// the follower's frame), as a fraction of the horizon radius R_m (2e-5 m
+/// for the paper's 20 m). At the origin the field is multi-valued (see
+/// `certificate`), and no certified trajectory reaches it. Nearer than this,
+/// the absolute tolerance (1e-10 m) is a sizeable fraction of the distance,
+/// so the computed angle of the state, and with it the sector edges'
+/// clearances, can be off by more than the start's own clearance: starts at
+/// 1e-9 m were reported leaving R\[1,1\] through E_theta^- although the exact
 /// trajectory stays inside. Such a start is the desired position for any
-/// practical purpose; [`SimError::StartNearOrigin`] says so.
+/// practical purpose; [`StartError::AtPlace`] says so.
 pub const ORIGIN_CLEARANCE: f64 = 1e-6;
 
-/// The plant and the supervisor stepped together on event names.
+/// The plant and the supervisor stepped together on the plant's event ids.
 struct Loop<'a> {
-    plant: &'a Automaton,
+    plant: &'a PlantModel,
     sup: &'a Automaton,
+    /// The supervisor's id of each plant event; `None` for an event outside
+    /// its alphabet, which it does not restrict (the parallel-composition
+    /// convention).
+    to_sup: Vec<Option<EventId>>,
     x: StateId,
     /// The supervisor's current state set (it may be nondeterministic or
     /// have several initial states).
     s: Vec<StateId>,
 }
 
+/// Who refused an event.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Refusal {
+    Plant,
+    Supervisor,
+}
+
 impl Loop<'_> {
-    fn plant_enables(&self, name: &str) -> Option<StateId> {
-        let e = self.plant.alphabet().get(name)?;
+    fn plant_enables(&self, e: PlantEvent) -> Option<StateId> {
         self.plant.successor(self.x, e)
     }
 
-    /// The supervisor's states after `name`, or `None` when it refuses it.
-    fn sup_after(&self, name: &str) -> Option<Vec<StateId>> {
-        let Some(e) = self.sup.alphabet().get(name) else {
+    /// The supervisor's states after plant event `e`, or `None` when it refuses it.
+    fn sup_after(&self, e: EventId) -> Option<Vec<StateId>> {
+        let Some(se) = self.to_sup[e as usize] else {
             return Some(self.s.clone());
         };
         let mut next: Vec<StateId> = self
             .s
             .iter()
-            .flat_map(|&s| self.sup.targets(s, e).iter().map(|ed| ed.target))
+            .flat_map(|&s| self.sup.targets(s, se).iter().map(|ed| ed.target))
             .collect();
         next.sort_unstable();
         next.dedup();
         (!next.is_empty()).then_some(next)
     }
 
-    fn fire(&mut self, name: &str) -> Result<(), &'static str> {
-        let x = self.plant_enables(name).ok_or("the plant")?;
-        let s = self.sup_after(name).ok_or("the supervisor")?;
+    /// Both enable `e`.
+    fn enables(&self, e: PlantEvent) -> bool {
+        self.plant_enables(e).is_some()
+            && self
+                .plant
+                .event(e)
+                .is_some_and(|id| self.sup_after(id).is_some())
+    }
+
+    fn fire(&mut self, e: PlantEvent) -> Result<(), Refusal> {
+        let x = self.plant_enables(e).ok_or(Refusal::Plant)?;
+        let id = self.plant.event(e).ok_or(Refusal::Plant)?;
+        let s = self.sup_after(id).ok_or(Refusal::Supervisor)?;
         self.x = x;
         self.s = s;
         Ok(())
+    }
+
+    fn state(&self) -> PlantState {
+        self.plant.meaning(self.x)
     }
 }
 
@@ -266,7 +253,7 @@ pub fn simulate(
     certs: &CertificateTable,
     supervisor: &Automaton,
     scenario: &Scenario,
-) -> Result<SimResult, SimError> {
+) -> Result<Run, SimError> {
     simulate_with_progress(design, certs, supervisor, scenario, &mut |_| {})
 }
 
@@ -280,7 +267,7 @@ pub fn simulate_with_progress(
     supervisor: &Automaton,
     scenario: &Scenario,
     progress: &mut dyn FnMut(f64),
-) -> Result<SimResult, SimError> {
+) -> Result<Run, SimError> {
     let p = &design.partition;
     let name = scenario.name.clone();
     if !(scenario.duration.is_finite() && scenario.duration > 0.0) {
@@ -289,25 +276,10 @@ pub fn simulate_with_progress(
             value: scenario.duration,
         });
     }
-    let Some(start_region) = p.locate(scenario.start) else {
-        return Err(SimError::StartOutside {
-            scenario: name,
-            point: scenario.start,
-            r_max: p.r_max(),
-        });
-    };
-    let distance = norm(scenario.start);
-    if distance == 0.0 {
-        return Err(SimError::StartAtOrigin { scenario: name });
-    }
-    let min_distance = ORIGIN_CLEARANCE * p.r_max();
-    if distance < min_distance {
-        return Err(SimError::StartNearOrigin {
-            scenario: name,
-            distance,
-            min_distance,
-        });
-    }
+    let start_region = check_start(p, scenario.start).map_err(|source| SimError::Start {
+        scenario: name.clone(),
+        source,
+    })?;
     let leader_region = match scenario.leader {
         None => None,
         Some(l) => Some(p.locate(l).ok_or_else(|| SimError::LeaderOutside {
@@ -327,25 +299,35 @@ pub fn simulate_with_progress(
         None => derive_plant(design, certs),
     };
     let x0 = plant
-        .find_state(&start_region.detection_name())
+        .state(PlantState::Detect(start_region))
         .expect("every region has a detection state");
     let mut lp = Loop {
         plant: &plant,
         sup: supervisor,
+        to_sup: event_map(&plant.automaton, supervisor),
         x: x0,
         s: supervisor.initial().to_vec(),
     };
 
-    let mut sim = Run {
+    let mut sim = Recorder {
         design,
         scenario,
-        samples: Vec::new(),
+        follower: FollowerRun {
+            name: SINGLE_FOLLOWER.to_string(),
+            prefix: plant.prefix.clone(),
+            offset: [0.0, 0.0],
+            start: scenario.start,
+            start_region,
+            samples: Vec::new(),
+            regions_visited: vec![start_region],
+            reached_ring1_at: (start_region.i == 1).then_some(0.0),
+            final_distance: norm(scenario.start),
+            final_region: start_region,
+            max_speed: 0.0,
+            min_leader_distance: scenario.leader.map(|l| dist(l, scenario.start)),
+        },
         events: Vec::new(),
         problems: Vec::new(),
-        visited: vec![start_region],
-        max_speed: 0.0,
-        min_leader: scenario.leader.map(|l| dist(l, scenario.start)),
-        ring1_at: (start_region.i == 1).then_some(0.0),
         progress,
     };
     let mut region = start_region;
@@ -361,9 +343,7 @@ pub fn simulate_with_progress(
         // Pick the controller.
         let enabled: Vec<Label> = Label::ALL
             .into_iter()
-            .filter(|l| {
-                lp.plant_enables(l.event_name()).is_some() && lp.sup_after(l.event_name()).is_some()
-            })
+            .filter(|&l| lp.enables(PlantEvent::Command(l)))
             .collect();
         let Some(&label) = enabled.first() else {
             sim.problem(
@@ -372,7 +352,7 @@ pub fn simulate_with_progress(
                 ProblemKind::Blocked,
                 format!(
                     "in plant state {} the supervisor enables no controller the plant can take",
-                    plant.state_name(lp.x)
+                    lp.state()
                 ),
             );
             break;
@@ -390,9 +370,9 @@ pub fn simulate_with_progress(
                 ),
             );
         }
-        lp.fire(label.event_name())
+        lp.fire(PlantEvent::Command(label))
             .expect("the event was checked to be enabled in both");
-        sim.log(t, label.event_name(), &plant, lp.x);
+        sim.log(t, PlantEvent::Command(label), lp.state());
         let cert = certs
             .get(region, label)
             .expect("the plant only offers labels with a feasible certificate");
@@ -475,12 +455,7 @@ pub fn simulate_with_progress(
             break 'run;
         };
         region = next;
-        if sim.visited.last() != Some(&region) {
-            sim.visited.push(region);
-        }
-        if region.i == 1 && sim.ring1_at.is_none() {
-            sim.ring1_at = Some(t);
-        }
+        sim.visit(t, region);
         if Some(region) == leader_region {
             sim.problem(
                 t,
@@ -497,16 +472,12 @@ pub fn simulate_with_progress(
 }
 
 /// Bookkeeping of one run.
-struct Run<'a> {
+struct Recorder<'a> {
     design: &'a HybridDesign,
     scenario: &'a Scenario,
-    samples: Vec<Sample>,
-    events: Vec<LoggedEvent>,
+    follower: FollowerRun,
+    events: Vec<RunEvent>,
     problems: Vec<Problem>,
-    visited: Vec<Region>,
-    max_speed: f64,
-    min_leader: Option<f64>,
-    ring1_at: Option<f64>,
     progress: &'a mut dyn FnMut(f64),
 }
 
@@ -514,27 +485,36 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
-impl Run<'_> {
+impl Recorder<'_> {
     fn sample(&mut self, t: f64, y: [f64; 2], v: [f64; 2], region: Region, label: Label) {
-        self.max_speed = self.max_speed.max(norm(v));
-        self.samples.push(Sample {
+        let f = &mut self.follower;
+        f.max_speed = f.max_speed.max(norm(v));
+        f.samples.push(super::run::Sample {
             t,
-            x: y[0],
-            y: y[1],
-            vx: v[0],
-            vy: v[1],
-            ring: region.i,
-            sector: region.j,
-            label: label.event_name().to_string(),
+            x: y,
+            v,
+            region,
+            label,
         });
         (self.progress)(t);
+    }
+
+    fn visit(&mut self, t: f64, region: Region) {
+        let f = &mut self.follower;
+        if f.regions_visited.last() != Some(&region) {
+            f.regions_visited.push(region);
+        }
+        if region.i == 1 && f.reached_ring1_at.is_none() {
+            f.reached_ring1_at = Some(t);
+        }
     }
 
     /// Lowers the smallest leader distance to the trajectory's closest
     /// approach over one step (between its end points too, where the
     /// closest approach of a long step usually lies).
     fn track_leader(&mut self, dense: &DenseOutput) {
-        if let (Some(l), Some(m)) = (self.scenario.leader, self.min_leader.as_mut()) {
+        let f = &mut self.follower;
+        if let (Some(l), Some(m)) = (self.scenario.leader, f.min_leader_distance.as_mut()) {
             *m = m.min(dense.min_distance_to(l));
         }
     }
@@ -542,17 +522,19 @@ impl Run<'_> {
     fn problem(&mut self, t: f64, region: Region, kind: ProblemKind, message: String) {
         self.problems.push(Problem {
             t,
-            region,
+            follower: Some(0),
+            region: Some(region),
             kind,
             message,
         });
     }
 
-    fn log(&mut self, t: f64, event: &str, plant: &Automaton, x: StateId) {
-        self.events.push(LoggedEvent {
+    fn log(&mut self, t: f64, event: PlantEvent, state: PlantState) {
+        self.events.push(RunEvent {
             t,
-            event: event.to_string(),
-            plant_state: plant.state_name(x),
+            follower: 0,
+            event,
+            state,
         });
     }
 
@@ -577,14 +559,13 @@ impl Run<'_> {
     /// Emits O\[i,j\] for the region just entered, then Ob when the plant
     /// offers it. False when the run must stop.
     fn observe(&mut self, lp: &mut Loop, t: f64, region: Region) -> bool {
-        let o = region.observation_name();
-        match lp.fire(&o) {
-            Ok(()) => self.log(t, &o, lp.plant, lp.x),
+        let o = PlantEvent::Observe(region);
+        match lp.fire(o) {
+            Ok(()) => self.log(t, o, lp.state()),
             Err(who) => {
-                let kind = if who == "the supervisor" {
-                    ProblemKind::RejectedObservation
-                } else {
-                    ProblemKind::WrongExit
+                let (kind, who) = match who {
+                    Refusal::Supervisor => (ProblemKind::RejectedObservation, "the supervisor"),
+                    Refusal::Plant => (ProblemKind::WrongExit, "the plant"),
                 };
                 self.problem(
                     t,
@@ -592,50 +573,48 @@ impl Run<'_> {
                     kind,
                     format!(
                         "{who} cannot take the observation {o} in plant state {}",
-                        lp.plant.state_name(lp.x)
+                        lp.state()
                     ),
                 );
                 return false;
             }
         }
-        if lp.plant_enables(OB).is_some() {
-            if let Err(who) = lp.fire(OB) {
+        let ob = PlantEvent::LeaderWarning;
+        if lp.plant_enables(ob).is_some() {
+            if lp.fire(ob).is_err() {
                 self.problem(
                     t,
                     region,
                     ProblemKind::RejectedObservation,
-                    format!("{who} cannot take the leader warning {OB}"),
+                    format!("the supervisor cannot take the leader warning {ob}"),
                 );
                 return false;
             }
-            self.log(t, OB, lp.plant, lp.x);
+            self.log(t, ob, lp.state());
         }
         true
     }
 
-    fn finish(
-        self,
-        leader_region: Option<Region>,
-        region: Region,
-        y: [f64; 2],
-        t: f64,
-    ) -> SimResult {
-        SimResult {
-            scenario: self.scenario.clone(),
-            leader_region,
-            summary: Summary {
-                reached_ring1_at: self.ring1_at,
-                final_distance: norm(y),
-                final_region: region,
-                end_time: t,
-                max_speed: self.max_speed,
-                min_leader_distance: self.min_leader,
-                regions_visited: self.visited,
-            },
-            samples: self.samples,
+    fn finish(mut self, leader_region: Option<Region>, region: Region, y: [f64; 2], t: f64) -> Run {
+        self.follower.final_distance = norm(y);
+        self.follower.final_region = region;
+        let mut run = Run {
+            name: self.scenario.name.clone(),
+            supervisor: self.scenario.supervisor.clone(),
+            duration: self.scenario.duration,
+            end_time: t,
+            d_min: 0.0,
+            leader: self.scenario.leader.map(|position| RunLeader {
+                position,
+                regions: vec![leader_region.into_iter().collect()],
+            }),
+            followers: vec![self.follower],
             events: self.events,
             problems: self.problems,
-        }
+            closest_pair: None,
+        };
+        run.check_goal();
+        run
     }
 }
 

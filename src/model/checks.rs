@@ -26,7 +26,7 @@ pub fn not_controllable_because(ce: &des::Counterexample, plant: &str, spec: &st
     )
 }
 
-const PROPERTIES: &str = "controllable(H, G), nonblocking(A), deterministic(A), empty(A), collision_free(S, leader = L), safe(S, V), nonconflicting(A, B, ...)";
+const PROPERTIES: &str = "controllable(H, G), nonblocking(A), deterministic(A), empty(A), collision_free(S, leader = L), safe(S, V), reaches(S, V), nonconflicting(A, B, ...)";
 
 impl Elaborator {
     pub(super) fn check(&mut self, c: &ast::CheckDecl) -> Res<()> {
@@ -257,7 +257,7 @@ impl Elaborator {
                     )
                 })
             }
-            "safe" | "nonconflicting" => self.formation_check(name, args),
+            "safe" | "reaches" | "nonconflicting" => self.formation_check(name, args),
             "collision_free" => {
                 self.arity(name, args, 1, "`collision_free(SUPERVISOR, leader = L)`")?;
                 let s = self.aut_expr(&args[0], None)?;

@@ -5,7 +5,7 @@
 
 use super::expr::{self, compile_real};
 use super::hybrid_bridge::{self, BoundSpec, ControllerSpec, DesignSpec, REGION_VARS, VertexExpr};
-use super::{Elaborator, LeaderSpec, Res, ScenarioSpec};
+use super::{Elaborator, LeaderSpec, Res};
 use crate::des::Automaton;
 use crate::diagnostics::{Diagnostic, Span};
 use crate::syntax::ast::{self, FieldValue, Point};
@@ -118,6 +118,19 @@ impl Elaborator {
                     return self.error(d);
                 }
                 let (r, t) = (self.real(re)?, self.real(te)?);
+                // A plain number as the angle is ambiguous (`14 @ 200` was
+                // read as 200 rad): its unit is required, as on the command
+                // line. An expression of `pi` or a region's angles is in
+                // radians by construction, and 0 is 0 in any unit.
+                if t != 0.0 && bare_number(te) {
+                    let text = fmt_num(t);
+                    let d = Diagnostic::error(format!(
+                        "the angle `{text}` needs its unit: `{text}deg` or `{text}rad`"
+                    ))
+                    .at(te.span.clone())
+                    .with_label("an angle without a unit");
+                    return self.error(d);
+                }
                 if r < 0.0 {
                     let d = Diagnostic::error(format!(
                         "the distance of `distance @ angle` must not be negative, got {}",
@@ -654,7 +667,7 @@ impl Elaborator {
     }
 
     /// True when no partition is in effect because its declaration failed.
-    fn partition_poisoned(&self) -> bool {
+    pub(super) fn partition_poisoned(&self) -> bool {
         self.design.partition.is_none()
             && (self.poisoned.contains(PARTITION)
                 || self.symbols.iter().any(|(n, (k, _))| {
@@ -739,7 +752,7 @@ impl Elaborator {
         self.design_for(span)?;
         let region = self.leader_region(leader)?;
         let certified = self.certified(span)?;
-        Ok(hybrid_bridge::derive_plant(&certified, region))
+        Ok(hybrid_bridge::derive_plant(&certified, region).automaton)
     }
 
     /// The region of the leader named by `leader`, if one is named.
@@ -933,95 +946,17 @@ impl Elaborator {
             }
         }
     }
+}
 
-    pub(super) fn scenario(&mut self, s: &ast::ScenarioDecl) -> Res<()> {
-        let mut start = None;
-        let mut leader = None;
-        let mut duration = None;
-        let mut supervisor = None;
-        let mut seen: HashMap<&str, Span> = HashMap::new();
-        for f in &s.fields {
-            self.field_once(&mut seen, &f.key)?;
-            match (f.key.name.as_str(), &f.value) {
-                ("start", ast::ScenarioValue::Point(p)) => {
-                    let xy = self.point(p)?;
-                    self.locate(xy, p.span())?;
-                    start = Some(xy);
-                }
-                ("leader", ast::ScenarioValue::NoLeader(_)) => leader = None,
-                ("leader", ast::ScenarioValue::Expr(e)) => {
-                    let ast::ExprKind::Var(name) = &e.kind else {
-                        let d = Diagnostic::error("expected a leader name or `none`")
-                            .at(e.span.clone())
-                            .with_label("not a leader");
-                        return self.error(d);
-                    };
-                    match self.leaders.get(name) {
-                        Some(l) => leader = Some((l.region, l.point)),
-                        None if self.is_poisoned(name) => return Err(super::Reported),
-                        None => {
-                            let d = Diagnostic::error(format!("undeclared leader `{name}`"))
-                                .at(e.span.clone())
-                                .with_label("no leader of this name is declared before this point")
-                                .with_hint("declare it with `leader L = R[i,j];`");
-                            return self.error(d);
-                        }
-                    }
-                }
-                ("supervisor", ast::ScenarioValue::Expr(e)) => {
-                    supervisor = Some(self.scenario_supervisor(e)?.name);
-                }
-                ("duration", ast::ScenarioValue::Expr(e)) => {
-                    duration = Some(self.scenario_duration(e)?);
-                }
-                (key @ ("start" | "leader" | "duration" | "supervisor"), _) => {
-                    let expected = match key {
-                        "start" => "a point `(x, y)` or `distance @ angle`",
-                        "leader" => "a leader name or `none`",
-                        "supervisor" => "the name of a supervisor",
-                        _ => "a time in seconds",
-                    };
-                    let d = Diagnostic::error(format!("wrong kind of value for `{key}`"))
-                        .at(f.span.clone())
-                        .with_label(format!("expected {expected}"));
-                    return self.error(d);
-                }
-                (other, _) => {
-                    let d = Diagnostic::error(format!("unknown scenario field `{other}`"))
-                        .at(f.key.span.clone())
-                        .with_label("not a scenario field")
-                        .with_hint("fields: supervisor, start, leader, duration");
-                    return self.error(d);
-                }
-            }
-        }
-        let missing = |what: &str| {
-            Diagnostic::error(format!("scenario `{}` has no {what}", s.name.name))
-                .at(s.name.span.clone())
-                .with_label(format!("no `{what} = ...;` given"))
-        };
-        let Some(start) = start else {
-            return self.error(missing("start"));
-        };
-        let Some(duration) = duration else {
-            return self.error(missing("duration"));
-        };
-        let Some(supervisor) = supervisor else {
-            return self.error(missing("supervisor"));
-        };
-        // Simulation needs the certified controllers; certify now so that
-        // an infeasible design is reported by `check` too.
-        self.certified(&s.name.span)?;
-        self.scenarios.push(ScenarioSpec {
-            name: s.name.name.clone(),
-            start,
-            leader,
-            duration,
-            supervisor,
-            line: self.file.line_col(s.span.start).0,
-            span: s.name.span.clone(),
-        });
-        Ok(())
+/// True when `e` is made of unit-less number literals only (no name, no
+/// unit): a plain number, whose meaning as an angle would be a guess.
+fn bare_number(e: &ast::Expr) -> bool {
+    use ast::ExprKind::*;
+    match &e.kind {
+        Number { unit, .. } => unit.is_none(),
+        Var(_) | Call(..) => false,
+        Neg(x) => bare_number(x),
+        Binary(_, a, b) => bare_number(a) && bare_number(b),
     }
 }
 

@@ -22,19 +22,20 @@
 use std::collections::{BTreeMap, HashMap};
 use std::sync::Arc;
 
-use super::{CheckOutcome, Elaborator, Reported, Res, SymbolKind};
+use super::{Elaborator, Reported, Res, SymbolKind};
 use crate::des::multi::{Joint, parallel_n};
 use crate::des::{self, Automaton};
 use crate::diagnostics::{Diagnostic, Span};
+use crate::formation::policy::{self, RuleCheck, RuleFailureKind};
 use crate::formation::{
-    Follower, Formation, FormationError, FormationModel, Moves, Occupancy, synth,
+    ExplicitLoop, Follower, Formation, FormationError, FormationModel, JointLoop, ModularLoop,
+    Moves, Occupancy, TeamPolicy, synth,
 };
 use crate::hybrid::certificate::CertificateTable;
 use crate::model::hybrid_bridge::{self, Certified, ControllerSpec, DesignSpec};
 use crate::syntax::ast;
 
 /// A checked formation of the model.
-#[derive(Clone)]
 pub struct FormationSpec {
     pub name: String,
     pub model: Arc<FormationModel>,
@@ -46,6 +47,12 @@ pub struct FormationSpec {
     /// The modular supervisor's components, synthesised on first use: by
     /// `modular(V)`, by build's team controller and by every team run.
     modules: std::sync::OnceLock<Result<Arc<synth::Modules>, crate::des::DesError>>,
+    /// The move rule on the modular supervisor's closed loop (the generated
+    /// team controller's), computed once.
+    modular_policy: std::sync::OnceLock<Result<Arc<TeamPolicy>, String>>,
+    /// The move rule on the closed loop of each other supervisor a run or a
+    /// check names, computed once each.
+    policies: std::sync::Mutex<BTreeMap<String, Result<Arc<TeamPolicy>, String>>>,
 }
 
 impl FormationSpec {
@@ -95,6 +102,46 @@ impl FormationSpec {
             .as_deref()
             .map_err(Clone::clone)
     }
+
+    /// The closed loop of the modular supervisor, explored implicitly (no
+    /// product).
+    pub fn modular_loop(&self) -> Result<ModularLoop<'_>, String> {
+        let modules = self.modules().map_err(|e| e.to_string())?;
+        ModularLoop::new(&self.model, modules).map_err(|e| e.to_string())
+    }
+
+    /// The move rule on the modular supervisor's closed loop, computed once.
+    pub fn modular_policy(&self) -> Result<Arc<TeamPolicy>, String> {
+        self.modular_policy
+            .get_or_init(|| {
+                let lp = self.modular_loop()?;
+                TeamPolicy::of(&lp).map(Arc::new).map_err(|e| e.to_string())
+            })
+            .clone()
+    }
+
+    /// The move rule for runs under the supervisor `name` (automaton `sup`):
+    /// the modular supervisor's when `modular` (it is this formation's
+    /// `modular(V)`), else computed on the explicit closed loop of `sup`,
+    /// once per name.
+    pub fn policy(
+        &self,
+        name: &str,
+        sup: &Automaton,
+        modular: bool,
+    ) -> Result<Arc<TeamPolicy>, String> {
+        if modular {
+            return self.modular_policy();
+        }
+        let mut cache = self.policies.lock().unwrap_or_else(|e| e.into_inner());
+        cache
+            .entry(name.to_string())
+            .or_insert_with(|| {
+                let lp = ExplicitLoop::new(&self.model, sup).map_err(|e| e.to_string())?;
+                TeamPolicy::of(&lp).map(Arc::new).map_err(|e| e.to_string())
+            })
+            .clone()
+    }
 }
 
 impl std::fmt::Debug for FormationSpec {
@@ -106,28 +153,14 @@ impl std::fmt::Debug for FormationSpec {
     }
 }
 
-/// A scenario of a formation: one start per follower, in follower order.
-#[derive(Clone, Debug, serde::Serialize)]
-pub struct TeamScenarioSpec {
-    pub name: String,
-    pub formation: String,
-    pub supervisor: String,
-    /// Each follower's start in its own frame (m), in follower order.
-    pub starts: Vec<[f64; 2]>,
-    pub duration: f64,
-    pub line: usize,
-    /// The scenario's name where it is declared (`None` for an ad-hoc run).
-    #[serde(skip)]
-    pub span: Option<Span>,
-}
-
 /// The elaborator's state for formations.
 #[derive(Default)]
 pub(crate) struct Formations {
     pub specs: Vec<Arc<FormationSpec>>,
     /// The joint plant G_1 ‖ … ‖ G_N ‖ Seq of each formation, built once.
     joints: HashMap<String, Arc<Joint>>,
-    pub scenarios: Vec<TeamScenarioSpec>,
+    /// Automata declared as a formation's `modular(V)`: name → formation.
+    pub modular: BTreeMap<String, String>,
     /// The partitions declared after the file's: followers' partitions,
     /// by name (radii, angles, where the name is written).
     pub partitions: BTreeMap<String, (Vec<f64>, Vec<f64>, Span)>,
@@ -264,6 +297,8 @@ impl Elaborator {
             line: self.file.line_col(f.span.start).0,
             span: f.name.span.clone(),
             modules: std::sync::OnceLock::new(),
+            modular_policy: std::sync::OnceLock::new(),
+            policies: std::sync::Mutex::new(BTreeMap::new()),
         }));
         Ok(())
     }
@@ -582,6 +617,9 @@ impl Elaborator {
         let product = parallel_n(&refs, "modular").automaton;
         self.adopt_events(product.alphabet(), span)?;
         if let Some(name) = name {
+            self.formations
+                .modular
+                .insert(name.to_string(), spec.name.clone());
             for (members, a) in parts {
                 let mname = format!("{name}_{members}");
                 let ident = ast::Ident {
@@ -647,12 +685,11 @@ impl Elaborator {
                 )
             });
         }
+        if name.name == "reaches" {
+            return self.reaches_check(name, args);
+        }
         // safe(S, V)
-        let Some(ast::AutExpr {
-            kind: ast::AutExprKind::Ref(fid),
-            ..
-        }) = args.get(1).filter(|_| args.len() == 2)
-        else {
+        let Some(fid) = formation_arg(args) else {
             let d = Diagnostic::error("`safe` takes a supervisor and a formation")
                 .at(name.span.clone())
                 .with_label("expected `safe(SUPERVISOR, FORMATION)`");
@@ -691,7 +728,7 @@ impl Elaborator {
         let refs: Vec<&Automaton> = comps.iter().collect();
         let cl = parallel_n(&refs, "closed loop");
         let safety = synth::safety(&spec.model, &all, &cl);
-        let admitted = synth::admitted(&cl.automaton, all.len()).len();
+        let admitted = synth::admitted(&spec.model, &cl.automaton, all.len()).len();
         let (safe_count, total) = spec.model.count_safe_placements();
         Ok(if safety.safe {
             (
@@ -715,163 +752,173 @@ impl Elaborator {
             )
         })
     }
+}
 
-    /// A scenario with `start A = ...` fields: a run of a formation.
-    pub(super) fn team_scenario(&mut self, s: &ast::ScenarioDecl) -> Res<()> {
-        let mut starts: Vec<(ast::Ident, [f64; 2], Span)> = Vec::new();
-        let mut supervisor: Option<ast::Ident> = None;
-        let mut duration = None;
-        // Fields other than a follower's start may be given once (a
-        // follower's second start has its own message below).
-        let mut seen: HashMap<&str, Span> = HashMap::new();
-        for f in &s.fields {
-            if f.follower.is_none() {
-                self.field_once(&mut seen, &f.key)?;
-            }
-            match (f.key.name.as_str(), &f.follower, &f.value) {
-                ("start", Some(who), ast::ScenarioValue::Point(p)) => {
-                    if let Some((_, _, first)) = starts.iter().find(|(n, _, _)| n.name == who.name)
-                    {
-                        let d = Diagnostic::error(format!(
-                            "follower `{}` is given two starts",
-                            who.name
-                        ))
-                        .at(f.span.clone())
-                        .with_label("second start")
-                        .with_secondary(first.clone(), "first start");
-                        return self.error(d);
-                    }
-                    let xy = self.point(p)?;
-                    starts.push((who.clone(), xy, f.span.clone()));
-                }
-                ("supervisor", None, ast::ScenarioValue::Expr(e)) => {
-                    supervisor = Some(self.scenario_supervisor(e)?);
-                }
-                ("duration", None, ast::ScenarioValue::Expr(e)) => {
-                    duration = Some(self.scenario_duration(e)?);
-                }
-                _ => {
-                    let d = Diagnostic::error(format!(
-                        "`{}` is not a field of a formation's scenario",
-                        f.key.name
-                    ))
-                    .at(f.span.clone())
-                    .with_label("not expected here")
-                    .with_hint(
-                        "a formation's scenario has `start A = (x, y);` per follower (in A's own frame), `supervisor = S;` and `duration = T;`",
-                    );
-                    return self.error(d);
-                }
-            }
-        }
-        // The formation is the one whose followers the starts name.
-        let names: Vec<&str> = starts.iter().map(|(n, _, _)| n.name.as_str()).collect();
-        let found = self
-            .formations
-            .specs
-            .iter()
-            .find(|sp| sp.has_followers(&names));
-        let Some(spec) = found.cloned() else {
-            let known: Vec<String> = self
-                .formations
-                .specs
-                .iter()
-                .map(|sp| sp.describe())
-                .collect();
-            if self.formations.specs.is_empty()
-                && self.poisoned.iter().any(|p| self.is_formation(p))
-            {
-                return Err(Reported);
-            }
-            let d = Diagnostic::error(format!(
-                "scenario `{}` starts {}, which are not the followers of any formation",
-                s.name.name,
-                names.join(", ")
-            ))
-            .at(s.name.span.clone())
-            .with_label("give one start per follower of one formation")
-            .with_hint(if known.is_empty() {
-                "declare the formation first: `formation V { separation = 1; follower A = (x, y); ... }`".to_string()
-            } else {
-                format!("formations: {}", known.join("; "))
-            });
-            return self.error(d);
-        };
-        let Some(supervisor) = supervisor else {
-            let d = Diagnostic::error(format!("scenario `{}` has no supervisor", s.name.name))
-                .at(s.name.span.clone())
-                .with_label("needs `supervisor = S;`");
-            return self.error(d);
-        };
-        let Some(duration) = duration else {
-            let d = Diagnostic::error(format!("scenario `{}` has no duration", s.name.name))
-                .at(s.name.span.clone())
-                .with_label("needs `duration = T;` (seconds)");
-            return self.error(d);
-        };
-        let ordered: Vec<[f64; 2]> = spec
-            .in_follower_order(&starts, |(n, _, _)| n.name.as_str())
-            .into_iter()
-            .map(|(_, xy, _)| *xy)
-            .collect();
-        // An unsafe start is refused here, naming the pair.
-        let mut regions = Vec::new();
-        for (f, xy) in spec.model.formation.followers.iter().zip(&ordered) {
-            match f.design.partition.locate(*xy) {
-                Some(r) if crate::hybrid::geometry::norm(*xy) > 0.0 => regions.push(r),
-                _ => {
-                    let at = starts
-                        .iter()
-                        .find(|(n, _, _)| n.name == f.name)
-                        .map(|(_, _, sp)| sp.clone())
-                        .unwrap_or_else(|| s.name.span.clone());
-                    let d = Diagnostic::error(format!(
-                        "follower `{}` starts at ({}, {}), outside its horizon",
-                        f.name, xy[0], xy[1]
-                    ))
-                    .at(at)
-                    .with_label("a start is in the follower's own frame, inside its horizon");
-                    return self.error(d);
-                }
-            }
-        }
-        if let Err(e) = spec.model.check_start(&regions) {
-            let who = match &e {
-                FormationError::UnsafeStart { second, .. } => Some(second.clone()),
-                FormationError::StartAtLeader { follower, .. } => Some(follower.clone()),
-                _ => None,
-            };
-            let at = who
-                .and_then(|w| starts.iter().find(|(n, _, _)| n.name == w))
-                .map(|(_, _, sp)| sp.clone())
-                .unwrap_or_else(|| s.name.span.clone());
-            let d = Diagnostic::error(format!("scenario `{}`: {e}", s.name.name))
-                .at(at)
-                .with_label("this start is unsafe");
-            return self.error(d);
-        }
-        self.formations.scenarios.push(TeamScenarioSpec {
-            name: s.name.name.clone(),
-            formation: spec.name.clone(),
-            supervisor: supervisor.name,
-            starts: ordered,
-            duration,
-            line: self.file.line_col(s.span.start).0,
-            span: Some(s.name.span.clone()),
-        });
-        Ok(())
+/// The formation named by the second of two arguments (`safe(S, V)`,
+/// `reaches(S, V)`).
+fn formation_arg(args: &[ast::AutExpr]) -> Option<&ast::Ident> {
+    match args {
+        [
+            _,
+            ast::AutExpr {
+                kind: ast::AutExprKind::Ref(fid),
+                ..
+            },
+        ] => Some(fid),
+        _ => None,
     }
 }
 
-/// The outcome of a team run as a check of `build` (a run with problems fails).
-pub fn run_outcome(sc: &TeamScenarioSpec, problems: &[String]) -> CheckOutcome {
-    CheckOutcome::simulation(
-        &sc.name,
-        sc.line,
-        problems,
+impl Elaborator {
+    /// `check reaches(S, V)`: from every placement S admits, the team under
+    /// sctc's move rule ([`crate::formation::policy`]) reaches its
+    /// formation — explored on the closed loop itself
+    /// ([`policy::verify`]); for the formation's `modular(V)` supervisor on
+    /// the implicit modular closed loop, without its product.
+    fn reaches_check(
+        &mut self,
+        name: &ast::Ident,
+        args: &[ast::AutExpr],
+    ) -> Res<(bool, Option<des::Counterexample>, String)> {
+        let Some(fid) = formation_arg(args) else {
+            let d = Diagnostic::error("`reaches` takes a supervisor and a formation")
+                .at(name.span.clone())
+                .with_label("expected `reaches(SUPERVISOR, FORMATION)`");
+            return self.error(d);
+        };
+        let s = self.aut_expr(&args[0], None);
+        let spec = self.formation_spec(fid);
+        let (s, spec) = (s?, spec?);
+        let sn = self.expr_text(&args[0]);
+        let modular = self.formations.modular.get(&sn) == Some(&spec.name);
+        let fail = |el: &mut Self, e: String| {
+            let d = Diagnostic::error(format!("`reaches({sn}, {})`: {e}", fid.name))
+                .at(args[0].span.clone())
+                .with_label("this supervisor");
+            el.error(d)
+        };
+        let policy = match spec.policy(&sn, &s, modular) {
+            Ok(p) => p,
+            Err(e) => return fail(self, e),
+        };
+        let (check, events) = if modular {
+            let lp = match spec.modular_loop() {
+                Ok(lp) => lp,
+                Err(e) => return fail(self, e),
+            };
+            let c = policy::verify(&lp, &*policy);
+            let ev = c.failure.as_ref().map(|f| failure_events(&lp, f));
+            (c, ev)
+        } else {
+            let lp = match ExplicitLoop::new(&spec.model, &s) {
+                Ok(lp) => lp,
+                Err(e) => return fail(self, e.to_string()),
+            };
+            let c = policy::verify(&lp, &*policy);
+            let ev = c.failure.as_ref().map(|f| failure_events(&lp, f));
+            (c, ev)
+        };
+        Ok(reaches_outcome(&spec, &sn, &s, &check, events))
+    }
+}
+
+/// The events of a failing run under the rule: the placement, then each
+/// step's event (a command, or the crossing the mover's transit ends in).
+fn failure_events(
+    lp: &dyn JointLoop,
+    f: &policy::RuleFailure,
+) -> Vec<(usize, crate::hybrid::PlantEvent)> {
+    use crate::formation::Step;
+    use crate::hybrid::{PlantEvent, PlantState};
+    let mut out: Vec<(usize, PlantEvent)> = f
+        .placement
+        .iter()
+        .enumerate()
+        .map(|(k, &r)| (k, PlantEvent::Place(r)))
+        .collect();
+    let start = lp
+        .admitted()
+        .into_iter()
+        .find(|(p, _)| *p == f.placement)
+        .map(|(_, x)| x);
+    let Some(mut x) = start else {
+        return out;
+    };
+    let (mut loc, mut succ) = (Vec::new(), Vec::new());
+    for &step in &f.path {
+        lp.locals(x, &mut loc);
+        let event = match step {
+            Step::Command { follower, label } => (follower, PlantEvent::Command(label)),
+            Step::Observe { follower } => match lp.meaning(follower, loc[follower]) {
+                PlantState::Transit { to, .. } => (follower, PlantEvent::Observe(to)),
+                _ => break,
+            },
+        };
+        out.push(event);
+        lp.successors(x, &mut succ);
+        match succ.iter().find(|(s, _)| *s == step) {
+            Some(&(_, y)) => x = y,
+            None => break,
+        }
+    }
+    out
+}
+
+/// The check's verdict, sentence and counterexample.
+fn reaches_outcome(
+    spec: &FormationSpec,
+    sn: &str,
+    sup: &Automaton,
+    check: &RuleCheck,
+    events: Option<Vec<(usize, crate::hybrid::PlantEvent)>>,
+) -> (bool, Option<des::Counterexample>, String) {
+    let fs = &spec.model.formation.followers;
+    let Some(f) = &check.failure else {
+        return (
+            true,
+            None,
+            format!(
+                "from each of the {} placements `{sn}` admits, the team under sctc's move rule reaches its formation in at most {} events ({} joint states explored, the plant choosing the order of crossings)",
+                check.placements, check.longest, check.explored
+            ),
+        );
+    };
+    let placement = fs
+        .iter()
+        .zip(&f.placement)
+        .map(|(g, r)| format!("{} in {r}", g.name))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let why = match &f.kind {
+        RuleFailureKind::Stall => "nobody is commanded and nobody is moving".to_string(),
+        RuleFailureKind::Refused { follower, label } => format!(
+            "the rule commands {}.{}, which the closed loop does not allow",
+            fs[*follower].name,
+            label.event_name()
+        ),
+        RuleFailureKind::CannotHold => "a follower at rest is refused C0 (it cannot hold)".into(),
+        RuleFailureKind::CrossingRefused => "a pending crossing is refused".into(),
+        RuleFailureKind::Cycle { steps } => {
+            format!("the rule can cycle for ever ({} events round)", steps.len())
+        }
+    };
+    // The events as the supervisor's, by name (names are made here, from
+    // the events' meaning, only to point into its alphabet).
+    let ids: Option<Vec<des::EventId>> = events.map(|ev| {
+        ev.iter()
+            .filter_map(|&(k, e)| sup.alphabet().get(&format!("{}.{e}", fs[k].name)))
+            .collect()
+    });
+    let counterexample = ids.map(|s| des::Counterexample {
+        state: Some(f.state_text.clone()),
+        ..des::Counterexample::of(sup, s)
+    });
+    (
+        false,
+        counterexample,
         format!(
-            "the team run under `{}` has no problems (no separation violation)",
-            sc.supervisor
+            "the move rule fails from {} of the {} placements `{sn}` admits ({} dead-end joint states); first from {placement}: in `{}` {why}",
+            check.failing, check.placements, check.dead_ends, f.state_text
         ),
     )
 }

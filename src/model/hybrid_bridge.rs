@@ -76,22 +76,17 @@ impl DesignSpec {
         self.angles.len() - 1
     }
 
-    /// The region (ring, sector) holding point `p`, if it is inside the horizon.
+    /// The partition these radii and angles make (they were checked when
+    /// declared).
+    pub fn partition(&self) -> Option<hybrid::Partition> {
+        hybrid::Partition::new(self.radii.clone(), self.angles.clone()).ok()
+    }
+
+    /// The region (ring, sector) holding point `p`, if it is inside the
+    /// horizon: [`hybrid::Partition::locate`]'s rule, the one every stage
+    /// uses.
     pub fn locate(&self, p: [f64; 2]) -> Option<(usize, usize)> {
-        let r = (p[0] * p[0] + p[1] * p[1]).sqrt();
-        let r_max = *self.radii.last()?;
-        if r >= r_max {
-            return None;
-        }
-        let t = p[1].atan2(p[0]).rem_euclid(std::f64::consts::TAU);
-        let i = self.radii.iter().rposition(|&x| x <= r)? + 1;
-        let j = self
-            .angles
-            .iter()
-            .rposition(|&x| x <= t)?
-            .min(self.sectors() - 1)
-            + 1;
-        Some((i.min(self.rings()), j))
+        self.partition()?.locate(p).map(|r| (r.i, r.j))
     }
 }
 
@@ -272,8 +267,8 @@ fn region((i, j): (usize, usize)) -> hybrid::Region {
 }
 
 /// The plant derived from the design (with the leader's obstacle event `Ob`
-/// when `leader` is given).
-pub fn derive_plant(c: &Certified, leader: Option<(usize, usize)>) -> Automaton {
+/// when `leader` is given), with the meaning of its states and events.
+pub fn derive_plant(c: &Certified, leader: Option<(usize, usize)>) -> hybrid::PlantModel {
     match leader {
         None => hybrid::derive_plant(&c.design, &c.certs),
         Some(l) => hybrid::leader_plant(&c.design, &c.certs, region(l)),
@@ -402,14 +397,4 @@ pub fn collision_free(
 /// the hybrid layer; every state must be in exactly one class.
 pub fn quotient(g: &Automaton, classes: &[(String, Vec<String>)]) -> Result<Automaton, Diagnostic> {
     hybrid::refine(g, classes).map_err(|e| e.to_diagnostic())
-}
-
-/// The hybrid layer's form of a declared scenario.
-pub fn scenario(spec: &super::ScenarioSpec) -> hybrid::Scenario {
-    hybrid::Scenario {
-        name: spec.name.clone(),
-        start: spec.start,
-        leader: spec.leader.map(|(_, p)| p),
-        duration: spec.duration,
-    }
 }

@@ -20,6 +20,7 @@ mod checks;
 pub use checks::not_controllable_because;
 mod design;
 pub mod formation;
+pub mod scenario;
 
 /// The longest simulation a scenario may ask for, in seconds.
 pub const MAX_DURATION_S: f64 = 1e5;
@@ -84,22 +85,30 @@ impl CheckOutcome {
     }
 }
 
-/// A simulation scenario with every value evaluated.
+/// A simulation scenario with every value evaluated: a run of the file's
+/// single follower, or of a formation's followers. One type (and one JSON
+/// shape) for both.
 #[derive(Clone, Debug, Serialize)]
 pub struct ScenarioSpec {
     pub name: String,
-    /// Start point in the relative frame, Cartesian (m).
-    pub start: [f64; 2],
-    /// The leader's region (1-based ring, sector) and position, if any.
-    pub leader: Option<((usize, usize), [f64; 2])>,
-    pub duration: f64,
     /// The supervisor that drives the simulation.
     pub supervisor: String,
-    /// Where the scenario is declared.
+    pub duration: f64,
+    /// The formation whose followers fly it; `None` for the file's single
+    /// follower.
+    pub formation: Option<String>,
+    /// Each follower's start in its own frame, Cartesian (m), in follower
+    /// order (one for a single follower).
+    pub starts: Vec<[f64; 2]>,
+    /// A single follower's leader: its region (1-based ring, sector) and
+    /// position, if any. A formation's leader is the origin of the leader's
+    /// frame.
+    pub leader: Option<((usize, usize), [f64; 2])>,
+    /// Where the scenario is declared (0 for an ad-hoc run).
     pub line: usize,
-    /// The scenario's name where it is declared.
+    /// The scenario's name where it is declared (`None` for an ad-hoc run).
     #[serde(skip)]
-    pub span: Span,
+    pub span: Option<Span>,
 }
 
 /// A declared leader and the region it sits in.
@@ -127,8 +136,8 @@ pub struct Model {
     pub notes: Vec<String>,
     /// The formations (`formation V { ... }`), in declaration order.
     pub formations: Vec<Arc<formation::FormationSpec>>,
-    /// The scenarios of formations (`start A = ...`), in declaration order.
-    pub team_scenarios: Vec<formation::TeamScenarioSpec>,
+    /// Automata declared as a formation's `modular(V)`: name → formation.
+    pub modular: BTreeMap<String, String>,
 }
 
 impl Model {
@@ -149,6 +158,52 @@ impl Model {
         self.checks
             .iter()
             .any(|c| c.passed && c.shown_controllable == Some(index))
+    }
+
+    /// Whether the automaton `name` may drive a simulation ([`may_drive`]),
+    /// and if not, what it is.
+    pub fn drives(&self, name: &str) -> Result<&ModelAutomaton, DriveRefusal> {
+        let Some(index) = self.automata.iter().position(|a| a.name == name) else {
+            return Err(DriveRefusal::Unknown);
+        };
+        let a = &self.automata[index];
+        may_drive(a.kind, self.shown_controllable(index)).map_err(DriveRefusal::Not)?;
+        Ok(a)
+    }
+
+    /// The names of the supervisors, for hints.
+    pub fn supervisors(&self) -> Vec<&str> {
+        self.automata
+            .iter()
+            .filter(|a| a.kind == AutomatonKind::Supervisor)
+            .map(|a| a.name.as_str())
+            .collect()
+    }
+}
+
+/// Why an automaton cannot drive a simulation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DriveRefusal {
+    /// No automaton has that name.
+    Unknown,
+    /// It is this kind of automaton (e.g. "a plant").
+    Not(&'static str),
+}
+
+/// The one rule for what may drive a simulation, in `check` (a scenario's
+/// supervisor) and in `simulate --supervisor`: a supervisor, or a
+/// specification that a passing `check controllable(SPEC, ...)` shows
+/// controllable (`shown`); anything else — a plant, a closed loop — would be
+/// run as if it were a controller. `Err` says what it is instead.
+pub fn may_drive(kind: AutomatonKind, shown: bool) -> Result<(), &'static str> {
+    match kind {
+        AutomatonKind::Supervisor => Ok(()),
+        AutomatonKind::Spec if shown => Ok(()),
+        AutomatonKind::Plant => Err("a plant"),
+        AutomatonKind::Spec => {
+            Err("a specification no passing `check controllable` shows controllable")
+        }
+        AutomatonKind::Automaton => Err("an automaton that is not a supervisor"),
     }
 }
 
@@ -200,8 +255,8 @@ pub fn elaborate(file: &Arc<SourceFile>, ast: &ast::File) -> Result<Model, Vec<D
         leaders: el.leaders.into_values().collect(),
         certified: el.design.certified.clone(),
         notes: el.notes,
+        modular: el.formations.modular,
         formations: el.formations.specs,
-        team_scenarios: el.formations.scenarios,
     })
 }
 
@@ -356,14 +411,8 @@ impl Elaborator {
             .checks
             .iter()
             .any(|c| c.passed && c.shown_controllable == Some(index));
-        let what = match a.kind {
-            AutomatonKind::Supervisor => return,
-            AutomatonKind::Spec if shown => return,
-            AutomatonKind::Plant => "a plant",
-            AutomatonKind::Spec => {
-                "a specification no passing `check controllable` shows controllable"
-            }
-            AutomatonKind::Automaton => "an automaton that is not a supervisor",
+        let Err(what) = may_drive(a.kind, shown) else {
+            return;
         };
         let d = Diagnostic::error(format!(
             "`{}` is {what}, so it cannot drive a simulation",
@@ -509,10 +558,6 @@ impl Elaborator {
             Statement::Leader(l) => {
                 self.declare(&l.name, SymbolKind::Leader)?;
                 self.poison_on_error(&l.name.name, |el| el.leader(l))
-            }
-            Statement::Simulate(s) if s.fields.iter().any(|f| f.follower.is_some()) => {
-                self.declare(&s.name, SymbolKind::Scenario)?;
-                self.poison_on_error(&s.name.name, |el| el.team_scenario(s))
             }
             Statement::Simulate(s) => {
                 self.declare(&s.name, SymbolKind::Scenario)?;

@@ -86,6 +86,16 @@ fn next<'i>(it: &mut Pairs<'i, Rule>, parent: &Span, what: &str) -> R<Pair<'i, R
     })
 }
 
+/// The AST of a source parsed as one point (rule `point`).
+pub(super) fn point_of(file: &Arc<SourceFile>, mut pairs: Pairs<Rule>) -> R<Point> {
+    let cx = Ctx {
+        file,
+        depth: std::cell::Cell::new(0),
+    };
+    let span = Span::new(file, 0, file.text.len());
+    point(&cx, next(&mut pairs, &span, "a point")?)
+}
+
 pub(super) fn file(file: &Arc<SourceFile>, mut pairs: Pairs<Rule>) -> R<File> {
     let cx = Ctx {
         file,

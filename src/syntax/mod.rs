@@ -28,6 +28,23 @@ pub fn parse(file: &Arc<SourceFile>) -> Result<ast::File, Vec<Diagnostic>> {
     convert::file(file, pairs).map_err(|d| vec![d])
 }
 
+/// Parses a whole source as one point, `(x, y)` or `distance @ angle`: the
+/// point syntax of a file, for a command line's `--start` (which may leave
+/// out the parentheses of `(x, y)`).
+pub fn parse_point(file: &Arc<SourceFile>) -> Result<ast::Point, Diagnostic> {
+    pest::set_error_detail(true);
+    let pairs = SctParser::parse(Rule::point, &file.text).map_err(|e| convert_error(file, e))?;
+    let end = pairs.clone().next().map_or(0, |p| p.as_span().end());
+    if end != file.text.len() {
+        return Err(
+            Diagnostic::error("expected a point `X,Y` or `D@A` (distance @ angle)")
+                .at(Span::new(file, end, file.text.len()))
+                .with_label("unexpected here"),
+        );
+    }
+    convert::point_of(file, pairs)
+}
+
 /// The grammar rules that tests may parse on their own.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Fragment {

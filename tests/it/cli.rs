@@ -297,7 +297,7 @@ fn simulate_arguments_are_checked() {
             "--name",
             "far",
             "--duration",
-            "5",
+            "60",
             "--supervisor",
             "H",
             "-o",

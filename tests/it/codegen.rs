@@ -335,26 +335,24 @@ macro_rules! drive {
 /// generated position is therefore compared with the simulator's sample
 /// moved to the same time along its velocity (first order, exact to
 /// O(Δt²) ≈ 1e-17 m).
-fn assert_same_run(generated: &[Sample], reference: &SimResult) {
+fn assert_same_run(generated: &[Sample], reference: &sctc::hybrid::Run) {
     assert!(reference.clean(), "{:?}", reference.problems);
-    assert_eq!(generated.len(), reference.samples.len());
+    assert_eq!(generated.len(), reference.followers[0].samples.len());
     let (mut worst_position, mut worst_time): (f64, f64) = (0.0, 0.0);
-    for (k, (a, b)) in generated.iter().zip(&reference.samples).enumerate() {
+    for (k, (a, b)) in generated
+        .iter()
+        .zip(&reference.followers[0].samples)
+        .enumerate()
+    {
         assert_eq!(
             (a.2, a.3.as_str()),
-            (
-                Region {
-                    i: b.ring,
-                    j: b.sector
-                },
-                b.label.as_str()
-            ),
+            (b.region, b.label.event_name()),
             "sample {k}"
         );
         let dt = a.0 - b.t;
-        let d = (a.1[0] - (b.x + b.vx * dt))
+        let d = (a.1[0] - (b.x[0] + b.v[0] * dt))
             .abs()
-            .max((a.1[1] - (b.y + b.vy * dt)).abs());
+            .max((a.1[1] - (b.x[1] + b.v[1] * dt)).abs());
         worst_position = worst_position.max(d);
         worst_time = worst_time.max(dt.abs());
     }
@@ -387,7 +385,7 @@ fn the_generated_controller_flies_fig_23_like_the_simulator() {
         let run = drive!(formation, &d, &c, &sc);
         assert_same_run(&run, &reference);
         assert_eq!(
-            reference.summary.regions_visited,
+            reference.followers[0].regions_visited,
             (1..=4)
                 .rev()
                 .map(|i| Region { i, j: 1 })

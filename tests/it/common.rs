@@ -99,6 +99,7 @@ pub fn centre(p: &Partition, r: Region) -> [f64; 2] {
 pub fn scenario(name: &str, start: [f64; 2], leader: Option<[f64; 2]>) -> Scenario {
     Scenario {
         name: name.into(),
+        supervisor: "S".into(),
         start,
         leader,
         duration: 150.0,
@@ -145,6 +146,23 @@ pub fn rejected(text: &str) -> Vec<String> {
         Ok(_) => panic!("should be rejected"),
         Err(ds) => ds.iter().map(|d| d.render()).collect(),
     }
+}
+
+/// The report of a spec that must elaborate and whose every check must
+/// hold (the test fails with the errors or the failing checks otherwise).
+pub fn holds(text: &str) -> sctc::driver::CheckReport {
+    let report = match sctc::driver::check(&sctc::diagnostics::SourceFile::new(
+        "t.sct",
+        text.to_string(),
+    )) {
+        Ok(r) => r,
+        Err(ds) => panic!(
+            "should elaborate:\n{}",
+            ds.iter().map(|d| d.render()).collect::<String>()
+        ),
+    };
+    assert!(report.all_passed(), "{:#?}", check_lines(&report));
+    report
 }
 
 /// A spec whose `controllable(H, G)` fails (after `a`, G may do the

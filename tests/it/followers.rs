@@ -3,6 +3,7 @@
 //! model (safe placements, refused starts), both supervisors and their
 //! checks, and the run where a transit must occupy both regions.
 
+use crate::common::centre;
 use sctc::formation::synth::Monolithic;
 use sctc::formation::*;
 use sctc::hybrid::*;
@@ -175,7 +176,7 @@ fn small_pair(moves: Moves, occupancy: Occupancy) -> FormationModel {
 /// Every claim of both supervisors, as one text for a snapshot.
 fn claims(model: &FormationModel, mono: &Monolithic) -> String {
     let mods = modules(model).unwrap();
-    let ml = modular_loop(model, &mods).unwrap();
+    let ml = modular_product(model, &mods).unwrap();
     let rel = sctc::formation::synth::relation(&ml, mono);
     let (safe, total) = model.count_safe_placements();
     let mut out = format!(
@@ -220,7 +221,7 @@ fn claims(model: &FormationModel, mono: &Monolithic) -> String {
             ml.closed_loop.tuple(x)[..n]
                 .iter()
                 .enumerate()
-                .all(|(k, &s)| model.plants[k].states[s as usize] != Local::Unplaced)
+                .all(|(k, &s)| model.plants[k].state(s) != PlantState::Unplaced)
         })
         .count() as u64;
     let imp = sctc::formation::implicit::verify_modular(model, &mods).unwrap();
@@ -263,17 +264,24 @@ fn both_supervisors_of_the_v_example_admit_every_safe_placement() {
     // conflicts.
     let sc = TeamScenario {
         name: "v".into(),
+        supervisor: "S_mono".into(),
         starts: vec![[14.0, 6.0], [14.0, -6.0], [15.0, 1.0]],
         duration: 60.0,
-        sample_period: 0.5,
         script: vec![],
     };
-    let r = simulate_team(&model, &certs, &mono.supervisor, &sc).unwrap();
+    let r = simulate_team(
+        &model,
+        &certs,
+        &mono.supervisor,
+        &rule(&model, &mono.supervisor),
+        &sc,
+    )
+    .unwrap();
     let text = run_text(&r);
     insta::assert_snapshot!("v_run", text);
     assert!(r.problems.is_empty(), "{text}");
     assert!(r.followers.iter().all(|f| f.final_region.i == 1), "{text}");
-    assert!(r.min_pair_distance >= 1.0, "{text}");
+    assert!(r.closest_pair.unwrap().distance >= 1.0, "{text}");
 }
 
 #[test]
@@ -305,29 +313,34 @@ fn the_monolithic_supervisor_equals_libfaudes_supcon() {
 fn an_unsafe_start_is_refused_naming_the_pair() {
     let (formation, certs) = v_formation();
     let model = FormationModel::new(formation, &certs).unwrap();
+    let p = &model.formation.followers[0].design.partition;
     let (a, b, _) = model.conflicts[0].pairs[0];
+    let inner = centre(p, Region { i: 1, j: 1 });
+    // Regions that conflict although the points are far apart.
     let err = model
-        .check_start(&[a, b, Region { i: 1, j: 1 }])
+        .check_placement(&[centre(p, a), centre(p, b), inner])
         .unwrap_err();
     insta::assert_snapshot!(err.to_string());
-    // Next to the leader: A's R[4,11] holds it.
+    // Next to the leader: A's R[4,11] holds it; the start there is the
+    // region's centre, metres from the leader.
     let err = model
-        .check_start(&[
-            Region { i: 4, j: 11 },
-            Region { i: 1, j: 1 },
-            Region { i: 1, j: 1 },
-        ])
+        .check_placement(&[centre(p, Region { i: 4, j: 11 }), inner, inner])
         .unwrap_err();
     insta::assert_snapshot!(err.to_string());
+    assert!(err.to_string().contains("the start is"), "{err}");
+    // Two starts closer than d_min, whatever their regions: named by the
+    // points' distance.
+    // A at (1, −9) is (−14, 1) in the leader's frame, B at (1, 10.5) is
+    // (−14, 0.5).
+    let (a_start, b_start) = ([1.0, -9.0], [1.0, 10.5]);
+    let err = model
+        .check_placement(&[a_start, b_start, [0.0, 3.0]])
+        .unwrap_err();
     assert!(
-        model
-            .check_start(&[
-                Region { i: 1, j: 1 },
-                Region { i: 1, j: 1 },
-                Region { i: 1, j: 1 }
-            ])
-            .is_ok()
+        err.to_string().contains("A and B start 0.500 m apart"),
+        "{err}"
     );
+    assert!(model.check_placement(&[inner, inner, inner]).is_ok());
 }
 
 #[test]
@@ -412,11 +425,16 @@ fn a_transit_must_occupy_its_source_region() {
     assert!(good.checks.controllable.controllable && good.checks.nonblocking.nonblocking);
 }
 
+/// The move rule on the explicit closed loop of `sup`.
+fn rule(model: &FormationModel, sup: &sctc::des::Automaton) -> TeamPolicy {
+    TeamPolicy::of(&ExplicitLoop::new(model, sup).unwrap()).unwrap()
+}
+
 /// A compact text of a team run: events, problems and the summary.
-fn run_text(r: &TeamResult) -> String {
+fn run_text(r: &sctc::hybrid::Run) -> String {
     let mut out = String::new();
     for e in &r.events {
-        out += &format!("{:9.4} {}\n", e.t, e.event);
+        out += &format!("{:9.4} {}.{}\n", e.t, r.followers[e.follower].name, e.event);
     }
     for p in &r.problems {
         out += &format!("problem at {:.4}: {:?} {}\n", p.t, p.kind, p.message);
@@ -424,21 +442,22 @@ fn run_text(r: &TeamResult) -> String {
     for f in &r.followers {
         out += &format!(
             "{}: ring 1 at {:?}, final distance {:.4}, final region {}, min leader distance {:.4}\n",
-            f.follower,
+            f.name,
             f.reached_ring1_at.map(|t| (t * 1e4).round() / 1e4),
             f.final_distance,
             f.final_region,
-            f.min_leader_distance
+            f.min_leader_distance.unwrap_or(f64::NAN)
         );
     }
+    let p = r.closest_pair.expect("a pair");
     out += &format!(
         "min pair distance {:.4} ({} {}) at {:.4}, end {:.4}, {} samples\n",
-        r.min_pair_distance,
-        r.min_pair.0,
-        r.min_pair.1,
-        r.min_pair_time,
+        p.distance,
+        r.followers[p.followers[0]].name,
+        r.followers[p.followers[1]].name,
+        p.t,
         r.end_time,
-        r.samples.len()
+        r.followers.iter().map(|f| f.samples.len()).sum::<usize>()
     );
     out
 }
@@ -451,17 +470,24 @@ fn a_small_pair_reaches_its_formation_in_continuous_time() {
     let mono = monolithic(&model).unwrap();
     let sc = TeamScenario {
         name: "pair".into(),
+        supervisor: "S_mono".into(),
         starts: vec![[-4.0, 1.0], [-4.0, -1.0]],
         duration: 60.0,
-        sample_period: 0.5,
         script: vec![],
     };
-    let r = simulate_team(&model, &[c.clone(), c], &mono.supervisor, &sc).unwrap();
+    let r = simulate_team(
+        &model,
+        &[c.clone(), c],
+        &mono.supervisor,
+        &rule(&model, &mono.supervisor),
+        &sc,
+    )
+    .unwrap();
     let text = run_text(&r);
     println!("{text}");
     assert!(r.problems.is_empty(), "{text}");
     assert!(r.followers.iter().all(|f| f.final_region.i == 1), "{text}");
-    assert!(r.min_pair_distance >= 1.0, "{text}");
+    assert!(r.closest_pair.unwrap().distance >= 1.0, "{text}");
     insta::assert_snapshot!(text);
     // The picture: one trajectory and one start marker per follower, both
     // partitions drawn (2 ring circles and 6 rays each).
@@ -470,24 +496,27 @@ fn a_small_pair_reaches_its_formation_in_continuous_time() {
     assert_eq!(svg.matches(" start</text>").count(), 2);
     assert_eq!(svg.matches("<line ").count(), 12);
     assert_eq!(svg, sctc::emit::team_plot::team_svg(&model, &r, 600.0));
-    // The files: every sample time has one row per follower, in order.
-    let csv = sctc::emit::team::trajectory_csv(&r);
+    // The files: one row per sample of each follower, in time order.
+    let csv = sctc::emit::sim::trajectory_csv(&r);
     let rows: Vec<Vec<&str>> = csv
         .lines()
         .skip(1)
         .map(|l| l.split(',').collect())
         .collect();
-    assert_eq!(rows.len(), r.samples.len());
-    for pair in rows.chunks(2) {
-        assert_eq!(pair[0][0], pair[1][0]);
-        assert_eq!((pair[0][1], pair[1][1]), ("A", "B"));
+    let samples: usize = r.followers.iter().map(|f| f.samples.len()).sum();
+    assert_eq!(rows.len(), samples);
+    let times: Vec<f64> = rows.iter().map(|r| r[0].parse().unwrap()).collect();
+    assert!(times.windows(2).all(|w| w[0] <= w[1]));
+    for (k, f) in r.followers.iter().enumerate() {
+        let own = rows.iter().filter(|row| row[1] == f.name).count();
+        assert_eq!(own, r.followers[k].samples.len());
     }
     insta::assert_snapshot!(
         "pair_files",
         format!(
             "{}\n{}\n{}",
             csv.lines().take(5).collect::<Vec<_>>().join("\n"),
-            sctc::emit::team::summary_json(&r),
+            sctc::emit::sim::RunSummary::of(&r).to_json(),
             sctc::emit::team::separation_json(&model)
         )
     );
@@ -502,28 +531,28 @@ fn in_continuous_time_the_target_only_supervisor_lets_followers_into_conflicting
     let d = auto_design(6.0, 2, 6);
     let c = certify(&d);
     let certs = [c.clone(), c];
-    let script = vec!["B.Cr_minus".to_string(), "A.Ctheta_minus".to_string()];
+    let script = vec![(1, Label::RMinus), (0, Label::ThetaMinus)];
     let sc = TeamScenario {
         name: "transit".into(),
+        supervisor: "S_mono".into(),
         starts: vec![[2.0, 0.5], [-0.5, 4.0]],
         duration: 20.0,
-        sample_period: 0.5,
         script,
     };
     let naive = small_pair(Moves::Concurrent, Occupancy::TargetOnly);
     let sup = monolithic(&naive).unwrap().supervisor;
-    let r = simulate_team(&naive, &certs, &sup, &sc).unwrap();
+    let r = simulate_team(&naive, &certs, &sup, &rule(&naive, &sup), &sc).unwrap();
     let text = run_text(&r);
     assert!(
         r.problems
             .iter()
-            .any(|p| p.kind == sctc::formation::simulate::TeamProblemKind::RegionConflict),
+            .any(|p| p.kind == sctc::hybrid::ProblemKind::RegionConflict),
         "{text}"
     );
     insta::assert_snapshot!("naive", text);
     let sound = small_pair(Moves::Concurrent, Occupancy::SourceAndTarget);
     let sup = monolithic(&sound).unwrap().supervisor;
-    let r = simulate_team(&sound, &certs, &sup, &sc).unwrap();
+    let r = simulate_team(&sound, &certs, &sup, &rule(&sound, &sup), &sc).unwrap();
     let text = run_text(&r);
     assert!(r.problems.is_empty(), "{text}");
     insta::assert_snapshot!("sound", text);
@@ -576,7 +605,7 @@ fn without_the_avoidance_module_both_verifications_find_the_conflict() {
     let model = small_pair(Moves::OneAtATime, Occupancy::SourceAndTarget);
     let mut mods = modules(&model).unwrap();
     mods.modules.retain(|m| m.members.len() == 1);
-    let ml = modular_loop(&model, &mods).unwrap();
+    let ml = modular_product(&model, &mods).unwrap();
     assert!(!ml.checks.safety.safe);
     let imp = sctc::formation::implicit::verify_modular(&model, &mods).unwrap();
     assert!(!imp.safe);
@@ -594,7 +623,7 @@ fn the_modular_closed_loop_agrees_with_libfaudes() {
     let mut partial = modules(&model).unwrap();
     partial.modules.retain(|m| m.members.len() == 1);
     for (tag, mods) in [("full", &full), ("no_pair", &partial)] {
-        let ml = modular_loop(&model, mods).unwrap();
+        let ml = modular_product(&model, mods).unwrap();
         let dir = crate::oracle::scratch(&format!("formation_modular_{tag}"));
         let mut comps = model.joint_components(&[0, 1]);
         comps.extend(mods.modules.iter().map(|m| m.supervisor.clone()));

@@ -7,7 +7,7 @@
 //! `followers::followers_with_different_partitions_are_checked_the_same_way`),
 //! and each mistake in a follower's design gives one error.
 
-use crate::common::{check_lines, rejected};
+use crate::common::{check_lines, holds, rejected};
 use sctc::diagnostics::SourceFile;
 use sctc::driver;
 use sctc::formation::*;
@@ -159,8 +159,9 @@ fn every_claim_of_the_two_design_formation_is_computed_and_holds() {
 #[test]
 fn the_team_run_starts_each_follower_in_its_own_horizon() {
     let model = driver::elaborate(&SourceFile::new("designs.sct", DESIGNS.to_string())).unwrap();
-    let sc = &model.team_scenarios[0];
-    let run = driver::run_team(&model, sc).unwrap();
+    let sc = &model.scenarios[0];
+    assert!(sc.formation.is_some());
+    let run = driver::simulate::run_scenario(&model, sc, &mut |_| {}).unwrap();
     assert!(run.problems.is_empty(), "{:?}", run.problems);
     // B starts at 7 m, outside A's 6 m horizon but inside its own 7.5 m.
     let text = with_b(
@@ -168,7 +169,7 @@ fn the_team_run_starts_each_follower_in_its_own_horizon() {
         "plant G_V = derive(V);\nspec H_V = safe(V);\nsupervisor S = supcon(G_V, H_V);\n\
          simulate w { supervisor = S; start A = (5, 1); start B = (7.4, 0); duration = 1; }\n",
     );
-    assert!(driver::check(&SourceFile::new("t.sct", text)).is_ok());
+    holds(&text);
     let text = with_b(
         "{ bound |u| < 1.2; }",
         "plant G_V = derive(V);\nspec H_V = safe(V);\nsupervisor S = supcon(G_V, H_V);\n\
@@ -176,7 +177,11 @@ fn the_team_run_starts_each_follower_in_its_own_horizon() {
     );
     let e = rejected(&text);
     assert_eq!(e.len(), 1, "{e:#?}");
-    assert!(e[0].contains("outside its horizon"), "{}", e[0]);
+    assert!(
+        e[0].contains("B: the start (7.4, 0) is 7.4 m from the desired position, outside the control horizon of radius 6"),
+        "{}",
+        e[0]
+    );
 }
 
 #[test]
@@ -206,7 +211,7 @@ fn an_infeasible_bound_of_one_follower_is_one_error_at_the_vertex() {
     insta::assert_snapshot!(e.join("\n"));
     // Without B's own bound the same controllers are certified.
     let ok = text.replace("bound |u| < 1.2; ", "");
-    assert!(driver::check(&SourceFile::new("t.sct", ok)).is_ok());
+    holds(&ok);
 }
 
 #[test]
@@ -231,7 +236,7 @@ fn two_followers_sharing_a_failing_design_get_one_error() {
     assert!(e[0].contains("in follower `A`'s design"), "{}", e[0]);
     // On the file's partition alone the design is certified.
     let ok = text.replace(" { partition = P2; }", ";");
-    assert!(driver::check(&SourceFile::new("t.sct", ok)).is_ok());
+    holds(&ok);
 }
 
 #[test]
@@ -255,7 +260,7 @@ fn other_mistakes_in_a_followers_design() {
     assert!(e[0].contains("must be positive"), "{}", e[0]);
     // The file's partition named explicitly is the file's design.
     let text = with_b("{ partition = P; }", rest);
-    assert!(driver::check(&SourceFile::new("t.sct", text)).is_ok());
+    holds(&text);
 }
 
 const OWN: &str = include_str!("formations/own_controllers.sct");
@@ -355,7 +360,7 @@ fn an_infeasible_vertex_value_in_a_followers_controller_is_one_error_in_its_bloc
     insta::assert_snapshot!(e.join("\n"));
     // At 1.4 the same controller is certified.
     let ok = text.replace("v1 = 1.6", "v1 = 1.4");
-    assert!(driver::check(&SourceFile::new("t.sct", ok)).is_ok());
+    holds(&ok);
 }
 
 #[test]
@@ -378,5 +383,5 @@ fn other_mistakes_in_a_followers_controllers() {
     assert!(e[0].contains("positive speed"), "{}", e[0]);
     // Redeclaring a label the file declares is not an error.
     let text = with("{ controller C0 = auto(speed = 1.1, margin = 0.05); }");
-    assert!(driver::check(&SourceFile::new("t.sct", text)).is_ok());
+    holds(&text);
 }

@@ -35,11 +35,9 @@ fn every_claim_of_the_small_formation_is_computed_and_holds() {
             "G_V", "H_V", "S_mono", "S_mod_A", "S_mod_B", "S_mod_AB", "S_mod"
         ]
     );
-    assert_eq!(model.team_scenarios.len(), 1);
-    assert_eq!(
-        model.team_scenarios[0].starts,
-        vec![[5.0, 1.0], [5.0, -1.0]]
-    );
+    assert_eq!(model.scenarios.len(), 1);
+    assert_eq!(model.scenarios[0].formation.as_deref(), Some("V"));
+    assert_eq!(model.scenarios[0].starts, vec![[5.0, 1.0], [5.0, -1.0]]);
 }
 
 #[test]
@@ -169,8 +167,8 @@ fn placements_that_cannot_reach_the_formation_are_reported_with_the_reason() {
 fn a_declaration_named_like_a_team_output_is_rejected_at_it() {
     let cases = [
         (
-            format!("{PAIR}plant v_team = derive(V);\n"),
-            "automaton `v_team` would write `v_team.svg`, which scenario `v` also writes",
+            format!("{PAIR}plant v_trajectory = derive(V);\n"),
+            "automaton `v_trajectory` would write `v_trajectory.svg`, which scenario `v` also writes",
         ),
         (
             with_pair(

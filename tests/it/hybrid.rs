@@ -320,58 +320,19 @@ fn the_follower_must_reach_ring_1_with_a_controller_and_stay_there() {
     }
 }
 
+/// The closed-loop verdicts need the meaning of every plant state (region,
+/// detection, warning), which only a derived plant carries
+/// (`hybrid::PlantModel`): a quotient or a renamed automaton cannot be
+/// passed at all, so it can never pass vacuously. On the leader plant
+/// itself, S_f alone runs into the leader.
 #[test]
-fn a_quotient_or_renamed_plant_is_an_error_not_a_pass() {
+fn s_f_alone_runs_into_the_leader_on_the_leader_plant() {
     let (d, c) = paper();
     let leader = Region { i: 3, j: 1 };
     let lp = leader_plant(&d, &c, leader);
-    let names = |f: &dyn Fn(&str) -> bool| -> Vec<String> {
-        (0..lp.num_states())
-            .map(|x| lp.state_name(x as u32))
-            .filter(|n| f(n))
-            .collect()
-    };
-    let merged = refine(
-        &lp,
-        &[
-            ("all_R".to_string(), names(&|n| n.starts_with("R["))),
-            ("rest".to_string(), names(&|n| !n.starts_with("R["))),
-        ],
-    )
-    .unwrap();
-    // Every state in its own class, renamed: same language, unknown names.
-    let renamed = refine(
-        &lp,
-        &(0..lp.num_states())
-            .map(|x| (format!("q{x}"), vec![lp.state_name(x as u32)]))
-            .collect::<Vec<_>>(),
-    )
-    .unwrap();
     let sf = s_f(&d.partition, false);
-    // S_f alone runs into the leader on the leader plant itself.
     let v = verify_closed_loop(&lp, &sf, Some(leader));
     assert!(v.error.is_none() && !v.collision_free && !v.ok, "{v:?}");
-    type Case<'a> = (&'a Automaton, Option<Region>, &'a str);
-    let cases: &[Case] = &[
-        (
-            &merged,
-            Some(leader),
-            "no state for the leader's region R[3,1]",
-        ),
-        (
-            &renamed,
-            Some(leader),
-            "no state for the leader's region R[3,1]",
-        ),
-        (&merged, None, "has the state `all_R`"),
-        (&renamed, None, "has the state `q0`"),
-    ];
-    for &(plant, forbidden, expected) in cases {
-        let v = verify_closed_loop(plant, &sf, forbidden);
-        assert!(!v.ok && !v.collision_free, "{v:?}");
-        let e = v.error.as_deref().unwrap_or_default();
-        assert!(e.contains(expected), "{e}");
-    }
 }
 
 #[test]
@@ -425,7 +386,7 @@ fn every_outer_start_reaches_ring_1_under_the_synthesised_supervisor() {
         )
         .unwrap();
         assert!(res.clean(), "{r}: {:?}", res.problems);
-        let s = &res.summary;
+        let s = &res.followers[0];
         assert_eq!(s.final_region.i, 1, "{r}: {s:?}");
         assert!(s.max_speed < 1.5);
         // Straight inwards: one region per ring, same sector.
@@ -445,9 +406,9 @@ fn every_outer_start_reaches_ring_1_under_the_synthesised_supervisor() {
             "{r}: {s:?} vs {bound}"
         );
         // The events alternate observation and command, starting with O of the start.
-        assert_eq!(res.events[0].event, r.observation_name());
-        assert_eq!(res.events[1].event, "Cr_minus");
-        assert_eq!(res.events.last().unwrap().event, "C0");
+        assert_eq!(res.events[0].event.to_string(), r.observation_name());
+        assert_eq!(res.events[1].event.to_string(), "Cr_minus");
+        assert_eq!(res.events.last().unwrap().event.to_string(), "C0");
         // C0 holds it in ring 1: it settles inside R[1,j], away from the origin.
         assert!(s.final_distance > 0.5 && s.final_distance < 5.0, "{s:?}");
     }
@@ -475,7 +436,7 @@ fn the_fig_26_collision_scenario_goes_around_the_leader() {
         )
         .unwrap();
         assert!(res.clean(), "{:?}", res.problems);
-        let v = &res.summary.regions_visited;
+        let v = &res.followers[0].regions_visited;
         assert!(!v.contains(&leader_region), "{v:?}");
         assert_eq!(
             v,
@@ -487,16 +448,19 @@ fn the_fig_26_collision_scenario_goes_around_the_leader() {
                 Region { i: 1, j: 2 }
             ]
         );
-        let ev: Vec<&str> = res
+        let ev: Vec<String> = res
             .events
             .iter()
             .take(4)
-            .map(|e| e.event.as_str())
+            .map(|e| e.event.to_string())
             .collect();
         assert_eq!(ev, ["O[4,1]", "Ob", "Ctheta_plus", "O[4,2]"]);
-        assert_eq!(res.leader_region, Some(leader_region));
-        assert!(res.summary.min_leader_distance.unwrap() > 0.0);
-        assert!(res.summary.max_speed < 1.5);
+        assert_eq!(
+            res.leader.as_ref().map(|l| l.regions[0][0]),
+            Some(leader_region)
+        );
+        assert!(res.followers[0].min_leader_distance.unwrap() > 0.0);
+        assert!(res.followers[0].max_speed < 1.5);
     }
     // Without S_Ca the follower runs into the leader's region, and the simulator says so.
     let res = simulate(
@@ -513,13 +477,13 @@ fn the_fig_26_collision_scenario_goes_around_the_leader() {
     assert!(
         res.problems
             .iter()
-            .any(|p| p.kind == sctc::hybrid::simulate::ProblemKind::Collision)
+            .any(|p| p.kind == sctc::hybrid::ProblemKind::Collision)
     );
 }
 
 #[test]
 fn the_simulator_reports_wrong_exits_stalls_and_speeding() {
-    use sctc::hybrid::simulate::ProblemKind;
+    use sctc::hybrid::ProblemKind;
     let (d, c) = paper();
     let sup = s_f(&d.partition, false);
     let start = centre(&d.partition, Region { i: 3, j: 1 });
@@ -565,7 +529,7 @@ fn the_simulator_reports_wrong_exits_stalls_and_speeding() {
     let res = simulate(&d, &fast, &sup, &scenario("fast", start, None)).unwrap();
     assert_eq!(res.problems.len(), 1, "{:?}", res.problems);
     assert_eq!(res.problems[0].kind, ProblemKind::VelocityBound);
-    assert_eq!(res.summary.final_region.i, 1);
+    assert_eq!(res.followers[0].final_region.i, 1);
     // The same run twice gives the same result, bit for bit.
     let a = simulate(&d, &c, &sup, &scenario("again", start, None)).unwrap();
     let b = simulate(&d, &c, &sup, &scenario("again", start, None)).unwrap();
@@ -579,6 +543,7 @@ fn bad_scenarios_are_rejected() {
     let run = |start: [f64; 2], leader: Option<[f64; 2]>, duration: f64| {
         let s = Scenario {
             name: "bad".into(),
+            supervisor: "S_f".into(),
             start,
             leader,
             duration,
@@ -587,11 +552,17 @@ fn bad_scenarios_are_rejected() {
     };
     assert!(matches!(
         run([30.0, 0.0], None, 10.0),
-        SimError::StartOutside { .. }
+        SimError::Start {
+            source: sctc::hybrid::StartError::Outside { .. },
+            ..
+        }
     ));
     assert!(matches!(
         run([0.0, 0.0], None, 10.0),
-        SimError::StartAtOrigin { .. }
+        SimError::Start {
+            source: sctc::hybrid::StartError::AtPlace { .. },
+            ..
+        }
     ));
     assert!(matches!(
         run([1.0, 1.0], None, 0.0),
@@ -612,15 +583,16 @@ fn the_run_report_serialises_without_samples() {
     let (d, c) = paper();
     let sup = s_f(&d.partition, false);
     let res = simulate(&d, &c, &sup, &scenario("json", [17.0, 2.0], None)).unwrap();
-    let json = serde_json::to_value(sctc::emit::sim::RunSummary::of(&res, "S_f")).unwrap();
+    let json = serde_json::to_value(sctc::emit::sim::RunSummary::of(&res)).unwrap();
     assert_eq!(json["clean"], true);
-    assert!(json["final_region"].as_str().unwrap().starts_with("R[1,"));
+    let f = &json["followers"][0];
+    assert!(f["final_region"].as_str().unwrap().starts_with("R[1,"));
     assert_eq!(
-        json["samples"].as_u64().unwrap() as usize,
-        res.samples.len()
+        f["samples"].as_u64().unwrap() as usize,
+        res.followers[0].samples.len()
     );
     assert_eq!(json["events"].as_u64().unwrap() as usize, res.events.len());
-    assert_eq!(json["regions_visited"][0], "R[4,1]");
+    assert_eq!(f["regions_visited"][0], "R[4,1]");
     let certs = serde_json::to_value(&c).unwrap();
     assert_eq!(
         certs["certificates"].as_array().unwrap().len(),
@@ -649,11 +621,15 @@ fn starts_near_every_corner_behave_too() {
             let start = at(&d.partition, r, lr, lt);
             let res = simulate(&d, &c, &sup, &scenario("corner", start, None)).unwrap();
             assert!(res.clean(), "{r} ({lr}, {lt}): {:?}", res.problems);
-            assert_eq!(res.summary.final_region, Region { i: 1, j: r.j }, "{r}");
-            assert!(res.summary.max_speed < 1.5);
+            assert_eq!(
+                res.followers[0].final_region,
+                Region { i: 1, j: r.j },
+                "{r}"
+            );
+            assert!(res.followers[0].max_speed < 1.5);
             if r.i == 1 {
                 // C0 keeps a ring-1 start in its region.
-                assert_eq!(res.summary.regions_visited, vec![r]);
+                assert_eq!(res.followers[0].regions_visited, vec![r]);
             }
         }
     }
@@ -683,11 +659,15 @@ fn a_smaller_first_ring_reduces_the_steady_state_error() {
     assert!(uniform.clean() && small.clean());
     // The C0 equilibrium sits near the middle of the ring-1 region.
     assert!(
-        (uniform.summary.final_distance - 2.5).abs() < 0.5,
+        (uniform.followers[0].final_distance - 2.5).abs() < 0.5,
         "{:?}",
-        uniform.summary
+        uniform.followers[0]
     );
-    assert!(small.summary.final_distance < 1.0, "{:?}", small.summary);
+    assert!(
+        small.followers[0].final_distance < 1.0,
+        "{:?}",
+        small.followers[0]
+    );
 }
 
 /// A deterministic supervisor with `m` states over the leader plant's whole

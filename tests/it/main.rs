@@ -29,4 +29,5 @@ mod simulate_cli;
 mod snapshots_lang;
 mod system_tools;
 mod team_codegen;
+mod team_liveness;
 mod textbook;

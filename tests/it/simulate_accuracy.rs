@@ -10,8 +10,8 @@
 
 use crate::common::{paper, s_f};
 use sctc::des::{self, Automaton, AutomatonBuilder};
+use sctc::hybrid::ProblemKind;
 use sctc::hybrid::geometry::Edge;
-use sctc::hybrid::simulate::ProblemKind;
 use sctc::hybrid::*;
 use std::f64::consts::TAU;
 
@@ -60,9 +60,10 @@ fn run(
     start: [f64; 2],
     leader: Option<[f64; 2]>,
     duration: f64,
-) -> SimResult {
+) -> sctc::hybrid::Run {
     let sc = Scenario {
         name: "accuracy".into(),
+        supervisor: "S".into(),
         start,
         leader,
         duration,
@@ -102,8 +103,8 @@ fn an_excursion_out_and_back_within_one_step_is_a_wrong_exit() {
     assert_eq!(p.kind, ProblemKind::WrongExit, "{p:?}");
     assert!(p.message.contains("E_r^- instead of E_theta^-"), "{p:?}");
     assert!((p.t - t_in).abs() < 1e-9, "{} vs {t_in}", p.t);
-    let last = res.samples.last().unwrap();
-    assert!(((last.x).hypot(last.y) - 15.0).abs() < 1e-9, "{last:?}");
+    let last = res.followers[0].samples.last().unwrap();
+    assert!((last.x[0].hypot(last.x[1]) - 15.0).abs() < 1e-9, "{last:?}");
 }
 
 #[test]
@@ -186,11 +187,15 @@ fn a_corner_crossing_takes_the_commanded_exit() {
         assert!(
             res.problems
                 .iter()
-                .all(|p| p.kind != ProblemKind::WrongExit || p.region != R41),
+                .all(|p| p.kind != ProblemKind::WrongExit || p.region != Some(R41)),
             "{label:?}: {:?}",
             res.problems
         );
-        assert_eq!(res.summary.regions_visited[..2], [R41, next], "{label:?}");
+        assert_eq!(
+            res.followers[0].regions_visited[..2],
+            [R41, next],
+            "{label:?}"
+        );
         let crossed = res.events.iter().find(|e| e.t > 0.0).unwrap();
         assert!((crossed.t - 2.0).abs() < 1e-9, "{crossed:?}");
     }
@@ -210,20 +215,27 @@ fn the_smallest_leader_distance_is_taken_between_samples_too() {
     let certs = with_constant_field(&c, R41, Label::ThetaPlus, v);
     let sup = always(&d.partition, Label::ThetaPlus);
     let res = run(&d, &certs, &sup, start, Some(leader), 10.0);
-    assert!(res.clean(), "{:?}", res.problems);
-    assert_eq!(res.summary.regions_visited, vec![R41]);
+    // Ten seconds inside R[4,1]: the run ends outside ring 1, its only problem.
+    assert!(
+        res.problems
+            .iter()
+            .all(|p| p.kind == ProblemKind::GoalNotReached),
+        "{:?}",
+        res.problems
+    );
+    assert_eq!(res.followers[0].regions_visited, vec![R41]);
     // The exact closest approach: 17.5·cos(10°) − 12.5 at t = 17.5·sin(10°)/0.5.
     let exact = 17.5 * 10f64.to_radians().cos() - 12.5;
-    let at_samples = res
+    let at_samples = res.followers[0]
         .samples
         .iter()
-        .map(|s| (s.x - leader[0]).hypot(s.y - leader[1]))
+        .map(|s| (s.x[0] - leader[0]).hypot(s.x[1] - leader[1]))
         .fold(f64::INFINITY, f64::min);
     assert!(
         at_samples > exact + 1e-7,
         "the test needs a minimum between samples"
     );
-    let reported = res.summary.min_leader_distance.unwrap();
+    let reported = res.followers[0].min_leader_distance.unwrap();
     assert!((reported - exact).abs() < 1e-9, "{reported} vs {exact}");
 }
 
@@ -238,13 +250,23 @@ fn starts_too_close_to_the_origin_are_rejected() {
     for r in [1e-10, 1e-9, 1e-7, 0.99 * eps] {
         let sc = Scenario {
             name: "near".into(),
+            supervisor: "S".into(),
             start: [r * 0.05f64.cos(), r * 0.05f64.sin()],
             leader: None,
             duration: 5.0,
         };
         let e = simulate(&d, &c, &sup, &sc).unwrap_err();
-        assert!(matches!(e, SimError::StartNearOrigin { .. }), "{r}: {e:?}");
-        assert!(e.to_string().contains("from the origin"), "{e}");
+        assert!(
+            matches!(
+                e,
+                SimError::Start {
+                    source: sctc::hybrid::StartError::AtPlace { .. },
+                    ..
+                }
+            ),
+            "{r}: {e:?}"
+        );
+        assert!(e.to_string().contains("from the desired position"), "{e}");
     }
     // Just beyond ε every direction runs clean.
     for r in [1.01 * eps, 1e-4, 1e-3] {
@@ -252,6 +274,7 @@ fn starts_too_close_to_the_origin_are_rejected() {
             let th = 0.0005 + k as f64 * TAU / 48.0;
             let sc = Scenario {
                 name: "near".into(),
+                supervisor: "S".into(),
                 start: [r * th.cos(), r * th.sin()],
                 leader: None,
                 duration: 5.0,

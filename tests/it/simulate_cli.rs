@@ -63,24 +63,30 @@ struct Row {
 fn trajectory(dir: &Path) -> Vec<Row> {
     let text = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("t,x,y,vx,vy,ring,sector,label"));
+    assert_eq!(
+        lines.next(),
+        Some("t,follower,x,y,X,Y,vx,vy,ring,sector,label")
+    );
     let rows: Vec<Row> = lines
         .map(|l| {
             let f: Vec<&str> = l.split(',').collect();
-            assert_eq!(f.len(), 8, "{l}");
+            assert_eq!(f.len(), 11, "{l}");
+            assert_eq!(f[1], "F", "the single follower: {l}");
             let num = |k: usize| f[k].parse::<f64>().unwrap_or_else(|e| panic!("{l}: {e}"));
+            // A single follower's frame is the common frame.
+            assert_eq!((f[2], f[3]), (f[4], f[5]), "{l}");
             assert!(
-                ["C0", "Cr_plus", "Cr_minus", "Ctheta_plus", "Ctheta_minus"].contains(&f[7]),
+                ["C0", "Cr_plus", "Cr_minus", "Ctheta_plus", "Ctheta_minus"].contains(&f[10]),
                 "{l}"
             );
             Row {
                 t: num(0),
-                x: num(1),
-                y: num(2),
-                vx: num(3),
-                vy: num(4),
-                ring: f[5].parse().unwrap(),
-                sector: f[6].parse().unwrap(),
+                x: num(2),
+                y: num(3),
+                vx: num(6),
+                vy: num(7),
+                ring: f[8].parse().unwrap(),
+                sector: f[9].parse().unwrap(),
             }
         })
         .collect();
@@ -135,12 +141,12 @@ fn check_run(dir: &Path, start: (usize, usize)) -> (Vec<Row>, serde_json::Value)
     let speeds: Vec<f64> = rows.iter().map(|r| r.vx.hypot(r.vy)).collect();
     let max = speeds.iter().cloned().fold(0.0, f64::max);
     assert!(speeds.iter().all(|&v| v < 1.5), "max speed {max}");
-    let reported = s["max_speed"].as_f64().unwrap();
+    let reported = s["followers"][0]["max_speed"].as_f64().unwrap();
     assert!((reported - max).abs() < 1e-9, "{reported} vs {max}");
     // Ring 1 is reached at the crossing: between the last sample before
     // the first ring-1 sample and that sample.
     let k = rows.iter().position(|r| r.ring == 1).unwrap();
-    let at = s["reached_ring1_at"].as_f64().unwrap();
+    let at = s["followers"][0]["reached_ring1_at"].as_f64().unwrap();
     if k == 0 {
         assert_eq!(at, 0.0);
     } else {
@@ -151,7 +157,7 @@ fn check_run(dir: &Path, start: (usize, usize)) -> (Vec<Row>, serde_json::Value)
             rows[k].t
         );
     }
-    let d = s["final_distance"].as_f64().unwrap();
+    let d = s["followers"][0]["final_distance"].as_f64().unwrap();
     assert!((d - last.x.hypot(last.y)).abs() < 1e-9, "{d}");
     // The regions visited are the CSV's regions in order.
     let mut visited: Vec<String> = Vec::new();
@@ -161,7 +167,10 @@ fn check_run(dir: &Path, start: (usize, usize)) -> (Vec<Row>, serde_json::Value)
             visited.push(name);
         }
     }
-    assert_eq!(s["regions_visited"], serde_json::json!(visited));
+    assert_eq!(
+        s["followers"][0]["regions_visited"],
+        serde_json::json!(visited)
+    );
     (rows, s)
 }
 
@@ -176,12 +185,15 @@ fn fig23_reaches_ring_1_from_r41() {
     // The event log starts with the observation of the start region.
     let log = std::fs::read_to_string(dir.join("events.csv")).unwrap();
     let mut lines = log.lines();
-    assert_eq!(lines.next(), Some("t,event,region,command,plant_state"));
+    assert_eq!(
+        lines.next(),
+        Some("t,follower,event,region,command,plant_state")
+    );
     assert!(
         lines
             .next()
             .unwrap()
-            .starts_with("0.000000000,\"O[4,1]\",\"R[4,1]\",Cr_minus,"),
+            .starts_with("0.000000000,F,\"O[4,1]\",\"R[4,1]\",Cr_minus,"),
         "{log}"
     );
     assert!(
@@ -195,7 +207,7 @@ fn fig26_goes_around_the_leader() {
     let d = scratch("fig26");
     let dir = simulate_into(&d, "o", &["--scenario", "fig26"]);
     let (rows, s) = check_run(&dir, (4, 1));
-    assert_eq!(s["leader_region"], "R[3,1]");
+    assert_eq!(s["leader"]["regions"][0][0], "R[3,1]");
     for r in &rows {
         assert_ne!((r.ring, r.sector), (3, 1), "{r:?}");
         assert!(!strictly_inside(r.x, r.y, 3, 1), "{r:?}");
@@ -203,13 +215,13 @@ fn fig26_goes_around_the_leader() {
     // The smallest leader distance is taken along the trajectory, between
     // samples too: at most the CSV's smallest (to its rounding), and above
     // it by no more than the sagitta of a step (≤ 0.375 m long).
-    let l = s["leader"].as_array().unwrap();
+    let l = s["leader"]["position"].as_array().unwrap();
     let (lx, ly) = (l[0].as_f64().unwrap(), l[1].as_f64().unwrap());
     let min = rows
         .iter()
         .map(|r| (r.x - lx).hypot(r.y - ly))
         .fold(f64::INFINITY, f64::min);
-    let reported = s["min_leader_distance"].as_f64().unwrap();
+    let reported = s["followers"][0]["min_leader_distance"].as_f64().unwrap();
     assert!(
         reported <= min + 1e-9 && reported > min - 0.01,
         "{reported} vs {min}"
@@ -217,7 +229,7 @@ fn fig26_goes_around_the_leader() {
     // Sec. 6.2: the leader's warning makes the follower turn anticlockwise.
     let log = std::fs::read_to_string(dir.join("events.csv")).unwrap();
     assert!(
-        log.contains("\n0.000000000,Ob,\"R[4,1]\",Ctheta_plus,"),
+        log.contains("\n0.000000000,F,Ob,\"R[4,1]\",Ctheta_plus,"),
         "{log}"
     );
 }
@@ -289,7 +301,7 @@ fn ad_hoc_run_with_a_leader_avoids_it() {
         &["--start", &start, "--leader", &leader, "--duration", "90"],
     );
     let (rows, s) = check_run(&dir, (4, 5));
-    assert_eq!(s["leader_region"], "R[2,5]");
+    assert_eq!(s["leader"]["regions"][0][0], "R[2,5]");
     assert_eq!(s["duration"], 90.0);
     assert!(rows.iter().all(|r| !strictly_inside(r.x, r.y, 2, 5)));
 }
@@ -392,10 +404,13 @@ fn bad_input_exits_2_and_writes_nothing() {
     let cases: &[(&[&str], &str)] = &[
         (&["--scenario", "nope"], "known scenarios: fig23, fig26"),
         (&["--start", "30,0"], "outside the control horizon"),
-        (&["--start", "0,0"], "the start is the origin"),
+        (
+            &["--start", "0,0"],
+            "the start is the desired position itself",
+        ),
         (
             &["--start", "1e-9,0"],
-            "the start is 1.00e-9 m from the origin, nearer than 2.00e-5 m",
+            "the start is 1.00e-9 m from the desired position, nearer than 2.00e-5 m",
         ),
         (
             &["--start", "17,1", "--leader", "16,1"],
@@ -411,10 +426,11 @@ fn bad_input_exits_2_and_writes_nothing() {
         ),
         (&["--leader", "3,4"], "--start"),
         (&["--start", "abc"], "expected a point"),
-        (&["--start", "1,x"], "`x` is not a number"),
+        (&["--start", "1,x"], "unknown name `x`"),
         (&["--start", "1,2,3"], "expected a point"),
-        (&["--start", "17@15degrees"], "`15degrees` is not a number"),
-        (&["--start", "far@15deg"], "`far` is not a number"),
+        (&["--start", "17@15degrees"], "expected a point"),
+        (&["--start", "far@15deg"], "unknown name `far`"),
+        (&["--start", "17@15"], "the angle `15` needs its unit"),
         (&["--supervisor", "NOPE"], "supervisors: S_f, S_Ca, S"),
         (
             &["--duration", "0"],
@@ -473,13 +489,10 @@ fn progress_sees_every_sample_in_time_order() {
     let quiet = sctc::driver::simulate(&file, &request, &mut |_| {}).unwrap();
     for (k, run) in out.runs.iter().enumerate() {
         let mine: Vec<_> = seen.iter().filter(|s| s.0 == k).collect();
-        assert_eq!(mine.len(), run.result.samples.len());
+        assert_eq!(mine.len(), run.run.followers[0].samples.len());
         assert!(mine.iter().all(|s| s.1 == 2 && s.2 == run.name()));
         assert!(mine.windows(2).all(|w| w[0].3 <= w[1].3));
-        assert!(
-            mine.iter()
-                .all(|s| s.3 <= s.4 && s.4 == run.result.scenario.duration)
-        );
+        assert!(mine.iter().all(|s| s.3 <= s.4 && s.4 == run.run.duration));
         // Watching a run does not change it.
         assert_eq!(run.files, quiet.runs[k].files);
     }

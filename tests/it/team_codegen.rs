@@ -36,10 +36,12 @@ fn model() -> sctc::model::Model {
 fn generate(model: &sctc::model::Model) -> String {
     let spec = &model.formations[0];
     let modules = synth::modules(&spec.model).unwrap();
+    let policy = spec.modular_policy().unwrap();
     team_controller_rs(
         &spec.model,
         &spec.certs,
         &modules,
+        &policy,
         &spec.name,
         "tests/it/formations/pair.sct",
         "test",
@@ -237,10 +239,14 @@ fn fly_team(
 /// Asserts that the generated team's run equals the simulator's: the same
 /// events in the same order, times within 1e-9 s, the same final regions
 /// and final positions within 1e-9 m. Returns the worst time difference.
-fn assert_same_team_run(generated: &TeamRun, reference: &sctc::formation::TeamResult) -> f64 {
+fn assert_same_team_run(generated: &TeamRun, reference: &sctc::hybrid::Run) -> f64 {
     let (events, y, at) = generated;
     let names: Vec<&str> = events.iter().map(|e| e.1.as_str()).collect();
-    let expected: Vec<&str> = reference.events.iter().map(|e| e.event.as_str()).collect();
+    let expected: Vec<String> = reference
+        .events
+        .iter()
+        .map(|e| format!("{}.{}", reference.followers[e.follower].name, e.event))
+        .collect();
     assert_eq!(
         names, expected,
         "the command and observation sequences differ"
@@ -253,35 +259,46 @@ fn assert_same_team_run(generated: &TeamRun, reference: &sctc::formation::TeamRe
     assert!(worst_time < 1e-9, "event times differ by {worst_time:e} s");
     for (k, f) in reference.followers.iter().enumerate() {
         let d = (y[k][0].hypot(y[k][1]) - f.final_distance).abs();
-        assert!(
-            d < 1e-9,
-            "{}: final distance differs by {d:e} m",
-            f.follower
-        );
-        assert_eq!(
-            at[k],
-            (f.final_region.i, f.final_region.j),
-            "{}",
-            f.follower
-        );
+        assert!(d < 1e-9, "{}: final distance differs by {d:e} m", f.name);
+        assert_eq!(at[k], (f.final_region.i, f.final_region.j), "{}", f.name);
     }
     worst_time
+}
+
+/// The ad-hoc team run from `starts` under `supervisor`, through the
+/// driver's one path (the simulator with the move rule of that supervisor).
+fn team_run(
+    model: &sctc::model::Model,
+    supervisor: &str,
+    starts: &[[f64; 2]],
+    duration: f64,
+) -> Result<sctc::hybrid::Run, sctc::diagnostics::Diagnostic> {
+    let sc = sctc::model::ScenarioSpec {
+        name: "adhoc".into(),
+        supervisor: supervisor.into(),
+        duration,
+        formation: Some(model.formations[0].name.clone()),
+        starts: starts.to_vec(),
+        leader: None,
+        line: 0,
+        span: None,
+    };
+    driver::simulate::run_scenario(model, &sc, &mut |_| {})
 }
 
 #[test]
 fn the_generated_team_flies_the_joint_run_like_the_simulator() {
     let model = model();
     let spec = &model.formations[0];
-    let sc = &model.team_scenarios[0];
-    let reference = driver::run_team(&model, sc).unwrap();
+    let sc = &model.scenarios[0];
+    let reference = driver::simulate::run_scenario(&model, sc, &mut |_| {}).unwrap();
     assert!(reference.problems.is_empty(), "{:?}", reference.problems);
     let generated = fly_team(spec, &sc.starts, sc.duration);
     assert_same_team_run(&generated, &reference);
-    // The choice comes from the modules: the run under the modules' own
-    // product S_mod is the run under S_mono.
-    let mut under_mod = sc.clone();
-    under_mod.supervisor = "S_mod".into();
-    let r = driver::run_team(&model, &under_mod).unwrap();
+    // The rule on S_mono's closed loop is the rule on the modules' (the
+    // closed loops are the same, `check L(S_mod || G_V) == ...`): the run
+    // under S_mod is the run under S_mono.
+    let r = team_run(&model, "S_mod", &sc.starts, sc.duration).unwrap();
     assert_eq!(r.events, reference.events);
     // The run commands both followers and ends in the formation.
     assert!(reference.followers.iter().all(|f| f.final_region.i == 1));
@@ -298,51 +315,94 @@ fn the_generated_team_flies_the_joint_run_like_the_simulator() {
 
 #[test]
 fn the_generated_team_flies_like_the_simulator_from_every_admitted_placement() {
-    // Both followers start at the polar centre of any pair of regions; the
-    // placements the supervisor refuses (unsafe, or no way to the
-    // formation) are skipped, and every other run must agree.
+    // Both followers start at the polar centre of every placement the
+    // modules admit; every run must succeed, be clean, reach the formation,
+    // and agree with the generated controller's.
     let model = model();
     let spec = &model.formations[0];
-    let sup = &model.automaton("S_mono").unwrap().automaton;
-    let modules = synth::modules(&spec.model).unwrap();
-    let choice = sctc::formation::TeamChoice::new(&modules, spec.model.len());
     let p = &spec.model.formation.followers[0].design.partition;
-    let regions: Vec<Region> = p.regions().collect();
-    let (mut runs, mut formed, mut worst) = (0, 0, 0.0f64);
-    for &a in &regions {
-        for &b in &regions {
-            let starts = vec![centre(p, a), centre(p, b)];
-            let sc = sctc::formation::TeamScenario {
-                name: format!("{a} {b}"),
-                starts: starts.clone(),
-                duration: 30.0,
-                sample_period: 1.0,
-                script: Vec::new(),
-            };
-            let Ok(reference) =
-                sctc::formation::simulate_team_with(&spec.model, &spec.certs, sup, &choice, &sc)
-            else {
+    let lp = spec.modular_loop().unwrap();
+    use sctc::formation::JointLoop as _;
+    let admitted = lp.admitted();
+    assert_eq!(admitted.len(), 131);
+    let mut worst = 0.0f64;
+    for (placement, _) in &admitted {
+        let starts: Vec<[f64; 2]> = placement.iter().map(|&r| centre(p, r)).collect();
+        let reference = team_run(&model, "S_mono", &starts, 60.0)
+            .unwrap_or_else(|d| panic!("{placement:?}: {}", d.render()));
+        assert!(
+            reference.problems.is_empty(),
+            "{placement:?}: {:?}",
+            reference.problems
+        );
+        assert!(reference.followers.iter().all(|f| f.final_region.i == 1));
+        worst = worst.max(assert_same_team_run(
+            &fly_team(spec, &starts, 60.0),
+            &reference,
+        ));
+    }
+    eprintln!(
+        "{} joint runs agree and reach the formation; worst event time difference {worst:e} s",
+        admitted.len()
+    );
+}
+
+#[test]
+fn the_generated_team_reaches_the_formation_from_every_placement_its_modules_admit() {
+    // The discrete closed loop as the generated controller sees it: every
+    // pair of regions is offered to `Team::place`; from each placement the
+    // modules admit, decide, and let each commanded follower's transit end
+    // in the region its plant says, until the team is in formation. The
+    // rule's longest run bounds the events; the placements admitted are the
+    // library's.
+    let model = model();
+    let spec = &model.formations[0];
+    let policy = spec.modular_policy().unwrap();
+    let regions = spec.model.formation.followers[0]
+        .design
+        .partition
+        .regions()
+        .count();
+    let mut admitted = 0;
+    for a in 0..regions {
+        for b in 0..regions {
+            let mut team = Team::new();
+            if team.place(0, a).is_err() || team.place(1, b).is_err() {
                 continue;
-            };
-            assert!(
-                reference.problems.is_empty(),
-                "{a} {b}: {:?}",
-                reference.problems
-            );
-            worst = worst.max(assert_same_team_run(
-                &fly_team(spec, &starts, 30.0),
-                &reference,
-            ));
-            runs += 1;
-            if reference.followers.iter().all(|f| f.final_region.i == 1) {
-                formed += 1;
+            }
+            admitted += 1;
+            let mut events = 0u32;
+            while !team.in_formation() {
+                let commanded = team.decide();
+                let k = (0..2).find(|&k| commanded[k]).unwrap_or_else(|| {
+                    panic!(
+                        "placement {a} {b}: the generated rule stalls in {:?}",
+                        team.locals
+                    )
+                });
+                // The transit's only way out is its observation.
+                let to = transit_target(k, team.local(k));
+                team.observe(k, to).unwrap();
+                events += 2;
+                assert!(
+                    events <= policy.longest,
+                    "placement {a} {b}: over {} events",
+                    policy.longest
+                );
             }
         }
     }
-    assert!(runs >= 20, "only {runs} placements were admitted");
-    // The choice rule never gets stuck here: every admitted run forms.
-    assert_eq!(formed, runs, "runs that end outside the formation");
-    eprintln!(
-        "{runs} joint runs agree ({formed} reach the formation in 30 s); worst event time difference {worst:e} s"
-    );
+    use sctc::formation::JointLoop as _;
+    assert_eq!(admitted, spec.modular_loop().unwrap().admitted().len());
+}
+
+/// The region index a follower's transit ends in: the one observation its
+/// plant state has (asked of the generated plant).
+fn transit_target(k: usize, state: u32) -> usize {
+    let regions = follower_a::REGIONS;
+    let out: Vec<usize> = (0..regions)
+        .filter(|&r| team_pair::plant_successor(k, state, (5 + r) as u16).is_some())
+        .collect();
+    assert_eq!(out.len(), 1, "a transit has one way out");
+    out[0]
 }

@@ -4,10 +4,10 @@
 //! specification instead (`sctc build tests/it/formations/pair.sct`).
 //!
 //! `core` only (usable under `#![no_std]`, no allocation). One module per
-//! follower (its Detector `locate`, Actuator `velocity` and its own supervisor
-//! module S_k with the choice rule's `RANK`), one per avoidance supervisor S_kl,
-//! and [`Team`], which broadcasts each event to the modules that share it and
-//! chooses the moves (sctc's docs/formation.md, "Choosing the moves").
+//! follower (its Detector `locate`, Actuator `velocity`, its plant and its own
+//! supervisor module S_k), one per avoidance supervisor S_kl, the move rule's
+//! table, and [`Team`], which broadcasts each event to the modules that share it
+//! and looks the moves up (sctc's docs/formation.md, "Choosing the moves").
 //!
 //! A control step: place every follower once, in order ([`Team::place`]); call
 //! [`Team::decide`]; fly each follower with its module's `velocity` under
@@ -518,13 +518,48 @@ pub mod follower_a {
     }
     /// Bytes of this module's transition tables.
     pub const TABLE_BYTES: usize = 212;
-    /// No marked state is reachable.
-    pub const NO_RANK: u8 = 4;
-    /// The choice rule's rank: events from each state to a marked one (or [`NO_RANK`]).
-    pub static RANK: [u8; 43] = [
-        1, 0, 0, 0, 0, 0, 0, 2, 2, 2, 2, 2, 2, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 3,
-        3, 1, 3, 3, 1, 3, 3, 1, 3, 3, 1, 3, 3, 1, 3, 3,
+    /// A state of this follower's plant (U, R\[i,j\], T\[s>t\]; sctc's numbering).
+    pub type PlantState = u8;
+    /// The plant's initial state, U (not placed).
+    pub const PLANT_INITIAL: PlantState = 0;
+    /// `PLANT_MARKED[s]`: state `s` is the follower's goal, at rest in ring 1.
+    pub static PLANT_MARKED: [bool; 49] = [
+        false, true, true, true, true, true, true, false, false, false, false, false,
+        false, false, false, false, false, false, false, false, false, false, false,
+        false, false, false, false, false, false, false, false, false, false, false,
+        false, false, false, false, false, false, false, false, false, false, false,
+        false, false, false, false,
     ];
+    /// The plant's transitions in CSR form over its own event numbers.
+    pub static PLANT_OFFSETS: [u8; 50] = [
+        0, 12, 16, 20, 24, 28, 32, 36, 40, 44, 48, 52, 56, 60, 61, 62, 63, 64, 65, 66,
+        67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86,
+        87, 88, 89, 90, 91, 92, 93, 94, 95, 96,
+    ];
+    /// The event of each plant transition.
+    pub static PLANT_EVENTS: [u16; 96] = [
+        17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 0, 1, 3, 4, 0, 1, 3, 4, 0, 1, 3,
+        4, 0, 1, 3, 4, 0, 1, 3, 4, 0, 1, 3, 4, 0, 2, 3, 4, 0, 2, 3, 4, 0, 2, 3, 4, 0, 2,
+        3, 4, 0, 2, 3, 4, 0, 2, 3, 4, 11, 6, 10, 12, 7, 5, 13, 8, 6, 14, 9, 7, 15, 10, 8,
+        16, 5, 9, 5, 12, 16, 6, 13, 11, 7, 14, 12, 8, 15, 13, 9, 16, 14, 10, 11, 15,
+    ];
+    /// The target of each plant transition.
+    pub static PLANT_TARGETS: [PlantState; 96] = [
+        1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 1, 13, 14, 15, 2, 16, 17, 18, 3, 19, 20,
+        21, 4, 22, 23, 24, 5, 25, 26, 27, 6, 28, 29, 30, 7, 31, 32, 33, 8, 34, 35, 36, 9,
+        37, 38, 39, 10, 40, 41, 42, 11, 43, 44, 45, 12, 46, 47, 48, 7, 2, 6, 8, 3, 1, 9,
+        4, 2, 10, 5, 3, 11, 6, 4, 12, 1, 5, 1, 8, 12, 2, 9, 7, 3, 10, 8, 4, 11, 9, 5, 12,
+        10, 6, 7, 11,
+    ];
+    /// The plant's successor of `state` under its own event `event`.
+    pub fn plant_successor(state: PlantState, event: u16) -> Option<PlantState> {
+        let lo = PLANT_OFFSETS[state as usize] as usize;
+        let hi = PLANT_OFFSETS[state as usize + 1] as usize;
+        match PLANT_EVENTS[lo..hi].binary_search(&event) {
+            Ok(k) => Some(PLANT_TARGETS[lo + k]),
+            Err(_) => None,
+        }
+    }
 }
 /// Follower `B` (offset (-8.0, -4.0) m in the leader's frame): its partition, Detector, Actuator
 /// and its supervisor module `S_B`.
@@ -1006,13 +1041,48 @@ pub mod follower_b {
     }
     /// Bytes of this module's transition tables.
     pub const TABLE_BYTES: usize = 212;
-    /// No marked state is reachable.
-    pub const NO_RANK: u8 = 4;
-    /// The choice rule's rank: events from each state to a marked one (or [`NO_RANK`]).
-    pub static RANK: [u8; 43] = [
-        1, 0, 0, 0, 0, 0, 0, 2, 2, 2, 2, 2, 2, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 3,
-        3, 1, 3, 3, 1, 3, 3, 1, 3, 3, 1, 3, 3, 1, 3, 3,
+    /// A state of this follower's plant (U, R\[i,j\], T\[s>t\]; sctc's numbering).
+    pub type PlantState = u8;
+    /// The plant's initial state, U (not placed).
+    pub const PLANT_INITIAL: PlantState = 0;
+    /// `PLANT_MARKED[s]`: state `s` is the follower's goal, at rest in ring 1.
+    pub static PLANT_MARKED: [bool; 49] = [
+        false, true, true, true, true, true, true, false, false, false, false, false,
+        false, false, false, false, false, false, false, false, false, false, false,
+        false, false, false, false, false, false, false, false, false, false, false,
+        false, false, false, false, false, false, false, false, false, false, false,
+        false, false, false, false,
     ];
+    /// The plant's transitions in CSR form over its own event numbers.
+    pub static PLANT_OFFSETS: [u8; 50] = [
+        0, 12, 16, 20, 24, 28, 32, 36, 40, 44, 48, 52, 56, 60, 61, 62, 63, 64, 65, 66,
+        67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86,
+        87, 88, 89, 90, 91, 92, 93, 94, 95, 96,
+    ];
+    /// The event of each plant transition.
+    pub static PLANT_EVENTS: [u16; 96] = [
+        17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 0, 1, 3, 4, 0, 1, 3, 4, 0, 1, 3,
+        4, 0, 1, 3, 4, 0, 1, 3, 4, 0, 1, 3, 4, 0, 2, 3, 4, 0, 2, 3, 4, 0, 2, 3, 4, 0, 2,
+        3, 4, 0, 2, 3, 4, 0, 2, 3, 4, 11, 6, 10, 12, 7, 5, 13, 8, 6, 14, 9, 7, 15, 10, 8,
+        16, 5, 9, 5, 12, 16, 6, 13, 11, 7, 14, 12, 8, 15, 13, 9, 16, 14, 10, 11, 15,
+    ];
+    /// The target of each plant transition.
+    pub static PLANT_TARGETS: [PlantState; 96] = [
+        1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 1, 13, 14, 15, 2, 16, 17, 18, 3, 19, 20,
+        21, 4, 22, 23, 24, 5, 25, 26, 27, 6, 28, 29, 30, 7, 31, 32, 33, 8, 34, 35, 36, 9,
+        37, 38, 39, 10, 40, 41, 42, 11, 43, 44, 45, 12, 46, 47, 48, 7, 2, 6, 8, 3, 1, 9,
+        4, 2, 10, 5, 3, 11, 6, 4, 12, 1, 5, 1, 8, 12, 2, 9, 7, 3, 10, 8, 4, 11, 9, 5, 12,
+        10, 6, 7, 11,
+    ];
+    /// The plant's successor of `state` under its own event `event`.
+    pub fn plant_successor(state: PlantState, event: u16) -> Option<PlantState> {
+        let lo = PLANT_OFFSETS[state as usize] as usize;
+        let hi = PLANT_OFFSETS[state as usize + 1] as usize;
+        match PLANT_EVENTS[lo..hi].binary_search(&event) {
+            Ok(k) => Some(PLANT_TARGETS[lo + k]),
+            Err(_) => None,
+        }
+    }
 }
 /// The avoidance supervisor `S_AB` of A and B.
 pub mod avoid_a_b {
@@ -1415,12 +1485,26 @@ pub fn module_successor(m: usize, state: u32, event: Event) -> Option<u32> {
         _ => None,
     }
 }
-/// Follower k's rank in its own module's `state`.
-pub fn rank(k: usize, state: u32) -> u32 {
+/// Follower k's plant: the successor of its local `state` under its own event `event` (`event - EVENT_BASE[k]`).
+pub fn plant_successor(k: usize, state: u32, event: u16) -> Option<u32> {
     match k {
-        0 => follower_a::RANK[state as usize] as u32,
-        1 => follower_b::RANK[state as usize] as u32,
-        _ => u32::MAX,
+        0 => {
+            follower_a::plant_successor(state as follower_a::PlantState, event)
+                .map(|x| x as u32)
+        }
+        1 => {
+            follower_b::plant_successor(state as follower_b::PlantState, event)
+                .map(|x| x as u32)
+        }
+        _ => None,
+    }
+}
+/// Whether follower k's local `state` is its goal, at rest in ring 1.
+pub fn plant_marked(k: usize, state: u32) -> bool {
+    match k {
+        0 => follower_a::PLANT_MARKED[state as usize],
+        1 => follower_b::PLANT_MARKED[state as usize],
+        _ => false,
     }
 }
 /// The initial state of every module.
@@ -1429,17 +1513,44 @@ pub const INITIAL_STATES: [u32; NUM_MODULES] = [
     follower_b::INITIAL_STATE as u32,
     avoid_a_b::INITIAL_STATE as u32,
 ];
+/// Every follower's plant in its initial state (not placed).
+pub const PLANT_INITIAL_STATES: [u32; FOLLOWERS] = [
+    follower_a::PLANT_INITIAL as u32,
+    follower_b::PLANT_INITIAL as u32,
+];
+/// The move rule's key of the followers' local plant states is `sum_k state_k * prod_(j<k) POLICY_RADIX[j]`.
+pub static POLICY_RADIX: [u64; FOLLOWERS] = [49, 49];
+/// The keys of the joint states where the rule commands a move, sorted.
+pub static POLICY_KEYS: [u32; 95] = [
+    56, 57, 58, 59, 61, 105, 106, 107, 108, 110, 154, 155, 156, 157, 159, 203, 204, 205,
+    206, 207, 208, 252, 253, 254, 255, 256, 257, 301, 302, 303, 304, 305, 306, 344, 345,
+    346, 347, 348, 349, 350, 351, 352, 353, 393, 394, 395, 399, 400, 401, 442, 443, 444,
+    445, 446, 447, 448, 449, 450, 453, 491, 492, 493, 494, 495, 496, 497, 498, 499, 500,
+    501, 502, 540, 541, 542, 543, 544, 545, 546, 547, 548, 549, 550, 551, 589, 590, 591,
+    592, 593, 594, 595, 596, 597, 598, 599, 600,
+];
+/// The move at each key: `follower * 8 + label index`.
+pub static POLICY_MOVES: [u8; 95] = [
+    2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2,
+    2, 2, 2, 2, 2, 10, 10, 10, 10, 10, 10, 2, 2, 2, 2, 10, 10, 10, 2, 2, 2, 10, 10, 10,
+    10, 10, 10, 2, 2, 2, 2, 10, 10, 10, 10, 10, 10, 2, 2, 2, 2, 2, 2, 10, 10, 10, 10, 10,
+    10, 2, 2, 2, 2, 2, 2, 10, 10, 10, 10, 10, 10, 2, 2, 2, 2, 2, 2,
+];
+/// The most events the rule takes from an admitted placement to the formation.
+pub const POLICY_LONGEST: u32 = 4;
 /// An event some module refused: the event and the module.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Rejected {
     pub event: Event,
     pub module: usize,
 }
-/// The modules' states and every follower's running label.
+/// The modules' states, every follower's plant state and running label.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Team {
     /// Each module's current state.
     pub states: [u32; NUM_MODULES],
+    /// Each follower's local plant state (`U`, `R[i,j]`, `T[s>t]`).
+    pub locals: [u32; FOLLOWERS],
     /// Each follower's label as `Label::index` (0 is C0, holding).
     pub labels: [u8; FOLLOWERS],
 }
@@ -1448,11 +1559,23 @@ impl Default for Team {
         Self::new()
     }
 }
+/// The rule's move for the followers' local states `locals`: (follower,
+/// label index), or `None` to wait (or hold, at the formation).
+pub fn policy_move(locals: &[u32; FOLLOWERS]) -> Option<(usize, u8)> {
+    let mut key: u64 = 0;
+    for k in (0..FOLLOWERS).rev() {
+        key = key * POLICY_RADIX[k] + locals[k] as u64;
+    }
+    let k = POLICY_KEYS.binary_search_by(|&x| (x as u64).cmp(&key)).ok()?;
+    let m = POLICY_MOVES[k];
+    Some(((m / 8) as usize, m % 8))
+}
 impl Team {
-    /// Every module in its initial state, every follower holding.
+    /// Every module in its initial state, no follower placed, every follower holding.
     pub const fn new() -> Self {
         Team {
             states: INITIAL_STATES,
+            locals: PLANT_INITIAL_STATES,
             labels: [0; FOLLOWERS],
         }
     }
@@ -1468,6 +1591,21 @@ impl Team {
         }
         Ok(next)
     }
+    /// Takes follower `k`'s own event `local` (its number within the
+    /// follower): in every module that shares it, and in its plant.
+    fn take(&mut self, k: usize, local: u16) -> Result<(), Rejected> {
+        let event = EVENT_BASE[k] + local as Event;
+        let next = self.after(event)?;
+        let Some(x) = plant_successor(k, self.locals[k], local) else {
+            return Err(Rejected {
+                event,
+                module: NUM_MODULES + k,
+            });
+        };
+        self.states = next;
+        self.locals[k] = x;
+        Ok(())
+    }
     /// Follower k's running label, as `Label::index` of its module's `Label`.
     pub fn label(&self, k: usize) -> u8 {
         self.labels[k]
@@ -1476,50 +1614,41 @@ impl Team {
     /// the followers are placed once each, in order.
     pub fn place(&mut self, k: usize, region_index: usize) -> Result<(), Rejected> {
         let regions = (EVENT_BASE[k + 1] - EVENT_BASE[k]) as usize / 2 - 2;
-        let e = EVENT_BASE[k] + (5 + regions + region_index) as Event;
-        self.states = self.after(e)?;
-        Ok(())
+        self.take(k, (5 + regions + region_index) as u16)
     }
     /// Follower `k` entered the region with index `region_index`: its
     /// observation, after which it holds (C0) until the next decision.
     pub fn observe(&mut self, k: usize, region_index: usize) -> Result<(), Rejected> {
-        let e = EVENT_BASE[k] + (5 + region_index) as Event;
-        self.states = self.after(e)?;
+        self.take(k, (5 + region_index) as u16)?;
         self.labels[k] = 0;
         Ok(())
     }
-    /// The choice rule: followers in priority order; a holding follower
-    /// (under one move at a time: only while nobody moves) takes the exit
-    /// label whose successor in its own module has the smallest rank,
-    /// strictly below the current one, among the labels every module that
-    /// shares it enables (ties: the first label). Returns which followers
-    /// were commanded.
+    /// The move rule: while its table has a move for the followers' local
+    /// states, command it (a follower commanded once per call at most).
+    /// Returns which followers were commanded. A move the modules refuse
+    /// is not taken (it never happens for the rule sctc computed from these
+    /// modules).
     pub fn decide(&mut self) -> [bool; FOLLOWERS] {
         let mut commanded = [false; FOLLOWERS];
-        for k in 0..FOLLOWERS {
-            let moving = self.labels.iter().any(|&l| l != 0);
-            if self.labels[k] != 0 || (moving && ONE_AT_A_TIME) {
-                continue;
+        while let Some((k, l)) = policy_move(&self.locals) {
+            if k >= FOLLOWERS || commanded[k] || self.labels[k] != 0
+                || self.take(k, l as u16).is_err()
+            {
+                break;
             }
-            let own = OWN_MODULE[k];
-            let here = rank(k, self.states[own]);
-            let mut best: Option<(u32, u8, [u32; NUM_MODULES])> = None;
-            for l in 1..5u8 {
-                let Ok(next) = self.after(EVENT_BASE[k] + l as Event) else {
-                    continue;
-                };
-                let r = rank(k, next[own]);
-                if r < here && best.is_none_or(|b| r < b.0) {
-                    best = Some((r, l, next));
-                }
-            }
-            if let Some((_, l, next)) = best {
-                self.states = next;
-                self.labels[k] = l;
-                commanded[k] = true;
-            }
+            self.labels[k] = l;
+            commanded[k] = true;
         }
         commanded
+    }
+    /// Whether the team is in its formation: every follower at rest in
+    /// ring 1 (the rule then holds everyone for ever).
+    pub fn in_formation(&self) -> bool {
+        (0..FOLLOWERS).all(|k| self.labels[k] == 0 && plant_marked(k, self.locals[k]))
+    }
+    /// Follower k's local plant state.
+    pub fn local(&self, k: usize) -> u32 {
+        self.locals[k]
     }
     /// Whether every module enables C0 for follower `k` (holding is allowed).
     pub fn may_hold(&self, k: usize) -> bool {

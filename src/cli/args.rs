@@ -1,0 +1,238 @@
+//! The command line's arguments (clap) and their value parsers. Points are
+//! read by the library's own point syntax and rules
+//! ([`sctc::model::scenario::point_arg`]), so that `--start 17@15deg` and
+//! `start = 17 @ 15deg;` never disagree.
+
+use clap::{Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(
+    name = "sctc",
+    version,
+    about = "Supervisory-control synthesis for hybrid formation control"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    Text,
+    Json,
+}
+
+/// Output formats of `show`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum TableFormat {
+    Text,
+    Json,
+    Csv,
+}
+
+/// Who draws the automata of `build`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum RendererChoice {
+    /// Graphviz when `dot` is installed, else sctc's own.
+    Auto,
+    /// sctc's own layered layout (pure Rust).
+    Builtin,
+    /// Graphviz `dot` (an error when it is not installed).
+    Graphviz,
+}
+
+/// `--max-states`, on every `.gen` command: it bounds the files read and
+/// every product or determinisation built.
+#[derive(clap::Args, Clone, Copy)]
+pub struct LimitArgs {
+    /// Stop with exit code 2 when a file declares, or a product or determinisation would reach, more than N states.
+    #[arg(long, value_name = "N", default_value_t = sctc::des::DEFAULT_MAX_STATES)]
+    pub max_states: usize,
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// Check a .sct specification: elaborate it and run its checks.
+    ///
+    /// Writes nothing and runs no simulation (`build` also runs the scenarios).
+    #[command(after_help = EXIT_CODES_SCT)]
+    Check {
+        /// The specification file.
+        file: PathBuf,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// Build a .sct specification: DOT, SVG, PNG and .gen for every automaton, plots of every scenario, report.json.
+    ///
+    /// Runs the same checks as `check`, and also every `simulate` scenario
+    /// (a run with a problem is a failed check).
+    #[command(after_help = EXIT_CODES_SCT)]
+    Build {
+        /// The specification file.
+        file: PathBuf,
+        /// Output folder (default `out/<system name>/`).
+        #[arg(short = 'o', long = "out")]
+        out: Option<PathBuf>,
+        /// Who draws the automata's SVGs.
+        #[arg(long, value_enum, default_value_t = RendererChoice::Auto)]
+        renderer: RendererChoice,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// Simulate the hybrid closed loop of a .sct specification: every declared scenario, the one named, or an ad-hoc start.
+    ///
+    /// Writes trajectory.csv, events.csv, summary.json and the plots
+    /// (trajectory.svg, velocity.svg, distance.svg) of each run into
+    /// `out/<system>/sim/<scenario>/`, or into DIR (DIR/<scenario>/ when
+    /// there are several runs). An ad-hoc run (`--start`) is named `adhoc`
+    /// and takes its supervisor and duration from the first declared
+    /// scenario unless `--supervisor`/`--duration` are given. Exit 1 when a
+    /// run reports a problem.
+    Simulate {
+        /// The specification file.
+        file: PathBuf,
+        /// Run only this declared scenario.
+        #[arg(long, value_name = "NAME", conflicts_with = "start")]
+        scenario: Option<String>,
+        /// Run once from this start instead of the declared scenarios: `X,Y` (m) or `D@A` with the angle's unit (`17@15deg`, `17@0.26rad`). For a formation, one `NAME=X,Y` per follower, each in that follower's own frame (`--start A=14,6 --start B=14,-6`).
+        #[arg(long, value_name = "X,Y", value_parser = parse_start, allow_hyphen_values = true, action = clap::ArgAction::Append)]
+        start: Vec<(Option<String>, [f64; 2])>,
+        /// The leader's position for the `--start` run, `X,Y` or `D@A` (default: no leader).
+        #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true, requires = "start")]
+        leader: Option<[f64; 2]>,
+        /// Simulated time in seconds (overrides the scenarios' durations).
+        #[arg(long, value_name = "T")]
+        duration: Option<f64>,
+        /// The supervisor automaton to run (overrides the scenarios' supervisors): a supervisor, or a specification shown controllable by a passing check.
+        #[arg(long, value_name = "NAME")]
+        supervisor: Option<String>,
+        /// The name of the `--start` run and of its output folder (default `adhoc`).
+        #[arg(long, value_name = "NAME", requires = "start")]
+        name: Option<String>,
+        /// Output folder (default `out/<system>/sim/<scenario>/` per run).
+        #[arg(short = 'o', long = "out", value_name = "DIR")]
+        out: Option<PathBuf>,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// Print an automaton as a transition table: `show FILE.sct AUTOMATON` or `show FILE.gen`.
+    ///
+    /// Text marks uncontrollable events with `!`; JSON also lists every
+    /// state with its initial and marked flags; CSV has one row per
+    /// transition (`source,event,controllable,target`).
+    Show {
+        /// A .sct specification or a libFAUDES .gen file.
+        file: PathBuf,
+        /// The automaton of the specification to show (not for .gen files).
+        automaton: Option<String>,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[arg(long, value_enum, default_value_t = TableFormat::Text)]
+        format: TableFormat,
+    },
+    /// The supremal controllable and nonblocking sublanguage of PLANT under SPEC (libFAUDES .gen files).
+    Supcon {
+        /// The plant G (.gen).
+        plant: PathBuf,
+        /// The specification H (.gen); it may use a subset of the plant's events.
+        spec: PathBuf,
+        /// Where to write the supervisor (.gen).
+        #[arg(short = 'o', long = "out")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// The parallel composition A ‖ B ‖ … (.gen files).
+    Compose {
+        /// Two or more automata (.gen) to compose.
+        #[arg(required = true, num_args = 2..)]
+        automata: Vec<PathBuf>,
+        /// Where to write the composition (.gen).
+        #[arg(short = 'o', long = "out")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// Is SPEC controllable with respect to PLANT? Exit 1 when not.
+    Controllable {
+        /// The plant G (.gen).
+        plant: PathBuf,
+        /// The specification H (.gen).
+        spec: PathBuf,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// Is G nonblocking? Exit 1 when not.
+    Nonblocking {
+        /// The automaton G (.gen).
+        automaton: PathBuf,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// Do A and B generate and mark the same languages? Exit 1 when not.
+    Langeq {
+        /// The first automaton A (.gen).
+        a: PathBuf,
+        /// The second automaton B (.gen).
+        b: PathBuf,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// Print a shell completion script: `sctc completions bash > ~/.local/share/bash-completion/completions/sctc`.
+    Completions {
+        /// The shell: bash, zsh, fish, elvish or powershell.
+        shell: clap_complete::Shell,
+    },
+    /// States, transitions, events, initial and marked states of G.
+    Info {
+        /// The automaton G (.gen).
+        automaton: PathBuf,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+}
+
+/// The exit codes of `check` and `build`, for their `--help`.
+pub const EXIT_CODES_SCT: &str = "Exit codes: 0 every check holds, 1 a check fails (with a counterexample), 2 the file cannot be read, parsed or elaborated (errors with file:line:column), or an output cannot be written (then nothing is written).";
+
+/// A point of the relative frame, `X,Y` (m) or `D@A` with the angle's unit,
+/// read as a `.sct` file reads a point (one line: the message and its hint).
+pub fn parse_point(s: &str) -> Result<[f64; 2], String> {
+    sctc::model::scenario::point_arg(s).map_err(|d| match &d.hint {
+        Some(h) => format!("{} ({h})", d.message),
+        None => d.message.clone(),
+    })
+}
+
+/// A `--start`: `X,Y` or `D@A` (see [`parse_point`]), or `NAME=X,Y` for one
+/// follower of a formation (in its own frame).
+pub fn parse_start(s: &str) -> Result<(Option<String>, [f64; 2]), String> {
+    match s.split_once('=') {
+        Some((name, p)) => {
+            let name = name.trim();
+            if name.is_empty()
+                || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+                || name.starts_with(|c: char| c.is_ascii_digit())
+            {
+                return Err(format!(
+                    "`{name}` is not a follower's name (expected `NAME=X,Y`, e.g. `A=14,6`)"
+                ));
+            }
+            Ok((Some(name.to_string()), parse_point(p)?))
+        }
+        None => Ok((None, parse_point(s)?)),
+    }
+}

@@ -1,0 +1,69 @@
+//! The pipeline behind `sctc check`, `build` and `simulate` for `.sct`
+//! files: parse and elaborate ([`elaborate`]), then — for `build` — fly
+//! every scenario, draw, generate and report ([`build`]), or — for
+//! `simulate` — fly the scenarios asked for and make their files
+//! ([`simulate`]). Every output is made in memory; the caller writes them
+//! all or none. File names come from [`outputs`].
+
+pub mod build;
+pub mod outputs;
+pub mod simulate;
+
+use crate::diagnostics::{Diagnostic, SourceFile};
+use crate::emit::report;
+use crate::model::{self, Model};
+use std::sync::Arc;
+
+pub use crate::emit::report::{AutomatonSummary, CheckReport};
+pub use build::{BuildOptions, BuildOutput, build};
+pub use simulate::{
+    ADHOC_SCENARIO, SimProgress, SimulateOutput, SimulateRequest, SimulatedRun, simulate,
+};
+
+/// Stack for parsing and elaboration: both recurse over the input's
+/// nesting (bounded by the syntax layer), and a debug build's frames are
+/// large, so the default 2–8 MB of a thread is not enough for the deepest
+/// input the grammar accepts. The memory is reserved, not committed.
+const STACK_BYTES: usize = 256 << 20;
+
+/// Parses and elaborates a `.sct` file.
+pub fn elaborate(file: &Arc<SourceFile>) -> Result<Model, Vec<Diagnostic>> {
+    let run = || {
+        let ast = crate::syntax::parse(file)?;
+        model::elaborate(file, &ast)
+    };
+    std::thread::scope(|scope| {
+        match std::thread::Builder::new()
+            .name("sctc-elaborate".into())
+            .stack_size(STACK_BYTES)
+            .spawn_scoped(scope, run)
+        {
+            Ok(handle) => handle
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
+            // No thread to be had: run here and rely on the depth bound.
+            Err(_) => run(),
+        }
+    })
+}
+
+/// Checks a specification: its automata and the verdict of every `check`.
+pub fn check(file: &Arc<SourceFile>) -> Result<CheckReport, Vec<Diagnostic>> {
+    Ok(CheckReport::of(&elaborate(file)?))
+}
+
+/// The stable text form of every automaton of a model, for snapshots.
+pub fn model_text(model: &Model) -> String {
+    let mut out = String::new();
+    for m in &model.automata {
+        out.push_str(&format!(
+            "// {} {} = {}\n",
+            m.kind.as_str(),
+            m.name,
+            m.origin
+        ));
+        out.push_str(&report::automaton_text(&m.automaton));
+        out.push('\n');
+    }
+    out
+}

@@ -1,0 +1,827 @@
+//! The closed loop of a formation's supervisor with its joint plant, seen as
+//! a graph over joint states: what the move rule ([`super::policy`]) is
+//! computed on, and what its check explores.
+//!
+//! Two representations behind one interface, [`JointLoop`]:
+//! - [`ExplicitLoop`]: S ‖ G_1 ‖ … ‖ G_N ‖ Seq composed explicitly, for any
+//!   supervisor over the joint plant's events (the monolithic one, a user's)
+//!   and either kind of moves;
+//! - [`ModularLoop`]: the closed loop of the modular supervisor's modules,
+//!   never composed: a joint state after placement is numbered densely by
+//!   its followers' local states, and successors and predecessors are
+//!   computed from the followers' plants and the modules' transition tables
+//!   (one move at a time; 79.6 M states for four followers on 4 × 12).
+//!
+//! Why a module's state is a function of its members' local states, and
+//! why that is checked rather than assumed: each module S_m is supcon of its
+//! plant G_m ‖ Seq_m against a restriction of that plant, so its state
+//! follows its members' plant states; [`ModularLoop::new`] builds that
+//! function by walking the module together with its plant and fails when a
+//! module state would need two different plant states or the other way
+//! round. [`ExplicitLoop::new`] likewise refuses a supervisor whose state is
+//! not a function of the followers' local states after placement (one with
+//! memory of its own), since the rule is a table over those states.
+//!
+//! Steps. A joint state's steps are the commands (exit labels; C0 holds and
+//! changes nothing) and observations of its followers; placements happen
+//! before the loop starts and are its entry points ([`JointLoop::admitted`]).
+
+use super::model::{FormationModel, Moves};
+use super::synth::Modules;
+use crate::des::automaton::Reverse;
+use crate::des::multi::{Joint, parallel_n};
+use crate::des::{Automaton, BitSet, EventId, StateId};
+use crate::hybrid::geometry::{Label, Region};
+use crate::hybrid::plant_model::{PlantEvent, PlantState};
+
+const NONE: u32 = u32::MAX;
+
+/// One step of the closed loop.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]
+pub enum Step {
+    /// Follower `follower` is commanded out of its region under `label`.
+    Command { follower: usize, label: Label },
+    /// Follower `follower`'s crossing is observed.
+    Observe { follower: usize },
+}
+
+impl Step {
+    pub fn follower(self) -> usize {
+        match self {
+            Step::Command { follower, .. } | Step::Observe { follower } => follower,
+        }
+    }
+}
+
+/// A closed loop over joint states `0..num_states()` (not every id need be
+/// reachable; unreachable ones have no predecessors among the reachable).
+pub trait JointLoop {
+    fn model(&self) -> &FormationModel;
+
+    fn num_states(&self) -> usize;
+
+    /// The joint state right after each placement the supervisor admits,
+    /// with the placement, in the order of the placements' regions.
+    fn admitted(&self) -> Vec<(Vec<Region>, u32)>;
+
+    /// The followers' local plant states at `x`.
+    fn locals(&self, x: u32, out: &mut Vec<StateId>);
+
+    /// The steps of `x` the closed loop allows, with their targets.
+    fn successors(&self, x: u32, out: &mut Vec<(Step, u32)>);
+
+    /// The states with a step to `y`, with that step.
+    fn predecessors(&self, y: u32, out: &mut Vec<(Step, u32)>);
+
+    /// Every follower at rest in ring 1 (its goal) and the supervisor marked.
+    fn is_target(&self, x: u32) -> bool;
+
+    /// Every follower at rest at `x` may hold there: its C0 is allowed.
+    fn holds(&self, x: u32) -> bool;
+
+    /// The meaning of follower `k`'s local state `s`.
+    fn meaning(&self, k: usize, s: StateId) -> PlantState {
+        self.model().plants[k].state(s)
+    }
+
+    /// How many followers are in transit at `x`: the observations the
+    /// plant will make, whether or not the supervisor allows them.
+    fn pending(&self, x: u32) -> usize {
+        let mut loc = Vec::new();
+        self.locals(x, &mut loc);
+        loc.iter()
+            .enumerate()
+            .filter(|&(k, &s)| self.meaning(k, s).is_moving())
+            .count()
+    }
+
+    /// The joint state as text: `A:R[2,3] B:T[1,2>1,3]`.
+    fn describe(&self, x: u32) -> String {
+        let mut loc = Vec::new();
+        self.locals(x, &mut loc);
+        describe_locals(self.model(), &loc)
+    }
+}
+
+/// Local states as text: `A:R[2,3] B:T[1,2>1,3]`.
+pub fn describe_locals(model: &FormationModel, loc: &[StateId]) -> String {
+    loc.iter()
+        .enumerate()
+        .map(|(k, &x)| {
+            format!(
+                "{}:{}",
+                model.formation.followers[k].name,
+                model.plants[k].state(x)
+            )
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// Why a closed loop cannot be seen as a graph over joint states.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum LoopError {
+    #[error("the modular closed loop is explored implicitly for one move at a time only")]
+    Concurrent,
+    #[error(
+        "`{0}` is not a function of the followers' plant states: the move rule is a table over those states, so it needs a supervisor without memory of its own (every supcon result and module is one)"
+    )]
+    NotStateBased(String),
+    #[error("the joint state space has {0} states, more than 2^32 − 1")]
+    TooLarge(u64),
+}
+
+/// What an event of a joint automaton is: a follower's plant event, or an
+/// event of no follower (the interlock's own, which it does not have).
+pub(crate) fn event_roles(
+    model: &FormationModel,
+    a: &Automaton,
+) -> Vec<Option<(usize, PlantEvent)>> {
+    a.alphabet()
+        .iter()
+        .map(|(_, e)| {
+            model.plants.iter().enumerate().find_map(|(k, fp)| {
+                fp.automaton()
+                    .alphabet()
+                    .get(&e.name)
+                    .map(|id| (k, fp.event(id)))
+            })
+        })
+        .collect()
+}
+
+/// The step an event is, if it is one of the loop's (not a placement, not C0).
+fn step_of(role: Option<(usize, PlantEvent)>) -> Option<Step> {
+    match role? {
+        (follower, PlantEvent::Command(label)) if label != Label::C0 => {
+            Some(Step::Command { follower, label })
+        }
+        (follower, PlantEvent::Observe(_)) => Some(Step::Observe { follower }),
+        _ => None,
+    }
+}
+
+/// S ‖ G_1 ‖ … ‖ G_N ‖ Seq, composed.
+pub struct ExplicitLoop<'a> {
+    model: &'a FormationModel,
+    cl: Joint,
+    roles: Vec<Option<(usize, PlantEvent)>>,
+    reverse: Reverse,
+    /// Per follower, the closed loop's id of its C0.
+    hold: Vec<Option<EventId>>,
+}
+
+impl<'a> ExplicitLoop<'a> {
+    /// The closed loop of `sup`, a supervisor over the joint plant's events.
+    pub fn new(model: &'a FormationModel, sup: &Automaton) -> Result<Self, LoopError> {
+        let all: Vec<usize> = (0..model.len()).collect();
+        let comps = model.joint_components(&all);
+        let mut refs: Vec<&Automaton> = comps.iter().collect();
+        refs.push(sup);
+        let cl = parallel_n(&refs, "closed loop");
+        let roles = event_roles(model, &cl.automaton);
+        let hold = (0..model.len())
+            .map(|k| {
+                roles
+                    .iter()
+                    .position(|r| *r == Some((k, PlantEvent::Command(Label::C0))))
+                    .map(|e| e as EventId)
+            })
+            .collect();
+        let this = ExplicitLoop {
+            model,
+            reverse: Reverse::new(&cl.automaton),
+            cl,
+            roles,
+            hold,
+        };
+        // The rule is keyed by the followers' local states: after placement
+        // no two closed-loop states may share them.
+        let n = model.len();
+        let mut seen: rustc_hash::FxHashMap<&[StateId], u32> = rustc_hash::FxHashMap::default();
+        for x in 0..this.cl.automaton.num_states() as u32 {
+            let loc = &this.cl.tuple(x)[..n];
+            if loc
+                .iter()
+                .enumerate()
+                .any(|(k, &s)| model.plants[k].state(s) == PlantState::Unplaced)
+            {
+                continue;
+            }
+            if seen.insert(loc, x).is_some() {
+                return Err(LoopError::NotStateBased(sup.name.clone()));
+            }
+        }
+        Ok(this)
+    }
+
+    /// The composed closed loop.
+    pub fn automaton(&self) -> &Automaton {
+        &self.cl.automaton
+    }
+}
+
+impl JointLoop for ExplicitLoop<'_> {
+    fn model(&self) -> &FormationModel {
+        self.model
+    }
+
+    fn num_states(&self) -> usize {
+        self.cl.automaton.num_states()
+    }
+
+    fn admitted(&self) -> Vec<(Vec<Region>, u32)> {
+        let n = self.model.len();
+        let a = &self.cl.automaton;
+        let mut frontier: Vec<StateId> = a.initial().to_vec();
+        for _ in 0..n {
+            let mut next = Vec::new();
+            for &x in &frontier {
+                for e in a.edges(x) {
+                    if matches!(
+                        self.roles[e.event as usize],
+                        Some((_, PlantEvent::Place(_)))
+                    ) {
+                        next.push(e.target);
+                    }
+                }
+            }
+            frontier = next;
+        }
+        let mut out: Vec<(Vec<Region>, u32)> = frontier
+            .into_iter()
+            .map(|x| {
+                let placement = self.cl.tuple(x)[..n]
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &s)| {
+                        self.model.plants[k]
+                            .state(s)
+                            .region()
+                            .expect("a placed follower is at rest in a region")
+                    })
+                    .collect();
+                (placement, x)
+            })
+            .collect();
+        out.sort();
+        out.dedup();
+        out
+    }
+
+    fn locals(&self, x: u32, out: &mut Vec<StateId>) {
+        out.clear();
+        out.extend_from_slice(&self.cl.tuple(x)[..self.model.len()]);
+    }
+
+    fn successors(&self, x: u32, out: &mut Vec<(Step, u32)>) {
+        out.clear();
+        for e in self.cl.automaton.edges(x) {
+            if let Some(step) = step_of(self.roles[e.event as usize]) {
+                out.push((step, e.target));
+            }
+        }
+    }
+
+    fn predecessors(&self, y: u32, out: &mut Vec<(Step, u32)>) {
+        out.clear();
+        for e in self.reverse.incoming(y) {
+            if let Some(step) = step_of(self.roles[e.event as usize]) {
+                out.push((step, e.target));
+            }
+        }
+    }
+
+    fn is_target(&self, x: u32) -> bool {
+        let n = self.model.len();
+        self.cl.automaton.is_marked(x)
+            && self.cl.tuple(x)[..n].iter().enumerate().all(
+                |(k, &s)| matches!(self.model.plants[k].state(s), PlantState::Rest(r) if r.i == 1),
+            )
+    }
+
+    fn holds(&self, x: u32) -> bool {
+        let n = self.model.len();
+        self.cl.tuple(x)[..n].iter().enumerate().all(|(k, &s)| {
+            !matches!(self.model.plants[k].state(s), PlantState::Rest(_))
+                || self.hold[k].is_some_and(|c0| self.cl.automaton.successor(x, c0) == Some(x))
+        })
+    }
+}
+
+/// Per follower: its rest and transit states, numbered densely.
+struct Locals {
+    rest: Vec<StateId>,
+    transit: Vec<StateId>,
+    /// Plant state → (is transit, dense index); `NONE` index for `U`.
+    dense: Vec<(bool, u32)>,
+}
+
+/// One module: its supervisor, its members, the table from members' local
+/// plant states to its state, and event ids per member.
+struct Mod<'a> {
+    sup: &'a Automaton,
+    members: Vec<usize>,
+    /// Dense table over the members' plant states (row-major in member order).
+    table: Vec<u32>,
+    sizes: Vec<usize>,
+    /// `events[i][e]`: the module's id of member i's plant event e.
+    events: Vec<Vec<EventId>>,
+    /// The module's state after its placement events, over the members'
+    /// rest indices (row-major); NONE where it refuses the placement.
+    placed: Vec<u32>,
+    rest_sizes: Vec<usize>,
+}
+
+impl Mod<'_> {
+    fn placed(&self, dense: &[(bool, u32)]) -> u32 {
+        let mut k = 0usize;
+        for (i, &m) in self.members.iter().enumerate() {
+            k = k * self.rest_sizes[i] + dense[m].1 as usize;
+        }
+        self.placed[k]
+    }
+
+    fn state(&self, locals: &[StateId]) -> u32 {
+        let mut k = 0usize;
+        for (i, &m) in self.members.iter().enumerate() {
+            k = k * self.sizes[i] + locals[m] as usize;
+        }
+        self.table[k]
+    }
+
+    /// Does the module, at the team state `locals`, allow follower `f`'s
+    /// plant event `e`? (True when `f` is not a member.)
+    fn allows(&self, locals: &[StateId], f: usize, e: EventId) -> bool {
+        let Some(i) = self.members.iter().position(|&m| m == f) else {
+            return true;
+        };
+        let s = self.state(locals);
+        if s == NONE {
+            return false;
+        }
+        let me = self.events[i][e as usize];
+        me != NONE && self.sup.successor(s, me).is_some()
+    }
+}
+
+/// The map from a module's states to its members' local plant states, by
+/// walking the module with its plant; fails when it is not a bijection on
+/// the run phase.
+fn module_table<'a>(
+    model: &FormationModel,
+    sup: &'a Automaton,
+    members: &[usize],
+) -> Result<Mod<'a>, LoopError> {
+    let joint = model.joint_plant(members);
+    let g = &joint.automaton;
+    let to_plant: Vec<EventId> = sup
+        .alphabet()
+        .iter()
+        .map(|(_, e)| g.alphabet().get(&e.name).unwrap_or(NONE))
+        .collect();
+    let sizes: Vec<usize> = members
+        .iter()
+        .map(|&k| model.plants[k].automaton().num_states())
+        .collect();
+    let mut table = vec![NONE; sizes.iter().product()];
+    let mut seen = vec![NONE; sup.num_states()];
+    let bad = || LoopError::NotStateBased(sup.name.clone());
+    let mut stack: Vec<(StateId, StateId)> = Vec::new();
+    if let (Some(&s), Some(&p)) = (sup.initial().first(), g.initial().first()) {
+        seen[s as usize] = p;
+        stack.push((s, p));
+    }
+    while let Some((s, p)) = stack.pop() {
+        let t = &joint.tuple(p)[..members.len()];
+        let placed = t
+            .iter()
+            .zip(members)
+            .all(|(&x, &k)| model.plants[k].state(x) != PlantState::Unplaced);
+        if placed {
+            let mut k = 0usize;
+            for (i, &x) in t.iter().enumerate() {
+                k = k * sizes[i] + x as usize;
+            }
+            if table[k] == NONE {
+                table[k] = s;
+            } else if table[k] != s {
+                return Err(bad());
+            }
+        }
+        for e in sup.edges(s) {
+            let pe = to_plant[e.event as usize];
+            let Some(q) = (pe != NONE).then(|| g.successor(p, pe)).flatten() else {
+                return Err(bad());
+            };
+            match seen[e.target as usize] {
+                NONE => {
+                    seen[e.target as usize] = q;
+                    stack.push((e.target, q));
+                }
+                old if old != q => return Err(bad()),
+                _ => {}
+            }
+        }
+    }
+    let events = members
+        .iter()
+        .map(|&k| {
+            let a = model.plants[k].automaton().alphabet();
+            a.iter()
+                .map(|(_, e)| sup.alphabet().get(&e.name).unwrap_or(NONE))
+                .collect()
+        })
+        .collect();
+    // Placements: the members' P events in member order (the interlock's),
+    // over the members' regions in their plants' rest order.
+    let place: Vec<Vec<EventId>> = members
+        .iter()
+        .map(|&k| {
+            let fp = &model.plants[k];
+            fp.rest
+                .iter()
+                .map(|&x| {
+                    let r = fp.state(x).region().expect("a rest state has a region");
+                    let pe = fp
+                        .plant
+                        .event(PlantEvent::Place(r))
+                        .expect("every region has its placement");
+                    let name = fp.automaton().alphabet().name(pe);
+                    sup.alphabet().get(name).unwrap_or(NONE)
+                })
+                .collect()
+        })
+        .collect();
+    let rest_sizes: Vec<usize> = place.iter().map(Vec::len).collect();
+    let mut placed = vec![NONE; rest_sizes.iter().product()];
+    for (k, slot) in placed.iter_mut().enumerate() {
+        let mut idx = Vec::with_capacity(members.len());
+        let mut rem = k;
+        for &size in rest_sizes.iter().rev() {
+            idx.push(rem % size);
+            rem /= size;
+        }
+        idx.reverse();
+        let mut st = sup.initial().first().copied();
+        for (i, &r) in idx.iter().enumerate() {
+            st = st.and_then(|x| {
+                let e = place[i][r];
+                (e != NONE).then(|| sup.successor(x, e)).flatten()
+            });
+        }
+        if let Some(x) = st {
+            *slot = x;
+        }
+    }
+    Ok(Mod {
+        sup,
+        members: members.to_vec(),
+        table,
+        sizes,
+        events,
+        placed,
+        rest_sizes,
+    })
+}
+
+/// The dense numbering of run-phase joint states (module header): nobody
+/// moving, rank of the rest regions; follower m moving, an offset per mover
+/// plus rank of (its transit, the others' rest regions).
+struct Numbering {
+    rests: Vec<u64>,
+    /// Offset of "follower k moving".
+    offsets: Vec<u64>,
+    total: u64,
+}
+
+impl Numbering {
+    fn new(locals: &[Locals]) -> Numbering {
+        let rests: Vec<u64> = locals.iter().map(|l| l.rest.len() as u64).collect();
+        let all: u64 = rests.iter().product();
+        let mut offsets = Vec::new();
+        let mut total = all;
+        for (k, l) in locals.iter().enumerate() {
+            offsets.push(total);
+            total += l.transit.len() as u64 * all / rests[k];
+        }
+        Numbering {
+            rests,
+            offsets,
+            total,
+        }
+    }
+
+    /// `dense[k]` = (is transit, index) of each follower.
+    fn encode(&self, dense: &[(bool, u32)]) -> u64 {
+        let mover = dense.iter().position(|d| d.0);
+        let mut rank = 0u64;
+        for (k, d) in dense.iter().enumerate().rev() {
+            if Some(k) != mover {
+                rank = rank * self.rests[k] + u64::from(d.1);
+            }
+        }
+        match mover {
+            None => rank,
+            Some(m) => {
+                let others: u64 = self.rests.iter().product::<u64>() / self.rests[m];
+                self.offsets[m] + u64::from(dense[m].1) * others + rank
+            }
+        }
+    }
+
+    fn decode(&self, mut x: u64, out: &mut [(bool, u32)]) {
+        let n = self.rests.len();
+        let mover = (0..n).rev().find(|&k| x >= self.offsets[k]);
+        if let Some(m) = mover {
+            x -= self.offsets[m];
+            let others: u64 = self.rests.iter().product::<u64>() / self.rests[m];
+            out[m] = (true, (x / others) as u32);
+            x %= others;
+        }
+        for (k, o) in out.iter_mut().enumerate() {
+            if Some(k) != mover {
+                *o = (false, (x % self.rests[k]) as u32);
+                x /= self.rests[k];
+            }
+        }
+    }
+}
+
+/// The modular supervisor's closed loop, explored implicitly (module header).
+pub struct ModularLoop<'a> {
+    model: &'a FormationModel,
+    locals: Vec<Locals>,
+    num: Numbering,
+    mods: Vec<Mod<'a>>,
+    reverse: Vec<Reverse>,
+    /// Per follower, its plant's id of C0.
+    hold: Vec<Option<EventId>>,
+}
+
+impl<'a> ModularLoop<'a> {
+    pub fn new(model: &'a FormationModel, modules: &'a Modules) -> Result<Self, LoopError> {
+        if model.formation.moves != Moves::OneAtATime {
+            return Err(LoopError::Concurrent);
+        }
+        let locals: Vec<Locals> = model
+            .plants
+            .iter()
+            .map(|p| {
+                let mut rest = Vec::new();
+                let mut transit = Vec::new();
+                let mut dense = vec![(false, NONE); p.plant.states.len()];
+                for (x, s) in p.plant.states.iter().enumerate() {
+                    match s {
+                        PlantState::Rest(_) => {
+                            dense[x] = (false, rest.len() as u32);
+                            rest.push(x as StateId);
+                        }
+                        PlantState::Transit { .. } => {
+                            dense[x] = (true, transit.len() as u32);
+                            transit.push(x as StateId);
+                        }
+                        _ => {}
+                    }
+                }
+                Locals {
+                    rest,
+                    transit,
+                    dense,
+                }
+            })
+            .collect();
+        let num = Numbering::new(&locals);
+        if num.total >= u64::from(u32::MAX) {
+            return Err(LoopError::TooLarge(num.total));
+        }
+        let mods: Vec<Mod> = modules
+            .modules
+            .iter()
+            .map(|m| module_table(model, &m.supervisor, &m.members))
+            .collect::<Result<_, _>>()?;
+        Ok(ModularLoop {
+            model,
+            num,
+            mods,
+            reverse: model
+                .plants
+                .iter()
+                .map(|p| Reverse::new(p.automaton()))
+                .collect(),
+            hold: model
+                .plants
+                .iter()
+                .map(|p| p.plant.event(PlantEvent::Command(Label::C0)))
+                .collect(),
+            locals,
+        })
+    }
+
+    fn dense(&self, x: u32) -> Vec<(bool, u32)> {
+        let mut d = vec![(false, 0u32); self.model.len()];
+        self.num.decode(u64::from(x), &mut d);
+        d
+    }
+
+    fn plant_of(&self, dense: &[(bool, u32)], out: &mut Vec<StateId>) {
+        out.clear();
+        for (k, &(t, i)) in dense.iter().enumerate() {
+            out.push(if t {
+                self.locals[k].transit[i as usize]
+            } else {
+                self.locals[k].rest[i as usize]
+            });
+        }
+    }
+
+    /// Every module allows follower `f`'s plant event `e` at `loc`.
+    fn allowed(&self, loc: &[StateId], f: usize, e: EventId) -> bool {
+        self.mods.iter().all(|m| m.allows(loc, f, e))
+    }
+
+    /// The plant's steps of `x` (not C0, not placements), each with whether
+    /// every module allows it, and the target.
+    pub(crate) fn plant_steps(&self, x: u32, out: &mut Vec<(Step, bool, u32)>) {
+        out.clear();
+        let dense = self.dense(x);
+        let mut loc = Vec::new();
+        self.plant_of(&dense, &mut loc);
+        let mover = dense.iter().position(|d| d.0);
+        let mut next = dense.clone();
+        for k in 0..self.model.len() {
+            if mover.is_some_and(|m| m != k) {
+                continue;
+            }
+            let fp = &self.model.plants[k];
+            for e in fp.automaton().edges(loc[k]) {
+                if e.target == loc[k] {
+                    continue; // C0 holds: no new state
+                }
+                let Some(step) = step_of(Some((k, fp.event(e.event)))) else {
+                    continue;
+                };
+                next.copy_from_slice(&dense);
+                next[k] = self.locals[k].dense[e.target as usize];
+                let y = self.num.encode(&next) as u32;
+                out.push((step, self.allowed(&loc, k, e.event), y));
+            }
+        }
+    }
+
+    /// Each module's state at the followers' local states `loc`, in the
+    /// order of [`Modules::modules`]; `None` where some module has no state
+    /// for them.
+    pub fn module_states(&self, loc: &[StateId]) -> Option<Vec<StateId>> {
+        self.mods
+            .iter()
+            .map(|m| Some(m.state(loc)).filter(|&s| s != NONE))
+            .collect()
+    }
+
+    /// The number of joint states after placement (reachable or not).
+    pub fn total(&self) -> u64 {
+        self.num.total
+    }
+
+    /// Is the local state tuple of every module defined at `x` and marked?
+    fn modules_marked(&self, loc: &[StateId]) -> bool {
+        self.mods.iter().all(|m| {
+            let s = m.state(loc);
+            s != NONE && m.sup.is_marked(s)
+        })
+    }
+}
+
+impl JointLoop for ModularLoop<'_> {
+    fn model(&self) -> &FormationModel {
+        self.model
+    }
+
+    fn num_states(&self) -> usize {
+        self.num.total as usize
+    }
+
+    fn admitted(&self) -> Vec<(Vec<Region>, u32)> {
+        let n = self.model.len();
+        let rest_total: u64 = self.num.rests.iter().product();
+        let mut dense = vec![(false, 0u32); n];
+        let mut loc: Vec<StateId> = Vec::with_capacity(n);
+        let mut out = Vec::new();
+        for x in 0..rest_total {
+            self.num.decode(x, &mut dense);
+            self.plant_of(&dense, &mut loc);
+            if self.mods.iter().all(|m| {
+                let p = m.placed(&dense);
+                p != NONE && p == m.state(&loc)
+            }) {
+                let placement = loc
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &s)| self.meaning(k, s).region().expect("at rest"))
+                    .collect();
+                out.push((placement, x as u32));
+            }
+        }
+        out.sort();
+        out
+    }
+
+    fn locals(&self, x: u32, out: &mut Vec<StateId>) {
+        let dense = self.dense(x);
+        self.plant_of(&dense, out);
+    }
+
+    fn successors(&self, x: u32, out: &mut Vec<(Step, u32)>) {
+        let mut steps = Vec::new();
+        self.plant_steps(x, &mut steps);
+        out.clear();
+        out.extend(steps.into_iter().filter(|s| s.1).map(|(s, _, y)| (s, y)));
+    }
+
+    fn predecessors(&self, y: u32, out: &mut Vec<(Step, u32)>) {
+        out.clear();
+        let dense = self.dense(y);
+        let mut loc = Vec::new();
+        self.plant_of(&dense, &mut loc);
+        let mover = dense.iter().position(|d| d.0);
+        let mut prev = dense.clone();
+        let mut ploc = Vec::new();
+        for k in 0..self.model.len() {
+            if mover.is_some_and(|m| m != k) {
+                continue;
+            }
+            let fp = &self.model.plants[k];
+            for e in self.reverse[k].incoming(loc[k]) {
+                if e.target == loc[k] {
+                    continue;
+                }
+                let src = self.locals[k].dense[e.target as usize];
+                if src.1 == NONE {
+                    continue; // from the unplaced state
+                }
+                let Some(step) = step_of(Some((k, fp.event(e.event)))) else {
+                    continue;
+                };
+                // A transit's predecessor is at rest; a rest state's is a
+                // transit, and only when nobody else is moving.
+                prev.copy_from_slice(&dense);
+                prev[k] = src;
+                if prev.iter().filter(|d| d.0).count() > 1 {
+                    continue;
+                }
+                self.plant_of(&prev, &mut ploc);
+                if self.allowed(&ploc, k, e.event) {
+                    out.push((step, self.num.encode(&prev) as u32));
+                }
+            }
+        }
+    }
+
+    fn is_target(&self, x: u32) -> bool {
+        let dense = self.dense(x);
+        if dense.iter().any(|d| d.0) {
+            return false;
+        }
+        let mut loc = Vec::new();
+        self.plant_of(&dense, &mut loc);
+        loc.iter()
+            .enumerate()
+            .all(|(k, &s)| self.model.plants[k].automaton().is_marked(s))
+            && self.modules_marked(&loc)
+    }
+
+    fn holds(&self, x: u32) -> bool {
+        let dense = self.dense(x);
+        let mut loc = Vec::new();
+        self.plant_of(&dense, &mut loc);
+        (0..self.model.len()).all(|k| {
+            dense[k].0
+                || self.hold[k].is_some_and(|c0| {
+                    self.model.plants[k].automaton().successor(loc[k], c0) == Some(loc[k])
+                        && self.allowed(&loc, k, c0)
+                })
+        })
+    }
+}
+
+/// The states of `lp` reachable from its admitted placements.
+pub fn reachable(lp: &dyn JointLoop) -> BitSet {
+    let mut seen = BitSet::new(lp.num_states());
+    let mut stack: Vec<u32> = Vec::new();
+    for (_, x) in lp.admitted() {
+        if seen.insert(x as usize) {
+            stack.push(x);
+        }
+    }
+    let mut out = Vec::new();
+    while let Some(x) = stack.pop() {
+        lp.successors(x, &mut out);
+        for &(_, y) in &out {
+            if seen.insert(y as usize) {
+                stack.push(y);
+            }
+        }
+    }
+    seen
+}

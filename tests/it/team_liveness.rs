@@ -1,0 +1,181 @@
+//! The team reaches its formation from every placement its supervisor
+//! admits (issue 15): on specs/formation3.sct, the move rule
+//! (`formation::policy`) is explored on the closed loop itself — the
+//! monolithic supervisor's, composed, and the modular one's, without a
+//! product — from each of the 88 116 admitted placements, and the rule the
+//! generated team controller carries is replayed by that controller,
+//! compiled, from every placement its modules admit. The rule used before
+//! (a follower moves only when that lowers its own module's rank) is kept
+//! here, as a `MoveRule`, to show that the check fails on a rule that
+//! stalls, with the issue's numbers.
+
+use std::sync::OnceLock;
+
+use sctc::des::{Automaton, BitSet, StateId};
+use sctc::diagnostics::SourceFile;
+use sctc::formation::{ExplicitLoop, JointLoop, ModularLoop, Modules, MoveRule, verify};
+use sctc::hybrid::{Label, PlantState};
+use sctc::model::Model;
+
+const FORMATION3: &str = include_str!("../../specs/formation3.sct");
+
+/// formation3.sct elaborated once for every test here (its joint plant has
+/// 1.27 M states).
+fn model() -> &'static Model {
+    static MODEL: OnceLock<Model> = OnceLock::new();
+    MODEL.get_or_init(|| {
+        sctc::driver::elaborate(&SourceFile::new("formation3.sct", FORMATION3.to_string()))
+            .unwrap_or_else(|ds| panic!("{}", ds[0].render()))
+    })
+}
+
+#[test]
+fn the_move_rule_reaches_the_formation_from_every_admitted_placement() {
+    let model = model();
+    // The model's own checks: `check reaches(S_mono, V)` and
+    // `reaches(S_mod, V)` are computed and hold.
+    for name in ["reaches(S_mono, V)", "reaches(S_mod, V)"] {
+        let c = model.checks.iter().find(|c| c.name == name).unwrap();
+        assert!(c.passed, "{}", c.detail);
+        assert!(
+            c.detail.contains("each of the 88116 placements"),
+            "{}",
+            c.detail
+        );
+    }
+    let spec = &model.formations[0];
+    let lp = spec.modular_loop().unwrap();
+    let policy = spec.modular_policy().unwrap();
+    let check = verify(&lp, &*policy);
+    assert_eq!(check.placements, 88116);
+    assert!(check.holds(), "{:?}", check.failure);
+    assert_eq!(check.longest, policy.longest);
+    // The same rule on the monolithic supervisor's composed closed loop.
+    let s_mono = &model.automaton("S_mono").unwrap().automaton;
+    let mono = ExplicitLoop::new(&spec.model, s_mono).unwrap();
+    let mono_check = verify(&mono, &*policy);
+    assert_eq!(mono_check.placements, 88116);
+    assert!(mono_check.holds(), "{:?}", mono_check.failure);
+    // The rule computed on S_mono's closed loop is the modules' rule.
+    let mono_policy = spec.policy("S_mono", s_mono, false).unwrap();
+    assert_eq!(*mono_policy, *policy);
+}
+
+/// The rule before issue 15 (docs/formation.md of that time): followers
+/// in order, a holding follower takes the exit label whose successor in its
+/// own module S_k has the smallest rank (events to a marked state of S_k),
+/// strictly below its current rank, among the labels every module sharing
+/// it enables; nobody is commanded while someone moves.
+struct OwnRankRule<'a> {
+    lp: &'a ModularLoop<'a>,
+    modules: &'a Modules,
+    names: Vec<String>,
+    own: Vec<usize>,
+    rank: Vec<Vec<u32>>,
+}
+
+/// Events from every state to a marked one (backward breadth-first).
+fn distance_to_marked(a: &Automaton) -> Vec<u32> {
+    let rev = sctc::des::automaton::Reverse::new(a);
+    let mut dist = vec![u32::MAX; a.num_states()];
+    let mut seen = BitSet::new(a.num_states());
+    let mut queue: std::collections::VecDeque<StateId> = a.marked_states().collect();
+    for &x in &queue {
+        seen.insert(x as usize);
+        dist[x as usize] = 0;
+    }
+    while let Some(y) = queue.pop_front() {
+        for e in rev.incoming(y) {
+            if seen.insert(e.target as usize) {
+                dist[e.target as usize] = dist[y as usize] + 1;
+                queue.push_back(e.target);
+            }
+        }
+    }
+    dist
+}
+
+impl MoveRule for OwnRankRule<'_> {
+    fn decide(&self, locals: &[StateId]) -> Option<(usize, Label)> {
+        let n = self.names.len();
+        if (0..n).any(|k| self.lp.meaning(k, locals[k]).is_moving()) {
+            return None;
+        }
+        let states = self.lp.module_states(locals)?;
+        for k in 0..n {
+            let m = self.own[k];
+            let here = self.rank[m][states[m] as usize];
+            let mut best: Option<(u32, Label)> = None;
+            for &l in &Label::ALL[1..] {
+                let ev = format!("{}.{}", self.names[k], l.event_name());
+                let mut next = states.clone();
+                let enabled = self.modules.modules.iter().enumerate().all(|(mi, md)| {
+                    let a = &md.supervisor;
+                    match a.alphabet().get(&ev) {
+                        None => true,
+                        Some(e) => a.successor(states[mi], e).map(|x| next[mi] = x).is_some(),
+                    }
+                });
+                let r = self.rank[m][next[m] as usize];
+                if enabled && r < here && best.is_none_or(|b| r < b.0) {
+                    best = Some((r, l));
+                }
+            }
+            if let Some((_, l)) = best {
+                return Some((k, l));
+            }
+        }
+        None
+    }
+}
+
+#[test]
+fn the_check_fails_on_the_old_rule_with_the_stalled_placement() {
+    let model = model();
+    let spec = &model.formations[0];
+    let modules = spec.modules().unwrap();
+    let lp = spec.modular_loop().unwrap();
+    let rule = OwnRankRule {
+        lp: &lp,
+        modules,
+        names: spec
+            .model
+            .formation
+            .followers
+            .iter()
+            .map(|f| f.name.clone())
+            .collect(),
+        own: (0..spec.model.len())
+            .map(|k| {
+                modules
+                    .modules
+                    .iter()
+                    .position(|m| m.members == [k])
+                    .unwrap()
+            })
+            .collect(),
+        rank: modules
+            .modules
+            .iter()
+            .map(|m| distance_to_marked(&m.supervisor))
+            .collect(),
+    };
+    let check = verify(&lp, &rule);
+    // The issue's measurement: 1 850 of the 88 116 placements, 314 dead ends.
+    assert_eq!((check.failing, check.placements), (1850, 88116));
+    assert_eq!(check.dead_ends, 314);
+    let f = check.failure.as_ref().unwrap();
+    assert!(
+        matches!(f.kind, sctc::formation::policy::RuleFailureKind::Stall),
+        "{f:?}"
+    );
+    // At the dead end nobody is moving and somebody is outside ring 1.
+    assert!(!f.state_text.contains("T["), "{}", f.state_text);
+    let mut loc = Vec::new();
+    lp.locals(f.state, &mut loc);
+    assert!(
+        (0..loc.len()).any(|k| !matches!(lp.meaning(k, loc[k]), PlantState::Rest(r) if r.i == 1)),
+        "{}",
+        f.state_text
+    );
+}
