@@ -8,9 +8,10 @@
 //! followers' local states: per follower the states `alone_safe` admits,
 //! and per pair of followers the local-state pairs `pair_safe` refuses.
 
-use super::model::{FormationModel, Local};
+use super::model::FormationModel;
 use super::synth::Modules;
 use crate::des::StateId;
+use crate::hybrid::plant_model::PlantState;
 use crate::symbolic::{self, Options, Predicate, Problem, Role, SymbolicError, System};
 
 /// The formation as a symbolic problem: components G_1, …, G_N, Seq (in
@@ -57,8 +58,12 @@ pub fn problem(model: &FormationModel) -> Problem {
     }
 }
 
-fn local_states(model: &FormationModel, k: usize) -> impl Iterator<Item = (StateId, Local)> + '_ {
+fn local_states(
+    model: &FormationModel,
+    k: usize,
+) -> impl Iterator<Item = (StateId, PlantState)> + '_ {
     model.plants[k]
+        .plant
         .states
         .iter()
         .enumerate()

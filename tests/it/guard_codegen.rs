@@ -65,7 +65,7 @@ fn problems() -> Vec<(&'static str, Vec<Automaton>, Vec<Automaton>, &'static str
     vec![
         (
             "guard_formation",
-            vec![derive_plant(&d, &c)],
+            vec![derive_plant(&d, &c).automaton],
             vec![s_f(&d.partition, false)],
             "specs/formation.sct (supcon(G, S_f))",
         ),

@@ -32,4 +32,5 @@ mod snapshots_lang;
 mod symbolic;
 mod system_tools;
 mod team_codegen;
+mod team_liveness;
 mod textbook;
