@@ -111,8 +111,11 @@ pub fn scenario(name: &str, start: [f64; 2], leader: Option<[f64; 2]>) -> Scenar
 /// snapshot would be hundreds of MB, and one elaboration takes minutes in a
 /// debug build). Its claims are checked on the release binary
 /// (docs/formation.md), and the same statements on a small formation in
-/// tests/it/formation_lang.rs.
-pub const LARGE_SPECS: &[&str] = &["formation3.sct"];
+/// tests/it/formation_lang.rs. formation4.sct and formation5.sct elaborate
+/// quickly but their report snapshots would list every conflicting region
+/// pair of six and ten pairs of followers (0.4 MB each); tests/it/symbolic.rs
+/// checks what they claim.
+pub const LARGE_SPECS: &[&str] = &["formation3.sct", "formation4.sct", "formation5.sct"];
 
 /// True for a file of [`LARGE_SPECS`].
 pub fn is_large_spec(path: &std::path::Path) -> bool {
