@@ -23,6 +23,7 @@ fn main() {
         starts: vec![[14.0, 6.0], [14.0, -6.0], [15.0, 1.0]],
         duration: 60.0,
         script: vec![],
+        until_formation: false,
     };
     let run = simulate_team(&model, &certs, &mono.supervisor, &rule, &sc).expect("safe start");
     for e in &run.events {

@@ -393,6 +393,7 @@ pub fn run_scenario(
                 starts: sc.starts.clone(),
                 duration: sc.duration,
                 script: Vec::new(),
+                until_formation: false,
             };
             let run = crate::formation::simulate_team(
                 &f.model,

@@ -65,6 +65,10 @@ pub struct TeamScenario {
     /// enables it and its follower is at rest (before the rule is asked);
     /// for replaying a chosen run, such as a counterexample.
     pub script: Vec<(usize, Label)>,
+    /// End the run as soon as the team is in formation (every follower at
+    /// rest in ring 1) instead of holding it there until the duration: for
+    /// checks over many placements, where the rest is C0 holding.
+    pub until_formation: bool,
 }
 
 /// Why a team run cannot start.
@@ -334,6 +338,13 @@ pub fn simulate_team(
         if t >= scenario.duration {
             break;
         }
+        if scenario.until_formation
+            && bodies.iter().enumerate().all(|(k, b)| {
+                b.label == Label::C0 && model.plants[k].automaton().is_marked(b.local)
+            })
+        {
+            break;
+        }
         // Follower k from t in its region under its controller, up to
         // `until` (or its crossing): where it ends, its state, how, and
         // the steps on the way.
@@ -357,36 +368,54 @@ pub fn simulate_team(
             );
             (tk, yk, end, steps)
         };
-        // Each follower up to its own next crossing (tentatively), then the
-        // earliest of them is the next event.
-        let mut tentative: Vec<(f64, [f64; 2], SegmentEnd, Vec<DenseOutput>)> = bodies
+        // Each moving follower up to its own next crossing (tentatively);
+        // the earliest of them is the next event. A holding follower's C0
+        // keeps it in its region (its certificate), so it is integrated only
+        // up to that event; should it cross all the same, its crossing is
+        // earlier and everybody is integrated up to it instead.
+        let mut tentative: Vec<Option<Segment>> = bodies
             .iter()
             .enumerate()
-            .map(|(k, b)| advance(k, b, scenario.duration))
+            .map(|(k, b)| (b.label != Label::C0).then(|| advance(k, b, scenario.duration)))
             .collect();
-        let first = (0..n)
-            .filter(|&k| !matches!(tentative[k].2, SegmentEnd::Horizon))
-            .min_by(|&a, &b| tentative[a].0.total_cmp(&tentative[b].0));
-        let t_next = first.map_or(scenario.duration, |k| tentative[k].0);
+        let crossing_at = |x: &Option<Segment>| {
+            x.as_ref()
+                .filter(|x| !matches!(x.2, SegmentEnd::Horizon))
+                .map(|x| x.0)
+        };
+        let mut first = (0..n)
+            .filter_map(|k| crossing_at(&tentative[k]).map(|at| (at, k)))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, k)| k);
+        let mut t_next = first.map_or(scenario.duration, |k| crossing_at(&tentative[k]).unwrap());
+        for k in 0..n {
+            if tentative[k].is_none() {
+                let real = advance(k, &bodies[k], t_next);
+                if !matches!(real.2, SegmentEnd::Horizon) && real.0 < t_next {
+                    // A holder crossed (a broken certificate): it is first.
+                    first = Some(k);
+                    t_next = real.0;
+                }
+                tentative[k] = Some(real);
+            }
+        }
         let mut crossing: Option<(usize, SegmentEnd)> = None;
         for k in 0..n {
+            let mine = tentative[k].take().expect("every follower was integrated");
             // The tentative run is the real one for the earliest crossing,
-            // and for everybody when nobody crosses before the end.
-            if Some(k) == first || first.is_none() {
-                let b = &mut bodies[k];
-                b.y = tentative[k].1;
-                b.steps = std::mem::take(&mut tentative[k].3);
-                if Some(k) == first {
-                    crossing = Some((k, tentative[k].2));
-                }
-                continue;
-            }
-            let (_, yk, end, steps) = advance(k, &bodies[k], t_next);
+            // and for everybody whose run ends at the next event already.
+            let (yk, end, steps) = if Some(k) == first || mine.0 == t_next {
+                (mine.1, mine.2, mine.3)
+            } else {
+                let (_, yk, end, steps) = advance(k, &bodies[k], t_next);
+                (yk, end, steps)
+            };
             let b = &mut bodies[k];
             b.y = yk;
             b.steps = steps;
-            if !matches!(end, SegmentEnd::Horizon) && crossing.is_none() {
-                // Rounding put this follower's event at the same time.
+            // The first crossing; without one, a rounding-close one.
+            let crossed = !matches!(end, SegmentEnd::Horizon);
+            if Some(k) == first || (crossed && crossing.is_none() && first.is_none()) {
                 crossing = Some((k, end));
             }
         }
@@ -501,7 +530,12 @@ pub fn simulate_team(
     let mut out = Run {
         name: scenario.name.clone(),
         supervisor: scenario.supervisor.clone(),
-        duration: scenario.duration,
+        // A run that ended in formation early was asked for up to then.
+        duration: if scenario.until_formation {
+            t.min(scenario.duration)
+        } else {
+            scenario.duration
+        },
         end_time: t,
         d_min: model.formation.d_min,
         leader: Some(RunLeader {
@@ -527,6 +561,10 @@ pub fn simulate_team(
     out.check_goal();
     Ok(out)
 }
+
+/// Where a follower's integration up to some time ended: the time, the
+/// state, how, and the steps on the way.
+type Segment = (f64, [f64; 2], SegmentEnd, Vec<DenseOutput>);
 
 /// The field of follower k's active controller at its position.
 fn field_at(model: &FormationModel, certs: &[CertificateTable], k: usize, b: &Body) -> [f64; 2] {

@@ -268,6 +268,7 @@ fn both_supervisors_of_the_v_example_admit_every_safe_placement() {
         starts: vec![[14.0, 6.0], [14.0, -6.0], [15.0, 1.0]],
         duration: 60.0,
         script: vec![],
+        until_formation: false,
     };
     let r = simulate_team(
         &model,
@@ -474,6 +475,7 @@ fn a_small_pair_reaches_its_formation_in_continuous_time() {
         starts: vec![[-4.0, 1.0], [-4.0, -1.0]],
         duration: 60.0,
         script: vec![],
+        until_formation: false,
     };
     let r = simulate_team(
         &model,
@@ -538,6 +540,7 @@ fn in_continuous_time_the_target_only_supervisor_lets_followers_into_conflicting
         starts: vec![[2.0, 0.5], [-0.5, 4.0]],
         duration: 20.0,
         script,
+        until_formation: false,
     };
     let naive = small_pair(Moves::Concurrent, Occupancy::TargetOnly);
     let sup = monolithic(&naive).unwrap().supervisor;

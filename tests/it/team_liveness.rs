@@ -179,3 +179,171 @@ fn the_check_fails_on_the_old_rule_with_the_stalled_placement() {
         f.state_text
     );
 }
+
+/// The starts of a placement: each region's polar centre.
+fn centres(model: &Model, placement: &[sctc::hybrid::Region]) -> Vec<[f64; 2]> {
+    let spec = &model.formations[0];
+    placement
+        .iter()
+        .zip(&spec.model.formation.followers)
+        .map(|(&r, f)| crate::common::centre(&f.design.partition, r))
+        .collect()
+}
+
+#[test]
+fn the_simulated_team_reaches_the_formation_from_every_admitted_placement() {
+    // Every placement S_mono admits, flown in continuous time under it with
+    // its move rule, from the regions' centres, until the team is in
+    // formation: each run must be clean (no wrong exit, stall, separation
+    // or region conflict) and end in formation. A run has time enough: every
+    // event of the rule's longest run within the largest certified exit time.
+    let model = model();
+    let spec = &model.formations[0];
+    let sup = &model.automaton("S_mono").unwrap().automaton;
+    let policy = spec.policy("S_mono", sup, false).unwrap();
+    let max_exit = spec
+        .certs
+        .iter()
+        .flat_map(|c| c.certificates.iter())
+        .filter_map(|c| c.exit_time_bound)
+        .fold(0.0, f64::max);
+    let duration = f64::from(policy.longest) * max_exit + 1.0;
+    let admitted = spec.modular_loop().unwrap().admitted();
+    assert_eq!(admitted.len(), 88116);
+    let policy = &*policy;
+    let failures: Vec<String> = std::thread::scope(|s| {
+        let half = admitted.len() / 2;
+        let parts = [&admitted[..half], &admitted[half..]];
+        let handles: Vec<_> = parts
+            .into_iter()
+            .map(|part| {
+                s.spawn(move || {
+                    let mut bad = Vec::new();
+                    for (placement, _) in part {
+                        let sc = sctc::formation::TeamScenario {
+                            name: format!("{placement:?}"),
+                            supervisor: "S_mono".into(),
+                            starts: centres(model, placement),
+                            duration,
+                            script: Vec::new(),
+                            until_formation: true,
+                        };
+                        let run = sctc::formation::simulate_team(
+                            &spec.model,
+                            &spec.certs,
+                            sup,
+                            policy,
+                            &sc,
+                        )
+                        .unwrap();
+                        let formed = run.followers.iter().all(|f| f.in_goal());
+                        if !run.clean() || !formed {
+                            bad.push(format!("{placement:?}: {:?}", run.problems));
+                        }
+                    }
+                    bad
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap())
+            .collect()
+    });
+    assert!(
+        failures.is_empty(),
+        "{} of {} runs fail, e.g. {}",
+        failures.len(),
+        admitted.len(),
+        failures[0]
+    );
+}
+
+#[test]
+fn the_generated_team_controller_reaches_the_formation_from_every_placement() {
+    // formation3's generated team controller, compiled with rustc, offered
+    // every triple of regions by `Team::place`; from each placement its
+    // modules admit it decides, each commanded follower's transit ends where
+    // its plant says, until `Team::in_formation`. It must admit the
+    // library's placements, never stall, and take at most the rule's
+    // longest run.
+    let model = model();
+    let spec = &model.formations[0];
+    let modules = spec.modules().unwrap();
+    let policy = spec.modular_policy().unwrap();
+    let code = sctc::emit::team_rust::team_controller_rs(
+        &spec.model,
+        &spec.certs,
+        modules,
+        &policy,
+        &spec.name,
+        "specs/formation3.sct",
+        "test",
+    )
+    .unwrap();
+    let dir = std::env::temp_dir().join(format!("sctc-team-liveness-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("team_controller.rs"), code).unwrap();
+    let regions: Vec<usize> = spec
+        .model
+        .formation
+        .followers
+        .iter()
+        .map(|f| f.design.partition.regions().count())
+        .collect();
+    assert_eq!(regions.len(), 3);
+    let harness = format!(
+        r#"#[path = "team_controller.rs"]
+mod team_controller;
+use team_controller::*;
+fn main() {{
+    let regions = [{}, {}, {}];
+    let (mut admitted, mut longest, mut stalls) = (0u64, 0u32, 0u64);
+    for a in 0..regions[0] {{ for b in 0..regions[1] {{ for c in 0..regions[2] {{
+        let mut team = Team::new();
+        if team.place(0, a).is_err() || team.place(1, b).is_err() || team.place(2, c).is_err() {{ continue; }}
+        admitted += 1;
+        let mut events = 0u32;
+        while !team.in_formation() {{
+            let commanded = team.decide();
+            let Some(k) = (0..FOLLOWERS).find(|&k| commanded[k]) else {{ stalls += 1; break; }};
+            let to = (0..regions[k]).find(|&r| plant_successor(k, team.local(k), (5 + r) as u16).is_some()).unwrap();
+            team.observe(k, to).unwrap();
+            events += 2;
+            if events > 10_000 {{ stalls += 1; break; }}
+        }}
+        longest = longest.max(events);
+    }}}}}}
+    println!("{{admitted}} {{longest}} {{stalls}}");
+}}
+"#,
+        regions[0], regions[1], regions[2]
+    );
+    std::fs::write(dir.join("main.rs"), harness).unwrap();
+    let out = std::process::Command::new("rustc")
+        .args(["--edition", "2024", "-C", "opt-level=1", "-A", "warnings"])
+        .arg("-o")
+        .arg(dir.join("harness"))
+        .arg(dir.join("main.rs"))
+        .output()
+        .expect("rustc runs");
+    assert!(
+        out.status.success(),
+        "the team controller does not compile:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let run = std::process::Command::new(dir.join("harness"))
+        .output()
+        .expect("the harness runs");
+    let _ = std::fs::remove_dir_all(&dir);
+    let text = String::from_utf8_lossy(&run.stdout);
+    let numbers: Vec<u64> = text
+        .split_whitespace()
+        .map(|w| w.parse().unwrap())
+        .collect();
+    assert_eq!(
+        numbers,
+        [88116, u64::from(policy.longest), 0],
+        "admitted, longest run, stalls"
+    );
+}
