@@ -18,7 +18,18 @@
 //! `docs/controller.md` records a measured one.
 
 use sctc::des::{self, Automaton};
-use sctc::emit::rust::{GenSource, controller_rs};
+use sctc::emit::rust::GenSource;
+
+/// `controller.rs` as `sctc build` makes it: lowered, then written.
+fn controller_rs(
+    d: &HybridDesign,
+    c: &sctc::hybrid::CertificateTable,
+    sup: &Automaton,
+    src: &GenSource,
+) -> Result<String, sctc::lower::CodegenError> {
+    sctc::lower::ControllerTables::of(d, c, sup, &src.supervisor_name)
+        .and_then(|t| sctc::emit::rust::controller_rs(&t, src))
+}
 use sctc::hybrid::{
     CertificateTable, ControllerDesign, HybridDesign, Label, Partition, VelocityBound, certify,
     derive_plant,

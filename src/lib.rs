@@ -21,5 +21,6 @@ pub mod emit;
 pub mod faudes;
 pub mod formation;
 pub mod hybrid;
+pub mod lower;
 pub mod model;
 pub mod syntax;

@@ -22,14 +22,7 @@
 //! 14738 bytes (plus 342 bytes of event names).
 //! `sqrt` and `atan2` are implemented here (module [`math`]) because `core`
 //! has none: `sqrt` is correctly rounded, `atan2` (fdlibm) is within one ulp.
-#![allow(
-    dead_code,
-    clippy::approx_constant,
-    clippy::excessive_precision,
-    clippy::unreadable_literal,
-    clippy::needless_range_loop,
-    clippy::neg_cmp_op_on_partial_ord
-)]
+#![cfg_attr(rustfmt, rustfmt::skip)]
 /// The sctc version that generated this file.
 pub const SCTC_VERSION: &str = "0.1.0";
 /// The specification file this file was generated from.
@@ -47,8 +40,18 @@ pub const SECTORS: usize = 12;
 /// Number of regions, RINGS × SECTORS.
 pub const REGIONS: usize = 48;
 /// The radii r_1 = 0 < … < r_{n_r} = R_m in metres: ring i is \[RADII\[i−1\], RADII\[i\]\]. (40 bytes)
+#[allow(
+    clippy::approx_constant,
+    clippy::excessive_precision,
+    clippy::unreadable_literal
+)]
 pub static RADII: [f64; 5] = [0.0, 5.0, 10.0, 15.0, 20.0];
 /// The angles θ_1 = 0 < … < θ_{n_θ} = 2π in radians: sector j is \[ANGLES\[j−1\], ANGLES\[j\]\]. (104 bytes)
+#[allow(
+    clippy::approx_constant,
+    clippy::excessive_precision,
+    clippy::unreadable_literal
+)]
 pub static ANGLES: [f64; 13] = [
     0.0,
     0.5235987755982988,
@@ -178,8 +181,10 @@ pub static EVENT_NAMES: [&str; 54] = [
     "Ob",
 ];
 /// The event of each label, in [`Label::ALL`] order. (5 bytes)
+#[allow(clippy::unreadable_literal)]
 pub static LABEL_EVENTS: [Event; 5] = [0, 1, 2, 3, 4];
 /// The event O\[i,j\] of each region, by [`Region::index`], or [`NO_EVENT`]. (48 bytes)
+#[allow(clippy::unreadable_literal)]
 pub static OBSERVATION_EVENTS: [Event; 48] = [
     5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26,
     27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47,
@@ -196,6 +201,7 @@ pub const INITIAL_STATE: State = 0;
 /// The supervisor's transitions in CSR form: those of state `s` are
 /// `TRANSITION_OFFSETS[s]..TRANSITION_OFFSETS[s + 1]` in [`TRANSITION_EVENTS`] (sorted) and
 /// [`TRANSITION_TARGETS`]. (85 bytes)
+#[allow(clippy::unreadable_literal)]
 pub static TRANSITION_OFFSETS: [u8; 85] = [
     0, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66,
     67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87,
@@ -204,6 +210,7 @@ pub static TRANSITION_OFFSETS: [u8; 85] = [
     124, 125, 126, 127, 128, 129, 130,
 ];
 /// The event of each transition. (130 bytes)
+#[allow(clippy::unreadable_literal)]
 pub static TRANSITION_EVENTS: [Event; 130] = [
     5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26,
     27, 28, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48,
@@ -213,6 +220,7 @@ pub static TRANSITION_EVENTS: [Event; 130] = [
     32, 33, 34, 35, 36, 37, 38, 39, 40, 42,
 ];
 /// The target state of each transition. (130 bytes)
+#[allow(clippy::unreadable_literal)]
 pub static TRANSITION_TARGETS: [State; 130] = [
     1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23,
     24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44,
@@ -223,6 +231,7 @@ pub static TRANSITION_TARGETS: [State; 130] = [
 ];
 /// The controllers the supervisor enables in each state, in CSR form: those of state `s` are
 /// `ENABLED_OFFSETS[s]..ENABLED_OFFSETS[s + 1]` in [`ENABLED_LABELS`]. (85 bytes)
+#[allow(clippy::unreadable_literal)]
 pub static ENABLED_OFFSETS: [u8; 85] = [
     0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22,
     23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 35, 36, 37, 38, 39, 40, 41, 42,
@@ -230,6 +239,7 @@ pub static ENABLED_OFFSETS: [u8; 85] = [
     46, 46, 46, 46, 46, 46, 47, 47, 47, 47, 47, 47, 47, 47, 47, 47, 47, 47, 47,
 ];
 /// The enabled controllers as [`Label::index`] values, in [`Label::ALL`] order; 0 states enable more than one. (47 bytes)
+#[allow(clippy::unreadable_literal)]
 pub static ENABLED_LABELS: [u8; 47] = [
     0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2,
     2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 3,
@@ -290,6 +300,11 @@ pub static CONTROLLER_INDEX: [[u8; 5]; 48] = [
 ];
 /// The vertex velocities u(v0), u(v1), u(v2), u(v3) (m/s, Cartesian) of each controller
 /// of `specs/collision.sct` that sctc certified (Theorems 1–2), at v0 = (r_i, θ_j), v1 = (r_{i+1}, θ_j), v2 = (r_i, θ_{j+1}), v3 = (r_{i+1}, θ_{j+1}). (13824 bytes)
+#[allow(
+    clippy::approx_constant,
+    clippy::excessive_precision,
+    clippy::unreadable_literal
+)]
 pub static VERTEX_VELOCITIES: [[[f64; 2]; 4]; 216] = [
     [
         [0.052335956242943966, 0.9986295347545738],
@@ -1643,9 +1658,9 @@ pub fn velocity(region: Region, label: Label, x: f64, y: f64) -> Option<[f64; 2]
     };
     let w = [(1.0 - lt) * (1.0 - lr), (1.0 - lt) * lr, lt * (1.0 - lr), lt * lr];
     let mut out = [0.0; 2];
-    for k in 0..4 {
-        out[0] += w[k] * u[k][0];
-        out[1] += w[k] * u[k][1];
+    for (wk, uk) in w.iter().zip(u) {
+        out[0] += wk * uk[0];
+        out[1] += wk * uk[1];
     }
     Some(out)
 }
@@ -1821,7 +1836,7 @@ pub mod math {
     /// √a is approximated by a·rsqrt(a) and one Newton correction, and of
     /// that value and its two neighbours the one with the nearest square wins.
     pub fn sqrt(a: f64) -> f64 {
-        if !(a > 0.0) || a == f64::INFINITY {
+        if a.is_nan() || a <= 0.0 || a == f64::INFINITY {
             return if a == 0.0 || a == f64::INFINITY { a } else { f64::NAN };
         }
         let (a, scale) = if a < pow2(-900) {
@@ -1886,7 +1901,7 @@ pub mod math {
             return f64::NAN;
         }
         let mut r = x;
-        if !(r.abs() < 2.0 * TAU) {
+        if r.abs() >= 2.0 * TAU {
             r -= ((r / TAU) as i64 as f64) * TAU;
         }
         if r >= TAU {
@@ -1918,18 +1933,21 @@ pub mod math {
         let t = if t < 0.0 { t + TAU } else { t };
         if t >= TAU { 0.0 } else { t }
     }
+    #[allow(clippy::approx_constant, clippy::excessive_precision)]
     const ATAN_HI: [f64; 4] = [
         4.63647609000806093515e-01,
         7.85398163397448278999e-01,
         9.82793723247329054082e-01,
         1.57079632679489655800e+00,
     ];
+    #[allow(clippy::excessive_precision)]
     const ATAN_LO: [f64; 4] = [
         2.26987774529616870924e-17,
         3.06161699786838301793e-17,
         1.39033110312309984516e-17,
         6.12323399573676603587e-17,
     ];
+    #[allow(clippy::excessive_precision)]
     const AT: [f64; 11] = [
         3.33333333333329318027e-01,
         -1.99999999998764832476e-01,
@@ -1943,6 +1961,7 @@ pub mod math {
         -3.65315727442169155270e-02,
         1.62858201153657823623e-02,
     ];
+    #[allow(clippy::excessive_precision)]
     const PI_LO: f64 = 1.2246467991473531772e-16;
     /// The arc tangent (fdlibm's `atan`).
     pub fn atan(x: f64) -> f64 {

@@ -270,14 +270,16 @@ fn controller_source(
         supervisor_name: sup.name.clone(),
         sctc_version: env!("CARGO_PKG_VERSION").to_string(),
     };
+    let tables = crate::lower::ControllerTables::of(
+        &certified.design,
+        &certified.certs,
+        &sup.automaton,
+        &sup.name,
+    );
     Some(
-        crate::emit::rust::controller_rs(
-            &certified.design,
-            &certified.certs,
-            &sup.automaton,
-            &source,
-        )
-        .map_err(|e| e.to_diagnostic().at(sup.span.clone())),
+        tables
+            .and_then(|t| crate::emit::rust::controller_rs(&t, &source))
+            .map_err(|e| e.to_diagnostic().at(sup.span.clone())),
     )
 }
 
@@ -304,16 +306,16 @@ fn team_controllers(
                 })?;
                 let lp = f.modular_loop().map_err(Diagnostic::error)?;
                 let reach = crate::formation::verify(&lp, &*policy);
-                let code = crate::emit::team_rust::team_controller_rs(
-                    &f.model,
-                    &f.certs,
-                    modules,
-                    &policy,
-                    &f.name,
-                    &file.name,
-                    env!("CARGO_PKG_VERSION"),
-                )
-                .map_err(|e| e.to_diagnostic())?;
+                let code =
+                    crate::lower::TeamTables::of(&f.name, &f.model, &f.certs, modules, &policy)
+                        .and_then(|t| {
+                            crate::emit::rust::team_controller_rs(
+                                &t,
+                                &file.name,
+                                env!("CARGO_PKG_VERSION"),
+                            )
+                        })
+                        .map_err(|e| e.to_diagnostic())?;
                 Ok((code, reach))
             });
         match made {

@@ -17,4 +17,3 @@ pub mod svg;
 pub mod table;
 pub mod team;
 pub mod team_plot;
-pub mod team_rust;

@@ -8,22 +8,27 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use crate::common::controller_rs;
 use crate::common::{centre, paper, s_ca, s_f, scenario};
 use sctc::des::{self, Automaton, AutomatonBuilder};
-use sctc::emit::rust::{CodegenError, GenSource, controller_rs};
+use sctc::emit::rust::GenSource;
 use sctc::hybrid::simulate::{SegmentEnd, integrate_segment};
 use sctc::hybrid::*;
+use sctc::lower::CodegenError;
 
-// rustfmt would reformat the prettyplease output and make it stale.
-#[rustfmt::skip]
+// The checked-in generated files, compiled into this test binary (each
+// carries `rustfmt::skip`, so `cargo fmt` leaves them as sctc writes them).
+// A private module that uses only part of a controller's API: the rest is
+// dead code here, as in any such user's crate.
+#[allow(dead_code)]
 #[path = "../../examples/generated/formation.rs"]
 mod formation;
 
-#[rustfmt::skip]
+#[allow(dead_code)]
 #[path = "../../examples/generated/collision.rs"]
 mod collision;
 
-#[rustfmt::skip]
+#[allow(dead_code)]
 #[path = "../../examples/generated/collision_modular.rs"]
 mod collision_modular;
 
@@ -134,6 +139,50 @@ fn the_checked_in_generated_files_are_up_to_date() {
 }
 
 /// Compiles `controller.rs` as a library with rustc, denying warnings.
+/// A generated file passes clippy at `-D warnings` with only its table
+/// statics' allows (no crate-level `allow`), and `cargo fmt` leaves it as
+/// sctc wrote it.
+pub(crate) fn clippy_and_rustfmt_clean(file: &Path) {
+    let text = std::fs::read_to_string(file).unwrap();
+    assert!(
+        !text.contains("#![allow"),
+        "{}: a crate-level allow",
+        file.display()
+    );
+    let dir = file.parent().unwrap().join("clippy");
+    std::fs::create_dir_all(&dir).unwrap();
+    let lib = dir.join("lib.rs");
+    std::fs::write(
+        &lib,
+        format!("#![no_std]\n#[path = {:?}]\npub mod generated;\n", file),
+    )
+    .unwrap();
+    let out = Command::new("clippy-driver")
+        .args(["--edition", "2024", "--crate-type", "lib", "-D", "warnings"])
+        .arg("--out-dir")
+        .arg(&dir)
+        .arg(&lib)
+        .output()
+        .expect("clippy-driver runs (rustup component clippy)");
+    assert!(
+        out.status.success(),
+        "clippy on {}:\n{}",
+        file.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = Command::new("rustfmt")
+        .args(["--edition", "2024", "--check"])
+        .arg(file)
+        .output()
+        .expect("rustfmt runs");
+    assert!(
+        out.status.success(),
+        "cargo fmt would change {}:\n{}",
+        file.display(),
+        String::from_utf8_lossy(&out.stdout)
+    );
+}
+
 fn rustc_lib(dir: &Path, edition: &str, no_std: bool) {
     let lib = dir.join(if no_std {
         "lib_no_std.rs"
@@ -176,6 +225,7 @@ fn the_generated_code_compiles_with_and_without_std() {
         std::fs::write(dir.join("controller.rs"), &text).unwrap();
         rustc_lib(&dir, "2021", false);
         rustc_lib(&dir, "2024", true);
+        clippy_and_rustfmt_clean(&dir.join("controller.rs"));
         // No call into a C math library: every declared function is an LLVM
         // intrinsic or Rust's own (`core`'s panics, mangled `_R…`, and
         // `rust_eh_personality`, which the precompiled `core` references).

@@ -171,3 +171,30 @@ pub const FAIL_SCT: &str = "controllable a; uncontrollable u;\n\
      plant G { initial 0; marked 0; 0 -a-> 1; 1 -u-> 0; }\n\
      spec H { alphabet u; initial 0; marked 0; 0 -a-> 1; }\n\
      check controllable(H, G);\n";
+
+/// The generated `controller.rs` of `sup` on a design: lowered
+/// (`lower::ControllerTables`), then written (`emit::rust::controller_rs`),
+/// as `sctc build` does.
+pub fn controller_rs(
+    d: &sctc::hybrid::HybridDesign,
+    c: &sctc::hybrid::CertificateTable,
+    sup: &sctc::des::Automaton,
+    src: &sctc::emit::rust::GenSource,
+) -> Result<String, sctc::lower::CodegenError> {
+    sctc::lower::ControllerTables::of(d, c, sup, &src.supervisor_name)
+        .and_then(|t| sctc::emit::rust::controller_rs(&t, src))
+}
+
+/// The generated team controller of a formation of `model`, as `sctc
+/// build` writes it (lowered with the modular move rule, then written).
+pub fn team_controller_rs(
+    spec: &sctc::model::formation::FormationSpec,
+    spec_file: &str,
+    version: &str,
+) -> String {
+    let modules = spec.modules().unwrap();
+    let policy = spec.modular_policy().unwrap();
+    let t = sctc::lower::TeamTables::of(&spec.name, &spec.model, &spec.certs, modules, &policy)
+        .unwrap();
+    sctc::emit::rust::team_controller_rs(&t, spec_file, version).unwrap()
+}

@@ -13,15 +13,14 @@ use std::process::Command;
 
 use sctc::diagnostics::SourceFile;
 use sctc::driver;
-use sctc::emit::team_rust::team_controller_rs;
-use sctc::formation::synth;
 use sctc::hybrid::simulate::{SegmentEnd, integrate_segment};
 use sctc::hybrid::{Label, Region};
 
 use crate::common::centre;
 
-// rustfmt would reformat the prettyplease output and make it stale.
-#[rustfmt::skip]
+// The checked-in generated file (it carries `rustfmt::skip`), of which
+// this binary uses a part.
+#[allow(dead_code)]
 #[path = "team_generated/pair.rs"]
 mod team_pair;
 
@@ -34,19 +33,7 @@ fn model() -> sctc::model::Model {
 }
 
 fn generate(model: &sctc::model::Model) -> String {
-    let spec = &model.formations[0];
-    let modules = synth::modules(&spec.model).unwrap();
-    let policy = spec.modular_policy().unwrap();
-    team_controller_rs(
-        &spec.model,
-        &spec.certs,
-        &modules,
-        &policy,
-        &spec.name,
-        "tests/it/formations/pair.sct",
-        "test",
-    )
-    .unwrap()
+    crate::common::team_controller_rs(&model.formations[0], "tests/it/formations/pair.sct", "test")
 }
 
 fn checked_in() -> PathBuf {
@@ -89,12 +76,13 @@ fn the_team_controller_compiles_under_no_std() {
         .arg(&lib)
         .output()
         .expect("rustc runs");
-    let _ = std::fs::remove_dir_all(&dir);
     assert!(
         out.status.success(),
         "the team controller does not compile under no_std:\n{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    crate::codegen::clippy_and_rustfmt_clean(&dir.join("team_controller.rs"));
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The generated Detector of follower k: (ring, sector, region index).

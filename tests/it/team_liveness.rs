@@ -269,18 +269,8 @@ fn the_generated_team_controller_reaches_the_formation_from_every_placement() {
     // longest run.
     let model = model();
     let spec = &model.formations[0];
-    let modules = spec.modules().unwrap();
     let policy = spec.modular_policy().unwrap();
-    let code = sctc::emit::team_rust::team_controller_rs(
-        &spec.model,
-        &spec.certs,
-        modules,
-        &policy,
-        &spec.name,
-        "specs/formation3.sct",
-        "test",
-    )
-    .unwrap();
+    let code = crate::common::team_controller_rs(spec, "specs/formation3.sct", "test");
     let dir = std::env::temp_dir().join(format!("sctc-team-liveness-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("team_controller.rs"), code).unwrap();

@@ -12,15 +12,8 @@
 //! A control step: place every follower once, in order ([`Team::place`]); call
 //! [`Team::decide`]; fly each follower with its module's `velocity` under
 //! [`Team::label`]; when follower `k`'s `locate` changes, [`Team::observe`] it and
-//! decide again.
-#![allow(
-    dead_code,
-    clippy::approx_constant,
-    clippy::excessive_precision,
-    clippy::unreadable_literal,
-    clippy::needless_range_loop,
-    clippy::neg_cmp_op_on_partial_ord
-)]
+//! decide again. [`Team::in_formation`] says when everyone is in place.
+#![cfg_attr(rustfmt, rustfmt::skip)]
 /// The sctc version that generated this file.
 pub const SCTC_VERSION: &str = "test";
 /// The specification file.
@@ -34,13 +27,14 @@ pub static FOLLOWER_NAMES: [&str; 2] = ["A", "B"];
 /// Whether a command waits until nobody is moving (`moves = one_at_a_time`).
 pub const ONE_AT_A_TIME: bool = true;
 /// A team-wide event number.
-pub type Event = u8;
+pub type Event = u16;
 /// Number of team-wide events.
 pub const NUM_EVENTS: usize = 58;
 /// Follower k's events are `EVENT_BASE[k]..EVENT_BASE[k + 1]`: labels, then O\[i,j\], then P\[i,j\] by region index.
+#[allow(clippy::unreadable_literal)]
 pub static EVENT_BASE: [Event; 3] = [0, 29, 58];
-/// Follower `A` (offset (-8.0, 4.0) m in the leader's frame): its partition, Detector, Actuator
-/// and its supervisor module `S_A`.
+/// Follower `A` (offset (-8, 4) m in the leader's frame): its partition, Detector, Actuator,
+/// its supervisor module `S_A` and its plant.
 pub mod follower_a {
     use super::math;
     /// Number of rings (n_r − 1); ring 1 is the innermost.
@@ -50,8 +44,18 @@ pub mod follower_a {
     /// Number of regions, RINGS × SECTORS.
     pub const REGIONS: usize = 12;
     /// The radii r_1 = 0 < … < r_{n_r} = R_m in metres: ring i is \[RADII\[i−1\], RADII\[i\]\]. (24 bytes)
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::unreadable_literal
+    )]
     pub static RADII: [f64; 3] = [0.0, 3.0, 6.0];
     /// The angles θ_1 = 0 < … < θ_{n_θ} = 2π in radians: sector j is \[ANGLES\[j−1\], ANGLES\[j\]\]. (56 bytes)
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::unreadable_literal
+    )]
     pub static ANGLES: [f64; 7] = [
         0.0,
         1.0471975511965976,
@@ -111,9 +115,10 @@ pub mod follower_a {
             self as usize
         }
     }
-    /// Marks a (region, label) without a certified controller.
+    /// Marks a (region, label) without a certified controller in [`CONTROLLER_INDEX`].
     pub const NO_CONTROLLER: u8 = 48;
-    /// `CONTROLLER_INDEX[r.index()][l.index()]`: the row of [`VERTEX_VELOCITIES`], or [`NO_CONTROLLER`].
+    /// For region `r` and label `l`, `CONTROLLER_INDEX[r.index()][l.index()]` is the row of
+    /// [`VERTEX_VELOCITIES`] holding its certified controller, or [`NO_CONTROLLER`]. (60 bytes)
     pub static CONTROLLER_INDEX: [[u8; 5]; 12] = [
         [0, 1, 48, 2, 3],
         [4, 5, 48, 6, 7],
@@ -128,7 +133,13 @@ pub mod follower_a {
         [40, 48, 41, 42, 43],
         [44, 48, 45, 46, 47],
     ];
-    /// The certified vertex velocities u(v0..v3) (m/s) of each controller.
+    /// The vertex velocities u(v0), u(v1), u(v2), u(v3) (m/s, Cartesian) of each controller
+    /// of `tests/it/formations/pair.sct` that sctc certified (Theorems 1–2), at v0 = (r_i, θ_j), v1 = (r_{i+1}, θ_j), v2 = (r_i, θ_{j+1}), v3 = (r_{i+1}, θ_{j+1}). (3072 bytes)
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::unreadable_literal
+    )]
     pub static VERTEX_VELOCITIES: [[[f64; 2]; 4]; 48] = [
         [
             [0.7071067811865476, 0.7071067811865475],
@@ -474,9 +485,9 @@ pub mod follower_a {
         };
         let w = [(1.0 - lt) * (1.0 - lr), (1.0 - lt) * lr, lt * (1.0 - lr), lt * lr];
         let mut out = [0.0; 2];
-        for k in 0..4 {
-            out[0] += w[k] * u[k][0];
-            out[1] += w[k] * u[k][1];
+        for (wk, uk) in w.iter().zip(u) {
+            out[0] += wk * uk[0];
+            out[1] += wk * uk[1];
         }
         Some(out)
     }
@@ -486,14 +497,16 @@ pub mod follower_a {
     pub const NUM_STATES: usize = 43;
     /// The initial state.
     pub const INITIAL_STATE: State = 0;
-    /// Transitions in CSR form: those of state `s` are `TRANSITION_OFFSETS[s]..TRANSITION_OFFSETS[s + 1]`
-    /// in [`TRANSITION_EVENTS`] (sorted, team-wide event numbers) and [`TRANSITION_TARGETS`].
+    /// The module's transitions over team-wide events in CSR form: those of state `s` are `TRANSITION_OFFSETS[s]..TRANSITION_OFFSETS[s + 1]`
+    /// in [`TRANSITION_EVENTS`] (sorted) and [`TRANSITION_TARGETS`].
+    #[allow(clippy::unreadable_literal)]
     pub static TRANSITION_OFFSETS: [u8; 44] = [
         0, 12, 15, 18, 21, 24, 27, 30, 34, 38, 42, 46, 50, 54, 55, 56, 57, 58, 59, 60,
         61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80,
         81, 82, 83, 84,
     ];
     /// The event of each transition.
+    #[allow(clippy::unreadable_literal)]
     pub static TRANSITION_EVENTS: [super::Event; 84] = [
         17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 0, 3, 4, 0, 3, 4, 0, 3, 4, 0, 3,
         4, 0, 3, 4, 0, 3, 4, 0, 2, 3, 4, 0, 2, 3, 4, 0, 2, 3, 4, 0, 2, 3, 4, 0, 2, 3, 4,
@@ -501,13 +514,14 @@ pub mod follower_a {
         12, 8, 15, 13, 9, 16, 14, 10, 11, 15,
     ];
     /// The target of each transition.
+    #[allow(clippy::unreadable_literal)]
     pub static TRANSITION_TARGETS: [State; 84] = [
         1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 1, 13, 14, 2, 15, 16, 3, 17, 18, 4, 19,
         20, 5, 21, 22, 6, 23, 24, 7, 25, 26, 27, 8, 28, 29, 30, 9, 31, 32, 33, 10, 34,
         35, 36, 11, 37, 38, 39, 12, 40, 41, 42, 2, 6, 3, 1, 4, 2, 5, 3, 6, 4, 1, 5, 1, 8,
         12, 2, 9, 7, 3, 10, 8, 4, 11, 9, 5, 12, 10, 6, 7, 11,
     ];
-    /// The target of `state` under `event`, if `S_A` has that transition.
+    /// The target of `state` under `event`, if there is that transition.
     pub fn successor(state: State, event: super::Event) -> Option<State> {
         let lo = TRANSITION_OFFSETS[state as usize] as usize;
         let hi = TRANSITION_OFFSETS[state as usize + 1] as usize;
@@ -530,20 +544,24 @@ pub mod follower_a {
         false, false, false, false, false, false, false, false, false, false, false,
         false, false, false, false,
     ];
-    /// The plant's transitions in CSR form over its own event numbers.
+    /// The plant's transitions over its own event numbers (labels, then O\[i,j\], then P\[i,j\]) in CSR form: those of state `s` are `PLANT_OFFSETS[s]..PLANT_OFFSETS[s + 1]`
+    /// in [`PLANT_EVENTS`] (sorted) and [`PLANT_TARGETS`].
+    #[allow(clippy::unreadable_literal)]
     pub static PLANT_OFFSETS: [u8; 50] = [
         0, 12, 16, 20, 24, 28, 32, 36, 40, 44, 48, 52, 56, 60, 61, 62, 63, 64, 65, 66,
         67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86,
         87, 88, 89, 90, 91, 92, 93, 94, 95, 96,
     ];
-    /// The event of each plant transition.
-    pub static PLANT_EVENTS: [u16; 96] = [
+    /// The event of each transition.
+    #[allow(clippy::unreadable_literal)]
+    pub static PLANT_EVENTS: [super::Event; 96] = [
         17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 0, 1, 3, 4, 0, 1, 3, 4, 0, 1, 3,
         4, 0, 1, 3, 4, 0, 1, 3, 4, 0, 1, 3, 4, 0, 2, 3, 4, 0, 2, 3, 4, 0, 2, 3, 4, 0, 2,
         3, 4, 0, 2, 3, 4, 0, 2, 3, 4, 11, 6, 10, 12, 7, 5, 13, 8, 6, 14, 9, 7, 15, 10, 8,
         16, 5, 9, 5, 12, 16, 6, 13, 11, 7, 14, 12, 8, 15, 13, 9, 16, 14, 10, 11, 15,
     ];
-    /// The target of each plant transition.
+    /// The target of each transition.
+    #[allow(clippy::unreadable_literal)]
     pub static PLANT_TARGETS: [PlantState; 96] = [
         1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 1, 13, 14, 15, 2, 16, 17, 18, 3, 19, 20,
         21, 4, 22, 23, 24, 5, 25, 26, 27, 6, 28, 29, 30, 7, 31, 32, 33, 8, 34, 35, 36, 9,
@@ -551,8 +569,11 @@ pub mod follower_a {
         4, 2, 10, 5, 3, 11, 6, 4, 12, 1, 5, 1, 8, 12, 2, 9, 7, 3, 10, 8, 4, 11, 9, 5, 12,
         10, 6, 7, 11,
     ];
-    /// The plant's successor of `state` under its own event `event`.
-    pub fn plant_successor(state: PlantState, event: u16) -> Option<PlantState> {
+    /// The target of `state` under `event`, if there is that transition.
+    pub fn plant_successor(
+        state: PlantState,
+        event: super::Event,
+    ) -> Option<PlantState> {
         let lo = PLANT_OFFSETS[state as usize] as usize;
         let hi = PLANT_OFFSETS[state as usize + 1] as usize;
         match PLANT_EVENTS[lo..hi].binary_search(&event) {
@@ -561,8 +582,8 @@ pub mod follower_a {
         }
     }
 }
-/// Follower `B` (offset (-8.0, -4.0) m in the leader's frame): its partition, Detector, Actuator
-/// and its supervisor module `S_B`.
+/// Follower `B` (offset (-8, -4) m in the leader's frame): its partition, Detector, Actuator,
+/// its supervisor module `S_B` and its plant.
 pub mod follower_b {
     use super::math;
     /// Number of rings (n_r − 1); ring 1 is the innermost.
@@ -572,8 +593,18 @@ pub mod follower_b {
     /// Number of regions, RINGS × SECTORS.
     pub const REGIONS: usize = 12;
     /// The radii r_1 = 0 < … < r_{n_r} = R_m in metres: ring i is \[RADII\[i−1\], RADII\[i\]\]. (24 bytes)
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::unreadable_literal
+    )]
     pub static RADII: [f64; 3] = [0.0, 3.0, 6.0];
     /// The angles θ_1 = 0 < … < θ_{n_θ} = 2π in radians: sector j is \[ANGLES\[j−1\], ANGLES\[j\]\]. (56 bytes)
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::unreadable_literal
+    )]
     pub static ANGLES: [f64; 7] = [
         0.0,
         1.0471975511965976,
@@ -633,9 +664,10 @@ pub mod follower_b {
             self as usize
         }
     }
-    /// Marks a (region, label) without a certified controller.
+    /// Marks a (region, label) without a certified controller in [`CONTROLLER_INDEX`].
     pub const NO_CONTROLLER: u8 = 48;
-    /// `CONTROLLER_INDEX[r.index()][l.index()]`: the row of [`VERTEX_VELOCITIES`], or [`NO_CONTROLLER`].
+    /// For region `r` and label `l`, `CONTROLLER_INDEX[r.index()][l.index()]` is the row of
+    /// [`VERTEX_VELOCITIES`] holding its certified controller, or [`NO_CONTROLLER`]. (60 bytes)
     pub static CONTROLLER_INDEX: [[u8; 5]; 12] = [
         [0, 1, 48, 2, 3],
         [4, 5, 48, 6, 7],
@@ -650,7 +682,13 @@ pub mod follower_b {
         [40, 48, 41, 42, 43],
         [44, 48, 45, 46, 47],
     ];
-    /// The certified vertex velocities u(v0..v3) (m/s) of each controller.
+    /// The vertex velocities u(v0), u(v1), u(v2), u(v3) (m/s, Cartesian) of each controller
+    /// of `tests/it/formations/pair.sct` that sctc certified (Theorems 1–2), at v0 = (r_i, θ_j), v1 = (r_{i+1}, θ_j), v2 = (r_i, θ_{j+1}), v3 = (r_{i+1}, θ_{j+1}). (3072 bytes)
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::unreadable_literal
+    )]
     pub static VERTEX_VELOCITIES: [[[f64; 2]; 4]; 48] = [
         [
             [0.7071067811865476, 0.7071067811865475],
@@ -996,9 +1034,9 @@ pub mod follower_b {
         };
         let w = [(1.0 - lt) * (1.0 - lr), (1.0 - lt) * lr, lt * (1.0 - lr), lt * lr];
         let mut out = [0.0; 2];
-        for k in 0..4 {
-            out[0] += w[k] * u[k][0];
-            out[1] += w[k] * u[k][1];
+        for (wk, uk) in w.iter().zip(u) {
+            out[0] += wk * uk[0];
+            out[1] += wk * uk[1];
         }
         Some(out)
     }
@@ -1008,14 +1046,16 @@ pub mod follower_b {
     pub const NUM_STATES: usize = 43;
     /// The initial state.
     pub const INITIAL_STATE: State = 0;
-    /// Transitions in CSR form: those of state `s` are `TRANSITION_OFFSETS[s]..TRANSITION_OFFSETS[s + 1]`
-    /// in [`TRANSITION_EVENTS`] (sorted, team-wide event numbers) and [`TRANSITION_TARGETS`].
+    /// The module's transitions over team-wide events in CSR form: those of state `s` are `TRANSITION_OFFSETS[s]..TRANSITION_OFFSETS[s + 1]`
+    /// in [`TRANSITION_EVENTS`] (sorted) and [`TRANSITION_TARGETS`].
+    #[allow(clippy::unreadable_literal)]
     pub static TRANSITION_OFFSETS: [u8; 44] = [
         0, 12, 15, 18, 21, 24, 27, 30, 34, 38, 42, 46, 50, 54, 55, 56, 57, 58, 59, 60,
         61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80,
         81, 82, 83, 84,
     ];
     /// The event of each transition.
+    #[allow(clippy::unreadable_literal)]
     pub static TRANSITION_EVENTS: [super::Event; 84] = [
         46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 29, 32, 33, 29, 32, 33, 29, 32,
         33, 29, 32, 33, 29, 32, 33, 29, 32, 33, 29, 31, 32, 33, 29, 31, 32, 33, 29, 31,
@@ -1024,13 +1064,14 @@ pub mod follower_b {
         43, 39, 40, 44,
     ];
     /// The target of each transition.
+    #[allow(clippy::unreadable_literal)]
     pub static TRANSITION_TARGETS: [State; 84] = [
         1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 1, 13, 14, 2, 15, 16, 3, 17, 18, 4, 19,
         20, 5, 21, 22, 6, 23, 24, 7, 25, 26, 27, 8, 28, 29, 30, 9, 31, 32, 33, 10, 34,
         35, 36, 11, 37, 38, 39, 12, 40, 41, 42, 2, 6, 3, 1, 4, 2, 5, 3, 6, 4, 1, 5, 1, 8,
         12, 2, 9, 7, 3, 10, 8, 4, 11, 9, 5, 12, 10, 6, 7, 11,
     ];
-    /// The target of `state` under `event`, if `S_B` has that transition.
+    /// The target of `state` under `event`, if there is that transition.
     pub fn successor(state: State, event: super::Event) -> Option<State> {
         let lo = TRANSITION_OFFSETS[state as usize] as usize;
         let hi = TRANSITION_OFFSETS[state as usize + 1] as usize;
@@ -1053,20 +1094,24 @@ pub mod follower_b {
         false, false, false, false, false, false, false, false, false, false, false,
         false, false, false, false,
     ];
-    /// The plant's transitions in CSR form over its own event numbers.
+    /// The plant's transitions over its own event numbers (labels, then O\[i,j\], then P\[i,j\]) in CSR form: those of state `s` are `PLANT_OFFSETS[s]..PLANT_OFFSETS[s + 1]`
+    /// in [`PLANT_EVENTS`] (sorted) and [`PLANT_TARGETS`].
+    #[allow(clippy::unreadable_literal)]
     pub static PLANT_OFFSETS: [u8; 50] = [
         0, 12, 16, 20, 24, 28, 32, 36, 40, 44, 48, 52, 56, 60, 61, 62, 63, 64, 65, 66,
         67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86,
         87, 88, 89, 90, 91, 92, 93, 94, 95, 96,
     ];
-    /// The event of each plant transition.
-    pub static PLANT_EVENTS: [u16; 96] = [
+    /// The event of each transition.
+    #[allow(clippy::unreadable_literal)]
+    pub static PLANT_EVENTS: [super::Event; 96] = [
         17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 0, 1, 3, 4, 0, 1, 3, 4, 0, 1, 3,
         4, 0, 1, 3, 4, 0, 1, 3, 4, 0, 1, 3, 4, 0, 2, 3, 4, 0, 2, 3, 4, 0, 2, 3, 4, 0, 2,
         3, 4, 0, 2, 3, 4, 0, 2, 3, 4, 11, 6, 10, 12, 7, 5, 13, 8, 6, 14, 9, 7, 15, 10, 8,
         16, 5, 9, 5, 12, 16, 6, 13, 11, 7, 14, 12, 8, 15, 13, 9, 16, 14, 10, 11, 15,
     ];
-    /// The target of each plant transition.
+    /// The target of each transition.
+    #[allow(clippy::unreadable_literal)]
     pub static PLANT_TARGETS: [PlantState; 96] = [
         1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 1, 13, 14, 15, 2, 16, 17, 18, 3, 19, 20,
         21, 4, 22, 23, 24, 5, 25, 26, 27, 6, 28, 29, 30, 7, 31, 32, 33, 8, 34, 35, 36, 9,
@@ -1074,8 +1119,11 @@ pub mod follower_b {
         4, 2, 10, 5, 3, 11, 6, 4, 12, 1, 5, 1, 8, 12, 2, 9, 7, 3, 10, 8, 4, 11, 9, 5, 12,
         10, 6, 7, 11,
     ];
-    /// The plant's successor of `state` under its own event `event`.
-    pub fn plant_successor(state: PlantState, event: u16) -> Option<PlantState> {
+    /// The target of `state` under `event`, if there is that transition.
+    pub fn plant_successor(
+        state: PlantState,
+        event: super::Event,
+    ) -> Option<PlantState> {
         let lo = PLANT_OFFSETS[state as usize] as usize;
         let hi = PLANT_OFFSETS[state as usize + 1] as usize;
         match PLANT_EVENTS[lo..hi].binary_search(&event) {
@@ -1092,8 +1140,9 @@ pub mod avoid_a_b {
     pub const NUM_STATES: usize = 888;
     /// The initial state.
     pub const INITIAL_STATE: State = 0;
-    /// Transitions in CSR form: those of state `s` are `TRANSITION_OFFSETS[s]..TRANSITION_OFFSETS[s + 1]`
-    /// in [`TRANSITION_EVENTS`] (sorted, team-wide event numbers) and [`TRANSITION_TARGETS`].
+    /// The module's transitions over team-wide events in CSR form: those of state `s` are `TRANSITION_OFFSETS[s]..TRANSITION_OFFSETS[s + 1]`
+    /// in [`TRANSITION_EVENTS`] (sorted) and [`TRANSITION_TARGETS`].
+    #[allow(clippy::unreadable_literal)]
     pub static TRANSITION_OFFSETS: [u16; 889] = [
         0, 12, 25, 38, 51, 63, 75, 87, 100, 113, 126, 137, 144, 155, 163, 171, 179, 187,
         195, 203, 211, 218, 226, 234, 242, 250, 258, 266, 274, 282, 290, 298, 306, 314,
@@ -1164,6 +1213,7 @@ pub mod avoid_a_b {
         2639, 2641, 2643, 2645, 2647, 2649,
     ];
     /// The event of each transition.
+    #[allow(clippy::unreadable_literal)]
     pub static TRANSITION_EVENTS: [super::Event; 2649] = [
         17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 0, 46, 47, 48, 49, 50, 51, 52,
         53, 54, 55, 56, 57, 0, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 0, 46, 47,
@@ -1286,6 +1336,7 @@ pub mod avoid_a_b {
         45, 0, 43, 10, 29, 11, 29, 15, 29, 0, 39, 0, 44,
     ];
     /// The target of each transition.
+    #[allow(clippy::unreadable_literal)]
     pub static TRANSITION_TARGETS: [State; 2649] = [
         1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 1, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22,
         23, 24, 2, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 3, 37, 38, 39, 40, 41,
@@ -1444,7 +1495,7 @@ pub mod avoid_a_b {
         875, 142, 876, 140, 80, 877, 92, 878, 132, 879, 880, 138, 881, 143, 882, 141, 81,
         883, 93, 884, 133, 885, 886, 139, 887, 142,
     ];
-    /// The target of `state` under `event`, if `S_AB` has that transition.
+    /// The target of `state` under `event`, if there is that transition.
     pub fn successor(state: State, event: super::Event) -> Option<State> {
         let lo = TRANSITION_OFFSETS[state as usize] as usize;
         let hi = TRANSITION_OFFSETS[state as usize + 1] as usize;
@@ -1459,6 +1510,7 @@ pub mod avoid_a_b {
 /// Number of modules (followers' own, then avoidance supervisors).
 pub const NUM_MODULES: usize = 3;
 /// `OWN_MODULE[k]`: follower k's own module.
+#[allow(clippy::unreadable_literal)]
 pub static OWN_MODULE: [usize; 2] = [0, 1];
 /// The follower an event belongs to.
 pub fn follower_of(event: Event) -> usize {
@@ -1479,22 +1531,37 @@ pub fn modules_of(k: usize) -> &'static [usize] {
 /// Module `m`'s successor of `state` under `event` (its alphabet holds `event`).
 pub fn module_successor(m: usize, state: u32, event: Event) -> Option<u32> {
     match m {
-        0 => follower_a::successor(state as follower_a::State, event).map(|x| x as u32),
-        1 => follower_b::successor(state as follower_b::State, event).map(|x| x as u32),
-        2 => avoid_a_b::successor(state as avoid_a_b::State, event).map(|x| x as u32),
+        0 => {
+            follower_a::successor(follower_a::State::try_from(state).ok()?, event)
+                .map(u32::from)
+        }
+        1 => {
+            follower_b::successor(follower_b::State::try_from(state).ok()?, event)
+                .map(u32::from)
+        }
+        2 => {
+            avoid_a_b::successor(avoid_a_b::State::try_from(state).ok()?, event)
+                .map(u32::from)
+        }
         _ => None,
     }
 }
 /// Follower k's plant: the successor of its local `state` under its own event `event` (`event - EVENT_BASE[k]`).
-pub fn plant_successor(k: usize, state: u32, event: u16) -> Option<u32> {
+pub fn plant_successor(k: usize, state: u32, event: Event) -> Option<u32> {
     match k {
         0 => {
-            follower_a::plant_successor(state as follower_a::PlantState, event)
-                .map(|x| x as u32)
+            follower_a::plant_successor(
+                    follower_a::PlantState::try_from(state).ok()?,
+                    event,
+                )
+                .map(u32::from)
         }
         1 => {
-            follower_b::plant_successor(state as follower_b::PlantState, event)
-                .map(|x| x as u32)
+            follower_b::plant_successor(
+                    follower_b::PlantState::try_from(state).ok()?,
+                    event,
+                )
+                .map(u32::from)
         }
         _ => None,
     }
@@ -1502,8 +1569,8 @@ pub fn plant_successor(k: usize, state: u32, event: u16) -> Option<u32> {
 /// Whether follower k's local `state` is its goal, at rest in ring 1.
 pub fn plant_marked(k: usize, state: u32) -> bool {
     match k {
-        0 => follower_a::PLANT_MARKED[state as usize],
-        1 => follower_b::PLANT_MARKED[state as usize],
+        0 => follower_a::PLANT_MARKED.get(state as usize).copied().unwrap_or(false),
+        1 => follower_b::PLANT_MARKED.get(state as usize).copied().unwrap_or(false),
         _ => false,
     }
 }
@@ -1520,8 +1587,9 @@ pub const PLANT_INITIAL_STATES: [u32; FOLLOWERS] = [
 ];
 /// The move rule's key of the followers' local plant states is `sum_k state_k * prod_(j<k) POLICY_RADIX[j]`.
 pub static POLICY_RADIX: [u64; FOLLOWERS] = [49, 49];
-/// The keys of the joint states where the rule commands a move, sorted.
-pub static POLICY_KEYS: [u32; 95] = [
+/// The keys of the 95 joint states where the rule commands a move, sorted.
+#[allow(clippy::unreadable_literal)]
+pub static POLICY_KEYS: [u64; 95] = [
     56, 57, 58, 59, 61, 105, 106, 107, 108, 110, 154, 155, 156, 157, 159, 203, 204, 205,
     206, 207, 208, 252, 253, 254, 255, 256, 257, 301, 302, 303, 304, 305, 306, 344, 345,
     346, 347, 348, 349, 350, 351, 352, 353, 393, 394, 395, 399, 400, 401, 442, 443, 444,
@@ -1530,6 +1598,7 @@ pub static POLICY_KEYS: [u32; 95] = [
     592, 593, 594, 595, 596, 597, 598, 599, 600,
 ];
 /// The move at each key: `follower * 8 + label index`.
+#[allow(clippy::unreadable_literal)]
 pub static POLICY_MOVES: [u8; 95] = [
     2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2,
     2, 2, 2, 2, 2, 10, 10, 10, 10, 10, 10, 2, 2, 2, 2, 10, 10, 10, 2, 2, 2, 10, 10, 10,
@@ -1564,11 +1633,11 @@ impl Default for Team {
 pub fn policy_move(locals: &[u32; FOLLOWERS]) -> Option<(usize, u8)> {
     let mut key: u64 = 0;
     for k in (0..FOLLOWERS).rev() {
-        key = key * POLICY_RADIX[k] + locals[k] as u64;
+        key = key * POLICY_RADIX[k] + u64::from(locals[k]);
     }
-    let k = POLICY_KEYS.binary_search_by(|&x| (x as u64).cmp(&key)).ok()?;
+    let k = POLICY_KEYS.binary_search(&key).ok()?;
     let m = POLICY_MOVES[k];
-    Some(((m / 8) as usize, m % 8))
+    Some((usize::from(m / 8), m % 8))
 }
 impl Team {
     /// Every module in its initial state, no follower placed, every follower holding.
@@ -1593,8 +1662,8 @@ impl Team {
     }
     /// Takes follower `k`'s own event `local` (its number within the
     /// follower): in every module that shares it, and in its plant.
-    fn take(&mut self, k: usize, local: u16) -> Result<(), Rejected> {
-        let event = EVENT_BASE[k] + local as Event;
+    fn take(&mut self, k: usize, local: Event) -> Result<(), Rejected> {
+        let event = EVENT_BASE[k] + local;
         let next = self.after(event)?;
         let Some(x) = plant_successor(k, self.locals[k], local) else {
             return Err(Rejected {
@@ -1614,12 +1683,12 @@ impl Team {
     /// the followers are placed once each, in order.
     pub fn place(&mut self, k: usize, region_index: usize) -> Result<(), Rejected> {
         let regions = (EVENT_BASE[k + 1] - EVENT_BASE[k]) as usize / 2 - 2;
-        self.take(k, (5 + regions + region_index) as u16)
+        self.take(k, (5 + regions + region_index) as Event)
     }
     /// Follower `k` entered the region with index `region_index`: its
     /// observation, after which it holds (C0) until the next decision.
     pub fn observe(&mut self, k: usize, region_index: usize) -> Result<(), Rejected> {
-        self.take(k, (5 + region_index) as u16)?;
+        self.take(k, (5 + region_index) as Event)?;
         self.labels[k] = 0;
         Ok(())
     }
@@ -1632,7 +1701,7 @@ impl Team {
         let mut commanded = [false; FOLLOWERS];
         while let Some((k, l)) = policy_move(&self.locals) {
             if k >= FOLLOWERS || commanded[k] || self.labels[k] != 0
-                || self.take(k, l as u16).is_err()
+                || self.take(k, Event::from(l)).is_err()
             {
                 break;
             }
@@ -1693,7 +1762,7 @@ pub mod math {
     /// √a is approximated by a·rsqrt(a) and one Newton correction, and of
     /// that value and its two neighbours the one with the nearest square wins.
     pub fn sqrt(a: f64) -> f64 {
-        if !(a > 0.0) || a == f64::INFINITY {
+        if a.is_nan() || a <= 0.0 || a == f64::INFINITY {
             return if a == 0.0 || a == f64::INFINITY { a } else { f64::NAN };
         }
         let (a, scale) = if a < pow2(-900) {
@@ -1758,7 +1827,7 @@ pub mod math {
             return f64::NAN;
         }
         let mut r = x;
-        if !(r.abs() < 2.0 * TAU) {
+        if r.abs() >= 2.0 * TAU {
             r -= ((r / TAU) as i64 as f64) * TAU;
         }
         if r >= TAU {
@@ -1790,18 +1859,21 @@ pub mod math {
         let t = if t < 0.0 { t + TAU } else { t };
         if t >= TAU { 0.0 } else { t }
     }
+    #[allow(clippy::approx_constant, clippy::excessive_precision)]
     const ATAN_HI: [f64; 4] = [
         4.63647609000806093515e-01,
         7.85398163397448278999e-01,
         9.82793723247329054082e-01,
         1.57079632679489655800e+00,
     ];
+    #[allow(clippy::excessive_precision)]
     const ATAN_LO: [f64; 4] = [
         2.26987774529616870924e-17,
         3.06161699786838301793e-17,
         1.39033110312309984516e-17,
         6.12323399573676603587e-17,
     ];
+    #[allow(clippy::excessive_precision)]
     const AT: [f64; 11] = [
         3.33333333333329318027e-01,
         -1.99999999998764832476e-01,
@@ -1815,6 +1887,7 @@ pub mod math {
         -3.65315727442169155270e-02,
         1.62858201153657823623e-02,
     ];
+    #[allow(clippy::excessive_precision)]
     const PI_LO: f64 = 1.2246467991473531772e-16;
     /// The arc tangent (fdlibm's `atan`).
     pub fn atan(x: f64) -> f64 {
