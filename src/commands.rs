@@ -281,3 +281,228 @@ pub fn langeq(a: &Automaton, b: &Automaton, limits: &Limits) -> Result<Outcome, 
         automaton: None,
     })
 }
+
+// ------------------------------------------------------------ model files
+
+/// The supervisor a model file asks for: the monolithic supervisor of all
+/// its plants against all its requirements (requirement automata, state
+/// requirements as forbidden states, state-event requirements as
+/// disablements; see [`crate::system`]).
+pub fn supcon_system(
+    system: &crate::system::System,
+    limits: &Limits,
+) -> Result<Outcome, crate::system::SystemError> {
+    let input = system.synthesis_input(limits)?;
+    let mut out = supcon(&input.plant, &input.spec, limits)?;
+    let mut text = String::new();
+    let plants = system.of_kind(crate::system::Kind::Plant).len();
+    let requirements = system.of_kind(crate::system::Kind::Requirement).len();
+    let _ = writeln!(
+        text,
+        "{}: {} plant{}, {} requirement automat{}, {} state requirement{} ({} forbidden states), {} disabled edges",
+        system.name,
+        plants,
+        if plants == 1 { "" } else { "s" },
+        requirements,
+        if requirements == 1 { "on" } else { "a" },
+        system.requirements.len(),
+        if system.requirements.len() == 1 {
+            ""
+        } else {
+            "s"
+        },
+        input.forbidden,
+        input.disabled,
+    );
+    text.push_str(&out.text);
+    out.text = text;
+    if let Value::Object(m) = &mut out.json {
+        m.insert("forbidden_states".into(), json!(input.forbidden));
+        m.insert("disabled_edges".into(), json!(input.disabled));
+        m.insert("plant_states".into(), json!(input.plant.num_states()));
+    }
+    out.automaton = out.automaton.map(|a| a.named("sup"));
+    Ok(out)
+}
+
+/// `sctc check MODEL`: each supervisor automaton S of the model against
+/// the composition G of its plants — is S controllable with respect to G,
+/// and is G ‖ S nonblocking?
+pub fn check_system(
+    system: &crate::system::System,
+    limits: &Limits,
+) -> Result<Outcome, crate::system::SystemError> {
+    use crate::system::Kind;
+    let plants = system.of_kind(Kind::Plant);
+    let sups = system.of_kind(Kind::Supervisor);
+    if plants.is_empty() || sups.is_empty() {
+        return Err(crate::system::SystemError::Model(
+            Diagnostic::error(format!(
+                "`{}` has {} plant automata and {} supervisor automata; `check` needs both",
+                system.name,
+                plants.len(),
+                sups.len()
+            ))
+            .with_hint("declare the plants `plant NAME:` and the supervisors `supervisor NAME:`"),
+        ));
+    }
+    if let Some((c, o)) = system.guards_outside(&plants) {
+        return Err(crate::system::SystemError::Model(Diagnostic::error(
+            format!(
+                "a guard of plant `{}` looks at `{}`, which is not a plant",
+                system.components[c].automaton.name, system.components[o].automaton.name
+            ),
+        )));
+    }
+    let g = system
+        .compose(&plants, &format!("{}_plant", system.name), limits)?
+        .automaton;
+    let mut holds = true;
+    let mut text = String::new();
+    let mut results = Vec::new();
+    for &s in &sups {
+        let mut with = plants.clone();
+        with.push(s);
+        let sup = system
+            .compose(&[s], &system.components[s].automaton.name, limits)?
+            .automaton;
+        let c = controllable(&g, &sup, limits)?;
+        let closed = system
+            .compose(&with, &format!("{}_closed_loop", system.name), limits)?
+            .automaton;
+        let nb = nonblocking(&closed, limits)?;
+        holds &= c.holds && nb.holds;
+        text.push_str(&c.text);
+        text.push_str(&nb.text);
+        results.push(json!({
+            "supervisor": sup.name,
+            "controllable": c.json,
+            "nonblocking": nb.json,
+        }));
+    }
+    Ok(Outcome {
+        holds,
+        text,
+        json: json!({ "holds": holds, "supervisors": results }),
+        automaton: None,
+    })
+}
+
+/// The trim part of G: accessible and coaccessible.
+pub fn trim(a: &Automaton) -> Outcome {
+    let t = des::trim(a);
+    let text = format!(
+        "trim({}): {} of {} states, {} transitions{}\n",
+        a.name,
+        t.num_states(),
+        a.num_states(),
+        t.num_transitions(),
+        if t.num_states() == 0 {
+            " (empty: no marked state is reachable)"
+        } else {
+            ""
+        }
+    );
+    Outcome {
+        holds: true,
+        text,
+        json: json!(info_of(&t)),
+        automaton: Some(t),
+    }
+}
+
+/// The minimal deterministic automaton with the same L and Lm.
+pub fn minimize(a: &Automaton, limits: &Limits) -> Result<Outcome, DesError> {
+    let d = des::determinize_with(a, limits)?;
+    let m = des::minimize(&d);
+    let text = format!(
+        "minimize({}): {} states, {} transitions{}\n",
+        a.name,
+        m.num_states(),
+        m.num_transitions(),
+        if a.initial().is_empty() {
+            " (no initial state: the languages are empty)"
+        } else {
+            ""
+        }
+    );
+    Ok(Outcome {
+        holds: true,
+        text,
+        json: json!(info_of(&m)),
+        automaton: Some(m),
+    })
+}
+
+/// A deterministic automaton with the same L and Lm (subset construction).
+pub fn determinize(a: &Automaton, limits: &Limits) -> Result<Outcome, DesError> {
+    let d = des::determinize_with(a, limits)?;
+    let text = format!(
+        "determinize({}): {} states, {} transitions{}\n",
+        a.name,
+        d.num_states(),
+        d.num_transitions(),
+        if a.initial().is_empty() {
+            " (no initial state: the languages are empty)"
+        } else {
+            ""
+        }
+    );
+    Ok(Outcome {
+        holds: true,
+        text,
+        json: json!(info_of(&d)),
+        automaton: Some(d),
+    })
+}
+
+/// The natural projection of G onto `keep`; an event of `keep` that G
+/// lacks is an error (a typo would otherwise erase nothing silently).
+pub fn project(
+    a: &Automaton,
+    keep: &[&str],
+    limits: &Limits,
+) -> Result<Result<Outcome, Diagnostic>, DesError> {
+    if let Some(missing) = keep.iter().find(|e| !a.alphabet().contains(e)) {
+        let names: Vec<&str> = a.alphabet().iter().map(|(_, e)| e.name.as_str()).collect();
+        return Ok(Err(Diagnostic::error(format!(
+            "`{}` has no event `{missing}` to keep",
+            a.name
+        ))
+        .with_hint(format!("its events: {}", names.join(", ")))));
+    }
+    let p = des::project::project(a, keep, limits)?;
+    let text = format!(
+        "P({}) onto {{{}}}: {} states, {} transitions\n",
+        a.name,
+        keep.join(", "),
+        p.num_states(),
+        p.num_transitions()
+    );
+    Ok(Ok(Outcome {
+        holds: true,
+        text,
+        json: json!(info_of(&p)),
+        automaton: Some(p),
+    }))
+}
+
+/// Are G1, …, Gn nonconflicting: is their composition nonblocking? The
+/// blocking states of the composition are the conflicts.
+pub fn nonconflicting(components: &[Automaton], limits: &Limits) -> Result<Outcome, DesError> {
+    let refs: Vec<&Automaton> = components.iter().collect();
+    let names: Vec<&str> = components.iter().map(|a| a.name.as_str()).collect();
+    let p = des::parallel_all_with(&refs, limits)?.named(names.join(" || "));
+    let nb = nonblocking(&p, limits)?;
+    let text = if nb.holds {
+        format!("{} are nonconflicting\n", names.join(", "))
+    } else {
+        format!("{} are conflicting: {}", names.join(", "), nb.text)
+    };
+    Ok(Outcome {
+        holds: nb.holds,
+        text,
+        json: nb.json,
+        automaton: None,
+    })
+}

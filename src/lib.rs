@@ -13,6 +13,7 @@
 //! Graphviz as a subprocess, the installed fonts — is the binary's, handed
 //! in as options.
 
+pub mod cif;
 pub mod commands;
 pub mod des;
 pub mod diagnostics;
@@ -23,3 +24,5 @@ pub mod formation;
 pub mod hybrid;
 pub mod model;
 pub mod syntax;
+pub mod system;
+pub mod wmod;

@@ -162,13 +162,19 @@ enum Command {
         #[arg(long, value_enum, default_value_t = TableFormat::Text)]
         format: TableFormat,
     },
-    /// The supremal controllable and nonblocking sublanguage of PLANT under SPEC (libFAUDES .gen files).
+    /// The supremal controllable and nonblocking sublanguage of PLANT under SPEC, or the supervisor of a model file's plants and requirements.
+    ///
+    /// Files are .gen (libFAUDES), .cif (CIF) or .wmod (Waters/Supremica); a
+    /// file with several automata stands for their composition. With one
+    /// file, it is a model: every plant is synthesised against every
+    /// requirement (requirement automata, state requirements as forbidden
+    /// states, state-event requirements as disablements).
     Supcon {
-        /// The plant G (.gen).
+        /// The plant G, or the model file.
         plant: PathBuf,
-        /// The specification H (.gen); it may use a subset of the plant's events.
-        spec: PathBuf,
-        /// Where to write the supervisor (.gen).
+        /// The specification H; it may use a subset of the plant's events.
+        spec: Option<PathBuf>,
+        /// Where to write the supervisor (.gen, .cif or .wmod, by the extension).
         #[arg(short = 'o', long = "out")]
         out: Option<PathBuf>,
         #[command(flatten)]
@@ -176,12 +182,12 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
-    /// The parallel composition A ‖ B ‖ … (.gen files).
+    /// The parallel composition A ‖ B ‖ … (.gen, .cif or .wmod files; a model file's automata are composed).
     Compose {
-        /// Two or more automata (.gen) to compose.
-        #[arg(required = true, num_args = 2..)]
+        /// The automata to compose (a file with several stands for all of them).
+        #[arg(required = true, num_args = 1..)]
         automata: Vec<PathBuf>,
-        /// Where to write the composition (.gen).
+        /// Where to write the composition (.gen, .cif or .wmod, by the extension).
         #[arg(short = 'o', long = "out")]
         out: Option<PathBuf>,
         #[command(flatten)]
@@ -220,6 +226,84 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
+    /// Convert a model between .cif, .wmod and .gen (the formats by the extensions).
+    ///
+    /// A .gen file holds one automaton, so a model of several is composed;
+    /// a plain .wmod cannot hold CIF's guards and predicates.
+    Convert {
+        /// The model file to read.
+        input: PathBuf,
+        /// The file to write.
+        #[arg(short = 'o', long = "out")]
+        out: PathBuf,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// The trim part of G: its accessible and coaccessible states.
+    Trim {
+        /// The automaton G (.gen, .cif or .wmod).
+        automaton: PathBuf,
+        /// Where to write the result (.gen, .cif or .wmod, by the extension).
+        #[arg(short = 'o', long = "out")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// The minimal deterministic automaton with the same languages L(G) and Lm(G).
+    Minimize {
+        /// The automaton G (.gen, .cif or .wmod).
+        automaton: PathBuf,
+        /// Where to write the result (.gen, .cif or .wmod, by the extension).
+        #[arg(short = 'o', long = "out")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// A deterministic automaton with the same languages (subset construction).
+    Determinize {
+        /// The automaton G (.gen, .cif or .wmod).
+        automaton: PathBuf,
+        /// Where to write the result (.gen, .cif or .wmod, by the extension).
+        #[arg(short = 'o', long = "out")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// The natural projection of G onto a set of events, as a deterministic automaton.
+    Project {
+        /// The automaton G (.gen, .cif or .wmod).
+        automaton: PathBuf,
+        /// The events to keep, separated by commas (`--onto a,b`; `--onto ''` erases every event).
+        #[arg(long, value_name = "EVENTS", value_delimiter = ',', num_args = 0..)]
+        onto: Vec<String>,
+        /// Where to write the result (.gen, .cif or .wmod, by the extension).
+        #[arg(short = 'o', long = "out")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// Are the automata nonconflicting (is their composition nonblocking)? Exit 1 when not.
+    ///
+    /// With one model file, its automata are the set; with several files, each file's automaton.
+    Nonconflicting {
+        /// The automata (.gen, .cif or .wmod).
+        #[arg(required = true, num_args = 1..)]
+        automata: Vec<PathBuf>,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
     /// Print a shell completion script: `sctc completions bash > ~/.local/share/bash-completion/completions/sctc`.
     Completions {
         /// The shell: bash, zsh, fish, elvish or powershell.
@@ -246,6 +330,19 @@ const EXIT_BAD_INPUT: u8 = 2;
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Check { file, format } if is_model_file(&file) => {
+            let limits = LimitArgs {
+                max_states: sctc::des::DEFAULT_MAX_STATES,
+            };
+            model_command(
+                &file,
+                None,
+                sctc::system::Kind::None,
+                format,
+                limits,
+                sctc::commands::check_system,
+            )
+        }
         Command::Check { file, format } => run_check(&file, format),
         Command::Build {
             file,
@@ -308,13 +405,32 @@ fn main() -> ExitCode {
         } => run_show(&file, automaton.as_deref(), limits.max_states, format),
         Command::Supcon {
             plant,
-            spec,
+            spec: None,
             out,
             limits,
             format,
-        } => gen_command(&[&plant, &spec], out.as_deref(), format, limits, |a, l| {
-            sctc::commands::supcon(&a[0], &a[1], l)
-        }),
+        } => model_command(
+            &plant,
+            out.as_deref(),
+            sctc::system::Kind::Supervisor,
+            format,
+            limits,
+            sctc::commands::supcon_system,
+        ),
+        Command::Supcon {
+            plant,
+            spec: Some(spec),
+            out,
+            limits,
+            format,
+        } => gen_command(
+            &[&plant, &spec],
+            out.as_deref(),
+            sctc::system::Kind::Supervisor,
+            format,
+            limits,
+            |a, l| sctc::commands::supcon(&a[0], &a[1], l),
+        ),
         Command::Compose {
             automata,
             out,
@@ -322,40 +438,178 @@ fn main() -> ExitCode {
             format,
         } => {
             let paths: Vec<&Path> = automata.iter().map(PathBuf::as_path).collect();
-            gen_command(&paths, out.as_deref(), format, limits, |a, l| {
-                sctc::commands::compose(a, l)
-            })
+            gen_command(
+                &paths,
+                out.as_deref(),
+                sctc::system::Kind::Plant,
+                format,
+                limits,
+                sctc::commands::compose,
+            )
         }
         Command::Controllable {
             plant,
             spec,
             limits,
             format,
-        } => gen_command(&[&plant, &spec], None, format, limits, |a, l| {
-            sctc::commands::controllable(&a[0], &a[1], l)
-        }),
+        } => gen_command(
+            &[&plant, &spec],
+            None,
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |a, l| sctc::commands::controllable(&a[0], &a[1], l),
+        ),
         Command::Nonblocking {
             automaton,
             limits,
             format,
-        } => gen_command(&[&automaton], None, format, limits, |a, l| {
-            sctc::commands::nonblocking(&a[0], l)
-        }),
+        } => gen_command(
+            &[&automaton],
+            None,
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |a, l| sctc::commands::nonblocking(&a[0], l),
+        ),
         Command::Langeq {
             a,
             b,
             limits,
             format,
-        } => gen_command(&[&a, &b], None, format, limits, |g, l| {
-            sctc::commands::langeq(&g[0], &g[1], l)
-        }),
+        } => gen_command(
+            &[&a, &b],
+            None,
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |g, l| sctc::commands::langeq(&g[0], &g[1], l),
+        ),
         Command::Info {
             automaton,
             limits,
             format,
-        } => gen_command(&[&automaton], None, format, limits, |a, _| {
-            Ok(sctc::commands::info(&a[0]))
-        }),
+        } => gen_command(
+            &[&automaton],
+            None,
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |a, _| Ok(sctc::commands::info(&a[0])),
+        ),
+        Command::Convert {
+            input,
+            out,
+            limits,
+            format,
+        } => run_convert(&input, &out, limits, format),
+        Command::Trim {
+            automaton,
+            out,
+            limits,
+            format,
+        } => gen_command(
+            &[&automaton],
+            out.as_deref(),
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |a, _| Ok(sctc::commands::trim(&a[0])),
+        ),
+        Command::Minimize {
+            automaton,
+            out,
+            limits,
+            format,
+        } => gen_command(
+            &[&automaton],
+            out.as_deref(),
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |a, l| sctc::commands::minimize(&a[0], l),
+        ),
+        Command::Determinize {
+            automaton,
+            out,
+            limits,
+            format,
+        } => gen_command(
+            &[&automaton],
+            out.as_deref(),
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |a, l| sctc::commands::determinize(&a[0], l),
+        ),
+        Command::Project {
+            automaton,
+            onto,
+            out,
+            limits,
+            format,
+        } => {
+            let keep: Vec<String> = onto
+                .iter()
+                .map(|e| e.trim().to_string())
+                .filter(|e| !e.is_empty())
+                .collect();
+            model_command(
+                &automaton,
+                out.as_deref(),
+                sctc::system::Kind::None,
+                format,
+                limits,
+                |s, l| {
+                    let a = s.automaton(l)?;
+                    let keep: Vec<&str> = keep.iter().map(String::as_str).collect();
+                    Ok(sctc::commands::project(&a, &keep, l)??)
+                },
+            )
+        }
+        Command::Nonconflicting {
+            automata,
+            limits,
+            format,
+        } if automata.len() == 1 => model_command(
+            &automata[0],
+            None,
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |s, l| {
+                let comps: Vec<Automaton> = (0..s.components.len())
+                    .map(|c| {
+                        s.compose(&[c], &s.components[c].automaton.name, l)
+                            .map(|j| j.automaton)
+                    })
+                    .collect::<Result<_, _>>()?;
+                if comps.len() < 2 {
+                    return Err(Diagnostic::error(format!(
+                        "`{}` holds {} automaton; nonconflicting is about two or more",
+                        s.name,
+                        comps.len()
+                    ))
+                    .into());
+                }
+                Ok(sctc::commands::nonconflicting(&comps, l)?)
+            },
+        ),
+        Command::Nonconflicting {
+            automata,
+            limits,
+            format,
+        } => {
+            let paths: Vec<&Path> = automata.iter().map(PathBuf::as_path).collect();
+            gen_command(
+                &paths,
+                None,
+                sctc::system::Kind::None,
+                format,
+                limits,
+                sctc::commands::nonconflicting,
+            )
+        }
         Command::Completions { shell } => {
             use clap::CommandFactory as _;
             let mut script = Vec::new();
@@ -394,13 +648,14 @@ fn use_color() -> bool {
     std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty())
 }
 
+/// Reads a model file (`.gen`, `.cif`, `.wmod`) as one automaton: its
+/// only automaton, or the composition of its automata.
 fn read_gen(path: &Path, max_states: usize) -> Result<(Automaton, Arc<SourceFile>), Diagnostic> {
-    let options = sctc::faudes::ReadOptions {
-        max_states,
-        ..sctc::faudes::ReadOptions::default()
-    };
-    let file = read_file(path)?;
-    sctc::faudes::parse_gen_with(&file, &options).map(|a| (a, file))
+    let (system, file) = cli::models::read_model(path, max_states, read_file)?;
+    let a = system
+        .into_automaton(&sctc::des::Limits::new(max_states))
+        .map_err(cli::models::diagnostic)?;
+    Ok((a, file))
 }
 
 /// Reads the .gen inputs (concurrently: each file on its own thread),
@@ -409,6 +664,7 @@ fn read_gen(path: &Path, max_states: usize) -> Result<(Automaton, Arc<SourceFile
 fn gen_command(
     inputs: &[&Path],
     out: Option<&Path>,
+    kind: sctc::system::Kind,
     format: Format,
     limits: LimitArgs,
     op: impl FnOnce(&[Automaton], &sctc::des::Limits) -> Result<Outcome, sctc::des::DesError>,
@@ -459,9 +715,9 @@ fn gen_command(
         }
     };
     if let (Some(path), Some(a)) = (out, &outcome.automaton)
-        && let Err(e) = output::write_file(path, sctc::faudes::write_gen(a).as_bytes())
+        && let Err(d) = cli::models::write_automaton(path, a, kind)
     {
-        return report_errors(&[output_error(&e)], format);
+        return report_errors(&[d], format);
     }
     match format {
         Format::Text => out!("{}", outcome.text),
@@ -960,4 +1216,87 @@ fn run_simulate_team(
         }
     }
     exit_code(sims.all_clean())
+}
+
+// ------------------------------------------------------------ model files
+
+/// True when `path` names a model file (.cif, .wmod, .gen) rather than a
+/// `.sct` specification.
+fn is_model_file(path: &Path) -> bool {
+    sctc::system::Format::of(&path.display().to_string()).is_some()
+}
+
+/// Reads one model file, runs `op` on its system within the state limit,
+/// prints the outcome, writes the automaton it made to `out` as `kind`
+/// (in the format of `out`'s extension) and picks the exit code.
+fn model_command(
+    input: &Path,
+    out: Option<&Path>,
+    kind: sctc::system::Kind,
+    format: Format,
+    limits: LimitArgs,
+    op: impl FnOnce(
+        &sctc::system::System,
+        &sctc::des::Limits,
+    ) -> Result<Outcome, sctc::system::SystemError>,
+) -> ExitCode {
+    let (system, _) = match cli::models::read_model(input, limits.max_states, read_file) {
+        Ok(s) => s,
+        Err(d) => return report_errors(&[d], format),
+    };
+    let bar = state_counter(format);
+    let tick = |n: usize| bar.set_position(n as u64);
+    let lim = sctc::des::Limits {
+        max_states: limits.max_states,
+        progress: Some(&tick),
+    };
+    let result = op(&system, &lim);
+    bar.finish_and_clear();
+    let outcome = match result {
+        Ok(o) => o,
+        Err(e) => return report_errors(&[cli::models::diagnostic(e)], format),
+    };
+    if let (Some(path), Some(a)) = (out, &outcome.automaton)
+        && let Err(d) = cli::models::write_automaton(path, a, kind)
+    {
+        return report_errors(&[d], format);
+    }
+    match format {
+        Format::Text => out!("{}", outcome.text),
+        Format::Json => outln!(
+            "{}",
+            serde_json::to_string_pretty(&outcome.json).unwrap_or_default()
+        ),
+    }
+    exit_code(outcome.holds)
+}
+
+/// `sctc convert A -o B`.
+fn run_convert(input: &Path, out: &Path, limits: LimitArgs, format: Format) -> ExitCode {
+    let (system, _) = match cli::models::read_model(input, limits.max_states, read_file) {
+        Ok(s) => s,
+        Err(d) => return report_errors(&[d], format),
+    };
+    let lim = sctc::des::Limits::new(limits.max_states);
+    if let Err(d) = cli::models::write_system(out, &system, &lim) {
+        return report_errors(&[d], format);
+    }
+    match format {
+        Format::Text => outln!(
+            "wrote {} ({} automat{}) to {}",
+            system.name,
+            system.components.len(),
+            if system.components.len() == 1 {
+                "on"
+            } else {
+                "a"
+            },
+            out.display()
+        ),
+        Format::Json => outln!(
+            "{}",
+            serde_json::json!({ "model": system.name, "automata": system.components.len(), "out": out.display().to_string() })
+        ),
+    }
+    ExitCode::from(EXIT_OK)
 }

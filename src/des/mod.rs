@@ -7,10 +7,12 @@ pub mod compose;
 pub mod control;
 pub mod determinize;
 pub mod graph;
+pub mod guarded;
 pub mod language;
 pub mod limits;
 pub mod minimize;
 pub mod multi;
+pub mod project;
 pub mod random;
 pub mod reach;
 
