@@ -346,6 +346,25 @@ pub fn check_system(
             .with_hint("declare the plants `plant NAME:` and the supervisors `supervisor NAME:`"),
         ));
     }
+    system.check_controllability_declared()?;
+    for c in &system.components {
+        if matches!(c.kind, Kind::Requirement | Kind::None) {
+            let d = Diagnostic::error(format!(
+                "`{}` is {}; `check` verifies supervisors against plants",
+                c.automaton.name,
+                if c.kind == Kind::None {
+                    "neither a plant nor a supervisor"
+                } else {
+                    "a requirement"
+                }
+            ))
+            .with_hint("drop it, or declare it `plant` or `supervisor`");
+            return Err(crate::system::SystemError::Model(match &c.span {
+                Some(s) => d.at(s.clone()).with_label("declared here"),
+                None => d,
+            }));
+        }
+    }
     if let Some((c, o)) = system.guards_outside(&plants) {
         return Err(crate::system::SystemError::Model(Diagnostic::error(
             format!(
@@ -505,4 +524,59 @@ pub fn nonconflicting(components: &[Automaton], limits: &Limits) -> Result<Outco
         json: nb.json,
         automaton: None,
     })
+}
+
+/// `sctc langeq MODEL`: the two automata of one model file, compared as
+/// [`langeq`] does, with what other tools refuse stated as warnings (an
+/// automaton without an initial state has empty languages; different
+/// alphabets are compared as languages over their union).
+pub fn langeq_system(
+    system: &crate::system::System,
+    limits: &Limits,
+) -> Result<Outcome, crate::system::SystemError> {
+    let n = system.components.len();
+    if n != 2 {
+        return Err(crate::system::SystemError::Model(
+            Diagnostic::error(format!(
+                "`{}` holds {n} automat{}; `langeq` with one file compares its two",
+                system.name,
+                if n == 1 { "on" } else { "a" }
+            ))
+            .with_hint("give two files, `sctc langeq A B`, or a model of exactly two automata"),
+        ));
+    }
+    let a = system
+        .compose(&[0], &system.components[0].automaton.name, limits)?
+        .automaton;
+    let b = system
+        .compose(&[1], &system.components[1].automaton.name, limits)?
+        .automaton;
+    let mut warnings = String::new();
+    for x in [&a, &b] {
+        if x.initial().is_empty() {
+            let _ = writeln!(
+                warnings,
+                "warning: `{}` has no initial state: its languages are empty",
+                x.name
+            );
+        }
+    }
+    let names = |x: &Automaton| -> Vec<String> {
+        let mut v: Vec<String> = x.alphabet().iter().map(|(_, e)| e.name.clone()).collect();
+        v.sort();
+        v
+    };
+    if names(&a) != names(&b) {
+        let _ = writeln!(
+            warnings,
+            "warning: `{}` and `{}` have different alphabets ({{{}}} and {{{}}}); their languages are compared over both",
+            a.name,
+            b.name,
+            names(&a).join(", "),
+            names(&b).join(", ")
+        );
+    }
+    let mut out = langeq(&a, &b, limits)?;
+    out.text = warnings + &out.text;
+    Ok(out)
 }

@@ -219,8 +219,8 @@ enum Command {
     Langeq {
         /// The first automaton A (.gen).
         a: PathBuf,
-        /// The second automaton B (.gen).
-        b: PathBuf,
+        /// The second automaton B; without it, A is a model file of exactly two automata.
+        b: Option<PathBuf>,
         #[command(flatten)]
         limits: LimitArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
@@ -474,7 +474,20 @@ fn main() -> ExitCode {
         ),
         Command::Langeq {
             a,
-            b,
+            b: None,
+            limits,
+            format,
+        } => model_command(
+            &a,
+            None,
+            sctc::system::Kind::None,
+            format,
+            limits,
+            sctc::commands::langeq_system,
+        ),
+        Command::Langeq {
+            a,
+            b: Some(b),
             limits,
             format,
         } => gen_command(
@@ -1244,6 +1257,12 @@ fn model_command(
         Ok(s) => s,
         Err(d) => return report_errors(&[d], format),
     };
+    if format == Format::Text {
+        let color = use_color();
+        for w in &system.warnings {
+            eprint!("{}", w.render_with(color));
+        }
+    }
     let bar = state_counter(format);
     let tick = |n: usize| bar.set_position(n as u64);
     let lim = sctc::des::Limits {

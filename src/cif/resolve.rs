@@ -687,6 +687,40 @@ impl Resolver<'_, '_> {
                 .is_some_and(|id| self.system.events.is_controllable(id));
             alphabet.insert(e, c);
         }
+        // Two edges of one location with one event: sctc keeps both (the
+        // automaton is nondeterministic, or has a duplicate edge), and
+        // says so, as ESCET refuses such automata.
+        let owner = self.system.components[comp].automaton.name.clone();
+        let mut first_edge: FxHashMap<(StateId, &str), &Span> = FxHashMap::default();
+        for (x, e, span, _, guard) in &edges {
+            if guard.constant() == Some(false) {
+                continue;
+            }
+            if let Some(first) = first_edge.insert((*x, e.as_str()), span) {
+                let loc = &locations[*x as usize]
+                    .name
+                    .as_ref()
+                    .map_or("*".to_string(), |n| n.0.clone());
+                let mut d = err(span, format!("automaton `{owner}` is nondeterministic: location `{loc}` has two edges with `{e}`"), "a second edge with this event")
+                    .with_secondary(first.clone(), "the first")
+                    .with_hint("sctc gives it its language meaning; ESCET's event-based tools refuse it");
+                d.severity = crate::diagnostics::Severity::Warning;
+                self.system.warnings.push(d);
+                break;
+            }
+        }
+        let initial_locations: Vec<StateId> = initial
+            .iter()
+            .filter(|(_, p)| p.constant() != Some(false))
+            .map(|(x, _)| *x)
+            .collect();
+        if initial_locations.len() > 1 {
+            let span = locations[initial_locations[1] as usize].span.clone();
+            let mut d = err(&span, format!("automaton `{owner}` has {} initial locations", initial_locations.len()), "another initial location")
+                .with_hint("sctc starts from each (the language is the union); ESCET's event-based tools refuse it");
+            d.severity = crate::diagnostics::Severity::Warning;
+            self.system.warnings.push(d);
+        }
         let n = locations.len();
         let name = self.system.components[comp].automaton.name.clone();
         let mut b = AutomatonBuilder::from_parts(name, alphabet.clone(), names, n);

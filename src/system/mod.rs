@@ -129,6 +129,10 @@ pub struct System {
     /// A tuple of initial component states is initial when all of these hold.
     pub initial: Vec<Pred>,
     pub requirements: Vec<Requirement>,
+    /// Warnings about the model as read: facts other tools refuse and sctc
+    /// gives a meaning (a nondeterministic automaton, several initial
+    /// locations), located.
+    pub warnings: Vec<Diagnostic>,
 }
 
 /// The guards of a composition of some components of a system.
@@ -362,27 +366,7 @@ impl System {
                 _ => {}
             }
         }
-        let mut used: Vec<&str> = Vec::new();
-        for c in &self.components {
-            for (_, e) in c.automaton.alphabet().iter() {
-                used.push(&e.name);
-            }
-        }
-        for (_, e) in self.events.iter() {
-            if self.plain_events.contains(&e.name) && used.contains(&e.name.as_str()) {
-                return Err(located(
-                    format!(
-                        "event `{}` is neither controllable nor uncontrollable",
-                        e.name
-                    ),
-                    &self.event_spans.get(&e.name).cloned(),
-                    "declared with `event`",
-                )
-                .with_hint(
-                    "synthesis needs to know: declare it `controllable` or `uncontrollable`",
-                ));
-            }
-        }
+        self.check_controllability_declared()?;
         let in_plant = |name: &str| {
             plants
                 .iter()
@@ -428,6 +412,24 @@ impl System {
                 &self.components[c].span,
                 "in this plant",
             ));
+        }
+        Ok(())
+    }
+
+    /// An event of an automaton that is declared with `event` only (no
+    /// controllability) is an error of synthesis and of checks.
+    pub fn check_controllability_declared(&self) -> Result<(), Diagnostic> {
+        for c in &self.components {
+            for (_, e) in c.automaton.alphabet().iter() {
+                if self.plain_events.contains(&e.name) {
+                    return Err(located(
+                        format!("event `{}` is neither controllable nor uncontrollable", e.name),
+                        &self.event_spans.get(&e.name).cloned(),
+                        "declared with `event`",
+                    )
+                    .with_hint("synthesis and controllability need to know: declare it `controllable` or `uncontrollable`"));
+                }
+            }
         }
         Ok(())
     }
