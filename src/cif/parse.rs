@@ -411,6 +411,16 @@ impl Parser<'_> {
             self.bump();
         }
         let start = self.peek().start;
+        // `requirement {e1, e2} needs P;`: the same condition on several events.
+        if self.eat_punct("{") {
+            let events = self.names("an event name")?;
+            self.expect_punct("}", "`}` or `,`")?;
+            self.expect_word("needs")?;
+            let inv = Invariant::Needs(events, self.expr()?);
+            self.expect_punct(";", "`;`")?;
+            let span = Span::new(self.file, kw.start, self.toks[self.pos - 1].end);
+            return Ok(Item::Invariant { kind, inv, span });
+        }
         let first = self.expr()?;
         let inv = if self.eat_word("needs") {
             let Expr::Ref(event) = first else {

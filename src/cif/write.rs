@@ -183,17 +183,35 @@ fn write_node(sys: &System, node: &Node, depth: usize, out: &mut String) -> Resu
 }
 
 /// The location names of an automaton: its state names where they are
-/// unique CIF identifiers, else `s` and the state's number.
-pub(crate) fn location_names(a: &Automaton) -> Vec<String> {
+/// unique CIF identifiers that hide no event or automaton, else `s` and a
+/// number.
+/// Names a location must not take: inside an automaton a location named
+/// like an event or an automaton would hide it (`edge s1` would mean the
+/// location), so the first part of every event and automaton name.
+fn reserved(sys: &System) -> std::collections::HashSet<String> {
+    let first = |n: &str| n.split('.').next().unwrap_or(n).to_string();
+    let mut r: std::collections::HashSet<String> =
+        sys.events.iter().map(|(_, e)| first(&e.name)).collect();
+    for c in &sys.components {
+        r.insert(first(&c.automaton.name));
+        r.extend(c.automaton.alphabet().iter().map(|(_, e)| first(&e.name)));
+    }
+    r
+}
+
+pub(crate) fn location_names(
+    a: &Automaton,
+    reserved: &std::collections::HashSet<String>,
+) -> Vec<String> {
     let n = a.num_states();
     let mut names: Vec<Option<String>> = (0..n as StateId)
         .map(|x| {
             a.given_state_name(x)
-                .filter(|s| is_identifier(s))
+                .filter(|s| is_identifier(s) && !reserved.contains(*s))
                 .map(str::to_string)
         })
         .collect();
-    let mut seen = std::collections::HashSet::new();
+    let mut seen: std::collections::HashSet<String> = reserved.clone();
     for name in names.iter_mut() {
         if let Some(s) = name
             && !seen.insert(s.clone())
@@ -260,7 +278,7 @@ fn write_component(
         // entered has the same (empty) language.
         let _ = writeln!(out, "{pad}  location;");
     }
-    let names = location_names(a);
+    let names = location_names(a, &reserved(sys));
     for x in 0..a.num_states() as StateId {
         let _ = writeln!(out, "{pad}  location {}:", escape(&names[x as usize]));
         if a.initial().contains(&x) {
@@ -304,7 +322,7 @@ fn pred(sys: &System, p: &Pred) -> String {
         Pred::Const(b) => b.to_string(),
         Pred::At { comp, state } => {
             let a = &sys.components[*comp].automaton;
-            let names = location_names(a);
+            let names = location_names(a, &reserved(sys));
             format!(
                 "{}.{}",
                 escape_path(&a.name),
