@@ -181,7 +181,9 @@ enum Analogue {
 }
 
 enum Verdict {
-    Pass,
+    /// Passed, and how: by the automaton, the verdict, or which kind of
+    /// analogue of ESCET's error.
+    Pass(&'static str),
     Fail(String),
     NotApplicable(String),
 }
@@ -391,7 +393,16 @@ fn run_case(root: &Path, folder: &str, case: &str) -> Verdict {
                 _ => false,
             };
             if shown {
-                return Verdict::Pass;
+                return Verdict::Pass(match analogue {
+                    Analogue::Error(m) if m.contains("outside") => {
+                        "error: a construct outside the subset refused"
+                    }
+                    Analogue::Error(_) => "error: the same precondition",
+                    Analogue::Text("the supervisor is empty") => "error: the empty supervisor",
+                    Analogue::Warning(_) | Analogue::Text(_) => {
+                        "error: a warning or note of the same fact"
+                    }
+                });
             }
         }
         for (cause, why) in DIVERGENCES {
@@ -447,7 +458,7 @@ fn run_case(root: &Path, folder: &str, case: &str) -> Verdict {
         {
             return Verdict::Fail("the result is not deterministic".into());
         }
-        return Verdict::Pass;
+        return Verdict::Pass("the expected automaton");
     }
     if let Some(path) = expected_txt {
         let Some(want) = read_opt(&path) else {
@@ -520,10 +531,10 @@ fn run_case(root: &Path, folder: &str, case: &str) -> Verdict {
             }
             _ => {}
         }
-        return Verdict::Pass;
+        return Verdict::Pass("the expected verdict");
     }
     // ESCET wrote nothing to compare (only warnings): sctc must not fail.
-    Verdict::Pass
+    Verdict::Pass("no error (ESCET recorded only warnings)")
 }
 
 fn main() {
@@ -544,6 +555,7 @@ fn main() {
     }
     let mut rows = Vec::new();
     let mut failures = 0;
+    let mut ways: std::collections::BTreeMap<&'static str, usize> = Default::default();
     let (mut all_cases, mut all_applicable, mut all_passing) = (0, 0, 0);
     for (folder, tool) in FOLDERS {
         let dir = root.join(TESTS).join(folder);
@@ -566,9 +578,10 @@ fn main() {
         for case in &cases {
             let v = run_case(&root, folder, case);
             match &v {
-                Verdict::Pass => {
+                Verdict::Pass(how) => {
                     applicable += 1;
                     passing += 1;
+                    *ways.entry(how).or_default() += 1;
                 }
                 Verdict::Fail(why) => {
                     applicable += 1;
@@ -584,7 +597,7 @@ fn main() {
             }
             if verbose {
                 let tag = match v {
-                    Verdict::Pass => "pass",
+                    Verdict::Pass(_) => "pass",
                     Verdict::Fail(_) => "FAIL",
                     Verdict::NotApplicable(_) => "n/a",
                 };
@@ -614,5 +627,10 @@ fn main() {
         "| **all** | | {all_cases} | {all_applicable} ({:.1} %) | {all_passing} | |",
         100.0 * all_applicable as f64 / all_cases.max(1) as f64
     );
+    println!();
+    println!("passing cases by what was compared:");
+    for (how, n) in &ways {
+        println!("  {n:4}  {how}");
+    }
     std::process::exit(i32::from(failures > 0));
 }

@@ -429,3 +429,16 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn the_cif_snippets_of_the_language_doc_read() {
+    let doc = std::fs::read_to_string(root().join("docs/language.md")).unwrap();
+    let mut blocks = 0;
+    for block in doc.split("```cif\n").skip(1) {
+        let text = block.split("```").next().unwrap();
+        let s = cif(text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+        assert!(!s.components.is_empty());
+        blocks += 1;
+    }
+    assert!(blocks > 0);
+}
