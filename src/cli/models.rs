@@ -47,12 +47,12 @@ pub fn diagnostic(e: SystemError) -> Diagnostic {
 /// Writes `a` to `path` in the format of its extension (all or nothing).
 pub fn write_automaton(path: &Path, a: &Automaton, kind: Kind) -> Result<(), Diagnostic> {
     let text = sctc::system::write_automaton(&path.display().to_string(), a, kind)?;
-    output::write_file(path, text.as_bytes()).map_err(|e| crate::output_error(&e))
+    output::write_file(path, text.as_bytes()).map_err(|e| super::run::output_error(&e))
 }
 
 /// Writes a whole model to `path` in the format of its extension.
 pub fn write_system(path: &Path, s: &System, limits: &Limits) -> Result<(), Diagnostic> {
     let text =
         sctc::system::write_model(&path.display().to_string(), s, limits).map_err(diagnostic)?;
-    output::write_file(path, text.as_bytes()).map_err(|e| crate::output_error(&e))
+    output::write_file(path, text.as_bytes()).map_err(|e| super::run::output_error(&e))
 }
