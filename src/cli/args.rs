@@ -53,12 +53,15 @@ pub struct LimitArgs {
 
 #[derive(Subcommand)]
 pub enum Command {
-    /// Check a .sct specification: elaborate it and run its checks.
+    /// Check a .sct specification (elaborate it, run its checks), or a model file's supervisors.
     ///
     /// Writes nothing and runs no simulation (`build` also runs the scenarios).
+    /// For a model file (.cif, .wmod, .gen): is each supervisor automaton
+    /// controllable with respect to the composition of the plants, and is
+    /// the closed loop nonblocking?
     #[command(after_help = EXIT_CODES_SCT)]
     Check {
-        /// The specification file.
+        /// The specification file, or a model file.
         file: PathBuf,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
@@ -122,9 +125,9 @@ pub enum Command {
     /// state with its initial and marked flags; CSV has one row per
     /// transition (`source,event,controllable,target`).
     Show {
-        /// A .sct specification or a libFAUDES .gen file.
+        /// A .sct specification, or a model file (.gen, .cif, .wmod).
         file: PathBuf,
-        /// The automaton of the specification to show (not for .gen files).
+        /// The automaton of the specification or model to show (not for .gen files).
         automaton: Option<String>,
         #[command(flatten)]
         limits: LimitArgs,
@@ -166,9 +169,9 @@ pub enum Command {
     },
     /// Is SPEC controllable with respect to PLANT? Exit 1 when not.
     Controllable {
-        /// The plant G (.gen).
+        /// The plant G (.gen, .cif or .wmod).
         plant: PathBuf,
-        /// The specification H (.gen).
+        /// The specification H (.gen, .cif or .wmod).
         spec: PathBuf,
         #[command(flatten)]
         limits: LimitArgs,
@@ -177,7 +180,7 @@ pub enum Command {
     },
     /// Is G nonblocking? Exit 1 when not.
     Nonblocking {
-        /// The automaton G (.gen).
+        /// The automaton G (.gen, .cif or .wmod).
         automaton: PathBuf,
         #[command(flatten)]
         limits: LimitArgs,
@@ -186,7 +189,7 @@ pub enum Command {
     },
     /// Do A and B generate and mark the same languages? Exit 1 when not.
     Langeq {
-        /// The first automaton A (.gen).
+        /// The first automaton A (.gen, .cif or .wmod).
         a: PathBuf,
         /// The second automaton B; without it, A is a model file of exactly two automata.
         b: Option<PathBuf>,
@@ -280,7 +283,7 @@ pub enum Command {
     },
     /// States, transitions, events, initial and marked states of G.
     Info {
-        /// The automaton G (.gen).
+        /// The automaton G (.gen, .cif or .wmod).
         automaton: PathBuf,
         #[command(flatten)]
         limits: LimitArgs,

@@ -580,7 +580,41 @@ fn run_show(path: &Path, name: Option<&str>, max_states: usize, format: TableFor
         Format::Text
     };
     let is_gen = path.extension().is_some_and(|e| e == "gen");
-    let automaton = if is_gen {
+    let is_model = path.extension().is_some_and(|e| e == "cif" || e == "wmod");
+    let automaton = if is_model {
+        // A model file: the automaton named, or the file's automaton (its
+        // only one, or the composition of all).
+        let system = match super::models::read_model(path, max_states, read_file) {
+            Ok((s, _)) => s,
+            Err(d) => return report_errors(&[d], errors_as),
+        };
+        let limits = sctc::des::Limits::new(max_states);
+        let picked = match name {
+            None => system.automaton(&limits),
+            Some(n) => match system.components.iter().position(|c| c.automaton.name == n) {
+                // As written (with its state names), unless its guards
+                // need the composition to be read.
+                Some(c) if system.components[c].guards.is_empty() => {
+                    Ok(system.components[c].automaton.clone())
+                }
+                Some(c) => system.compose(&[c], n, &limits).map(|j| j.automaton),
+                None => {
+                    let names: Vec<&str> = system
+                        .components
+                        .iter()
+                        .map(|c| c.automaton.name.as_str())
+                        .collect();
+                    let d = Diagnostic::error(format!("no automaton `{n}`"))
+                        .with_hint(format!("automata: {}", names.join(", ")));
+                    return report_errors(&[d], errors_as);
+                }
+            },
+        };
+        match picked {
+            Ok(a) => a,
+            Err(e) => return report_errors(&[super::models::diagnostic(e)], errors_as),
+        }
+    } else if is_gen {
         if let Some(n) = name {
             let d = Diagnostic::error(format!("a .gen file holds one automaton; drop `{n}`"));
             return report_errors(&[d], errors_as);

@@ -166,18 +166,18 @@ fn help_describes_every_argument_and_the_exit_codes() {
     for (cmd, wanted) in [
         (
             "supcon",
-            &["The plant G (.gen)", "The specification H (.gen)"][..],
+            &["The plant G, or the model file", "The specification H"][..],
         ),
         (
             "compose",
-            &[
-                "Two or more automata (.gen)",
-                "Where to write the composition",
-            ][..],
+            &["The automata to compose", "Where to write the composition"][..],
         ),
         (
             "controllable",
-            &["The plant G (.gen)", "The specification H (.gen)"][..],
+            &[
+                "The plant G (.gen, .cif or .wmod)",
+                "The specification H (.gen, .cif or .wmod)",
+            ][..],
         ),
         (
             "langeq",

@@ -329,6 +329,12 @@ fn the_cli_synthesises_converts_and_checks_model_files() {
     ]);
     assert_eq!(code, 0, "{out}");
     assert!(out.contains("2 states"), "{out}");
+    let (code, out, _) = run(&["show", "tests/models/small_factory.wmod", "BUF"]);
+    assert_eq!(code, 0, "{out}");
+    assert!(out.contains("free") && out.contains("full"), "{out}");
+    let (code, out, _) = run(&["show", "tests/models/routes_sup.cif"]);
+    assert_eq!(code, 0, "{out}");
+    assert!(out.contains("hh"), "{out}");
     let (code, out, _) = run(&["nonconflicting", "tests/models/guarded_check.cif"]);
     assert_eq!(code, 0, "{out}");
     let (code, _, err) = run(&["project", "tests/models/routes_sup.cif", "--onto", "nope"]);
