@@ -42,6 +42,19 @@ const EXIT_BAD_INPUT: u8 = 2;
 /// Runs one command line.
 pub fn run(cli: Cli) -> ExitCode {
     match cli.command {
+        Command::Check { file, format } if is_model_file(&file) => {
+            let limits = LimitArgs {
+                max_states: sctc::des::DEFAULT_MAX_STATES,
+            };
+            model_command(
+                &file,
+                None,
+                sctc::system::Kind::None,
+                format,
+                limits,
+                sctc::commands::check_system,
+            )
+        }
         Command::Check { file, format } => run_check(&file, format),
         Command::Build {
             file,
@@ -79,13 +92,32 @@ pub fn run(cli: Cli) -> ExitCode {
         } => run_show(&file, automaton.as_deref(), limits.max_states, format),
         Command::Supcon {
             plant,
-            spec,
+            spec: None,
             out,
             limits,
             format,
-        } => gen_command(&[&plant, &spec], out.as_deref(), format, limits, |a, l| {
-            sctc::commands::supcon(&a[0], &a[1], l)
-        }),
+        } => model_command(
+            &plant,
+            out.as_deref(),
+            sctc::system::Kind::Supervisor,
+            format,
+            limits,
+            sctc::commands::supcon_system,
+        ),
+        Command::Supcon {
+            plant,
+            spec: Some(spec),
+            out,
+            limits,
+            format,
+        } => gen_command(
+            &[&plant, &spec],
+            out.as_deref(),
+            sctc::system::Kind::Supervisor,
+            format,
+            limits,
+            |a, l| sctc::commands::supcon(&a[0], &a[1], l),
+        ),
         Command::Compose {
             automata,
             out,
@@ -93,40 +125,191 @@ pub fn run(cli: Cli) -> ExitCode {
             format,
         } => {
             let paths: Vec<&Path> = automata.iter().map(PathBuf::as_path).collect();
-            gen_command(&paths, out.as_deref(), format, limits, |a, l| {
-                sctc::commands::compose(a, l)
-            })
+            gen_command(
+                &paths,
+                out.as_deref(),
+                sctc::system::Kind::Plant,
+                format,
+                limits,
+                sctc::commands::compose,
+            )
         }
         Command::Controllable {
             plant,
             spec,
             limits,
             format,
-        } => gen_command(&[&plant, &spec], None, format, limits, |a, l| {
-            sctc::commands::controllable(&a[0], &a[1], l)
-        }),
+        } => gen_command(
+            &[&plant, &spec],
+            None,
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |a, l| sctc::commands::controllable(&a[0], &a[1], l),
+        ),
         Command::Nonblocking {
             automaton,
             limits,
             format,
-        } => gen_command(&[&automaton], None, format, limits, |a, l| {
-            sctc::commands::nonblocking(&a[0], l)
-        }),
+        } => gen_command(
+            &[&automaton],
+            None,
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |a, l| sctc::commands::nonblocking(&a[0], l),
+        ),
         Command::Langeq {
             a,
-            b,
+            b: None,
             limits,
             format,
-        } => gen_command(&[&a, &b], None, format, limits, |g, l| {
-            sctc::commands::langeq(&g[0], &g[1], l)
-        }),
+        } => model_command(
+            &a,
+            None,
+            sctc::system::Kind::None,
+            format,
+            limits,
+            sctc::commands::langeq_system,
+        ),
+        Command::Langeq {
+            a,
+            b: Some(b),
+            limits,
+            format,
+        } => gen_command(
+            &[&a, &b],
+            None,
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |g, l| sctc::commands::langeq(&g[0], &g[1], l),
+        ),
         Command::Info {
             automaton,
             limits,
             format,
-        } => gen_command(&[&automaton], None, format, limits, |a, _| {
-            Ok(sctc::commands::info(&a[0]))
-        }),
+        } => gen_command(
+            &[&automaton],
+            None,
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |a, _| Ok(sctc::commands::info(&a[0])),
+        ),
+        Command::Convert {
+            input,
+            out,
+            limits,
+            format,
+        } => run_convert(&input, &out, limits, format),
+        Command::Trim {
+            automaton,
+            out,
+            limits,
+            format,
+        } => gen_command(
+            &[&automaton],
+            out.as_deref(),
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |a, _| Ok(sctc::commands::trim(&a[0])),
+        ),
+        Command::Minimize {
+            automaton,
+            out,
+            limits,
+            format,
+        } => gen_command(
+            &[&automaton],
+            out.as_deref(),
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |a, l| sctc::commands::minimize(&a[0], l),
+        ),
+        Command::Determinize {
+            automaton,
+            out,
+            limits,
+            format,
+        } => gen_command(
+            &[&automaton],
+            out.as_deref(),
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |a, l| sctc::commands::determinize(&a[0], l),
+        ),
+        Command::Project {
+            automaton,
+            onto,
+            out,
+            limits,
+            format,
+        } => {
+            let keep: Vec<String> = onto
+                .iter()
+                .map(|e| e.trim().to_string())
+                .filter(|e| !e.is_empty())
+                .collect();
+            model_command(
+                &automaton,
+                out.as_deref(),
+                sctc::system::Kind::None,
+                format,
+                limits,
+                |s, l| {
+                    let a = s.automaton(l)?;
+                    let keep: Vec<&str> = keep.iter().map(String::as_str).collect();
+                    Ok(sctc::commands::project(&a, &keep, l)??)
+                },
+            )
+        }
+        Command::Nonconflicting {
+            automata,
+            limits,
+            format,
+        } if automata.len() == 1 => model_command(
+            &automata[0],
+            None,
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |s, l| {
+                let comps: Vec<Automaton> = (0..s.components.len())
+                    .map(|c| {
+                        s.compose(&[c], &s.components[c].automaton.name, l)
+                            .map(|j| j.automaton)
+                    })
+                    .collect::<Result<_, _>>()?;
+                if comps.len() < 2 {
+                    return Err(Diagnostic::error(format!(
+                        "`{}` holds {} automaton; nonconflicting is about two or more",
+                        s.name,
+                        comps.len()
+                    ))
+                    .into());
+                }
+                Ok(sctc::commands::nonconflicting(&comps, l)?)
+            },
+        ),
+        Command::Nonconflicting {
+            automata,
+            limits,
+            format,
+        } => {
+            let paths: Vec<&Path> = automata.iter().map(PathBuf::as_path).collect();
+            gen_command(
+                &paths,
+                None,
+                sctc::system::Kind::None,
+                format,
+                limits,
+                sctc::commands::nonconflicting,
+            )
+        }
         Command::Completions { shell } => {
             use clap::CommandFactory as _;
             let mut script = Vec::new();
@@ -165,13 +348,14 @@ fn use_color() -> bool {
     std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty())
 }
 
+/// Reads a model file (`.gen`, `.cif`, `.wmod`) as one automaton: its
+/// only automaton, or the composition of its automata.
 fn read_gen(path: &Path, max_states: usize) -> Result<(Automaton, Arc<SourceFile>), Diagnostic> {
-    let options = sctc::faudes::ReadOptions {
-        max_states,
-        ..sctc::faudes::ReadOptions::default()
-    };
-    let file = read_file(path)?;
-    sctc::faudes::parse_gen_with(&file, &options).map(|a| (a, file))
+    let (system, file) = super::models::read_model(path, max_states, read_file)?;
+    let a = system
+        .into_automaton(&sctc::des::Limits::new(max_states))
+        .map_err(super::models::diagnostic)?;
+    Ok((a, file))
 }
 
 /// Reads the .gen inputs (concurrently: each file on its own thread),
@@ -180,6 +364,7 @@ fn read_gen(path: &Path, max_states: usize) -> Result<(Automaton, Arc<SourceFile
 fn gen_command(
     inputs: &[&Path],
     out: Option<&Path>,
+    kind: sctc::system::Kind,
     format: Format,
     limits: LimitArgs,
     op: impl FnOnce(&[Automaton], &sctc::des::Limits) -> Result<Outcome, sctc::des::DesError>,
@@ -230,9 +415,9 @@ fn gen_command(
         }
     };
     if let (Some(path), Some(a)) = (out, &outcome.automaton)
-        && let Err(e) = output::write_file(path, sctc::faudes::write_gen(a).as_bytes())
+        && let Err(d) = super::models::write_automaton(path, a, kind)
     {
-        return report_errors(&[output_error(&e)], format);
+        return report_errors(&[d], format);
     }
     match format {
         Format::Text => out!("{}", outcome.text),
@@ -284,7 +469,7 @@ fn write_runs(
 
 /// The diagnostic of a failed write, saying truthfully whether the
 /// outputs are as they were.
-fn output_error(e: &output::OutputError) -> Diagnostic {
+pub(super) fn output_error(e: &output::OutputError) -> Diagnostic {
     let d = Diagnostic::error(e.to_string());
     if e.nothing_written() {
         d.with_hint("nothing was written; every output is as it was")
@@ -395,7 +580,41 @@ fn run_show(path: &Path, name: Option<&str>, max_states: usize, format: TableFor
         Format::Text
     };
     let is_gen = path.extension().is_some_and(|e| e == "gen");
-    let automaton = if is_gen {
+    let is_model = path.extension().is_some_and(|e| e == "cif" || e == "wmod");
+    let automaton = if is_model {
+        // A model file: the automaton named, or the file's automaton (its
+        // only one, or the composition of all).
+        let system = match super::models::read_model(path, max_states, read_file) {
+            Ok((s, _)) => s,
+            Err(d) => return report_errors(&[d], errors_as),
+        };
+        let limits = sctc::des::Limits::new(max_states);
+        let picked = match name {
+            None => system.automaton(&limits),
+            Some(n) => match system.components.iter().position(|c| c.automaton.name == n) {
+                // As written (with its state names), unless its guards
+                // need the composition to be read.
+                Some(c) if system.components[c].guards.is_empty() => {
+                    Ok(system.components[c].automaton.clone())
+                }
+                Some(c) => system.compose(&[c], n, &limits).map(|j| j.automaton),
+                None => {
+                    let names: Vec<&str> = system
+                        .components
+                        .iter()
+                        .map(|c| c.automaton.name.as_str())
+                        .collect();
+                    let d = Diagnostic::error(format!("no automaton `{n}`"))
+                        .with_hint(format!("automata: {}", names.join(", ")));
+                    return report_errors(&[d], errors_as);
+                }
+            },
+        };
+        match picked {
+            Ok(a) => a,
+            Err(e) => return report_errors(&[super::models::diagnostic(e)], errors_as),
+        }
+    } else if is_gen {
         if let Some(n) = name {
             let d = Diagnostic::error(format!("a .gen file holds one automaton; drop `{n}`"));
             return report_errors(&[d], errors_as);
@@ -571,4 +790,93 @@ fn run_simulate(
         }
     }
     exit_code(sims.all_clean())
+}
+
+// ------------------------------------------------------------ model files
+
+/// True when `path` names a model file (.cif, .wmod, .gen) rather than a
+/// `.sct` specification.
+fn is_model_file(path: &Path) -> bool {
+    sctc::system::Format::of(&path.display().to_string()).is_some()
+}
+
+/// Reads one model file, runs `op` on its system within the state limit,
+/// prints the outcome, writes the automaton it made to `out` as `kind`
+/// (in the format of `out`'s extension) and picks the exit code.
+fn model_command(
+    input: &Path,
+    out: Option<&Path>,
+    kind: sctc::system::Kind,
+    format: Format,
+    limits: LimitArgs,
+    op: impl FnOnce(
+        &sctc::system::System,
+        &sctc::des::Limits,
+    ) -> Result<Outcome, sctc::system::SystemError>,
+) -> ExitCode {
+    let (system, _) = match super::models::read_model(input, limits.max_states, read_file) {
+        Ok(s) => s,
+        Err(d) => return report_errors(&[d], format),
+    };
+    if format == Format::Text {
+        let color = use_color();
+        for w in &system.warnings {
+            eprint!("{}", w.render_with(color));
+        }
+    }
+    let bar = state_counter(format);
+    let tick = |n: usize| bar.set_position(n as u64);
+    let lim = sctc::des::Limits {
+        max_states: limits.max_states,
+        progress: Some(&tick),
+    };
+    let result = op(&system, &lim);
+    bar.finish_and_clear();
+    let outcome = match result {
+        Ok(o) => o,
+        Err(e) => return report_errors(&[super::models::diagnostic(e)], format),
+    };
+    if let (Some(path), Some(a)) = (out, &outcome.automaton)
+        && let Err(d) = super::models::write_automaton(path, a, kind)
+    {
+        return report_errors(&[d], format);
+    }
+    match format {
+        Format::Text => out!("{}", outcome.text),
+        Format::Json => outln!(
+            "{}",
+            serde_json::to_string_pretty(&outcome.json).unwrap_or_default()
+        ),
+    }
+    exit_code(outcome.holds)
+}
+
+/// `sctc convert A -o B`.
+fn run_convert(input: &Path, out: &Path, limits: LimitArgs, format: Format) -> ExitCode {
+    let (system, _) = match super::models::read_model(input, limits.max_states, read_file) {
+        Ok(s) => s,
+        Err(d) => return report_errors(&[d], format),
+    };
+    let lim = sctc::des::Limits::new(limits.max_states);
+    if let Err(d) = super::models::write_system(out, &system, &lim) {
+        return report_errors(&[d], format);
+    }
+    match format {
+        Format::Text => outln!(
+            "wrote {} ({} automat{}) to {}",
+            system.name,
+            system.components.len(),
+            if system.components.len() == 1 {
+                "on"
+            } else {
+                "a"
+            },
+            out.display()
+        ),
+        Format::Json => outln!(
+            "{}",
+            serde_json::json!({ "model": system.name, "automata": system.components.len(), "out": out.display().to_string() })
+        ),
+    }
+    ExitCode::from(EXIT_OK)
 }
