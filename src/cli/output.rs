@@ -11,6 +11,12 @@
 //!   `DIR/.sctc/manifest` and only ever replaces or removes files listed
 //!   there; a new output whose path is taken by anything else (a user's
 //!   file, folder or link) is refused before anything is touched.
+//! - The manifest is untrusted input: a folder may come from someone
+//!   else's archive or repository. Only plain relative names (no `..`,
+//!   `.`, empty or absolute parts, nothing inside `.sctc`) whose folders on
+//!   the way are real folders, never links, are replaced or removed; any
+//!   other line is refused with the manifest's `file:line` before anything
+//!   is touched, and so is a manifest that is not a regular file.
 //! - A folder gets all of a build or none of it: the new files are staged
 //!   in `DIR/.sctc/staging-*` and renamed into place one by one, the
 //!   replaced ones kept aside until every rename has succeeded; a failure
@@ -41,6 +47,15 @@ const MANIFEST_HEADER: &str =
 pub enum OutputError {
     /// Refused before anything was touched.
     Refused { path: PathBuf, reason: String },
+    /// A line of `DIR/.sctc/manifest` that names something sctc must not
+    /// replace or remove (outside the folder, or through a link); refused
+    /// before anything was touched.
+    BadManifest {
+        manifest: PathBuf,
+        line: usize,
+        entry: String,
+        reason: &'static str,
+    },
     /// An I/O error; `restored` says whether every output folder was put
     /// back as it was (false only if the rollback itself failed).
     Io {
@@ -55,13 +70,14 @@ impl OutputError {
     pub fn path(&self) -> &Path {
         match self {
             OutputError::Refused { path, .. } | OutputError::Io { path, .. } => path,
+            OutputError::BadManifest { manifest, .. } => manifest,
         }
     }
 
     /// Whether the outputs are exactly as they were before the attempt.
     pub fn nothing_written(&self) -> bool {
         match self {
-            OutputError::Refused { .. } => true,
+            OutputError::Refused { .. } | OutputError::BadManifest { .. } => true,
             OutputError::Io { restored, .. } => *restored,
         }
     }
@@ -74,6 +90,16 @@ impl std::fmt::Display for OutputError {
             OutputError::Io { path, error, .. } => {
                 write!(f, "cannot write `{}`: {error}", path.display())
             }
+            OutputError::BadManifest {
+                manifest,
+                line,
+                entry,
+                reason,
+            } => write!(
+                f,
+                "{}:{line}: the manifest lists `{entry}`, {reason}; sctc replaces or removes only plain names inside the output folder, so it refuses this folder (remove the line, or the folder's `.sctc` if sctc did not make it)",
+                manifest.display()
+            ),
         }
     }
 }
@@ -240,15 +266,45 @@ fn preflight(dir: &Path, files: &Files) -> Result<(), OutputError> {
         }
     }
     for rel in files.keys() {
-        let plain = !rel.is_empty()
-            && !rel.contains('\n')
-            && Path::new(rel)
-                .components()
-                .all(|c| matches!(c, Component::Normal(n) if n != META));
-        if !plain {
+        if plain_name(rel).is_err() {
             return Err(refuse(&format!("cannot hold the output `{rel}`")));
         }
     }
+    Ok(())
+}
+
+/// Ok when `rel` is a plain relative name inside an output folder: parts
+/// separated by single `/`, none empty, `.` or `..`, the first not
+/// [`META`], no line break or NUL; otherwise why not. Resolving such a
+/// name without following links cannot leave the folder.
+fn plain_name(rel: &str) -> Result<(), &'static str> {
+    if rel.is_empty() {
+        return Err("an empty name");
+    }
+    if rel.starts_with('/') {
+        return Err("an absolute path");
+    }
+    if rel.contains(['\n', '\r', '\0']) {
+        return Err("a name with a control character");
+    }
+    let mut parts = rel.split('/').peekable();
+    if parts.peek() == Some(&META) {
+        return Err("a path inside sctc's bookkeeping folder `.sctc`");
+    }
+    for part in parts {
+        match part {
+            "" => return Err("a path with an empty part (`//` or a trailing `/`)"),
+            "." => return Err("a path with a `.` part"),
+            ".." => return Err("a path with a `..` part, which leads out of the folder"),
+            _ => {}
+        }
+    }
+    // `Path` must see the same parts (it would drop nothing here).
+    debug_assert!(
+        Path::new(rel)
+            .components()
+            .all(|c| matches!(c, Component::Normal(_)))
+    );
     Ok(())
 }
 
@@ -286,8 +342,10 @@ fn prepare(dir: &Path, files: &Files) -> Result<Folder, OutputError> {
             });
         }
         let lock = take_lock(&meta)?;
+        // The manifest is checked before anything, even stale staging, is
+        // touched: it decides what may be removed.
+        let old_manifest = read_manifest(dir, &meta.join(MANIFEST))?;
         remove_stale_staging(&meta);
-        let old_manifest = read_manifest(&meta.join(MANIFEST)).map_err(io_err(&meta))?;
         let new_manifest: BTreeSet<String> = files.keys().cloned().collect();
         for rel in &new_manifest {
             check_writable(dir, rel, &old_manifest)?;
@@ -397,16 +455,55 @@ fn remove_stale_staging(meta: &Path) {
     }
 }
 
-fn read_manifest(path: &Path) -> std::io::Result<BTreeSet<String>> {
-    match std::fs::read_to_string(path) {
-        Ok(text) => Ok(text
-            .lines()
-            .filter(|l| !l.is_empty() && !l.starts_with('#'))
-            .map(str::to_string)
-            .collect()),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(BTreeSet::new()),
-        Err(e) => Err(e),
+/// Reads the manifest of the output folder `dir` at `path`, refusing (with
+/// its line) every entry sctc must not replace or remove: a name that is
+/// not plain ([`plain_name`]), or one whose folders on the way include a
+/// symbolic link or something that is not a folder sctc could have made.
+/// A manifest that is itself a link or not a regular file is refused.
+fn read_manifest(dir: &Path, path: &Path) -> Result<BTreeSet<String>, OutputError> {
+    match std::fs::symlink_metadata(path) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(BTreeSet::new()),
+        Err(e) => return Err(io_err(path)(e)),
+        Ok(m) if !m.is_file() => {
+            return Err(OutputError::Refused {
+                path: path.to_path_buf(),
+                reason: "is not a regular file (a link or a folder), so it is not a manifest sctc wrote; remove it or choose another output folder (nothing was written)".into(),
+            });
+        }
+        Ok(_) => {}
     }
+    let text = std::fs::read_to_string(path).map_err(io_err(path))?;
+    let mut entries = BTreeSet::new();
+    for (k, line) in text.lines().enumerate() {
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let bad = |reason| OutputError::BadManifest {
+            manifest: path.to_path_buf(),
+            line: k + 1,
+            entry: line.to_string(),
+            reason,
+        };
+        plain_name(line).map_err(bad)?;
+        // Every folder on the way must be a real folder (or absent, then
+        // the entry names nothing): a planted link `up -> ..` would
+        // otherwise make `up/x` name a file outside the folder.
+        let mut p = dir.to_path_buf();
+        let parts: Vec<&str> = line.split('/').collect();
+        for part in &parts[..parts.len() - 1] {
+            p.push(part);
+            match std::fs::symlink_metadata(&p) {
+                Err(_) => break,
+                Ok(m) if m.file_type().is_symlink() => {
+                    return Err(bad("a path through a symbolic link"));
+                }
+                Ok(m) if !m.is_dir() => break,
+                Ok(_) => {}
+            }
+        }
+        entries.insert(line.to_string());
+    }
+    Ok(entries)
 }
 
 fn write_manifest(meta: &Path, entries: &BTreeSet<String>) -> Result<(), OutputError> {
@@ -624,7 +721,7 @@ mod tests {
         assert_eq!(std::fs::read_to_string(y.join("2")).unwrap(), "y2");
         assert_eq!(listing(&y), [".sctc", "1", "2"]);
         assert_eq!(
-            read_manifest(&y.join(".sctc/manifest")).unwrap(),
+            read_manifest(&y, &y.join(".sctc/manifest")).unwrap(),
             ["1".to_string(), "2".to_string()].into()
         );
     }
@@ -638,6 +735,63 @@ mod tests {
         assert!(e.nothing_written(), "{e}");
         assert_eq!(std::fs::read_to_string(&p).unwrap(), "the user's");
         assert_eq!(listing(&d), ["report"]);
+    }
+
+    /// A manifest planted in a folder (copied from someone else's archive)
+    /// names files outside it: each form is refused with its line, before
+    /// anything is touched, and the file it names survives.
+    #[test]
+    fn a_planted_manifest_never_reaches_outside_the_folder() {
+        let d = scratch("planted");
+        let out = d.join("a/out");
+        for (entry, link) in [
+            ("../x", false),
+            ("../../x", false),
+            ("d/../../x", false),
+            ("./../x", false),
+            ("/etc/passwd", false),
+            (".sctc/lock", false),
+            ("a//b", false),
+            ("up/x", true),
+        ] {
+            let _ = std::fs::remove_dir_all(d.join("a"));
+            std::fs::create_dir_all(out.join(".sctc")).unwrap();
+            std::fs::write(d.join("a/x"), "precious").unwrap();
+            std::fs::write(d.join("x"), "precious").unwrap();
+            if link {
+                std::os::unix::fs::symlink("..", out.join("up")).unwrap();
+            }
+            let manifest = format!("{MANIFEST_HEADER}\nold.txt\n{entry}\n");
+            std::fs::write(out.join(".sctc/manifest"), &manifest).unwrap();
+            std::fs::write(out.join("old.txt"), "an old output").unwrap();
+            let e = write_folders(&[(&out, &files(&[("1.txt", "one")]))]).unwrap_err();
+            assert!(e.nothing_written(), "{entry}: {e}");
+            assert!(
+                e.to_string()
+                    .contains(".sctc/manifest:3: the manifest lists"),
+                "{entry}: {e}"
+            );
+            assert_eq!(std::fs::read_to_string(d.join("a/x")).unwrap(), "precious");
+            assert_eq!(std::fs::read_to_string(d.join("x")).unwrap(), "precious");
+            // Nothing in the folder was touched either.
+            assert_eq!(
+                std::fs::read_to_string(out.join("old.txt")).unwrap(),
+                "an old output"
+            );
+            assert!(!out.join("1.txt").exists(), "{entry}");
+            assert_eq!(
+                std::fs::read_to_string(out.join(".sctc/manifest")).unwrap(),
+                manifest
+            );
+        }
+        // A manifest that is a link is refused too (and its target kept).
+        let _ = std::fs::remove_dir_all(d.join("a"));
+        std::fs::create_dir_all(out.join(".sctc")).unwrap();
+        std::fs::write(d.join("list"), "x\n").unwrap();
+        std::os::unix::fs::symlink(d.join("list"), out.join(".sctc/manifest")).unwrap();
+        let e = write_folders(&[(&out, &files(&[("1.txt", "one")]))]).unwrap_err();
+        assert!(e.to_string().contains("is not a regular file"), "{e}");
+        assert_eq!(std::fs::read_to_string(d.join("list")).unwrap(), "x\n");
     }
 
     #[test]

@@ -232,3 +232,52 @@ fn concurrent_builds_into_one_folder_take_turns() {
         .into();
     assert_eq!(specs_dir, expected);
 }
+
+/// Issue 19: a manifest planted in an output folder (one copied from
+/// someone else's archive) listed paths outside it, and `build` deleted
+/// them. Each form is refused with the manifest's line (exit 2), and the
+/// file it names survives.
+#[test]
+fn a_planted_manifest_never_deletes_outside_the_folder() {
+    let d = scratch("outputs_planted_manifest");
+    let spec = spec("small_factory.sct");
+    for (entry, link) in [
+        ("../victim.txt", false),
+        ("../../victim.txt", false),
+        ("d/../../victim.txt", false),
+        ("./../victim.txt", false),
+        ("up/victim.txt", true),
+    ] {
+        let _ = std::fs::remove_dir_all(d.join("a"));
+        let out = d.join("a/out");
+        std::fs::create_dir_all(out.join(".sctc")).unwrap();
+        // `../x`, `d/../../x`, `./../x` and `up/x` name a/victim.txt;
+        // `../../x` names victim.txt beside `a`.
+        std::fs::write(d.join("a/victim.txt"), "precious").unwrap();
+        std::fs::write(d.join("victim.txt"), "precious").unwrap();
+        if link {
+            std::os::unix::fs::symlink("..", out.join("up")).unwrap();
+        }
+        std::fs::write(
+            out.join(".sctc/manifest"),
+            format!("# Files written by sctc into this folder, one per line. sctc replaces or removes only these.\n{entry}\n"),
+        )
+        .unwrap();
+        let (code, _, err) = sctc(&["build", &spec, "-o", "a/out"], &d);
+        assert_eq!(code, 2, "{entry}: {err}");
+        assert!(
+            err.contains(&format!(".sctc/manifest:2: the manifest lists `{entry}`")),
+            "{entry}: {err}"
+        );
+        assert!(err.contains("nothing was written"), "{entry}: {err}");
+        for v in [d.join("a/victim.txt"), d.join("victim.txt")] {
+            assert_eq!(std::fs::read_to_string(&v).unwrap(), "precious", "{entry}");
+        }
+        let expected: BTreeSet<String> = if link {
+            [".sctc", "up"].map(String::from).into()
+        } else {
+            [".sctc".to_string()].into()
+        };
+        assert_eq!(listing(&out), expected, "{entry}: the folder was touched");
+    }
+}
