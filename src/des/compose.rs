@@ -145,10 +145,17 @@ enum PairIndex {
 /// Largest |X|·|Y| for the dense table: 2^25 entries are 128 MiB.
 const DENSE_LIMIT: usize = 1 << 25;
 
+/// The dense table only when one side is this small: a plant against a
+/// spec of a few states fills most of its |X|·|Y| pairs, two automata of
+/// thousands of states each usually reach a sliver of theirs, and a table
+/// of |X|·|Y| entries made the composition of two 5 000-state automata
+/// cost 100 MB and time quadratic in their size, whatever they reach.
+const DENSE_SMALL_SIDE: usize = 256;
+
 impl PairIndex {
     fn new(nx: usize, ny: usize) -> Self {
         match nx.checked_mul(ny) {
-            Some(n) if n <= DENSE_LIMIT => PairIndex::Dense {
+            Some(n) if n <= DENSE_LIMIT && nx.min(ny) <= DENSE_SMALL_SIDE => PairIndex::Dense {
                 table: vec![NONE; n],
                 ny,
             },

@@ -257,31 +257,15 @@ pub fn is_controllable_with(
     let composed = compose_raw(plant, spec, Sync::Parallel, limits)?;
     let pairs = composed.pairs;
     let prod = composed.parts.into_automaton();
-    let in_spec: Vec<EventId> = plant
-        .alphabet()
-        .iter()
-        .map(|(_, e)| spec.alphabet().get(&e.name).unwrap_or(u32::MAX))
-        .collect();
+    let guarded = GuardedRows::new(plant, spec);
     let tree = BfsTree::new(&prod);
     let mut offenders = Vec::new();
     let mut counterexample = None;
     for &k in &tree.order {
         let (x, y) = pairs[k as usize];
-        for e in plant.edges(x) {
-            let ev = e.event;
-            let se = in_spec[ev as usize];
-            if plant.alphabet().is_controllable(ev) || se == u32::MAX {
-                continue;
-            }
+        for &(ev, se) in guarded.row(x) {
             if spec.successor(y, se).is_none() {
-                // Plant rows are sorted by event, so a nondeterministic plant
-                // lists the same event twice in a row; report it once.
                 let name = plant.alphabet().name(ev).to_string();
-                if offenders.last().is_some_and(|o: &Offender| {
-                    o.event == ev && o.plant_state == plant.state_name(x)
-                }) {
-                    continue;
-                }
                 if counterexample.is_none() {
                     // The string's ids are the product's; so is σ's, so
                     // that one alphabet indexes the whole counterexample.
@@ -307,6 +291,53 @@ pub fn is_controllable_with(
         offenders,
         alphabet: plant.alphabet_arc().clone(),
     })
+}
+
+/// Per plant state, the uncontrollable events it enables that the
+/// specification's alphabet has, each once, as (plant event, spec event):
+/// the only edges a controllability test must look at. Testing a product
+/// state against its plant state's whole row instead made the test
+/// quadratic in the alphabet — a plant state with one controllable edge
+/// per event (`idle -take[k]->`) was rescanned at every product state it
+/// appears in (issue 19: 3.2 s at 40 000 events, 11 s at 80 000).
+struct GuardedRows {
+    offsets: Vec<u32>,
+    edges: Vec<(EventId, EventId)>,
+}
+
+impl GuardedRows {
+    fn new(plant: &Automaton, spec: &Automaton) -> Self {
+        let in_spec: Vec<EventId> = plant
+            .alphabet()
+            .iter()
+            .map(|(_, e)| match spec.alphabet().get(&e.name) {
+                Some(se) if !e.controllable => se,
+                _ => u32::MAX,
+            })
+            .collect();
+        let mut offsets = Vec::with_capacity(plant.num_states() + 1);
+        let mut edges: Vec<(EventId, EventId)> = Vec::new();
+        offsets.push(0);
+        for x in 0..plant.num_states() as StateId {
+            let start = edges.len();
+            for e in plant.edges(x) {
+                let se = in_spec[e.event as usize];
+                // Rows are sorted by event: a nondeterministic plant lists
+                // an event twice in a row, and it counts once.
+                let repeated = edges.len() > start && edges[edges.len() - 1].0 == e.event;
+                if se != u32::MAX && !repeated {
+                    edges.push((e.event, se));
+                }
+            }
+            offsets.push(edges.len() as u32);
+        }
+        GuardedRows { offsets, edges }
+    }
+
+    #[inline]
+    fn row(&self, x: StateId) -> &[(EventId, EventId)] {
+        &self.edges[self.offsets[x as usize] as usize..self.offsets[x as usize + 1] as usize]
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
@@ -385,16 +416,7 @@ pub fn supcon_with(
     let plant = determinize_cow(plant, limits)?;
     let spec = determinize_cow(spec, limits)?;
     let (plant, spec) = (plant.as_ref(), spec.as_ref());
-    // For each plant event that is uncontrollable and in the spec's
-    // alphabet, its id in the spec; NONE otherwise.
-    let guarded: Vec<EventId> = plant
-        .alphabet()
-        .iter()
-        .map(|(_, e)| match spec.alphabet().get(&e.name) {
-            Some(se) if !e.controllable => se,
-            _ => u32::MAX,
-        })
-        .collect();
+    let guarded = GuardedRows::new(plant, spec);
 
     // A product state where the plant can take an uncontrollable event the
     // spec forbids is removed whatever else happens, so it is not expanded.
@@ -402,10 +424,9 @@ pub fn supcon_with(
     let mut worklist: Vec<StateId> = Vec::new();
     let composed = compose_pruned(plant, spec, Sync::Parallel, limits, |k, x, y| {
         cause.push(Cause::Alive);
-        for e in plant.edges(x) {
-            let se = guarded[e.event as usize];
-            if se != u32::MAX && spec.successor(y, se).is_none() {
-                cause[k] = Cause::SpecForbids(e.event);
+        for &(ev, se) in guarded.row(x) {
+            if spec.successor(y, se).is_none() {
+                cause[k] = Cause::SpecForbids(ev);
                 worklist.push(k as StateId);
                 return true;
             }

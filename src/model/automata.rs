@@ -101,8 +101,20 @@ pub(crate) fn resolve_name(n: &Name, env: &Env) -> Result<(String, Vec<i64>), Di
 }
 
 pub(crate) fn format_name(base: &str, idx: &[i64]) -> String {
-    let parts: Vec<String> = idx.iter().map(|i| i.to_string()).collect();
-    format!("{base}[{}]", parts.join(","))
+    use std::fmt::Write as _;
+    // One allocation: this runs for every name of every family member (a
+    // String per index and a join were a sixth of a large `check`).
+    let mut s = String::with_capacity(base.len() + 2 + 4 * idx.len());
+    s.push_str(base);
+    s.push('[');
+    for (k, i) in idx.iter().enumerate() {
+        if k > 0 {
+            s.push(',');
+        }
+        let _ = write!(s, "{i}");
+    }
+    s.push(']');
+    s
 }
 
 /// Everything an explicit automaton body declares, after expansion.

@@ -18,6 +18,7 @@ mod fuzz_lang;
 mod grammar;
 mod hybrid;
 mod lang_checks;
+mod limits;
 mod oracle;
 mod outputs;
 mod paper_faudes;
