@@ -28,7 +28,10 @@ pub fn diagnostic(e: DesError, spec_file: Option<&Arc<SourceFile>>) -> Diagnosti
     let event = match &e {
         DesError::SpecEventNotInPlant { event, .. }
         | DesError::ControllabilityMismatch { event, .. } => Some(event.clone()),
-        DesError::StateLimit { .. } => None,
+        DesError::StateLimit { .. }
+        | DesError::TooLarge { .. }
+        | DesError::MemoryLimit { .. }
+        | DesError::OutOfMemory { .. } => None,
     };
     let span = event
         .zip(spec_file)
@@ -55,11 +58,29 @@ impl From<DesError> for Diagnostic {
                 limit,
                 ..
             } => format!(
-                "the limit is {limit} states; raise it with `--max-states N` if the machine has the memory (a composition takes about 110 bytes a state)"
+                "the limit is {limit} states; raise it with `--max-states N` if the machine has the memory (a composition or synthesis takes up to {} bytes a state at its peak, {} at this limit)",
+                des::BYTES_PER_STATE,
+                des::fmt_bytes(limit.saturating_mul(des::BYTES_PER_STATE))
             ),
             DesError::StateLimit { .. } => {
                 "sctc numbers transitions with 32 bits; this product cannot be built".to_string()
             }
+            DesError::TooLarge { states, limit, .. } => format!(
+                "the limit is {limit} states; raise it with `--max-states N` (N at least {states}) if the machine has the memory: a composition or synthesis takes up to {} bytes a state at its peak, {} here",
+                des::BYTES_PER_STATE,
+                des::fmt_bytes(
+                    ((*states).min(usize::MAX as u128) as usize)
+                        .saturating_mul(des::BYTES_PER_STATE)
+                )
+            ),
+            DesError::MemoryLimit { .. } => format!(
+                "sctc uses at most the memory that was available when it started (or `ulimit -v` allows), less a margin; free memory or use a larger machine, or stop it earlier with `--max-states N` (a composition or synthesis takes up to {} bytes a state)",
+                des::BYTES_PER_STATE
+            ),
+            DesError::OutOfMemory { .. } => format!(
+                "the system refused the memory (another program took it, or `ulimit -v` is lower than sctc was told); free memory or raise the limit, or stop earlier with `--max-states N` (a composition or synthesis takes up to {} bytes a state)",
+                des::BYTES_PER_STATE
+            ),
         };
         Diagnostic::error(e.to_string()).with_hint(hint)
     }

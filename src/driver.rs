@@ -2,6 +2,7 @@
 //! report, and (for build) emit every output file in memory so the caller
 //! can write them all or none.
 
+use crate::des::Budget;
 use crate::diagnostics::{Diagnostic, SourceFile};
 use crate::emit::{dot, report, svg};
 use crate::model::{self, Model};
@@ -16,11 +17,17 @@ pub use crate::emit::report::{AutomatonSummary, CheckReport};
 /// input the grammar accepts. The memory is reserved, not committed.
 const STACK_BYTES: usize = 256 << 20;
 
-/// Parses and elaborates a `.sct` file.
+/// Parses and elaborates a `.sct` file within the default limits.
 pub fn elaborate(file: &Arc<SourceFile>) -> Result<Model, Vec<Diagnostic>> {
+    elaborate_with(file, &Budget::default())
+}
+
+/// [`elaborate`] within `budget`: every product, synthesis and joint plant
+/// the file builds stops at its state and memory limits with an error.
+pub fn elaborate_with(file: &Arc<SourceFile>, budget: &Budget) -> Result<Model, Vec<Diagnostic>> {
     let run = || {
         let ast = crate::syntax::parse(file)?;
-        model::elaborate(file, &ast)
+        model::elaborate_with(file, &ast, *budget)
     };
     std::thread::scope(|scope| {
         match std::thread::Builder::new()
@@ -39,7 +46,12 @@ pub fn elaborate(file: &Arc<SourceFile>) -> Result<Model, Vec<Diagnostic>> {
 
 /// Checks a specification: its automata and the verdict of every `check`.
 pub fn check(file: &Arc<SourceFile>) -> Result<CheckReport, Vec<Diagnostic>> {
-    Ok(CheckReport::of(&elaborate(file)?))
+    check_with(file, &Budget::default())
+}
+
+/// [`check`] within `budget` (see [`elaborate_with`]).
+pub fn check_with(file: &Arc<SourceFile>, budget: &Budget) -> Result<CheckReport, Vec<Diagnostic>> {
+    Ok(CheckReport::of(&elaborate_with(file, budget)?))
 }
 
 /// What `build` should produce besides the DOT files and the report.
@@ -52,6 +64,8 @@ pub struct BuildOptions {
     pub renderer: svg::Renderer,
     /// With fonts, a PNG beside every SVG.
     pub png: Option<crate::emit::png::Fonts>,
+    /// The state and memory limits of the elaboration.
+    pub budget: Budget,
 }
 
 impl Default for BuildOptions {
@@ -60,6 +74,7 @@ impl Default for BuildOptions {
             svg: true,
             renderer: svg::Renderer::Builtin,
             png: None,
+            budget: Budget::default(),
         }
     }
 }
@@ -83,7 +98,7 @@ pub fn build(
     file: &Arc<SourceFile>,
     options: &BuildOptions,
 ) -> Result<BuildOutput, Vec<Diagnostic>> {
-    let model = elaborate(file)?;
+    let model = elaborate_with(file, &options.budget)?;
     check_output_names(&model).map_err(|d| vec![d])?;
     let mut report = CheckReport::of(&model);
     let mut files = BTreeMap::new();
@@ -524,6 +539,8 @@ pub struct SimulateRequest {
     pub png: Option<crate::emit::png::Fonts>,
     /// The ad-hoc run's name (its output folder); [`ADHOC_SCENARIO`] when absent.
     pub name: Option<String>,
+    /// The state and memory limits of the elaboration.
+    pub budget: Budget,
 }
 
 impl SimulateRequest {
@@ -802,7 +819,7 @@ pub fn simulate(
     // Arguments that are wrong whatever the file says fail before the
     // (possibly long) elaboration.
     request.validate().map_err(|d| vec![d])?;
-    let model = elaborate(file)?;
+    let model = elaborate_with(file, &request.budget)?;
     let plan = plan_runs(&model, request).map_err(|d| vec![d])?;
     let Some(certified) = &model.certified else {
         return Err(vec![
@@ -961,6 +978,8 @@ pub struct TeamRequest {
     pub supervisor: Option<String>,
     pub name: Option<String>,
     pub png: Option<crate::emit::png::Fonts>,
+    /// The state and memory limits of the elaboration.
+    pub budget: Budget,
 }
 
 /// One team run and its files (`trajectory.csv`, `summary.json`, `team.svg`).
@@ -1006,7 +1025,7 @@ pub fn simulate_formation(
     if let Some(n) = &request.name {
         check_run_name(n).map_err(one)?;
     }
-    let model = elaborate(file)?;
+    let model = elaborate_with(file, &request.budget)?;
     let mut plan: Vec<model::formation::TeamScenarioSpec> = Vec::new();
     if request.starts.is_empty() {
         let chosen: Vec<&model::formation::TeamScenarioSpec> = match &request.scenario {

@@ -73,13 +73,33 @@ enum RendererChoice {
     Graphviz,
 }
 
-/// `--max-states`, on every `.gen` command: it bounds the files read and
-/// every product or determinisation built.
+/// `--max-states`, on every `.gen` command and on check, build, show and
+/// simulate: it bounds the files read and every product, determinisation,
+/// synthesis and joint plant built.
 #[derive(clap::Args, Clone, Copy)]
 struct LimitArgs {
-    /// Stop with exit code 2 when a file declares, or a product or determinisation would reach, more than N states.
-    #[arg(long, value_name = "N", default_value_t = sctc::des::DEFAULT_MAX_STATES)]
+    /// Stop with exit code 2 when a file declares, or a product, determinisation, synthesis or joint plant would reach, more than N states.
+    #[arg(long, value_name = "N", default_value_t = sctc::des::DEFAULT_MAX_STATES, value_parser = parse_max_states, allow_hyphen_values = true)]
     max_states: usize,
+}
+
+impl LimitArgs {
+    /// The limits of a command: `--max-states` and the memory available.
+    fn budget(self) -> sctc::des::Budget {
+        sctc::des::Budget {
+            max_states: self.max_states,
+            max_bytes: cli::memory::budget(),
+        }
+    }
+}
+
+/// A `--max-states N`: a whole number of states (a negative one is taken
+/// as a value, so that it gets this message rather than clap's "unexpected
+/// argument").
+fn parse_max_states(s: &str) -> Result<usize, String> {
+    s.trim().parse::<usize>().map_err(|_| {
+        format!("the state limit is a whole number of states, 0 or more (e.g. `--max-states 1000000`), not `{s}`")
+    })
 }
 
 #[derive(Subcommand)]
@@ -91,6 +111,8 @@ enum Command {
     Check {
         /// The specification file.
         file: PathBuf,
+        #[command(flatten)]
+        limits: LimitArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -108,6 +130,8 @@ enum Command {
         /// Who draws the automata's SVGs.
         #[arg(long, value_enum, default_value_t = RendererChoice::Auto)]
         renderer: RendererChoice,
+        #[command(flatten)]
+        limits: LimitArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -133,7 +157,7 @@ enum Command {
         #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true, requires = "start")]
         leader: Option<[f64; 2]>,
         /// Simulated time in seconds (overrides the scenarios' durations).
-        #[arg(long, value_name = "T")]
+        #[arg(long, value_name = "T", allow_hyphen_values = true)]
         duration: Option<f64>,
         /// The supervisor automaton to run (overrides the scenarios' supervisors): a supervisor, or a specification shown controllable by a passing check.
         #[arg(long, value_name = "NAME")]
@@ -144,6 +168,8 @@ enum Command {
         /// Output folder (default `out/<system>/sim/<scenario>/` per run).
         #[arg(short = 'o', long = "out", value_name = "DIR")]
         out: Option<PathBuf>,
+        #[command(flatten)]
+        limits: LimitArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -246,13 +272,18 @@ const EXIT_BAD_INPUT: u8 = 2;
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Check { file, format } => run_check(&file, format),
+        Command::Check {
+            file,
+            limits,
+            format,
+        } => run_check(&file, limits, format),
         Command::Build {
             file,
             out,
             renderer,
+            limits,
             format,
-        } => run_build(&file, out.as_deref(), renderer, format),
+        } => run_build(&file, out.as_deref(), renderer, limits, format),
         Command::Simulate {
             file,
             scenario,
@@ -262,6 +293,7 @@ fn main() -> ExitCode {
             supervisor,
             name,
             out,
+            limits,
             format,
         } => {
             // Read once: the file says whether it flies a formation, and
@@ -280,6 +312,7 @@ fn main() -> ExitCode {
                     supervisor,
                     name,
                     png: system::fonts(),
+                    budget: limits.budget(),
                 };
                 return run_simulate_team(source, &request, out.as_deref(), format);
             }
@@ -297,6 +330,7 @@ fn main() -> ExitCode {
                 supervisor,
                 png: system::fonts(),
                 name,
+                budget: limits.budget(),
             };
             run_simulate(source, &request, out.as_deref(), format)
         }
@@ -305,7 +339,7 @@ fn main() -> ExitCode {
             automaton,
             limits,
             format,
-        } => run_show(&file, automaton.as_deref(), limits.max_states, format),
+        } => run_show(&file, automaton.as_deref(), limits, format),
         Command::Supcon {
             plant,
             spec,
@@ -442,10 +476,15 @@ fn gen_command(
             Err(d) => return report_errors(&[d], format),
         }
     }
+    // Only the specification's text is kept (an error about one of its
+    // events points into it); a plant's text can be gigabytes.
+    let spec_file = if files.len() == 2 { files.pop() } else { None };
+    drop(files);
     let bar = state_counter(format);
     let tick = |n: usize| bar.set_position(n as u64);
     let lim = sctc::des::Limits {
         max_states: limits.max_states,
+        max_bytes: cli::memory::budget(),
         progress: Some(&tick),
     };
     let result = op(&automata, &lim);
@@ -454,12 +493,13 @@ fn gen_command(
         Ok(o) => o,
         Err(e) => {
             // In the two-file commands the second file is the specification.
-            let spec = if files.len() == 2 { files.get(1) } else { None };
-            return report_errors(&[sctc::commands::diagnostic(e, spec)], format);
+            return report_errors(&[sctc::commands::diagnostic(e, spec_file.as_ref())], format);
         }
     };
+    // The text goes to the file as it is made: a product's text can be
+    // larger than the product.
     if let (Some(path), Some(a)) = (out, &outcome.automaton)
-        && let Err(e) = output::write_file(path, sctc::faudes::write_gen(a).as_bytes())
+        && let Err(e) = output::write_file_with(path, |w| sctc::faudes::write_gen_to(a, w))
     {
         return report_errors(&[output_error(&e)], format);
     }
@@ -562,8 +602,9 @@ fn verdict(report: &sctc::driver::CheckReport) -> ExitCode {
     exit_code(report.all_passed())
 }
 
-fn run_check(path: &Path, format: Format) -> ExitCode {
-    let report = match read_source(path).and_then(|f| sctc::driver::check(&f)) {
+fn run_check(path: &Path, limits: LimitArgs, format: Format) -> ExitCode {
+    let budget = limits.budget();
+    let report = match read_source(path).and_then(|f| sctc::driver::check_with(&f, &budget)) {
         Ok(r) => r,
         Err(d) => return report_errors(&d, format),
     };
@@ -578,6 +619,7 @@ fn run_build(
     path: &Path,
     out: Option<&Path>,
     renderer: RendererChoice,
+    limits: LimitArgs,
     format: Format,
 ) -> ExitCode {
     use sctc::emit::svg::Renderer;
@@ -596,6 +638,7 @@ fn run_build(
         svg: true,
         renderer,
         png: system::fonts(),
+        budget: limits.budget(),
     };
     let built = match read_source(path).and_then(|f| sctc::driver::build(&f, &options)) {
         Ok(b) => b,
@@ -617,7 +660,8 @@ fn run_build(
     verdict(&built.report)
 }
 
-fn run_show(path: &Path, name: Option<&str>, max_states: usize, format: TableFormat) -> ExitCode {
+fn run_show(path: &Path, name: Option<&str>, limits: LimitArgs, format: TableFormat) -> ExitCode {
+    let max_states = limits.max_states;
     let errors_as = if format == TableFormat::Json {
         Format::Json
     } else {
@@ -634,7 +678,9 @@ fn run_show(path: &Path, name: Option<&str>, max_states: usize, format: TableFor
             Err(d) => return report_errors(&[d], errors_as),
         }
     } else {
-        let model = match read_source(path).and_then(|f| sctc::driver::elaborate(&f)) {
+        let budget = limits.budget();
+        let model = match read_source(path).and_then(|f| sctc::driver::elaborate_with(&f, &budget))
+        {
             Ok(m) => m,
             Err(d) => return report_errors(&d, errors_as),
         };

@@ -2,5 +2,6 @@
 //! starts processes): writing outputs so that a user's data is never lost,
 //! and the system access the library is handed as data (Graphviz, fonts).
 
+pub mod memory;
 pub mod output;
 pub mod system;

@@ -116,6 +116,15 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
 /// (exclusive, unpredictable name, no link followed) renamed into place.
 /// An existing folder at `path` is refused; an existing file is replaced.
 pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    write_file_with(path, |w| w.write_all(bytes))
+}
+
+/// [`write_file`] of what `write` writes, handed to the temporary file as
+/// it is made (a product's `.gen` text need not be held in memory whole).
+pub fn write_file_with(
+    path: &Path,
+    write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
+) -> Result<(), OutputError> {
     if std::fs::symlink_metadata(path).is_ok_and(|m| m.is_dir()) {
         return Err(OutputError::Refused {
             path: path.to_path_buf(),
@@ -141,9 +150,12 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
         .permissions(permissions)
         .tempfile_in(parent)
         .map_err(io_err(path))?;
-    tmp.write_all(bytes)
-        .and_then(|()| tmp.flush())
-        .map_err(io_err(path))?;
+    {
+        let mut buffered = std::io::BufWriter::new(tmp.as_file_mut());
+        write(&mut buffered)
+            .and_then(|()| buffered.flush())
+            .map_err(io_err(path))?;
+    }
     // On failure the temporary file is removed when `e.file` drops.
     tmp.persist(path).map_err(|e| OutputError::Io {
         path: path.to_path_buf(),

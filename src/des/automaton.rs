@@ -223,6 +223,227 @@ impl From<Vec<String>> for StateNames {
     }
 }
 
+/// How the states of an automaton are named. Names are data only where
+/// they were given (a file, a `.sct` body); a composed state keeps the
+/// states of its components, and its name `a|b|c` is built from theirs
+/// only when shown or written. The names of a 20-component product were
+/// 60 bytes a state and most of its memory; the tuple of a binary product
+/// is 8. Cheap to clone: the parts are shared.
+#[derive(Clone, Debug, Default)]
+pub enum StateLabels {
+    /// Named by the 1-based index.
+    #[default]
+    Anonymous,
+    /// One given name a state.
+    Names(Arc<StateNames>),
+    /// Composed states: the states of the components, one tuple a state.
+    Tuples(Arc<Tuples>),
+    /// Sets of states of another automaton (a subset construction's, a
+    /// minimisation's blocks), named from a few of their members.
+    Subsets(Arc<Subsets>),
+}
+
+/// The states of a subset construction or a minimisation as sets of
+/// states of another automaton: per state its first (up to) three members
+/// in increasing order, its size and the index it was made with, 20 bytes. A state is named by its
+/// member's name when it has one, `{a,b,c}` for up to three, and
+/// `{a,b,c,...+N}#index` beyond (abbreviated so that a set of half a
+/// million detection states does not make a megabyte-long name, suffixed
+/// with its index because two abbreviations can coincide).
+#[derive(Debug)]
+pub struct Subsets {
+    of: StateLabels,
+    shown: Vec<[StateId; 5]>,
+}
+
+impl Subsets {
+    pub fn new(of: StateLabels) -> Self {
+        Subsets {
+            of,
+            shown: Vec::new(),
+        }
+    }
+
+    /// Adds the next state, the set `members` (sorted, not empty).
+    pub fn push(&mut self, members: &[StateId]) {
+        let mut s = [StateId::MAX; 5];
+        for (k, &m) in members.iter().take(3).enumerate() {
+            s[k] = m;
+        }
+        s[3] = members.len().min(StateId::MAX as usize) as StateId;
+        s[4] = self.shown.len() as StateId;
+        self.shown.push(s);
+    }
+
+    /// [`Subsets::push`] by a fallible allocation.
+    pub(crate) fn try_push(
+        &mut self,
+        members: &[StateId],
+    ) -> Result<(), super::limits::AllocFailed> {
+        if self.shown.len() == self.shown.capacity() {
+            let more = self.shown.len().max(16);
+            self.shown
+                .try_reserve(more)
+                .map_err(|_| super::limits::AllocFailed { bytes: 20 * more })?;
+        }
+        self.push(members);
+        Ok(())
+    }
+
+    pub fn len(&self) -> usize {
+        self.shown.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.shown.is_empty()
+    }
+
+    fn write(&self, x: StateId, buf: &mut String) {
+        let [a, b, c, count, index] = self.shown[x as usize];
+        if count == 1 {
+            return self.of.write(a, buf);
+        }
+        buf.push('{');
+        for (k, m) in [a, b, c].into_iter().take(count as usize).enumerate() {
+            if k > 0 {
+                buf.push(',');
+            }
+            self.of.write(m, buf);
+        }
+        if count > 3 {
+            use std::fmt::Write as _;
+            let _ = write!(buf, ",...+{}}}#{index}", count - 3);
+        } else {
+            buf.push('}');
+        }
+    }
+}
+
+/// The component states of composed states: state `x` is
+/// `data[x·w .. (x+1)·w]` for `w` components, each indexing the labels in
+/// `parts` (those of the component automata, shared, not copied).
+#[derive(Debug)]
+pub struct Tuples {
+    parts: Vec<StateLabels>,
+    data: Vec<StateId>,
+}
+
+impl Tuples {
+    /// The tuples `data` (a multiple of `parts.len()` long) over `parts`.
+    pub fn new(parts: Vec<StateLabels>, data: Vec<StateId>) -> Self {
+        assert!(!parts.is_empty() && data.len().is_multiple_of(parts.len()));
+        Tuples { parts, data }
+    }
+
+    /// The number of components.
+    pub fn width(&self) -> usize {
+        self.parts.len()
+    }
+
+    /// The labels of the components.
+    pub fn parts(&self) -> &[StateLabels] {
+        &self.parts
+    }
+
+    /// The component states of composed state `x`.
+    #[inline]
+    pub fn get(&self, x: StateId) -> &[StateId] {
+        let w = self.parts.len();
+        &self.data[x as usize * w..(x as usize + 1) * w]
+    }
+
+    /// The number of composed states.
+    pub fn len(&self) -> usize {
+        self.data.len() / self.parts.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.data.is_empty()
+    }
+}
+
+impl StateLabels {
+    /// Given names, or anonymous states when there are none.
+    pub fn names(names: StateNames) -> Self {
+        if names.is_empty() {
+            StateLabels::Anonymous
+        } else {
+            StateLabels::Names(Arc::new(names))
+        }
+    }
+
+    /// Composed states: `data` holds one tuple of `parts.len()` component
+    /// states a state.
+    pub fn tuples(parts: Vec<StateLabels>, data: Vec<StateId>) -> Self {
+        StateLabels::Tuples(Arc::new(Tuples::new(parts, data)))
+    }
+
+    /// Whether states have names of their own (given or composed).
+    pub fn is_named(&self) -> bool {
+        !matches!(self, StateLabels::Anonymous)
+    }
+
+    /// Appends the name of state `x` (its 1-based index when anonymous).
+    pub fn write(&self, x: StateId, buf: &mut String) {
+        match self {
+            StateLabels::Names(n) if (x as usize) < n.len() => {
+                buf.push_str(n.get(x as usize).unwrap_or_default())
+            }
+            StateLabels::Tuples(t) if (x as usize) < t.len() => {
+                for (i, (part, &y)) in t.parts.iter().zip(t.get(x)).enumerate() {
+                    if i > 0 {
+                        buf.push('|');
+                    }
+                    part.write(y, buf);
+                }
+            }
+            StateLabels::Subsets(s) if (x as usize) < s.len() => s.write(x, buf),
+            _ => {
+                use std::fmt::Write as _;
+                let _ = write!(buf, "{}", x + 1);
+            }
+        }
+    }
+
+    /// The labels of the states in `keep`, renumbered in increasing order.
+    fn restrict(&self, keep: &BitSet) -> StateLabels {
+        match self {
+            StateLabels::Anonymous => StateLabels::Anonymous,
+            StateLabels::Names(n) => {
+                let mut out = StateNames::new();
+                for x in keep.iter() {
+                    out.push(n.get(x).unwrap_or_default());
+                }
+                StateLabels::names(out)
+            }
+            StateLabels::Tuples(t) => {
+                let mut data = Vec::with_capacity(keep.count() * t.width());
+                for x in keep.iter() {
+                    data.extend_from_slice(t.get(x as StateId));
+                }
+                StateLabels::tuples(t.parts.clone(), data)
+            }
+            // Each set keeps the index its abbreviated name carries.
+            StateLabels::Subsets(s) => StateLabels::Subsets(Arc::new(Subsets {
+                of: s.of.clone(),
+                shown: keep.iter().map(|x| s.shown[x]).collect(),
+            })),
+        }
+    }
+
+    /// The heap bytes these labels hold themselves (not their parts').
+    pub fn heap_bytes(&self) -> usize {
+        match self {
+            StateLabels::Anonymous => 0,
+            StateLabels::Names(n) => n.buf.capacity() + 4 * n.ends.capacity(),
+            StateLabels::Tuples(t) => {
+                4 * t.data.capacity() + t.parts.capacity() * size_of::<StateLabels>()
+            }
+            StateLabels::Subsets(s) => 20 * s.shown.capacity(),
+        }
+    }
+}
+
 /// A finite automaton over an [`Alphabet`], stored compactly (see the module
 /// header). Build one with [`AutomatonBuilder`]. The alphabet is shared:
 /// automata derived from one another (a supervisor from its plant, a
@@ -232,8 +453,8 @@ impl From<Vec<String>> for StateNames {
 pub struct Automaton {
     pub name: String,
     alphabet: Arc<Alphabet>,
-    /// Either empty (anonymous states, printed by index) or one name a state.
-    state_names: StateNames,
+    /// How states are named (see [`StateLabels`]).
+    labels: StateLabels,
     initial: Vec<StateId>,
     marked: BitSet,
     offsets: Vec<u32>,
@@ -314,43 +535,76 @@ impl Automaton {
     }
 
     pub fn has_state_names(&self) -> bool {
-        !self.state_names.is_empty()
+        self.labels.is_named()
     }
 
-    /// The name of `x`: its given name, or its 1-based index for anonymous states
-    /// (libFAUDES numbers anonymous states from 1).
-    pub fn state_name(&self, x: StateId) -> String {
-        match self.state_names.get(x as usize) {
-            Some(n) => n.to_string(),
-            None => (x + 1).to_string(),
+    /// How the states are named: given names, composed tuples, or none.
+    pub fn labels(&self) -> &StateLabels {
+        &self.labels
+    }
+
+    /// The component states of composed state `x` (a product's states keep
+    /// their components as data; see [`StateLabels::Tuples`]), `None` when
+    /// the states are not composed.
+    pub fn state_tuple(&self, x: StateId) -> Option<&[StateId]> {
+        match &self.labels {
+            StateLabels::Tuples(t) => Some(t.get(x)),
+            _ => None,
         }
     }
 
-    /// The given name of `x`, without a copy; `None` for anonymous states.
+    /// The name of `x`: its given name, the names of its components joined
+    /// by `|` for a composed state, or its 1-based index for anonymous
+    /// states (libFAUDES numbers anonymous states from 1).
+    pub fn state_name(&self, x: StateId) -> String {
+        let mut s = String::new();
+        self.labels.write(x, &mut s);
+        s
+    }
+
+    /// The given name of `x`, without a copy; `None` for anonymous and
+    /// composed states (whose names are built: [`Automaton::state_name`]).
     pub fn given_state_name(&self, x: StateId) -> Option<&str> {
-        self.state_names.get(x as usize)
+        match &self.labels {
+            StateLabels::Names(n) => n.get(x as usize),
+            _ => None,
+        }
     }
 
     /// Appends the name of `x` to `buf` without allocating.
     pub fn write_state_name(&self, x: StateId, buf: &mut String) {
-        match self.state_names.get(x as usize) {
-            Some(n) => buf.push_str(n),
-            None => {
-                use std::fmt::Write as _;
-                let _ = write!(buf, "{}", x + 1);
+        self.labels.write(x, buf);
+    }
+
+    /// The state named `name`. A scan (building each composed name): for
+    /// a message or a test, not for a loop.
+    pub fn find_state(&self, name: &str) -> Option<StateId> {
+        match &self.labels {
+            StateLabels::Anonymous => {
+                let k: u32 = name.parse().ok()?;
+                (k >= 1 && (k as usize) <= self.num_states()).then(|| k - 1)
+            }
+            StateLabels::Names(n) => n.iter().position(|m| m == name).map(|i| i as StateId),
+            StateLabels::Tuples(_) | StateLabels::Subsets(_) => {
+                let mut buf = String::new();
+                (0..self.num_states() as StateId).find(|&x| {
+                    buf.clear();
+                    self.labels.write(x, &mut buf);
+                    buf == name
+                })
             }
         }
     }
 
-    pub fn find_state(&self, name: &str) -> Option<StateId> {
-        if self.state_names.is_empty() {
-            let k: u32 = name.parse().ok()?;
-            return (k >= 1 && (k as usize) <= self.num_states()).then(|| k - 1);
-        }
-        self.state_names
-            .iter()
-            .position(|n| n == name)
-            .map(|i| i as StateId)
+    /// The heap bytes this automaton holds (its tables and own labels; a
+    /// shared alphabet and the parts of composed labels not counted): what
+    /// a construction that keeps it alive must budget for.
+    pub fn heap_bytes(&self) -> usize {
+        4 * self.offsets.capacity()
+            + size_of::<Edge>() * self.edges.capacity()
+            + 4 * self.initial.capacity()
+            + self.marked.words.capacity() * 8
+            + self.labels.heap_bytes()
     }
 
     /// The first (state, event) with two or more targets, if any.
@@ -393,7 +647,7 @@ impl Automaton {
         let mut b = AutomatonBuilder::from_parts(
             self.name.clone(),
             alphabet,
-            self.state_names.iter().map(str::to_string).collect(),
+            Vec::new(),
             self.num_states(),
         );
         for (x, e, y) in self.transitions() {
@@ -410,7 +664,9 @@ impl Automaton {
         for x in self.marked_states() {
             b.set_marked(x);
         }
-        b.build()
+        let mut a = b.build();
+        a.labels = self.labels.clone();
+        a
     }
 }
 
@@ -544,7 +800,7 @@ impl AutomatonBuilder {
         Automaton {
             name: self.name,
             alphabet: self.alphabet,
-            state_names: self.state_names.into(),
+            labels: StateLabels::names(self.state_names.into()),
             initial,
             marked,
             offsets: new_offsets,
@@ -821,7 +1077,6 @@ pub fn restrict(a: &Automaton, keep: &BitSet) -> Automaton {
     let mut offsets = Vec::with_capacity(count as usize + 1);
     offsets.push(0u32);
     let mut edges = Vec::new();
-    let mut state_names = StateNames::new();
     let mut marked = BitSet::new(count as usize);
     for x in keep.iter() {
         for e in a.edges(x as StateId) {
@@ -834,9 +1089,6 @@ pub fn restrict(a: &Automaton, keep: &BitSet) -> Automaton {
             }
         }
         offsets.push(edges.len() as u32);
-        if let Some(name) = a.state_names.get(x) {
-            state_names.push(name);
-        }
         if a.is_marked(x as StateId) {
             marked.insert(new_id[x] as usize);
         }
@@ -849,7 +1101,7 @@ pub fn restrict(a: &Automaton, keep: &BitSet) -> Automaton {
     Automaton {
         name: a.name.clone(),
         alphabet: a.alphabet.clone(),
-        state_names,
+        labels: a.labels.restrict(keep),
         initial,
         marked,
         offsets,
@@ -898,7 +1150,7 @@ impl Reverse {
 pub(crate) struct RawParts {
     pub name: String,
     pub alphabet: Arc<Alphabet>,
-    pub state_names: StateNames,
+    pub labels: StateLabels,
     pub initial: Vec<StateId>,
     pub marked: BitSet,
     pub offsets: Vec<u32>,
@@ -915,7 +1167,7 @@ impl RawParts {
         Automaton {
             name: self.name,
             alphabet: self.alphabet,
-            state_names: self.state_names,
+            labels: self.labels,
             initial,
             marked: self.marked,
             offsets: self.offsets,
@@ -929,7 +1181,19 @@ impl Automaton {
     pub fn with_state_names(mut self, names: impl Into<StateNames>) -> Self {
         let names = names.into();
         assert!(names.is_empty() || names.len() == self.num_states());
-        self.state_names = names;
+        self.labels = StateLabels::names(names);
+        self
+    }
+
+    /// Replaces the state labels (one a state: given names or tuples).
+    pub fn with_labels(mut self, labels: StateLabels) -> Self {
+        match &labels {
+            StateLabels::Names(n) => assert_eq!(n.len(), self.num_states()),
+            StateLabels::Tuples(t) => assert_eq!(t.len(), self.num_states()),
+            StateLabels::Subsets(s) => assert_eq!(s.len(), self.num_states()),
+            StateLabels::Anonymous => {}
+        }
+        self.labels = labels;
         self
     }
 

@@ -5,9 +5,13 @@
 //! initial sets; a pair gets its index when first seen, so the numbering is
 //! deterministic and rows are emitted in index order straight into CSR form.
 
-use super::automaton::{Alphabet, Automaton, BitSet, Edge, EventId, RawParts, StateId, StateNames};
+use super::automaton::{
+    Alphabet, Automaton, BitSet, Edge, EventId, RawParts, StateId, StateLabels,
+};
 use super::control::DesError;
-use super::limits::Limits;
+use super::limits::{
+    AllocFailed, Cost, Limits, map_bytes, try_extend, try_push, try_room, vec_bytes, with_growth,
+};
 use rustc_hash::FxHashMap;
 use std::sync::Arc;
 
@@ -22,10 +26,28 @@ pub(crate) enum Sync {
     Product,
 }
 
-/// A composed automaton together with the component state of every product state.
+/// A composed automaton together with the component states of every
+/// product state: `(tuples[2k], tuples[2k + 1])` for state `k`.
 pub(crate) struct Composed {
     pub parts: RawParts,
-    pub pairs: Vec<(StateId, StateId)>,
+    pub tuples: Vec<StateId>,
+}
+
+impl Composed {
+    /// The component states of product state `k`.
+    #[inline]
+    pub(crate) fn pair(&self, k: usize) -> (StateId, StateId) {
+        (self.tuples[2 * k], self.tuples[2 * k + 1])
+    }
+
+    /// The automaton, its states labelled by their component tuples (named
+    /// `x|y` from `a`'s and `b`'s names when shown).
+    pub(crate) fn into_automaton(self, a: &Automaton, b: &Automaton) -> Automaton {
+        let mut parts = self.parts;
+        parts.labels =
+            StateLabels::tuples(vec![a.labels().clone(), b.labels().clone()], self.tuples);
+        parts.into_automaton()
+    }
 }
 
 /// The union alphabet (events of `a` first, in order, then the new ones of
@@ -155,26 +177,50 @@ const DENSE_SMALL_SIDE: usize = 256;
 impl PairIndex {
     fn new(nx: usize, ny: usize) -> Self {
         match nx.checked_mul(ny) {
-            Some(n) if n <= DENSE_LIMIT && nx.min(ny) <= DENSE_SMALL_SIDE => PairIndex::Dense {
-                table: vec![NONE; n],
-                ny,
-            },
+            Some(n) if n <= DENSE_LIMIT && nx.min(ny) <= DENSE_SMALL_SIDE => {
+                let mut table = Vec::new();
+                if table.try_reserve_exact(n).is_ok() {
+                    table.resize(n, NONE);
+                    return PairIndex::Dense { table, ny };
+                }
+                // No room for the table: hash, and let the limits speak.
+                PairIndex::Hash(FxHashMap::default())
+            }
             _ => PairIndex::Hash(FxHashMap::default()),
         }
     }
 
+    /// The id of pair (x, y), numbering it `tuples.len() / 2` (appending
+    /// it to `tuples`) when it is new.
     #[inline]
-    fn intern(&mut self, x: StateId, y: StateId, pairs: &mut Vec<(StateId, StateId)>) -> StateId {
-        let next = pairs.len() as StateId;
+    fn intern(
+        &mut self,
+        x: StateId,
+        y: StateId,
+        tuples: &mut Vec<StateId>,
+    ) -> Result<StateId, AllocFailed> {
+        let next = (tuples.len() / 2) as StateId;
         let slot = match self {
             PairIndex::Dense { table, ny } => &mut table[x as usize * *ny + y as usize],
-            PairIndex::Hash(map) => map.entry((x as u64) << 32 | y as u64).or_insert(NONE),
+            PairIndex::Hash(map) => {
+                try_room(map)?;
+                map.entry((x as u64) << 32 | y as u64).or_insert(NONE)
+            }
         };
         if *slot == NONE {
             *slot = next;
-            pairs.push((x, y));
+            try_push(tuples, x)?;
+            try_push(tuples, y)?;
         }
-        *slot
+        Ok(*slot)
+    }
+
+    /// The heap bytes of the table.
+    fn bytes(&self) -> usize {
+        match self {
+            PairIndex::Dense { table, .. } => vec_bytes(table),
+            PairIndex::Hash(map) => map_bytes(map),
+        }
     }
 }
 
@@ -191,20 +237,24 @@ pub(crate) fn compose_raw(
     b: &Automaton,
     mode: Sync,
     limits: &Limits,
+    after: Cost,
 ) -> Result<Composed, DesError> {
-    compose_pruned(a, b, mode, limits, |_, _, _| false)
+    compose_pruned(a, b, mode, limits, after, |_, _, _| false)
 }
 
 /// The composition, except that a state for which `leaf(index, x, y)` says
 /// true is not expanded: it gets no outgoing edges, and states reachable
 /// only through it are never built. supcon uses this for states it already
 /// knows must go, which is what keeps it cheap when most of the product is
-/// uncontrollable.
+/// uncontrollable. `after` is what the caller will hold per state and
+/// transition of the result besides it, counted against the memory limit
+/// as the product grows.
 pub(crate) fn compose_pruned(
     a: &Automaton,
     b: &Automaton,
     mode: Sync,
     limits: &Limits,
+    after: Cost,
     mut leaf: impl FnMut(usize, StateId, StateId) -> bool,
 ) -> Result<Composed, DesError> {
     let what = || format!("the composition of `{}` and `{}`", a.name, b.name);
@@ -231,139 +281,170 @@ pub(crate) fn compose_pruned(
     let rb = SplitRows::new(b, &shared_b, &map_b);
 
     let mut index = PairIndex::new(a.num_states(), b.num_states());
-    let mut pairs: Vec<(StateId, StateId)> = Vec::new();
-    let mut intern = |x: StateId, y: StateId, pairs: &mut Vec<(StateId, StateId)>| -> StateId {
-        index.intern(x, y, pairs)
-    };
+    let mut tuples: Vec<StateId> = Vec::new();
     let mut initial = Vec::new();
-    for &x in a.initial() {
-        for &y in b.initial() {
-            initial.push(intern(x, y, &mut pairs));
-        }
-    }
-
     let mut offsets: Vec<u32> = vec![0];
     let mut edges: Vec<Edge> = Vec::new();
     let mut row: Vec<Edge> = Vec::new();
     let mut k = 0usize;
-    while k < pairs.len() {
-        // Once a row: a row adds at most its length in states, so the
-        // overshoot is bounded and the hot loop stays free of checks.
-        limits.check(what, k, pairs.len(), edges.len())?;
-        let (x, y) = pairs[k];
-        if leaf(k, x, y) {
-            offsets.push(edges.len() as u32);
-            k += 1;
-            continue;
-        }
-        row.clear();
-        let (sa, sb) = (ra.shared(x), rb.shared(y));
-        // Walk the shorter shared row and look events up in the longer one,
-        // so a state with thousands of edges costs nothing when paired with
-        // a state with a few.
-        let (short, long, a_is_short) = if sa.len() <= sb.len() {
-            (sa, sb, true)
-        } else {
-            (sb, sa, false)
-        };
-        let mut i = 0;
-        while i < short.len() {
-            let ev = short[i].event;
-            let mut j = i + 1;
-            while j < short.len() && short[j].event == ev {
-                j += 1;
+    // The loop's body as a closure returning a refused allocation, so that
+    // `?` stays cheap in the hot loop and the error is built once, below.
+    let mut build = |index: &mut PairIndex,
+                     tuples: &mut Vec<StateId>,
+                     offsets: &mut Vec<u32>,
+                     edges: &mut Vec<Edge>,
+                     k: &mut usize|
+     -> Result<Result<(), DesError>, AllocFailed> {
+        for &x in a.initial() {
+            for &y in b.initial() {
+                try_push(&mut initial, index.intern(x, y, tuples)?)?;
             }
-            let other = run(long, ev);
-            for s in &short[i..j] {
-                for o in other {
-                    let (ta, tb) = if a_is_short {
-                        (s.target, o.target)
-                    } else {
-                        (o.target, s.target)
-                    };
-                    let t = intern(ta, tb, &mut pairs);
-                    row.push(Edge {
-                        event: ev,
-                        target: t,
-                    });
+        }
+        while *k < tuples.len() / 2 {
+            // Once a row: a row adds at most its length in states, so the
+            // overshoot is bounded and the hot loop stays free of checks.
+            let n = tuples.len() / 2;
+            let bytes = with_growth(&[
+                vec_bytes(tuples),
+                vec_bytes(offsets),
+                vec_bytes(edges),
+                index.bytes(),
+            ]) + after.of(n, edges.len());
+            if let Err(e) = limits.check(what, *k, n, edges.len(), bytes) {
+                return Ok(Err(e));
+            }
+            let (x, y) = (tuples[2 * *k], tuples[2 * *k + 1]);
+            if leaf(*k, x, y) {
+                try_push(offsets, edges.len() as u32)?;
+                *k += 1;
+                continue;
+            }
+            row.clear();
+            let (sa, sb) = (ra.shared(x), rb.shared(y));
+            // Walk the shorter shared row and look events up in the longer
+            // one, so a state with thousands of edges costs nothing when
+            // paired with a state with a few.
+            let (short, long, a_is_short) = if sa.len() <= sb.len() {
+                (sa, sb, true)
+            } else {
+                (sb, sa, false)
+            };
+            let mut i = 0;
+            while i < short.len() {
+                let ev = short[i].event;
+                let mut j = i + 1;
+                while j < short.len() && short[j].event == ev {
+                    j += 1;
+                }
+                let other = run(long, ev);
+                for s in &short[i..j] {
+                    for o in other {
+                        let (ta, tb) = if a_is_short {
+                            (s.target, o.target)
+                        } else {
+                            (o.target, s.target)
+                        };
+                        let t = index.intern(ta, tb, tuples)?;
+                        try_push(
+                            &mut row,
+                            Edge {
+                                event: ev,
+                                target: t,
+                            },
+                        )?;
+                    }
+                }
+                i = j;
+            }
+            if mode == Sync::Parallel {
+                for e in ra.private(x) {
+                    let t = index.intern(e.target, y, tuples)?;
+                    try_push(
+                        &mut row,
+                        Edge {
+                            event: e.event,
+                            target: t,
+                        },
+                    )?;
+                }
+                for e in rb.private(y) {
+                    let t = index.intern(x, e.target, tuples)?;
+                    try_push(
+                        &mut row,
+                        Edge {
+                            event: e.event,
+                            target: t,
+                        },
+                    )?;
                 }
             }
-            i = j;
+            row.sort_unstable();
+            try_extend(edges, &row)?;
+            try_push(offsets, edges.len() as u32)?;
+            *k += 1;
         }
-        if mode == Sync::Parallel {
-            for e in ra.private(x) {
-                let t = intern(e.target, y, &mut pairs);
-                row.push(Edge {
-                    event: e.event,
-                    target: t,
-                });
-            }
-            for e in rb.private(y) {
-                let t = intern(x, e.target, &mut pairs);
-                row.push(Edge {
-                    event: e.event,
-                    target: t,
-                });
-            }
-        }
-        row.sort_unstable();
-        edges.extend_from_slice(&row);
-        offsets.push(edges.len() as u32);
-        k += 1;
+        Ok(Ok(()))
+    };
+    match build(&mut index, &mut tuples, &mut offsets, &mut edges, &mut k) {
+        Ok(r) => r?,
+        Err(e) => return Err(e.at(what(), tuples.len() / 2)),
     }
     drop(index);
-    let n = pairs.len();
+    let n = tuples.len() / 2;
     let mut marked = BitSet::new(n);
-    for (k, &(x, y)) in pairs.iter().enumerate() {
-        if a.is_marked(x) && b.is_marked(y) {
+    for k in 0..n {
+        if a.is_marked(tuples[2 * k]) && b.is_marked(tuples[2 * k + 1]) {
             marked.insert(k);
         }
     }
-    limits.check(what, 1, pairs.len(), edges.len())?;
+    let bytes =
+        vec_bytes(&tuples) + vec_bytes(&offsets) + vec_bytes(&edges) + after.of(n, edges.len());
+    limits.check(what, 1, n, edges.len(), bytes)?;
     edges.shrink_to_fit();
     Ok(Composed {
         parts: RawParts {
             name: format!("{}||{}", a.name, b.name),
             alphabet,
-            state_names: StateNames::new(),
+            labels: StateLabels::Anonymous,
             initial,
             marked,
             offsets,
             edges,
         },
-        pairs,
+        tuples,
     })
-}
-
-/// Names product states "x|y" from the component names.
-pub(crate) fn pair_names(a: &Automaton, b: &Automaton, pairs: &[(StateId, StateId)]) -> StateNames {
-    let mut names = StateNames::new();
-    for &(x, y) in pairs {
-        names.push_with(|buf| {
-            a.write_state_name(x, buf);
-            buf.push('|');
-            b.write_state_name(y, buf);
-        });
-    }
-    names
 }
 
 /// G1 ‖ G2 per Def. 5: shared events synchronise, private ones interleave,
 /// the initial set is the product of the initial sets, a state is marked
-/// when both components are. Only the reachable part is built.
+/// when both components are. Only the reachable part is built. A state of
+/// the result keeps its component states ([`Automaton::state_tuple`]); its
+/// name `x|y` is built from theirs when shown.
 pub fn parallel(a: &Automaton, b: &Automaton) -> Automaton {
     parallel_with(a, b, &Limits::NONE).expect(UNLIMITED)
 }
 
 /// What an unlimited construction can only fail on: more than 2^32 - 1
-/// states or transitions, which no machine sctc runs on can hold anyway.
-const UNLIMITED: &str = "a construction without limits outgrew u32 state ids";
+/// states or transitions, which no machine sctc runs on can hold anyway,
+/// or memory the system refuses.
+pub(crate) const UNLIMITED: &str =
+    "a construction without limits outgrew u32 state ids or the memory of the machine";
 
 /// [`parallel`] within `limits`.
 pub fn parallel_with(a: &Automaton, b: &Automaton, limits: &Limits) -> Result<Automaton, DesError> {
-    let mut c = compose_raw(a, b, Sync::Parallel, limits)?;
-    c.parts.state_names = pair_names(a, b, &c.pairs);
-    Ok(c.parts.into_automaton())
+    parallel_keeping(a, b, limits, Cost::default())
+}
+
+/// [`parallel_with`] for a caller that holds `kept` bytes besides (an
+/// earlier product it folds into this one).
+fn parallel_keeping(
+    a: &Automaton,
+    b: &Automaton,
+    limits: &Limits,
+    kept: Cost,
+) -> Result<Automaton, DesError> {
+    let c = compose_raw(a, b, Sync::Parallel, limits, kept)?;
+    Ok(c.into_automaton(a, b))
 }
 
 /// [`parallel`], together with the component states of every product
@@ -371,9 +452,9 @@ pub fn parallel_with(a: &Automaton, b: &Automaton, limits: &Limits) -> Result<Au
 /// "does the closed loop reach plant state x" should test these, not the
 /// rendered names.
 pub fn parallel_with_pairs(a: &Automaton, b: &Automaton) -> (Automaton, Vec<(StateId, StateId)>) {
-    let mut c = compose_raw(a, b, Sync::Parallel, &Limits::NONE).expect(UNLIMITED);
-    c.parts.state_names = pair_names(a, b, &c.pairs);
-    (c.parts.into_automaton(), c.pairs)
+    let c = compose_raw(a, b, Sync::Parallel, &Limits::NONE, Cost::default()).expect(UNLIMITED);
+    let pairs = (0..c.tuples.len() / 2).map(|k| c.pair(k)).collect();
+    (c.into_automaton(a, b), pairs)
 }
 
 /// G1 ‖ G2 ‖ … folded left to right. An empty list is an error of the caller.
@@ -381,7 +462,10 @@ pub fn parallel_all(components: &[&Automaton]) -> Automaton {
     parallel_all_with(components, &Limits::NONE).expect(UNLIMITED)
 }
 
-/// [`parallel_all`] within `limits` (each intermediate product counts).
+/// [`parallel_all`] within `limits` (each intermediate product counts, and
+/// the one it is folded from is kept alive while it is built). The states
+/// of the result keep their tuples nested, one pair per fold: 8 bytes a
+/// state and level, where a flat tuple would cost 4 per component.
 pub fn parallel_all_with(
     components: &[&Automaton],
     limits: &Limits,
@@ -391,7 +475,11 @@ pub fn parallel_all_with(
         .expect("parallel_all needs at least one automaton");
     let mut acc = (*first).clone();
     for c in rest {
-        acc = parallel_with(&acc, c, limits)?;
+        let kept = Cost {
+            fixed: acc.heap_bytes(),
+            ..Cost::default()
+        };
+        acc = parallel_keeping(&acc, c, limits, kept)?;
     }
     Ok(acc)
 }
@@ -399,8 +487,7 @@ pub fn parallel_all_with(
 /// G1 × G2: only events both can take at once; L(G1 × G2) = L(G1) ∩ L(G2)
 /// and likewise for the marked languages.
 pub fn product(a: &Automaton, b: &Automaton) -> Automaton {
-    let mut c = compose_raw(a, b, Sync::Product, &Limits::NONE).expect(UNLIMITED);
-    c.parts.state_names = pair_names(a, b, &c.pairs);
-    c.parts.name = format!("{}x{}", a.name, b.name);
-    c.parts.into_automaton()
+    let c = compose_raw(a, b, Sync::Product, &Limits::NONE, Cost::default()).expect(UNLIMITED);
+    c.into_automaton(a, b)
+        .named(format!("{}x{}", a.name, b.name))
 }

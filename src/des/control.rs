@@ -15,9 +15,9 @@
 //! detection state, determinises at almost no cost.
 
 use super::automaton::{Alphabet, Automaton, BitSet, EventId, Reverse, StateId, restrict};
-use super::compose::{Sync, compose_pruned, compose_raw, pair_names};
+use super::compose::{Sync, compose_pruned, compose_raw};
 use super::determinize::determinize_cow;
-use super::limits::Limits;
+use super::limits::{Cost, Limits};
 use super::reach::BfsTree;
 use serde::Serialize;
 use serde::ser::SerializeStruct;
@@ -49,6 +49,32 @@ pub enum DesError {
         what: String,
         limit: usize,
         transitions: bool,
+    },
+    /// A construction whose size is known before it is built
+    /// (`multi::product_bound`) would have `states` states, more than the
+    /// state limit `limit`.
+    #[error("{what} would have {states} states, more than the state limit of {limit}")]
+    TooLarge {
+        what: String,
+        states: u128,
+        limit: usize,
+    },
+    /// A construction would hold more than [`Limits::max_bytes`](super::Limits)
+    /// (its tables and what its caller needs per state afterwards), with
+    /// `states` states built so far.
+    #[error("{what} needs more than {}, the memory limit ({states} states built so far)", super::limits::fmt_bytes(*limit))]
+    MemoryLimit {
+        what: String,
+        limit: usize,
+        states: usize,
+    },
+    /// The system refused an allocation of `bytes` more (`ulimit -v`, or
+    /// a machine whose memory is taken), with `states` states built.
+    #[error("{what} ran out of memory: {} more could not be allocated ({states} states built so far)", super::limits::fmt_bytes(*bytes))]
+    OutOfMemory {
+        what: String,
+        bytes: usize,
+        states: usize,
     },
 }
 
@@ -254,15 +280,22 @@ pub fn is_controllable_with(
     // same string enables it.
     let spec = determinize_cow(spec, limits)?;
     let spec = spec.as_ref();
-    let composed = compose_raw(plant, spec, Sync::Parallel, limits)?;
-    let pairs = composed.pairs;
-    let prod = composed.parts.into_automaton();
+    // The breadth-first tree's parent, order and queue, per product state.
+    let after = Cost {
+        per_state: 16,
+        ..Cost::default()
+    };
+    let composed = compose_raw(plant, spec, Sync::Parallel, limits, after)?;
+    let prod = composed.into_automaton(plant, spec);
     let guarded = GuardedRows::new(plant, spec);
     let tree = BfsTree::new(&prod);
     let mut offenders = Vec::new();
     let mut counterexample = None;
     for &k in &tree.order {
-        let (x, y) = pairs[k as usize];
+        let (x, y) = match prod.state_tuple(k) {
+            Some(&[x, y]) => (x, y),
+            _ => unreachable!("a composition's states are pairs"),
+        };
         for &(ev, se) in guarded.row(x) {
             if spec.successor(y, se).is_none() {
                 let name = plant.alphabet().name(ev).to_string();
@@ -422,7 +455,23 @@ pub fn supcon_with(
     // spec forbids is removed whatever else happens, so it is not expanded.
     let mut cause: Vec<Cause> = Vec::new();
     let mut worklist: Vec<StateId> = Vec::new();
-    let composed = compose_pruned(plant, spec, Sync::Parallel, limits, |k, x, y| {
+    // What the fixpoint holds beside the product, per state: the cause (12
+    // bytes), the worklist and stack (4 each), the reverse rows' offsets
+    // (4), three bit sets, and the supervisor's offsets and tuples (12);
+    // per transition the reverse rows and the supervisor's rows (8 each).
+    let after = Cost {
+        per_state: 40,
+        per_transition: 16,
+        ..Cost::default()
+    };
+    let mut refused = false;
+    let composed = compose_pruned(plant, spec, Sync::Parallel, limits, after, |k, x, y| {
+        // Grown fallibly, as the composition's own tables are: a refused
+        // allocation prunes the state and is reported below.
+        if cause.try_reserve(1).is_err() || worklist.try_reserve(1).is_err() {
+            refused = true;
+            return true;
+        }
         cause.push(Cause::Alive);
         for &(ev, se) in guarded.row(x) {
             if spec.successor(y, se).is_none() {
@@ -433,8 +482,14 @@ pub fn supcon_with(
         }
         false
     })?;
-    let pairs = composed.pairs;
-    let prod = composed.parts.into_automaton();
+    if refused {
+        return Err(DesError::OutOfMemory {
+            what: format!("the synthesis supcon({}, {})", plant.name, spec.name),
+            bytes: cause.capacity() * size_of::<Cause>(),
+            states: cause.len(),
+        });
+    }
+    let prod = composed.into_automaton(plant, spec);
     let n = prod.num_states();
     let uc: Vec<bool> = prod
         .alphabet()
@@ -499,7 +554,9 @@ pub fn supcon_with(
             break;
         }
     }
-    drop(pending);
+    // The reverse rows are the fixpoint's alone: freed before the
+    // supervisor is copied out, so that the two are never held at once.
+    drop((pending, rev, worklist));
     // The rounds worked on every survivor; removals may have cut some off
     // from the initial states, and the supervisor is the reachable part.
     let mut keep = BitSet::new(n);
@@ -521,10 +578,10 @@ pub fn supcon_with(
     } else {
         None
     };
+    drop((cause, live, stack));
+    // The supervisor's states keep their (plant, spec) pairs: named
+    // `x|y` when shown.
     let mut sup = restrict(&prod, &keep);
-    let kept_pairs: Vec<(StateId, StateId)> = keep.iter().map(|k| pairs[k]).collect();
-    let names = pair_names(plant, spec, &kept_pairs);
-    sup = sup.with_state_names(names);
     sup.name = format!("supcon({},{})", plant.name, spec.name);
     Ok(Supcon {
         supervisor: sup,

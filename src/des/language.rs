@@ -13,10 +13,9 @@
 use super::automaton::{Automaton, EventId, StateId};
 use super::control::{Counterexample, DesError};
 use super::determinize::determinize_cow;
-use super::limits::Limits;
+use super::limits::{AllocFailed, Limits, map_bytes, try_push, try_room, vec_bytes, with_growth};
 use rustc_hash::FxHashMap;
 use serde::Serialize;
-use std::collections::VecDeque;
 
 /// Which language of an automaton.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -33,9 +32,7 @@ const DEAD: StateId = u32::MAX;
 /// Ok when `kind`(a) ⊆ `kind`(b); otherwise a shortest string of a's
 /// language that b's lacks.
 pub fn included(a: &Automaton, b: &Automaton, kind: Lang) -> Result<(), Counterexample> {
-    match included_with(a, b, kind, &Limits::NONE)
-        .expect("an inclusion test without limits outgrew u32 state ids")
-    {
+    match included_with(a, b, kind, &Limits::NONE).expect(super::compose::UNLIMITED) {
         None => Ok(()),
         Some(w) => Err(w),
     }
@@ -43,7 +40,7 @@ pub fn included(a: &Automaton, b: &Automaton, kind: Lang) -> Result<(), Countere
 
 /// [`included`] within `limits` (det(B) and the pairs both count): `None`
 /// when included, else a shortest witness (over a's alphabet).
-fn included_with(
+pub fn included_with(
     a: &Automaton,
     b: &Automaton,
     kind: Lang,
@@ -71,13 +68,27 @@ fn included_in_det(
     let mut index: FxHashMap<(StateId, StateId), u32> = FxHashMap::default();
     let mut nodes: Vec<(StateId, StateId)> = Vec::new();
     let mut parent: Vec<(u32, EventId)> = Vec::new();
-    let mut queue = VecDeque::new();
-    for &x in a.initial() {
-        if index.insert((x, b0), nodes.len() as u32).is_none() {
-            nodes.push((x, b0));
-            parent.push((u32::MAX, 0));
-            queue.push_back(nodes.len() as u32 - 1);
+    // Nodes are expanded in the order they are found, so the queue is an
+    // index into `nodes`.
+    let mut next = 0usize;
+    let add = |index: &mut FxHashMap<(StateId, StateId), u32>,
+               nodes: &mut Vec<(StateId, StateId)>,
+               parent: &mut Vec<(u32, EventId)>,
+               key: (StateId, StateId),
+               from: (u32, EventId)|
+     -> Result<(), AllocFailed> {
+        try_room(index)?;
+        if let std::collections::hash_map::Entry::Vacant(v) = index.entry(key) {
+            v.insert(nodes.len() as u32);
+            try_push(nodes, key)?;
+            try_push(parent, from)?;
         }
+        Ok(())
+    };
+    let oom = |e: AllocFailed, n: usize| e.at(what(), n);
+    for &x in a.initial() {
+        add(&mut index, &mut nodes, &mut parent, (x, b0), (u32::MAX, 0))
+            .map_err(|e| oom(e, nodes.len()))?;
     }
     let string = |nodes_parent: &[(u32, EventId)], mut k: u32, last: Option<EventId>| {
         let mut s: Vec<EventId> = last.into_iter().collect();
@@ -89,8 +100,11 @@ fn included_in_det(
         s.reverse();
         Counterexample::of(a, s)
     };
-    while let Some(k) = queue.pop_front() {
-        limits.check(what, k as usize, nodes.len(), 0)?;
+    while next < nodes.len() {
+        let k = next as u32;
+        next += 1;
+        let bytes = with_growth(&[map_bytes(&index), vec_bytes(&nodes), vec_bytes(&parent)]);
+        limits.check(what, k as usize, nodes.len(), 0, bytes)?;
         let (x, y) = nodes[k as usize];
         // Only an initial pair can have a dead B side here (later ones
         // return below): B has no initial state, so L(B) lacks even ε.
@@ -109,13 +123,14 @@ fn included_in_det(
             if ty == DEAD && kind == Lang::Generated {
                 return Ok(Some(string(&parent, k, Some(e.event))));
             }
-            let key = (e.target, ty);
-            if let std::collections::hash_map::Entry::Vacant(v) = index.entry(key) {
-                v.insert(nodes.len() as u32);
-                nodes.push(key);
-                parent.push((k, e.event));
-                queue.push_back(nodes.len() as u32 - 1);
-            }
+            add(
+                &mut index,
+                &mut nodes,
+                &mut parent,
+                (e.target, ty),
+                (k, e.event),
+            )
+            .map_err(|e| oom(e, nodes.len()))?;
         }
     }
     Ok(None)
@@ -163,11 +178,11 @@ pub struct LanguageRelation {
 
 /// Computes how L(A) relates to L(B) and Lm(A) to Lm(B).
 pub fn relation(a: &Automaton, b: &Automaton, kind: Lang) -> Relation {
-    relation_with(a, b, kind, &Limits::NONE)
-        .expect("an inclusion test without limits outgrew u32 state ids")
+    relation_with(a, b, kind, &Limits::NONE).expect(super::compose::UNLIMITED)
 }
 
-fn relation_with(
+/// [`relation`] within `limits`.
+pub fn relation_with(
     a: &Automaton,
     b: &Automaton,
     kind: Lang,
@@ -203,8 +218,7 @@ fn relation_det(
 }
 
 pub fn compare(a: &Automaton, b: &Automaton) -> LanguageRelation {
-    compare_with(a, b, &Limits::NONE)
-        .expect("an inclusion test without limits outgrew u32 state ids")
+    compare_with(a, b, &Limits::NONE).expect(super::compose::UNLIMITED)
 }
 
 /// [`compare`] within `limits`.

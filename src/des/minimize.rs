@@ -10,9 +10,12 @@
 //! state are different in L(G), and the refinement tells them apart because
 //! the first split by each label separates states with and without it.
 
-use super::automaton::{Automaton, BitSet, Edge, RawParts, StateId};
-use super::determinize::{determinize, subset_name};
+use super::automaton::{Automaton, BitSet, Edge, RawParts, StateId, StateLabels, Subsets};
+use super::control::DesError;
+use super::determinize::determinize_with;
+use super::limits::Limits;
 use super::reach::accessible;
+use std::sync::Arc;
 
 /// A refinable partition of 0..n (Valmari–Lehtinen's data structure).
 struct Partition {
@@ -101,7 +104,19 @@ impl Partition {
 /// determinised first if needed; the result is accessible, and its states
 /// are numbered by their smallest member.
 pub fn minimize(a: &Automaton) -> Automaton {
-    let d = accessible(&determinize(a));
+    minimize_with(a, &Limits::NONE).expect(super::compose::UNLIMITED)
+}
+
+/// [`minimize`] within `limits` (the determinisation counts; the
+/// refinement needs a few words per state and transition of its result).
+pub fn minimize_with(a: &Automaton, limits: &Limits) -> Result<Automaton, DesError> {
+    Ok(minimize_det(&determinize_with(a, limits)?))
+}
+
+/// The minimisation of the deterministic `d`.
+fn minimize_det(d: &Automaton) -> Automaton {
+    let a = d;
+    let d = accessible(d);
     let n = d.num_states();
     let m = d.num_transitions();
     // Transitions as arrays (tail, label, head), in storage order.
@@ -185,7 +200,7 @@ pub fn minimize(a: &Automaton) -> Automaton {
     let mut offsets = vec![0u32];
     let mut edges = Vec::new();
     let mut marked = BitSet::new(z);
-    let mut names = Vec::with_capacity(z);
+    let mut names = Subsets::new(d.labels().clone());
     for &s in &order {
         let rep = smallest[s];
         let start = edges.len();
@@ -202,7 +217,7 @@ pub fn minimize(a: &Automaton) -> Automaton {
             .map(|i| blocks.elems[i as usize])
             .collect();
         members.sort_unstable();
-        names.push(subset_name(&d, &members, names.len()));
+        names.push(&members);
     }
     let initial = d
         .initial()
@@ -212,7 +227,7 @@ pub fn minimize(a: &Automaton) -> Automaton {
     RawParts {
         name: a.name.clone(),
         alphabet: d.alphabet_arc().clone(),
-        state_names: names.into(),
+        labels: StateLabels::Subsets(Arc::new(names)),
         initial,
         marked,
         offsets,

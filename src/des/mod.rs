@@ -15,17 +15,20 @@ pub mod random;
 pub mod reach;
 
 pub use automaton::{
-    Alphabet, Automaton, AutomatonBuilder, BitSet, Edge, Event, EventId, StateId, restrict,
+    Alphabet, Automaton, AutomatonBuilder, BitSet, Edge, Event, EventId, StateId, StateLabels,
+    StateNames, Subsets, Tuples, restrict,
 };
-pub use compose::{parallel, parallel_all, parallel_all_with, parallel_with_pairs, product};
+pub use compose::{
+    parallel, parallel_all, parallel_all_with, parallel_with, parallel_with_pairs, product,
+};
 pub use control::{
     Controllability, Counterexample, DesError, Nonblocking, Offender, Supcon, is_controllable,
     is_controllable_with, is_nonblocking, supcon, supcon_with,
 };
 pub use determinize::{determinize, determinize_with};
 pub use language::{Lang, LanguageRelation, Relation, compare, compare_with, included};
-pub use limits::{DEFAULT_MAX_STATES, Limits};
-pub use minimize::minimize;
+pub use limits::{BYTES_PER_STATE, Budget, DEFAULT_MAX_STATES, Limits, fmt_bytes};
+pub use minimize::{minimize, minimize_with};
 pub use reach::{accessible, coaccessible, trim};
 
 /// An event string as text: its events separated by spaces, `ε` when empty.

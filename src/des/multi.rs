@@ -8,32 +8,126 @@
 //! that has it in its alphabet can take it, the others keep their state
 //! (Def. 5 for N operands). States are numbered in discovery order from the
 //! single initial tuple, rows are emitted in state order, so the result is
-//! deterministic. The composed automaton carries no state names (callers
-//! read the tuples instead), which keeps a 10^6-state product cheap.
+//! deterministic. The composed states keep their tuples (4 bytes a
+//! component) and no names: a name `a|b|…` is built from the components'
+//! when shown, which keeps a 10^6-state product cheap.
 //!
 //! Every component must be deterministic with exactly one initial state
 //! (the only case where the tuple of component states is a function of the
 //! string); other inputs are determinised first, as `supcon` does.
 
-use super::automaton::{Alphabet, Automaton, AutomatonBuilder, EventId, StateId};
-use super::determinize::determinize;
+use super::automaton::{
+    Alphabet, Automaton, BitSet, Edge, EventId, RawParts, StateId, StateLabels,
+};
+use super::control::DesError;
+use super::determinize::determinize_cow;
+use super::limits::{
+    AllocFailed, Limits, map_bytes, try_extend, try_push, try_room, vec_bytes, with_growth,
+};
 use rustc_hash::FxHashMap;
 use std::borrow::Cow;
-use std::collections::VecDeque;
 
-/// The composition and, for composed state `k`, the component states
-/// `tuples[k * width .. (k + 1) * width]`.
+/// The composition; its states keep their component tuples
+/// ([`Automaton::state_tuple`], [`Joint::tuple`]) and are named
+/// `a|b|…` from the components' names when shown.
 pub struct Joint {
     pub automaton: Automaton,
-    pub tuples: Vec<StateId>,
     pub width: usize,
 }
 
 impl Joint {
-    /// The component states of composed state `k`.
+    /// The component states of composed state `k`, one per component in
+    /// the order given to [`parallel_n`].
     pub fn tuple(&self, k: StateId) -> &[StateId] {
-        let w = self.width;
-        &self.tuples[k as usize * w..(k as usize + 1) * w]
+        self.automaton
+            .state_tuple(k)
+            .expect("the states of a joint composition are tuples")
+    }
+}
+
+/// An upper bound on the states of [`parallel_n`] of `components`, cheap to
+/// compute before building it; `None` when a component is not
+/// language-deterministic (its determinisation may have more states than
+/// it has).
+///
+/// The product of the state counts is one bound, but a loose one where a
+/// small component couples the others (a formation's interlock lets one
+/// follower move at a time: its joint plant reaches 7 % of that product).
+/// So each small component `h` is tried as a hub: a reachable tuple
+/// projects onto a reachable state of `G_i ‖ G_h` for every other `i`, so
+/// the tuples whose hub state is `s` number at most the product over `i`
+/// of how many states of `G_i` appear with `s` in `G_i ‖ G_h`. The
+/// smallest of the sums over `s` is returned (saturating). For a
+/// formation's joint plant it is within a few percent of the real size.
+pub fn product_bound(components: &[&Automaton]) -> Option<u128> {
+    /// Hubs and pairs are composed only while this small: the bound must
+    /// cost little next to the composition it guards.
+    const HUB_STATES: usize = 256;
+    const PAIR_STATES: usize = 1 << 22;
+    if components.iter().any(|a| !a.is_language_deterministic()) {
+        return None;
+    }
+    let sizes: Vec<u128> = components.iter().map(|a| a.num_states() as u128).collect();
+    let mut best = sizes.iter().fold(1u128, |p, &n| p.saturating_mul(n));
+    for (h, hub) in components.iter().enumerate() {
+        if hub.num_states() > HUB_STATES || hub.initial().is_empty() {
+            continue;
+        }
+        let mut per_hub_state = vec![1u128; hub.num_states()];
+        for (i, c) in components.iter().enumerate() {
+            if i == h {
+                continue;
+            }
+            let pair = c.num_states().saturating_mul(hub.num_states());
+            let composed = (pair <= PAIR_STATES)
+                .then(|| {
+                    super::compose::compose_raw(
+                        c,
+                        hub,
+                        super::compose::Sync::Parallel,
+                        &Limits::NONE,
+                        Default::default(),
+                    )
+                    .ok()
+                })
+                .flatten();
+            match composed {
+                Some(p) => {
+                    let mut count = vec![0u128; hub.num_states()];
+                    for k in 0..p.tuples.len() / 2 {
+                        count[p.pair(k).1 as usize] += 1;
+                    }
+                    for (b, n) in per_hub_state.iter_mut().zip(count) {
+                        *b = b.saturating_mul(n);
+                    }
+                }
+                None => {
+                    for b in &mut per_hub_state {
+                        *b = b.saturating_mul(sizes[i]);
+                    }
+                }
+            }
+        }
+        let bound = per_hub_state
+            .iter()
+            .fold(0u128, |sum, &b| sum.saturating_add(b));
+        best = best.min(bound);
+    }
+    Some(best)
+}
+
+/// Refuses the composition `what` of `components` before it is built when
+/// [`product_bound`] says it has more states than `limits` allow: a
+/// product that is known to be too large fails at once, not after it has
+/// been built up to the limit.
+pub fn check_bound(components: &[&Automaton], what: &str, limits: &Limits) -> Result<(), DesError> {
+    match product_bound(components) {
+        Some(b) if b > limits.max_states as u128 => Err(DesError::TooLarge {
+            what: what.to_string(),
+            states: b,
+            limit: limits.max_states,
+        }),
+        _ => Ok(()),
     }
 }
 
@@ -67,20 +161,33 @@ impl Index {
     }
 
     /// The id of `t`, inserting it with `fresh` when new; `true` when new.
-    fn get_or_insert(&mut self, t: &[StateId], fresh: StateId) -> (StateId, bool) {
-        match self {
+    fn get_or_insert(
+        &mut self,
+        t: &[StateId],
+        fresh: StateId,
+    ) -> Result<(StateId, bool), AllocFailed> {
+        Ok(match self {
             Index::Packed { shifts, map } => {
                 let key = t
                     .iter()
                     .zip(shifts.iter())
                     .fold(0u128, |k, (&x, &s)| k | (u128::from(x) << s));
+                try_room(map)?;
                 let e = map.entry(key).or_insert(fresh);
                 (*e, *e == fresh)
             }
             Index::Boxed(map) => {
+                try_room(map)?;
                 let e = map.entry(t.into()).or_insert(fresh);
                 (*e, *e == fresh)
             }
+        })
+    }
+
+    fn bytes(&self, width: usize) -> usize {
+        match self {
+            Index::Packed { map, .. } => map_bytes(map),
+            Index::Boxed(map) => map_bytes(map) + map.len() * 4 * width,
         }
     }
 }
@@ -88,20 +195,24 @@ impl Index {
 /// G1 ‖ G2 ‖ … ‖ Gn in one pass (see the module header). A state is marked
 /// when every component is. An empty list is an error of the caller.
 pub fn parallel_n(components: &[&Automaton], name: &str) -> Joint {
+    parallel_n_with(components, name, &Limits::NONE).expect(super::compose::UNLIMITED)
+}
+
+/// [`parallel_n`] within `limits`: the states and the memory of the
+/// composition (its tuples, index and rows) count, and a component that
+/// must be determinised first counts too.
+pub fn parallel_n_with(
+    components: &[&Automaton],
+    name: &str,
+    limits: &Limits,
+) -> Result<Joint, DesError> {
     assert!(!components.is_empty(), "parallel_n needs an automaton");
-    // Only the ceiling of u32 ids limits this subset construction, as in
-    // `determinize`: the components are the callers' own small automata.
     let comps: Vec<Cow<'_, Automaton>> = components
         .iter()
-        .map(|a| {
-            if a.is_language_deterministic() {
-                Cow::Borrowed(*a)
-            } else {
-                Cow::Owned(determinize(a))
-            }
-        })
-        .collect();
+        .map(|a| determinize_cow(a, limits))
+        .collect::<Result<_, _>>()?;
     let width = comps.len();
+    let what = || format!("the composition `{name}` of {width} automata");
     // Union alphabet in component order; for each union event, the
     // components that have it and its local id there.
     let mut alphabet = Alphabet::new();
@@ -120,72 +231,116 @@ pub fn parallel_n(components: &[&Automaton], name: &str) -> Joint {
             owners[u as usize].push((ci, local as EventId));
         }
     }
-    let mut b = AutomatonBuilder::from_parts(name.to_string(), alphabet, Vec::new(), 0);
+    let parts: Vec<StateLabels> = comps.iter().map(|c| c.labels().clone()).collect();
     let mut tuples: Vec<StateId> = Vec::new();
-    if comps.iter().any(|c| c.initial().is_empty()) {
-        return Joint {
-            automaton: b.build(),
-            tuples,
-            width,
-        };
-    }
-    let start: Vec<StateId> = comps.iter().map(|c| c.initial()[0]).collect();
+    let mut offsets: Vec<u32> = vec![0];
+    let mut edges: Vec<Edge> = Vec::new();
+    let mut initial = Vec::new();
     let mut index = Index::new(&comps);
-    index.get_or_insert(&start, 0);
-    b.add_state();
-    b.set_initial(0);
-    tuples.extend_from_slice(&start);
-    let mut queue = VecDeque::from([0 as StateId]);
-    let mut next = start.clone();
-    let mut out: Vec<(EventId, StateId)> = Vec::new();
-    while let Some(k) = queue.pop_front() {
-        let here: Vec<StateId> = tuples[k as usize * width..(k as usize + 1) * width].to_vec();
-        if comps.iter().zip(&here).all(|(c, &x)| c.is_marked(x)) {
-            b.set_marked(k);
+    let mut build = |tuples: &mut Vec<StateId>,
+                     offsets: &mut Vec<u32>,
+                     edges: &mut Vec<Edge>|
+     -> Result<Result<(), DesError>, AllocFailed> {
+        if comps.iter().any(|c| c.initial().is_empty()) {
+            return Ok(Ok(()));
         }
-        out.clear();
-        for (ci, c) in comps.iter().enumerate() {
-            for e in c.edges(here[ci]) {
-                let u = local_to_union[ci][e.event as usize];
-                let own = &owners[u as usize];
-                // Each event is generated once, by its first owner.
-                if own[0].0 != ci {
-                    continue;
-                }
-                next.copy_from_slice(&here);
-                next[ci] = e.target;
-                let mut ok = true;
-                for &(oi, local) in &own[1..] {
-                    match comps[oi].successor(here[oi], local) {
-                        Some(y) => next[oi] = y,
-                        None => {
-                            ok = false;
-                            break;
+        let start: Vec<StateId> = comps.iter().map(|c| c.initial()[0]).collect();
+        index.get_or_insert(&start, 0)?;
+        try_extend(tuples, &start)?;
+        initial.push(0);
+        let mut here = start.clone();
+        let mut next = start;
+        let mut row: Vec<Edge> = Vec::new();
+        let mut k = 0usize;
+        while k < tuples.len() / width {
+            let n = tuples.len() / width;
+            let bytes = with_growth(&[
+                vec_bytes(tuples),
+                index.bytes(width),
+                vec_bytes(offsets),
+                vec_bytes(edges),
+            ]) + n / 8;
+            if let Err(e) = limits.check(what, k, n, edges.len(), bytes) {
+                return Ok(Err(e));
+            }
+            here.copy_from_slice(&tuples[k * width..(k + 1) * width]);
+            row.clear();
+            for (ci, c) in comps.iter().enumerate() {
+                for e in c.edges(here[ci]) {
+                    let u = local_to_union[ci][e.event as usize];
+                    let own = &owners[u as usize];
+                    // Each event is generated once, by its first owner.
+                    if own[0].0 != ci {
+                        continue;
+                    }
+                    next.copy_from_slice(&here);
+                    next[ci] = e.target;
+                    let mut ok = true;
+                    for &(oi, local) in &own[1..] {
+                        match comps[oi].successor(here[oi], local) {
+                            Some(y) => next[oi] = y,
+                            None => {
+                                ok = false;
+                                break;
+                            }
                         }
                     }
+                    if !ok {
+                        continue;
+                    }
+                    let fresh = (tuples.len() / width) as StateId;
+                    let (id, new) = index.get_or_insert(&next, fresh)?;
+                    if new {
+                        try_extend(tuples, &next)?;
+                    }
+                    try_push(
+                        &mut row,
+                        Edge {
+                            event: u,
+                            target: id,
+                        },
+                    )?;
                 }
-                if !ok {
-                    continue;
-                }
-                let fresh = (tuples.len() / width) as StateId;
-                let (id, new) = index.get_or_insert(&next, fresh);
-                if new {
-                    b.add_state();
-                    tuples.extend_from_slice(&next);
-                    queue.push_back(id);
-                }
-                out.push((u, id));
             }
+            row.sort_unstable();
+            row.dedup();
+            try_extend(edges, &row)?;
+            try_push(offsets, edges.len() as u32)?;
+            k += 1;
         }
-        for &(u, id) in &out {
-            b.add_transition(k, u, id);
+        Ok(Ok(()))
+    };
+    match build(&mut tuples, &mut offsets, &mut edges) {
+        Ok(r) => r?,
+        Err(e) => return Err(e.at(what(), tuples.len() / width)),
+    }
+    drop(index);
+    let n = tuples.len() / width;
+    limits.check(what, 1, n, edges.len(), 0)?;
+    let mut marked = BitSet::new(n);
+    for k in 0..n {
+        let t = &tuples[k * width..(k + 1) * width];
+        if comps.iter().zip(t).all(|(c, &x)| c.is_marked(x)) {
+            marked.insert(k);
         }
     }
-    Joint {
-        automaton: b.build(),
-        tuples,
-        width,
+    // A composition of automata without an initial state has no states.
+    if offsets.len() < n + 1 {
+        offsets.resize(n + 1, edges.len() as u32);
     }
+    edges.shrink_to_fit();
+    tuples.shrink_to_fit();
+    let automaton = RawParts {
+        name: name.to_string(),
+        alphabet: alphabet.into(),
+        labels: StateLabels::tuples(parts, tuples),
+        initial,
+        marked,
+        offsets,
+        edges,
+    }
+    .into_automaton();
+    Ok(Joint { automaton, width })
 }
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
 //! Reachability: accessible, coaccessible and trim parts, and shortest
 //! strings to states (breadth-first search with parent pointers).
 
-use super::automaton::{Automaton, BitSet, EventId, Reverse, StateId, restrict};
+use super::automaton::{Automaton, BitSet, EventId, StateId, restrict};
 use std::collections::VecDeque;
 
 /// States reachable from an initial state.
@@ -9,10 +9,30 @@ pub fn accessible_set(a: &Automaton) -> BitSet {
     closure(a.num_states(), a.initial().iter().copied(), |x| a.edges(x))
 }
 
-/// States from which a marked state can be reached.
+/// States from which a marked state can be reached. The search needs the
+/// sources of each state's incoming edges, not their events: 4 bytes a
+/// transition, half of a [`Reverse`](super::automaton::Reverse) (on a 77-million-transition product
+/// that was 300 MB of the command's peak).
 pub fn coaccessible_set(a: &Automaton) -> BitSet {
-    let rev = Reverse::new(a);
-    closure(a.num_states(), a.marked_states(), |y| rev.incoming(y))
+    let n = a.num_states();
+    let (offsets, sources) = super::automaton::bucket_by(n, a.num_transitions(), 0, || {
+        a.transitions().map(|(x, _, y)| (y, x))
+    });
+    let mut seen = BitSet::new(n);
+    let mut stack: Vec<StateId> = Vec::new();
+    for x in a.marked_states() {
+        if seen.insert(x as usize) {
+            stack.push(x);
+        }
+    }
+    while let Some(y) = stack.pop() {
+        for &x in &sources[offsets[y as usize] as usize..offsets[y as usize + 1] as usize] {
+            if seen.insert(x as usize) {
+                stack.push(x);
+            }
+        }
+    }
+    seen
 }
 
 /// The states of `0..n` reachable from `seeds` along the edges `next`

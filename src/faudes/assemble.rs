@@ -19,6 +19,9 @@ pub(super) fn implicit_state(
 ) -> Result<u64, Diagnostic> {
     if let Some(d) = t.index() {
         let idx = p.parse_index(t, d)?;
+        if !states.contains_key(&idx) {
+            p.room_for(t, states.len(), 1)?;
+        }
         states.entry(idx).or_insert(StateDecl {
             name: None,
             start: t.start,
@@ -31,6 +34,7 @@ pub(super) fn implicit_state(
         return Ok(idx);
     }
     p.check_symbol(t, name, "state")?;
+    p.room_for(t, states.len(), 1)?;
     let idx = states.keys().next_back().map_or(1, |k| k + 1);
     states.insert(
         idx,

@@ -484,6 +484,11 @@ impl<'a> Reader<'a> {
                 return Err(Bail);
             }
         }
+        // Every state counts against the limit, not only ranges (the full
+        // reader says where the limit is passed).
+        if st.len() > self.options.max_states {
+            return Err(Bail);
+        }
         if hashed {
             st.numbered = None;
             // A name clash: the full reader says where.
@@ -699,7 +704,7 @@ impl<'a> Reader<'a> {
         let a = RawParts {
             name: name.to_string(),
             alphabet: Arc::new(alphabet.unwrap_or_default()),
-            state_names: names,
+            labels: crate::des::StateLabels::names(names),
             initial,
             marked: marked_set,
             offsets,

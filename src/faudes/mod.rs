@@ -59,7 +59,7 @@ mod native;
 mod write;
 mod xml;
 
-pub use write::{gen_name_problems, write_gen};
+pub use write::{WriteTooLarge, gen_name_problems, try_write_gen, write_gen, write_gen_to};
 
 use crate::des::Automaton;
 use crate::diagnostics::{Diagnostic, SourceFile, Span};

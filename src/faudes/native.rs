@@ -372,6 +372,7 @@ impl<'a> Parser<'a> {
             }
             if let Some(digits) = t.index() {
                 let idx = self.parse_index(&t, digits)?;
+                self.room_for(&t, decls.len(), 1)?;
                 self.declare_anonymous(&mut decls, &t, idx)?;
                 next_index += 1;
                 self.skip_attributes()?;
@@ -410,6 +411,7 @@ impl<'a> Parser<'a> {
             if let Some(prev) = decls.get(&idx) {
                 return Err(self.duplicate_index(&t, idx, prev));
             }
+            self.room_for(&t, decls.len(), 1)?;
             names.insert(name.clone(), (t.start, t.end));
             decls.insert(
                 idx,
@@ -467,19 +469,35 @@ impl<'a> Parser<'a> {
         Ok(())
     }
 
-    /// Ok when `declared` states and `more` of them fit the state limit: a
-    /// 40-byte `<Consecutive>` range can declare four billion states.
+    /// Ok when `declared` states and `more` of them fit the state limit
+    /// (`--max-states`), checked before they are stored: a 40-byte
+    /// `<Consecutive>` range can declare four billion states, and every
+    /// state a file declares counts, named, numbered or used in `TransRel`.
     pub(super) fn room_for(&self, t: &Tok, declared: usize, more: u64) -> Result<(), Diagnostic> {
         let limit = self.options.max_states;
-        if (declared as u64).saturating_add(more) <= limit as u64 {
+        let total = (declared as u64).saturating_add(more);
+        if total <= limit as u64 {
             return Ok(());
         }
-        Err(Diagnostic::error(format!(
-            "this range declares {more} states, more than the limit of {limit}"
+        let d = if more == 1 {
+            Diagnostic::error(format!(
+                "the file declares more than {limit} states, the limit"
+            ))
+            .with_label(format!("state number {total}"))
+        } else if declared == 0 {
+            Diagnostic::error(format!(
+                "this range declares {more} states, more than the limit of {limit}"
+            ))
+            .with_label(format!("{more} states"))
+        } else {
+            Diagnostic::error(format!(
+                "with this range the file declares {total} states, more than the limit of {limit}"
+            ))
+            .with_label(format!("{more} more states"))
+        };
+        Err(d.at(self.tok_span(t)).with_hint(
+            "raise the limit with `--max-states N` if the file is meant to hold that many",
         ))
-        .at(self.tok_span(t))
-        .with_label(format!("{more} states"))
-        .with_hint("raise the limit with `--max-states N` if the file is meant to hold that many"))
     }
 
     pub(super) fn duplicate_index(&self, t: &Tok, idx: u64, prev: &StateDecl) -> Diagnostic {

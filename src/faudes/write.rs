@@ -1,14 +1,15 @@
 //! The `.gen` writer: the native format with `ftype="System"`, one element
 //! per line, states in index order and transitions sorted by source, event
 //! and target (the order of the CSR rows, so nothing is re-sorted), so
-//! equal automata give equal text. Names and numbers are appended to one
-//! buffer without a `String` each.
+//! equal automata give equal text. Each state is named once, in
+//! `<States>`; every other reference is its index. Names and numbers are
+//! appended to one buffer without a `String` each, grown by fallible
+//! allocation ([`try_write_gen`]).
 
 use super::is_faudes_symbol;
 use super::lex::escape;
-use crate::des::{Automaton, StateId};
+use crate::des::{Automaton, StateId, StateLabels, StateNames};
 use rustc_hash::FxHashMap;
-use std::fmt::Write as _;
 
 /// Quotes `s` when libFAUDES would not read it back as the same name: when
 /// it is empty, does not start with a letter, contains white space, or is
@@ -19,9 +20,33 @@ fn token(s: &str) -> String {
     out
 }
 
+/// Where [`push_token`] appends: a plain `String` or the fallible [`Out`].
+trait Push {
+    fn push_str(&mut self, s: &str);
+    fn push(&mut self, c: char);
+}
+
+impl Push for String {
+    fn push_str(&mut self, s: &str) {
+        String::push_str(self, s)
+    }
+    fn push(&mut self, c: char) {
+        String::push(self, c)
+    }
+}
+
+impl Push for Out<'_> {
+    fn push_str(&mut self, s: &str) {
+        Out::push_str(self, s)
+    }
+    fn push(&mut self, c: char) {
+        Out::push(self, c)
+    }
+}
+
 /// [`token`] appended to `out`, without an allocation for the common name
 /// that needs neither quotes nor escapes.
-fn push_token(out: &mut String, s: &str) {
+fn push_token(out: &mut impl Push, s: &str) {
     let quoted = needs_quotes(s);
     if quoted {
         out.push('"');
@@ -47,84 +72,45 @@ fn needs_escapes(s: &str) -> bool {
     s.bytes().any(|b| matches!(b, b'<' | b'>' | b'&' | b'"'))
 }
 
-/// Appends the decimal digits of `v`.
-fn push_u32(out: &mut String, mut v: u32) {
-    let mut buf = [0u8; 10];
-    let mut i = buf.len();
-    loop {
-        i -= 1;
-        buf[i] = b'0' + (v % 10) as u8;
-        v /= 10;
-        if v == 0 {
-            break;
+/// Whether every state name of `labels` (`n` states) is a libFAUDES
+/// symbol, unique, and free of `|`, decided without building the names
+/// where it can: the names of composed states are unique and valid when
+/// their components' are and contain no `|` (the separator), which is
+/// what a product of automata with good names has. `None` when only the
+/// built names can tell (they are then checked one by one).
+fn labels_ok(labels: &StateLabels, n: usize) -> Option<bool> {
+    match labels {
+        // An anonymous state is named by its index: a symbol, unique.
+        StateLabels::Anonymous => Some(true),
+        StateLabels::Names(names) => {
+            let (invalid, shared) = name_problems(names.iter().take(n));
+            Some(invalid.is_empty() && shared.is_empty() && !names.iter().any(|m| m.contains('|')))
         }
-    }
-    // Digits are ASCII.
-    out.push_str(std::str::from_utf8(&buf[i..]).unwrap_or_default());
-}
-
-/// How the writer refers to the states of one automaton: by name or by
-/// libFAUDES index (1-based). Names are checked for quotes and escapes once
-/// each, not at every reference: a product's transitions name two states
-/// each, and the checks were a third of writing it.
-struct StateRefs<'a> {
-    a: &'a Automaton,
-    named: bool,
-    /// Every name is written as it is (no quotes, no escapes).
-    plain: bool,
-    /// The names' mean length, for reserving the output.
-    mean_len: usize,
-}
-
-impl<'a> StateRefs<'a> {
-    fn new(a: &'a Automaton, named: bool) -> Self {
-        let (mut plain, mut total) = (true, 0usize);
-        if named {
-            for x in 0..a.num_states() as StateId {
-                let name = a.given_state_name(x).unwrap_or_default();
-                plain &= !needs_quotes(name) && !needs_escapes(name);
-                total += name.len();
+        StateLabels::Tuples(t) => {
+            let mut ok = true;
+            for (i, part) in t.parts().iter().enumerate() {
+                // The states of a part that the tuples use: at most their
+                // largest id plus one.
+                let used = (0..t.len() as StateId)
+                    .map(|x| t.get(x)[i] as usize + 1)
+                    .max()
+                    .unwrap_or(0);
+                ok &= labels_ok(part, used)?;
             }
+            Some(ok)
         }
-        let n = a.num_states().max(1);
-        let mean_len = if named {
-            total / n
-        } else {
-            n.ilog10() as usize + 1
-        };
-        StateRefs {
-            a,
-            named,
-            plain,
-            mean_len,
-        }
-    }
-
-    #[inline]
-    fn push(&self, out: &mut String, x: StateId) {
-        match self.a.given_state_name(x) {
-            Some(n) if self.named && self.plain => out.push_str(n),
-            Some(n) if self.named => push_token(out, n),
-            _ => push_u32(out, x + 1),
-        }
+        StateLabels::Subsets(_) => None,
     }
 }
 
-/// The state names of `a` that libFAUDES cannot take: invalid symbols, and
-/// names shared by several states (as (name, count)).
-fn bad_state_names(a: &Automaton) -> (Vec<String>, Vec<(String, usize)>) {
-    if !a.has_state_names() {
-        return (Vec::new(), Vec::new());
-    }
+/// The invalid names and the names shared by several states, of `names`.
+fn name_problems<'n>(names: impl Iterator<Item = &'n str>) -> (Vec<String>, Vec<(String, usize)>) {
     // Borrowed names in a hash map: the writer calls this on every
     // automaton it writes, and a sorted map of owned names cost more than
     // the rest of the writing. Only the (rare) problems are sorted.
     let mut count: FxHashMap<&str, usize> = FxHashMap::default();
-    count.reserve(a.num_states());
-    for x in 0..a.num_states() as StateId {
-        *count
-            .entry(a.given_state_name(x).unwrap_or_default())
-            .or_default() += 1;
+    for name in names {
+        *count.entry(name).or_default() += 1;
     }
     let mut invalid: Vec<String> = count
         .keys()
@@ -139,6 +125,26 @@ fn bad_state_names(a: &Automaton) -> (Vec<String>, Vec<(String, usize)>) {
         .collect();
     shared.sort();
     (invalid, shared)
+}
+
+/// The state names of `a` that libFAUDES cannot take: invalid symbols, and
+/// names shared by several states (as (name, count)).
+fn bad_state_names(a: &Automaton) -> (Vec<String>, Vec<(String, usize)>) {
+    if !a.has_state_names() {
+        return (Vec::new(), Vec::new());
+    }
+    if let StateLabels::Names(names) = a.labels() {
+        return name_problems(names.iter());
+    }
+    if labels_ok(a.labels(), a.num_states()) == Some(true) {
+        return (Vec::new(), Vec::new());
+    }
+    // Composed or set names whose parts do not settle it: build them.
+    let mut built = StateNames::new();
+    for x in 0..a.num_states() as StateId {
+        built.push_with(|buf| a.write_state_name(x, buf));
+    }
+    name_problems(built.iter())
 }
 
 /// What keeps [`write_gen`]'s output from being an exact copy of `a` that
@@ -167,45 +173,196 @@ pub fn gen_name_problems(a: &Automaton) -> Vec<String> {
     out
 }
 
-fn state_list(out: &mut String, refs: &StateRefs, section: &str, xs: &[StateId]) {
+fn state_list(out: &mut Out, section: &str, xs: &[StateId]) {
     if xs.is_empty() {
-        let _ = writeln!(out, "<{section}/>");
+        out.line(&format!("<{section}/>"));
         return;
     }
-    let _ = writeln!(out, "<{section}>");
+    out.line(&format!("<{section}>"));
     for &x in xs {
-        refs.push(out, x);
+        out.index(x);
         out.push('\n');
     }
-    let _ = writeln!(out, "</{section}>");
+    out.line(&format!("</{section}>"));
+}
+
+/// The output text, grown by fallible allocation: a product's file can be
+/// gigabytes, and a refused allocation must end in an error, not an abort.
+/// After a failure every push is dropped and `failed` says so. With a
+/// `sink`, the text is handed on a chunk at a time instead of being kept.
+struct Out<'w> {
+    s: String,
+    failed: bool,
+    sink: Option<&'w mut dyn std::io::Write>,
+    io_error: Option<std::io::Error>,
+}
+
+/// How much text [`write_gen_to`] keeps before handing it on.
+const CHUNK: usize = 1 << 20;
+
+impl Out<'_> {
+    #[inline]
+    fn push_str(&mut self, t: &str) {
+        if self.s.capacity() - self.s.len() < t.len() && !self.grow(t.len()) {
+            return;
+        }
+        self.s.push_str(t);
+    }
+
+    #[inline]
+    fn push(&mut self, c: char) {
+        let mut b = [0u8; 4];
+        self.push_str(c.encode_utf8(&mut b));
+    }
+
+    fn line(&mut self, t: &str) {
+        self.push_str(t);
+        self.push('\n');
+    }
+
+    /// A state by its libFAUDES index (1-based).
+    #[inline]
+    fn index(&mut self, x: StateId) {
+        let mut buf = [0u8; 10];
+        self.push_str(u32_digits(x + 1, &mut buf));
+    }
+
+    /// Makes room for `at_least` more bytes: hands the text on when there
+    /// is a sink, else grows the buffer. False when that failed.
+    #[cold]
+    fn grow(&mut self, at_least: usize) -> bool {
+        if self.failed {
+            return false;
+        }
+        if self.sink.is_some() && self.s.len() >= CHUNK {
+            if !self.flush() {
+                return false;
+            }
+            if self.s.capacity() - self.s.len() >= at_least {
+                return true;
+            }
+        }
+        let more = at_least.max(self.s.len()).max(1 << 12);
+        if self.s.try_reserve(more).is_err() {
+            self.failed = true;
+            self.s = String::new();
+            return false;
+        }
+        true
+    }
+
+    /// Hands the text so far to the sink.
+    fn flush(&mut self) -> bool {
+        if let Some(w) = self.sink.as_mut()
+            && let Err(e) = w.write_all(self.s.as_bytes())
+        {
+            self.io_error = Some(e);
+            self.failed = true;
+            return false;
+        }
+        self.s.clear();
+        true
+    }
+}
+
+/// The decimal digits of `v`, in `buf`.
+fn u32_digits(mut v: u32, buf: &mut [u8; 10]) -> &str {
+    let mut i = buf.len();
+    loop {
+        i -= 1;
+        buf[i] = b'0' + (v % 10) as u8;
+        v /= 10;
+        if v == 0 {
+            break;
+        }
+    }
+    // Digits are ASCII.
+    std::str::from_utf8(&buf[i..]).unwrap_or_default()
+}
+
+/// The memory the output of [`try_write_gen`] could not get.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct WriteTooLarge {
+    /// The bytes written when the allocation failed.
+    pub written: usize,
 }
 
 /// Writes `a` as a libFAUDES System in the native format. libFAUDES 2.34
 /// reads the result back, and so does [`parse_gen`], giving the same states,
 /// names, events, flags, transitions, initial and marked states, provided
-/// [`gen_name_problems`] finds nothing. State names libFAUDES cannot take
-/// (invalid symbols, or one name for several states) make the writer number
-/// the states instead and list their names in comments; event names must be
-/// valid symbols for libFAUDES to accept the file.
+/// [`gen_name_problems`] finds nothing. Each state's name is written once,
+/// in `<States>` (a composed state's built from its components' names
+/// there and only there); transitions and state sets refer to states by
+/// their index, which libFAUDES reads as well: the full name at every
+/// reference made a 17-automaton product's file 281 MB for 62 720
+/// states. State names libFAUDES cannot take (invalid symbols, or one name
+/// for several states) make the writer number the states instead and list
+/// their names in comments; event names must be valid symbols for
+/// libFAUDES to accept the file.
 pub fn write_gen(a: &Automaton) -> String {
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
+    match try_write_gen(a) {
+        Ok(s) => s,
+        Err(e) => panic!("no memory for a .gen file of {} bytes and more", e.written),
+    }
+}
+
+/// [`write_gen`], with an error instead of an abort when the memory for
+/// the text is refused.
+pub fn try_write_gen(a: &Automaton) -> Result<String, WriteTooLarge> {
+    let mut out = Out {
+        s: String::new(),
+        failed: false,
+        sink: None,
+        io_error: None,
+    };
+    emit(a, &mut out);
+    if out.failed {
+        return Err(WriteTooLarge {
+            written: out.s.len(),
+        });
+    }
+    Ok(out.s)
+}
+
+/// [`write_gen`] handed to `w` a megabyte at a time, so that writing a
+/// product of millions of states does not hold its whole text (which can
+/// be larger than the automaton) in memory. The library opens no file:
+/// the caller gives the writer.
+pub fn write_gen_to(a: &Automaton, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+    let mut out = Out {
+        s: String::with_capacity(CHUNK + (1 << 12)),
+        failed: false,
+        sink: Some(w),
+        io_error: None,
+    };
+    emit(a, &mut out);
+    if !out.failed {
+        out.flush();
+    }
+    match out.io_error {
+        Some(e) => Err(e),
+        None if out.failed => Err(std::io::Error::from(std::io::ErrorKind::OutOfMemory)),
+        None => Ok(()),
+    }
+}
+
+/// The text of `a` into `out`.
+fn emit(a: &Automaton, out: &mut Out) {
+    out.line(&format!(
         "<Generator name=\"{}\" ftype=\"System\">",
         escape(&a.name)
-    );
-    let _ = writeln!(
-        out,
+    ));
+    out.line(&format!(
         "% {} states, {} events, {} transitions; written by sctc",
         a.num_states(),
         a.alphabet().len(),
         a.num_transitions()
-    );
-    let _ = writeln!(out);
+    ));
+    out.push('\n');
     if a.alphabet().is_empty() {
-        let _ = writeln!(out, "<Alphabet/>");
+        out.line("<Alphabet/>");
     } else {
-        let _ = writeln!(out, "<Alphabet>");
+        out.line("<Alphabet>");
         for (_, e) in a.alphabet().iter() {
             let flags = match (e.controllable, e.observable) {
                 (true, true) => " +C+",
@@ -213,70 +370,66 @@ pub fn write_gen(a: &Automaton) -> String {
                 (false, false) => " +o+",
                 (false, true) => "",
             };
-            let _ = writeln!(out, "{}{flags}", token(&e.name));
+            push_token(out, &e.name);
+            out.line(flags);
         }
-        let _ = writeln!(out, "</Alphabet>");
+        out.line("</Alphabet>");
     }
-    let _ = writeln!(out);
+    out.push('\n');
     let n = a.num_states();
     let (invalid, shared) = bad_state_names(a);
     let named = a.has_state_names() && invalid.is_empty() && shared.is_empty();
+    let mut name = String::new();
     if a.has_state_names() && !named {
-        let _ = writeln!(
-            out,
-            "% State names libFAUDES cannot take (invalid or shared); states by index:"
-        );
+        out.line("% State names libFAUDES cannot take (invalid or shared); states by index:");
         for x in 0..n as StateId {
-            let name: String = a
-                .state_name(x)
+            name.clear();
+            a.write_state_name(x, &mut name);
+            let shown: String = name
                 .chars()
                 .map(|c| if c.is_control() { ' ' } else { c })
                 .collect();
-            let _ = writeln!(out, "%   {} = {name}", x + 1);
+            out.line(&format!("%   {} = {shown}", x + 1));
         }
     }
-    let refs = StateRefs::new(a, named);
     if n == 0 {
-        let _ = writeln!(out, "<States/>");
+        out.line("<States/>");
     } else if named {
-        let _ = writeln!(out, "<States>");
-        out.reserve(n * (refs.mean_len + 1));
+        out.line("<States>");
         for x in 0..n as StateId {
-            refs.push(&mut out, x);
+            name.clear();
+            a.write_state_name(x, &mut name);
+            push_token(out, &name);
             out.push('\n');
         }
-        let _ = writeln!(out, "</States>");
+        out.line("</States>");
     } else {
-        let _ = writeln!(
-            out,
+        out.line(&format!(
             "<States>\n<Consecutive> 1 {n} </Consecutive>\n</States>"
-        );
+        ));
     }
-    let _ = writeln!(out);
+    out.push('\n');
     // CSR rows are sorted by (event, target) and come in source order, so
     // the transitions are already sorted by source, event and target.
     if a.num_transitions() == 0 {
-        let _ = writeln!(out, "<TransRel/>");
+        out.line("<TransRel/>");
     } else {
-        let _ = writeln!(out, "<TransRel>");
+        out.line("<TransRel>");
         let events: Vec<String> = a.alphabet().iter().map(|(_, e)| token(&e.name)).collect();
-        // A line: two states, an event (a short one assumed), three blanks.
-        out.reserve(a.num_transitions() * (2 * refs.mean_len + 8));
         for (x, e, y) in a.transitions() {
-            refs.push(&mut out, x);
+            out.index(x);
             out.push(' ');
             out.push_str(&events[e as usize]);
             out.push(' ');
-            refs.push(&mut out, y);
+            out.index(y);
             out.push('\n');
         }
-        let _ = writeln!(out, "</TransRel>");
+        out.line("</TransRel>");
     }
-    let _ = writeln!(out);
-    state_list(&mut out, &refs, "InitStates", a.initial());
+    out.push('\n');
+    state_list(out, "InitStates", a.initial());
     let marked: Vec<StateId> = a.marked_states().collect();
-    state_list(&mut out, &refs, "MarkedStates", &marked);
-    let _ = writeln!(out);
-    let _ = writeln!(out, "</Generator>");
-    out
+    state_list(out, "MarkedStates", &marked);
+    out.push('\n');
+    out.line("</Generator>");
 }

@@ -111,6 +111,7 @@ impl Parser<'_> {
                     if let Some(prev) = decls.get(&idx) {
                         return Err(self.duplicate_index(&t, idx, prev));
                     }
+                    self.room_for(&t, decls.len(), 1)?;
                     let name = attr(attrs, "name")
                         .filter(|n| !n.is_empty())
                         .map(str::to_string);

@@ -33,8 +33,9 @@
 use serde::Serialize;
 
 use super::conflict::{PairConflicts, conflicting_pairs, leader_forbidden};
-use crate::des::multi::{Joint, parallel_n};
+use crate::des::multi::{Joint, check_bound, parallel_n, parallel_n_with};
 use crate::des::{Automaton, AutomatonBuilder, BitSet, StateId, restrict};
+use crate::des::{DesError, Limits};
 use crate::hybrid::certificate::CertificateTable;
 use crate::hybrid::geometry::{HybridDesign, Label, Region};
 use crate::hybrid::plant::label_target;
@@ -560,6 +561,21 @@ impl FormationModel {
         let comps = self.joint_components(members);
         let refs: Vec<&Automaton> = comps.iter().collect();
         parallel_n(&refs, "G")
+    }
+
+    /// [`FormationModel::joint_plant`] within `limits`, refused before it
+    /// is built when its size (known in advance: `des::multi::product_bound`
+    /// is exact on a joint plant) passes the state limit.
+    pub fn joint_plant_with(&self, members: &[usize], limits: &Limits) -> Result<Joint, DesError> {
+        let comps = self.joint_components(members);
+        let refs: Vec<&Automaton> = comps.iter().collect();
+        let names: Vec<&str> = members
+            .iter()
+            .map(|&k| self.formation.followers[k].name.as_str())
+            .collect();
+        let what = format!("the joint plant of {}", names.join(", "));
+        check_bound(&refs, &what, limits)?;
+        parallel_n_with(&refs, "G", limits)
     }
 
     /// Is the joint state (tuple of local plant states of `members`, first

@@ -13,16 +13,59 @@ use crate::syntax::ast::{self, AutExpr, AutExprKind, AutStmt, AutomatonDef, Bind
 use rustc_hash::FxHashMap;
 use std::collections::HashMap;
 
-/// How many family members one statement may expand to; a typo such as
-/// `1..100000000` then fails fast instead of hanging.
+/// How many loop iterations one automaton body (all its loops together)
+/// or one event declaration may run; a typo such as `1..100000000` then
+/// fails fast instead of hanging.
 pub(crate) const EXPANSION_LIMIT: usize = 1_000_000;
 
+/// What is left of the loop iterations of one automaton body or event
+/// declaration ([`EXPANSION_LIMIT`] in all), and what to call it in a
+/// message.
+pub(crate) struct Expansion {
+    pub left: usize,
+    /// `automaton `G``, or `this event declaration`.
+    pub scope: String,
+}
+
+impl Expansion {
+    pub(crate) fn new(scope: String) -> Self {
+        Expansion {
+            left: EXPANSION_LIMIT,
+            scope,
+        }
+    }
+
+    fn used(&self) -> usize {
+        EXPANSION_LIMIT - self.left
+    }
+
+    /// The error for loops that would run `more` times with what is left.
+    fn too_many(&self, more: u128) -> Diagnostic {
+        let used = self.used();
+        let scope = &self.scope;
+        let message = if used == 0 {
+            format!(
+                "these loops would run {more} times; sctc runs at most {EXPANSION_LIMIT} loop iterations in {scope}"
+            )
+        } else {
+            format!(
+                "these loops would run {more} times after the {used} iterations of the loops before them in {scope}: {} in all, and sctc runs at most {EXPANSION_LIMIT} loop iterations in one automaton or event declaration",
+                more.saturating_add(used as u128)
+            )
+        };
+        Diagnostic::error(message)
+            .with_label(format!("{more} iterations"))
+            .with_hint("check the loop ranges; a family this large is usually a typo in a bound")
+    }
+}
+
 /// Runs `f` once per assignment of the loop variables in `bindings`
-/// (outermost first, each range inclusive).
+/// (outermost first, each range inclusive), counting the iterations
+/// against `budget`.
 pub(crate) fn for_each_binding(
     bindings: &[Binding],
     env: &mut Env,
-    budget: &mut usize,
+    budget: &mut Expansion,
     f: &mut dyn FnMut(&Env) -> Result<(), Diagnostic>,
 ) -> Result<(), Diagnostic> {
     // Reject a family that is too large before expanding any of it: the
@@ -37,24 +80,18 @@ pub(crate) fn for_each_binding(
         ) else {
             break;
         };
-        members = members.saturating_mul((hi - lo + 1).max(0) as u128);
-        if members > *budget as u128 {
-            return Err(Diagnostic::error(format!(
-                "this family has {members} members with the loops up to here; sctc expands at most {EXPANSION_LIMIT}"
-            ))
-            .at(b.range.span.clone())
-            .with_label("too large a range")
-            .with_hint("check the loop ranges; a family this large is usually a typo in a bound"));
+        // In i128: `i64::MIN..i64::MAX` must not overflow.
+        let values = (i128::from(hi) - i128::from(lo) + 1).max(0) as u128;
+        members = members.saturating_mul(values);
+        if members > budget.left as u128 {
+            return Err(budget.too_many(members).at(b.range.span.clone()));
         }
     }
     let Some((b, rest)) = bindings.split_first() else {
-        if *budget == 0 {
-            return Err(Diagnostic::error(format!(
-                "this family expands to more than {EXPANSION_LIMIT} members"
-            ))
-            .with_hint("check the loop ranges"));
+        if budget.left == 0 {
+            return Err(budget.too_many(1));
         }
-        *budget -= 1;
+        budget.left -= 1;
         return f(env);
     };
     let lo = expr::eval_int(&b.range.lo, env)?;
@@ -65,7 +102,7 @@ pub(crate) fn for_each_binding(
             .with_label("the lower bound is greater than the upper bound")
             .with_hint("ranges are inclusive and count upwards, e.g. `1..4`"));
     }
-    if (hi - lo) as u128 >= EXPANSION_LIMIT as u128 {
+    if i128::from(hi) - i128::from(lo) >= EXPANSION_LIMIT as i128 {
         return Err(Diagnostic::error(format!(
             "the range {lo}..{hi} has more than {EXPANSION_LIMIT} values"
         ))
@@ -181,7 +218,7 @@ impl Elaborator {
         let mut body = Body::default();
         let consts = self.consts.clone();
         let mut env = Env::new(&consts);
-        let mut budget = EXPANSION_LIMIT;
+        let mut budget = Expansion::new(format!("automaton `{}`", name.name));
         let errors_before = self.diags.len();
         let mut failed = false;
         for s in stmts {
@@ -253,7 +290,7 @@ impl Elaborator {
         s: &AutStmt,
         env: &mut Env,
         body: &mut Body,
-        budget: &mut usize,
+        budget: &mut Expansion,
     ) -> Res<()> {
         match s {
             AutStmt::For(bindings, stmts, _) => {
@@ -394,14 +431,17 @@ impl Elaborator {
                 }
                 self.check_shared_controllability(&parts, e)?;
                 let refs: Vec<&Automaton> = parts.iter().collect();
-                Ok(des::parallel_all(&refs).named(result_name))
+                match des::parallel_all_with(&refs, &self.limits()) {
+                    Ok(a) => Ok(a.named(result_name)),
+                    Err(err) => self.des_failed(err, &e.span, "in this composition"),
+                }
             }
             AutExprKind::Supcon(plant, spec) => {
                 let g = self.aut_expr(plant, None);
                 let h = self.aut_expr(spec, None);
                 let (g, h) = (g?, h?);
                 self.spec_events_in_plant(&h, spec, &g, plant)?;
-                match des::supcon(&g, &h) {
+                match des::supcon_with(&g, &h, &self.limits()) {
                     Ok(s) => {
                         if let Some(reason) = s.empty_reason {
                             self.empty_results.push(super::EmptyResult {
@@ -413,17 +453,16 @@ impl Elaborator {
                         }
                         Ok(s.supervisor.named(result_name))
                     }
-                    Err(err) => {
-                        let d = Diagnostic::error(err.to_string())
-                            .at(e.span.clone())
-                            .with_label("in this synthesis");
-                        self.error(d)
-                    }
+                    Err(err) => self.des_failed(err, &e.span, "in this synthesis"),
                 }
             }
             AutExprKind::Trim(x) => Ok(des::trim(&self.aut_expr(x, None)?).named(result_name)),
             AutExprKind::Minimize(x) => {
-                Ok(des::minimize(&self.aut_expr(x, None)?).named(result_name))
+                let a = self.aut_expr(x, None)?;
+                match des::minimize_with(&a, &self.limits()) {
+                    Ok(m) => Ok(m.named(result_name)),
+                    Err(err) => self.des_failed(err, &e.span, "in this minimisation"),
+                }
             }
             AutExprKind::Derive { partition, leader } if self.is_formation(&partition.name) => {
                 let a = self.formation_derive(partition, leader.as_ref(), &e.span)?;
@@ -470,7 +509,10 @@ impl Elaborator {
                 let a = self.lift(r.map_err(|d| d.at(e.span.clone())))?;
                 // A quotient over-approximates in general (PAPER-NOTES on
                 // G_ref); say which relation actually holds.
-                let rel = des::compare(&g, &a);
+                let rel = match des::compare_with(&g, &a, &self.limits()) {
+                    Ok(r) => r,
+                    Err(err) => return self.des_failed(err, &e.span, "comparing the quotient"),
+                };
                 let (gn, qn) = (of.name.as_str(), result_name.as_str());
                 let show = |l: &str, r: &des::Relation| match r {
                     des::Relation::Equal => format!("{l}({gn}) = {l}({qn})"),
@@ -551,7 +593,10 @@ impl Elaborator {
             des::DesError::SpecEventNotInPlant { event, .. }
             | des::DesError::ControllabilityMismatch { event, .. } => event,
             // `check_alphabets` builds nothing, so it never meets a limit.
-            des::DesError::StateLimit { .. } => return self.error(Diagnostic::from(err)),
+            des::DesError::StateLimit { .. }
+            | des::DesError::TooLarge { .. }
+            | des::DesError::MemoryLimit { .. }
+            | des::DesError::OutOfMemory { .. } => return self.error(Diagnostic::from(err)),
         };
         let use_span = match &spec_expr.kind {
             AutExprKind::Ref(id) => self

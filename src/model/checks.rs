@@ -93,23 +93,34 @@ impl Elaborator {
                 format!("this string is in {lname}({an}) but not in {lname}({bn})"),
             )
         };
+        let span = crate::diagnostics::Span::new(&self.file, left.1.span.start, right.1.span.end);
         match relation {
-            Relation::Included => Ok(match des::included(&a, &b, kind) {
-                Ok(()) => (true, None, format!("{lname}({an}) ⊆ {lname}({bn})")),
-                Err(w) => in_a_only(w),
-            }),
-            Relation::Equal => Ok(match des::language::relation(&a, &b, kind) {
-                des::Relation::Equal => (true, None, format!("{lname}({an}) = {lname}({bn})")),
-                des::Relation::Superset { witness: w }
-                | des::Relation::Incomparable { only_in_a: w, .. } => in_a_only(w),
-                des::Relation::Subset { witness: w } => (
-                    false,
-                    Some(w),
-                    format!(
-                        "{lname}({an}) ⊂ {lname}({bn}): this string is in {lname}({bn}) but not in {lname}({an})"
-                    ),
-                ),
-            }),
+            Relation::Included => Ok(
+                match des::language::included_with(&a, &b, kind, &self.limits()) {
+                    Ok(None) => (true, None, format!("{lname}({an}) ⊆ {lname}({bn})")),
+                    Ok(Some(w)) => in_a_only(w),
+                    Err(e) => return self.des_failed(e, &span, "in this check"),
+                },
+            ),
+            Relation::Equal => Ok(
+                match des::language::relation_with(&a, &b, kind, &self.limits()) {
+                    Err(e) => return self.des_failed(e, &span, "in this check"),
+                    Ok(r) => match r {
+                        des::Relation::Equal => {
+                            (true, None, format!("{lname}({an}) = {lname}({bn})"))
+                        }
+                        des::Relation::Superset { witness: w }
+                        | des::Relation::Incomparable { only_in_a: w, .. } => in_a_only(w),
+                        des::Relation::Subset { witness: w } => (
+                            false,
+                            Some(w),
+                            format!(
+                                "{lname}({an}) ⊂ {lname}({bn}): this string is in {lname}({bn}) but not in {lname}({an})"
+                            ),
+                        ),
+                    },
+                },
+            ),
         }
     }
 
@@ -156,7 +167,7 @@ impl Elaborator {
                 self.spec_events_in_plant(&h, &args[0], &g, &args[1])?;
                 let hn = self.expr_text(&args[0]);
                 let gn = self.expr_text(&args[1]);
-                match des::is_controllable(&g, &h) {
+                match des::is_controllable_with(&g, &h, &self.limits()) {
                     Ok(r) if r.controllable => Ok((
                         true,
                         None,
@@ -177,12 +188,7 @@ impl Elaborator {
                         };
                         Ok((false, cx, detail))
                     }
-                    Err(e) => {
-                        let d = Diagnostic::error(e.to_string())
-                            .at(c.span.clone())
-                            .with_label("in this check");
-                        self.error(d)
-                    }
+                    Err(e) => self.des_failed(e, &c.span, "in this check"),
                 }
             }
             "nonblocking" => {

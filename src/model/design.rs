@@ -56,7 +56,7 @@ impl Elaborator {
     /// A scenario's `duration = T;`: positive and at most
     /// [`super::MAX_DURATION_S`]. Shared by single-follower and team scenarios.
     pub(super) fn scenario_duration(&mut self, e: &ast::Expr) -> Res<f64> {
-        let v = self.real(e)?;
+        let v = self.length(e, "the duration", "a time in seconds")?;
         if !(v > 0.0 && v <= super::MAX_DURATION_S) {
             let d = Diagnostic::error("`duration` must be positive (and at most 1e5 s)")
                 .at(e.span.clone())
@@ -89,6 +89,23 @@ impl Elaborator {
         self.lift(r)
     }
 
+    /// A real value that is not an angle — a length, speed or time, `what`
+    /// being `expected` — refused with the caret on the angle unit (or
+    /// angle constant) it is written with: `separation = 360deg` was read
+    /// as 6.283 m, and `(-8, 1e9deg)` as a point.
+    pub(super) fn length(&mut self, e: &ast::Expr, what: &str, expected: &str) -> Res<f64> {
+        if let Some((span, shown)) = expr::angle_in(e, &self.consts) {
+            let d = Diagnostic::error(format!("{what} is written with {shown}"))
+                .at(span)
+                .with_label(format!("expected {expected}, not an angle"))
+                .with_hint(
+                    "`deg` and `rad` make a number an angle; drop the unit, or give a point as `distance @ angle`",
+                );
+            return self.error(d);
+        }
+        self.real(e)
+    }
+
     fn whole(&mut self, e: &ast::Expr, what: &str, min: i64) -> Res<usize> {
         let env = expr::Env::new(&self.consts);
         let v = expr::eval_int(e, &env);
@@ -104,13 +121,17 @@ impl Elaborator {
 
     pub(super) fn point(&mut self, p: &Point) -> Res<[f64; 2]> {
         match p {
-            Point::Cartesian(x, y, _) => Ok([self.real(x)?, self.real(y)?]),
+            Point::Cartesian(x, y, _) => {
+                let x = self.length(x, "the x coordinate", "a coordinate (m or m/s)");
+                let y = self.length(y, "the y coordinate", "a coordinate (m or m/s)");
+                Ok([x?, y?])
+            }
             Point::Polar(re, te, _) => {
-                if let Some(u) = angle_literal(re) {
+                if let Some((span, shown)) = expr::angle_in(re, &self.consts) {
                     let d = Diagnostic::error(format!(
-                        "the distance of `distance @ angle` is written with the angle unit `{u}`"
+                        "the distance of `distance @ angle` is written with {shown}"
                     ))
-                    .at(re.span.clone())
+                    .at(span)
                     .with_label("expected a distance (m or m/s), not an angle")
                     .with_hint(
                         "write the distance first and the angle after `@`, e.g. `17 @ 15deg`",
@@ -151,6 +172,35 @@ impl Elaborator {
         .at(span.clone())
         .with_label(format!("expected at most {}", fmt_num(MAX_HORIZON)))
         .with_hint("the horizon is a distance in metres, e.g. `horizon = 20;`");
+        self.error(d)
+    }
+
+    /// Refuses a count of rings or sectors (`what`) at `span` before it
+    /// sizes anything, when `count` of them with `other` of the other kind
+    /// (rings already known; 1 when not yet) make more than
+    /// [`MAX_PARTITION_REGIONS`] regions.
+    fn room_for_regions(&mut self, count: usize, other: usize, span: &Span, what: &str) -> Res<()> {
+        let regions = (count as u128) * (other.max(1) as u128);
+        // Every ring has at least two sectors.
+        let at_least = if what == "rings" {
+            2 * regions
+        } else {
+            regions
+        };
+        if at_least <= MAX_PARTITION_REGIONS as u128 {
+            return Ok(());
+        }
+        let d = Diagnostic::error(format!(
+            "{count} {what} make a partition of {}{at_least} regions; sctc handles at most {MAX_PARTITION_REGIONS}",
+            if what == "rings" { "at least " } else { "" }
+        ))
+        .at(span.clone())
+        .with_label(if what == "rings" {
+            format!("{count} rings (each of at least 2 sectors)")
+        } else {
+            format!("{count} sectors in each of {other} rings")
+        })
+        .with_hint("use fewer rings or sectors (docs/language.md, Limits)");
         self.error(d)
     }
 
@@ -266,7 +316,7 @@ impl Elaborator {
         let horizon = match fields.get("horizon") {
             Some(f) => {
                 let e = scalar(self, f)?;
-                let h = self.real(&e)?;
+                let h = self.length(&e, "the horizon", "a radius in metres")?;
                 if h <= 0.0 {
                     let d = Diagnostic::error(format!(
                         "the horizon must be positive, got {}",
@@ -293,7 +343,7 @@ impl Elaborator {
                 let es = list(self, r)?;
                 let mut vals = Vec::new();
                 for e in &es {
-                    vals.push(self.real(e)?);
+                    vals.push(self.length(e, "a radius", "a radius in metres")?);
                 }
                 let refs: Vec<&ast::Expr> = es.iter().collect();
                 let span = match &r.value {
@@ -329,6 +379,9 @@ impl Elaborator {
                         .with_hint("add `horizon = 20;` (the control horizon R_m in metres)");
                     return self.error(d);
                 };
+                // The count is checked before it sizes anything: a file of
+                // 60 bytes asked for 2^31 rings (17 GB of radii).
+                self.room_for_regions(rings, 1, &e.span, "rings")?;
                 // h · (k / n), not h · k / n: the product must not overflow.
                 (0..=rings).map(|k| h * (k as f64 / rings as f64)).collect()
             }
@@ -384,6 +437,7 @@ impl Elaborator {
             (None, Some(n)) => {
                 let e = scalar(self, n)?;
                 let sectors = self.whole(&e, "the number of sectors", 2)?;
+                self.room_for_regions(sectors, radii.len() - 1, &e.span, "sectors")?;
                 (0..=sectors)
                     .map(|k| TAU * k as f64 / sectors as f64)
                     .collect()
@@ -444,7 +498,7 @@ impl Elaborator {
         let span = b.span().clone();
         Ok(match b {
             ast::BoundDecl::Disk { radius, .. } => {
-                let r = self.real(radius)?;
+                let r = self.length(radius, "the speed bound", "a speed in m/s")?;
                 if r <= 0.0 {
                     let d = Diagnostic::error(format!(
                         "the speed bound must be positive, got {}",
@@ -522,9 +576,9 @@ impl Elaborator {
                         .with_hint("write `auto(speed = 1, margin = 0.05)`");
                     return self.error(d);
                 };
-                let s = self.real(&speed)?;
+                let s = self.length(&speed, "the speed of `auto`", "a speed in m/s")?;
                 let m = match margin {
-                    Some(m) => self.real(&m)?,
+                    Some(m) => self.length(&m, "the margin of `auto`", "a speed in m/s")?,
                     None => 0.05,
                 };
                 if s <= 0.0 || m < 0.0 {
@@ -572,6 +626,21 @@ impl Elaborator {
                         Point::Polar(a, b, _) => (true, a, b),
                         Point::Cartesian(a, b, _) => (false, a, b),
                     };
+                    // A velocity's components, or its magnitude, are no angles.
+                    let speeds = if polar { vec![a] } else { vec![a, b] };
+                    if let Some((span, shown)) =
+                        speeds.iter().find_map(|e| expr::angle_in(e, &self.consts))
+                    {
+                        let d = Diagnostic::error(format!(
+                            "a vertex value's speed is written with {shown}"
+                        ))
+                        .at(span)
+                        .with_label("expected a speed in m/s, not an angle")
+                        .with_hint(
+                            "write `speed @ angle` (`1 @ theta_j + 45deg`) or `(vx, vy)` in m/s",
+                        );
+                        return self.error(d);
+                    }
                     let ca = compile_real(a, &self.consts, &REGION_VARS);
                     let ca = self.lift(ca)?;
                     let cb = compile_real(b, &self.consts, &REGION_VARS);
@@ -1022,21 +1091,6 @@ impl Elaborator {
             span: s.name.span.clone(),
         });
         Ok(())
-    }
-}
-
-/// The angle unit of a literal in `e`, if any: a distance written `360deg`.
-fn angle_literal(e: &ast::Expr) -> Option<&'static str> {
-    use ast::ExprKind::*;
-    match &e.kind {
-        Number { unit: Some(u), .. } => Some(match u {
-            ast::Unit::Degrees => "deg",
-            ast::Unit::Radians => "rad",
-        }),
-        Number { .. } | Var(_) => None,
-        Neg(x) => angle_literal(x),
-        Binary(_, a, b) => angle_literal(a).or_else(|| angle_literal(b)),
-        Call(_, args) => args.iter().find_map(angle_literal),
     }
 }
 

@@ -16,6 +16,39 @@ pub struct ConstValue {
     pub value: f64,
     /// True when the value is an integer (usable as an index).
     pub integer: bool,
+    /// True when the value is an angle (its expression has an angle unit,
+    /// see [`angle_in`]): it may not stand for a length.
+    pub angle: bool,
+}
+
+/// Where `e` takes an angle as its value: the first literal with an angle
+/// unit (`360deg`, `0.5rad`) or constant declared as an angle, outside the
+/// arguments of `sin`, `cos` and `tan` (which take angles and give plain
+/// numbers), with the text to show for it. A length, speed or time written
+/// with one is a mistake of kind (`separation = 360deg` was read as
+/// 6.283 m).
+pub fn angle_in(e: &Expr, consts: &HashMap<String, ConstValue>) -> Option<(Span, String)> {
+    match &e.kind {
+        ExprKind::Number { unit: Some(u), .. } => Some((
+            e.span.clone(),
+            format!(
+                "the angle unit `{}`",
+                match u {
+                    Unit::Degrees => "deg",
+                    Unit::Radians => "rad",
+                }
+            ),
+        )),
+        ExprKind::Number { .. } => None,
+        ExprKind::Var(name) => consts
+            .get(name)
+            .filter(|c| c.angle)
+            .map(|_| (e.span.clone(), format!("the angle `{name}`"))),
+        ExprKind::Neg(x) => angle_in(x, consts),
+        ExprKind::Binary(_, a, b) => angle_in(a, consts).or_else(|| angle_in(b, consts)),
+        ExprKind::Call(f, _) if matches!(f.name.as_str(), "sin" | "cos" | "tan") => None,
+        ExprKind::Call(_, args) => args.iter().find_map(|a| angle_in(a, consts)),
+    }
 }
 
 /// The names visible to an expression: constants and loop variables.

@@ -23,7 +23,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::sync::Arc;
 
 use super::{CheckOutcome, Elaborator, Reported, Res, SymbolKind};
-use crate::des::multi::{Joint, parallel_n};
+use crate::des::multi::{Joint, parallel_n_with};
 use crate::des::{self, Automaton};
 use crate::diagnostics::{Diagnostic, Span};
 use crate::formation::{
@@ -154,7 +154,7 @@ impl Elaborator {
             seen.insert(&key.name, key.span.clone());
             match key.name.as_str() {
                 "separation" => {
-                    let v = self.real(value)?;
+                    let v = self.length(value, "the separation", "a distance in metres")?;
                     if !(v.is_finite() && v >= 0.0) {
                         let d = Diagnostic::error(format!(
                             "the separation must be a distance of at least 0 m, got {v}"
@@ -492,14 +492,17 @@ impl Elaborator {
         matches!(self.symbols.get(name), Some((SymbolKind::Formation, _)))
     }
 
-    fn joint(&mut self, spec: &FormationSpec) -> Arc<Joint> {
+    fn joint(&mut self, spec: &FormationSpec, span: &Span) -> Res<Arc<Joint>> {
         if let Some(j) = self.formations.joints.get(&spec.name) {
-            return j.clone();
+            return Ok(j.clone());
         }
         let all: Vec<usize> = (0..spec.model.len()).collect();
-        let j = Arc::new(spec.model.joint_plant(&all));
+        let j = match spec.model.joint_plant_with(&all, &self.limits()) {
+            Ok(j) => Arc::new(j),
+            Err(e) => return self.des_failed(e, span, "this formation's joint plant"),
+        };
         self.formations.joints.insert(spec.name.clone(), j.clone());
-        j
+        Ok(j)
     }
 
     /// `derive(V)`: the joint plant G_1 ‖ … ‖ G_N ‖ Seq.
@@ -517,7 +520,7 @@ impl Elaborator {
             return self.error(d);
         }
         let spec = self.formation_spec(id)?;
-        let joint = self.joint(&spec);
+        let joint = self.joint(&spec, span)?;
         self.adopt_events(joint.automaton.alphabet(), span)?;
         Ok(joint.automaton.clone())
     }
@@ -525,7 +528,7 @@ impl Elaborator {
     /// `safe(V)`: the joint plant restricted to its safe states.
     pub(super) fn formation_safe(&mut self, id: &ast::Ident, span: &Span) -> Res<Automaton> {
         let spec = self.formation_spec(id)?;
-        let joint = self.joint(&spec);
+        let joint = self.joint(&spec, span)?;
         self.adopt_events(joint.automaton.alphabet(), span)?;
         let all: Vec<usize> = (0..spec.model.len()).collect();
         Ok(spec.model.spec(&all, &joint))
@@ -542,6 +545,26 @@ impl Elaborator {
         span: &Span,
     ) -> Res<Automaton> {
         let spec = self.formation_spec(id)?;
+        // Each module is synthesised on its own joint plant (a follower
+        // alone, or a pair with conflicts): refused before any is built
+        // when one would pass the state limit.
+        let limits = self.limits();
+        let model = &spec.model;
+        let mut members: Vec<Vec<usize>> = (0..model.len()).map(|k| vec![k]).collect();
+        members.extend(
+            model
+                .conflicts
+                .iter()
+                .filter(|c| !c.pairs.is_empty())
+                .map(|c| vec![c.first, c.second]),
+        );
+        for m in &members {
+            let comps = model.joint_components(m);
+            let refs: Vec<&Automaton> = comps.iter().collect();
+            if let Err(e) = des::multi::check_bound(&refs, "the joint plant of a module", &limits) {
+                return self.des_failed(e, span, "in this synthesis");
+            }
+        }
         let modules = match spec.modules() {
             Ok(m) => m,
             Err(e) => {
@@ -579,7 +602,10 @@ impl Elaborator {
             lines.join(", ")
         ));
         let refs: Vec<&Automaton> = parts.iter().map(|(_, a)| a).collect();
-        let product = parallel_n(&refs, "modular").automaton;
+        let product = match parallel_n_with(&refs, "modular", &self.limits()) {
+            Ok(j) => j.automaton,
+            Err(e) => return self.des_failed(e, span, "the product of the modules"),
+        };
         self.adopt_events(product.alphabet(), span)?;
         if let Some(name) = name {
             for (members, a) in parts {
@@ -620,7 +646,10 @@ impl Elaborator {
             }
             let texts: Vec<String> = args.iter().map(|a| self.expr_text(a)).collect();
             let refs: Vec<&Automaton> = parts.iter().collect();
-            let product = parallel_n(&refs, "product").automaton;
+            let product = match parallel_n_with(&refs, "product", &self.limits()) {
+                Ok(j) => j.automaton,
+                Err(e) => return self.des_failed(e, &name.span, "in this check"),
+            };
             let r = des::is_nonblocking(&product);
             let both = texts.join(" ‖ ");
             return Ok(if r.nonblocking {
@@ -668,7 +697,7 @@ impl Elaborator {
         let refused = if s.initial().is_empty() {
             Vec::new()
         } else {
-            let joint = self.joint(&spec);
+            let joint = self.joint(&spec, &fid.span)?;
             synth::refused(&spec.model, &joint, &s)
         };
         let fs = &spec.model.formation.followers;
@@ -689,7 +718,10 @@ impl Elaborator {
         let mut comps = spec.model.joint_components(&all);
         comps.push(s);
         let refs: Vec<&Automaton> = comps.iter().collect();
-        let cl = parallel_n(&refs, "closed loop");
+        let cl = match parallel_n_with(&refs, "closed loop", &self.limits()) {
+            Ok(j) => j,
+            Err(e) => return self.des_failed(e, &name.span, "in this check"),
+        };
         let safety = synth::safety(&spec.model, &all, &cl);
         let admitted = synth::admitted(&cl.automaton, all.len()).len();
         let (safe_count, total) = spec.model.count_safe_placements();

@@ -152,9 +152,23 @@ impl Model {
     }
 }
 
-/// Elaborates a parsed file. All errors found are returned together.
+/// Elaborates a parsed file within the default limits. All errors found
+/// are returned together.
 pub fn elaborate(file: &Arc<SourceFile>, ast: &ast::File) -> Result<Model, Vec<Diagnostic>> {
+    elaborate_with(file, ast, crate::des::Budget::default())
+}
+
+/// [`elaborate`] within `budget`: every composition, synthesis,
+/// determinisation, joint plant and check the file builds stops at the
+/// state limit (or the memory limit) with an error at the statement, as
+/// the `.gen` commands do (`--max-states`).
+pub fn elaborate_with(
+    file: &Arc<SourceFile>,
+    ast: &ast::File,
+    budget: crate::des::Budget,
+) -> Result<Model, Vec<Diagnostic>> {
     let mut el = Elaborator::new(file);
+    el.budget = budget;
     for st in &ast.statements {
         // An error inside one statement has already been recorded; carry on
         // with the next one so independent mistakes are reported together.
@@ -279,6 +293,8 @@ pub(crate) struct Elaborator {
     pub scenario_supervisors: Vec<ast::Ident>,
     /// Formations, their joint plants and their scenarios.
     pub formations: formation::Formations,
+    /// The state and memory limits of every construction.
+    pub budget: crate::des::Budget,
 }
 
 /// A `supcon` whose result is empty: a failed result unless a check asks
@@ -316,7 +332,25 @@ impl Elaborator {
             expected_empty: HashSet::new(),
             scenario_supervisors: Vec::new(),
             formations: formation::Formations::default(),
+            budget: crate::des::Budget::default(),
         }
+    }
+
+    /// The limits of a construction of this elaboration.
+    pub fn limits(&self) -> crate::des::Limits<'static> {
+        self.budget.limits()
+    }
+
+    /// Reports a construction that failed (a limit was met) at `span`.
+    pub fn des_failed<T>(&mut self, e: crate::des::DesError, span: &Span, label: &str) -> Res<T> {
+        let hint = Diagnostic::from(e.clone()).hint;
+        let mut d = Diagnostic::error(e.to_string())
+            .at(span.clone())
+            .with_label(label.to_string());
+        if let Some(h) = hint {
+            d = d.with_hint(h);
+        }
+        self.error(d)
     }
 
     /// Records `d` and returns the marker for "already reported".
@@ -544,12 +578,14 @@ impl Elaborator {
             !has_division(value)
                 || expr::eval_real(value, &self.consts).is_ok_and(|r| r == v as f64)
         };
+        let angle = expr::angle_in(value, &self.consts).is_some();
         let c = if let Ok(v) = expr::eval_int(value, &env)
             && exact(v)
         {
             ConstValue {
                 value: v as f64,
                 integer: true,
+                angle,
             }
         } else {
             let v = expr::eval_real(value, &self.consts);
@@ -557,6 +593,7 @@ impl Elaborator {
             ConstValue {
                 value: v,
                 integer: false,
+                angle,
             }
         };
         self.consts.insert(name.name.clone(), c);
@@ -569,7 +606,7 @@ impl Elaborator {
         let consts = self.consts.clone();
         let mut env = expr::Env::new(&consts);
         let loops: Vec<ast::Binding> = decl.loops.iter().flatten().cloned().collect();
-        let mut budget = automata::EXPANSION_LIMIT;
+        let mut budget = automata::Expansion::new("one event declaration".to_string());
         let r = automata::for_each_binding(&loops, &mut env, &mut budget, &mut |env| {
             for n in &decl.names {
                 let (name, idx) = automata::resolve_name(n, env)?;

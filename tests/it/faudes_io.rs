@@ -639,7 +639,8 @@ fn nondeterministic_generators_are_read_as_they_are() {
     assert_eq!(a.num_transitions(), 2);
     assert!(!a.is_deterministic());
     assert_eq!(
-        canon(&parse(&write_gen(&a).replace("x a y\n", "")))
+        // States are referred to by index: y is state 2.
+        canon(&parse(&write_gen(&a).replace("1 a 2\n", "")))
             .transitions
             .len(),
         1
