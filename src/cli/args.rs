@@ -42,13 +42,33 @@ pub enum RendererChoice {
     Graphviz,
 }
 
-/// `--max-states`, on every `.gen` command: it bounds the files read and
-/// every product or determinisation built.
+/// `--max-states`, on every `.gen` command and on check, build, show and
+/// simulate: it bounds the files read and every product, determinisation,
+/// synthesis and joint plant built.
 #[derive(clap::Args, Clone, Copy)]
 pub struct LimitArgs {
-    /// Stop with exit code 2 when a file declares, or a product or determinisation would reach, more than N states.
-    #[arg(long, value_name = "N", default_value_t = sctc::des::DEFAULT_MAX_STATES)]
+    /// Stop with exit code 2 when a file declares, or a product, determinisation, synthesis or joint plant would reach, more than N states.
+    #[arg(long, value_name = "N", default_value_t = sctc::des::DEFAULT_MAX_STATES, value_parser = parse_max_states, allow_hyphen_values = true)]
     pub max_states: usize,
+}
+
+impl LimitArgs {
+    /// The limits of a command: `--max-states` and the memory available.
+    pub fn budget(self) -> sctc::des::Budget {
+        sctc::des::Budget {
+            max_states: self.max_states,
+            max_bytes: super::memory::budget(),
+        }
+    }
+}
+
+/// A `--max-states N`: a whole number of states (a negative one is taken
+/// as a value, so that it gets this message rather than clap's "unexpected
+/// argument").
+fn parse_max_states(s: &str) -> Result<usize, String> {
+    s.trim().parse::<usize>().map_err(|_| {
+        format!("the state limit is a whole number of states, 0 or more (e.g. `--max-states 1000000`), not `{s}`")
+    })
 }
 
 #[derive(Subcommand)]
@@ -63,6 +83,8 @@ pub enum Command {
     Check {
         /// The specification file, or a model file.
         file: PathBuf,
+        #[command(flatten)]
+        limits: LimitArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -80,6 +102,8 @@ pub enum Command {
         /// Who draws the automata's SVGs.
         #[arg(long, value_enum, default_value_t = RendererChoice::Auto)]
         renderer: RendererChoice,
+        #[command(flatten)]
+        limits: LimitArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -105,7 +129,7 @@ pub enum Command {
         #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true, requires = "start")]
         leader: Option<[f64; 2]>,
         /// Simulated time in seconds (overrides the scenarios' durations).
-        #[arg(long, value_name = "T")]
+        #[arg(long, value_name = "T", allow_hyphen_values = true)]
         duration: Option<f64>,
         /// The supervisor automaton to run (overrides the scenarios' supervisors): a supervisor, or a specification shown controllable by a passing check.
         #[arg(long, value_name = "NAME")]
@@ -116,6 +140,8 @@ pub enum Command {
         /// Output folder (default `out/<system>/sim/<scenario>/` per run).
         #[arg(short = 'o', long = "out", value_name = "DIR")]
         out: Option<PathBuf>,
+        #[command(flatten)]
+        limits: LimitArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },

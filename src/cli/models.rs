@@ -46,6 +46,12 @@ pub fn diagnostic(e: SystemError) -> Diagnostic {
 
 /// Writes `a` to `path` in the format of its extension (all or nothing).
 pub fn write_automaton(path: &Path, a: &Automaton, kind: Kind) -> Result<(), Diagnostic> {
+    // A .gen's text goes to the file as it is made: a product's text can
+    // be larger than the product.
+    if path.extension().is_some_and(|e| e == "gen") {
+        return output::write_file_with(path, |w| sctc::faudes::write_gen_to(a, w))
+            .map_err(|e| super::run::output_error(&e));
+    }
     let text = sctc::system::write_automaton(&path.display().to_string(), a, kind)?;
     output::write_file(path, text.as_bytes()).map_err(|e| super::run::output_error(&e))
 }

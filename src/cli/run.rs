@@ -42,26 +42,30 @@ const EXIT_BAD_INPUT: u8 = 2;
 /// Runs one command line.
 pub fn run(cli: Cli) -> ExitCode {
     match cli.command {
-        Command::Check { file, format } if is_model_file(&file) => {
-            let limits = LimitArgs {
-                max_states: sctc::des::DEFAULT_MAX_STATES,
-            };
-            model_command(
-                &file,
-                None,
-                sctc::system::Kind::None,
-                format,
-                limits,
-                sctc::commands::check_system,
-            )
-        }
-        Command::Check { file, format } => run_check(&file, format),
+        Command::Check {
+            file,
+            limits,
+            format,
+        } if is_model_file(&file) => model_command(
+            &file,
+            None,
+            sctc::system::Kind::None,
+            format,
+            limits,
+            sctc::commands::check_system,
+        ),
+        Command::Check {
+            file,
+            limits,
+            format,
+        } => run_check(&file, limits, format),
         Command::Build {
             file,
             out,
             renderer,
+            limits,
             format,
-        } => run_build(&file, out.as_deref(), renderer, format),
+        } => run_build(&file, out.as_deref(), renderer, limits, format),
         Command::Simulate {
             file,
             scenario,
@@ -71,6 +75,7 @@ pub fn run(cli: Cli) -> ExitCode {
             supervisor,
             name,
             out,
+            limits,
             format,
         } => {
             let request = sctc::driver::SimulateRequest {
@@ -81,6 +86,7 @@ pub fn run(cli: Cli) -> ExitCode {
                 supervisor,
                 png: system::fonts(),
                 name,
+                budget: limits.budget(),
             };
             run_simulate(&file, &request, out.as_deref(), format)
         }
@@ -89,7 +95,7 @@ pub fn run(cli: Cli) -> ExitCode {
             automaton,
             limits,
             format,
-        } => run_show(&file, automaton.as_deref(), limits.max_states, format),
+        } => run_show(&file, automaton.as_deref(), limits, format),
         Command::Supcon {
             plant,
             spec: None,
@@ -398,10 +404,15 @@ fn gen_command(
             Err(d) => return report_errors(&[d], format),
         }
     }
+    // Only the specification's text is kept (an error about one of its
+    // events points into it); a plant's text can be gigabytes.
+    let spec_file = if files.len() == 2 { files.pop() } else { None };
+    drop(files);
     let bar = state_counter(format);
     let tick = |n: usize| bar.set_position(n as u64);
     let lim = sctc::des::Limits {
         max_states: limits.max_states,
+        max_bytes: super::memory::budget(),
         progress: Some(&tick),
     };
     let result = op(&automata, &lim);
@@ -410,8 +421,7 @@ fn gen_command(
         Ok(o) => o,
         Err(e) => {
             // In the two-file commands the second file is the specification.
-            let spec = if files.len() == 2 { files.get(1) } else { None };
-            return report_errors(&[sctc::commands::diagnostic(e, spec)], format);
+            return report_errors(&[sctc::commands::diagnostic(e, spec_file.as_ref())], format);
         }
     };
     if let (Some(path), Some(a)) = (out, &outcome.automaton)
@@ -518,8 +528,9 @@ fn verdict(report: &sctc::driver::CheckReport) -> ExitCode {
     exit_code(report.all_passed())
 }
 
-fn run_check(path: &Path, format: Format) -> ExitCode {
-    let report = match read_source(path).and_then(|f| sctc::driver::check(&f)) {
+fn run_check(path: &Path, limits: LimitArgs, format: Format) -> ExitCode {
+    let budget = limits.budget();
+    let report = match read_source(path).and_then(|f| sctc::driver::check_with(&f, &budget)) {
         Ok(r) => r,
         Err(d) => return report_errors(&d, format),
     };
@@ -534,6 +545,7 @@ fn run_build(
     path: &Path,
     out: Option<&Path>,
     renderer: RendererChoice,
+    limits: LimitArgs,
     format: Format,
 ) -> ExitCode {
     use sctc::emit::svg::Renderer;
@@ -552,6 +564,7 @@ fn run_build(
         svg: true,
         renderer,
         png: system::fonts(),
+        budget: limits.budget(),
     };
     let built = match read_source(path).and_then(|f| sctc::driver::build(&f, &options)) {
         Ok(b) => b,
@@ -573,7 +586,8 @@ fn run_build(
     verdict(&built.report)
 }
 
-fn run_show(path: &Path, name: Option<&str>, max_states: usize, format: TableFormat) -> ExitCode {
+fn run_show(path: &Path, name: Option<&str>, limits: LimitArgs, format: TableFormat) -> ExitCode {
+    let max_states = limits.max_states;
     let errors_as = if format == TableFormat::Json {
         Format::Json
     } else {
@@ -588,16 +602,16 @@ fn run_show(path: &Path, name: Option<&str>, max_states: usize, format: TableFor
             Ok((s, _)) => s,
             Err(d) => return report_errors(&[d], errors_as),
         };
-        let limits = sctc::des::Limits::new(max_states);
+        let budget = limits.budget().limits();
         let picked = match name {
-            None => system.automaton(&limits),
+            None => system.automaton(&budget),
             Some(n) => match system.components.iter().position(|c| c.automaton.name == n) {
                 // As written (with its state names), unless its guards
                 // need the composition to be read.
                 Some(c) if system.components[c].guards.is_empty() => {
                     Ok(system.components[c].automaton.clone())
                 }
-                Some(c) => system.compose(&[c], n, &limits).map(|j| j.automaton),
+                Some(c) => system.compose(&[c], n, &budget).map(|j| j.automaton),
                 None => {
                     let names: Vec<&str> = system
                         .components
@@ -624,7 +638,9 @@ fn run_show(path: &Path, name: Option<&str>, max_states: usize, format: TableFor
             Err(d) => return report_errors(&[d], errors_as),
         }
     } else {
-        let model = match read_source(path).and_then(|f| sctc::driver::elaborate(&f)) {
+        let budget = limits.budget();
+        let model = match read_source(path).and_then(|f| sctc::driver::elaborate_with(&f, &budget))
+        {
             Ok(m) => m,
             Err(d) => return report_errors(&d, errors_as),
         };
@@ -828,6 +844,7 @@ fn model_command(
     let tick = |n: usize| bar.set_position(n as u64);
     let lim = sctc::des::Limits {
         max_states: limits.max_states,
+        max_bytes: super::memory::budget(),
         progress: Some(&tick),
     };
     let result = op(&system, &lim);
@@ -857,7 +874,7 @@ fn run_convert(input: &Path, out: &Path, limits: LimitArgs, format: Format) -> E
         Ok(s) => s,
         Err(d) => return report_errors(&[d], format),
     };
-    let lim = sctc::des::Limits::new(limits.max_states);
+    let lim = limits.budget().limits();
     if let Err(d) = super::models::write_system(out, &system, &lim) {
         return report_errors(&[d], format);
     }

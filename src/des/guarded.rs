@@ -12,9 +12,9 @@
 //! given, so the result is deterministic. The composed automaton carries
 //! no state names: callers read the tuples (`Joint::tuple`).
 
-use super::automaton::{Alphabet, Automaton, AutomatonBuilder, EventId, StateId};
+use super::automaton::{Alphabet, Automaton, AutomatonBuilder, EventId, StateId, StateLabels};
 use super::control::DesError;
-use super::limits::Limits;
+use super::limits::{Limits, vec_bytes, with_growth};
 use super::multi::Joint;
 use rustc_hash::FxHashMap;
 use std::collections::VecDeque;
@@ -113,6 +113,17 @@ pub fn compose_guarded(
         b.set_initial(id);
     }
     let what = || format!("the composition `{name}`");
+    // What the construction holds: the tuples, their index (a key and an
+    // id a state, or a boxed tuple) and the builder's transitions (a
+    // triple each), with room for the next growth of the largest.
+    let held = |tuples: &Vec<StateId>, transitions: usize| {
+        let states = tuples.len() / width.max(1);
+        with_growth(&[
+            vec_bytes(tuples),
+            states.saturating_mul(24 + 4 * width),
+            transitions.saturating_mul(12),
+        ])
+    };
     let mut transitions = 0usize;
     let mut here: Vec<StateId> = Vec::with_capacity(width);
     // Per owner of the event at hand, its enabled targets.
@@ -122,7 +133,13 @@ pub fn compose_guarded(
     let mut expanded = 0usize;
     while let Some(k) = queue.pop_front() {
         expanded += 1;
-        limits.check(what, expanded, b.num_states(), transitions)?;
+        limits.check(
+            what,
+            expanded,
+            b.num_states(),
+            transitions,
+            held(&tuples, transitions),
+        )?;
         here.clear();
         here.extend_from_slice(&tuples[k as usize * width..(k as usize + 1) * width]);
         if guards.marked(&here) {
@@ -182,7 +199,13 @@ pub fn compose_guarded(
                         b.add_state();
                         tuples.extend_from_slice(&next);
                         queue.push_back(id);
-                        limits.check(what, expanded, b.num_states(), transitions)?;
+                        limits.check(
+                            what,
+                            expanded,
+                            b.num_states(),
+                            transitions,
+                            held(&tuples, transitions),
+                        )?;
                     }
                     out.push((u, id));
                     let mut d = 0;
@@ -205,9 +228,9 @@ pub fn compose_guarded(
             b.add_transition(k, u, id);
         }
     }
+    let parts = components.iter().map(|c| c.labels().clone()).collect();
     Ok(Joint {
-        automaton: b.build(),
-        tuples,
+        automaton: b.build().with_labels(StateLabels::tuples(parts, tuples)),
         width,
     })
 }
@@ -239,7 +262,12 @@ mod tests {
             let init = vec![vec![a.initial()[0], b.initial()[0]]];
             let g = compose_guarded(&comps, &init, &Plain(&comps), "g", &Limits::NONE).unwrap();
             let n = parallel_n(&comps, "n");
-            assert_eq!(g.tuples, n.tuples, "seed {seed}");
+            let tuples = |j: &Joint| {
+                (0..j.automaton.num_states() as StateId)
+                    .map(|k| j.tuple(k).to_vec())
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(tuples(&g), tuples(&n), "seed {seed}");
             assert_eq!(
                 g.automaton.transitions().collect::<Vec<_>>(),
                 n.automaton.transitions().collect::<Vec<_>>()

@@ -66,9 +66,25 @@ pub fn project(a: &Automaton, keep: &[&str], limits: &Limits) -> Result<Automato
     let what = || format!("the projection of `{}`", a.name);
     let mut transitions = 0usize;
     let mut expanded = 0usize;
+    // What the construction holds: each subset once in `sets` and once as
+    // the index's key (a boxed vector each), and the builder's
+    // transitions (a triple each).
+    let mut members = 0usize;
+    let held = |members: usize, states: usize, transitions: usize| {
+        members
+            .saturating_mul(8)
+            .saturating_add(states.saturating_mul(64))
+            .saturating_add(transitions.saturating_mul(12))
+    };
     while let Some(k) = queue.pop_front() {
         expanded += 1;
-        limits.check(what, expanded, sets.len(), transitions)?;
+        limits.check(
+            what,
+            expanded,
+            sets.len(),
+            transitions,
+            held(members, sets.len(), transitions),
+        )?;
         let set = sets[k as usize].clone();
         if set.iter().any(|&x| a.is_marked(x)) {
             b.set_marked(k);
@@ -100,11 +116,18 @@ pub fn project(a: &Automaton, keep: &[&str], limits: &Limits) -> Result<Automato
                 Some(&id) => id,
                 None => {
                     let id = sets.len() as StateId;
+                    members += targets.len();
                     index.insert(targets.clone(), id);
                     sets.push(targets);
                     b.add_state();
                     queue.push_back(id);
-                    limits.check(what, expanded, sets.len(), transitions)?;
+                    limits.check(
+                        what,
+                        expanded,
+                        sets.len(),
+                        transitions,
+                        held(members, sets.len(), transitions),
+                    )?;
                     id
                 }
             };

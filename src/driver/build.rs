@@ -25,6 +25,8 @@ pub struct BuildOptions {
     pub renderer: svg::Renderer,
     /// With fonts, a PNG beside every SVG.
     pub png: Option<crate::emit::png::Fonts>,
+    /// The state and memory limits of the elaboration.
+    pub budget: crate::des::Budget,
 }
 
 impl Default for BuildOptions {
@@ -33,6 +35,7 @@ impl Default for BuildOptions {
             svg: true,
             renderer: svg::Renderer::Builtin,
             png: None,
+            budget: crate::des::Budget::default(),
         }
     }
 }
@@ -49,7 +52,7 @@ pub fn build(
     file: &Arc<SourceFile>,
     options: &BuildOptions,
 ) -> Result<BuildOutput, Vec<Diagnostic>> {
-    let model = super::elaborate(file)?;
+    let model = super::elaborate_with(file, &options.budget)?;
     outputs::check_output_names(&model).map_err(|d| vec![d])?;
     let mut report = CheckReport::of(&model);
     let mut files = Files::new();

@@ -9,6 +9,7 @@ pub mod build;
 pub mod outputs;
 pub mod simulate;
 
+use crate::des::Budget;
 use crate::diagnostics::{Diagnostic, SourceFile};
 use crate::emit::report;
 use crate::model::{self, Model};
@@ -26,11 +27,17 @@ pub use simulate::{
 /// input the grammar accepts. The memory is reserved, not committed.
 const STACK_BYTES: usize = 256 << 20;
 
-/// Parses and elaborates a `.sct` file.
+/// Parses and elaborates a `.sct` file within the default limits.
 pub fn elaborate(file: &Arc<SourceFile>) -> Result<Model, Vec<Diagnostic>> {
+    elaborate_with(file, &Budget::default())
+}
+
+/// [`elaborate`] within `budget`: every product, synthesis and joint plant
+/// the file builds stops at its state and memory limits with an error.
+pub fn elaborate_with(file: &Arc<SourceFile>, budget: &Budget) -> Result<Model, Vec<Diagnostic>> {
     let run = || {
         let ast = crate::syntax::parse(file)?;
-        model::elaborate(file, &ast)
+        model::elaborate_with(file, &ast, *budget)
     };
     std::thread::scope(|scope| {
         match std::thread::Builder::new()
@@ -49,7 +56,12 @@ pub fn elaborate(file: &Arc<SourceFile>) -> Result<Model, Vec<Diagnostic>> {
 
 /// Checks a specification: its automata and the verdict of every `check`.
 pub fn check(file: &Arc<SourceFile>) -> Result<CheckReport, Vec<Diagnostic>> {
-    Ok(CheckReport::of(&elaborate(file)?))
+    check_with(file, &Budget::default())
+}
+
+/// [`check`] within `budget` (see [`elaborate_with`]).
+pub fn check_with(file: &Arc<SourceFile>, budget: &Budget) -> Result<CheckReport, Vec<Diagnostic>> {
+    Ok(CheckReport::of(&elaborate_with(file, budget)?))
 }
 
 /// The stable text form of every automaton of a model, for snapshots.

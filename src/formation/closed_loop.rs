@@ -29,8 +29,8 @@
 use super::model::{FormationModel, Moves};
 use super::synth::Modules;
 use crate::des::automaton::Reverse;
-use crate::des::multi::{Joint, parallel_n};
-use crate::des::{Automaton, BitSet, EventId, StateId};
+use crate::des::multi::{Joint, parallel_n_with};
+use crate::des::{Automaton, BitSet, EventId, Limits, StateId};
 use crate::hybrid::geometry::{Label, Region};
 use crate::hybrid::plant_model::{PlantEvent, PlantState};
 
@@ -129,6 +129,8 @@ pub enum LoopError {
     NotStateBased(String),
     #[error("the joint state space has {0} states, more than 2^32 − 1")]
     TooLarge(u64),
+    #[error(transparent)]
+    Des(#[from] crate::des::DesError),
 }
 
 /// What an event of a joint automaton is: a follower's plant event, or an
@@ -174,11 +176,20 @@ pub struct ExplicitLoop<'a> {
 impl<'a> ExplicitLoop<'a> {
     /// The closed loop of `sup`, a supervisor over the joint plant's events.
     pub fn new(model: &'a FormationModel, sup: &Automaton) -> Result<Self, LoopError> {
+        Self::with_limits(model, sup, &Limits::NONE)
+    }
+
+    /// [`ExplicitLoop::new`], its product within `limits`.
+    pub fn with_limits(
+        model: &'a FormationModel,
+        sup: &Automaton,
+        limits: &Limits,
+    ) -> Result<Self, LoopError> {
         let all: Vec<usize> = (0..model.len()).collect();
         let comps = model.joint_components(&all);
         let mut refs: Vec<&Automaton> = comps.iter().collect();
         refs.push(sup);
-        let cl = parallel_n(&refs, "closed loop");
+        let cl = parallel_n_with(&refs, "closed loop", limits)?;
         let roles = event_roles(model, &cl.automaton);
         let hold = (0..model.len())
             .map(|k| {

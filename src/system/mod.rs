@@ -255,6 +255,7 @@ impl System {
                         1,
                         initial.len(),
                         0,
+                        0,
                     )?;
                 }
                 let mut d = automata.len();
