@@ -213,3 +213,154 @@ pub fn nonblocking(g: &Automaton, limits: &Limits, engine: Engine) -> Result<Out
         automaton: None,
     })
 }
+
+/// `supcon MODEL` (a CIF, Waters or `.gen` model: its plants against its
+/// requirements) on the chosen engine. The symbolic engine takes plants,
+/// requirement automata and state requirements (`requirement invariant`);
+/// a model with guarded edges, state-event requirements or marker and
+/// initial predicates is refused there with a message naming the
+/// construct, as the explicit engine synthesises those.
+pub fn supcon_model(
+    model: &crate::system::System,
+    limits: &Limits,
+    engine: Engine,
+    export: bool,
+) -> Result<Outcome, crate::system::SystemError> {
+    use crate::diagnostics::Diagnostic;
+    use crate::symbolic::{Predicate, Role};
+    use crate::system::{Kind, Pred, Requirement, SystemError};
+    let plants = model.of_kind(Kind::Plant);
+    let requirements = model.of_kind(Kind::Requirement);
+    let members: Vec<usize> = plants.iter().chain(&requirements).copied().collect();
+    let sizes: Vec<&Automaton> = members
+        .iter()
+        .map(|&c| &model.components[c].automaton)
+        .collect();
+    if engine.resolve(bound(&sizes)) == Engine::Explicit {
+        return commands::supcon_system(model, limits);
+    }
+    model.check_for_synthesis()?;
+    let refuse = |what: &str| -> SystemError {
+        Diagnostic::error(format!(
+            "the symbolic engine does not take {what} yet (`{}`)",
+            model.name
+        ))
+        .with_hint("`--engine explicit` synthesises this model")
+        .into()
+    };
+    if members
+        .iter()
+        .any(|&c| !model.components[c].guards.is_empty())
+    {
+        return Err(refuse("guarded edges"));
+    }
+    if !model.marked.is_empty() || !model.initial.is_empty() {
+        return Err(refuse("marker or initial predicates"));
+    }
+    // The problem's component of each model component, plants first.
+    let mut slot = vec![usize::MAX; model.components.len()];
+    for (k, &c) in members.iter().enumerate() {
+        slot[c] = k;
+    }
+    fn convert(p: &Pred, slot: &[usize]) -> Option<Predicate> {
+        Some(match p {
+            Pred::Const(b) => Predicate::Const(*b),
+            Pred::At { comp, state } if slot[*comp] != usize::MAX => Predicate::In {
+                component: slot[*comp],
+                states: vec![*state],
+            },
+            Pred::At { .. } => return None,
+            Pred::Not(q) => Predicate::Not(Box::new(convert(q, slot)?)),
+            Pred::And(v) => {
+                Predicate::And(v.iter().map(|q| convert(q, slot)).collect::<Option<_>>()?)
+            }
+            Pred::Or(v) => {
+                Predicate::Or(v.iter().map(|q| convert(q, slot)).collect::<Option<_>>()?)
+            }
+        })
+    }
+    let mut invariants = Vec::new();
+    for r in &model.requirements {
+        match r {
+            Requirement::Invariant(p, _) => match convert(p, &slot) {
+                Some(q) => invariants.push(q),
+                None => return Err(refuse("state requirements over supervisor automata")),
+            },
+            Requirement::Needs(..) => return Err(refuse("state-event requirements")),
+        }
+    }
+    let components = members
+        .iter()
+        .map(|&c| {
+            let role = if model.components[c].kind == Kind::Plant {
+                Role::Plant
+            } else {
+                Role::Requirement
+            };
+            (role, model.components[c].automaton.clone())
+        })
+        .collect();
+    let problem = Problem {
+        components,
+        invariants,
+    };
+    let symbolic = |e: SymbolicError| -> SystemError {
+        match EngineError::from(e) {
+            EngineError::Des(d) => SystemError::Des(d),
+            EngineError::Symbolic(s) => Diagnostic::error(s.to_string()).into(),
+        }
+    };
+    let sys = System::new(&problem, Options::default()).map_err(symbolic)?;
+    let sup = sys.supcon().map_err(symbolic)?;
+    let stats = sup.stats();
+    let mut text = format!(
+        "{}: {} plant{}, {} requirement automat{}, {} state requirement{}\n",
+        model.name,
+        plants.len(),
+        if plants.len() == 1 { "" } else { "s" },
+        requirements.len(),
+        if requirements.len() == 1 { "on" } else { "a" },
+        model.requirements.len(),
+        if model.requirements.len() == 1 {
+            ""
+        } else {
+            "s"
+        },
+    );
+    let _ = writeln!(
+        text,
+        "supcon({}) [symbolic]: {} states (predicate {} states, product {} reachable states, {} fixpoint rounds, peak {} nodes, {:.3} s)",
+        model.name,
+        count(stats.supervisor_states),
+        count(stats.predicate_states),
+        count(stats.product_reachable),
+        stats.rounds,
+        stats.peak_nodes,
+        stats.phases.iter().map(|p| p.1).sum::<f64>()
+    );
+    if let Some(why) = &sup.empty_reason {
+        let _ = writeln!(text, "the supervisor is empty: {why}");
+    }
+    let automaton = if export {
+        Some(
+            sup.to_automaton(limits.max_states)
+                .map_err(symbolic)?
+                .named("sup"),
+        )
+    } else {
+        None
+    };
+    Ok(Outcome {
+        holds: sup.empty_reason.is_none(),
+        json: json!({
+            "engine": "symbolic",
+            "supervisor": automaton.as_ref().map(info_of),
+            "states": stats.supervisor_states,
+            "empty": sup.empty_reason.is_some(),
+            "empty_reason": sup.empty_reason,
+            "statistics": stats,
+        }),
+        text,
+        automaton,
+    })
+}

@@ -13,6 +13,7 @@
 //! Graphviz as a subprocess, the installed fonts — is the binary's, handed
 //! in as options.
 
+pub mod cif;
 pub mod commands;
 pub mod des;
 pub mod diagnostics;
@@ -22,6 +23,9 @@ pub mod engine;
 pub mod faudes;
 pub mod formation;
 pub mod hybrid;
+pub mod lower;
 pub mod model;
 pub mod symbolic;
 pub mod syntax;
+pub mod system;
+pub mod wmod;

@@ -42,13 +42,24 @@ pub enum RendererChoice {
     Graphviz,
 }
 
-/// `--max-states`, on every `.gen` command: it bounds the files read and
-/// every product or determinisation built.
+/// `--max-states`, on every `.gen` command and on check, build, show and
+/// simulate: it bounds the files read and every product, determinisation,
+/// synthesis and joint plant built.
 #[derive(clap::Args, Clone, Copy)]
 pub struct LimitArgs {
-    /// Stop with exit code 2 when a file declares, or a product or determinisation would reach, more than N states.
-    #[arg(long, value_name = "N", default_value_t = sctc::des::DEFAULT_MAX_STATES)]
+    /// Stop with exit code 2 when a file declares, or a product, determinisation, synthesis or joint plant would reach, more than N states.
+    #[arg(long, value_name = "N", default_value_t = sctc::des::DEFAULT_MAX_STATES, value_parser = parse_max_states, allow_hyphen_values = true)]
     pub max_states: usize,
+}
+
+impl LimitArgs {
+    /// The limits of a command: `--max-states` and the memory available.
+    pub fn budget(self) -> sctc::des::Budget {
+        sctc::des::Budget {
+            max_states: self.max_states,
+            max_bytes: super::memory::budget(),
+        }
+    }
 }
 
 /// `--engine`, on every synthesis and check of `.gen` files.
@@ -76,15 +87,29 @@ impl From<EngineChoice> for sctc::engine::Engine {
     }
 }
 
+/// A `--max-states N`: a whole number of states (a negative one is taken
+/// as a value, so that it gets this message rather than clap's "unexpected
+/// argument").
+fn parse_max_states(s: &str) -> Result<usize, String> {
+    s.trim().parse::<usize>().map_err(|_| {
+        format!("the state limit is a whole number of states, 0 or more (e.g. `--max-states 1000000`), not `{s}`")
+    })
+}
+
 #[derive(Subcommand)]
 pub enum Command {
-    /// Check a .sct specification: elaborate it and run its checks.
+    /// Check a .sct specification (elaborate it, run its checks), or a model file's supervisors.
     ///
     /// Writes nothing and runs no simulation (`build` also runs the scenarios).
+    /// For a model file (.cif, .wmod, .gen): is each supervisor automaton
+    /// controllable with respect to the composition of the plants, and is
+    /// the closed loop nonblocking?
     #[command(after_help = EXIT_CODES_SCT)]
     Check {
-        /// The specification file.
+        /// The specification file, or a model file.
         file: PathBuf,
+        #[command(flatten)]
+        limits: LimitArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -102,6 +127,8 @@ pub enum Command {
         /// Who draws the automata's SVGs.
         #[arg(long, value_enum, default_value_t = RendererChoice::Auto)]
         renderer: RendererChoice,
+        #[command(flatten)]
+        limits: LimitArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -127,7 +154,7 @@ pub enum Command {
         #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true, requires = "start")]
         leader: Option<[f64; 2]>,
         /// Simulated time in seconds (overrides the scenarios' durations).
-        #[arg(long, value_name = "T")]
+        #[arg(long, value_name = "T", allow_hyphen_values = true)]
         duration: Option<f64>,
         /// The supervisor automaton to run (overrides the scenarios' supervisors): a supervisor, or a specification shown controllable by a passing check.
         #[arg(long, value_name = "NAME")]
@@ -138,6 +165,8 @@ pub enum Command {
         /// Output folder (default `out/<system>/sim/<scenario>/` per run).
         #[arg(short = 'o', long = "out", value_name = "DIR")]
         out: Option<PathBuf>,
+        #[command(flatten)]
+        limits: LimitArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -147,22 +176,28 @@ pub enum Command {
     /// state with its initial and marked flags; CSV has one row per
     /// transition (`source,event,controllable,target`).
     Show {
-        /// A .sct specification or a libFAUDES .gen file.
+        /// A .sct specification, or a model file (.gen, .cif, .wmod).
         file: PathBuf,
-        /// The automaton of the specification to show (not for .gen files).
+        /// The automaton of the specification or model to show (not for .gen files).
         automaton: Option<String>,
         #[command(flatten)]
         limits: LimitArgs,
         #[arg(long, value_enum, default_value_t = TableFormat::Text)]
         format: TableFormat,
     },
-    /// The supremal controllable and nonblocking sublanguage of PLANT under SPEC (libFAUDES .gen files).
+    /// The supremal controllable and nonblocking sublanguage of PLANT under SPEC, or the supervisor of a model file's plants and requirements.
+    ///
+    /// Files are .gen (libFAUDES), .cif (CIF) or .wmod (Waters/Supremica); a
+    /// file with several automata stands for their composition. With one
+    /// file, it is a model: every plant is synthesised against every
+    /// requirement (requirement automata, state requirements as forbidden
+    /// states, state-event requirements as disablements).
     Supcon {
-        /// The plant G (.gen).
+        /// The plant G, or the model file.
         plant: PathBuf,
-        /// The specification H (.gen); it may use a subset of the plant's events.
-        spec: PathBuf,
-        /// Where to write the supervisor (.gen).
+        /// The specification H; it may use a subset of the plant's events.
+        spec: Option<PathBuf>,
+        /// Where to write the supervisor (.gen, .cif or .wmod, by the extension).
         #[arg(short = 'o', long = "out")]
         out: Option<PathBuf>,
         #[command(flatten)]
@@ -172,12 +207,12 @@ pub enum Command {
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
-    /// The parallel composition A ‖ B ‖ … (.gen files).
+    /// The parallel composition A ‖ B ‖ … (.gen, .cif or .wmod files; a model file's automata are composed).
     Compose {
-        /// Two or more automata (.gen) to compose.
-        #[arg(required = true, num_args = 2..)]
+        /// The automata to compose (a file with several stands for all of them).
+        #[arg(required = true, num_args = 1..)]
         automata: Vec<PathBuf>,
-        /// Where to write the composition (.gen).
+        /// Where to write the composition (.gen, .cif or .wmod, by the extension).
         #[arg(short = 'o', long = "out")]
         out: Option<PathBuf>,
         #[command(flatten)]
@@ -187,9 +222,9 @@ pub enum Command {
     },
     /// Is SPEC controllable with respect to PLANT? Exit 1 when not.
     Controllable {
-        /// The plant G (.gen).
+        /// The plant G (.gen, .cif or .wmod).
         plant: PathBuf,
-        /// The specification H (.gen).
+        /// The specification H (.gen, .cif or .wmod).
         spec: PathBuf,
         #[command(flatten)]
         limits: LimitArgs,
@@ -200,7 +235,7 @@ pub enum Command {
     },
     /// Is G nonblocking? Exit 1 when not.
     Nonblocking {
-        /// The automaton G (.gen).
+        /// The automaton G (.gen, .cif or .wmod).
         automaton: PathBuf,
         #[command(flatten)]
         limits: LimitArgs,
@@ -211,10 +246,88 @@ pub enum Command {
     },
     /// Do A and B generate and mark the same languages? Exit 1 when not.
     Langeq {
-        /// The first automaton A (.gen).
+        /// The first automaton A (.gen, .cif or .wmod).
         a: PathBuf,
-        /// The second automaton B (.gen).
-        b: PathBuf,
+        /// The second automaton B; without it, A is a model file of exactly two automata.
+        b: Option<PathBuf>,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// Convert a model between .cif, .wmod and .gen (the formats by the extensions).
+    ///
+    /// A .gen file holds one automaton, so a model of several is composed;
+    /// a plain .wmod cannot hold CIF's guards and predicates.
+    Convert {
+        /// The model file to read.
+        input: PathBuf,
+        /// The file to write.
+        #[arg(short = 'o', long = "out")]
+        out: PathBuf,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// The trim part of G: its accessible and coaccessible states.
+    Trim {
+        /// The automaton G (.gen, .cif or .wmod).
+        automaton: PathBuf,
+        /// Where to write the result (.gen, .cif or .wmod, by the extension).
+        #[arg(short = 'o', long = "out")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// The minimal deterministic automaton with the same languages L(G) and Lm(G).
+    Minimize {
+        /// The automaton G (.gen, .cif or .wmod).
+        automaton: PathBuf,
+        /// Where to write the result (.gen, .cif or .wmod, by the extension).
+        #[arg(short = 'o', long = "out")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// A deterministic automaton with the same languages (subset construction).
+    Determinize {
+        /// The automaton G (.gen, .cif or .wmod).
+        automaton: PathBuf,
+        /// Where to write the result (.gen, .cif or .wmod, by the extension).
+        #[arg(short = 'o', long = "out")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// The natural projection of G onto a set of events, as a deterministic automaton.
+    Project {
+        /// The automaton G (.gen, .cif or .wmod).
+        automaton: PathBuf,
+        /// The events to keep, separated by commas (`--onto a,b`; `--onto ''` erases every event).
+        #[arg(long, value_name = "EVENTS", value_delimiter = ',', num_args = 0..)]
+        onto: Vec<String>,
+        /// Where to write the result (.gen, .cif or .wmod, by the extension).
+        #[arg(short = 'o', long = "out")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        limits: LimitArgs,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// Are the automata nonconflicting (is their composition nonblocking)? Exit 1 when not.
+    ///
+    /// With one model file, its automata are the set; with several files, each file's automaton.
+    Nonconflicting {
+        /// The automata (.gen, .cif or .wmod).
+        #[arg(required = true, num_args = 1..)]
+        automata: Vec<PathBuf>,
         #[command(flatten)]
         limits: LimitArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
@@ -227,7 +340,7 @@ pub enum Command {
     },
     /// States, transitions, events, initial and marked states of G.
     Info {
-        /// The automaton G (.gen).
+        /// The automaton G (.gen, .cif or .wmod).
         automaton: PathBuf,
         #[command(flatten)]
         limits: LimitArgs,

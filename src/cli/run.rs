@@ -42,13 +42,30 @@ const EXIT_BAD_INPUT: u8 = 2;
 /// Runs one command line.
 pub fn run(cli: Cli) -> ExitCode {
     match cli.command {
-        Command::Check { file, format } => run_check(&file, format),
+        Command::Check {
+            file,
+            limits,
+            format,
+        } if is_model_file(&file) => model_command(
+            &file,
+            None,
+            sctc::system::Kind::None,
+            format,
+            limits,
+            sctc::commands::check_system,
+        ),
+        Command::Check {
+            file,
+            limits,
+            format,
+        } => run_check(&file, limits, format),
         Command::Build {
             file,
             out,
             renderer,
+            limits,
             format,
-        } => run_build(&file, out.as_deref(), renderer, format),
+        } => run_build(&file, out.as_deref(), renderer, limits, format),
         Command::Simulate {
             file,
             scenario,
@@ -58,6 +75,7 @@ pub fn run(cli: Cli) -> ExitCode {
             supervisor,
             name,
             out,
+            limits,
             format,
         } => {
             let request = sctc::driver::SimulateRequest {
@@ -68,6 +86,7 @@ pub fn run(cli: Cli) -> ExitCode {
                 supervisor,
                 png: system::fonts(),
                 name,
+                budget: limits.budget(),
             };
             run_simulate(&file, &request, out.as_deref(), format)
         }
@@ -76,19 +95,42 @@ pub fn run(cli: Cli) -> ExitCode {
             automaton,
             limits,
             format,
-        } => run_show(&file, automaton.as_deref(), limits.max_states, format),
+        } => run_show(&file, automaton.as_deref(), limits, format),
         Command::Supcon {
             plant,
-            spec,
+            spec: None,
             out,
             limits,
             engine,
             format,
         } => {
             let export = out.is_some();
-            gen_command(&[&plant, &spec], out.as_deref(), format, limits, |a, l| {
-                sctc::engine::supcon(&a[0], &a[1], l, engine.engine.into(), export)
-            })
+            model_command(
+                &plant,
+                out.as_deref(),
+                sctc::system::Kind::Supervisor,
+                format,
+                limits,
+                |s, l| sctc::engine::supcon_model(s, l, engine.engine.into(), export),
+            )
+        }
+        Command::Supcon {
+            plant,
+            spec: Some(spec),
+            out,
+            limits,
+            engine,
+            format,
+        } => {
+            let export = out.is_some();
+            gen_command(
+                &[&plant, &spec],
+                out.as_deref(),
+                sctc::system::Kind::Supervisor,
+                format,
+                limits,
+                |a, l| sctc::engine::supcon(&a[0], &a[1], l, engine.engine.into(), export),
+            )
         }
         Command::Compose {
             automata,
@@ -97,9 +139,14 @@ pub fn run(cli: Cli) -> ExitCode {
             format,
         } => {
             let paths: Vec<&Path> = automata.iter().map(PathBuf::as_path).collect();
-            gen_command(&paths, out.as_deref(), format, limits, |a, l| {
-                Ok(sctc::commands::compose(a, l)?)
-            })
+            gen_command(
+                &paths,
+                out.as_deref(),
+                sctc::system::Kind::Plant,
+                format,
+                limits,
+                sctc::commands::compose,
+            )
         }
         Command::Controllable {
             plant,
@@ -107,32 +154,178 @@ pub fn run(cli: Cli) -> ExitCode {
             limits,
             engine,
             format,
-        } => gen_command(&[&plant, &spec], None, format, limits, |a, l| {
-            sctc::engine::controllable(&a[0], &a[1], l, engine.engine.into())
-        }),
+        } => gen_command(
+            &[&plant, &spec],
+            None,
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |a, l| sctc::engine::controllable(&a[0], &a[1], l, engine.engine.into()),
+        ),
         Command::Nonblocking {
             automaton,
             limits,
             engine,
             format,
-        } => gen_command(&[&automaton], None, format, limits, |a, l| {
-            sctc::engine::nonblocking(&a[0], l, engine.engine.into())
-        }),
+        } => gen_command(
+            &[&automaton],
+            None,
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |a, l| sctc::engine::nonblocking(&a[0], l, engine.engine.into()),
+        ),
         Command::Langeq {
             a,
-            b,
+            b: None,
             limits,
             format,
-        } => gen_command(&[&a, &b], None, format, limits, |g, l| {
-            Ok(sctc::commands::langeq(&g[0], &g[1], l)?)
-        }),
+        } => model_command(
+            &a,
+            None,
+            sctc::system::Kind::None,
+            format,
+            limits,
+            sctc::commands::langeq_system,
+        ),
+        Command::Langeq {
+            a,
+            b: Some(b),
+            limits,
+            format,
+        } => gen_command(
+            &[&a, &b],
+            None,
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |g, l| sctc::commands::langeq(&g[0], &g[1], l),
+        ),
         Command::Info {
             automaton,
             limits,
             format,
-        } => gen_command(&[&automaton], None, format, limits, |a, _| {
-            Ok(sctc::commands::info(&a[0]))
-        }),
+        } => gen_command(
+            &[&automaton],
+            None,
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |a, _| Ok::<_, sctc::des::DesError>(sctc::commands::info(&a[0])),
+        ),
+        Command::Convert {
+            input,
+            out,
+            limits,
+            format,
+        } => run_convert(&input, &out, limits, format),
+        Command::Trim {
+            automaton,
+            out,
+            limits,
+            format,
+        } => gen_command(
+            &[&automaton],
+            out.as_deref(),
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |a, _| Ok::<_, sctc::des::DesError>(sctc::commands::trim(&a[0])),
+        ),
+        Command::Minimize {
+            automaton,
+            out,
+            limits,
+            format,
+        } => gen_command(
+            &[&automaton],
+            out.as_deref(),
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |a, l| sctc::commands::minimize(&a[0], l),
+        ),
+        Command::Determinize {
+            automaton,
+            out,
+            limits,
+            format,
+        } => gen_command(
+            &[&automaton],
+            out.as_deref(),
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |a, l| sctc::commands::determinize(&a[0], l),
+        ),
+        Command::Project {
+            automaton,
+            onto,
+            out,
+            limits,
+            format,
+        } => {
+            let keep: Vec<String> = onto
+                .iter()
+                .map(|e| e.trim().to_string())
+                .filter(|e| !e.is_empty())
+                .collect();
+            model_command(
+                &automaton,
+                out.as_deref(),
+                sctc::system::Kind::None,
+                format,
+                limits,
+                |s, l| {
+                    let a = s.automaton(l)?;
+                    let keep: Vec<&str> = keep.iter().map(String::as_str).collect();
+                    Ok(sctc::commands::project(&a, &keep, l)??)
+                },
+            )
+        }
+        Command::Nonconflicting {
+            automata,
+            limits,
+            format,
+        } if automata.len() == 1 => model_command(
+            &automata[0],
+            None,
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |s, l| {
+                let comps: Vec<Automaton> = (0..s.components.len())
+                    .map(|c| {
+                        s.compose(&[c], &s.components[c].automaton.name, l)
+                            .map(|j| j.automaton)
+                    })
+                    .collect::<Result<_, _>>()?;
+                if comps.len() < 2 {
+                    return Err(Diagnostic::error(format!(
+                        "`{}` holds {} automaton; nonconflicting is about two or more",
+                        s.name,
+                        comps.len()
+                    ))
+                    .into());
+                }
+                Ok(sctc::commands::nonconflicting(&comps, l)?)
+            },
+        ),
+        Command::Nonconflicting {
+            automata,
+            limits,
+            format,
+        } => {
+            let paths: Vec<&Path> = automata.iter().map(PathBuf::as_path).collect();
+            gen_command(
+                &paths,
+                None,
+                sctc::system::Kind::None,
+                format,
+                limits,
+                sctc::commands::nonconflicting,
+            )
+        }
         Command::Completions { shell } => {
             use clap::CommandFactory as _;
             let mut script = Vec::new();
@@ -171,24 +364,26 @@ fn use_color() -> bool {
     std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty())
 }
 
+/// Reads a model file (`.gen`, `.cif`, `.wmod`) as one automaton: its
+/// only automaton, or the composition of its automata.
 fn read_gen(path: &Path, max_states: usize) -> Result<(Automaton, Arc<SourceFile>), Diagnostic> {
-    let options = sctc::faudes::ReadOptions {
-        max_states,
-        ..sctc::faudes::ReadOptions::default()
-    };
-    let file = read_file(path)?;
-    sctc::faudes::parse_gen_with(&file, &options).map(|a| (a, file))
+    let (system, file) = super::models::read_model(path, max_states, read_file)?;
+    let a = system
+        .into_automaton(&sctc::des::Limits::new(max_states))
+        .map_err(super::models::diagnostic)?;
+    Ok((a, file))
 }
 
 /// Reads the .gen inputs (concurrently: each file on its own thread),
 /// runs `op` within the state limit, prints its outcome, writes the
 /// automaton it made to `out` (all or nothing) and picks the exit code.
-fn gen_command(
+fn gen_command<E: Into<sctc::engine::EngineError>>(
     inputs: &[&Path],
     out: Option<&Path>,
+    kind: sctc::system::Kind,
     format: Format,
     limits: LimitArgs,
-    op: impl FnOnce(&[Automaton], &sctc::des::Limits) -> Result<Outcome, sctc::engine::EngineError>,
+    op: impl FnOnce(&[Automaton], &sctc::des::Limits) -> Result<Outcome, E>,
 ) -> ExitCode {
     let read: Vec<Result<(Automaton, Arc<SourceFile>), Diagnostic>> = std::thread::scope(|s| {
         let handles: Vec<_> = inputs
@@ -219,10 +414,15 @@ fn gen_command(
             Err(d) => return report_errors(&[d], format),
         }
     }
+    // Only the specification's text is kept (an error about one of its
+    // events points into it); a plant's text can be gigabytes.
+    let spec_file = if files.len() == 2 { files.pop() } else { None };
+    drop(files);
     let bar = state_counter(format);
     let tick = |n: usize| bar.set_position(n as u64);
     let lim = sctc::des::Limits {
         max_states: limits.max_states,
+        max_bytes: super::memory::budget(),
         progress: Some(&tick),
     };
     let result = op(&automata, &lim);
@@ -231,14 +431,14 @@ fn gen_command(
         Ok(o) => o,
         Err(e) => {
             // In the two-file commands the second file is the specification.
-            let spec = if files.len() == 2 { files.get(1) } else { None };
-            return report_errors(&[sctc::engine::diagnostic(e, spec)], format);
+            let e = e.into();
+            return report_errors(&[sctc::engine::diagnostic(e, spec_file.as_ref())], format);
         }
     };
     if let (Some(path), Some(a)) = (out, &outcome.automaton)
-        && let Err(e) = output::write_file(path, sctc::faudes::write_gen(a).as_bytes())
+        && let Err(d) = super::models::write_automaton(path, a, kind)
     {
-        return report_errors(&[output_error(&e)], format);
+        return report_errors(&[d], format);
     }
     match format {
         Format::Text => out!("{}", outcome.text),
@@ -290,7 +490,7 @@ fn write_runs(
 
 /// The diagnostic of a failed write, saying truthfully whether the
 /// outputs are as they were.
-fn output_error(e: &output::OutputError) -> Diagnostic {
+pub(super) fn output_error(e: &output::OutputError) -> Diagnostic {
     let d = Diagnostic::error(e.to_string());
     if e.nothing_written() {
         d.with_hint("nothing was written; every output is as it was")
@@ -339,8 +539,9 @@ fn verdict(report: &sctc::driver::CheckReport) -> ExitCode {
     exit_code(report.all_passed())
 }
 
-fn run_check(path: &Path, format: Format) -> ExitCode {
-    let report = match read_source(path).and_then(|f| sctc::driver::check(&f)) {
+fn run_check(path: &Path, limits: LimitArgs, format: Format) -> ExitCode {
+    let budget = limits.budget();
+    let report = match read_source(path).and_then(|f| sctc::driver::check_with(&f, &budget)) {
         Ok(r) => r,
         Err(d) => return report_errors(&d, format),
     };
@@ -355,6 +556,7 @@ fn run_build(
     path: &Path,
     out: Option<&Path>,
     renderer: RendererChoice,
+    limits: LimitArgs,
     format: Format,
 ) -> ExitCode {
     use sctc::emit::svg::Renderer;
@@ -373,6 +575,7 @@ fn run_build(
         svg: true,
         renderer,
         png: system::fonts(),
+        budget: limits.budget(),
     };
     let built = match read_source(path).and_then(|f| sctc::driver::build(&f, &options)) {
         Ok(b) => b,
@@ -394,14 +597,49 @@ fn run_build(
     verdict(&built.report)
 }
 
-fn run_show(path: &Path, name: Option<&str>, max_states: usize, format: TableFormat) -> ExitCode {
+fn run_show(path: &Path, name: Option<&str>, limits: LimitArgs, format: TableFormat) -> ExitCode {
+    let max_states = limits.max_states;
     let errors_as = if format == TableFormat::Json {
         Format::Json
     } else {
         Format::Text
     };
     let is_gen = path.extension().is_some_and(|e| e == "gen");
-    let automaton = if is_gen {
+    let is_model = path.extension().is_some_and(|e| e == "cif" || e == "wmod");
+    let automaton = if is_model {
+        // A model file: the automaton named, or the file's automaton (its
+        // only one, or the composition of all).
+        let system = match super::models::read_model(path, max_states, read_file) {
+            Ok((s, _)) => s,
+            Err(d) => return report_errors(&[d], errors_as),
+        };
+        let budget = limits.budget().limits();
+        let picked = match name {
+            None => system.automaton(&budget),
+            Some(n) => match system.components.iter().position(|c| c.automaton.name == n) {
+                // As written (with its state names), unless its guards
+                // need the composition to be read.
+                Some(c) if system.components[c].guards.is_empty() => {
+                    Ok(system.components[c].automaton.clone())
+                }
+                Some(c) => system.compose(&[c], n, &budget).map(|j| j.automaton),
+                None => {
+                    let names: Vec<&str> = system
+                        .components
+                        .iter()
+                        .map(|c| c.automaton.name.as_str())
+                        .collect();
+                    let d = Diagnostic::error(format!("no automaton `{n}`"))
+                        .with_hint(format!("automata: {}", names.join(", ")));
+                    return report_errors(&[d], errors_as);
+                }
+            },
+        };
+        match picked {
+            Ok(a) => a,
+            Err(e) => return report_errors(&[super::models::diagnostic(e)], errors_as),
+        }
+    } else if is_gen {
         if let Some(n) = name {
             let d = Diagnostic::error(format!("a .gen file holds one automaton; drop `{n}`"));
             return report_errors(&[d], errors_as);
@@ -411,7 +649,9 @@ fn run_show(path: &Path, name: Option<&str>, max_states: usize, format: TableFor
             Err(d) => return report_errors(&[d], errors_as),
         }
     } else {
-        let model = match read_source(path).and_then(|f| sctc::driver::elaborate(&f)) {
+        let budget = limits.budget();
+        let model = match read_source(path).and_then(|f| sctc::driver::elaborate_with(&f, &budget))
+        {
             Ok(m) => m,
             Err(d) => return report_errors(&d, errors_as),
         };
@@ -577,4 +817,94 @@ fn run_simulate(
         }
     }
     exit_code(sims.all_clean())
+}
+
+// ------------------------------------------------------------ model files
+
+/// True when `path` names a model file (.cif, .wmod, .gen) rather than a
+/// `.sct` specification.
+fn is_model_file(path: &Path) -> bool {
+    sctc::system::Format::of(&path.display().to_string()).is_some()
+}
+
+/// Reads one model file, runs `op` on its system within the state limit,
+/// prints the outcome, writes the automaton it made to `out` as `kind`
+/// (in the format of `out`'s extension) and picks the exit code.
+fn model_command(
+    input: &Path,
+    out: Option<&Path>,
+    kind: sctc::system::Kind,
+    format: Format,
+    limits: LimitArgs,
+    op: impl FnOnce(
+        &sctc::system::System,
+        &sctc::des::Limits,
+    ) -> Result<Outcome, sctc::system::SystemError>,
+) -> ExitCode {
+    let (system, _) = match super::models::read_model(input, limits.max_states, read_file) {
+        Ok(s) => s,
+        Err(d) => return report_errors(&[d], format),
+    };
+    if format == Format::Text {
+        let color = use_color();
+        for w in &system.warnings {
+            eprint!("{}", w.render_with(color));
+        }
+    }
+    let bar = state_counter(format);
+    let tick = |n: usize| bar.set_position(n as u64);
+    let lim = sctc::des::Limits {
+        max_states: limits.max_states,
+        max_bytes: super::memory::budget(),
+        progress: Some(&tick),
+    };
+    let result = op(&system, &lim);
+    bar.finish_and_clear();
+    let outcome = match result {
+        Ok(o) => o,
+        Err(e) => return report_errors(&[super::models::diagnostic(e)], format),
+    };
+    if let (Some(path), Some(a)) = (out, &outcome.automaton)
+        && let Err(d) = super::models::write_automaton(path, a, kind)
+    {
+        return report_errors(&[d], format);
+    }
+    match format {
+        Format::Text => out!("{}", outcome.text),
+        Format::Json => outln!(
+            "{}",
+            serde_json::to_string_pretty(&outcome.json).unwrap_or_default()
+        ),
+    }
+    exit_code(outcome.holds)
+}
+
+/// `sctc convert A -o B`.
+fn run_convert(input: &Path, out: &Path, limits: LimitArgs, format: Format) -> ExitCode {
+    let (system, _) = match super::models::read_model(input, limits.max_states, read_file) {
+        Ok(s) => s,
+        Err(d) => return report_errors(&[d], format),
+    };
+    let lim = limits.budget().limits();
+    if let Err(d) = super::models::write_system(out, &system, &lim) {
+        return report_errors(&[d], format);
+    }
+    match format {
+        Format::Text => outln!(
+            "wrote {} ({} automat{}) to {}",
+            system.name,
+            system.components.len(),
+            if system.components.len() == 1 {
+                "on"
+            } else {
+                "a"
+            },
+            out.display()
+        ),
+        Format::Json => outln!(
+            "{}",
+            serde_json::json!({ "model": system.name, "automata": system.components.len(), "out": out.display().to_string() })
+        ),
+    }
+    ExitCode::from(EXIT_OK)
 }

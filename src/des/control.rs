@@ -15,9 +15,9 @@
 //! detection state, determinises at almost no cost.
 
 use super::automaton::{Alphabet, Automaton, BitSet, EventId, Reverse, StateId, restrict};
-use super::compose::{Sync, compose_pruned, compose_raw, pair_names};
+use super::compose::{Sync, compose_pruned, compose_raw};
 use super::determinize::determinize_cow;
-use super::limits::Limits;
+use super::limits::{Cost, Limits};
 use super::reach::BfsTree;
 use serde::Serialize;
 use serde::ser::SerializeStruct;
@@ -49,6 +49,32 @@ pub enum DesError {
         what: String,
         limit: usize,
         transitions: bool,
+    },
+    /// A construction whose size is known before it is built
+    /// (`multi::product_bound`) would have `states` states, more than the
+    /// state limit `limit`.
+    #[error("{what} would have {states} states, more than the state limit of {limit}")]
+    TooLarge {
+        what: String,
+        states: u128,
+        limit: usize,
+    },
+    /// A construction would hold more than [`Limits::max_bytes`](super::Limits)
+    /// (its tables and what its caller needs per state afterwards), with
+    /// `states` states built so far.
+    #[error("{what} needs more than {}, the memory limit ({states} states built so far)", super::limits::fmt_bytes(*limit))]
+    MemoryLimit {
+        what: String,
+        limit: usize,
+        states: usize,
+    },
+    /// The system refused an allocation of `bytes` more (`ulimit -v`, or
+    /// a machine whose memory is taken), with `states` states built.
+    #[error("{what} ran out of memory: {} more could not be allocated ({states} states built so far)", super::limits::fmt_bytes(*bytes))]
+    OutOfMemory {
+        what: String,
+        bytes: usize,
+        states: usize,
     },
 }
 
@@ -254,34 +280,25 @@ pub fn is_controllable_with(
     // same string enables it.
     let spec = determinize_cow(spec, limits)?;
     let spec = spec.as_ref();
-    let composed = compose_raw(plant, spec, Sync::Parallel, limits)?;
-    let pairs = composed.pairs;
-    let prod = composed.parts.into_automaton();
-    let in_spec: Vec<EventId> = plant
-        .alphabet()
-        .iter()
-        .map(|(_, e)| spec.alphabet().get(&e.name).unwrap_or(u32::MAX))
-        .collect();
+    // The breadth-first tree's parent, order and queue, per product state.
+    let after = Cost {
+        per_state: 16,
+        ..Cost::default()
+    };
+    let composed = compose_raw(plant, spec, Sync::Parallel, limits, after)?;
+    let prod = composed.into_automaton(plant, spec);
+    let guarded = GuardedRows::new(plant, spec);
     let tree = BfsTree::new(&prod);
     let mut offenders = Vec::new();
     let mut counterexample = None;
     for &k in &tree.order {
-        let (x, y) = pairs[k as usize];
-        for e in plant.edges(x) {
-            let ev = e.event;
-            let se = in_spec[ev as usize];
-            if plant.alphabet().is_controllable(ev) || se == u32::MAX {
-                continue;
-            }
+        let (x, y) = match prod.state_tuple(k) {
+            Some(&[x, y]) => (x, y),
+            _ => unreachable!("a composition's states are pairs"),
+        };
+        for &(ev, se) in guarded.row(x) {
             if spec.successor(y, se).is_none() {
-                // Plant rows are sorted by event, so a nondeterministic plant
-                // lists the same event twice in a row; report it once.
                 let name = plant.alphabet().name(ev).to_string();
-                if offenders.last().is_some_and(|o: &Offender| {
-                    o.event == ev && o.plant_state == plant.state_name(x)
-                }) {
-                    continue;
-                }
                 if counterexample.is_none() {
                     // The string's ids are the product's; so is σ's, so
                     // that one alphabet indexes the whole counterexample.
@@ -307,6 +324,53 @@ pub fn is_controllable_with(
         offenders,
         alphabet: plant.alphabet_arc().clone(),
     })
+}
+
+/// Per plant state, the uncontrollable events it enables that the
+/// specification's alphabet has, each once, as (plant event, spec event):
+/// the only edges a controllability test must look at. Testing a product
+/// state against its plant state's whole row instead made the test
+/// quadratic in the alphabet — a plant state with one controllable edge
+/// per event (`idle -take[k]->`) was rescanned at every product state it
+/// appears in (issue 19: 3.2 s at 40 000 events, 11 s at 80 000).
+struct GuardedRows {
+    offsets: Vec<u32>,
+    edges: Vec<(EventId, EventId)>,
+}
+
+impl GuardedRows {
+    fn new(plant: &Automaton, spec: &Automaton) -> Self {
+        let in_spec: Vec<EventId> = plant
+            .alphabet()
+            .iter()
+            .map(|(_, e)| match spec.alphabet().get(&e.name) {
+                Some(se) if !e.controllable => se,
+                _ => u32::MAX,
+            })
+            .collect();
+        let mut offsets = Vec::with_capacity(plant.num_states() + 1);
+        let mut edges: Vec<(EventId, EventId)> = Vec::new();
+        offsets.push(0);
+        for x in 0..plant.num_states() as StateId {
+            let start = edges.len();
+            for e in plant.edges(x) {
+                let se = in_spec[e.event as usize];
+                // Rows are sorted by event: a nondeterministic plant lists
+                // an event twice in a row, and it counts once.
+                let repeated = edges.len() > start && edges[edges.len() - 1].0 == e.event;
+                if se != u32::MAX && !repeated {
+                    edges.push((e.event, se));
+                }
+            }
+            offsets.push(edges.len() as u32);
+        }
+        GuardedRows { offsets, edges }
+    }
+
+    #[inline]
+    fn row(&self, x: StateId) -> &[(EventId, EventId)] {
+        &self.edges[self.offsets[x as usize] as usize..self.offsets[x as usize + 1] as usize]
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
@@ -385,35 +449,47 @@ pub fn supcon_with(
     let plant = determinize_cow(plant, limits)?;
     let spec = determinize_cow(spec, limits)?;
     let (plant, spec) = (plant.as_ref(), spec.as_ref());
-    // For each plant event that is uncontrollable and in the spec's
-    // alphabet, its id in the spec; NONE otherwise.
-    let guarded: Vec<EventId> = plant
-        .alphabet()
-        .iter()
-        .map(|(_, e)| match spec.alphabet().get(&e.name) {
-            Some(se) if !e.controllable => se,
-            _ => u32::MAX,
-        })
-        .collect();
+    let guarded = GuardedRows::new(plant, spec);
 
     // A product state where the plant can take an uncontrollable event the
     // spec forbids is removed whatever else happens, so it is not expanded.
     let mut cause: Vec<Cause> = Vec::new();
     let mut worklist: Vec<StateId> = Vec::new();
-    let composed = compose_pruned(plant, spec, Sync::Parallel, limits, |k, x, y| {
+    // What the fixpoint holds beside the product, per state: the cause (12
+    // bytes), the worklist and stack (4 each), the reverse rows' offsets
+    // (4), three bit sets, and the supervisor's offsets and tuples (12);
+    // per transition the reverse rows and the supervisor's rows (8 each).
+    let after = Cost {
+        per_state: 40,
+        per_transition: 16,
+        ..Cost::default()
+    };
+    let mut refused = false;
+    let composed = compose_pruned(plant, spec, Sync::Parallel, limits, after, |k, x, y| {
+        // Grown fallibly, as the composition's own tables are: a refused
+        // allocation prunes the state and is reported below.
+        if cause.try_reserve(1).is_err() || worklist.try_reserve(1).is_err() {
+            refused = true;
+            return true;
+        }
         cause.push(Cause::Alive);
-        for e in plant.edges(x) {
-            let se = guarded[e.event as usize];
-            if se != u32::MAX && spec.successor(y, se).is_none() {
-                cause[k] = Cause::SpecForbids(e.event);
+        for &(ev, se) in guarded.row(x) {
+            if spec.successor(y, se).is_none() {
+                cause[k] = Cause::SpecForbids(ev);
                 worklist.push(k as StateId);
                 return true;
             }
         }
         false
     })?;
-    let pairs = composed.pairs;
-    let prod = composed.parts.into_automaton();
+    if refused {
+        return Err(DesError::OutOfMemory {
+            what: format!("the synthesis supcon({}, {})", plant.name, spec.name),
+            bytes: cause.capacity() * size_of::<Cause>(),
+            states: cause.len(),
+        });
+    }
+    let prod = composed.into_automaton(plant, spec);
     let n = prod.num_states();
     let uc: Vec<bool> = prod
         .alphabet()
@@ -478,7 +554,9 @@ pub fn supcon_with(
             break;
         }
     }
-    drop(pending);
+    // The reverse rows are the fixpoint's alone: freed before the
+    // supervisor is copied out, so that the two are never held at once.
+    drop((pending, rev, worklist));
     // The rounds worked on every survivor; removals may have cut some off
     // from the initial states, and the supervisor is the reachable part.
     let mut keep = BitSet::new(n);
@@ -500,10 +578,10 @@ pub fn supcon_with(
     } else {
         None
     };
+    drop((cause, live, stack));
+    // The supervisor's states keep their (plant, spec) pairs: named
+    // `x|y` when shown.
     let mut sup = restrict(&prod, &keep);
-    let kept_pairs: Vec<(StateId, StateId)> = keep.iter().map(|k| pairs[k]).collect();
-    let names = pair_names(plant, spec, &kept_pairs);
-    sup = sup.with_state_names(names);
     sup.name = format!("supcon({},{})", plant.name, spec.name);
     Ok(Supcon {
         supervisor: sup,

@@ -46,6 +46,8 @@ pub struct SimulateRequest {
     pub png: Option<Fonts>,
     /// The ad-hoc run's name (its output folder); [`ADHOC_SCENARIO`] when absent.
     pub name: Option<String>,
+    /// The state and memory limits of the elaboration.
+    pub budget: crate::des::Budget,
 }
 
 impl SimulateRequest {
@@ -526,7 +528,7 @@ pub fn simulate(
     // Arguments that are wrong whatever the file says fail before the
     // (possibly long) elaboration.
     request.validate().map_err(|d| vec![d])?;
-    let model = super::elaborate(file)?;
+    let model = super::elaborate_with(file, &request.budget)?;
     let plan = plan(&model, request).map_err(|d| vec![d])?;
     let count = plan.len();
     let mut runs = Vec::new();

@@ -6,8 +6,6 @@
 pub mod design_map;
 pub mod diagram;
 pub mod dot;
-pub mod guard_runtime;
-pub mod guard_rust;
 pub mod html;
 pub mod layout;
 pub mod plot;
@@ -19,4 +17,3 @@ pub mod svg;
 pub mod table;
 pub mod team;
 pub mod team_plot;
-pub mod team_rust;

@@ -1,5 +1,5 @@
 //! Lowering a symbolic supervisor to the data of a guard-form controller
-//! (`emit::guard_rust` only formats it): the components' transition tables,
+//! (`emit::rust::guard` only formats it): the components' transition tables,
 //! which follow the events, and per controllable event the condition under
 //! which the supervisor enables it, as one shared table of decision-diagram
 //! nodes over the components' location bits.

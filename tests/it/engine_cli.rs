@@ -91,3 +91,67 @@ fn a_bad_engine_name_is_one_clear_error() {
     assert!(err.contains("invalid value 'bdd'"), "{err}");
     assert!(err.contains("explicit, symbolic, auto"), "{err}");
 }
+
+/// `supcon MODEL` on both engines: the same supervisor (languages, through
+/// `langeq`) for a model's plants, requirement automata and state
+/// requirements (forbidden states); the symbolic engine refuses what it does
+/// not take, naming the construct and the explicit engine.
+#[test]
+fn both_engines_synthesise_a_model_alike() {
+    let d = dir("model");
+    let small = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/models/small_factory.cif");
+    let base = std::fs::read_to_string(small).unwrap();
+    // The buffer never full while MACH2 is down, and MACH1 never down
+    // while MACH2 works: two state requirements, one over two plants and a
+    // requirement automaton.
+    let forbidding = format!(
+        "{base}\nrequirement invariant not (BUF.full and M2.down);\nrequirement invariant not (M1.down and M2.working) or BR.waiting;\n"
+    );
+    std::fs::write(d.join("forbidding.cif"), &forbidding).unwrap();
+    let guarded = format!("{base}\nrequirement s1 needs BUF.free;\n");
+    std::fs::write(d.join("guarded.cif"), guarded).unwrap();
+    for model in ["forbidding.cif", "guarded.cif"] {
+        let (code, text, err) = sctc(
+            &[
+                "supcon",
+                model,
+                "--engine",
+                "explicit",
+                "-o",
+                "explicit.gen",
+            ],
+            &d,
+        );
+        assert_eq!(code, 0, "{model}: {text}{err}");
+        let (code, text, err) = sctc(
+            &[
+                "supcon",
+                model,
+                "--engine",
+                "symbolic",
+                "-o",
+                "symbolic.gen",
+            ],
+            &d,
+        );
+        if model == "guarded.cif" {
+            assert_eq!(code, 2, "{text}");
+            assert!(
+                err.contains("state-event requirements") && err.contains("--engine explicit"),
+                "{err}"
+            );
+            continue;
+        }
+        assert_eq!(code, 0, "{model}: {err}");
+        assert!(
+            text.contains("[symbolic]") && text.contains("2 state requirements"),
+            "{text}"
+        );
+        let (code, text, err) = sctc(&["langeq", "explicit.gen", "symbolic.gen"], &d);
+        assert_eq!(code, 0, "{model}: {text}{err}");
+        // The requirements forbid something: the supervisor is smaller
+        // than the small factory's 12 states.
+        let (_, info, _) = sctc(&["info", "symbolic.gen"], &d);
+        assert!(!info.contains("12 states"), "{info}");
+    }
+}

@@ -1,4 +1,4 @@
-//! The generated guard-form controller (`emit::guard_rust`, lowered by
+//! The generated guard-form controller (`emit::rust::guard`, lowered by
 //! `symbolic::controller`): generated for the paper's formation supervisor
 //! supcon(G, S_f) and the two textbook problems, checked in under
 //! `examples/generated/` (a test fails when they are stale; `SCTC_BLESS=1`
@@ -16,7 +16,7 @@ use std::process::Command;
 use crate::common::{paper, s_f};
 use sctc::des::{self, Automaton};
 use sctc::diagnostics::SourceFile;
-use sctc::emit::guard_rust::guard_controller_rs;
+use sctc::emit::rust::guard::guard_controller_rs;
 use sctc::hybrid::derive_plant;
 use sctc::symbolic::{Options, Problem, System};
 
@@ -40,8 +40,7 @@ mod guard_transfer_line;
 
 // Also compiled by codegen.rs as its own private module; here it is the
 // reference this file's tests compare with.
-#[allow(clippy::duplicate_mod)]
-#[rustfmt::skip]
+#[allow(clippy::duplicate_mod, dead_code)]
 #[path = "../../examples/generated/formation.rs"]
 mod explicit_formation;
 

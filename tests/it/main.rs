@@ -20,6 +20,8 @@ mod grammar;
 mod guard_codegen;
 mod hybrid;
 mod lang_checks;
+mod limits;
+mod models;
 mod oracle;
 mod outputs;
 mod paper_faudes;

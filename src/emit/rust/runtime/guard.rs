@@ -1,4 +1,4 @@
-//! The runtime of a generated guard-form supervisor (`emit::guard_rust`):
+//! The runtime of a generated guard-form supervisor (`emit::rust::guard`):
 //! this file is copied verbatim into every generated controller, after its
 //! header and before its tables, and is compiled as part of sctc so that
 //! the code users get is code the test suite builds. It uses only `core`.

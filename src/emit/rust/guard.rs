@@ -1,6 +1,6 @@
 //! Generated Rust for a symbolic supervisor in guard form: one
 //! self-contained, `no_std`-compatible module holding the runtime
-//! (`emit/guard_runtime.rs`, copied verbatim) and the tables of a
+//! (`emit/rust/runtime/guard.rs`, copied verbatim) and the tables of a
 //! [`GuardController`] (the lowering is `symbolic::controller`; this file
 //! only formats it). The tables go through `prettyplease`, so the output is
 //! formatted and the same input gives the same bytes.
@@ -15,7 +15,7 @@ use std::fmt::Write as _;
 use crate::symbolic::controller::{GuardController, NONE};
 
 /// The runtime, as the generated file carries it.
-pub const RUNTIME: &str = include_str!("guard_runtime.rs");
+pub const RUNTIME: &str = include_str!("runtime/guard.rs");
 
 fn u32s(v: &[u32]) -> String {
     let mut s = String::new();
