@@ -127,6 +127,9 @@ pub enum Command {
         /// Who draws the automata's SVGs.
         #[arg(long, value_enum, default_value_t = RendererChoice::Auto)]
         renderer: RendererChoice,
+        /// Also write the .dot and .gen files of automata past 20 000 states (a formation's joint automata: hundreds of MB).
+        #[arg(long)]
+        all_automata: bool,
         #[command(flatten)]
         limits: LimitArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]

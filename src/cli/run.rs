@@ -63,9 +63,17 @@ pub fn run(cli: Cli) -> ExitCode {
             file,
             out,
             renderer,
+            all_automata,
             limits,
             format,
-        } => run_build(&file, out.as_deref(), renderer, limits, format),
+        } => run_build(
+            &file,
+            out.as_deref(),
+            renderer,
+            all_automata,
+            limits,
+            format,
+        ),
         Command::Simulate {
             file,
             scenario,
@@ -556,6 +564,7 @@ fn run_build(
     path: &Path,
     out: Option<&Path>,
     renderer: RendererChoice,
+    all_automata: bool,
     limits: LimitArgs,
     format: Format,
 ) -> ExitCode {
@@ -576,6 +585,11 @@ fn run_build(
         renderer,
         png: system::fonts(),
         budget: limits.budget(),
+        file_limit: if all_automata {
+            usize::MAX
+        } else {
+            sctc::driver::outputs::FILE_LIMIT
+        },
     };
     let built = match read_source(path).and_then(|f| sctc::driver::build(&f, &options)) {
         Ok(b) => b,

@@ -151,10 +151,18 @@ pub struct Edge {
 /// State names packed into one buffer: 4 bytes a state plus the text,
 /// instead of a 24-byte `String` header and an allocation per state. Empty
 /// means the states are anonymous.
+///
+/// The names may carry a *tag* a state: a `u32` that the layer which made
+/// the automaton gives its states (a derived plant's: which region a state
+/// is in) and reads back, through every composition, restriction and
+/// single-member subset, without parsing a name. `des/` never interprets
+/// it; 0 means no tag.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct StateNames {
     buf: String,
     ends: Vec<u32>,
+    /// One a state, or empty for none.
+    tags: Vec<u32>,
 }
 
 impl StateNames {
@@ -178,7 +186,19 @@ impl StateNames {
         StateNames {
             buf: String::with_capacity(bytes),
             ends: Vec::with_capacity(n),
+            tags: Vec::new(),
         }
+    }
+
+    /// Gives the states tags, one a state (see the type's header).
+    pub fn set_tags(&mut self, tags: Vec<u32>) {
+        assert_eq!(tags.len(), self.len(), "one tag a state");
+        self.tags = tags;
+    }
+
+    /// The tag of state `i`, `None` for none (or 0).
+    pub fn tag(&self, i: usize) -> Option<u32> {
+        self.tags.get(i).copied().filter(|&t| t != 0)
     }
 
     /// Where name `i` lies in the buffer.
@@ -298,6 +318,17 @@ impl Subsets {
         self.shown.is_empty()
     }
 
+    /// The labels of the automaton whose states the sets are made of.
+    pub fn of(&self) -> &StateLabels {
+        &self.of
+    }
+
+    /// The only member of set `x`, when it has one member.
+    pub fn single(&self, x: StateId) -> Option<StateId> {
+        let s = self.shown.get(x as usize)?;
+        (s[3] == 1).then_some(s[0])
+    }
+
     fn write(&self, x: StateId, buf: &mut String) {
         let [a, b, c, count, index] = self.shown[x as usize];
         if count == 1 {
@@ -378,6 +409,22 @@ impl StateLabels {
         StateLabels::Tuples(Arc::new(Tuples::new(parts, data)))
     }
 
+    /// The tag of state `x` (see [`StateNames`]): its own, that of the
+    /// first component of a composed state that has one, or that of the
+    /// only member of a one-member subset.
+    pub fn tag(&self, x: StateId) -> Option<u32> {
+        match self {
+            StateLabels::Names(n) => n.tag(x as usize),
+            StateLabels::Tuples(t) if (x as usize) < t.len() => t
+                .parts
+                .iter()
+                .zip(t.get(x))
+                .find_map(|(part, &y)| part.tag(y)),
+            StateLabels::Subsets(s) => s.single(x).and_then(|m| s.of.tag(m)),
+            _ => None,
+        }
+    }
+
     /// Whether states have names of their own (given or composed).
     pub fn is_named(&self) -> bool {
         !matches!(self, StateLabels::Anonymous)
@@ -414,6 +461,9 @@ impl StateLabels {
                 for x in keep.iter() {
                     out.push(n.get(x).unwrap_or_default());
                 }
+                if !n.tags.is_empty() {
+                    out.tags = keep.iter().map(|x| n.tags[x]).collect();
+                }
                 StateLabels::names(out)
             }
             StateLabels::Tuples(t) => {
@@ -435,7 +485,9 @@ impl StateLabels {
     pub fn heap_bytes(&self) -> usize {
         match self {
             StateLabels::Anonymous => 0,
-            StateLabels::Names(n) => n.buf.capacity() + 4 * n.ends.capacity(),
+            StateLabels::Names(n) => {
+                n.buf.capacity() + 4 * n.ends.capacity() + 4 * n.tags.capacity()
+            }
             StateLabels::Tuples(t) => {
                 4 * t.data.capacity() + t.parts.capacity() * size_of::<StateLabels>()
             }
@@ -1182,6 +1234,16 @@ impl Automaton {
         let names = names.into();
         assert!(names.is_empty() || names.len() == self.num_states());
         self.labels = StateLabels::names(names);
+        self
+    }
+
+    /// Tags the states (one a state; see [`StateNames`]). The states must
+    /// have given names.
+    pub fn with_state_tags(mut self, tags: Vec<u32>) -> Self {
+        let StateLabels::Names(n) = &mut self.labels else {
+            panic!("only named states carry tags");
+        };
+        Arc::make_mut(n).set_tags(tags);
         self
     }
 

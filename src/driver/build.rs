@@ -27,6 +27,10 @@ pub struct BuildOptions {
     pub png: Option<crate::emit::png::Fonts>,
     /// The state and memory limits of the elaboration.
     pub budget: crate::des::Budget,
+    /// Write the `.dot` and `.gen` files only of automata with at most
+    /// this many states ([`outputs::FILE_LIMIT`] by default; `usize::MAX`
+    /// for every automaton, `build --all-automata`).
+    pub file_limit: usize,
 }
 
 impl Default for BuildOptions {
@@ -36,6 +40,7 @@ impl Default for BuildOptions {
             renderer: svg::Renderer::Builtin,
             png: None,
             budget: crate::des::Budget::default(),
+            file_limit: outputs::FILE_LIMIT,
         }
     }
 }
@@ -123,19 +128,39 @@ pub fn build(
         return Err(errors);
     }
     let partition = model.certified.as_ref().map(|c| &c.design.partition);
+    let mut held_back = Vec::new();
     for m in &model.automata {
-        let d = dot::to_dot(&m.automaton);
+        let n = m.automaton.num_states();
+        let written = n <= options.file_limit;
+        // The DOT text is the whole graph; Graphviz is handed it only for
+        // what it can lay out (the renderer draws the rest itself).
+        let d = (written || n <= dot::SUMMARY_LIMIT).then(|| dot::to_dot(&m.automaton));
         if options.svg {
             let (s, note) =
-                svg::render_with_dot(&m.automaton, Some(&d), partition, &options.renderer);
+                svg::render_with_dot(&m.automaton, d.as_deref(), partition, &options.renderer);
             add_svg(&mut files, &m.name, s, options.png.as_ref()).map_err(|d| vec![d])?;
             report.notes.extend(note);
         }
-        files.insert(outputs::automaton_file(&m.name, "dot"), d.into_bytes());
+        if !written {
+            held_back.push(format!("{} ({n} states)", m.name));
+            continue;
+        }
+        if let Some(d) = d {
+            files.insert(outputs::automaton_file(&m.name, "dot"), d.into_bytes());
+        }
         files.insert(
             outputs::automaton_file(&m.name, "gen"),
             crate::faudes::write_gen(&m.automaton).into_bytes(),
         );
+    }
+    if !held_back.is_empty() {
+        report.notes.push(format!(
+            "no .dot or .gen written for {}: more than {} states each (hundreds of MB of text); `sctc build {} --all-automata` writes them, `sctc show {} NAME` prints one",
+            held_back.join(", "),
+            options.file_limit,
+            file.name,
+            file.name
+        ));
     }
     files.insert(
         outputs::REPORT_JSON.to_string(),
@@ -287,7 +312,7 @@ fn controller_source(
 }
 
 /// `build`'s generated team controller of each formation,
-/// `NAME_team_controller.rs` (`emit::team_rust`: one `no_std` file with a
+/// `NAME_team_controller.rs` (`lower::team`, `emit::rust::team`: one `no_std` file with a
 /// module per follower and per avoidance supervisor, the move rule's table
 /// and the `Team`). The rule it carries is the modular closed loop's; that
 /// it brings the team to its formation from every placement the modules

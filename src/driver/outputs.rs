@@ -56,6 +56,14 @@ pub const SCENARIO_SUFFIXES: &[&str] = &[
 pub const FORMATION_SUFFIXES: &[&str] = &["team_controller.rs"];
 
 /// An automaton's file with extension `ext` (`"svg"`).
+/// The most states of an automaton whose `.dot` and `.gen` files a default
+/// build writes. A formation's joint automata have a million states and
+/// 100–300 MB of text each (specs/formation3.sct wrote 740 MB); past this
+/// they are written only on request (`build --all-automata`), and `sctc
+/// show` prints any of them. Their pictures (summaries) and report entries
+/// are always there.
+pub const FILE_LIMIT: usize = 20_000;
+
 pub fn automaton_file(name: &str, ext: &str) -> String {
     format!("{name}.{ext}")
 }

@@ -6,18 +6,18 @@
 //! every label drawn on its own edge.
 //!
 //! Two placements: the layered layout of [`crate::emit::layout`] for any
-//! automaton, and, for a plant derived from a partition (every state named
-//! `R[i,j]` or `d[i,j]`, possibly as the first part of a product state
-//! `R[i,j]|x`), the partition itself: each state in its region, arrows
-//! between neighbours.
+//! automaton, and, for a plant derived from a partition (every state, or a
+//! component of every composed state, a region or detection state of the
+//! plant, by the tag its plant gave it), the partition itself: each state
+//! in its region, arrows between neighbours.
 //!
 //! The output is deterministic: numbers are printed with fixed precision,
 //! elements in state and edge order.
 
-use crate::des::Automaton;
+use crate::des::{Automaton, StateId, StateLabels};
 use crate::emit::dot::{compress_events, grouped_edges};
 use crate::emit::layout::{self, NodeBox};
-use crate::hybrid::Partition;
+use crate::hybrid::{Partition, PlantState};
 use std::fmt::Write as _;
 
 const FONT: f64 = 14.0;
@@ -174,44 +174,67 @@ struct OnPlane {
     shown: String,
 }
 
-/// A partition-shaped plant: for each state, the part of its name that
-/// names a region of `p` (`R[i,j]`, `d[i,j]`, or any other letters before
-/// `[i,j]`, such as a leader plant's `b[i,j]`; in a product state `x|R[i,j]|y`
-/// the first such part), or `None` when some state has no such part.
+/// A partition-shaped plant: for each state, the region its plant
+/// component is in — a derived plant's states carry it as their tag
+/// (`hybrid::PlantState::tag`), and a composed state carries its
+/// components' — and the text shown: the kind of that state (`R`, `d`,
+/// `b`) and the names of the other components. `None` when some state has
+/// no region of `p`.
 fn regions_of(a: &Automaton, p: &Partition) -> Option<Vec<OnPlane>> {
-    let region = |part: &str| -> Option<(String, usize, usize)> {
-        let (kind, rest) = part.split_once('[')?;
-        if kind.is_empty() || !kind.chars().all(|c| c.is_ascii_alphabetic()) {
-            return None;
-        }
-        let (i, j) = rest.strip_suffix(']')?.split_once(',')?;
-        let (i, j): (usize, usize) = (i.trim().parse().ok()?, j.trim().parse().ok()?);
-        ((1..=p.rings()).contains(&i) && (1..=p.sectors()).contains(&j))
-            .then(|| (kind.to_string(), i, j))
-    };
-    (0..a.num_states())
+    (0..a.num_states() as StateId)
         .map(|x| {
-            let name = a.state_name(x as u32);
-            let parts: Vec<&str> = name.split('|').collect();
-            let (k, (kind, i, j)) = parts
-                .iter()
-                .enumerate()
-                .find_map(|(k, part)| region(part).map(|r| (k, r)))?;
-            let mut shown = vec![kind.as_str()];
-            shown.extend(
-                parts
-                    .iter()
-                    .enumerate()
-                    .filter(|&(m, _)| m != k)
-                    .map(|(_, q)| *q),
-            );
+            let (state, others) = placed(a.labels(), x)?;
+            let r = state.region().or(match state {
+                PlantState::Detect(r) => Some(r),
+                _ => None,
+            })?;
+            if !(1..=p.rings()).contains(&r.i) || !(1..=p.sectors()).contains(&r.j) {
+                return None;
+            }
+            let kind = match state {
+                PlantState::Rest(_) => "R",
+                PlantState::Detect(_) => "d",
+                _ => "b",
+            };
+            let mut shown = vec![kind.to_string()];
+            shown.extend(others);
             Some(OnPlane {
-                i,
-                j,
+                i: r.i,
+                j: r.j,
                 shown: shown.join("|"),
             })
         })
         .collect()
+}
+
+/// The plant state of `x` (from its tag) and the names of the other
+/// components of a composed state, in order.
+fn placed(labels: &StateLabels, x: StateId) -> Option<(PlantState, Vec<String>)> {
+    match labels {
+        StateLabels::Names(n) => Some((PlantState::from_tag(n.tag(x as usize)?)?, Vec::new())),
+        StateLabels::Tuples(t) => {
+            let tuple = t.get(x);
+            let (k, (state, inner)) = t
+                .parts()
+                .iter()
+                .zip(tuple)
+                .enumerate()
+                .find_map(|(k, (part, &y))| placed(part, y).map(|p| (k, p)))?;
+            let mut others = Vec::new();
+            for (m, (part, &y)) in t.parts().iter().zip(tuple).enumerate() {
+                if m == k {
+                    others.extend(inner.iter().cloned());
+                } else {
+                    let mut name = String::new();
+                    part.write(y, &mut name);
+                    others.push(name);
+                }
+            }
+            Some((state, others))
+        }
+        StateLabels::Subsets(s) => placed(s.of(), s.single(x)?),
+        StateLabels::Anonymous => None,
+    }
 }
 
 /// The SVG of a plant derived from `p` drawn on the partition: rings of

@@ -4,9 +4,10 @@
 //! Conventions: marked states are double circles, an initial state has an
 //! arrow from an invisible point, uncontrollable events are dashed, and
 //! parallel edges between the same two states share one arrow with all
-//! their events in the label. An automaton larger than [`SUMMARY_LIMIT`]
-//! states is drawn as one box that summarises it and says where its
-//! transitions are listed (`sctc show`).
+//! their events in the label. The DOT text always holds the whole graph
+//! (a user may lay it out with other tools); only a picture of an
+//! automaton larger than [`SUMMARY_LIMIT`] states is a summary box
+//! ([`summary`], drawn by `emit::svg`).
 
 use crate::des::Automaton;
 use graphviz_rust::dot_structures::{
@@ -15,7 +16,8 @@ use graphviz_rust::dot_structures::{
 use graphviz_rust::printer::{DotPrinter, PrinterContext};
 use std::collections::BTreeMap;
 
-/// Automata with more states than this are summarised rather than drawn.
+/// Automata with more states than this are summarised rather than drawn
+/// (in pictures; their DOT text is whole).
 pub const SUMMARY_LIMIT: usize = 2000;
 
 fn quoted(s: &str) -> Id {
@@ -46,13 +48,6 @@ pub fn to_dot(a: &Automaton) -> String {
         ])),
         Stmt::GAttribute(GraphAttributes::Edge(vec![attr("fontname", "Helvetica")])),
     ];
-    if a.num_states() > SUMMARY_LIMIT {
-        stmts.push(Stmt::Node(Node::new(
-            NodeId(Id::Plain("summary".into()), None),
-            vec![attr("shape", "box"), attr("label", &summary(a))],
-        )));
-        return print(a, stmts);
-    }
     for x in 0..a.num_states() {
         let shape = if a.is_marked(x as u32) {
             "doublecircle"

@@ -324,13 +324,22 @@ pub fn report_html(
         );
         h.push_str(&img(files, &format!("{}.svg", a.name), &a.name));
         if a.transition_table_omitted {
-            // Millions of rows (a formation's joint automata): the .gen file has them.
+            // Too many rows to read: say where every transition is.
+            let gen_file = format!("{}.gen", a.name);
+            let also = if files.contains_key(&gen_file) {
+                format!(" and in <code>{}</code>", esc(&gen_file))
+            } else {
+                String::new()
+            };
             let _ = writeln!(
                 h,
-                "<p>transition table omitted ({} transitions, more than the report lists); every transition is in <code>{}.gen</code></p>",
+                "<p>transition table omitted ({} transitions, more than the report lists): <code>sctc show SPEC {} --format csv</code> prints every transition{also}</p>",
                 a.transitions,
                 esc(&a.name)
             );
+        }
+        if a.transition_table.is_empty() {
+            continue;
         }
         let table = format!("{id}-table");
         let _ = writeln!(

@@ -34,11 +34,12 @@ pub struct AutomatonSummary {
     pub transition_table_omitted: bool,
 }
 
-/// The most transitions listed in a report's table: a formation's joint
-/// automata have millions (specs/formation3.sct: 3.6 M per automaton),
-/// which would make report.json and report.html gigabytes; their `.gen`
-/// files hold every transition.
-pub const TABLE_LIMIT: usize = 100_000;
+/// The most transitions listed in a report's table. A table is for a
+/// reader, and past a few thousand rows none is read (formation3's modules
+/// have 100 000 transitions each, its joint automata millions: 8 MB of
+/// report a module); `sctc show` prints every transition and the `.gen`
+/// files hold them.
+pub const TABLE_LIMIT: usize = 5_000;
 
 impl AutomatonSummary {
     pub fn of(a: &Automaton, kind: &str, origin: &str) -> Self {
@@ -127,14 +128,14 @@ pub struct CertificateEntry {
 impl CertificateEntry {
     pub fn of(c: &crate::hybrid::Certificate) -> Self {
         let s = &c.sampled_check;
-        let mut loose = Vec::new();
-        if let (Some(bound), Some(seen)) = (c.min_exit_speed, s.worst_exit_speed)
-            && seen > bound * 1.05 + 1e-9
-        {
-            loose.push(format!(
+        // The judgement is the certificate's; this only words it.
+        let loose: Vec<String> = c
+            .loose_exit_speed()
+            .map(|(bound, seen)| format!(
                 "min_exit_speed_m_per_s {bound:.3} is a safe lower bound (the least n·u over the vertex conditions); the sampled minimum over the region is {seen:.3}; exit_time_bound_s is computed from the lower bound"
-            ));
-        }
+            ))
+            .into_iter()
+            .collect();
         CertificateEntry {
             region: c.region.to_string(),
             label: c.label.event_name().to_string(),

@@ -65,9 +65,18 @@ pub fn render_with_dot(
     partition: Option<&Partition>,
     renderer: &Renderer,
 ) -> (String, Option<String>) {
-    if a.num_states() <= dot::SUMMARY_LIMIT
-        && let Some(svg) = partition.and_then(|p| diagram::partition_svg(a, p))
-    {
+    if a.num_states() > dot::SUMMARY_LIMIT {
+        return (
+            summary_svg(a),
+            Some(format!(
+                "{}.svg is a summary box, not a drawing: no layout of {} states is readable (sctc draws up to {})",
+                a.name,
+                a.num_states(),
+                dot::SUMMARY_LIMIT
+            )),
+        );
+    }
+    if let Some(svg) = partition.and_then(|p| diagram::partition_svg(a, p)) {
         return (svg, None);
     }
     match renderer {

@@ -27,7 +27,7 @@
 //!
 //! The rule is a table over the followers' local plant states ([`TeamPolicy`],
 //! keys sorted): the simulator and the generated team controller
-//! (`emit::team_rust`) look their moves up in the same table.
+//! (`lower::team`, `emit::rust::team`) look their moves up in the same table.
 
 use rustc_hash::FxHashMap;
 use serde::Serialize;

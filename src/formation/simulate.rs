@@ -12,7 +12,7 @@
 //! - the supervisor is maximally permissive, so a run needs a choice: a
 //!   [`MoveRule`] makes it from the followers' local plant states — the
 //!   team's rule is [`super::policy::TeamPolicy`], live by construction,
-//!   which the generated team controller (`emit::team_rust`) looks up in
+//!   which the generated team controller (`lower::team`, `emit::rust::team`) looks up in
 //!   the same table. At every event time the rule is asked until it waits;
 //!   every command must be allowed by the run's supervisor (else a
 //!   `Blocked` problem), and every follower at rest holds with C0, which the

@@ -292,6 +292,19 @@ pub struct Certificate {
     pub sampled_check: SampledCheck,
 }
 
+impl Certificate {
+    /// The certified lower bound of the exit speed and the sampled minimum,
+    /// when the bound is safe but loose: the sample lies more than 5 %
+    /// above it. The bound is the least n·u over the vertex conditions
+    /// (exact at a vertex, conservative inside), and the exit-time bound is
+    /// computed from it, so a loose bound means a pessimistic exit time.
+    pub fn loose_exit_speed(&self) -> Option<(f64, f64)> {
+        let bound = self.min_exit_speed?;
+        let seen = self.sampled_check.worst_exit_speed?;
+        (seen > bound * 1.05 + 1e-9).then_some((bound, seen))
+    }
+}
+
 /// All certificates of a design, sorted by (region, label).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CertificateTable {

@@ -51,6 +51,37 @@ impl PlantState {
         }
     }
 
+    /// The tag the plant's automaton carries for this state (see
+    /// `des::StateNames`): where a drawing of the partition puts it, kept
+    /// through every composition with other automata, so a composed state
+    /// is placed by its plant component's id, never by its name. 0 (no
+    /// tag) for states that are in no one region.
+    pub fn tag(self) -> u32 {
+        let (kind, r) = match self {
+            PlantState::Rest(r) => (1, r),
+            PlantState::Detect(r) => (2, r),
+            PlantState::LeaderAhead(r) => (3, r),
+            PlantState::Unplaced | PlantState::Transit { .. } => return 0,
+        };
+        // Rings and sectors are at most 20 000 each (the region limit).
+        debug_assert!(r.i < 1 << 15 && r.j < 1 << 15);
+        kind << 30 | (r.i as u32) << 15 | r.j as u32
+    }
+
+    /// The state of a [`PlantState::tag`].
+    pub fn from_tag(tag: u32) -> Option<PlantState> {
+        let r = Region {
+            i: ((tag >> 15) & 0x7fff) as usize,
+            j: (tag & 0x7fff) as usize,
+        };
+        match tag >> 30 {
+            1 => Some(PlantState::Rest(r)),
+            2 => Some(PlantState::Detect(r)),
+            3 => Some(PlantState::LeaderAhead(r)),
+            _ => None,
+        }
+    }
+
     /// True for the states from which a crossing is still to be observed.
     pub fn is_moving(self) -> bool {
         matches!(self, PlantState::Detect(_) | PlantState::Transit { .. })
@@ -223,8 +254,9 @@ impl PlantBuilder {
     }
 
     pub fn build(self) -> PlantModel {
+        let tags = self.states.iter().map(|s| s.tag()).collect();
         PlantModel {
-            automaton: self.b.build(),
+            automaton: self.b.build().with_state_tags(tags),
             states: self.states,
             events: self.events,
             prefix: self.prefix,

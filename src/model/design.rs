@@ -8,6 +8,7 @@ use super::hybrid_bridge::{self, BoundSpec, ControllerSpec, DesignSpec, REGION_V
 use super::{Elaborator, LeaderSpec, Res};
 use crate::des::Automaton;
 use crate::diagnostics::{Diagnostic, Span};
+use crate::hybrid::Label;
 use crate::syntax::ast::{self, FieldValue, Point};
 use std::collections::{BTreeMap, HashMap};
 use std::f64::consts::TAU;
@@ -25,9 +26,6 @@ pub const MAX_HORIZON: f64 = 1e9;
 
 /// The largest partition sctc accepts, in regions (see `docs/language.md`).
 pub const MAX_PARTITION_REGIONS: usize = 20_000;
-
-/// The controller labels, by their plant event names.
-pub const LABELS: [&str; 5] = ["C0", "Cr_plus", "Cr_minus", "Ctheta_plus", "Ctheta_minus"];
 
 impl Elaborator {
     /// A scenario's `supervisor = NAME;`: the name of a declared automaton
@@ -698,14 +696,17 @@ impl Elaborator {
 
     /// Checks that `l` names one of the five controller labels.
     fn controller_label(&mut self, l: &ast::Name) -> Res<()> {
-        if !l.indices.is_empty() || !LABELS.contains(&l.base.name.as_str()) {
+        if !l.indices.is_empty() || Label::from_event_name(&l.base.name).is_none() {
             let d = Diagnostic::error(format!(
                 "`{}` is not a controller label",
                 self.file.text[l.span.start..l.span.end].trim()
             ))
             .at(l.span.clone())
             .with_label("expected a controller label")
-            .with_hint(format!("labels: {}", LABELS.join(", ")));
+            .with_hint(format!(
+                "labels: {}",
+                Label::ALL.map(Label::event_name).join(", ")
+            ));
             return self.error(d);
         }
         Ok(())

@@ -576,7 +576,8 @@ impl Elaborator {
     /// `modular(V)`: the modules S_k (one per follower) and S_kl (one per
     /// pair with conflicts) acting together, i.e. their synchronous
     /// product. When it names a declaration `S`, each module is declared
-    /// too, as `S_A`, `S_AB`, ... (a supervisor each, so build writes them).
+    /// too, as `S_A`, `S_AB`, ... (a supervisor each, so build writes them),
+    /// and the note calls each module by that name.
     pub(super) fn formation_modular(
         &mut self,
         id: &ast::Ident,
@@ -618,8 +619,14 @@ impl Elaborator {
         let mut lines = Vec::new();
         for m in &modules.modules {
             let members: String = m.members.iter().map(|&k| fs[k].name.as_str()).collect();
+            // The module's declared name where there is one (`S_mod_A` for
+            // `supervisor S_mod = modular(V);`), so a user can `show` it.
+            let shown = match name {
+                Some(n) => format!("{n}_{members}"),
+                None => format!("the module of {members}"),
+            };
             lines.push(format!(
-                "S_{members} ({} states; {}controllable, {}nonblocking)",
+                "{shown} ({} states; {}controllable, {}nonblocking)",
                 m.supervisor.num_states(),
                 if m.controllable.controllable {
                     ""

@@ -9,14 +9,35 @@ use sctc::hybrid::*;
 use std::path::Path;
 use std::process::Command;
 
+/// The `sctc` binary under test, as a `Command` to add arguments,
+/// environment or pipes to: every test that runs sctc starts it here.
+pub fn sctc_command() -> Command {
+    Command::new(sctc_path())
+}
+
+/// The path of the `sctc` binary under test (for a shell line, e.g. under
+/// `ulimit`).
+pub fn sctc_path() -> &'static str {
+    env!("CARGO_BIN_EXE_sctc")
+}
+
 /// Runs the `sctc` binary with `args` in `cwd`: the one runner of the
 /// integration tests.
 pub fn run_sctc(args: &[&str], cwd: &Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sctc"))
+    sctc_command()
         .args(args)
         .current_dir(cwd)
         .output()
         .expect("run sctc")
+}
+
+/// A fresh, empty scratch folder for one test, `sctc-{name}-{pid}` in the
+/// system's temporary folder (whatever an earlier run left is removed).
+pub fn scratch(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("sctc-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("create a scratch folder");
+    d
 }
 
 /// [`run_sctc`] as (exit code, stdout, stderr); a signal's death is exit

@@ -9,7 +9,6 @@ use sctc::des::random::{RandomParams, SplitMix64, random_alphabet, random_automa
 use sctc::emit::dot::grouped_edges;
 use sctc::emit::svg::{self, Renderer};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -200,7 +199,7 @@ fn a_10_by_36_plant_is_drawn_on_its_partition() {
 }
 
 fn sctc_build(spec: &Path, out: &Path, renderer: &str) -> (i32, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_sctc"))
+    let o = crate::common::sctc_command()
         .args(["build", spec.to_str().unwrap(), "-o", out.to_str().unwrap()])
         .args(["--renderer", renderer])
         .output()
@@ -212,10 +211,7 @@ fn sctc_build(spec: &Path, out: &Path, renderer: &str) -> (i32, String) {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sctc-draw-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    crate::common::scratch(&format!("draw-{name}"))
 }
 
 fn read_dir(d: &Path) -> Vec<(String, Vec<u8>)> {
@@ -302,7 +298,7 @@ fn report_json_and_summary_json_share_one_run_shape() {
     let d = scratch("schema");
     let spec = root().join("specs/formation.sct");
     assert_eq!(sctc_build(&spec, &d.join("b"), "builtin").0, 0);
-    let o = Command::new(env!("CARGO_BIN_EXE_sctc"))
+    let o = crate::common::sctc_command()
         .args([
             "simulate",
             spec.to_str().unwrap(),
@@ -363,7 +359,7 @@ fn without_graphviz_auto_falls_back_and_graphviz_is_an_error() {
     let d = scratch("nodot");
     let spec = root().join("specs/small_factory.sct");
     let run = |renderer: &str, out: &str| {
-        Command::new(env!("CARGO_BIN_EXE_sctc"))
+        crate::common::sctc_command()
             .args(["build", spec.to_str().unwrap(), "-o"])
             .arg(d.join(out))
             .args(["--renderer", renderer])

@@ -6,9 +6,7 @@ use crate::common::sctc;
 use std::path::PathBuf;
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sctc-formation-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
+    let d = crate::common::scratch(&format!("formation-cli-{name}"));
     std::fs::copy(
         concat!(env!("CARGO_MANIFEST_DIR"), "/tests/it/formations/pair.sct"),
         d.join("pair.sct"),

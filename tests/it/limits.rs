@@ -123,7 +123,7 @@ fn under_ulimit(kb: usize, args: &[&str], dir: &Path) -> (Option<i32>, String) {
     let quoted: Vec<String> = args.iter().map(|a| format!("'{a}'")).collect();
     let script = format!(
         "ulimit -v {kb} && exec '{}' {}",
-        env!("CARGO_BIN_EXE_sctc"),
+        crate::common::sctc_path(),
         quoted.join(" ")
     );
     let out = std::process::Command::new("sh")

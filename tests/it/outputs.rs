@@ -185,7 +185,7 @@ fn a_killed_build_leaves_no_staging_behind() {
     // Kill builds at several points of their run (some before, some while
     // writing); whatever is left, the next build cleans up.
     for delay_ms in [50u64, 150, 300, 600, 900] {
-        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_sctc"))
+        let mut child = crate::common::sctc_command()
             .args(["build", &spec, "-o", "o"])
             .current_dir(&d)
             .stdout(std::process::Stdio::null())
@@ -209,7 +209,7 @@ fn concurrent_builds_into_one_folder_take_turns() {
     let children: Vec<_> = specs
         .iter()
         .map(|s| {
-            std::process::Command::new(env!("CARGO_BIN_EXE_sctc"))
+            crate::common::sctc_command()
                 .args(["build", s, "-o", "o"])
                 .current_dir(&d)
                 .stdout(std::process::Stdio::null())

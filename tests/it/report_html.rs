@@ -45,7 +45,7 @@ fn built_from(name: &str, spec: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("sctc-html-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join(spec);
-    let o = Command::new(env!("CARGO_BIN_EXE_sctc"))
+    let o = crate::common::sctc_command()
         .args(["build", spec.to_str().unwrap(), "-o", d.to_str().unwrap()])
         .output()
         .unwrap();

@@ -2,19 +2,9 @@
 //! transition table, in text, JSON and CSV.
 
 use std::path::PathBuf;
-use std::process::Command;
 
 fn sctc(args: &[&str]) -> (i32, String, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_sctc"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    (
-        o.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
+    crate::common::sctc(args, std::path::Path::new(env!("CARGO_MANIFEST_DIR")))
 }
 
 #[test]
@@ -84,4 +74,43 @@ fn a_gen_file_is_shown_and_a_wrong_name_is_one_error() {
     let (code, _, err) = sctc(&["show", "specs/small_factory.sct"]);
     assert_eq!(code, 2);
     assert!(err.contains("which automaton?"), "{err}");
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 24, ..Default::default() })]
+    /// `show` fuzzed: a spec or `.gen` file, a name that is an automaton's,
+    /// a mangled one or none, any format and state limit. Every run ends in
+    /// a table (exit 0) or one located error (exit 2), never a panic.
+    #[test]
+    fn show_never_panics(
+        file in proptest::sample::select(vec![
+            "specs/small_factory.sct",
+            "specs/transfer_line.sct",
+            "tests/it/formations/pair.sct",
+            "tests/fixtures/small_factory/mach1.gen",
+            "tests/models/small_factory.cif",
+        ]),
+        name in proptest::sample::select(vec![
+            "", "SUPER", "G", "G_V", "S_mod_A", "M1", "SUPER[1]", "super", "G||H", "\u{1F600}", "-x",
+        ]),
+        cut in 0usize..4,
+        format in proptest::sample::select(vec!["text", "json", "csv"]),
+        limit in proptest::sample::select(vec!["0", "1", "50", "50000000"]),
+    ) {
+        let name: String = name.chars().take(name.chars().count().saturating_sub(cut).max(1)).collect();
+        let mut args = vec!["show", file];
+        if !name.is_empty() {
+            args.push(&name);
+        }
+        args.extend(["--format", format, "--max-states", limit]);
+        let (code, out, err) = sctc(&args);
+        proptest::prop_assert!(code == 0 || code == 2, "{args:?}: exit {code}\n{err}");
+        proptest::prop_assert!(!err.contains("panicked"), "{args:?}: {err}");
+        if code == 2 {
+            // One located error: on stderr, or as JSON on stdout.
+            let said = if format == "json" { &out } else { &err };
+            proptest::prop_assert!(said.to_lowercase().contains("error"), "{args:?}: {said}");
+            proptest::prop_assert!(out.is_empty() || format == "json", "{args:?}: {out}");
+        }
+    }
 }

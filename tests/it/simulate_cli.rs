@@ -19,10 +19,7 @@ fn spec() -> String {
 
 /// A fresh, empty scratch folder for one test.
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sctc-sim-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    crate::common::scratch(&format!("sim-{name}"))
 }
 
 /// Runs `sctc simulate formation.sct ARGS -o DIR` in `cwd` and expects exit 0.

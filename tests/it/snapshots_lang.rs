@@ -62,10 +62,39 @@ fn spec_reports() {
         }
         let file = load(path);
         let report = driver::check(&file).unwrap();
+        let (summary, certificates, tables) = split_report(report);
         insta::with_settings!({ description => file.text.clone(), omit_expression => true }, {
-            insta::assert_snapshot!("report", report.to_json());
+            insta::assert_snapshot!("report", summary);
+            if let Some(c) = certificates {
+                insta::assert_snapshot!("certificates", c);
+            }
+            insta::assert_snapshot!("tables", tables);
         });
     });
+}
+
+/// A report in three snapshots, so that a change shows where it is and no
+/// snapshot is a half-megabyte file: the report without its bulk (as
+/// `report.json` writes it), the design's certificates (one compact JSON
+/// line each) and the automata's transition tables (a compact JSON line per
+/// automaton).
+fn split_report(mut report: driver::CheckReport) -> (String, Option<String>, String) {
+    let certificates = report.design.as_mut().map(|d| {
+        std::mem::take(&mut d.certificates)
+            .iter()
+            .map(|c| format!("{}\n", serde_json::to_string(c).unwrap()))
+            .collect()
+    });
+    let mut tables = String::new();
+    for a in &mut report.automata {
+        let t = std::mem::take(&mut a.transition_table);
+        tables.push_str(&format!(
+            "{}: {}\n",
+            a.name,
+            serde_json::to_string(&t).unwrap()
+        ));
+    }
+    (report.to_json(), certificates, tables)
 }
 
 #[test]

@@ -1,4 +1,4 @@
-//! Tests of the generated team controller (`emit::team_rust`) for the
+//! Tests of the generated team controller (`lower::team`, `emit::rust::team`) for the
 //! small formation tests/it/formations/pair.sct: the generated file is
 //! checked in under tests/it/team_generated/ (a test fails when it is
 //! stale; `SCTC_BLESS=1` rewrites it) and serves as its snapshot, it is
