@@ -156,7 +156,7 @@ impl Diagnostic {
                 }
             }
             Some(span) => {
-                use ariadne::{Config, Label as ALabel, Report, ReportKind, Source};
+                use ariadne::{Config, Label as ALabel, Report, ReportKind};
                 let name = span.file.name.clone();
                 let (line, col) = span.file.line_col(span.start);
                 let to_chars = |file: &SourceFile, b: usize| {
@@ -185,21 +185,23 @@ impl Diagnostic {
                             l
                         }
                     });
+                // A secondary place may be in another file (the model file
+                // an import reads): each file is a source of the report.
+                let mut files: Vec<(String, String)> = vec![(name.clone(), span.file.text.clone())];
                 for l in &self.secondary {
-                    if l.span.file.name == name {
-                        report = report.with_label(
-                            ALabel::new((name.clone(), range(&l.span))).with_message(&l.message),
-                        );
+                    let other = &l.span.file;
+                    if !files.iter().any(|(n, _)| *n == other.name) {
+                        files.push((other.name.clone(), other.text.clone()));
                     }
+                    report = report.with_label(
+                        ALabel::new((other.name.clone(), range(&l.span))).with_message(&l.message),
+                    );
                 }
                 if let Some(h) = &self.hint {
                     report = report.with_help(h);
                 }
                 let mut buf = Vec::new();
-                let written = report.finish().write(
-                    (name.clone(), Source::from(span.file.text.clone())),
-                    &mut buf,
-                );
+                let written = report.finish().write(ariadne::sources(files), &mut buf);
                 if written.is_ok() {
                     out.push_str(&String::from_utf8_lossy(&buf));
                 } else {

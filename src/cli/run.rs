@@ -87,6 +87,7 @@ pub fn run(cli: Cli) -> ExitCode {
                 png: system::fonts(),
                 name,
                 budget: limits.budget(),
+                loader: loader(),
             };
             run_simulate(&file, &request, out.as_deref(), format)
         }
@@ -515,6 +516,12 @@ fn read_file(path: &Path) -> Result<Arc<SourceFile>, Diagnostic> {
     }
 }
 
+/// What `import` in a `.sct` file reads: the file at the path the library
+/// resolved (relative to the importing file), as [`read_file`] reads it.
+fn loader() -> sctc::driver::Loader {
+    sctc::driver::Loader::new(|path| read_file(Path::new(path)))
+}
+
 fn read_source(path: &Path) -> Result<Arc<SourceFile>, Vec<Diagnostic>> {
     read_file(path).map_err(|d| vec![d])
 }
@@ -530,10 +537,11 @@ fn verdict(report: &sctc::driver::CheckReport) -> ExitCode {
 
 fn run_check(path: &Path, limits: LimitArgs, format: Format) -> ExitCode {
     let budget = limits.budget();
-    let report = match read_source(path).and_then(|f| sctc::driver::check_with(&f, &budget)) {
-        Ok(r) => r,
-        Err(d) => return report_errors(&d, format),
-    };
+    let report =
+        match read_source(path).and_then(|f| sctc::driver::check_with(&f, &budget, &loader())) {
+            Ok(r) => r,
+            Err(d) => return report_errors(&d, format),
+        };
     match format {
         Format::Text => out!("{}", report.to_text()),
         Format::Json => out!("{}", report.to_json()),
@@ -565,6 +573,7 @@ fn run_build(
         renderer,
         png: system::fonts(),
         budget: limits.budget(),
+        loader: loader(),
     };
     let built = match read_source(path).and_then(|f| sctc::driver::build(&f, &options)) {
         Ok(b) => b,
@@ -639,7 +648,8 @@ fn run_show(path: &Path, name: Option<&str>, limits: LimitArgs, format: TableFor
         }
     } else {
         let budget = limits.budget();
-        let model = match read_source(path).and_then(|f| sctc::driver::elaborate_with(&f, &budget))
+        let model = match read_source(path)
+            .and_then(|f| sctc::driver::elaborate_with(&f, &budget, &loader()))
         {
             Ok(m) => m,
             Err(d) => return report_errors(&d, errors_as),

@@ -27,6 +27,8 @@ pub struct BuildOptions {
     pub png: Option<crate::emit::png::Fonts>,
     /// The state and memory limits of the elaboration.
     pub budget: crate::des::Budget,
+    /// Reads the model files of `import`s (none by default).
+    pub loader: crate::model::Loader,
 }
 
 impl Default for BuildOptions {
@@ -36,6 +38,7 @@ impl Default for BuildOptions {
             renderer: svg::Renderer::Builtin,
             png: None,
             budget: crate::des::Budget::default(),
+            loader: crate::model::Loader::default(),
         }
     }
 }
@@ -52,7 +55,7 @@ pub fn build(
     file: &Arc<SourceFile>,
     options: &BuildOptions,
 ) -> Result<BuildOutput, Vec<Diagnostic>> {
-    let model = super::elaborate_with(file, &options.budget)?;
+    let model = super::elaborate_with(file, &options.budget, &options.loader)?;
     outputs::check_output_names(&model).map_err(|d| vec![d])?;
     let mut report = CheckReport::of(&model);
     let mut files = Files::new();

@@ -12,6 +12,7 @@ pub mod simulate;
 use crate::des::Budget;
 use crate::diagnostics::{Diagnostic, SourceFile};
 use crate::emit::report;
+pub use crate::model::Loader;
 use crate::model::{self, Model};
 use std::sync::Arc;
 
@@ -27,17 +28,24 @@ pub use simulate::{
 /// input the grammar accepts. The memory is reserved, not committed.
 const STACK_BYTES: usize = 256 << 20;
 
-/// Parses and elaborates a `.sct` file within the default limits.
+/// Parses and elaborates a `.sct` file within the default limits, without
+/// imports.
 pub fn elaborate(file: &Arc<SourceFile>) -> Result<Model, Vec<Diagnostic>> {
-    elaborate_with(file, &Budget::default())
+    elaborate_with(file, &Budget::default(), &Loader::default())
 }
 
 /// [`elaborate`] within `budget`: every product, synthesis and joint plant
-/// the file builds stops at its state and memory limits with an error.
-pub fn elaborate_with(file: &Arc<SourceFile>, budget: &Budget) -> Result<Model, Vec<Diagnostic>> {
+/// the file builds stops at its state and memory limits with an error;
+/// `loader` reads the model files the file imports (the library reads no
+/// files).
+pub fn elaborate_with(
+    file: &Arc<SourceFile>,
+    budget: &Budget,
+    loader: &Loader,
+) -> Result<Model, Vec<Diagnostic>> {
     let run = || {
         let ast = crate::syntax::parse(file)?;
-        model::elaborate_with(file, &ast, *budget)
+        model::elaborate_with(file, &ast, *budget, loader)
     };
     std::thread::scope(|scope| {
         match std::thread::Builder::new()
@@ -56,12 +64,16 @@ pub fn elaborate_with(file: &Arc<SourceFile>, budget: &Budget) -> Result<Model, 
 
 /// Checks a specification: its automata and the verdict of every `check`.
 pub fn check(file: &Arc<SourceFile>) -> Result<CheckReport, Vec<Diagnostic>> {
-    check_with(file, &Budget::default())
+    check_with(file, &Budget::default(), &Loader::default())
 }
 
-/// [`check`] within `budget` (see [`elaborate_with`]).
-pub fn check_with(file: &Arc<SourceFile>, budget: &Budget) -> Result<CheckReport, Vec<Diagnostic>> {
-    Ok(CheckReport::of(&elaborate_with(file, budget)?))
+/// [`check`] within `budget`, imports read by `loader` (see [`elaborate_with`]).
+pub fn check_with(
+    file: &Arc<SourceFile>,
+    budget: &Budget,
+    loader: &Loader,
+) -> Result<CheckReport, Vec<Diagnostic>> {
+    Ok(CheckReport::of(&elaborate_with(file, budget, loader)?))
 }
 
 /// The stable text form of every automaton of a model, for snapshots.

@@ -48,6 +48,8 @@ pub struct SimulateRequest {
     pub name: Option<String>,
     /// The state and memory limits of the elaboration.
     pub budget: crate::des::Budget,
+    /// Reads the model files of `import`s (none by default).
+    pub loader: crate::model::Loader,
 }
 
 impl SimulateRequest {
@@ -528,7 +530,7 @@ pub fn simulate(
     // Arguments that are wrong whatever the file says fail before the
     // (possibly long) elaboration.
     request.validate().map_err(|d| vec![d])?;
-    let model = super::elaborate_with(file, &request.budget)?;
+    let model = super::elaborate_with(file, &request.budget, &request.loader)?;
     let plan = plan(&model, request).map_err(|d| vec![d])?;
     let count = plan.len();
     let mut runs = Vec::new();

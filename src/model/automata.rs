@@ -5,7 +5,7 @@
 
 use super::expr::{self, Env};
 use super::{Elaborator, Res, hybrid_bridge};
-use crate::des::{self, Automaton, AutomatonBuilder};
+use crate::des::{self, Automaton, AutomatonBuilder, StateId};
 use crate::diagnostics::{Diagnostic, Span};
 use crate::syntax::ast::{self, AutExpr, AutExprKind, AutStmt, AutomatonDef, Binding, Name};
 // Fx hashing for the per-member tables of a body: a family of 10⁵ members
@@ -87,6 +87,7 @@ pub(crate) fn for_each_binding(
             return Err(budget.too_many(members).at(b.range.span.clone()));
         }
     }
+    check_head_ranges(bindings, env)?;
     let Some((b, rest)) = bindings.split_first() else {
         if budget.left == 0 {
             return Err(budget.too_many(1));
@@ -109,7 +110,26 @@ pub(crate) fn for_each_binding(
         .at(b.range.span.clone())
         .with_label("too large a range"));
     }
+    let excluded = match &b.except {
+        Some(x) => left_out(x, b, lo, hi, env)?,
+        None => Vec::new(),
+    };
     for v in lo..=hi {
+        if !excluded.is_empty() {
+            // The header's other variables are the last ones bound.
+            let arity = b.except.as_ref().map_or(1, |x| x.arity);
+            let at = env.vars.len() + 1 - arity;
+            let skip = excluded.iter().any(|t| {
+                t[..arity - 1]
+                    .iter()
+                    .zip(&env.vars[at..])
+                    .all(|(a, (_, b))| a == b)
+                    && t[arity - 1] == v
+            });
+            if skip {
+                continue;
+            }
+        }
         env.vars.push((b.var.name.clone(), v));
         let r = for_each_binding(rest, env, budget, f);
         env.vars.pop();
@@ -120,6 +140,102 @@ pub(crate) fn for_each_binding(
                 d
             }
         })?;
+    }
+    Ok(())
+}
+
+/// The tuples an `except` clause leaves out, evaluated where the header's
+/// last variable `last` is about to run over `lo..hi` (the header's other
+/// variables bound in `env`): each must have one value per variable and
+/// lie in the ranges, else the error is at that value.
+fn left_out(
+    x: &ast::Except,
+    last: &Binding,
+    lo: i64,
+    hi: i64,
+    env: &Env,
+) -> Result<Vec<Vec<i64>>, Diagnostic> {
+    let plural = |n: usize| if n == 1 { "value" } else { "values" };
+    let mut out = Vec::new();
+    for t in &x.values {
+        if t.values.len() != x.arity {
+            let example = if x.arity == 1 {
+                "`except 3`".to_string()
+            } else {
+                format!(
+                    "`except ({})`",
+                    (1..=x.arity)
+                        .map(|k| k.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            };
+            return Err(Diagnostic::error(format!(
+                "the loop binds {} variable{}, but this left-out value has {} {}",
+                x.arity,
+                if x.arity == 1 { "" } else { "s" },
+                t.values.len(),
+                plural(t.values.len())
+            ))
+            .at(t.span.clone())
+            .with_label(format!("expected {} {}", x.arity, plural(x.arity)))
+            .with_hint(format!("give one value per loop variable, e.g. {example}")));
+        }
+        let vals = t
+            .values
+            .iter()
+            .map(|e| expr::eval_int(e, env))
+            .collect::<Result<Vec<_>, _>>()?;
+        // The ranges of the header's variables: the earlier ones are bound
+        // (their values are the current ones), the last one is `lo..hi`.
+        let k = vals.len() - 1;
+        let (v, e) = (vals[k], &t.values[k]);
+        if v < lo || v > hi {
+            return Err(Diagnostic::error(format!(
+                "`except` leaves out {v}, which `{}` never takes",
+                last.var.name
+            ))
+            .at(e.span.clone())
+            .with_label(format!("`{}` runs over {lo}..{hi}", last.var.name))
+            .with_hint("a left-out value must lie in its variable's range"));
+        }
+        out.push(vals);
+    }
+    Ok(out)
+}
+
+/// Checks the earlier components of `except` tuples against their own
+/// ranges, where the header is entered: `(5, 2)` for `i in 1..4` is an
+/// error even though no iteration would ever test it.
+fn check_head_ranges(bindings: &[Binding], env: &Env) -> Result<(), Diagnostic> {
+    for (last, b) in bindings.iter().enumerate() {
+        let Some(x) = &b.except else { continue };
+        if x.arity < 2 || last + 1 < x.arity {
+            continue;
+        }
+        let head = &bindings[last + 1 - x.arity..last];
+        for t in x.values.iter().filter(|t| t.values.len() == x.arity) {
+            for (b, e) in head.iter().zip(&t.values) {
+                // A range or value that depends on a variable is only
+                // known inside the loop; it is checked there.
+                let (Ok(lo), Ok(hi), Ok(v)) = (
+                    expr::eval_int(&b.range.lo, env),
+                    expr::eval_int(&b.range.hi, env),
+                    expr::eval_int(e, env),
+                ) else {
+                    continue;
+                };
+                if v < lo || v > hi {
+                    return Err(Diagnostic::error(format!(
+                        "`except` leaves out {v} for `{}`, which never takes it",
+                        b.var.name
+                    ))
+                    .at(e.span.clone())
+                    .with_label(format!("`{}` runs over {lo}..{hi}", b.var.name))
+                    .with_hint("a left-out value must lie in its variable's range"));
+                }
+            }
+        }
     }
     Ok(())
 }
@@ -204,11 +320,18 @@ impl Elaborator {
                 Ok((a, "explicit".to_string()))
             }
             AutomatonDef::Expr(e) => {
+                self.forbidden.clear();
                 let a = self.aut_expr(e, Some(&decl.name.name))?;
-                let origin = self.file.text[e.span.start..e.span.end]
+                let mut origin = self.file.text[e.span.start..e.span.end]
                     .split_whitespace()
                     .collect::<Vec<_>>()
                     .join(" ");
+                // What a state requirement removed is part of how the
+                // automaton was obtained (check, build and show print it).
+                for f in std::mem::take(&mut self.forbidden) {
+                    origin.push_str("; ");
+                    origin.push_str(&f);
+                }
                 Ok((a, origin))
             }
         }
@@ -457,6 +580,10 @@ impl Elaborator {
                 }
             }
             AutExprKind::Trim(x) => Ok(des::trim(&self.aut_expr(x, None)?).named(result_name)),
+            AutExprKind::Forbid(x, patterns) => {
+                let a = self.aut_expr(x, None)?;
+                Ok(self.forbid(&a, x, patterns)?.named(result_name))
+            }
             AutExprKind::Minimize(x) => {
                 let a = self.aut_expr(x, None)?;
                 match des::minimize_with(&a, &self.limits()) {
@@ -619,6 +746,85 @@ impl Elaborator {
             d = d.with_hint(h);
         }
         self.error(d)
+    }
+
+    /// `forbid(A, patterns)`: A without the states the patterns match (a
+    /// composed state `a|b` also by its components) and the transitions
+    /// into them, accessible part. As a specification of `supcon(A, ...)`
+    /// it is the forbidden-state requirement of `system::synthesis_input`:
+    /// the synthesis then removes every state from which an uncontrollable
+    /// string reaches a forbidden one.
+    fn forbid(&mut self, a: &Automaton, of: &AutExpr, patterns: &[ast::Pattern]) -> Res<Automaton> {
+        let consts = self.consts.clone();
+        let env = Env::new(&consts);
+        let n = a.num_states();
+        let mut bad = des::BitSet::new(n);
+        let mut failed = false;
+        for p in patterns {
+            let matcher = match pattern_matcher(p, &env) {
+                Ok(m) => m,
+                Err(d) => {
+                    self.diags.push(d);
+                    failed = true;
+                    continue;
+                }
+            };
+            let mut found = 0;
+            for x in 0..n {
+                let name = a.state_name(x as StateId);
+                if matcher.matches(&name) || name.split('|').any(|c| matcher.matches(c)) {
+                    bad.insert(x);
+                    found += 1;
+                }
+            }
+            if found == 0 {
+                let names: Vec<String> = (0..n.min(4))
+                    .map(|x| format!("`{}`", a.state_name(x as StateId)))
+                    .collect();
+                let d = Diagnostic::error(format!(
+                    "the pattern matches no state of `{}`",
+                    self.expr_text(of)
+                ))
+                .at(p.span.clone())
+                .with_label("no state has a name of this form")
+                .with_hint(if names.is_empty() {
+                    "the automaton has no states".to_string()
+                } else {
+                    format!("it has states such as {}", names.join(", "))
+                });
+                self.diags.push(d);
+                failed = true;
+            }
+        }
+        if failed {
+            return Err(super::Reported);
+        }
+        let forbidden: Vec<String> = bad.iter().map(|x| a.state_name(x as StateId)).collect();
+        let mut keep = des::BitSet::new(n);
+        for x in 0..n {
+            if !bad.contains(x) {
+                keep.insert(x);
+            }
+        }
+        let result = des::accessible(&des::restrict(a, &keep));
+        let shown = if forbidden.len() <= 8 {
+            forbidden.join(", ")
+        } else {
+            format!(
+                "{}, … ({} more)",
+                forbidden[..8].join(", "),
+                forbidden.len() - 8
+            )
+        };
+        self.forbidden.push(format!(
+            "forbids {} state{} of {} ({shown}); {} of {} states remain reachable",
+            forbidden.len(),
+            if forbidden.len() == 1 { "" } else { "s" },
+            self.expr_text(of),
+            result.num_states(),
+            n
+        ));
+        Ok(result)
     }
 
     /// Expands quotient class patterns into state names of `g`.

@@ -20,6 +20,8 @@ mod checks;
 pub use checks::not_controllable_because;
 mod design;
 pub mod formation;
+mod imports;
+pub use imports::{Loader, MAX_IMPORTS};
 pub mod scenario;
 
 /// The longest simulation a scenario may ask for, in seconds.
@@ -210,20 +212,23 @@ pub fn may_drive(kind: AutomatonKind, shown: bool) -> Result<(), &'static str> {
 /// Elaborates a parsed file within the default limits. All errors found
 /// are returned together.
 pub fn elaborate(file: &Arc<SourceFile>, ast: &ast::File) -> Result<Model, Vec<Diagnostic>> {
-    elaborate_with(file, ast, crate::des::Budget::default())
+    elaborate_with(file, ast, crate::des::Budget::default(), &Loader::default())
 }
 
 /// [`elaborate`] within `budget`: every composition, synthesis,
 /// determinisation, joint plant and check the file builds stops at the
 /// state limit (or the memory limit) with an error at the statement, as
-/// the `.gen` commands do (`--max-states`).
+/// the `.gen` commands do (`--max-states`); `loader` reads the model
+/// files of `import`s.
 pub fn elaborate_with(
     file: &Arc<SourceFile>,
     ast: &ast::File,
     budget: crate::des::Budget,
+    loader: &Loader,
 ) -> Result<Model, Vec<Diagnostic>> {
     let mut el = Elaborator::new(file);
     el.budget = budget;
+    el.loader = loader.clone();
     for st in &ast.statements {
         // An error inside one statement has already been recorded; carry on
         // with the next one so independent mistakes are reported together.
@@ -350,6 +355,16 @@ pub(crate) struct Elaborator {
     pub formations: formation::Formations,
     /// The state and memory limits of every construction.
     pub budget: crate::des::Budget,
+    /// Reads the files of `import`s.
+    pub loader: Loader,
+    /// The model files read so far (resolved paths), each imported once.
+    pub imported: Vec<String>,
+    /// An import failed: the names it would have brought in are unknown,
+    /// so uses of undeclared names stay silent (one mistake, one error).
+    pub import_failed: bool,
+    /// What the `forbid`s of the declaration being elaborated removed, for
+    /// its origin (`forbids R[2,5] of G (1 state)`).
+    pub forbidden: Vec<String>,
 }
 
 /// A `supcon` whose result is empty: a failed result unless a check asks
@@ -388,6 +403,10 @@ impl Elaborator {
             scenario_supervisors: Vec::new(),
             formations: formation::Formations::default(),
             budget: crate::des::Budget::default(),
+            loader: Loader::default(),
+            imported: Vec::new(),
+            import_failed: false,
+            forbidden: Vec::new(),
         }
     }
 
@@ -521,6 +540,8 @@ impl Elaborator {
             .at(name.span.clone())
             .with_label("expected an automaton")
             .with_secondary(first.clone(), "declared here"),
+            // A model file that could not be imported might have declared it.
+            None if self.import_failed => return Err(Reported),
             None => {
                 let mut d = Diagnostic::error(format!("undeclared automaton `{}`", name.name))
                     .at(name.span.clone())
@@ -600,6 +621,11 @@ impl Elaborator {
             Statement::Formation(f) => {
                 self.declare(&f.name, SymbolKind::Formation)?;
                 self.poison_on_error(&f.name.name, |el| el.formation_decl(f))
+            }
+            Statement::Import(d) => {
+                let r = self.import(d);
+                self.import_failed |= r.is_err();
+                r
             }
         }
     }
@@ -754,6 +780,10 @@ impl Elaborator {
         if self.derive_events_unknown && hybrid_bridge::is_plant_event_name(name) {
             return Err(Reported);
         }
+        // A model file that could not be imported might have declared it.
+        if self.import_failed {
+            return Err(Reported);
+        }
         let d = self.undeclared_event(name, span);
         self.error(d)
     }
@@ -828,7 +858,9 @@ fn infer_kind(def: &ast::AutomatonDef) -> AutomatonKind {
             ast::AutExprKind::Supcon(..) | ast::AutExprKind::Modular(_) => {
                 AutomatonKind::Supervisor
             }
-            ast::AutExprKind::FormationSafe(_) => AutomatonKind::Spec,
+            ast::AutExprKind::FormationSafe(_) | ast::AutExprKind::Forbid(..) => {
+                AutomatonKind::Spec
+            }
             ast::AutExprKind::Derive { .. } | ast::AutExprKind::Quotient { .. } => {
                 AutomatonKind::Plant
             }

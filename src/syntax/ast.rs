@@ -38,6 +38,18 @@ pub enum Statement {
     Check(CheckDecl),
     Simulate(ScenarioDecl),
     Formation(FormationDecl),
+    /// `import "model.cif";`
+    Import(ImportDecl),
+}
+
+/// `import "model.cif";`: a model file's automata brought in by name.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImportDecl {
+    /// The path as written, without the quotes.
+    pub path: String,
+    /// The string, quotes included (the caret of every error about the file).
+    pub path_span: Span,
+    pub span: Span,
 }
 
 /// Binary arithmetic operators.
@@ -92,6 +104,26 @@ pub struct Range {
 pub struct Binding {
     pub var: Ident,
     pub range: Range,
+    /// On the last binding of a header: the values the header leaves out
+    /// (`except 3`, `except (2, 5)`), over the header's variables.
+    pub except: Option<Except>,
+}
+
+/// The `except` clause of a loop header: tuples of values over the last
+/// `arity` variables bound (the header's own), each left out.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Except {
+    /// How many variables the header binds.
+    pub arity: usize,
+    pub values: Vec<ExceptValue>,
+    pub span: Span,
+}
+
+/// One left-out value: `3`, or `(2, 5)` for a header of two variables.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExceptValue {
+    pub values: Vec<Expr>,
+    pub span: Span,
 }
 
 /// A possibly indexed name: `R[i,j]`, `C0`, `11`.
@@ -305,6 +337,9 @@ pub enum AutExprKind {
     Modular(Ident),
     Trim(Box<AutExpr>),
     Minimize(Box<AutExpr>),
+    /// A state requirement `forbid(A, R[2,5], ...)`: A without the states
+    /// the patterns match.
+    Forbid(Box<AutExpr>, Vec<Pattern>),
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -121,6 +121,18 @@ fn statement(cx: &Ctx, p: Pair<Rule>) -> R<Statement> {
     let mut it = p.clone().into_inner();
     Ok(match rule {
         Rule::system_decl => Statement::System(cx.ident(next(&mut it, &span, "name")?)),
+        Rule::import_decl => {
+            // The first pair is the `import` word.
+            next(&mut it, &span, "import")?;
+            let s = next(&mut it, &span, "path")?;
+            let path_span = cx.span(&s);
+            let text = s.as_str();
+            Statement::Import(ImportDecl {
+                path: text[1..text.len() - 1].to_string(),
+                path_span,
+                span,
+            })
+        }
         Rule::const_decl => {
             let name = cx.ident(next(&mut it, &span, "name")?);
             let value = expr(cx, next(&mut it, &span, "value")?)?;
@@ -373,15 +385,45 @@ fn event_decl(cx: &Ctx, p: Pair<Rule>, mut loops: Vec<Vec<Binding>>) -> R<EventD
 }
 
 fn for_head(cx: &Ctx, p: Pair<Rule>) -> R<Vec<Binding>> {
-    p.into_inner()
-        .map(|b| {
-            let span = cx.span(&b);
-            let mut it = b.into_inner();
-            let var = cx.ident(next(&mut it, &span, "loop variable")?);
-            let range = range(cx, next(&mut it, &span, "range")?)?;
-            Ok(Binding { var, range })
-        })
-        .collect()
+    let mut bindings = Vec::new();
+    let mut except = None;
+    for b in p.into_inner() {
+        let span = cx.span(&b);
+        if b.as_rule() == Rule::except_clause {
+            let mut values = Vec::new();
+            for v in b.into_inner().filter(|v| v.as_rule() == Rule::except_value) {
+                let vspan = cx.span(&v);
+                let inner = next(&mut v.into_inner(), &vspan, "left-out value")?;
+                let exprs = if inner.as_rule() == Rule::tuple {
+                    inner.into_inner().map(|e| expr(cx, e)).collect::<R<_>>()?
+                } else {
+                    vec![expr(cx, inner)?]
+                };
+                values.push(ExceptValue {
+                    values: exprs,
+                    span: vspan,
+                });
+            }
+            except = Some(Except {
+                arity: bindings.len(),
+                values,
+                span,
+            });
+            continue;
+        }
+        let mut it = b.into_inner();
+        let var = cx.ident(next(&mut it, &span, "loop variable")?);
+        let range = range(cx, next(&mut it, &span, "range")?)?;
+        bindings.push(Binding {
+            var,
+            range,
+            except: None,
+        });
+    }
+    if let Some(last) = bindings.last_mut() {
+        last.except = except;
+    }
+    Ok(bindings)
 }
 
 fn range(cx: &Ctx, p: Pair<Rule>) -> R<Range> {
@@ -475,7 +517,7 @@ fn aut_term(cx: &Ctx, p: Pair<Rule>) -> R<AutExpr> {
     let mut it = p.clone().into_inner();
     let kind = match rule {
         Rule::aut_expr => return aut_expr(cx, p),
-        Rule::ident => AutExprKind::Ref(cx.ident(p)),
+        Rule::ident | Rule::aut_ref => AutExprKind::Ref(cx.ident(p)),
         Rule::derive => {
             let partition = cx.ident(next(&mut it, &span, "partition")?);
             let leader = it.next().map(|l| cx.ident(l));
@@ -509,6 +551,13 @@ fn aut_term(cx: &Ctx, p: Pair<Rule>) -> R<AutExpr> {
         }
         Rule::minimize => {
             AutExprKind::Minimize(Box::new(aut_expr(cx, next(&mut it, &span, "automaton")?)?))
+        }
+        Rule::forbid => {
+            // The first pair is the `forbid` word.
+            next(&mut it, &span, "forbid")?;
+            let of = aut_expr(cx, next(&mut it, &span, "automaton")?)?;
+            let patterns = it.map(|q| pattern(cx, q)).collect::<R<_>>()?;
+            AutExprKind::Forbid(Box::new(of), patterns)
         }
         _ => return Err(cx.bug(&p, "an automaton expression")),
     };

@@ -198,3 +198,15 @@ pub fn team_controller_rs(
         .unwrap();
     sctc::emit::rust::team_controller_rs(&t, spec_file, version).unwrap()
 }
+
+/// What `import` reads in the tests of the repository's files: the file at
+/// the resolved path (relative to the repository root, as the corpus
+/// files are named), read from disk.
+pub fn disk_loader() -> sctc::driver::Loader {
+    sctc::driver::Loader::new(|path| {
+        let full = Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+        std::fs::read_to_string(&full)
+            .map(|text| sctc::diagnostics::SourceFile::new(path, text))
+            .map_err(|e| sctc::diagnostics::Diagnostic::error(format!("cannot read `{path}`: {e}")))
+    })
+}

@@ -253,6 +253,9 @@ fn comments_and_whole_files() {
 fn spec_files_parse() {
     for entry in std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/specs")).unwrap() {
         let path = entry.unwrap().path();
+        if path.extension().is_none_or(|x| x != "sct") {
+            continue;
+        }
         let text = std::fs::read_to_string(&path).unwrap();
         let file = SourceFile::new(path.display().to_string(), text);
         if let Err(ds) = parse(&file) {

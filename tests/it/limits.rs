@@ -470,7 +470,7 @@ fn a_joint_plant_past_the_limit_is_refused_before_it_is_built() {
             max_states: limit,
             ..Default::default()
         };
-        let r = sctc::driver::check_with(&f, &budget);
+        let r = sctc::driver::check_with(&f, &budget, &Default::default());
         assert_eq!(r.is_ok(), ok, "limit {limit}");
         if let Err(e) = r {
             assert!(
@@ -489,7 +489,7 @@ fn a_joint_plant_past_the_limit_is_refused_before_it_is_built() {
         max_states: 10_000,
         ..Default::default()
     };
-    let e = sctc::driver::check_with(&f, &budget).unwrap_err();
+    let e = sctc::driver::check_with(&f, &budget, &Default::default()).unwrap_err();
     assert!(
         e[0].message
             .contains("the joint plant of a module would have"),

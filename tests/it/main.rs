@@ -17,6 +17,7 @@ mod formation_lang;
 mod fuzz_lang;
 mod grammar;
 mod hybrid;
+mod imports;
 mod lang_checks;
 mod limits;
 mod models;

@@ -10,6 +10,20 @@ use sctc::emit::dot;
 use std::path::Path;
 use std::sync::Arc;
 
+/// Elaborates a corpus file, its imports read from disk.
+fn elaborate(
+    file: &Arc<SourceFile>,
+) -> Result<sctc::model::Model, Vec<sctc::diagnostics::Diagnostic>> {
+    driver::elaborate_with(file, &Default::default(), &crate::common::disk_loader())
+}
+
+/// Checks a corpus file, its imports read from disk.
+fn check(
+    file: &Arc<SourceFile>,
+) -> Result<driver::CheckReport, Vec<sctc::diagnostics::Diagnostic>> {
+    driver::check_with(file, &Default::default(), &crate::common::disk_loader())
+}
+
 /// Reads a corpus file under a stable, machine-independent name.
 fn load(path: &Path) -> Arc<SourceFile> {
     let text = std::fs::read_to_string(path).unwrap();
@@ -28,7 +42,7 @@ fn spec_models() {
             return;
         }
         let file = load(path);
-        let model = driver::elaborate(&file)
+        let model = elaborate(&file)
             .unwrap_or_else(|ds| panic!("{}", ds.iter().map(|d| d.render()).collect::<String>()));
         insta::with_settings!({ description => file.text.clone(), omit_expression => true }, {
             insta::assert_snapshot!("model", driver::model_text(&model));
@@ -43,7 +57,7 @@ fn spec_dot() {
             return;
         }
         let file = load(path);
-        let model = driver::elaborate(&file).unwrap();
+        let model = elaborate(&file).unwrap();
         let mut out = String::new();
         for m in &model.automata {
             out.push_str(&dot::to_dot(&m.automaton));
@@ -61,7 +75,7 @@ fn spec_reports() {
             return;
         }
         let file = load(path);
-        let report = driver::check(&file).unwrap();
+        let report = check(&file).unwrap();
         insta::with_settings!({ description => file.text.clone(), omit_expression => true }, {
             insta::assert_snapshot!("report", report.to_json());
         });
@@ -72,7 +86,7 @@ fn spec_reports() {
 fn error_messages() {
     insta::glob!("errors/*.sct", |path| {
         let file = load(path);
-        let rendered = match driver::check(&file) {
+        let rendered = match check(&file) {
             Ok(_) => panic!("{} should be rejected", file.name),
             Err(ds) => ds.iter().map(|d| d.render()).collect::<Vec<_>>().join("\n"),
         };
