@@ -31,6 +31,8 @@ pub struct BuildOptions {
     /// this many states ([`outputs::FILE_LIMIT`] by default; `usize::MAX`
     /// for every automaton, `build --all-automata`).
     pub file_limit: usize,
+    /// Reads the model files of `import`s (none by default).
+    pub loader: crate::model::Loader,
 }
 
 impl Default for BuildOptions {
@@ -41,6 +43,7 @@ impl Default for BuildOptions {
             png: None,
             budget: crate::des::Budget::default(),
             file_limit: outputs::FILE_LIMIT,
+            loader: crate::model::Loader::default(),
         }
     }
 }
@@ -57,7 +60,7 @@ pub fn build(
     file: &Arc<SourceFile>,
     options: &BuildOptions,
 ) -> Result<BuildOutput, Vec<Diagnostic>> {
-    let model = super::elaborate_with(file, &options.budget)?;
+    let model = super::elaborate_with(file, &options.budget, &options.loader)?;
     outputs::check_output_names(&model).map_err(|d| vec![d])?;
     let mut report = CheckReport::of(&model);
     let mut files = Files::new();

@@ -19,6 +19,7 @@ mod fuzz_lang;
 mod grammar;
 mod guard_codegen;
 mod hybrid;
+mod imports;
 mod lang_checks;
 mod limits;
 mod models;
