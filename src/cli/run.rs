@@ -84,7 +84,7 @@ pub fn run(cli: Cli) -> ExitCode {
                 leader,
                 duration,
                 supervisor,
-                png: system::fonts(),
+                png: Some(sctc::emit::png::Fonts::bundled()),
                 name,
                 budget: limits.budget(),
             };
@@ -563,7 +563,7 @@ fn run_build(
     let options = sctc::driver::BuildOptions {
         svg: true,
         renderer,
-        png: system::fonts(),
+        png: Some(sctc::emit::png::Fonts::bundled()),
         budget: limits.budget(),
     };
     let built = match read_source(path).and_then(|f| sctc::driver::build(&f, &options)) {

@@ -1,7 +1,7 @@
 //! What the binary takes from the system for drawing, so that the library
 //! does no process or file I/O: Graphviz (`dot -Tsvg` as a subprocess,
-//! handed to `build` as [`sctc::emit::svg::Renderer::Dot`]) and the
-//! installed fonts for PNG text ([`sctc::emit::png::Fonts`]).
+//! handed to `build` as [`sctc::emit::svg::Renderer::Dot`]). PNG text uses
+//! the fonts bundled in the library ([`sctc::emit::png::Fonts::bundled`]).
 
 use std::io::Write as _;
 use std::process::{Command, Stdio};
@@ -45,30 +45,4 @@ pub fn available() -> bool {
 /// The renderer to pass to the library.
 pub fn renderer() -> sctc::emit::svg::Renderer {
     sctc::emit::svg::Renderer::Dot(Arc::new(dot_to_svg))
-}
-
-/// The system's fonts for PNG text, with `sans-serif` mapped to a family
-/// that is installed (fontdb's default, Arial, often is not). `None` when
-/// the system has no fonts at all: a PNG without its text would mislead,
-/// so none is written and stderr says why.
-pub fn fonts() -> Option<sctc::emit::png::Fonts> {
-    let mut db = resvg::usvg::fontdb::Database::new();
-    db.load_system_fonts();
-    if db.is_empty() {
-        eprintln!(
-            "warning: no fonts found, so no PNGs are written (install a font package such as fonts-dejavu-core)"
-        );
-        return None;
-    }
-    let families: Vec<String> = db
-        .faces()
-        .flat_map(|f| f.families.iter().map(|(n, _)| n.clone()))
-        .collect();
-    for want in ["Helvetica", "Arial", "Liberation Sans", "DejaVu Sans"] {
-        if families.iter().any(|f| f == want) {
-            db.set_sans_serif_family(want);
-            break;
-        }
-    }
-    Some(sctc::emit::png::Fonts(Arc::new(db)))
 }

@@ -11,6 +11,7 @@ use std::sync::Arc;
 use super::outputs;
 use super::simulate::{Files, add_svg, run_plots, run_scenario};
 use crate::diagnostics::{Diagnostic, SourceFile};
+use crate::emit::palette::Palette;
 use crate::emit::report::CheckReport;
 use crate::emit::{dot, sim, svg};
 use crate::model::{self, CheckOutcome, Model};
@@ -123,11 +124,18 @@ pub fn build(
         return Err(errors);
     }
     let partition = model.certified.as_ref().map(|c| &c.design.partition);
+    // One colour per event family in every picture and in the report.
+    let palette = Palette::new(model.automata.iter().map(|m| m.automaton.alphabet()));
     for m in &model.automata {
-        let d = dot::to_dot(&m.automaton);
+        let d = dot::to_dot_with(&m.automaton, &palette);
         if options.svg {
-            let (s, note) =
-                svg::render_with_dot(&m.automaton, Some(&d), partition, &options.renderer);
+            let (s, note) = svg::render_with_dot(
+                &m.automaton,
+                Some(&d),
+                partition,
+                &options.renderer,
+                &palette,
+            );
             add_svg(&mut files, &m.name, s, options.png.as_ref()).map_err(|d| vec![d])?;
             report.notes.extend(note);
         }
@@ -141,7 +149,7 @@ pub fn build(
         outputs::REPORT_JSON.to_string(),
         report.to_json().into_bytes(),
     );
-    let html = crate::emit::html::report_html(&report, &files, &logs);
+    let html = crate::emit::html::report_html(&report, &files, &logs, &palette);
     files.insert(outputs::REPORT_HTML.to_string(), html.into_bytes());
     Ok(BuildOutput { files, report })
 }

@@ -9,6 +9,8 @@
 //!
 //! Each region is an SVG group `<g class="region" data-region="R[i,j]">`
 //! with a `<title>` tooltip, so report.html can attach its certificate.
+//! Region names are written after every region, with a white halo and no
+//! pointer events, so that no arrow, exit edge or hatching covers them.
 
 use crate::emit::diagram::esc;
 use crate::hybrid::geometry::{Edge, HybridDesign, Label, Region};
@@ -116,6 +118,7 @@ pub fn design_svg(
         esc(supervisor)
     );
     let font = (k * r_max * 0.35 / p.sectors() as f64).clamp(6.0, 11.0);
+    let mut names = String::new();
     for region in p.regions() {
         let g = p.region(region.i, region.j);
         // The region's outline: outer arc, ray, inner arc, ray.
@@ -233,12 +236,19 @@ pub fn design_svg(
             g.r_lo + (g.r_hi - g.r_lo) * 0.92,
             (g.theta_lo + g.theta_hi) / 2.0,
         );
+        // Region names are written after every region (below), so that no
+        // later region's arrows, exit edge or hatching is drawn over them.
         let _ = writeln!(
-            out,
-            "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"{font:.1}\" text-anchor=\"middle\" dominant-baseline=\"central\" fill=\"#222\">{region}</text></g>",
+            names,
+            "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"{font:.1}\" text-anchor=\"middle\" dominant-baseline=\"central\" fill=\"#222\" stroke=\"white\" stroke-width=\"2.5\" stroke-linejoin=\"round\" paint-order=\"stroke\">{region}</text>",
             q[0], q[1]
         );
+        out.push_str("</g>\n");
     }
+    let _ = write!(
+        out,
+        "<g class=\"region-names\" pointer-events=\"none\">\n{names}</g>\n"
+    );
     // The desired position.
     let o = at([0.0, 0.0]);
     let _ = writeln!(

@@ -17,6 +17,7 @@
 use crate::des::Automaton;
 use crate::emit::dot::{compress_events, grouped_edges};
 use crate::emit::layout::{self, NodeBox};
+use crate::emit::palette::{COLOURS, MIXED, Palette, family_name};
 use crate::hybrid::Partition;
 use std::fmt::Write as _;
 
@@ -42,9 +43,11 @@ struct Arrow {
     to: usize,
     label: String,
     dashed: bool,
+    /// Its events' family colour in the build's [`Palette`].
+    colour: &'static str,
 }
 
-fn arrows(a: &Automaton) -> Vec<Arrow> {
+fn arrows(a: &Automaton, palette: &Palette) -> Vec<Arrow> {
     grouped_edges(a)
         .into_iter()
         .map(|((x, y, c), events)| Arrow {
@@ -52,6 +55,7 @@ fn arrows(a: &Automaton) -> Vec<Arrow> {
             to: y as usize,
             label: compress_events(&events),
             dashed: !c,
+            colour: palette.edge_colour(&events),
         })
         .collect()
 }
@@ -69,17 +73,18 @@ struct Placement {
     loop_dir: Vec<f64>,
     /// Direction the initial arrow comes from.
     init_dir: Vec<f64>,
-    /// Per edge: its colour, and no text label (the legend names colours).
-    colour: Option<Vec<&'static str>>,
+    /// No text label on the edges (a legend names the colours).
+    legend_only: bool,
     font: f64,
     width: f64,
     height: f64,
     background: String,
 }
 
-/// The SVG of `a`, drawn by sctc itself (layered layout).
-pub fn automaton_svg(a: &Automaton) -> String {
-    let arrows = arrows(a);
+/// The SVG of `a`, drawn by sctc itself (layered layout), each edge in its
+/// events' colour in `palette`.
+pub fn automaton_svg(a: &Automaton, palette: &Palette) -> String {
+    let arrows = arrows(a, palette);
     let n = a.num_states();
     let shown: Vec<String> = (0..n).map(|x| a.state_name(x as u32)).collect();
     let radius: Vec<f64> = shown
@@ -118,7 +123,7 @@ pub fn automaton_svg(a: &Automaton) -> String {
         bend,
         loop_dir: vec![-std::f64::consts::FRAC_PI_2; n],
         init_dir: vec![std::f64::consts::PI; n],
-        colour: None,
+        legend_only: false,
         font: FONT,
         width: l.width,
         height: l.height,
@@ -220,7 +225,7 @@ fn regions_of(a: &Automaton, p: &Partition) -> Option<Vec<OnPlane>> {
 /// a detection state, followed by the rest of a product state's name),
 /// transitions as arrows between them. `None` when a state is not named
 /// after a region of `p`.
-pub fn partition_svg(a: &Automaton, p: &Partition) -> Option<String> {
+pub fn partition_svg(a: &Automaton, p: &Partition, palette: &Palette) -> Option<String> {
     let regions = regions_of(a, p)?;
     let n = a.num_states();
     let (rings, sectors) = (p.rings(), p.sectors());
@@ -256,7 +261,12 @@ pub fn partition_svg(a: &Automaton, p: &Partition) -> Option<String> {
     let at = |rho: f64, theta: f64| [c + rho * theta.cos(), cy - rho * theta.sin()];
     let mut bg = String::new();
     // Regions: ring circles and sector rays, region names at the outer edge.
-    for k in 0..=rings {
+    // The drawing keeps room (`hole`) inside ring 1 for its states; a
+    // partition that starts at radius 0 has no inner circle, so ring 1 is
+    // drawn as the sectors of a disc, from the centre.
+    let from_origin = p.radii()[0] == 0.0;
+    let first = if from_origin { 1 } else { 0 };
+    for k in first..=rings {
         let rho = hole + k as f64 * ring_w;
         let _ = writeln!(
             bg,
@@ -264,7 +274,7 @@ pub fn partition_svg(a: &Automaton, p: &Partition) -> Option<String> {
         );
     }
     for &t in &angles[..angles.len() - 1] {
-        let (a0, a1) = (at(hole, t), at(outer, t));
+        let (a0, a1) = (at(if from_origin { 0.0 } else { hole }, t), at(outer, t));
         let _ = writeln!(
             bg,
             "<line x1=\"{:.1}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"#9aa5b1\" stroke-width=\"1\"/>",
@@ -303,36 +313,32 @@ pub fn partition_svg(a: &Automaton, p: &Partition) -> Option<String> {
             }
         }
     }
-    let arrows = arrows(a);
+    let arrows = arrows(a, palette);
     let same = vec![false; arrows.len()];
     let bend = twin_bends(&arrows, &same, 10.0);
-    // Arrows are coloured by event family, named in a legend: a text label
-    // on each of hundreds of short arrows would hide the plane.
-    let mut families: Vec<(String, bool)> = Vec::new();
-    let family_of: Vec<usize> = arrows
-        .iter()
-        .map(|ar| {
-            let f = family_name(&ar.label);
-            match families
-                .iter()
-                .position(|(g, d)| *g == f && *d == ar.dashed)
-            {
-                Some(k) => k,
-                None => {
-                    families.push((f, ar.dashed));
-                    families.len() - 1
-                }
-            }
-        })
-        .collect();
+    // Arrows are coloured by event family (the build's palette, so a
+    // family looks the same in every picture), named in a legend: a text
+    // label on each of hundreds of short arrows would hide the plane. The
+    // legend lists the families drawn here in palette order.
+    let mut families: Vec<(usize, String, bool, &'static str)> = Vec::new();
+    for ar in &arrows {
+        let f = family_name(&ar.label);
+        let rank = palette.rank(&f).unwrap_or(usize::MAX);
+        if !families
+            .iter()
+            .any(|(_, g, d, _)| *g == f && *d == ar.dashed)
+        {
+            families.push((rank, f, ar.dashed, ar.colour));
+        }
+    }
+    families.sort();
     let legend_y = height;
     let height = height + 30.0 + 22.0 * families.len() as f64;
-    for (k, (f, dashed)) in families.iter().enumerate() {
+    for (k, (_, f, dashed, colour)) in families.iter().enumerate() {
         let y = legend_y + 16.0 + 22.0 * k as f64;
         let _ = writeln!(
             bg,
-            "<g class=\"legend\"><line x1=\"30\" y1=\"{y:.1}\" x2=\"80\" y2=\"{y:.1}\" stroke=\"{}\" stroke-width=\"2.5\"{}/><text x=\"90\" y=\"{y:.1}\" font-size=\"14\" dominant-baseline=\"central\">{}{}</text></g>",
-            PALETTE[k % PALETTE.len()],
+            "<g class=\"legend\"><line x1=\"30\" y1=\"{y:.1}\" x2=\"80\" y2=\"{y:.1}\" stroke=\"{colour}\" stroke-width=\"2.5\"{}/><text x=\"90\" y=\"{y:.1}\" font-size=\"14\" dominant-baseline=\"central\">{}{}</text></g>",
             if *dashed {
                 " stroke-dasharray=\"6,4\""
             } else {
@@ -342,10 +348,6 @@ pub fn partition_svg(a: &Automaton, p: &Partition) -> Option<String> {
             if *dashed { " (uncontrollable)" } else { "" }
         );
     }
-    let colour: Vec<&'static str> = family_of
-        .iter()
-        .map(|&k| PALETTE[k % PALETTE.len()])
-        .collect();
     let p = Placement {
         pos,
         radius: vec![r_node; n],
@@ -354,31 +356,13 @@ pub fn partition_svg(a: &Automaton, p: &Partition) -> Option<String> {
         bend,
         loop_dir: outward.clone(),
         init_dir: outward.iter().map(|t| t + 0.6).collect(),
-        colour: Some(colour),
+        legend_only: true,
         font,
         width: width.max(text_width(&title(a), FONT + 4.0) + 40.0),
         height,
         background: bg,
     };
     Some(draw(a, &arrows, &p, &same))
-}
-
-/// Distinct colours for event families (colour-blind safe, Okabe–Ito).
-const PALETTE: [&str; 8] = [
-    "#0072b2", "#d55e00", "#009e73", "#cc79a7", "#e69f00", "#56b4e9", "#000000", "#999999",
-];
-
-/// The family of an edge label: `O[2,3]` → `O[i,j]`, `O[1..4,2]` → `O[i,j]`,
-/// lists of events stay as they are.
-fn family_name(label: &str) -> String {
-    match label.split_once('[') {
-        Some((base, rest)) if !label.contains(", ") => {
-            let arity = rest.split(',').count();
-            let idx: Vec<&str> = ["i", "j", "k", "l"].iter().take(arity).copied().collect();
-            format!("{base}[{}]", idx.join(","))
-        }
-        _ => label.to_string(),
-    }
 }
 
 fn pt(p: [f64; 2]) -> String {
@@ -414,6 +398,15 @@ fn quad(p0: [f64; 2], c: [f64; 2], p1: [f64; 2], t: f64) -> [f64; 2] {
     )
 }
 
+/// The arrowhead marker of an edge colour.
+fn marker_id(colour: &str) -> String {
+    if colour == MIXED {
+        "arrow".to_string()
+    } else {
+        format!("arrow{}", &colour[1..])
+    }
+}
+
 /// Draws a placed automaton.
 fn draw(a: &Automaton, arrows: &[Arrow], p: &Placement, same_layer: &[bool]) -> String {
     let mut out = String::new();
@@ -424,13 +417,9 @@ fn draw(a: &Automaton, arrows: &[Arrow], p: &Placement, same_layer: &[bool]) -> 
     );
     let _ = writeln!(out, "<title>{}</title>", esc(&a.name));
     out.push_str("<defs>");
-    let colours = std::iter::once("#1f2933").chain(PALETTE);
-    for (k, c) in colours.enumerate() {
-        let id = if k == 0 {
-            "arrow".to_string()
-        } else {
-            format!("arrow{}", &c[1..])
-        };
+    let colours = std::iter::once(MIXED).chain(COLOURS);
+    for c in colours {
+        let id = marker_id(c);
         let _ = write!(
             out,
             "<marker id=\"{id}\" viewBox=\"0 0 10 10\" refX=\"10\" refY=\"5\" markerWidth=\"8\" markerHeight=\"8\" orient=\"auto-start-reverse\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"{c}\"/></marker>"
@@ -527,13 +516,9 @@ fn draw(a: &Automaton, arrows: &[Arrow], p: &Placement, same_layer: &[bool]) -> 
                 (d, anchors)
             }
         };
-        let stroke = p.colour.as_ref().map_or("#1f2933", |c| c[k]);
-        let marker = if p.colour.is_some() {
-            // One marker per colour keeps the arrowhead the edge's colour.
-            format!("arrow{}", &stroke[1..])
-        } else {
-            "arrow".to_string()
-        };
+        let stroke = ar.colour;
+        // One marker per colour keeps the arrowhead the edge's colour.
+        let marker = marker_id(stroke);
         let _ = writeln!(
             out,
             "<path class=\"edge\" d=\"{path}\" fill=\"none\" stroke=\"{stroke}\" stroke-width=\"1.3\"{dash} marker-end=\"url(#{marker})\"><title>{} → {}: {}</title></path>",
@@ -541,7 +526,7 @@ fn draw(a: &Automaton, arrows: &[Arrow], p: &Placement, same_layer: &[bool]) -> 
             esc(&a.state_name(ar.to as u32)),
             esc(&ar.label)
         );
-        if p.colour.is_some() {
+        if p.legend_only {
             continue;
         }
         // The label sits on its edge: the first anchor whose box is free.
@@ -636,7 +621,7 @@ mod tests {
     #[test]
     fn empty_and_single_state_automata_are_drawn() {
         let empty = AutomatonBuilder::new("E").build();
-        let s = automaton_svg(&empty);
+        let s = automaton_svg(&empty, &Palette::default());
         assert!(s.contains(">E — 0 states, 0 transitions<") && s.ends_with("</svg>\n"));
         let mut b = AutomatonBuilder::new("One");
         let a = b.add_event("a", true);
@@ -647,18 +632,11 @@ mod tests {
         b.set_initial(x);
         b.set_marked(x);
         let one = b.build();
-        let s = automaton_svg(&one);
+        let s = automaton_svg(&one, &Palette::new([one.alphabet()]));
         // Two self-loops (controllable and not), one dashed, both labelled.
         assert_eq!(s.matches("<path class=\"edge\"").count(), 2);
         assert_eq!(s.matches("stroke-dasharray").count(), 1);
         assert!(s.contains(">a</text>") && s.contains(">u</text>"));
         assert!(!s.contains("NaN") && !s.contains("inf"));
-    }
-
-    #[test]
-    fn family_names_generalise_indices() {
-        assert_eq!(family_name("O[2,3]"), "O[i,j]");
-        assert_eq!(family_name("Cr_plus"), "Cr_plus");
-        assert_eq!(family_name("a, b"), "a, b");
     }
 }

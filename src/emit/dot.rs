@@ -9,6 +9,7 @@
 //! transitions are listed (`sctc show`).
 
 use crate::des::Automaton;
+use crate::emit::palette::Palette;
 use graphviz_rust::dot_structures::{
     Attribute, Edge, EdgeTy, Graph, GraphAttributes, Id, Node, NodeId, Stmt, Vertex,
 };
@@ -34,8 +35,15 @@ fn node_id(k: usize) -> NodeId {
     NodeId(Id::Plain(format!("s{k}")), None)
 }
 
-/// The DOT text of `a`, deterministic (states in index order, edges sorted).
+/// The DOT text of `a`, deterministic (states in index order, edges sorted),
+/// coloured by its own events; a build uses [`to_dot_with`] and its palette.
 pub fn to_dot(a: &Automaton) -> String {
+    to_dot_with(a, &Palette::new([a.alphabet()]))
+}
+
+/// [`to_dot`] with each edge (line, arrowhead and label) in its events'
+/// colour in `palette`.
+pub fn to_dot_with(a: &Automaton, palette: &Palette) -> String {
     let mut stmts: Vec<Stmt> = vec![
         Stmt::Attribute(attr("rankdir", "LR")),
         Stmt::Attribute(attr("label", &a.name)),
@@ -76,7 +84,12 @@ pub fn to_dot(a: &Automaton) -> String {
         }));
     }
     for ((x, y, c), events) in grouped_edges(a) {
-        let mut attributes = vec![attr("label", &compress_events(&events))];
+        let colour = palette.edge_colour(&events);
+        let mut attributes = vec![
+            attr("label", &compress_events(&events)),
+            attr("color", colour),
+            attr("fontcolor", colour),
+        ];
         if !c {
             attributes.push(attr("style", "dashed"));
         }

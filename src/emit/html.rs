@@ -11,6 +11,7 @@
 //! clash with each other.
 
 use crate::emit::diagram::esc;
+use crate::emit::palette::Palette;
 use crate::emit::report::CheckReport;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -38,7 +39,7 @@ img.drawing{max-width:100%;border:1px solid #cbd2d9;background:#fff}
 .design .region{cursor:pointer}
 #cert-panel{min-width:320px;max-width:520px;font-size:14px}
 input.search{padding:4px;width:280px;margin:6px 0}
-a.ev{color:#0057b8}
+a.ev{color:#0057b8;text-decoration:none;border-bottom:3px solid #1f2933}
 details{margin:6px 0}
 .hidden{display:none}
 "#;
@@ -144,11 +145,14 @@ fn short_list(names: &[String]) -> String {
 }
 
 /// The page. `files` are the build's other outputs (the drawings are
-/// taken from there), `logs` each run's event log.
+/// taken from there), `logs` each run's event log, `palette` the build's
+/// event colours: an event's link is underlined in the colour its family
+/// has in every drawing.
 pub fn report_html(
     report: &CheckReport,
     files: &BTreeMap<String, Vec<u8>>,
     logs: &EventLogs,
+    palette: &Palette,
 ) -> String {
     let mut h = String::new();
     let _ = write!(
@@ -239,8 +243,9 @@ pub fn report_html(
         let link = |name: &str| {
             if known_events.contains(name) {
                 format!(
-                    "<a class=\"ev\" href=\"#automata\" data-name=\"{0}\">{0}</a>",
-                    esc(name)
+                    "<a class=\"ev\" href=\"#automata\" data-name=\"{0}\" style=\"border-bottom-color:{1}\">{0}</a>",
+                    esc(name),
+                    palette.event_colour(name)
                 )
             } else {
                 esc(name)
@@ -445,8 +450,9 @@ pub fn report_html(
                 let link = |name: &str, shown: &str| {
                     if known_events.contains(name) {
                         format!(
-                            "<td><a class=\"ev\" href=\"#automata\" data-name=\"{}\">{}</a></td>",
+                            "<td><a class=\"ev\" href=\"#automata\" data-name=\"{}\" style=\"border-bottom-color:{}\">{}</a></td>",
                             esc(name),
+                            palette.event_colour(name),
                             esc(shown)
                         )
                     } else {

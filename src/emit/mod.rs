@@ -8,6 +8,7 @@ pub mod diagram;
 pub mod dot;
 pub mod html;
 pub mod layout;
+pub mod palette;
 pub mod plot;
 pub mod png;
 pub mod report;

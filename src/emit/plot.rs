@@ -20,6 +20,12 @@
 //! data, so it never covers a curve; reference lines (bounds, ring 1) are
 //! dashed, coloured and named in the legend, unlike the light grid.
 //! Every function returns the SVG document as a string.
+//!
+//! Data are drawn at vector precision: plotters' backends take whole-pixel
+//! coordinates, which turns a smooth curve into stair steps, so the curves
+//! and markers are written by [`Fine`] — the chart's own mapping from data
+//! to pixels, in `f64`, printed with two decimals — and plotters draws only
+//! what lies on the pixel grid anyway (axes, ticks, grid, text, legend).
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -108,6 +114,127 @@ fn legend(
     Ok(())
 }
 
+/// The data → pixel mapping of a chart, without plotters' rounding: the
+/// same affine map its `Cartesian2d` applies (x from the left edge to the
+/// right one, y from the bottom up) before it floors to an `i32`.
+struct Fine {
+    x: (f64, f64, f64, f64),
+    y: (f64, f64, f64, f64),
+    /// SVG elements drawn over the chart, in order.
+    overlay: String,
+}
+
+type Chart2d<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+impl Fine {
+    fn of(chart: &Chart2d<'_, '_>, xr: std::ops::Range<f64>, yr: std::ops::Range<f64>) -> Fine {
+        let (px, py) = chart.plotting_area().get_pixel_range();
+        Fine {
+            x: (xr.start, xr.end, px.start as f64, (px.end - 1) as f64),
+            y: (yr.start, yr.end, (py.end - 1) as f64, py.start as f64),
+            overlay: String::new(),
+        }
+    }
+
+    fn map(&self, (x, y): (f64, f64)) -> (f64, f64) {
+        let f = |(lo, hi, p0, p1): (f64, f64, f64, f64), v: f64| {
+            if hi == lo {
+                (p0 + p1) / 2.0
+            } else {
+                p0 + (p1 - p0) * (v - lo) / (hi - lo)
+            }
+        };
+        (f(self.x, x), f(self.y, y))
+    }
+
+    /// A polyline through `points` (data coordinates), dashed as `dash`
+    /// (an SVG dash array) when given.
+    fn line(
+        &mut self,
+        points: impl IntoIterator<Item = (f64, f64)>,
+        colour: RGBColor,
+        width: f64,
+        dash: Option<&str>,
+    ) {
+        use std::fmt::Write as _;
+        let mut pts = String::new();
+        for p in points {
+            let (x, y) = self.map(p);
+            if !pts.is_empty() {
+                pts.push(' ');
+            }
+            let _ = write!(pts, "{x:.2},{y:.2}");
+        }
+        let dash = dash.map_or(String::new(), |d| format!(" stroke-dasharray=\"{d}\""));
+        let _ = writeln!(
+            self.overlay,
+            "<polyline class=\"data\" points=\"{pts}\" fill=\"none\" stroke=\"{}\" stroke-width=\"{width}\" stroke-linejoin=\"round\"{dash}/>",
+            hex(colour)
+        );
+    }
+
+    /// A filled disc of radius `r` px at `p`.
+    fn dot(&mut self, p: (f64, f64), r: f64, colour: RGBColor) {
+        use std::fmt::Write as _;
+        let (x, y) = self.map(p);
+        let _ = writeln!(
+            self.overlay,
+            "<circle cx=\"{x:.2}\" cy=\"{y:.2}\" r=\"{r}\" fill=\"{}\"/>",
+            hex(colour)
+        );
+    }
+
+    /// A filled square of half-side `h` px centred at `p`.
+    fn square(&mut self, p: (f64, f64), h: f64, colour: RGBColor) {
+        use std::fmt::Write as _;
+        let (x, y) = self.map(p);
+        let _ = writeln!(
+            self.overlay,
+            "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{}\" height=\"{}\" fill=\"{}\"/>",
+            x - h,
+            y - h,
+            2.0 * h,
+            2.0 * h,
+            hex(colour)
+        );
+    }
+
+    /// A diagonal cross of half-size `h` px at `p`.
+    fn cross(&mut self, p: (f64, f64), h: f64, colour: RGBColor, width: f64) {
+        use std::fmt::Write as _;
+        let (x, y) = self.map(p);
+        let _ = writeln!(
+            self.overlay,
+            "<path d=\"M{:.2},{:.2} L{:.2},{:.2} M{:.2},{:.2} L{:.2},{:.2}\" stroke=\"{}\" stroke-width=\"{width}\"/>",
+            x - h,
+            y - h,
+            x + h,
+            y + h,
+            x - h,
+            y + h,
+            x + h,
+            y - h,
+            hex(colour)
+        );
+    }
+
+    /// `svg` (a finished plotters document) with the overlay drawn last.
+    fn finish(self, mut svg: String) -> String {
+        if let Some(end) = svg.rfind("</svg>") {
+            svg.insert_str(end, &self.overlay);
+        }
+        svg
+    }
+}
+
+fn hex(c: RGBColor) -> String {
+    format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2)
+}
+
 /// Dashed horizontal reference line from `t0` to `t1` at `v`.
 fn reference<DB: DrawingBackend>(
     chart: &mut ChartContext<
@@ -145,6 +272,7 @@ pub fn trajectory_svg(
     let p = &design.partition;
     let r = p.r_max() * 1.05;
     let mut svg = String::new();
+    let fine;
     {
         let root = SVGBackend::with_string(&mut svg, (720 + LEGEND_W, 720)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
@@ -156,6 +284,7 @@ pub fn trajectory_svg(
             .y_label_area_size(56)
             .build_cartesian_2d(-r..r, -r..r)
             .map_err(err)?;
+        let mut f_ = Fine::of(&chart, -r..r, -r..r);
         chart
             .configure_mesh()
             .disable_mesh()
@@ -184,15 +313,18 @@ pub fn trajectory_svg(
                 .map_err(err)?;
         }
         for &ri in &p.radii()[1..] {
-            chart
-                .draw_series(LineSeries::new(arc(ri, 0.0, TAU), &grey))
-                .map_err(err)?;
+            f_.line(arc(ri, 0.0, TAU), grey, 1.0, None);
         }
+        // Rays from the inner radius (the origin for a partition from 0).
+        let r0 = p.radii()[0];
         for &t in &p.angles()[..p.angles().len() - 1] {
-            let e = [p.r_max() * t.cos(), p.r_max() * t.sin()];
-            chart
-                .draw_series(LineSeries::new([(0.0, 0.0), (e[0], e[1])], &grey))
-                .map_err(err)?;
+            let (c, s) = (t.cos(), t.sin());
+            f_.line(
+                [(r0 * c, r0 * s), (p.r_max() * c, p.r_max() * s)],
+                grey,
+                1.0,
+                None,
+            );
         }
         let mut keys: Vec<(Key, String)> = Vec::new();
         for (k, (run, f)) in runs
@@ -201,50 +333,23 @@ pub fn trajectory_svg(
             .enumerate()
         {
             let colour = PALETTE[k % PALETTE.len()];
-            chart
-                .draw_series(LineSeries::new(
-                    f.samples.iter().map(|s| (s.x[0], s.x[1])),
-                    colour.stroke_width(2),
-                ))
-                .map_err(err)?;
+            f_.line(
+                f.samples.iter().map(|s| (s.x[0], s.x[1])),
+                colour,
+                2.0,
+                None,
+            );
             keys.push((Key::Line(colour), format!("trajectory {}", run.name)));
             let s = f.start;
-            chart
-                .draw_series(std::iter::once(Circle::new(
-                    (s[0], s[1]),
-                    6,
-                    colour.filled(),
-                )))
-                .map_err(err)?;
+            f_.dot((s[0], s[1]), 6.0, colour);
             if let Some(e) = f.samples.last() {
-                let [ex, ey] = e.x;
-                chart
-                    .draw_series(std::iter::once(Rectangle::new(
-                        [
-                            (ex - r * 0.012, ey - r * 0.012),
-                            (ex + r * 0.012, ey + r * 0.012),
-                        ],
-                        colour.filled(),
-                    )))
-                    .map_err(err)?;
+                f_.square((e.x[0], e.x[1]), 5.0, colour);
             }
             if let Some(l) = run.leader.as_ref().map(|l| l.position) {
-                chart
-                    .draw_series(std::iter::once(Cross::new(
-                        (l[0], l[1]),
-                        8,
-                        REFERENCE.stroke_width(3),
-                    )))
-                    .map_err(err)?;
+                f_.cross((l[0], l[1]), 8.0, REFERENCE, 3.0);
             }
         }
-        chart
-            .draw_series(std::iter::once(Cross::new(
-                (0.0, 0.0),
-                7,
-                BLACK.stroke_width(2),
-            )))
-            .map_err(err)?;
+        f_.cross((0.0, 0.0), 7.0, BLACK, 2.0);
         keys.push((Key::Dot(RGBColor(80, 80, 80)), "start".to_string()));
         keys.push((Key::Square(RGBColor(80, 80, 80)), "end".to_string()));
         let led: Vec<&str> = runs
@@ -270,8 +375,9 @@ pub fn trajectory_svg(
         keys.push((Key::Line(grey), "partition".to_string()));
         legend(&side, &keys)?;
         root.present().map_err(err)?;
+        fine = f_;
     }
-    Ok(svg)
+    Ok(fine.finish(svg))
 }
 
 /// Points of the arc of radius `r` from angle `a` to `b`.
@@ -324,6 +430,7 @@ pub fn velocity_svg(designs: &[&HybridDesign], run: &Run) -> Result<String, Plot
         .max(1e-9);
     let lim = top * 1.15;
     let mut svg = String::new();
+    let fine;
     {
         let root = SVGBackend::with_string(&mut svg, (760 + LEGEND_W, 440)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
@@ -335,6 +442,7 @@ pub fn velocity_svg(designs: &[&HybridDesign], run: &Run) -> Result<String, Plot
             .y_label_area_size(60)
             .build_cartesian_2d(time_range(run), 0.0..lim)
             .map_err(err)?;
+        let mut f_ = Fine::of(&chart, time_range(run), 0.0..lim);
         chart
             .configure_mesh()
             .light_line_style(RGBColor(235, 235, 235))
@@ -358,16 +466,12 @@ pub fn velocity_svg(designs: &[&HybridDesign], run: &Run) -> Result<String, Plot
                     VelocityBound::Disk { radius } => {
                         reference(&mut chart, 0.0, t_end, *radius, REFERENCE)?
                     }
-                    VelocityBound::Polygon { .. } => {
-                        chart
-                            .draw_series(DashedLineSeries::new(
-                                f.samples.iter().map(|s| (s.t, bound_at(k, s.v))),
-                                10,
-                                6,
-                                REFERENCE.stroke_width(2),
-                            ))
-                            .map_err(err)?;
-                    }
+                    VelocityBound::Polygon { .. } => f_.line(
+                        f.samples.iter().map(|s| (s.t, bound_at(k, s.v))),
+                        REFERENCE,
+                        2.0,
+                        Some("10,6"),
+                    ),
                 }
                 let what = match bound {
                     VelocityBound::Disk { .. } => format!("bound {desc} m/s"),
@@ -378,19 +482,20 @@ pub fn velocity_svg(designs: &[&HybridDesign], run: &Run) -> Result<String, Plot
                 bound_keys.push((Key::Dashed(REFERENCE), what));
                 bounds_drawn.push(desc);
             }
-            chart
-                .draw_series(LineSeries::new(
-                    f.samples.iter().map(|s| (s.t, norm(s.v))),
-                    colour.stroke_width(2),
-                ))
-                .map_err(err)?;
+            f_.line(
+                f.samples.iter().map(|s| (s.t, norm(s.v))),
+                colour,
+                2.0,
+                None,
+            );
             keys.push((Key::Line(colour), format!("{}|u|", who(run, k))));
         }
         keys.extend(bound_keys);
         legend(&side, &keys)?;
         root.present().map_err(err)?;
+        fine = f_;
     }
-    Ok(svg)
+    Ok(fine.finish(svg))
 }
 
 /// Each follower's distance to its desired position over time, with the
@@ -406,6 +511,7 @@ pub fn distance_svg(designs: &[&HybridDesign], run: &Run) -> Result<String, Plot
         .max(1e-9)
         * 1.1;
     let mut svg = String::new();
+    let fine;
     {
         let root = SVGBackend::with_string(&mut svg, (760 + LEGEND_W, 440)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
@@ -420,6 +526,7 @@ pub fn distance_svg(designs: &[&HybridDesign], run: &Run) -> Result<String, Plot
             .y_label_area_size(60)
             .build_cartesian_2d(time_range(run), 0.0..dmax)
             .map_err(err)?;
+        let mut f_ = Fine::of(&chart, time_range(run), 0.0..dmax);
         chart
             .configure_mesh()
             .light_line_style(RGBColor(235, 235, 235))
@@ -435,12 +542,12 @@ pub fn distance_svg(designs: &[&HybridDesign], run: &Run) -> Result<String, Plot
         let mut rings: Vec<f64> = Vec::new();
         for (k, f) in run.followers.iter().enumerate() {
             let colour = PALETTE[k % PALETTE.len()];
-            chart
-                .draw_series(LineSeries::new(
-                    f.samples.iter().map(|s| (s.t, norm(s.x))),
-                    colour.stroke_width(2),
-                ))
-                .map_err(err)?;
+            f_.line(
+                f.samples.iter().map(|s| (s.t, norm(s.x))),
+                colour,
+                2.0,
+                None,
+            );
             keys.push((Key::Line(colour), format!("{}|x|", who(run, k))));
             if !rings.contains(&r1(k)) {
                 rings.push(r1(k));
@@ -452,8 +559,9 @@ pub fn distance_svg(designs: &[&HybridDesign], run: &Run) -> Result<String, Plot
         }
         legend(&side, &keys)?;
         root.present().map_err(err)?;
+        fine = f_;
     }
-    Ok(svg)
+    Ok(fine.finish(svg))
 }
 
 #[cfg(test)]
@@ -479,6 +587,26 @@ mod tests {
         b.add_transition(outer, down, wait);
         b.set_initial(wait);
         b.build()
+    }
+
+    #[test]
+    fn fine_mapping_is_plotters_mapping_before_rounding() {
+        let mut svg = String::new();
+        let root = SVGBackend::with_string(&mut svg, (500, 300)).into_drawing_area();
+        let chart = ChartBuilder::on(&root)
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..7.0, -2.0..3.0)
+            .unwrap();
+        let f = Fine::of(&chart, 0.0..7.0, -2.0..3.0);
+        for k in 0..=100 {
+            let p = (k as f64 * 0.07, -2.0 + k as f64 * 0.05);
+            let (x, y) = f.map(p);
+            let (bx, by) = chart.backend_coord(&p);
+            assert!((x - bx as f64).abs() < 1.0, "{p:?}: x {x} vs {bx}");
+            assert!((y - by as f64).abs() < 1.0, "{p:?}: y {y} vs {by}");
+        }
     }
 
     #[test]
@@ -520,5 +648,27 @@ mod tests {
         }
         // Deterministic output.
         assert_eq!(t, trajectory_svg(&design, &[&run], "Trajectory").unwrap());
+        // Curves at vector precision: two decimals, and the fraction is not
+        // always zero (whole pixels made stair steps).
+        for svg in [&t, &v, &d] {
+            let pts: Vec<&str> = svg
+                .split("<polyline class=\"data\" points=\"")
+                .skip(1)
+                .filter_map(|s| s.split('"').next())
+                .flat_map(|p| p.split([' ', ',']))
+                .collect();
+            assert!(pts.len() > 100);
+            let fractional = pts.iter().filter(|p| !p.ends_with(".00")).count();
+            assert!(
+                pts.iter()
+                    .all(|p| p.split_once('.').is_some_and(|(_, f)| f.len() == 2)),
+                "fixed decimals"
+            );
+            assert!(
+                fractional * 2 > pts.len(),
+                "sub-pixel: {fractional}/{}",
+                pts.len()
+            );
+        }
     }
 }

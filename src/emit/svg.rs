@@ -8,6 +8,7 @@
 //! plane does.
 
 use crate::des::Automaton;
+use crate::emit::palette::Palette;
 use crate::emit::{diagram, dot};
 use crate::hybrid::Partition;
 use std::fmt;
@@ -47,33 +48,38 @@ impl fmt::Debug for Renderer {
 
 /// The SVG of `a`, and a note when the chosen renderer failed and the
 /// builtin one stood in. `partition` is the spec's partition, if any:
-/// automata whose states are its regions are drawn on it.
+/// automata whose states are its regions are drawn on it. Colours come
+/// from `a`'s own events; a build passes its palette to
+/// [`render_with_dot`] instead.
 pub fn render(
     a: &Automaton,
     partition: Option<&Partition>,
     renderer: &Renderer,
 ) -> (String, Option<String>) {
-    render_with_dot(a, None, partition, renderer)
+    let palette = Palette::new([a.alphabet()]);
+    render_with_dot(a, None, partition, renderer, &palette)
 }
 
 /// [`render`] given `a`'s DOT text when the caller already has it (a build
 /// writes `NAME.dot` too), so that Graphviz is not handed a second copy
-/// made for it alone.
+/// made for it alone, and the build's palette, so that an event family has
+/// one colour in every picture.
 pub fn render_with_dot(
     a: &Automaton,
     dot_text: Option<&str>,
     partition: Option<&Partition>,
     renderer: &Renderer,
+    palette: &Palette,
 ) -> (String, Option<String>) {
     if a.num_states() <= dot::SUMMARY_LIMIT
-        && let Some(svg) = partition.and_then(|p| diagram::partition_svg(a, p))
+        && let Some(svg) = partition.and_then(|p| diagram::partition_svg(a, p, palette))
     {
         return (svg, None);
     }
     match renderer {
-        Renderer::Builtin => (builtin(a), None),
+        Renderer::Builtin => (builtin(a, palette), None),
         Renderer::Dot(_) if a.num_states() > DOT_LIMIT => (
-            builtin(a),
+            builtin(a, palette),
             Some(format!(
                 "{}.svg ({} states) was drawn by sctc's own renderer: Graphviz takes seconds to minutes past {DOT_LIMIT} states",
                 a.name,
@@ -83,12 +89,12 @@ pub fn render_with_dot(
         Renderer::Dot(run) => {
             let drawn = match dot_text {
                 Some(text) => run(text),
-                None => run(&dot::to_dot(a)),
+                None => run(&dot::to_dot_with(a, palette)),
             };
             match drawn {
                 Ok(svg) => (svg, None),
                 Err(e) => (
-                    builtin(a),
+                    builtin(a, palette),
                     Some(format!(
                         "{}.svg was drawn by sctc's own renderer: the DOT renderer failed ({e})",
                         a.name
@@ -100,11 +106,11 @@ pub fn render_with_dot(
 }
 
 /// sctc's own drawing, or the summary box past [`dot::SUMMARY_LIMIT`] states.
-pub fn builtin(a: &Automaton) -> String {
+pub fn builtin(a: &Automaton, palette: &Palette) -> String {
     if a.num_states() > dot::SUMMARY_LIMIT {
         return summary_svg(a);
     }
-    diagram::automaton_svg(a)
+    diagram::automaton_svg(a, palette)
 }
 
 fn summary_svg(a: &Automaton) -> String {

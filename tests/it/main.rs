@@ -23,6 +23,7 @@ mod models;
 mod oracle;
 mod outputs;
 mod paper_faudes;
+mod picture_text;
 mod report_html;
 mod report_json;
 mod show_cli;

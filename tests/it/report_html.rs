@@ -154,8 +154,18 @@ fn a_failed_check_shows_its_counterexample_events_as_links() {
     assert!(html.contains("<td class=\"fail\">FAILS</td>"), "{html}");
     // The uncontrollable event stands apart; a state of H's table links to
     // it, the product's pair state (in no table) stays text.
+    // The event's link is underlined in its family's colour, the one it
+    // has in every drawing of the build.
+    let palette = sctc::emit::palette::Palette::new(
+        sctc::driver::elaborate(&file)
+            .unwrap()
+            .automata
+            .iter()
+            .map(|m| m.automaton.alphabet()),
+    );
+    let colour = palette.event_colour("u");
     assert!(
-        html.contains("then <span class=\"unc\"><a class=\"ev\" href=\"#automata\" data-name=\"u\">u</a></span> <span class=\"state\">(state (1, 1))</span>"),
+        html.contains(&format!("then <span class=\"unc\"><a class=\"ev\" href=\"#automata\" data-name=\"u\" style=\"border-bottom-color:{colour}\">u</a></span> <span class=\"state\">(state (1, 1))</span>")),
         "{html}"
     );
     assert!(
@@ -165,7 +175,8 @@ fn a_failed_check_shows_its_counterexample_events_as_links() {
     for e in ["a", "u"] {
         assert!(
             html.contains(&format!(
-                "<a class=\"ev\" href=\"#automata\" data-name=\"{e}\">{e}</a>"
+                "<a class=\"ev\" href=\"#automata\" data-name=\"{e}\" style=\"border-bottom-color:{}\">{e}</a>",
+                palette.event_colour(e)
             )),
             "{e}"
         );

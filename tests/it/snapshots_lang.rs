@@ -44,9 +44,13 @@ fn spec_dot() {
         }
         let file = load(path);
         let model = driver::elaborate(&file).unwrap();
+        // The build's DOT: one palette for the whole model.
+        let palette = sctc::emit::palette::Palette::new(
+            model.automata.iter().map(|m| m.automaton.alphabet()),
+        );
         let mut out = String::new();
         for m in &model.automata {
-            out.push_str(&dot::to_dot(&m.automaton));
+            out.push_str(&dot::to_dot_with(&m.automaton, &palette));
         }
         insta::with_settings!({ description => file.text.clone(), omit_expression => true }, {
             insta::assert_snapshot!("dot", out);

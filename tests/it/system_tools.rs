@@ -59,3 +59,19 @@ fn find(program: &str) -> Option<PathBuf> {
         .map(|dir| dir.join(program))
         .find(|p| p.is_file())
 }
+
+/// The path of `program` as [`require`] finds or installs it, or `None`
+/// where it is truly absent: not on the PATH and this process may not
+/// install it (a developer's machine). Under CI (`CI` set) it is required.
+pub fn optional(program: &str, package: &str) -> Option<PathBuf> {
+    let can_install = find("apt-get").is_some()
+        && Command::new("id")
+            .arg("-u")
+            .output()
+            .is_ok_and(|o| o.stdout.trim_ascii() == b"0");
+    if find(program).is_some() || can_install || std::env::var_os("CI").is_some() {
+        Some(require(program, package))
+    } else {
+        None
+    }
+}
