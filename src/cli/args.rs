@@ -62,6 +62,31 @@ impl LimitArgs {
     }
 }
 
+/// `--engine`, on every synthesis and check of `.gen` files.
+#[derive(clap::Args, Clone, Copy)]
+pub struct EngineArgs {
+    /// Explicit states, decision diagrams, or explicit until the product of the inputs' state counts passes 10^7.
+    #[arg(long, value_enum, default_value_t = EngineChoice::Auto)]
+    pub engine: EngineChoice,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum EngineChoice {
+    Explicit,
+    Symbolic,
+    Auto,
+}
+
+impl From<EngineChoice> for sctc::engine::Engine {
+    fn from(e: EngineChoice) -> Self {
+        match e {
+            EngineChoice::Explicit => sctc::engine::Engine::Explicit,
+            EngineChoice::Symbolic => sctc::engine::Engine::Symbolic,
+            EngineChoice::Auto => sctc::engine::Engine::Auto,
+        }
+    }
+}
+
 /// A `--max-states N`: a whole number of states (a negative one is taken
 /// as a value, so that it gets this message rather than clap's "unexpected
 /// argument").
@@ -177,6 +202,8 @@ pub enum Command {
         out: Option<PathBuf>,
         #[command(flatten)]
         limits: LimitArgs,
+        #[command(flatten)]
+        engine: EngineArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -201,6 +228,8 @@ pub enum Command {
         spec: PathBuf,
         #[command(flatten)]
         limits: LimitArgs,
+        #[command(flatten)]
+        engine: EngineArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -210,6 +239,8 @@ pub enum Command {
         automaton: PathBuf,
         #[command(flatten)]
         limits: LimitArgs,
+        #[command(flatten)]
+        engine: EngineArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },

@@ -101,29 +101,37 @@ pub fn run(cli: Cli) -> ExitCode {
             spec: None,
             out,
             limits,
+            engine,
             format,
-        } => model_command(
-            &plant,
-            out.as_deref(),
-            sctc::system::Kind::Supervisor,
-            format,
-            limits,
-            sctc::commands::supcon_system,
-        ),
+        } => {
+            let export = out.is_some();
+            model_command(
+                &plant,
+                out.as_deref(),
+                sctc::system::Kind::Supervisor,
+                format,
+                limits,
+                |s, l| sctc::engine::supcon_model(s, l, engine.engine.into(), export),
+            )
+        }
         Command::Supcon {
             plant,
             spec: Some(spec),
             out,
             limits,
+            engine,
             format,
-        } => gen_command(
-            &[&plant, &spec],
-            out.as_deref(),
-            sctc::system::Kind::Supervisor,
-            format,
-            limits,
-            |a, l| sctc::commands::supcon(&a[0], &a[1], l),
-        ),
+        } => {
+            let export = out.is_some();
+            gen_command(
+                &[&plant, &spec],
+                out.as_deref(),
+                sctc::system::Kind::Supervisor,
+                format,
+                limits,
+                |a, l| sctc::engine::supcon(&a[0], &a[1], l, engine.engine.into(), export),
+            )
+        }
         Command::Compose {
             automata,
             out,
@@ -144,6 +152,7 @@ pub fn run(cli: Cli) -> ExitCode {
             plant,
             spec,
             limits,
+            engine,
             format,
         } => gen_command(
             &[&plant, &spec],
@@ -151,11 +160,12 @@ pub fn run(cli: Cli) -> ExitCode {
             sctc::system::Kind::None,
             format,
             limits,
-            |a, l| sctc::commands::controllable(&a[0], &a[1], l),
+            |a, l| sctc::engine::controllable(&a[0], &a[1], l, engine.engine.into()),
         ),
         Command::Nonblocking {
             automaton,
             limits,
+            engine,
             format,
         } => gen_command(
             &[&automaton],
@@ -163,7 +173,7 @@ pub fn run(cli: Cli) -> ExitCode {
             sctc::system::Kind::None,
             format,
             limits,
-            |a, l| sctc::commands::nonblocking(&a[0], l),
+            |a, l| sctc::engine::nonblocking(&a[0], l, engine.engine.into()),
         ),
         Command::Langeq {
             a,
@@ -201,7 +211,7 @@ pub fn run(cli: Cli) -> ExitCode {
             sctc::system::Kind::None,
             format,
             limits,
-            |a, _| Ok(sctc::commands::info(&a[0])),
+            |a, _| Ok::<_, sctc::des::DesError>(sctc::commands::info(&a[0])),
         ),
         Command::Convert {
             input,
@@ -220,7 +230,7 @@ pub fn run(cli: Cli) -> ExitCode {
             sctc::system::Kind::None,
             format,
             limits,
-            |a, _| Ok(sctc::commands::trim(&a[0])),
+            |a, _| Ok::<_, sctc::des::DesError>(sctc::commands::trim(&a[0])),
         ),
         Command::Minimize {
             automaton,
@@ -367,13 +377,13 @@ fn read_gen(path: &Path, max_states: usize) -> Result<(Automaton, Arc<SourceFile
 /// Reads the .gen inputs (concurrently: each file on its own thread),
 /// runs `op` within the state limit, prints its outcome, writes the
 /// automaton it made to `out` (all or nothing) and picks the exit code.
-fn gen_command(
+fn gen_command<E: Into<sctc::engine::EngineError>>(
     inputs: &[&Path],
     out: Option<&Path>,
     kind: sctc::system::Kind,
     format: Format,
     limits: LimitArgs,
-    op: impl FnOnce(&[Automaton], &sctc::des::Limits) -> Result<Outcome, sctc::des::DesError>,
+    op: impl FnOnce(&[Automaton], &sctc::des::Limits) -> Result<Outcome, E>,
 ) -> ExitCode {
     let read: Vec<Result<(Automaton, Arc<SourceFile>), Diagnostic>> = std::thread::scope(|s| {
         let handles: Vec<_> = inputs
@@ -421,7 +431,8 @@ fn gen_command(
         Ok(o) => o,
         Err(e) => {
             // In the two-file commands the second file is the specification.
-            return report_errors(&[sctc::commands::diagnostic(e, spec_file.as_ref())], format);
+            let e = e.into();
+            return report_errors(&[sctc::engine::diagnostic(e, spec_file.as_ref())], format);
         }
     };
     if let (Some(path), Some(a)) = (out, &outcome.automaton)

@@ -18,6 +18,7 @@ pub mod implicit;
 pub mod model;
 pub mod policy;
 pub mod simulate;
+pub mod symbolic;
 pub mod synth;
 
 pub use closed_loop::{ExplicitLoop, JointLoop, LoopError, ModularLoop, Step};

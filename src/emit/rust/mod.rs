@@ -24,6 +24,7 @@
 //!   inputs (byte-identical for the same input).
 
 mod controller;
+pub mod guard;
 mod team;
 
 pub use controller::{GenSource, controller_rs};
