@@ -92,7 +92,7 @@ pub fn run(cli: Cli) -> ExitCode {
                 leader,
                 duration,
                 supervisor,
-                png: system::fonts(),
+                png: Some(sctc::emit::png::Fonts::bundled()),
                 name,
                 budget: limits.budget(),
                 loader: loader(),
@@ -591,7 +591,7 @@ fn run_build(
     let options = sctc::driver::BuildOptions {
         svg: true,
         renderer,
-        png: system::fonts(),
+        png: Some(sctc::emit::png::Fonts::bundled()),
         budget: limits.budget(),
         file_limit: if all_automata {
             usize::MAX
