@@ -550,7 +550,7 @@ fn check_writable(dir: &Path, rel: &str, manifest: &BTreeSet<String>) -> Result<
         if last && (m.is_dir() || !manifest.contains(rel)) {
             return Err(OutputError::Refused {
                 path: p,
-                reason: "exists and was not written by sctc; move it away or choose another output folder (nothing was written; a folder an sctc before output manifests wrote has to be removed once by hand)".into(),
+                reason: "exists and was not written by sctc; move it away or choose another output folder (nothing was written). sctc replaces only the files listed in the folder's `.sctc/manifest`; an output folder from an sctc older than that record has none, so remove it once".into(),
             });
         }
     }

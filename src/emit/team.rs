@@ -5,7 +5,7 @@
 
 use serde::Serialize;
 
-use crate::formation::model::FormationModel;
+use crate::formation::team::FormationModel;
 
 #[derive(Clone, Debug, Serialize)]
 pub struct PairEntry {

@@ -5,7 +5,7 @@
 
 use std::fmt::Write;
 
-use crate::formation::model::FormationModel;
+use crate::formation::team::FormationModel;
 use crate::hybrid::run::Run;
 
 const COLOURS: [&str; 6] = [

@@ -26,8 +26,8 @@
 //! changes nothing) and observations of its followers; placements happen
 //! before the loop starts and are its entry points ([`JointLoop::admitted`]).
 
-use super::model::{FormationModel, Moves};
 use super::synth::Modules;
+use super::team::{FormationModel, Moves};
 use crate::des::automaton::Reverse;
 use crate::des::multi::{Joint, parallel_n_with};
 use crate::des::{Automaton, BitSet, EventId, Limits, StateId};

@@ -24,8 +24,8 @@
 use serde::Serialize;
 
 use super::closed_loop::{JointLoop, LoopError, ModularLoop, Step};
-use super::model::FormationModel;
 use super::synth::Modules;
+use super::team::FormationModel;
 use crate::des::{BitSet, StateId};
 
 /// The implicit checks of the modular closed loop.

@@ -1,7 +1,7 @@
 //! Formations of several followers around one leader (the paper's Sec. 9
 //! plan, issue 11; docs/formation.md): separation between followers at the
 //! level of regions ([`conflict`]), the per-follower plants with transit
-//! states and the joint specification ([`model`]), and the monolithic and
+//! states and the joint specification ([`team`]), and the monolithic and
 //! modular supervisors with their checks ([`synth`]), the modular
 //! supervisor's verification without any product ([`implicit`]), and the team's
 //! continuous-time run ([`simulate`]).
@@ -9,26 +9,26 @@
 //! ```text
 //!   followers (offset, design) ──conflict──▶ conflicting pairs, leader-forbidden regions
 //!        │                                        │
-//!        └──certify──▶ G_k (U, R, T[s>t]) ──model──▶ G ‖ Seq, H ──synth──▶ monolithic / modular + checks
+//!        └──certify──▶ G_k (U, R, T[s>t]) ──team──▶ G ‖ Seq, H ──synth──▶ monolithic / modular + checks
 //! ```
 
 pub mod closed_loop;
 pub mod conflict;
 pub mod implicit;
-pub mod model;
 pub mod policy;
 pub mod simulate;
 pub mod symbolic;
 pub mod synth;
+pub mod team;
 
 pub use closed_loop::{ExplicitLoop, JointLoop, LoopError, ModularLoop, Step};
 pub use conflict::{Footprint, PairConflicts, conflicting_pairs, leader_forbidden};
-pub use model::{
-    Follower, FollowerPlant, Formation, FormationError, FormationModel, Moves, Occupancy,
-};
 pub use policy::{MoveRule, RuleCheck, RuleFailure, TeamPolicy, verify};
 pub use simulate::{TeamScenario, TeamSimError, simulate_team};
 pub use synth::{
     LoopChecks, ModularProduct, Module, Modules, Monolithic, Safety, modular_product, modules,
     monolithic,
+};
+pub use team::{
+    Follower, FollowerPlant, Formation, FormationError, FormationModel, Moves, Occupancy,
 };

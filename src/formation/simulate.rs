@@ -41,8 +41,8 @@
 
 use serde::Serialize;
 
-use super::model::FormationModel;
 use super::policy::MoveRule;
+use super::team::FormationModel;
 use crate::des::{Automaton, EventId, StateId};
 use crate::hybrid::certificate::CertificateTable;
 use crate::hybrid::geometry::{Edge, Label, Region, norm};
@@ -81,7 +81,7 @@ pub enum TeamSimError {
     #[error("scenario `{scenario}`: {source}")]
     Unsafe {
         scenario: String,
-        source: super::model::FormationError,
+        source: super::team::FormationError,
     },
     #[error("scenario `{scenario}`: the supervisor refuses this placement ({event})")]
     Refused { scenario: String, event: String },

@@ -8,8 +8,8 @@
 //! followers' local states: per follower the states `alone_safe` admits,
 //! and per pair of followers the local-state pairs `pair_safe` refuses.
 
-use super::model::FormationModel;
 use super::synth::Modules;
+use super::team::FormationModel;
 use crate::des::StateId;
 use crate::hybrid::plant_model::PlantState;
 use crate::symbolic::{self, Options, Predicate, Problem, Role, SymbolicError, System};

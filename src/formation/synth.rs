@@ -17,7 +17,7 @@
 use serde::Serialize;
 
 use super::closed_loop::event_roles;
-use super::model::FormationModel;
+use super::team::FormationModel;
 use crate::des::multi::{Joint, parallel_n};
 use crate::des::reach::BfsTree;
 use crate::des::{

@@ -14,7 +14,7 @@
 //!
 //! Each certificate is checked a second, independent way, on the code path
 //! the simulator uses: Cartesian points r·(cos θ, sin θ), densely along
-//! every edge and on an interior grid, go through
+//! every edge and on a grid over the closed region, go through
 //! [`RegionGeom::interpolate`], and the field there is compared with the
 //! edge's actual outer normal at the sample (and, inside, with the exit
 //! direction and the velocity bound). The vertex conditions are
@@ -54,7 +54,7 @@ const EMPTY_WIDTH: f64 = 1e-12;
 /// fraction of the largest speed the polygon allows in the chosen direction.
 pub const AUTO_POLYGON_FRACTION: f64 = 0.9;
 
-/// Samples per edge in the independent check, and the interior grid size.
+/// Samples per edge in the independent check, and the grid's size per side.
 const EDGE_SAMPLES: usize = 257;
 const GRID: usize = 24;
 
@@ -755,9 +755,9 @@ impl Normals {
 /// r·(cos θ, sin θ) in Cartesian coordinates, the field at each through
 /// [`RegionGeom::interpolate`] (polar angle from `atan2`, clamped λ, the
 /// origin convention). Every edge is sampled densely and the field compared
-/// with the edge's actual outer normal at the sample; an interior grid
-/// (cell midpoints) gives the speed towards the exit; the velocity bound is
-/// checked everywhere sampled.
+/// with the edge's actual outer normal at the sample; a grid over the
+/// closed region (edges and vertices included) gives the speed towards the
+/// exit; the velocity bound is checked everywhere sampled.
 ///
 /// In ring 1 the inner arc is the origin, sampled once as a Cartesian point
 /// and held to the certificate's reading of that edge there: n·u < 0 for
@@ -772,7 +772,7 @@ impl Normals {
 pub struct Samples {
     /// Per edge of [`Edge::ALL`]: (point, λ_r, λ_θ, the outer normals there).
     edges: [Vec<EdgeSample>; 4],
-    /// The interior grid: (point, λ_r, λ_θ, the normal of each edge of
+    /// The grid over the closed region: (point, λ_r, λ_θ, the normal of each edge of
     /// [`Edge::ALL`] at the point's angle).
     grid: Vec<GridSample>,
 }
@@ -833,15 +833,21 @@ impl Samples {
             };
             with_lambdas(pts)
         });
+        // The grid covers the closed region, its edges and vertices
+        // included: the exit speed is smallest at a vertex (the certified
+        // bound is exact there), and a grid of cell midpoints reported a
+        // worst exit speed above the field's minimum. The origin (ring 1's
+        // inner "arc") is left to the edge samples and its convention.
         let mut grid = Vec::with_capacity(GRID * GRID);
         for a in 0..GRID {
             for b in 0..GRID {
-                let (lr, lt) = (
-                    (a as f64 + 0.5) / GRID as f64,
-                    (b as f64 + 0.5) / GRID as f64,
-                );
+                let (lr, lt) = (a as f64 / (GRID - 1) as f64, b as f64 / (GRID - 1) as f64);
+                let r = g.r_lo + lr * (g.r_hi - g.r_lo);
+                if r == 0.0 {
+                    continue;
+                }
                 let th = g.theta_lo + lt * g.width();
-                let p = point(g.r_lo + lr * (g.r_hi - g.r_lo), th);
+                let p = point(r, th);
                 let (plr, plt) = g.lambdas(p);
                 let normals = Edge::ALL.map(|e| e.normal_at(th, g.theta_lo, g.theta_hi));
                 grid.push((p, plr, plt, normals));
@@ -1064,6 +1070,39 @@ mod tests {
             assert!((m - 0.1 * PI / 6.0).abs() < 1e-9, "{m}");
         }
         assert!(table.all_feasible());
+    }
+
+    #[test]
+    fn the_sampled_exit_speed_reaches_the_vertices() {
+        // The sampled check covers the closed region, vertices included,
+        // so its least exit speed is the field's minimum, never above it:
+        // a grid of cell midpoints reported 0.720 for Cr_plus where the
+        // field's minimum, at the vertices on the sector rays, is 1/√2 (auto
+        // speed 1 at 45° to the radius). It is never below the certified
+        // lower bound either.
+        let design = HybridDesign::paper();
+        let table = certify(&design);
+        for c in &table.certificates {
+            if let (Some(bound), Some(seen)) = (c.min_exit_speed, c.sampled_check.worst_exit_speed)
+            {
+                assert!(
+                    seen >= bound - 1e-9,
+                    "{} {:?}: {seen} < {bound}",
+                    c.region,
+                    c.label
+                );
+            }
+        }
+        let cr_plus = table
+            .certificates
+            .iter()
+            .filter(|c| c.label == Label::RPlus && c.region.i >= 2)
+            .map(|c| c.sampled_check.worst_exit_speed.unwrap())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            (cr_plus - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-9,
+            "{cr_plus}"
+        );
     }
 
     #[test]

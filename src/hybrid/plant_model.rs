@@ -1,7 +1,7 @@
 //! What the states and events of a derived plant mean, as data.
 //!
 //! A plant derived from a design — the single follower's G and its leader
-//! plants (Sec. 5.2, 6.2), a formation follower's G_k (`formation::model`)
+//! plants (Sec. 5.2, 6.2), a formation follower's G_k (`formation::team`)
 //! — is an [`Automaton`] together with two tables indexed by its ids: what
 //! each state is ([`PlantState`]: a region at rest, a detection state, a
 //! transit, ...) and what each event is ([`PlantEvent`]: a command, an

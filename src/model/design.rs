@@ -549,8 +549,12 @@ impl Elaborator {
 
     /// The vertex values of controller declaration `c` (top level or a
     /// follower's), with where each explicit value is written.
+    /// `bound` is the velocity bound the controller is certified under,
+    /// when known here: an `auto` speed no direction of it allows is one
+    /// error at the speed, not one per label and region.
     pub(super) fn controller_spec(
         &mut self,
+        bound: Option<&BoundSpec>,
         c: &ast::ControllerDecl,
     ) -> Res<(ControllerSpec, Option<[Span; 4]>)> {
         let mut vertex_spans: Option<[Span; 4]> = None;
@@ -601,6 +605,24 @@ impl Elaborator {
                         "speed {}, margin {}",
                         fmt_num(s),
                         fmt_num(m)
+                    ));
+                    return self.error(d);
+                }
+                if let Some(b) = bound
+                    && s >= b.largest_speed()
+                {
+                    let d = Diagnostic::error(format!(
+                        "`auto(speed = {})` asks for a speed that no direction of the velocity bound allows",
+                        fmt_num(s)
+                    ))
+                    .at(speed.span.clone())
+                    .with_label(format!(
+                        "not below the bound's largest speed, {}",
+                        fmt_num(b.largest_speed())
+                    ))
+                    .with_hint(format!(
+                        "the bound is {}; choose a speed below it (vertex values must lie strictly inside)",
+                        b.describe()
                     ));
                     return self.error(d);
                 }
@@ -713,7 +735,8 @@ impl Elaborator {
     }
 
     pub(super) fn controller(&mut self, c: &ast::ControllerDecl) -> Res<()> {
-        let (spec, vertex_spans) = self.controller_spec(c)?;
+        let bound = self.design.bound.as_ref().map(|(b, _)| b.clone());
+        let (spec, vertex_spans) = self.controller_spec(bound.as_ref(), c)?;
         for l in &c.labels {
             if let Some((_, first)) = self.design.controllers.get(&l.base.name) {
                 let d =

@@ -376,7 +376,11 @@ impl Elaborator {
         let mut controllers: BTreeMap<String, (ControllerSpec, Span, Option<[Span; 4]>)> =
             BTreeMap::new();
         for c in &own.controllers {
-            let (spec, vertices) = self.controller_spec(c)?;
+            let applies = bound
+                .as_ref()
+                .map(|(b, _)| b.clone())
+                .or_else(|| self.design.bound.as_ref().map(|(b, _)| b.clone()));
+            let (spec, vertices) = self.controller_spec(applies.as_ref(), c)?;
             for l in &c.labels {
                 if let Some((_, first, _)) = controllers.get(&l.base.name) {
                     let d = Diagnostic::error(format!(

@@ -21,6 +21,28 @@ pub enum BoundSpec {
     Polygon { vertices: Vec<[f64; 2]> },
 }
 
+impl BoundSpec {
+    /// The largest speed any direction allows: the radius, or the farthest
+    /// vertex of the polygon.
+    pub fn largest_speed(&self) -> f64 {
+        match self {
+            BoundSpec::Disk { radius } => *radius,
+            BoundSpec::Polygon { vertices } => vertices
+                .iter()
+                .map(|v| v[0].hypot(v[1]))
+                .fold(0.0, f64::max),
+        }
+    }
+
+    /// The bound as written, for messages.
+    pub fn describe(&self) -> String {
+        match self {
+            BoundSpec::Disk { radius } => format!("|u| < {radius}"),
+            BoundSpec::Polygon { vertices } => format!("a polygon of {} vertices", vertices.len()),
+        }
+    }
+}
+
 /// One vertex value: polar `speed @ angle` or Cartesian `(x, y)`.
 #[derive(Clone, Debug)]
 pub struct VertexExpr {

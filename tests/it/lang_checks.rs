@@ -241,6 +241,10 @@ fn one_mistake_gives_one_error() {
             "one_angle_as_distance.sct",
             "is written with the angle unit `deg`",
         ),
+        (
+            "one_auto_speed_over_bound.sct",
+            "`auto(speed = 1.2)` asks for a speed that no direction of the velocity bound allows",
+        ),
         ("one_bound_missing.sct", "needs a velocity bound"),
         (
             "one_family_indices.sct",

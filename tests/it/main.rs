@@ -8,6 +8,7 @@ mod cli_gen;
 mod codegen;
 mod common;
 mod differential;
+mod doc_snippets;
 mod drawings;
 mod engine_cli;
 mod faudes_io;
