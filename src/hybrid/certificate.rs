@@ -1372,10 +1372,11 @@ mod tests {
     #[test]
     fn the_sampled_check_visits_cartesian_points_and_the_origin_once() {
         // Ring 1: the outer arc, the origin once (the degenerate inner arc),
-        // both rays without their end at the origin, and the interior grid.
+        // both rays without their end at the origin, and the grid over the
+        // closed region without its row at the origin.
         let design = HybridDesign::paper();
         let t = certify(&design);
-        let ring1 = EDGE_SAMPLES + 1 + 2 * (EDGE_SAMPLES - 1) + GRID * GRID;
+        let ring1 = EDGE_SAMPLES + 1 + 2 * (EDGE_SAMPLES - 1) + GRID * (GRID - 1);
         let outer = 4 * EDGE_SAMPLES + GRID * GRID;
         for c in &t.certificates {
             let want = if c.region.i == 1 { ring1 } else { outer };
