@@ -4,9 +4,13 @@
 //! same [`Outcome`] as their explicit twins in `commands.rs` (whether the
 //! property holds, text, JSON, the automaton to write).
 //!
-//! `auto` takes the explicit engine while the product of the inputs' state
-//! counts, the explicit engine's worst case, stays at or below
-//! [`AUTO_LIMIT`], and the symbolic engine past it.
+//! `auto` runs the explicit engine within [`AUTO_LIMIT`] states and
+//! switches to the symbolic engine when the explicit construction passes
+//! that size. It does not decide by the product of the inputs' state
+//! counts: that bound says nothing of the reachable part (two automata of
+//! 10 000 states with 20 000 events have a bound of 10^8 and a product of
+//! 10 000 states, which the explicit engine answers in milliseconds and
+//! the symbolic one in minutes).
 
 use crate::commands::{self, Outcome, info_of};
 use crate::des::{Automaton, DesError, Limits};
@@ -19,29 +23,41 @@ use std::fmt::Write as _;
 pub enum Engine {
     Explicit,
     Symbolic,
-    /// Explicit up to [`AUTO_LIMIT`] states of the product bound, symbolic past it.
+    /// Explicit within [`AUTO_LIMIT`] states, symbolic when that is passed.
     #[default]
     Auto,
 }
 
-/// The product bound past which `auto` chooses the symbolic engine: ten
-/// million states, which the explicit engine composes in about a second
-/// and 1 GB on this project's machine.
-pub const AUTO_LIMIT: f64 = 1e7;
+/// The most states `auto` lets the explicit engine build before it
+/// switches to the symbolic one: ten million, which the explicit engine
+/// composes in about a second and 1 GB on this project's machine.
+pub const AUTO_LIMIT: usize = 10_000_000;
 
-impl Engine {
-    /// The engine that runs on inputs whose product bound is `bound`.
-    pub fn resolve(self, bound: f64) -> Engine {
-        match self {
-            Engine::Auto if bound > AUTO_LIMIT => Engine::Symbolic,
-            Engine::Auto => Engine::Explicit,
-            e => e,
+/// Runs `explicit` when the engine is explicit, or for `auto` within
+/// [`AUTO_LIMIT`] states; `None` when the symbolic engine is to answer
+/// (chosen, or `auto` past the limit: the explicit construction stopped at
+/// its state or memory limit).
+fn explicit_first<T, E: Into<EngineError>>(
+    engine: Engine,
+    limits: &Limits,
+    explicit: impl FnOnce(&Limits) -> Result<T, E>,
+) -> Option<Result<T, EngineError>> {
+    match engine {
+        Engine::Explicit => Some(explicit(limits).map_err(Into::into)),
+        Engine::Symbolic => None,
+        Engine::Auto => {
+            let within = Limits {
+                max_states: limits.max_states.min(AUTO_LIMIT),
+                ..*limits
+            };
+            match explicit(&within).map_err(Into::into) {
+                Err(EngineError::Des(
+                    DesError::StateLimit { .. } | DesError::MemoryLimit { .. },
+                )) => None,
+                other => Some(other),
+            }
         }
     }
-}
-
-fn bound(automata: &[&Automaton]) -> f64 {
-    automata.iter().map(|a| a.num_states() as f64).product()
 }
 
 /// Why a command failed on either engine.
@@ -104,8 +120,8 @@ pub fn supcon(
     engine: Engine,
     export: bool,
 ) -> Result<Outcome, EngineError> {
-    if engine.resolve(bound(&[plant, spec])) == Engine::Explicit {
-        return Ok(commands::supcon(plant, spec, limits)?);
+    if let Some(done) = explicit_first(engine, limits, |l| commands::supcon(plant, spec, l)) {
+        return done;
     }
     let sys = system(plant, Some(spec))?;
     let sup = sys.supcon()?;
@@ -153,8 +169,8 @@ pub fn controllable(
     limits: &Limits,
     engine: Engine,
 ) -> Result<Outcome, EngineError> {
-    if engine.resolve(bound(&[plant, spec])) == Engine::Explicit {
-        return Ok(commands::controllable(plant, spec, limits)?);
+    if let Some(done) = explicit_first(engine, limits, |l| commands::controllable(plant, spec, l)) {
+        return done;
     }
     let c = system(plant, Some(spec))?.is_controllable()?;
     let mut text = String::new();
@@ -193,8 +209,8 @@ pub fn controllable(
 
 /// `nonblocking` on the chosen engine.
 pub fn nonblocking(g: &Automaton, limits: &Limits, engine: Engine) -> Result<Outcome, EngineError> {
-    if engine.resolve(bound(&[g])) == Engine::Explicit {
-        return Ok(commands::nonblocking(g, limits)?);
+    if let Some(done) = explicit_first(engine, limits, |l| commands::nonblocking(g, l)) {
+        return done;
     }
     let nb = system(g, None)?.is_nonblocking()?;
     let text = match &nb.counterexample {
@@ -232,12 +248,22 @@ pub fn supcon_model(
     let plants = model.of_kind(Kind::Plant);
     let requirements = model.of_kind(Kind::Requirement);
     let members: Vec<usize> = plants.iter().chain(&requirements).copied().collect();
-    let sizes: Vec<&Automaton> = members
-        .iter()
-        .map(|&c| &model.components[c].automaton)
-        .collect();
-    if engine.resolve(bound(&sizes)) == Engine::Explicit {
-        return commands::supcon_system(model, limits);
+    let explicit = |l: &Limits| commands::supcon_system(model, l);
+    match engine {
+        Engine::Explicit => return explicit(limits),
+        Engine::Symbolic => {}
+        Engine::Auto => {
+            let within = Limits {
+                max_states: limits.max_states.min(AUTO_LIMIT),
+                ..*limits
+            };
+            match explicit(&within) {
+                Err(SystemError::Des(
+                    DesError::StateLimit { .. } | DesError::MemoryLimit { .. },
+                )) => {}
+                other => return other,
+            }
+        }
     }
     model.check_for_synthesis()?;
     let refuse = |what: &str| -> SystemError {

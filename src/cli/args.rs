@@ -65,7 +65,7 @@ impl LimitArgs {
 /// `--engine`, on every synthesis and check of `.gen` files.
 #[derive(clap::Args, Clone, Copy)]
 pub struct EngineArgs {
-    /// Explicit states, decision diagrams, or explicit until the product of the inputs' state counts passes 10^7.
+    /// Explicit states, decision diagrams, or explicit until its construction passes 10^7 states, then decision diagrams.
     #[arg(long, value_enum, default_value_t = EngineChoice::Auto)]
     pub engine: EngineChoice,
 }

@@ -155,3 +155,40 @@ fn both_engines_synthesise_a_model_alike() {
         assert!(!info.contains("12 states"), "{info}");
     }
 }
+
+/// `auto` decides by what the explicit engine builds, not by the product
+/// of the inputs' state counts: two 5 000-state cycles over one event have
+/// a bound of 2.5·10^7 and a product of 5 000 states, which the explicit
+/// engine answers at once (deciding by the bound sent the tutorial's
+/// 10 000 stations to the symbolic engine for a minute).
+#[test]
+fn auto_runs_the_explicit_engine_where_the_product_is_small() {
+    use sctc::des::AutomatonBuilder;
+    let d = dir("auto");
+    let cycle = |name: &str| {
+        let mut b = AutomatonBuilder::new(name);
+        let e = b.add_event("e", true);
+        let u = b.add_event("u", false);
+        let states: Vec<_> = (0..5000).map(|k| b.state(&format!("q{k}"))).collect();
+        for k in 0..5000 {
+            b.add_transition(states[k], e, states[(k + 1) % 5000]);
+            b.add_transition(states[k], u, states[k]);
+        }
+        b.set_initial(states[0]);
+        b.set_marked(states[0]);
+        sctc::faudes::write_gen(&b.build())
+    };
+    std::fs::write(d.join("p.gen"), cycle("P")).unwrap();
+    std::fs::write(d.join("s.gen"), cycle("S")).unwrap();
+    for cmd in ["supcon", "controllable"] {
+        let (code, text, err) = sctc(&[cmd, "p.gen", "s.gen"], &d);
+        assert_eq!(code, 0, "{cmd}: {err}");
+        assert!(!text.contains("[symbolic]"), "{cmd}: {text}");
+    }
+    let (code, text, err) = sctc(
+        &["controllable", "p.gen", "s.gen", "--engine", "symbolic"],
+        &d,
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(text.contains("[symbolic]"), "{text}");
+}
