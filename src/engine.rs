@@ -35,8 +35,9 @@ pub const AUTO_LIMIT: usize = 10_000_000;
 
 /// Runs `explicit` when the engine is explicit, or for `auto` within
 /// [`AUTO_LIMIT`] states; `None` when the symbolic engine is to answer
-/// (chosen, or `auto` past the limit: the explicit construction stopped at
-/// its state or memory limit).
+/// (chosen, or `auto` past that cut). A stop at the user's own
+/// `--max-states` (at or below the cut) or at the memory limit is the
+/// command's error, as with the explicit engine.
 fn explicit_first<T, E: Into<EngineError>>(
     engine: Engine,
     limits: &Limits,
@@ -51,9 +52,13 @@ fn explicit_first<T, E: Into<EngineError>>(
                 ..*limits
             };
             match explicit(&within).map_err(Into::into) {
-                Err(EngineError::Des(
-                    DesError::StateLimit { .. } | DesError::MemoryLimit { .. },
-                )) => None,
+                // Past our cut, not the user's `--max-states` (that one, and
+                // the memory limit, stay errors).
+                Err(EngineError::Des(DesError::StateLimit { .. }))
+                    if limits.max_states > AUTO_LIMIT =>
+                {
+                    None
+                }
                 other => Some(other),
             }
         }
@@ -258,9 +263,8 @@ pub fn supcon_model(
                 ..*limits
             };
             match explicit(&within) {
-                Err(SystemError::Des(
-                    DesError::StateLimit { .. } | DesError::MemoryLimit { .. },
-                )) => {}
+                Err(SystemError::Des(DesError::StateLimit { .. }))
+                    if limits.max_states > AUTO_LIMIT => {}
                 other => return other,
             }
         }
