@@ -46,8 +46,9 @@ impl fmt::Debug for Renderer {
     }
 }
 
-/// The SVG of `a`, and a note when the chosen renderer failed and the
-/// builtin one stood in. `partition` is the spec's partition, if any:
+/// The SVG of `a`, and a note when the picture is not what a reader would
+/// expect: a summary box past [`dot::SUMMARY_LIMIT`] states, or sctc's own
+/// drawing standing in for the chosen renderer. `partition` is the spec's partition, if any:
 /// automata whose states are its regions are drawn on it. Colours come
 /// from `a`'s own events; a build passes its palette to
 /// [`render_with_dot`] instead.
