@@ -127,7 +127,7 @@ pub enum Command {
         /// Who draws the automata's SVGs.
         #[arg(long, value_enum, default_value_t = RendererChoice::Auto)]
         renderer: RendererChoice,
-        /// Also write the .dot and .gen files of automata past 20 000 states (a formation's joint automata: hundreds of MB).
+        /// Also write the .dot and .gen files of automata past 20 000 states (specs/formation3.sct's joint automata: 100–300 MB each).
         #[arg(long)]
         all_automata: bool,
         #[command(flatten)]

@@ -167,7 +167,7 @@ pub fn build(
     }
     if !held_back.is_empty() {
         report.notes.push(format!(
-            "no .dot or .gen written for {}: more than {} states each (hundreds of MB of text); `sctc build {} --all-automata` writes them, `sctc show {} NAME` prints one",
+            "no .dot or .gen written for {}: more than {} states each; `sctc build {} --all-automata` writes them, `sctc show {} NAME` prints one",
             held_back.join(", "),
             options.file_limit,
             file.name,

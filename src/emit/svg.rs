@@ -76,7 +76,8 @@ pub fn render_with_dot(
         return (
             summary_svg(a),
             Some(format!(
-                "{}.svg is a summary box, not a drawing: no layout of {} states is readable (sctc draws up to {})",
+                "{}.svg is a summary box, not a drawing: {} has {} states, and sctc draws automata of up to {}",
+                a.name,
                 a.name,
                 a.num_states(),
                 dot::SUMMARY_LIMIT
