@@ -35,34 +35,43 @@ pub const AUTO_LIMIT: usize = 10_000_000;
 
 /// Runs `explicit` when the engine is explicit, or for `auto` within
 /// [`AUTO_LIMIT`] states; `None` when the symbolic engine is to answer
-/// (chosen, or `auto` past that cut). A stop at the user's own
-/// `--max-states` (at or below the cut) or at the memory limit is the
-/// command's error, as with the explicit engine.
-fn explicit_first<T, E: Into<EngineError>>(
+/// (chosen, or `auto` past that cut: `at_cut` says whether an error is the
+/// explicit construction stopping at its state limit). A stop at the
+/// user's own `--max-states` (at or below the cut) or at the memory limit
+/// is the command's error, as with the explicit engine.
+fn explicit_or_cut<T, E>(
     engine: Engine,
     limits: &Limits,
     explicit: impl FnOnce(&Limits) -> Result<T, E>,
-) -> Option<Result<T, EngineError>> {
+    at_cut: impl FnOnce(&E) -> bool,
+) -> Option<Result<T, E>> {
     match engine {
-        Engine::Explicit => Some(explicit(limits).map_err(Into::into)),
+        Engine::Explicit => Some(explicit(limits)),
         Engine::Symbolic => None,
         Engine::Auto => {
             let within = Limits {
                 max_states: limits.max_states.min(AUTO_LIMIT),
                 ..*limits
             };
-            match explicit(&within).map_err(Into::into) {
-                // Past our cut, not the user's `--max-states` (that one, and
-                // the memory limit, stay errors).
-                Err(EngineError::Des(DesError::StateLimit { .. }))
-                    if limits.max_states > AUTO_LIMIT =>
-                {
-                    None
-                }
+            match explicit(&within) {
+                Err(e) if limits.max_states > AUTO_LIMIT && at_cut(&e) => None,
                 other => Some(other),
             }
         }
     }
+}
+
+/// [`explicit_or_cut`] for the `.gen` commands, whose errors are the
+/// explicit engine's.
+fn explicit_first<T>(
+    engine: Engine,
+    limits: &Limits,
+    explicit: impl FnOnce(&Limits) -> Result<T, DesError>,
+) -> Option<Result<T, EngineError>> {
+    explicit_or_cut(engine, limits, explicit, |e| {
+        matches!(e, DesError::StateLimit { .. })
+    })
+    .map(|r| r.map_err(EngineError::from))
 }
 
 /// Why a command failed on either engine.
@@ -130,11 +139,31 @@ pub fn supcon(
     }
     let sys = system(plant, Some(spec))?;
     let sup = sys.supcon()?;
+    let subject = format!("{}, {}", plant.name, spec.name);
+    let name = format!("supcon({},{})", plant.name, spec.name);
+    Ok(symbolic_supcon_outcome(
+        &sup,
+        String::new(),
+        &subject,
+        &name,
+        export.then_some(limits.max_states),
+    )?)
+}
+
+/// The outcome of a symbolic supcon: `header`, then the supervisor's
+/// counts as `supcon(SUBJECT) [symbolic]: …`, why it is empty if it is;
+/// with `export` (a state limit), the explicit supervisor named `name`.
+fn symbolic_supcon_outcome(
+    sup: &crate::symbolic::Supervisor,
+    mut text: String,
+    subject: &str,
+    name: &str,
+    export: Option<usize>,
+) -> Result<Outcome, SymbolicError> {
     let stats = sup.stats();
-    let mut text = format!(
-        "supcon({}, {}) [symbolic]: {} states (predicate {} states, product {} reachable states, {} fixpoint rounds, peak {} nodes, {:.3} s)\n",
-        plant.name,
-        spec.name,
+    let _ = writeln!(
+        text,
+        "supcon({subject}) [symbolic]: {} states (predicate {} states, product {} reachable states, {} fixpoint rounds, peak {} nodes, {:.3} s)",
         count(stats.supervisor_states),
         count(stats.predicate_states),
         count(stats.product_reachable),
@@ -145,12 +174,9 @@ pub fn supcon(
     if let Some(why) = &sup.empty_reason {
         let _ = writeln!(text, "the supervisor is empty: {why}");
     }
-    let automaton = if export {
-        let mut a = sup.to_automaton(limits.max_states)?;
-        a.name = format!("supcon({},{})", plant.name, spec.name);
-        Some(a)
-    } else {
-        None
+    let automaton = match export {
+        Some(max_states) => Some(sup.to_automaton(max_states)?.named(name)),
+        None => None,
     };
     Ok(Outcome {
         holds: sup.empty_reason.is_none(),
@@ -253,21 +279,13 @@ pub fn supcon_model(
     let plants = model.of_kind(Kind::Plant);
     let requirements = model.of_kind(Kind::Requirement);
     let members: Vec<usize> = plants.iter().chain(&requirements).copied().collect();
-    let explicit = |l: &Limits| commands::supcon_system(model, l);
-    match engine {
-        Engine::Explicit => return explicit(limits),
-        Engine::Symbolic => {}
-        Engine::Auto => {
-            let within = Limits {
-                max_states: limits.max_states.min(AUTO_LIMIT),
-                ..*limits
-            };
-            match explicit(&within) {
-                Err(SystemError::Des(DesError::StateLimit { .. }))
-                    if limits.max_states > AUTO_LIMIT => {}
-                other => return other,
-            }
-        }
+    if let Some(done) = explicit_or_cut(
+        engine,
+        limits,
+        |l| commands::supcon_system(model, l),
+        |e| matches!(e, SystemError::Des(DesError::StateLimit { .. })),
+    ) {
+        return done;
     }
     model.check_for_synthesis()?;
     let refuse = |what: &str| -> SystemError {
@@ -342,8 +360,7 @@ pub fn supcon_model(
     };
     let sys = System::new(&problem, Options::default()).map_err(symbolic)?;
     let sup = sys.supcon().map_err(symbolic)?;
-    let stats = sup.stats();
-    let mut text = format!(
+    let header = format!(
         "{}: {} plant{}, {} requirement automat{}, {} state requirement{}\n",
         model.name,
         plants.len(),
@@ -357,40 +374,12 @@ pub fn supcon_model(
             "s"
         },
     );
-    let _ = writeln!(
-        text,
-        "supcon({}) [symbolic]: {} states (predicate {} states, product {} reachable states, {} fixpoint rounds, peak {} nodes, {:.3} s)",
-        model.name,
-        count(stats.supervisor_states),
-        count(stats.predicate_states),
-        count(stats.product_reachable),
-        stats.rounds,
-        stats.peak_nodes,
-        stats.phases.iter().map(|p| p.1).sum::<f64>()
-    );
-    if let Some(why) = &sup.empty_reason {
-        let _ = writeln!(text, "the supervisor is empty: {why}");
-    }
-    let automaton = if export {
-        Some(
-            sup.to_automaton(limits.max_states)
-                .map_err(symbolic)?
-                .named("sup"),
-        )
-    } else {
-        None
-    };
-    Ok(Outcome {
-        holds: sup.empty_reason.is_none(),
-        json: json!({
-            "engine": "symbolic",
-            "supervisor": automaton.as_ref().map(info_of),
-            "states": stats.supervisor_states,
-            "empty": sup.empty_reason.is_some(),
-            "empty_reason": sup.empty_reason,
-            "statistics": stats,
-        }),
-        text,
-        automaton,
-    })
+    symbolic_supcon_outcome(
+        &sup,
+        header,
+        &model.name,
+        "sup",
+        export.then_some(limits.max_states),
+    )
+    .map_err(symbolic)
 }

@@ -105,9 +105,21 @@ pub trait JointLoop {
 
 /// Local states as text: `A:R[2,3] B:T[1,2>1,3]`.
 pub fn describe_locals(model: &FormationModel, loc: &[StateId]) -> String {
-    loc.iter()
-        .enumerate()
-        .map(|(k, &x)| {
+    let all: Vec<usize> = (0..loc.len()).collect();
+    describe_members(model, &all, loc)
+}
+
+/// The local states `tuple` of the followers `members`, as text (the first
+/// entries of a tuple, one per member).
+pub(crate) fn describe_members(
+    model: &FormationModel,
+    members: &[usize],
+    tuple: &[StateId],
+) -> String {
+    members
+        .iter()
+        .zip(tuple)
+        .map(|(&k, &x)| {
             format!(
                 "{}:{}",
                 model.formation.followers[k].name,

@@ -89,21 +89,6 @@ pub struct ModularProduct {
     pub checks: LoopChecks,
 }
 
-fn describe(model: &FormationModel, members: &[usize], tuple: &[StateId]) -> String {
-    members
-        .iter()
-        .zip(tuple)
-        .map(|(&k, &x)| {
-            format!(
-                "{}:{}",
-                model.formation.followers[k].name,
-                model.plants[k].state(x)
-            )
-        })
-        .collect::<Vec<_>>()
-        .join(" ")
-}
-
 /// Safety of a composition whose first `members.len()` components are the
 /// members' plants.
 pub fn safety(model: &FormationModel, members: &[usize], cl: &Joint) -> Safety {
@@ -111,7 +96,7 @@ pub fn safety(model: &FormationModel, members: &[usize], cl: &Joint) -> Safety {
     for &k in &tree.order {
         let t = &cl.tuple(k)[..members.len()];
         if !model.joint_safe(members, t) {
-            let state = describe(model, members, t);
+            let state = super::closed_loop::describe_members(model, members, t);
             return Safety {
                 safe: false,
                 counterexample: Some(Counterexample {
