@@ -36,7 +36,7 @@ fn main() {
             p.distance, run.followers[p.followers[0]].name, run.followers[p.followers[1]].name, p.t
         );
     }
-    std::fs::write(&out, sctc::emit::team_plot::team_svg(&model, &run, 900.0))
+    std::fs::write(&out, sctc::emit::team_plot::team_svg(&model, &run, 1000.0))
         .expect("write the picture");
     println!("wrote {out}");
 }

@@ -473,7 +473,7 @@ pub fn run_plots(
         )));
     }
     let trajectory = match sc.formation.as_deref().and_then(|f| model.formation(f)) {
-        Some(f) => team_plot::team_svg(&f.model, run, 800.0),
+        Some(f) => team_plot::team_svg(&f.model, run, 1000.0),
         None => plot::trajectory_svg(
             ds[0],
             &[run],

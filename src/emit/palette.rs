@@ -5,6 +5,8 @@
 //! in which one picture meets its events gave `C0` a different colour in
 //! G and in G_cl.
 //!
+//! Followers have colours of their own ([`follower_colour`]), by index.
+//!
 //! Dash is not the palette's: an uncontrollable event is dashed
 //! everywhere, a property of the event rather than of a picture.
 
@@ -17,6 +19,20 @@ use std::collections::HashMap;
 pub const COLOURS: [&str; 8] = [
     "#0072b2", "#d55e00", "#009e73", "#cc79a7", "#e69f00", "#56b4e9", "#000000", "#999999",
 ];
+
+/// One colour per follower of a run, by its index: follower k has
+/// `FOLLOWERS[k]` in the team's picture and in the speed and distance
+/// plots, so a reader matches its curves across figures. Okabe–Ito, as
+/// [`COLOURS`], without black (the leader's) and grey (the partition's);
+/// vermillion last, as it is nearest the plots' red reference lines.
+pub const FOLLOWERS: [&str; 6] = [
+    "#0072b2", "#009e73", "#cc79a7", "#e69f00", "#56b4e9", "#d55e00",
+];
+
+/// Follower `k`'s colour ([`FOLLOWERS`], repeating past six).
+pub fn follower_colour(k: usize) -> &'static str {
+    FOLLOWERS[k % FOLLOWERS.len()]
+}
 
 /// The colour of an edge whose events belong to several families (it
 /// cannot take any one family's colour without lying about the others).

@@ -31,6 +31,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::f64::consts::TAU;
 
+use crate::emit::palette;
 use crate::hybrid::geometry::{HybridDesign, VelocityBound, norm};
 use crate::hybrid::run::Run;
 
@@ -43,14 +44,14 @@ fn err<E: std::fmt::Display>(e: E) -> PlotError {
     PlotError(e.to_string())
 }
 
-/// Colours for successive trajectories.
-const PALETTE: [RGBColor; 5] = [
-    RGBColor(31, 119, 180),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-    RGBColor(23, 190, 207),
-];
+/// Follower `k`'s colour, the build's ([`palette::follower_colour`]): the
+/// same in the team's picture and in every plot. Successive runs of one
+/// follower on a trajectory plot take them in turn.
+fn colour_of(k: usize) -> RGBColor {
+    let hex = palette::follower_colour(k);
+    let byte = |i: usize| u8::from_str_radix(&hex[i..i + 2], 16).unwrap_or(0);
+    RGBColor(byte(1), byte(3), byte(5))
+}
 
 // plotters writes 0.81 of these as the SVG font size: 22.6, 17.7, 14.5
 // and 16.1 px.
@@ -332,7 +333,7 @@ pub fn trajectory_svg(
             .flat_map(|r| r.followers.iter().map(move |f| (r, f)))
             .enumerate()
         {
-            let colour = PALETTE[k % PALETTE.len()];
+            let colour = colour_of(k);
             f_.line(
                 f.samples.iter().map(|s| (s.x[0], s.x[1])),
                 colour,
@@ -458,7 +459,7 @@ pub fn velocity_svg(designs: &[&HybridDesign], run: &Run) -> Result<String, Plot
         let mut bound_keys = Vec::new();
         let mut bounds_drawn: Vec<String> = Vec::new();
         for (k, f) in run.followers.iter().enumerate() {
-            let colour = PALETTE[k % PALETTE.len()];
+            let colour = colour_of(k);
             let bound = &designs[k].bound;
             let desc = bound.describe();
             if !bounds_drawn.contains(&desc) {
@@ -498,9 +499,11 @@ pub fn velocity_svg(designs: &[&HybridDesign], run: &Run) -> Result<String, Plot
     Ok(fine.finish(svg))
 }
 
-/// Each follower's distance to its desired position over time, with the
-/// outer radius of its ring 1 (the goal) for reference.
+/// Each follower's distance to its desired position (in a team, its place
+/// in the formation) over time, one curve per follower in its colour, with
+/// the outer radius of its ring 1 (the goal) for reference.
 pub fn distance_svg(designs: &[&HybridDesign], run: &Run) -> Result<String, PlotError> {
+    let team = run.followers.len() > 1;
     let r1 = |k: usize| designs[k].partition.radii()[1];
     let dmax = run
         .followers
@@ -518,7 +521,11 @@ pub fn distance_svg(designs: &[&HybridDesign], run: &Run) -> Result<String, Plot
         let (plot, side) = root.split_horizontally(760);
         let mut chart = ChartBuilder::on(&plot)
             .caption(
-                format!("Distance to the desired position: {}", run.name),
+                if team {
+                    format!("Distance of each follower to its place: {}", run.name)
+                } else {
+                    format!("Distance to the desired position: {}", run.name)
+                },
                 ("sans-serif", CAPTION),
             )
             .margin(12)
@@ -541,14 +548,21 @@ pub fn distance_svg(designs: &[&HybridDesign], run: &Run) -> Result<String, Plot
         let mut keys = Vec::new();
         let mut rings: Vec<f64> = Vec::new();
         for (k, f) in run.followers.iter().enumerate() {
-            let colour = PALETTE[k % PALETTE.len()];
+            let colour = colour_of(k);
             f_.line(
                 f.samples.iter().map(|s| (s.t, norm(s.x))),
                 colour,
                 2.0,
                 None,
             );
-            keys.push((Key::Line(colour), format!("{}|x|", who(run, k))));
+            // In a team, x is in the follower's own frame, centred on its
+            // place: |x| is its distance to that place.
+            let key = if team {
+                format!("{} to its place", f.name)
+            } else {
+                "|x|".to_string()
+            };
+            keys.push((Key::Line(colour), key));
             if !rings.contains(&r1(k)) {
                 rings.push(r1(k));
             }

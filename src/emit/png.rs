@@ -11,6 +11,9 @@
 //! browser does: each entry in turn, case-insensitively, generic keywords
 //! to their faces, the common proprietary names to the metric-compatible
 //! Liberation face, the first that resolves wins, serif when none does.
+//!
+//! The same faces measure text ([`sans_width`]) for pictures that place
+//! labels themselves (`team_plot`).
 
 use resvg::usvg::fontdb::{self, Database};
 use resvg::usvg::{self, FontFamily};
@@ -73,6 +76,31 @@ impl Fonts {
             .clone(),
         )
     }
+}
+
+/// The width (px) of `text` set in the bundled Liberation Sans, regular or
+/// bold, at `size` px: the sum of its glyphs' advances, without kerning
+/// (Liberation Sans' kerning pairs move a short label by less than a
+/// pixel). It is the face a PNG's sans-serif text is drawn with, and it has
+/// Arial's and Helvetica's metrics, so a picture can lay its text out by
+/// measurement instead of a guess per character. A character the face
+/// lacks counts as its `.notdef` glyph, as it is drawn.
+pub fn sans_width(text: &str, size: f64, bold: bool) -> f64 {
+    static FACES: OnceLock<[Option<ttf_parser::Face<'static>>; 2]> = OnceLock::new();
+    let faces = FACES
+        .get_or_init(|| [BUNDLED[0], BUNDLED[1]].map(|data| ttf_parser::Face::parse(data, 0).ok()));
+    let Some(face) = &faces[usize::from(bold)] else {
+        // Not reached with the fonts compiled in; a rough average then.
+        return text.chars().count() as f64 * size * 0.56;
+    };
+    let units: u32 = text
+        .chars()
+        .map(|c| {
+            let g = face.glyph_index(c).unwrap_or(ttf_parser::GlyphId(0));
+            u32::from(face.glyph_hor_advance(g).unwrap_or(0))
+        })
+        .sum();
+    f64::from(units) * size / f64::from(face.units_per_em())
 }
 
 /// The generic faces a family name can stand for.
@@ -261,6 +289,39 @@ mod tests {
         // Nothing resolves: serif, as in a browser.
         assert_eq!(resolve_family(&[named("Wingdings 9")], &db), SERIF);
         assert_eq!(resolve_family(&[], &db), SERIF);
+    }
+
+    #[test]
+    fn text_widths_are_the_faces_advances() {
+        // Liberation Sans has Arial's metrics: in units of 2048 per em,
+        // "i" advances 455, "W" 1933 and the space 569 (Arial's AFM widths
+        // 222, 944 and 278 per 1000).
+        let em = |s: &str| sans_width(s, 2048.0, false);
+        assert_eq!(em("i"), 455.0);
+        assert_eq!(em("W"), 1933.0);
+        assert_eq!(em(" "), 569.0);
+        assert_eq!(em("iW i"), 455.0 * 2.0 + 1933.0 + 569.0);
+        // Bold is wider; the width scales with the size.
+        assert!(sans_width("leader", 13.0, true) > sans_width("leader", 13.0, false));
+        assert!(
+            (sans_width("leader", 26.0, false) - 2.0 * sans_width("leader", 13.0, false)).abs()
+                < 1e-9
+        );
+        // The rendering agrees: a text's ink ends within a pixel or two of
+        // its measured width.
+        let w = sans_width("Distance to place", 20.0, false);
+        let svg = r#"<svg xmlns="http://www.w3.org/2000/svg" width="400" height="40"><text x="10" y="30" font-family="sans-serif" font-size="20">Distance to place</text></svg>"#;
+        let png = svg_to_png(svg, &Fonts::bundled()).unwrap();
+        let p = tiny_skia::Pixmap::decode_png(&png).unwrap();
+        let right = (0..p.width())
+            .filter(|&x| (0..p.height()).any(|y| p.pixel(x, y).unwrap().red() < 160))
+            .max()
+            .unwrap() as f64;
+        assert!(
+            (right - (10.0 + w)).abs() < 3.0,
+            "ink ends at {right}, measured {}",
+            10.0 + w
+        );
     }
 
     #[test]

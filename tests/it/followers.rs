@@ -491,13 +491,17 @@ fn a_small_pair_reaches_its_formation_in_continuous_time() {
     assert!(r.followers.iter().all(|f| f.final_region.i == 1), "{text}");
     assert!(r.closest_pair.unwrap().distance >= 1.0, "{text}");
     insta::assert_snapshot!(text);
-    // The picture: one trajectory and one start marker per follower, both
-    // partitions drawn (2 ring circles and 6 rays each).
-    let svg = sctc::emit::team_plot::team_svg(&model, &r, 600.0);
+    // The picture: one trajectory and one name by its start per follower,
+    // both partitions drawn (2 ring circles and 6 rays each).
+    let fig = sctc::emit::team_plot::team_figure(&model, &r, 600.0);
+    let svg = &fig.svg;
     assert_eq!(svg.matches("<polyline").count(), 2);
-    assert_eq!(svg.matches(" start</text>").count(), 2);
-    assert_eq!(svg.matches("<line ").count(), 12);
-    assert_eq!(svg, sctc::emit::team_plot::team_svg(&model, &r, 600.0));
+    assert_eq!(svg.matches("class=\"ring\"").count(), 4);
+    assert_eq!(svg.matches("class=\"ray\"").count(), 12);
+    for name in ["A", "B", "p_A", "p_B", "leader"] {
+        assert!(fig.labels.iter().any(|l| l.text == name), "{name}");
+    }
+    assert_eq!(*svg, sctc::emit::team_plot::team_svg(&model, &r, 600.0));
     // The files: one row per sample of each follower, in time order.
     let csv = sctc::emit::sim::trajectory_csv(&r);
     let rows: Vec<Vec<&str>> = csv

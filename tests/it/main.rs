@@ -37,5 +37,6 @@ mod snapshots_lang;
 mod symbolic;
 mod system_tools;
 mod team_codegen;
+mod team_figure;
 mod team_liveness;
 mod textbook;

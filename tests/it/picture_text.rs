@@ -4,21 +4,34 @@
 //! be there — and read back by OCR (tesseract), which must find the words
 //! the SVG writes. Graphviz names its fonts `Helvetica,sans-Serif` and
 //! `Times,serif`, which once matched no font, and its PNGs came out as
-//! circles and arrows without a word.
+//! circles and arrows without a word. A team run's pictures (its
+//! trajectory in the leader's frame, its distance plot) are read too, and
+//! their titles, axis labels and legends must be legible.
 
 use sctc::emit::png::{Fonts, svg_to_png};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The visible text of an SVG: the content of each `<text>` element,
-/// entities decoded.
+/// The visible text of an SVG: the content of each `<text>` element, its
+/// `<tspan>`s' (subscripts) included, entities decoded.
 fn texts(svg: &str) -> Vec<String> {
     svg.split("<text")
         .skip(1)
         .filter_map(|t| {
             let body = t.split_once('>')?.1;
             let body = body.split("</text>").next()?;
+            let body: String = body
+                .split('<')
+                .enumerate()
+                .map(|(k, piece)| {
+                    if k == 0 {
+                        piece
+                    } else {
+                        piece.split_once('>').map_or("", |(_, rest)| rest)
+                    }
+                })
+                .collect();
             Some(
                 body.replace("&#45;", "-")
                     .replace("&lt;", "<")
@@ -81,9 +94,28 @@ fn words(texts: &[String]) -> BTreeSet<String> {
 /// What tesseract reads in a PNG, scaled up three times first (bicubic):
 /// its models want text taller than the 12–14 px labels of a drawing.
 fn ocr(tesseract: &Path, png: &[u8], scratch: &Path) -> String {
-    use resvg::tiny_skia::{FilterQuality, Pixmap, PixmapPaint, Transform};
+    ocr_turned(tesseract, png, scratch, false)
+}
+
+/// [`ocr`], of the picture turned a quarter clockwise when `turned`: a
+/// y-axis label, written bottom to top, then reads left to right.
+fn ocr_turned(tesseract: &Path, png: &[u8], scratch: &Path, turned: bool) -> String {
+    use resvg::tiny_skia::{Color, FilterQuality, Pixmap, PixmapPaint, Transform};
     let small = Pixmap::decode_png(png).unwrap();
-    let mut big = Pixmap::new(small.width() * 3, small.height() * 3).unwrap();
+    let (w, h) = (small.width(), small.height());
+    let (mut big, transform) = if turned {
+        // (x, y) → (3 (h − y), 3 x)
+        (
+            Pixmap::new(h * 3, w * 3).unwrap(),
+            Transform::from_row(0.0, 3.0, -3.0, 0.0, 3.0 * h as f32, 0.0),
+        )
+    } else {
+        (
+            Pixmap::new(w * 3, h * 3).unwrap(),
+            Transform::from_scale(3.0, 3.0),
+        )
+    };
+    big.fill(Color::WHITE);
     big.draw_pixmap(
         0,
         0,
@@ -92,7 +124,7 @@ fn ocr(tesseract: &Path, png: &[u8], scratch: &Path) -> String {
             quality: FilterQuality::Bicubic,
             ..PixmapPaint::default()
         },
-        Transform::from_scale(3.0, 3.0),
+        transform,
         None,
     );
     std::fs::create_dir_all(scratch).unwrap();
@@ -255,4 +287,85 @@ fn every_picture_of_a_graphviz_build_has_its_text() {
     assert!(edges_seen > 100 && colour_of.len() >= 6, "{colour_of:?}");
     let _ = std::fs::remove_dir_all(&out);
     let _ = std::fs::remove_dir_all(&ocr_dir);
+}
+
+/// The team's picture and distance plot of tests/it/formations/pair.sct's
+/// run, as `sctc simulate` writes them: their text is drawn, and OCR reads
+/// the title, the axis labels and the legend's words.
+#[test]
+fn a_team_runs_pictures_have_legible_titles_axes_and_legends() {
+    let out = scratch().with_extension("team");
+    std::fs::create_dir_all(&out).unwrap();
+    let spec = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/it/formations/pair.sct");
+    let (code, _, err) = crate::common::sctc(
+        &[
+            "simulate",
+            spec.to_str().unwrap(),
+            "-o",
+            out.join("v").to_str().unwrap(),
+        ],
+        &out,
+    );
+    assert_eq!(code, 0, "{err}");
+    let fonts = Fonts::bundled();
+    let tesseract = crate::system_tools::optional("tesseract", "tesseract-ocr");
+    if tesseract.is_none() {
+        eprintln!(
+            "\n*** SKIPPING the OCR half of a_team_runs_pictures_have_legible_titles_axes_and_legends: \
+             `tesseract` is not installed (apt-get install tesseract-ocr; CI installs it). ***\n"
+        );
+    }
+    // (picture, what OCR must read: the title's, the x axis label's and the
+    // legend's words; then the y axis label's, read turned a quarter)
+    for (stem, want, y_axis) in [
+        (
+            "trajectory",
+            &[
+                "team",
+                "leader",
+                "frame",
+                "x (m)",
+                "place",
+                "start",
+                "partition",
+                "goal",
+            ][..],
+            "y (m)",
+        ),
+        (
+            "distance",
+            &["distance", "follower", "place", "t (s)", "ring"][..],
+            // "|x| (m)": tesseract takes the bars for brackets.
+            "(m)",
+        ),
+    ] {
+        let svg = std::fs::read_to_string(out.join(format!("v/{stem}.svg"))).unwrap();
+        let png = std::fs::read(out.join(format!("v/{stem}.png"))).unwrap();
+        let chars: usize = texts(&svg).iter().map(|t| t.trim().chars().count()).sum();
+        let ink = differing(&png, &svg_to_png(&without_text(&svg), &fonts).unwrap());
+        assert!(
+            ink >= 3 * chars,
+            "{stem}: {ink} pixels for {chars} characters"
+        );
+        if let Some(t) = &tesseract {
+            let read = ocr(t, &png, &out.join(format!("ocr-{stem}")));
+            // Spaces aside: tesseract reads "t (s)" as "t(s)".
+            let squeeze = |t: &str| t.replace(char::is_whitespace, "");
+            let read = squeeze(&read);
+            let missed: Vec<&&str> = want
+                .iter()
+                .filter(|w| !read.contains(&squeeze(w)))
+                .collect();
+            assert!(
+                missed.is_empty(),
+                "{stem}: OCR missed {missed:?} in {read:?}"
+            );
+            let turned = ocr_turned(t, &png, &out.join(format!("ocr-{stem}-turned")), true);
+            assert!(
+                squeeze(&turned).contains(&squeeze(y_axis)),
+                "{stem}: OCR missed {y_axis:?} in {turned:?}"
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&out);
 }

@@ -19,9 +19,9 @@ use sctc::model::Model;
 
 const FORMATION3: &str = include_str!("../../specs/formation3.sct");
 
-/// formation3.sct elaborated once for every test here (its joint plant has
-/// 1.27 M states).
-fn model() -> &'static Model {
+/// formation3.sct elaborated once for every test here and in team_figure.rs
+/// (its joint plant has 1.27 M states).
+pub fn model() -> &'static Model {
     static MODEL: OnceLock<Model> = OnceLock::new();
     MODEL.get_or_init(|| {
         sctc::driver::elaborate(&SourceFile::new("formation3.sct", FORMATION3.to_string()))
