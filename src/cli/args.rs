@@ -168,6 +168,9 @@ pub enum Command {
         /// Output folder (default `out/<system>/sim/<scenario>/` per run).
         #[arg(short = 'o', long = "out", value_name = "DIR")]
         out: Option<PathBuf>,
+        /// Elaborate the file in full even when the run cache holds its supervisors (and store nothing). The cache is `$SCTC_CACHE_DIR`, else `$XDG_CACHE_HOME/sctc`, else `~/.cache/sctc`; `SCTC_NO_CACHE=1` turns it off too.
+        #[arg(long)]
+        no_cache: bool,
         #[command(flatten)]
         limits: LimitArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]

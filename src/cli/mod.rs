@@ -4,6 +4,7 @@
 //! system access the library is handed as data (Graphviz, fonts).
 
 pub mod args;
+pub mod cache;
 pub mod memory;
 pub mod models;
 pub mod output;

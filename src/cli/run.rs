@@ -83,6 +83,7 @@ pub fn run(cli: Cli) -> ExitCode {
             supervisor,
             name,
             out,
+            no_cache,
             limits,
             format,
         } => {
@@ -97,7 +98,7 @@ pub fn run(cli: Cli) -> ExitCode {
                 budget: limits.budget(),
                 loader: loader(),
             };
-            run_simulate(&file, &request, out.as_deref(), format)
+            run_simulate(&file, &request, out.as_deref(), no_cache, format)
         }
         Command::Show {
             file,
@@ -743,8 +744,13 @@ fn run_simulate(
     path: &Path,
     request: &sctc::driver::SimulateRequest,
     out: Option<&Path>,
+    no_cache: bool,
     format: Format,
 ) -> ExitCode {
+    let cache = super::cache::DirCache::open(no_cache);
+    if let Err(super::cache::NoCache::Refused(why)) = &cache {
+        eprintln!("note: running without the run cache: {why}");
+    }
     // Each run is 1000 steps of the bar, whatever its duration.
     const STEPS: u64 = 1000;
     let bar = progress_bar(format);
@@ -758,12 +764,21 @@ fn run_simulate(
         let done = (p.t / p.duration).clamp(0.0, 1.0);
         bar.set_position(p.run as u64 * STEPS + (done * STEPS as f64) as u64);
     };
-    let result = read_source(path).and_then(|f| sctc::driver::simulate(&f, request, &mut progress));
+    let result = read_source(path).and_then(|f| match &cache {
+        Ok(c) => sctc::driver::simulate::simulate_cached(&f, request, c, &mut progress),
+        Err(_) => sctc::driver::simulate(&f, request, &mut progress),
+    });
     bar.finish_and_clear();
     let sims = match result {
         Ok(s) => s,
         Err(d) => return report_errors(&d, format),
     };
+    if let (Ok(c), sctc::driver::CacheUse::Hit) = (&cache, sims.cache) {
+        eprintln!(
+            "note: the supervisors and move rules are from the run cache in {} (`--no-cache` computes them again)",
+            c.dir().display()
+        );
+    }
     let runs: Vec<(String, &output::Files)> = sims
         .runs
         .iter()

@@ -19,6 +19,8 @@ use serde::Serialize;
 use std::hash::BuildHasher;
 use std::sync::Arc;
 
+pub mod codec;
+
 /// Index of a state in an [`Automaton`].
 pub type StateId = u32;
 /// Index of an event in an [`Alphabet`].

@@ -18,7 +18,7 @@ pub mod reach;
 
 pub use automaton::{
     Alphabet, Automaton, AutomatonBuilder, BitSet, Edge, Event, EventId, StateId, StateLabels,
-    StateNames, Subsets, Tuples, restrict,
+    StateNames, Subsets, Tuples, codec, restrict,
 };
 pub use compose::{
     parallel, parallel_all, parallel_all_with, parallel_with, parallel_with_pairs, product,

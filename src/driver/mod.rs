@@ -6,6 +6,7 @@
 //! all or none. File names come from [`outputs`].
 
 pub mod build;
+pub mod kit;
 pub mod outputs;
 pub mod simulate;
 
@@ -18,6 +19,7 @@ use std::sync::Arc;
 
 pub use crate::emit::report::{AutomatonSummary, CheckReport};
 pub use build::{BuildOptions, BuildOutput, build};
+pub use kit::{CacheUse, NoCache, RunCache};
 pub use simulate::{
     ADHOC_SCENARIO, SimProgress, SimulateOutput, SimulateRequest, SimulatedRun, simulate,
 };
@@ -43,23 +45,33 @@ pub fn elaborate_with(
     budget: &Budget,
     loader: &Loader,
 ) -> Result<Model, Vec<Diagnostic>> {
-    let run = || {
+    on_elaboration_stack(|| {
         let ast = crate::syntax::parse(file)?;
         model::elaborate_with(file, &ast, *budget, loader)
-    };
+    })
+}
+
+/// Runs `run` (a parse and elaboration) on a thread with [`STACK_BYTES`]
+/// of stack.
+pub(crate) fn on_elaboration_stack<T: Send>(run: impl FnOnce() -> T + Send) -> T {
+    // Kept outside the thread's closure: when no thread can be had, the
+    // closure is dropped unrun and `run` is still here.
+    let cell = std::sync::Mutex::new(Some(run));
+    let take = || cell.lock().unwrap_or_else(|e| e.into_inner()).take();
     std::thread::scope(|scope| {
         match std::thread::Builder::new()
             .name("sctc-elaborate".into())
             .stack_size(STACK_BYTES)
-            .spawn_scoped(scope, run)
+            .spawn_scoped(scope, || take().map(|run| run()))
         {
             Ok(handle) => handle
                 .join()
                 .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
             // No thread to be had: run here and rely on the depth bound.
-            Err(_) => run(),
+            Err(_) => take().map(|run| run()),
         }
     })
+    .expect("the elaboration ran once")
 }
 
 /// Checks a specification: its automata and the verdict of every `check`.

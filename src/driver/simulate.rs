@@ -159,6 +159,8 @@ pub struct SimulateOutput {
     /// The system's name (`system NAME;`, or the file stem).
     pub system: String,
     pub runs: Vec<SimulatedRun>,
+    /// Whether the supervisors came from the run cache.
+    pub cache: super::CacheUse,
 }
 
 impl SimulateOutput {
@@ -527,15 +529,27 @@ pub fn simulate(
     request: &SimulateRequest,
     progress: &mut dyn FnMut(SimProgress<'_>),
 ) -> Result<SimulateOutput, Vec<Diagnostic>> {
+    simulate_cached(file, request, &super::NoCache, progress)
+}
+
+/// [`simulate`], with the supervisors and move rules from `cache` when it
+/// holds them for this input, and stored there when it does not
+/// (`driver::kit`). The runs and their files are the same either way.
+pub fn simulate_cached(
+    file: &Arc<SourceFile>,
+    request: &SimulateRequest,
+    cache: &dyn super::RunCache,
+    progress: &mut dyn FnMut(SimProgress<'_>),
+) -> Result<SimulateOutput, Vec<Diagnostic>> {
     // Arguments that are wrong whatever the file says fail before the
     // (possibly long) elaboration.
     request.validate().map_err(|d| vec![d])?;
-    let model = super::elaborate_with(file, &request.budget, &request.loader)?;
-    let plan = plan(&model, request).map_err(|d| vec![d])?;
+    let mut planned = super::kit::model_and_plan(file, request, cache)?;
+    let (model, plan) = (&planned.model, &planned.plan);
     let count = plan.len();
     let mut runs = Vec::new();
     for (k, sc) in plan.iter().enumerate() {
-        let run = run_scenario(&model, sc, &mut |t| {
+        let run = run_scenario(model, sc, &mut |t| {
             progress(SimProgress {
                 run: k,
                 runs: count,
@@ -547,15 +561,18 @@ pub fn simulate(
         .map_err(|d| vec![d])?;
         let summary = sim::RunSummary::of(&run);
         let files =
-            run_files(&model, sc, &run, &summary, request.png.as_ref()).map_err(|d| vec![d])?;
+            run_files(model, sc, &run, &summary, request.png.as_ref()).map_err(|d| vec![d])?;
         runs.push(SimulatedRun {
             run,
             summary,
             files,
         });
     }
+    let system = model.name.clone();
+    super::kit::store_after(&mut planned, cache);
     Ok(SimulateOutput {
-        system: model.name.clone(),
+        system,
         runs,
+        cache: planned.cache,
     })
 }

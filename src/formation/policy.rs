@@ -43,6 +43,9 @@ pub trait MoveRule {
     fn decide(&self, locals: &[StateId]) -> Option<(usize, Label)>;
 }
 
+/// The first bytes of a move rule's binary form, with its version.
+const POLICY_MAGIC: &[u8; 8] = b"SCTCPOL1";
+
 /// No rank: not in the attractor.
 const UNRANKED: u16 = u16::MAX;
 
@@ -161,6 +164,89 @@ impl TeamPolicy {
             .iter()
             .zip(&self.moves)
             .map(|(&k, &(f, l))| (k, usize::from(f), l))
+    }
+
+    /// Appends the table's binary form to `out` (for the run cache:
+    /// `driver::kit`).
+    pub fn encode_into(&self, out: &mut Vec<u8>) {
+        let put64 = |out: &mut Vec<u8>, x: u64| out.extend_from_slice(&x.to_le_bytes());
+        out.extend_from_slice(POLICY_MAGIC);
+        put64(out, self.radix.len() as u64);
+        for &r in &self.radix {
+            put64(out, r);
+        }
+        put64(out, self.keys.len() as u64);
+        for (&k, &(f, l)) in self.keys.iter().zip(&self.moves) {
+            put64(out, k);
+            out.extend_from_slice(&f.to_le_bytes());
+            out.push(label_order(l) as u8);
+        }
+        out.extend_from_slice(&self.longest.to_le_bytes());
+        put64(out, self.reachable);
+        put64(out, self.ranked);
+    }
+
+    /// The table `encode_into` wrote, for followers whose plants have
+    /// `radix` states each, and the bytes after it. Everything is checked
+    /// (the radix against the followers' plants, keys sorted and in the key
+    /// space, followers and labels in range): a table made for another
+    /// model, or corrupted bytes, is refused.
+    pub fn decode_prefix<'b>(
+        bytes: &'b [u8],
+        radix: &[u64],
+    ) -> Result<(TeamPolicy, &'b [u8]), crate::des::codec::DecodeError> {
+        use crate::des::codec::{DecodeError, Reader};
+        let bad = |w: &str| DecodeError(format!("not a move rule: {w}"));
+        let mut r = Reader { rest: bytes };
+        if r.take(POLICY_MAGIC.len())? != POLICY_MAGIC {
+            return Err(bad("wrong header"));
+        }
+        let followers = r.u64()?;
+        if followers != radix.len() as u64 {
+            return Err(bad("another number of followers"));
+        }
+        for &want in radix {
+            if r.u64()? != want {
+                return Err(bad("made for other plants"));
+            }
+        }
+        let space = radix
+            .iter()
+            .try_fold(1u64, |s, &n| s.checked_mul(n))
+            .ok_or_else(|| bad("key space too large"))?;
+        let n = r.u64()?;
+        if n.saturating_mul(11) > r.rest.len() as u64 {
+            return Err(bad("truncated"));
+        }
+        let mut keys = Vec::with_capacity(n as usize);
+        let mut moves = Vec::with_capacity(n as usize);
+        for _ in 0..n {
+            let k = r.u64()?;
+            let f = r.take(2)?;
+            let f = u16::from_le_bytes([f[0], f[1]]);
+            let l = *Label::ALL
+                .get(usize::from(r.u8()?))
+                .ok_or_else(|| bad("unknown label"))?;
+            if k >= space || keys.last().is_some_and(|&p| p >= k) || usize::from(f) >= radix.len() {
+                return Err(bad("keys unsorted or out of range"));
+            }
+            keys.push(k);
+            moves.push((f, l));
+        }
+        let longest = r.u32()?;
+        let reachable = r.u64()?;
+        let ranked = r.u64()?;
+        Ok((
+            TeamPolicy {
+                radix: radix.to_vec(),
+                keys,
+                moves,
+                longest,
+                reachable,
+                ranked,
+            },
+            r.rest,
+        ))
     }
 
     /// Per follower, its plant's number of states: the radix of the keys.

@@ -44,7 +44,11 @@ impl Elaborator {
         };
         // Only the error path of the lookup is wanted here: a supervisor
         // that exists need not be copied to be checked.
-        if !self.automata.iter().any(|a| a.name == id.name) {
+        let skipped = self
+            .light
+            .as_ref()
+            .is_some_and(|l| l.skipped.contains(&id.name));
+        if !skipped && !self.automata.iter().any(|a| a.name == id.name) {
             self.lookup_automaton(&id)?;
         }
         self.scenario_supervisors.push(id.clone());

@@ -147,6 +147,34 @@ impl FormationSpec {
     }
 }
 
+impl FormationSpec {
+    /// Gives the move rule for runs under `name` (the modular supervisor's
+    /// when `modular`) instead of computing it: a rule that a full
+    /// elaboration of the same input computed (the run cache,
+    /// `driver::kit`). A rule already there is kept.
+    pub fn seed_policy(&self, name: &str, modular: bool, policy: Arc<TeamPolicy>) {
+        if modular {
+            let _ = self.modular_policy.set(Ok(policy));
+        } else {
+            self.policies
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .entry(name.to_string())
+                .or_insert(Ok(policy));
+        }
+    }
+
+    /// The move rule for runs under `name` when it has been computed (or
+    /// given), without computing it.
+    pub fn known_policy(&self, name: &str, modular: bool) -> Option<Arc<TeamPolicy>> {
+        if modular {
+            return self.modular_policy.get()?.clone().ok();
+        }
+        let cache = self.policies.lock().unwrap_or_else(|e| e.into_inner());
+        cache.get(name)?.clone().ok()
+    }
+}
+
 impl std::fmt::Debug for FormationSpec {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("FormationSpec")

@@ -92,6 +92,25 @@ impl Loader {
         })
     }
 
+    /// This loader, also recording in `log` every file it reads, in order:
+    /// what a cache keyed by the importing file must be keyed by too
+    /// (`driver::kit`).
+    pub fn logged(&self, log: Arc<std::sync::Mutex<Vec<Arc<SourceFile>>>>) -> Loader {
+        match &self.read {
+            None => Loader::default(),
+            Some(read) => {
+                let read = read.clone();
+                Loader::new(move |path| {
+                    let f = read(path)?;
+                    log.lock()
+                        .unwrap_or_else(|e| e.into_inner())
+                        .push(f.clone());
+                    Ok(f)
+                })
+            }
+        }
+    }
+
     /// The path `import` names from the file `from`: relative to `from`'s
     /// folder, normalised.
     pub fn resolve(from: &SourceFile, path: &str) -> String {

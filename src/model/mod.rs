@@ -229,25 +229,75 @@ pub fn elaborate_with(
     let mut el = Elaborator::new(file);
     el.budget = budget;
     el.loader = loader.clone();
-    for st in &ast.statements {
-        // An error inside one statement has already been recorded; carry on
-        // with the next one so independent mistakes are reported together.
-        let _ = el.statement(st);
-    }
-    for id in std::mem::take(&mut el.scenario_supervisors) {
-        el.check_drives_simulation(&id);
-    }
-    if !el.diags.is_empty() {
-        return Err(el.diags);
-    }
-    // An empty supervisor controls nothing, and checks on it hold vacuously:
-    // it is a failed result with its reason, unless a check expects it.
-    for r in std::mem::take(&mut el.empty_results) {
-        if el.expected_empty.contains(&r.name) {
-            continue;
+    el.finish(ast)
+}
+
+/// An automaton a light elaboration is given instead of computing it
+/// (see [`elaborate_light`]).
+#[derive(Clone, Debug)]
+pub struct Provided {
+    pub automaton: Automaton,
+    /// How it was obtained (its [`ModelAutomaton::origin`]).
+    pub origin: String,
+}
+
+/// A light elaboration, for runs whose supervisors come from a cache: the
+/// file is elaborated as [`elaborate_with`] does, except that automaton
+/// declarations are not computed — those named in `provided` take the
+/// given automaton, the others are left out of the model — and no `check`
+/// runs. The model is only good for flying scenarios under the provided
+/// supervisors: its caller (the run cache of `driver::kit`) gives
+/// automata computed by a full elaboration of the same text with the same
+/// imports and limits, which checked everything this one skips.
+pub fn elaborate_light(
+    file: &Arc<SourceFile>,
+    ast: &ast::File,
+    budget: crate::des::Budget,
+    loader: &Loader,
+    provided: BTreeMap<String, Provided>,
+) -> Result<Model, Vec<Diagnostic>> {
+    let mut el = Elaborator::new(file);
+    el.budget = budget;
+    el.loader = loader.clone();
+    el.light = Some(Light {
+        provided,
+        skipped: HashSet::new(),
+    });
+    el.finish(ast)
+}
+
+/// What a light elaboration is given, and what it left out.
+pub(crate) struct Light {
+    provided: BTreeMap<String, Provided>,
+    /// Automata declared but not computed: a scenario may name them.
+    skipped: HashSet<String>,
+}
+
+impl Elaborator {
+    /// Elaborates every statement, then what needs the whole file.
+    fn finish(self, ast: &ast::File) -> Result<Model, Vec<Diagnostic>> {
+        let mut el = self;
+        for st in &ast.statements {
+            // An error inside one statement has already been recorded; carry on
+            // with the next one so independent mistakes are reported together.
+            let _ = el.statement(st);
         }
-        let at = el.checks.partition_point(|c| c.line <= r.line);
-        el.checks.insert(
+        for id in std::mem::take(&mut el.scenario_supervisors) {
+            if el.light.is_none() {
+                el.check_drives_simulation(&id);
+            }
+        }
+        if !el.diags.is_empty() {
+            return Err(el.diags);
+        }
+        // An empty supervisor controls nothing, and checks on it hold vacuously:
+        // it is a failed result with its reason, unless a check expects it.
+        for r in std::mem::take(&mut el.empty_results) {
+            if el.expected_empty.contains(&r.name) {
+                continue;
+            }
+            let at = el.checks.partition_point(|c| c.line <= r.line);
+            el.checks.insert(
             at,
             CheckOutcome {
                 name: format!("{} is not empty", r.synthesis),
@@ -261,22 +311,23 @@ pub fn elaborate_with(
                 line: r.line,
             },
         );
+        }
+        let name = el
+            .system_name
+            .clone()
+            .unwrap_or_else(|| file_stem(&el.file.name));
+        Ok(Model {
+            name,
+            automata: el.automata,
+            checks: el.checks,
+            scenarios: el.scenarios,
+            leaders: el.leaders.into_values().collect(),
+            certified: el.design.certified.clone(),
+            notes: el.notes,
+            modular: el.formations.modular,
+            formations: el.formations.specs,
+        })
     }
-    let name = el
-        .system_name
-        .clone()
-        .unwrap_or_else(|| file_stem(&file.name));
-    Ok(Model {
-        name,
-        automata: el.automata,
-        checks: el.checks,
-        scenarios: el.scenarios,
-        leaders: el.leaders.into_values().collect(),
-        certified: el.design.certified.clone(),
-        notes: el.notes,
-        modular: el.formations.modular,
-        formations: el.formations.specs,
-    })
 }
 
 fn file_stem(name: &str) -> String {
@@ -365,6 +416,8 @@ pub(crate) struct Elaborator {
     /// What the `forbid`s of the declaration being elaborated removed, for
     /// its origin (`forbids R[2,5] of G (1 state)`).
     pub forbidden: Vec<String>,
+    /// Set for a light elaboration ([`elaborate_light`]).
+    pub light: Option<Light>,
 }
 
 /// A `supcon` whose result is empty: a failed result unless a check asks
@@ -407,6 +460,7 @@ impl Elaborator {
             imported: Vec::new(),
             import_failed: false,
             forbidden: Vec::new(),
+            light: None,
         }
     }
 
@@ -586,6 +640,22 @@ impl Elaborator {
             Statement::Events(decl) => self.events_decl(decl),
             Statement::Automaton(decl) => {
                 self.declare(&decl.name, SymbolKind::Automaton)?;
+                if let Some(light) = &mut self.light {
+                    let name = &decl.name.name;
+                    match light.provided.remove(name) {
+                        Some(p) => self.automata.push(ModelAutomaton {
+                            name: name.clone(),
+                            kind: decl.kind.unwrap_or_else(|| infer_kind(&decl.def)),
+                            automaton: p.automaton.named(name.clone()),
+                            origin: p.origin,
+                            span: decl.name.span.clone(),
+                        }),
+                        None => {
+                            light.skipped.insert(name.clone());
+                        }
+                    }
+                    return Ok(());
+                }
                 match self.automaton_decl(decl) {
                     Ok((a, origin)) => {
                         self.automata.push(ModelAutomaton {
@@ -603,6 +673,8 @@ impl Elaborator {
                     }
                 }
             }
+            // A light elaboration's model only flies scenarios.
+            Statement::Check(_) if self.light.is_some() => Ok(()),
             Statement::Check(c) => self.check(c),
             Statement::Partition(p) => {
                 self.declare(&p.name, SymbolKind::Partition)?;

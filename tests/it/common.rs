@@ -12,7 +12,11 @@ use std::process::Command;
 /// The `sctc` binary under test, as a `Command` to add arguments,
 /// environment or pipes to: every test that runs sctc starts it here.
 pub fn sctc_command() -> Command {
-    Command::new(sctc_path())
+    let mut c = Command::new(sctc_path());
+    // No test reads or writes the user's run cache; the cache's own tests
+    // (tests/it/run_cache.rs) give theirs a folder of their own.
+    c.env("SCTC_NO_CACHE", "1");
+    c
 }
 
 /// The path of the `sctc` binary under test (for a shell line, e.g. under

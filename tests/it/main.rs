@@ -30,6 +30,7 @@ mod paper_faudes;
 mod picture_text;
 mod report_html;
 mod report_json;
+mod run_cache;
 mod show_cli;
 mod simulate_accuracy;
 mod simulate_cli;
