@@ -14,6 +14,13 @@
 //! them (Goorden et al., IEEE T-AC 2018). A model whose construction
 //! passes `--max-states` (default 10 000 000) is reported with the size
 //! where the engine stopped. All figures are in memory, one run each.
+//!
+//! With `--symbolic`, each model goes to the symbolic engine instead
+//! (`engine::supcon_model` with `Engine::Symbolic`, what `sctc supcon
+//! MODEL.cif --engine symbolic` runs): the supervisor's reachable states,
+//! the controlled predicate's states (inside the product's reachable
+//! states), the wall-clock time of the synthesis and the process's CPU
+//! time for it, or the construct the engine refuses.
 
 #[path = "alloc.rs"]
 mod alloc;
@@ -69,6 +76,7 @@ fn main() {
         .collect();
     let mut max_states = 10_000_000usize;
     let mut only: Option<String> = None;
+    let mut symbolic = false;
     let mut root: Option<PathBuf> = std::env::var_os("SCTC_ESCET_DIR").map(PathBuf::from);
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -77,6 +85,7 @@ fn main() {
                 max_states = it.next().and_then(|v| v.parse().ok()).unwrap_or(max_states)
             }
             "--only" => only = it.next().cloned(),
+            "--symbolic" => symbolic = true,
             _ => root = Some(PathBuf::from(a)),
         }
     }
@@ -85,10 +94,17 @@ fn main() {
         eprintln!("(or SCTC_ESCET_DIR=ESCET_DIR); ESCET_DIR is a checkout of Eclipse ESCET");
         std::process::exit(2);
     };
-    println!(
-        "| model | automata | plant states | supervisor states | transitions | read | synthesis | peak heap | CIF (2018): states, time |"
-    );
-    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |");
+    if symbolic {
+        println!(
+            "| model | automata | supervisor states | predicate states | product reachable | synthesis (wall) | synthesis (CPU) | CIF (2018): states, time |"
+        );
+        println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | --- |");
+    } else {
+        println!(
+            "| model | automata | plant states | supervisor states | transitions | read | synthesis | peak heap | CIF (2018): states, time |"
+        );
+        println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |");
+    }
     for (path, published) in MODELS {
         if only.as_deref().is_some_and(|o| !path.contains(o)) {
             continue;
@@ -120,6 +136,34 @@ fn main() {
             }
         };
         let limits = Limits::new(max_states);
+        if symbolic {
+            let (c0, t1) = (cpu_seconds(), Instant::now());
+            let out =
+                sctc::engine::supcon_model(&system, &limits, sctc::engine::Engine::Symbolic, false);
+            let (wall, cpu) = (t1.elapsed().as_secs_f64(), cpu_seconds() - c0);
+            match out {
+                Ok(o) => {
+                    let st = &o.json["statistics"];
+                    println!(
+                        "| {name} | {} | {} | {} | {} | {wall:.3} s | {cpu:.3} s | {cif} |",
+                        system.components.len(),
+                        st["supervisor_states"],
+                        st["predicate_states"],
+                        st["product_reachable"],
+                    );
+                }
+                Err(SystemError::Model(d)) => println!(
+                    "| {name} | {} | not taken: {} | | | | | {cif} |",
+                    system.components.len(),
+                    d.message
+                ),
+                Err(e) => println!(
+                    "| {name} | {} | error: {e:?} | | | | | {cif} |",
+                    system.components.len()
+                ),
+            }
+            continue;
+        }
         let t1 = Instant::now();
         let (result, peak) = alloc::peak_of(|| {
             let input = system.synthesis_input(&limits)?;
@@ -154,4 +198,18 @@ fn main() {
             ),
         }
     }
+}
+
+/// CPU seconds this process has used (user and system, from
+/// /proc/self/stat; the machine is shared, so wall-clock time overstates
+/// the work).
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // The fields after the command name (which may hold spaces).
+    let rest = stat.rsplit(')').next().unwrap_or("");
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+    // utime and stime are fields 14 and 15 of the line, 11 and 12 counted
+    // from the state (field 3); in clock ticks, 100 a second on Linux.
+    (ticks(11) + ticks(12)) / 100.0
 }

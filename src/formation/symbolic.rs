@@ -105,8 +105,8 @@ pub fn monolithic(
 /// state before (C0 is a self-loop), so they are the states at distance N
 /// from the initial state.
 pub fn admitted(sup: &symbolic::Supervisor<'_>, n: usize) -> Result<f64, SymbolicError> {
-    let layers = sup.system.forward_layers(&sup.reachable)?;
-    Ok(layers.get(n).map_or(0.0, |l| sup.system.count(l)))
+    let layer = sup.system.forward_layer(&sup.reachable, n)?;
+    Ok(sup.system.count(&layer))
 }
 
 /// The modular supervisor's closed loop on the symbolic engine, and its

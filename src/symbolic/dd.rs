@@ -61,6 +61,7 @@ pub struct Dd {
     capacity: usize,
     counts: Cell<OpCounts>,
     peak_nodes: Cell<usize>,
+    live_after_gc: Cell<usize>,
 }
 
 /// Default node capacity: 2^26 nodes, about 2.7 GB when full (the manager
@@ -87,6 +88,7 @@ impl Dd {
             capacity,
             counts: Cell::new(OpCounts::default()),
             peak_nodes: Cell::new(0),
+            live_after_gc: Cell::new(0),
         }
     }
 
@@ -127,6 +129,21 @@ impl Dd {
 
     pub fn peak_nodes(&self) -> usize {
         self.peak_nodes.get().max(self.nodes_now())
+    }
+
+    /// Collects dead nodes once the manager holds twice the live nodes of
+    /// the last collection and a million more. OxiDD collects on its own
+    /// only near its capacity (2^26 nodes by default), and a chained search
+    /// leaves millions of dead intermediate nodes that slow every lookup of
+    /// the unique table (cluster tool: 13.7 million nodes in the manager for
+    /// sets of at most 40 000); the peak is sampled before collecting.
+    pub fn maybe_gc(&self) {
+        let now = self.nodes_now();
+        if now > 2 * self.live_after_gc.get() + (1 << 20) {
+            self.sample();
+            self.gc();
+            self.live_after_gc.set(self.nodes_now());
+        }
     }
 
     /// Collects the nodes no function refers to.

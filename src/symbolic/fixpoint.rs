@@ -3,14 +3,26 @@
 //! controllability one), the controllability and nonblocking checks, and
 //! shortest counterexamples read back out of the search's layers.
 //!
-//! Searches go frontier by frontier: each round takes the image (or
-//! preimage) of the states found in the previous round only, under every
-//! cluster, so round k's new states are exactly those at distance k. That
-//! is what makes a counterexample shortest and a backward layer a rank.
+//! Two ways to search. A search that must give its layers goes frontier
+//! by frontier: each round takes the image (or preimage) of the states
+//! found in the previous round only, under every cluster, so round k's new
+//! states are exactly those at distance k. That is what makes a
+//! counterexample shortest and a backward layer a rank.
+//!
+//! A search that needs only its set (supcon's fixpoints, the reachable
+//! states) is chained instead (`saturate`): one cluster at a time, taken
+//! to its own fixpoint before the next, each applied only to the states
+//! added since it last ran. Breadth-first rounds keep every cluster in
+//! step, and their sets and frontiers, which mix states of every distance,
+//! are large BDDs: on ESCET's cluster tool (2·10^9 reachable states, a
+//! final set of about a thousand nodes) the breadth-first reachability did
+//! not finish in ten minutes, and chained it takes seconds. The set a
+//! search closes is the same either way; only the route differs.
 
 use super::dd::{Bdd, DdError};
 use super::system::{Role, SymbolicError, System};
 use crate::des::{Counterexample, EventId, StateId};
+use oxidd::BooleanFunction;
 use std::time::Instant;
 
 /// A string of events and the state (component tuple) it reaches.
@@ -85,13 +97,114 @@ impl System {
         which == Events::All || !self.clusters[k].controllable
     }
 
-    /// States reachable from `from` inside `within` (from ∧ within first).
+    /// The least set that holds `from ∧ within` and is closed, inside
+    /// `within`, under the images (`forward`) or preimages of the `which`
+    /// clusters; with the number of cluster applications.
+    ///
+    /// A workset of clusters, taken in `chain_order` (the first one still
+    /// to do each time). A cluster runs to its own fixpoint, applied each
+    /// time only to the states new since it last ran (`seen`): its image of
+    /// the states it has seen is already in the set. When it adds states,
+    /// the clusters that share a participant with it run again. The others
+    /// need not when `within` restricts nothing the search can reach (every
+    /// valid state: a relation maps valid codes to valid codes): two
+    /// clusters over disjoint components commute, so the other cluster's
+    /// image of the new states is the new image of states it has seen.
+    /// Inside a restriction that does not hold (the intermediate state of
+    /// the other order may be outside it), so there the search ends only
+    /// after a sweep of every cluster has added nothing.
+    pub(crate) fn saturate(
+        &self,
+        from: &Bdd,
+        within: &Bdd,
+        which: Events,
+        forward: bool,
+    ) -> Result<(Bdd, usize), DdError> {
+        let dd = &self.dd;
+        let mut set = dd.and(from, within)?;
+        let ks: Vec<usize> = self
+            .chain_order
+            .iter()
+            .copied()
+            .filter(|&k| self.follows(k, which))
+            .collect();
+        let mut slot = vec![usize::MAX; self.clusters.len()];
+        for (i, &k) in ks.iter().enumerate() {
+            slot[k] = i;
+        }
+        // Images of valid states are valid: `valid` restricts nothing.
+        let unrestricted = within.valid() || *within == self.valid;
+        let mut todo = vec![true; ks.len()];
+        let mut seen = vec![dd.f(); ks.len()];
+        let mut applications = 0;
+        let mut swept = true;
+        loop {
+            let Some(i) = todo.iter().position(|&d| d) else {
+                // Restricted, the dependents may not be all that must run
+                // again: sweep every cluster once more, until a sweep adds
+                // nothing (each cluster's image of its `seen` is in the set,
+                // so a sweep with nothing new costs one test per cluster).
+                if unrestricted || swept {
+                    break;
+                }
+                swept = true;
+                todo.fill(true);
+                continue;
+            };
+            todo[i] = false;
+            let k = ks[i];
+            let mut delta = dd.and_not(&set, &seen[i])?;
+            let mut changed = false;
+            while !super::dd::is_false(&delta) {
+                applications += 1;
+                let next = if forward {
+                    self.image(&delta, k)?
+                } else {
+                    self.preimage(&delta, k)?
+                };
+                let next = if unrestricted {
+                    next
+                } else {
+                    dd.and(&next, within)?
+                };
+                delta = dd.and_not(&next, &set)?;
+                if !super::dd::is_false(&delta) {
+                    set = dd.or(&set, &delta)?;
+                    changed = true;
+                }
+            }
+            seen[i] = set.clone();
+            if changed {
+                swept = false;
+                for &j in &self.clusters[k].dependents {
+                    if slot[j] != usize::MAX {
+                        todo[slot[j]] = true;
+                    }
+                }
+                dd.sample();
+                dd.maybe_gc();
+            }
+        }
+        Ok((set, applications))
+    }
+
+    /// States reachable from `from` inside `within` (from ∧ within first);
+    /// with `layers`, breadth-first and layered, else chained (`rounds` is
+    /// then the number of cluster applications).
     pub(crate) fn forward(
         &self,
         from: &Bdd,
         within: &Bdd,
         layers: bool,
     ) -> Result<Search, DdError> {
+        if !layers {
+            let (set, rounds) = self.saturate(from, within, Events::All, true)?;
+            return Ok(Search {
+                set,
+                layers: Vec::new(),
+                rounds,
+            });
+        }
         let dd = &self.dd;
         let mut set = dd.and(from, within)?;
         let mut front = set.clone();
@@ -118,7 +231,8 @@ impl System {
         })
     }
 
-    /// States inside `within` that reach `target ∧ within` by `which` events.
+    /// States inside `within` that reach `target ∧ within` by `which` events;
+    /// breadth-first with `layers`, else chained (as [`System::forward`]).
     pub(crate) fn backward(
         &self,
         target: &Bdd,
@@ -126,6 +240,14 @@ impl System {
         which: Events,
         layers: bool,
     ) -> Result<Search, DdError> {
+        if !layers {
+            let (set, rounds) = self.saturate(target, within, which, false)?;
+            return Ok(Search {
+                set,
+                layers: Vec::new(),
+                rounds,
+            });
+        }
         let dd = &self.dd;
         let mut set = dd.and(target, within)?;
         let mut front = set.clone();
@@ -228,16 +350,49 @@ impl System {
         Ok(self.forward(&self.initial, within, true)?.layers)
     }
 
-    /// The reachable states of the product of every component.
+    /// Layer `k` alone of [`System::forward_layers`] (the states at
+    /// distance k from the initial state inside `within`): the search stops
+    /// there.
+    pub fn forward_layer(&self, within: &Bdd, k: usize) -> Result<Bdd, DdError> {
+        let dd = &self.dd;
+        let mut set = dd.and(&self.initial, within)?;
+        let mut front = set.clone();
+        for _ in 0..k {
+            if super::dd::is_false(&front) {
+                break;
+            }
+            let mut new = dd.f();
+            for c in 0..self.clusters.len() {
+                new = dd.or(&new, &self.image(&front, c)?)?;
+            }
+            front = dd.and_not(&dd.and(&new, within)?, &set)?;
+            set = dd.or(&set, &front)?;
+            dd.sample();
+        }
+        Ok(front)
+    }
+
+    /// The reachable states of the product of every component, layered.
     pub fn reachable(&self) -> Result<Search, DdError> {
         self.forward(&self.initial, &self.valid, true)
+    }
+
+    /// A shortest string from the initial state to `target` inside
+    /// `within`, if `target` has a state: the layers are computed only
+    /// then, so a check that holds pays for a chained search alone.
+    fn witness(&self, within: &Bdd, target: &Bdd) -> Result<Option<Witness>, DdError> {
+        if super::dd::is_false(target) {
+            return Ok(None);
+        }
+        let layers = self.forward_layers(within)?;
+        self.shortest_to(&layers, target, Events::All)
     }
 
     /// Is the requirement automata's behaviour controllable with respect
     /// to the plants (`des::is_controllable` for sets of components)?
     pub fn is_controllable(&self) -> Result<Controllability, SymbolicError> {
         let mut phases = Phases::default();
-        let reach = phases.time("reach", || self.reachable())?;
+        let reach = phases.time("reach", || self.forward(&self.initial, &self.valid, false))?;
         let dd = &self.dd;
         let mut offending_pairs = 0.0;
         let mut any = dd.f();
@@ -252,7 +407,7 @@ impl System {
             offending_pairs += self.count(&b);
             any = dd.or(&any, &b)?;
         }
-        let counterexample = match self.shortest_to(&reach.layers, &any, Events::All)? {
+        let counterexample = match self.witness(&self.valid, &any)? {
             None => None,
             Some((string, tuple)) => {
                 let u = (0..self.events.len() as EventId).find(|&e| {
@@ -280,13 +435,13 @@ impl System {
     /// state reaches a marked one)?
     pub fn is_nonblocking(&self) -> Result<Nonblocking, SymbolicError> {
         let mut phases = Phases::default();
-        let reach = phases.time("reach", || self.reachable())?;
+        let reach = phases.time("reach", || self.forward(&self.initial, &self.valid, false))?;
         let co = phases.time("coreach", || {
             self.backward(&self.marked, &reach.set, Events::All, false)
         })?;
         let blocking = self.dd.and_not(&reach.set, &co.set)?;
         let counterexample = self
-            .shortest_to(&reach.layers, &blocking, Events::All)?
+            .witness(&self.valid, &blocking)?
             .map(|(s, t)| self.counterexample(s, Some(self.state_name(&t))));
         Ok(Nonblocking {
             nonblocking: counterexample.is_none(),
@@ -299,10 +454,10 @@ impl System {
 
     /// Does every reachable state satisfy the state requirements?
     pub fn is_safe(&self) -> Result<Safety, SymbolicError> {
-        let reach = self.reachable()?;
+        let reach = self.forward(&self.initial, &self.valid, false)?;
         let bad = self.dd.and_not(&reach.set, &self.invariant)?;
         let counterexample = self
-            .shortest_to(&reach.layers, &bad, Events::All)?
+            .witness(&self.valid, &bad)?
             .map(|(s, t)| self.counterexample(s, Some(self.state_name(&t))));
         Ok(Safety {
             safe: counterexample.is_none(),

@@ -186,7 +186,7 @@ impl Supervisor<'_> {
     pub fn verify(&self) -> Result<Verification, SymbolicError> {
         let s = self.system;
         let dd = &s.dd;
-        let reach = s.forward(&s.initial, &self.reachable, true)?;
+        let reach = s.forward(&s.initial, &self.reachable, false)?;
         let mut uncontrollable = dd.f();
         for (e, ev) in s.events.iter().enumerate() {
             if s.alphabet.is_controllable(e as EventId) {
@@ -200,12 +200,21 @@ impl Supervisor<'_> {
         let blocking = dd.and_not(&reach.set, &co.set)?;
         let unsafe_ = dd.and_not(&reach.set, &s.invariant)?;
         let mut counterexamples = Vec::new();
+        // Layers only for a check that fails (each set is inside `reach`).
+        let mut layers = None;
         for (name, set) in [
             ("controllable", &uncontrollable),
             ("nonblocking", &blocking),
             ("safe", &unsafe_),
         ] {
-            if let Some((string, t)) = s.shortest_to(&reach.layers, set, Events::All)? {
+            if is_false(set) {
+                continue;
+            }
+            if layers.is_none() {
+                layers = Some(s.forward_layers(&self.reachable)?);
+            }
+            let layers = layers.as_deref().expect("computed above");
+            if let Some((string, t)) = s.shortest_to(layers, set, Events::All)? {
                 counterexamples.push((
                     name.to_string(),
                     Counterexample {

@@ -172,6 +172,12 @@ pub(crate) struct EventData {
 /// Events with the same participants and controllability, merged.
 pub(crate) struct Cluster {
     pub controllable: bool,
+    /// The components its events move.
+    pub participants: Vec<usize>,
+    /// The other clusters that share a participant with it: the only ones
+    /// whose images can change when it adds states, in an unrestricted
+    /// search (`fixpoint.rs`, `System::saturate`).
+    pub dependents: Vec<usize>,
     pub relation: Bdd,
     /// Current bits of the participants, as a cube.
     pub cube: Bdd,
@@ -196,6 +202,8 @@ pub struct System {
     pub order: Vec<usize>,
     pub(crate) events: Vec<EventData>,
     pub(crate) clusters: Vec<Cluster>,
+    /// The clusters in the order chained searches apply them.
+    pub(crate) chain_order: Vec<usize>,
     pub(crate) initial: Bdd,
     pub(crate) marked: Bdd,
     pub(crate) valid: Bdd,
@@ -387,6 +395,8 @@ impl System {
                     let to_next: Vec<(VarNo, VarNo)> = cur.iter().map(|&v| (v, v + 1)).collect();
                     clusters.push(Cluster {
                         controllable: ev.controllable,
+                        participants: key.1.clone(),
+                        dependents: Vec::new(),
                         relation: relation.clone(),
                         cube: dd.cube(&cur)?,
                         cube_next: dd.cube(&nxt)?,
@@ -406,8 +416,33 @@ impl System {
                 cluster: k,
             });
         }
+        for k in 0..clusters.len() {
+            let dependents = (0..clusters.len())
+                .filter(|&j| {
+                    j != k
+                        && clusters[j]
+                            .participants
+                            .iter()
+                            .any(|c| clusters[k].participants.contains(c))
+                })
+                .collect();
+            clusters[k].dependents = dependents;
+        }
+        // Chained searches take the clusters by the first variable of their
+        // relation, top of the order first (`fixpoint.rs`).
+        let first_var = |k: usize| {
+            clusters[k]
+                .participants
+                .iter()
+                .filter_map(|&c| bits[c].first().copied())
+                .min()
+                .unwrap_or(VarNo::MAX)
+        };
+        let mut chain_order: Vec<usize> = (0..clusters.len()).collect();
+        chain_order.sort_by_key(|&k| first_var(k));
         dd.sample();
         Ok(System {
+            chain_order,
             dd,
             components,
             alphabet,
