@@ -1,4 +1,5 @@
-//! ESCET's benchmark models through sctc's explicit engine.
+//! ESCET's benchmark models through sctc's explicit engine (or, with
+//! `--symbolic`, the symbolic one).
 //!
 //! `cargo bench --bench field -- ESCET_DIR [--max-states N] [--only NAME]`
 //! (or `SCTC_ESCET_DIR=ESCET_DIR`), where ESCET_DIR is a checkout of
@@ -144,12 +145,13 @@ fn main() {
             match out {
                 Ok(o) => {
                     let st = &o.json["statistics"];
+                    let n = |k: &str| st[k].as_f64().unwrap_or(f64::NAN);
                     println!(
-                        "| {name} | {} | {} | {} | {} | {wall:.3} s | {cpu:.3} s | {cif} |",
+                        "| {name} | {} | {:.0} | {:.0} | {:.0} | {wall:.3} s | {cpu:.3} s | {cif} |",
                         system.components.len(),
-                        st["supervisor_states"],
-                        st["predicate_states"],
-                        st["product_reachable"],
+                        n("supervisor_states"),
+                        n("predicate_states"),
+                        n("product_reachable"),
                     );
                 }
                 Err(SystemError::Model(d)) => println!(

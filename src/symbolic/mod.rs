@@ -8,8 +8,8 @@
 //! - `order.rs`: the static variable order (FORCE);
 //! - `system.rs`: the encoding (location bits per component, a relation
 //!   per event over its participants only, clustered by participants);
-//! - `fixpoint.rs`: breadth-first searches by clusters, supcon, the checks,
-//!   shortest counterexamples;
+//! - `fixpoint.rs`: chained searches by clusters for sets, breadth-first
+//!   ones for layers, supcon, the checks, shortest counterexamples;
 //! - `supervisor.rs`: what a symbolic supervisor answers (counts, checks,
 //!   enabledness, rank, guards) and its export to an explicit automaton.
 //!
