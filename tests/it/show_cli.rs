@@ -107,8 +107,10 @@ proptest::proptest! {
         proptest::prop_assert!(code == 0 || code == 2, "{args:?}: exit {code}\n{err}");
         proptest::prop_assert!(!err.contains("panicked"), "{args:?}: {err}");
         if code == 2 {
-            // One located error: on stderr, or as JSON on stdout.
-            let said = if format == "json" { &out } else { &err };
+            // One located error: on stderr, or as JSON on stdout. A usage
+            // error (a name like `-x` read as an option) is clap's, on
+            // stderr, before `--format` is known.
+            let said = if format == "json" && !out.is_empty() { &out } else { &err };
             proptest::prop_assert!(said.to_lowercase().contains("error"), "{args:?}: {said}");
             proptest::prop_assert!(out.is_empty() || format == "json", "{args:?}: {out}");
         }
