@@ -39,7 +39,7 @@ pub const AUTO_LIMIT: usize = 10_000_000;
 /// explicit construction stopping at its state limit). A stop at the
 /// user's own `--max-states` (at or below the cut) or at the memory limit
 /// is the command's error, as with the explicit engine.
-fn explicit_or_cut<T, E>(
+pub(crate) fn explicit_or_cut<T, E>(
     engine: Engine,
     limits: &Limits,
     explicit: impl FnOnce(&Limits) -> Result<T, E>,

@@ -337,6 +337,19 @@ fn team_controllers(
     errors: &mut Vec<Diagnostic>,
 ) {
     for f in &model.formations {
+        // A team too large for the modular closed loop's dense numbering
+        // (five followers on 4 × 12: more than 2^32 joint states) has no
+        // tabulated rule to generate: a note, not a failed build (its runs
+        // fly under a symbolic supervisor, docs/formation.md).
+        if f.modules().is_ok()
+            && let Err(e) = f.modular_loop()
+        {
+            report.notes.push(format!(
+                "no {}: its move rule is a table over the modular closed loop, which cannot be numbered: {e}",
+                outputs::team_controller_file(&f.name)
+            ));
+            continue;
+        }
         let made = f
             .modules()
             .map_err(|e| Diagnostic::error(e.to_string()))

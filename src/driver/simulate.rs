@@ -320,6 +320,16 @@ pub fn plan(model: &Model, request: &SimulateRequest) -> Result<Vec<ScenarioSpec
         }
     }
     for r in &runs {
+        if let Some(s) = model.symbolic.get(&r.supervisor) {
+            if r.formation.as_deref() != Some(s.formation.as_str()) {
+                return Err(Diagnostic::error(format!(
+                    "`{}` supervises the formation `{}`, not the followers of scenario `{}`",
+                    r.supervisor, s.formation, r.name
+                ))
+                .with_hint(format!("give one start per follower of `{}`", s.formation)));
+            }
+            continue;
+        }
         if let Err(why) = model.drives(&r.supervisor) {
             let supervisors = model.supervisors();
             let list = if supervisors.is_empty() {
@@ -353,6 +363,9 @@ pub fn run_scenario(
     sc: &ScenarioSpec,
     progress: &mut dyn FnMut(f64),
 ) -> Result<Run, Diagnostic> {
+    if let Some(s) = model.symbolic.get(&sc.supervisor) {
+        return run_symbolic(model, sc, s, progress);
+    }
     let sup = model
         .automaton(&sc.supervisor)
         .ok_or_else(|| Diagnostic::error(format!("no automaton `{}`", sc.supervisor)))?;
@@ -416,6 +429,36 @@ pub fn run_scenario(
             Ok(run)
         }
     }
+}
+
+/// A team scenario under a formation's symbolic supervisor: stepped and
+/// ranked by membership tests on its decision diagrams
+/// (`formation::symbolic_team`), never made explicit.
+fn run_symbolic(
+    model: &Model,
+    sc: &ScenarioSpec,
+    s: &crate::model::SymbolicSupervisor,
+    progress: &mut dyn FnMut(f64),
+) -> Result<Run, Diagnostic> {
+    let f = model
+        .formation(&s.formation)
+        .ok_or_else(|| Diagnostic::error(format!("no formation `{}`", s.formation)))?;
+    let scenario = crate::formation::TeamScenario {
+        name: sc.name.clone(),
+        supervisor: sc.supervisor.clone(),
+        starts: sc.starts.clone(),
+        duration: sc.duration,
+        script: Vec::new(),
+        until_formation: false,
+    };
+    let run =
+        crate::formation::simulate_team_with(&f.model, &f.certs, &*s.team, &*s.team, &scenario)
+            .map_err(|e| {
+                Diagnostic::error(e.to_string())
+                    .with_hint("each start is in its follower's own frame, inside its horizon")
+            })?;
+    progress(run.end_time);
+    Ok(run)
 }
 
 /// Each follower's design, in follower order.

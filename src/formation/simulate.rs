@@ -87,22 +87,61 @@ pub enum TeamSimError {
     Refused { scenario: String, event: String },
 }
 
-/// The run's supervisor, stepped on each follower's plant events.
-struct Guide<'a> {
+/// A supervisor over the joint plant's events, as a run steps it: an
+/// explicit automaton ([`ExplicitSupervisor`]) or a formation's symbolic
+/// supervisor (`symbolic_team::SymbolicTeam`, whose state is the joint
+/// state itself).
+pub trait JointSupervisor {
+    /// Its initial state, `None` when it is empty.
+    fn start(&self) -> Option<Vec<StateId>>;
+    /// Its state after follower k's plant event `e` in state `s`, when it
+    /// allows the event.
+    fn after(&self, s: &[StateId], k: usize, e: EventId) -> Option<Vec<StateId>>;
+}
+
+/// An explicit supervisor automaton over the joint plant's events.
+pub struct ExplicitSupervisor<'a> {
     sup: &'a Automaton,
     /// `to_sup[k][e]`: the supervisor's id of follower k's plant event e.
     to_sup: Vec<Vec<Option<EventId>>>,
-    s: StateId,
+}
+
+impl<'a> ExplicitSupervisor<'a> {
+    pub fn new(model: &FormationModel, sup: &'a Automaton) -> Self {
+        ExplicitSupervisor {
+            sup,
+            to_sup: model
+                .plants
+                .iter()
+                .map(|p| event_map(p.automaton(), sup))
+                .collect(),
+        }
+    }
+}
+
+impl JointSupervisor for ExplicitSupervisor<'_> {
+    fn start(&self) -> Option<Vec<StateId>> {
+        self.sup.initial().first().map(|&s| vec![s])
+    }
+
+    /// An event outside its alphabet is not restricted.
+    fn after(&self, s: &[StateId], k: usize, e: EventId) -> Option<Vec<StateId>> {
+        match self.to_sup[k][e as usize] {
+            None => Some(s.to_vec()),
+            Some(se) => self.sup.successor(s[0], se).map(|x| vec![x]),
+        }
+    }
+}
+
+/// The run's supervisor and its current state.
+struct Guide<'a> {
+    sup: &'a dyn JointSupervisor,
+    s: Vec<StateId>,
 }
 
 impl Guide<'_> {
-    /// The supervisor's state after follower k's event `e`, if it allows it
-    /// (an event outside its alphabet is not restricted).
-    fn after(&self, k: usize, e: EventId) -> Option<StateId> {
-        match self.to_sup[k][e as usize] {
-            None => Some(self.s),
-            Some(se) => self.sup.successor(self.s, se),
-        }
+    fn after(&self, k: usize, e: EventId) -> Option<Vec<StateId>> {
+        self.sup.after(&self.s, k, e)
     }
 }
 
@@ -130,6 +169,24 @@ pub fn simulate_team(
     rule: &dyn MoveRule,
     scenario: &TeamScenario,
 ) -> Result<Run, TeamSimError> {
+    simulate_team_with(
+        model,
+        certs,
+        &ExplicitSupervisor::new(model, sup),
+        rule,
+        scenario,
+    )
+}
+
+/// [`simulate_team`] under any [`JointSupervisor`] (a formation's symbolic
+/// supervisor).
+pub fn simulate_team_with(
+    model: &FormationModel,
+    certs: &[CertificateTable],
+    sup: &dyn JointSupervisor,
+    rule: &dyn MoveRule,
+    scenario: &TeamScenario,
+) -> Result<Run, TeamSimError> {
     let fs = &model.formation.followers;
     let n = fs.len();
     let name = scenario.name.clone();
@@ -146,21 +203,13 @@ pub fn simulate_team(
                 scenario: name.clone(),
                 source,
             })?;
-    let Some(&s0) = sup.initial().first() else {
+    let Some(s0) = sup.start() else {
         return Err(TeamSimError::Refused {
             scenario: name,
             event: "the supervisor is empty".into(),
         });
     };
-    let mut guide = Guide {
-        sup,
-        to_sup: model
-            .plants
-            .iter()
-            .map(|p| event_map(p.automaton(), sup))
-            .collect(),
-        s: s0,
-    };
+    let mut guide = Guide { sup, s: s0 };
     let mut events = Vec::new();
     let leader_at = |k: usize| [-fs[k].offset[0], -fs[k].offset[1]];
     let mut bodies: Vec<Body> = Vec::with_capacity(n);

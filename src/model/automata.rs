@@ -559,26 +559,34 @@ impl Elaborator {
                     Err(err) => self.des_failed(err, &e.span, "in this composition"),
                 }
             }
-            AutExprKind::Supcon(plant, spec) => {
+            AutExprKind::Supcon {
+                plant,
+                spec: Some(spec),
+                engine,
+            } => {
                 let g = self.aut_expr(plant, None);
                 let h = self.aut_expr(spec, None);
                 let (g, h) = (g?, h?);
                 self.spec_events_in_plant(&h, spec, &g, plant)?;
-                match des::supcon_with(&g, &h, &self.limits()) {
-                    Ok(s) => {
-                        if let Some(reason) = s.empty_reason {
-                            self.empty_results.push(super::EmptyResult {
-                                name: result_name.clone(),
-                                synthesis: self.expr_text(e),
-                                reason,
-                                line: self.file.line_col(e.span.start).0,
-                            });
-                        }
-                        Ok(s.supervisor.named(result_name))
-                    }
-                    Err(err) => self.des_failed(err, &e.span, "in this synthesis"),
-                }
+                self.supcon_expr(e, &g, &h, engine.as_ref(), &result_name)
             }
+            AutExprKind::Supcon {
+                plant,
+                spec: None,
+                engine,
+            } => match &plant.kind {
+                AutExprKind::Ref(id) if self.is_formation(&id.name) => {
+                    self.formation_supcon_expr(e, id, engine.as_ref(), &result_name)
+                }
+                _ if self.poisoned.iter().any(|p| self.is_formation(p)) => Err(super::Reported),
+                _ => {
+                    let d = Diagnostic::error("`supcon` of one argument takes a formation")
+                        .at(plant.span.clone())
+                        .with_label("not a formation")
+                        .with_hint("write `supcon(G, H)` for a plant and a specification, or `supcon(V)` for a formation's monolithic supervisor");
+                    self.error(d)
+                }
+            },
             AutExprKind::Trim(x) => Ok(des::trim(&self.aut_expr(x, None)?).named(result_name)),
             AutExprKind::Forbid(x, patterns) => {
                 let a = self.aut_expr(x, None)?;

@@ -158,6 +158,9 @@ impl Elaborator {
                 .with_label("`leader = ...` only applies to `collision_free`");
             return self.error(d);
         }
+        if let Some(v) = self.symbolic_check(name, args) {
+            return v;
+        }
         match name.name.as_str() {
             "controllable" => {
                 self.arity(name, args, 2, "`controllable(SPEC, PLANT)`")?;

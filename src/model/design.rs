@@ -48,7 +48,10 @@ impl Elaborator {
             .light
             .as_ref()
             .is_some_and(|l| l.skipped.contains(&id.name));
-        if !skipped && !self.automata.iter().any(|a| a.name == id.name) {
+        if !skipped
+            && !self.automata.iter().any(|a| a.name == id.name)
+            && !self.symbolic.public.contains_key(&id.name)
+        {
             self.lookup_automaton(&id)?;
         }
         self.scenario_supervisors.push(id.clone());

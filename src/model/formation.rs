@@ -534,7 +534,7 @@ impl Elaborator {
     }
 
     /// The formation `id` names, or an error (silent when it is poisoned).
-    fn formation_spec(&mut self, id: &ast::Ident) -> Res<Arc<FormationSpec>> {
+    pub(super) fn formation_spec(&mut self, id: &ast::Ident) -> Res<Arc<FormationSpec>> {
         if let Some(s) = self.formations.specs.iter().find(|s| s.name == id.name) {
             return Ok(s.clone());
         }

@@ -23,6 +23,8 @@ pub mod formation;
 mod imports;
 pub use imports::{Loader, MAX_IMPORTS};
 pub mod scenario;
+pub mod symbolic;
+pub use symbolic::SymbolicSupervisor;
 
 /// The longest simulation a scenario may ask for, in seconds.
 pub const MAX_DURATION_S: f64 = 1e5;
@@ -140,6 +142,9 @@ pub struct Model {
     pub formations: Vec<Arc<formation::FormationSpec>>,
     /// Automata declared as a formation's `modular(V)`: name → formation.
     pub modular: BTreeMap<String, String>,
+    /// Formations' supervisors synthesised on the symbolic engine
+    /// (`supervisor S = supcon(V, engine = symbolic);`), by name.
+    pub symbolic: BTreeMap<String, SymbolicSupervisor>,
 }
 
 impl Model {
@@ -179,6 +184,7 @@ impl Model {
             .iter()
             .filter(|a| a.kind == AutomatonKind::Supervisor)
             .map(|a| a.name.as_str())
+            .chain(self.symbolic.keys().map(String::as_str))
             .collect()
     }
 }
@@ -326,6 +332,7 @@ impl Elaborator {
             notes: el.notes,
             modular: el.formations.modular,
             formations: el.formations.specs,
+            symbolic: std::mem::take(&mut el.symbolic.public),
         })
     }
 }
@@ -418,6 +425,8 @@ pub(crate) struct Elaborator {
     pub forbidden: Vec<String>,
     /// Set for a light elaboration ([`elaborate_light`]).
     pub light: Option<Light>,
+    /// Formations' supervisors on the symbolic engine.
+    pub symbolic: symbolic::Symbolic,
 }
 
 /// A `supcon` whose result is empty: a failed result unless a check asks
@@ -461,6 +470,7 @@ impl Elaborator {
             import_failed: false,
             forbidden: Vec::new(),
             light: None,
+            symbolic: symbolic::Symbolic::default(),
         }
     }
 
@@ -572,6 +582,9 @@ impl Elaborator {
         if self.poisoned.contains(&name.name) {
             return Err(Reported);
         }
+        if self.symbolic.public.contains_key(&name.name) {
+            return self.symbolic_used_as_automaton(name);
+        }
         let d = match self.symbols.get(&name.name) {
             // Statements are elaborated in order, so an automaton that is
             // declared but not yet built is the one being defined.
@@ -655,6 +668,12 @@ impl Elaborator {
                         }
                     }
                     return Ok(());
+                }
+                if let Some(r) = self.symbolic_decl(decl) {
+                    if r.is_err() {
+                        self.poisoned.insert(decl.name.name.clone());
+                    }
+                    return r;
                 }
                 match self.automaton_decl(decl) {
                     Ok((a, origin)) => {
@@ -927,7 +946,7 @@ fn infer_kind(def: &ast::AutomatonDef) -> AutomatonKind {
     match def {
         ast::AutomatonDef::Explicit(_) => AutomatonKind::Automaton,
         ast::AutomatonDef::Expr(e) => match &e.kind {
-            ast::AutExprKind::Supcon(..) | ast::AutExprKind::Modular(_) => {
+            ast::AutExprKind::Supcon { .. } | ast::AutExprKind::Modular(_) => {
                 AutomatonKind::Supervisor
             }
             ast::AutExprKind::FormationSafe(_) | ast::AutExprKind::Forbid(..) => {

@@ -25,7 +25,9 @@ pub mod system;
 pub use dd::{DEFAULT_MAX_NODES, DdError, NodeTable, OpCounts, TableNode};
 pub use fixpoint::{Controllability, LoopRelation, Nonblocking, Phases, Safety, Search};
 pub use supervisor::{Guard, SupconStats, Supervisor, Verification};
-pub use system::{Options, OrderChoice, Predicate, Problem, Role, SymbolicError, System};
+pub use system::{
+    EventGroup, Options, OrderChoice, Predicate, Problem, Role, SymbolicError, System,
+};
 
 #[cfg(test)]
 mod tests;

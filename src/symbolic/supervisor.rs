@@ -76,6 +76,47 @@ pub struct Guard {
     pub simplified: Bdd,
 }
 
+/// A supervisor's sets without the borrow of its system, so that the
+/// system and the supervisor can be kept together
+/// ([`Supervisor::into_parts`], [`Supervisor::from_parts`]).
+#[derive(Clone)]
+pub struct Parts {
+    predicate: Bdd,
+    reachable: Bdd,
+    rounds: usize,
+    product_reachable: Bdd,
+    empty_reason: Option<String>,
+    phases: Phases,
+}
+
+impl<'a> Supervisor<'a> {
+    pub fn into_parts(self) -> Parts {
+        Parts {
+            predicate: self.predicate,
+            reachable: self.reachable,
+            rounds: self.rounds,
+            product_reachable: self.product_reachable,
+            empty_reason: self.empty_reason,
+            phases: self.phases,
+        }
+    }
+
+    /// The supervisor `into_parts` took apart, on the system it was
+    /// synthesised on.
+    pub fn from_parts(system: &'a System, p: Parts) -> Supervisor<'a> {
+        Supervisor {
+            system,
+            predicate: p.predicate,
+            reachable: p.reachable,
+            rounds: p.rounds,
+            product_reachable: p.product_reachable,
+            empty_reason: p.empty_reason,
+            phases: p.phases,
+            ranking: OnceCell::new(),
+        }
+    }
+}
+
 impl Supervisor<'_> {
     pub fn is_empty(&self) -> bool {
         self.empty_reason.is_some()

@@ -558,6 +558,60 @@ impl System {
             .map(|(_, a)| a.initial().first().copied())
             .collect()
     }
+
+    /// The BDD of a predicate over the components' locations (as the
+    /// problem's state requirements are encoded).
+    pub fn predicate_bdd(&self, p: &Predicate) -> Result<Bdd, SymbolicError> {
+        let mut s = Vec::new();
+        p.support(&mut s);
+        if let Some(&c) = s.iter().find(|&&c| c >= self.components.len()) {
+            return Err(SymbolicError::BadComponent(c));
+        }
+        Ok(predicate(&self.dd, &self.bits, &self.order, p)?)
+    }
+
+    /// The marked states of the product (every component marked), for
+    /// callers that build their own searches on the engine's sets.
+    pub fn marked(&self) -> &Bdd {
+        &self.marked
+    }
+
+    /// A set of union events prepared for preimages: their relations
+    /// merged per set of participants (the cluster of each event), so that
+    /// one relational product per participant set answers for all of them.
+    pub fn event_group(&self, events: &[EventId]) -> Result<EventGroup, DdError> {
+        let mut parts: BTreeMap<usize, Bdd> = BTreeMap::new();
+        for &e in events {
+            let ev = &self.events[e as usize];
+            let r = match parts.remove(&ev.cluster) {
+                Some(r) => self.dd.or(&r, &ev.relation)?,
+                None => ev.relation.clone(),
+            };
+            parts.insert(ev.cluster, r);
+        }
+        Ok(EventGroup {
+            parts: parts.into_iter().collect(),
+        })
+    }
+
+    /// The states with an event of `group` into `s` (in the product of
+    /// every component: each participant takes it, the others stay).
+    pub fn group_preimage(&self, s: &Bdd, group: &EventGroup) -> Result<Bdd, DdError> {
+        let mut out = self.dd.f();
+        for (k, rel) in &group.parts {
+            let c = &self.clusters[*k];
+            let p = self.dd.rename(s, &c.to_next)?;
+            let pre = self.dd.and_exists(&p, rel, &c.cube_next)?;
+            out = self.dd.or(&out, &pre)?;
+        }
+        Ok(out)
+    }
+}
+
+/// Events prepared by [`System::event_group`]: per cluster (participant
+/// set and controllability), the disjunction of the events' relations.
+pub struct EventGroup {
+    parts: Vec<(usize, Bdd)>,
 }
 
 /// x and y, b bits each, interleaved x's bit then y's, most significant first.

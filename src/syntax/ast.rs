@@ -330,7 +330,13 @@ pub enum AutExprKind {
         of: Ident,
         classes: Vec<ClassDef>,
     },
-    Supcon(Box<AutExpr>, Box<AutExpr>),
+    /// `supcon(G, H)`, or a formation's monolithic supervisor `supcon(V)`
+    /// (no specification), with the engine if one is given.
+    Supcon {
+        plant: Box<AutExpr>,
+        spec: Option<Box<AutExpr>>,
+        engine: Option<Ident>,
+    },
     /// A formation's safe-state specification `safe(V)`.
     FormationSafe(Ident),
     /// A formation's modular supervisor `modular(V)`.

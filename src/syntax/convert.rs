@@ -540,9 +540,26 @@ fn aut_term(cx: &Ctx, p: Pair<Rule>) -> R<AutExpr> {
             AutExprKind::Quotient { of, classes }
         }
         Rule::supcon => {
-            let a = aut_expr(cx, next(&mut it, &span, "plant")?)?;
-            let b = aut_expr(cx, next(&mut it, &span, "specification")?)?;
-            AutExprKind::Supcon(Box::new(a), Box::new(b))
+            let plant = Box::new(aut_expr(cx, next(&mut it, &span, "plant")?)?);
+            let mut spec = None;
+            let mut engine = None;
+            for p in it {
+                if p.as_rule() == Rule::engine_arg {
+                    let mut ei = p.into_inner();
+                    let name = ei.nth(1).expect("the grammar gives an engine name");
+                    engine = Some(Ident {
+                        name: name.as_str().to_string(),
+                        span: cx.span(&name),
+                    });
+                } else {
+                    spec = Some(Box::new(aut_expr(cx, p)?));
+                }
+            }
+            AutExprKind::Supcon {
+                plant,
+                spec,
+                engine,
+            }
         }
         Rule::safe_spec => AutExprKind::FormationSafe(cx.ident(next(&mut it, &span, "formation")?)),
         Rule::modular => AutExprKind::Modular(cx.ident(next(&mut it, &span, "formation")?)),

@@ -210,3 +210,126 @@ fn a_team_scenario_field_given_twice_is_one_error() {
         es[0]
     );
 }
+
+#[test]
+fn a_formation_supervisor_on_each_engine_is_the_same_and_checked() {
+    // supcon(V) on the explicit engine is supcon(derive(V), safe(V)); on
+    // the symbolic one it is never made explicit, and its checks are
+    // computed on decision diagrams, with the explicit checks' sentences.
+    let text = format!(
+        "{PAIR}\
+supervisor S_e = supcon(V, engine = explicit);
+supervisor S_a = supcon(V);
+supervisor S_s = supcon(V, engine = symbolic);
+supervisor S_gh = supcon(G_V, H_V, engine = symbolic);
+check L(S_e) == L(S_mono);
+check Lm(S_a) == Lm(S_mono);
+check Lm(S_gh) == Lm(S_mono);
+check L(S_gh) == L(S_mono);
+check controllable(S_s, derive(V));
+check nonblocking(S_s || derive(V));
+check safe(S_s, V);
+check reaches(S_s, V);
+simulate w {{
+    supervisor = S_s;
+    start A = (5, 1);
+    start B = (5, -1);
+    duration = 30;
+}}
+"
+    );
+    let report = crate::common::holds(&text);
+    let detail = |name: &str| {
+        report
+            .checks
+            .iter()
+            .find(|c| c.name == name)
+            .unwrap_or_else(|| panic!("no check {name}"))
+            .detail
+            .clone()
+    };
+    let admits = |d: String| {
+        d[d.find("it admits").unwrap()..]
+            .split(';')
+            .next()
+            .unwrap()
+            .to_string()
+    };
+    assert_eq!(
+        admits(detail("safe(S_s, V)")),
+        admits(detail("safe(S_mono, V)"))
+    );
+    let head = |d: String| d[..d.find(" events").unwrap()].replace("S_mono", "S_s");
+    assert_eq!(
+        head(detail("reaches(S_s, V)")),
+        head(detail("reaches(S_mono, V)"))
+    );
+}
+
+#[test]
+fn engine_mistakes_give_one_error_each_with_a_caret() {
+    for (bad, message, marked) in [
+        (
+            "supervisor S = supcon(V, engine = fast);",
+            "unknown engine `fast`",
+            "fast",
+        ),
+        (
+            "plant G = derive(V);\nsupervisor S = supcon(G);",
+            "`supcon` of one argument takes a formation",
+            "G",
+        ),
+        (
+            "supervisor S = supcon(V, engine = symbolic);\nsupervisor T = S || derive(V);",
+            "`S` is synthesised on the symbolic engine: it has no explicit automaton",
+            "S",
+        ),
+        (
+            "supervisor S = supcon(V, engine = symbolic);\ncheck deterministic(S);",
+            "`S` is a symbolic supervisor of `V`: this check does not apply to it",
+            "deterministic",
+        ),
+        (
+            "supervisor S = supcon(V, engine = symbolic);\ncheck controllable(S, V);",
+            "this check does not apply to it",
+            "controllable",
+        ),
+        (
+            "supervisor S = trim(supcon(V, engine = symbolic));",
+            "a formation's supervisor on the symbolic engine is declared by itself",
+            "supcon(V, engine = symbolic)",
+        ),
+        (
+            "plant S = supcon(V, engine = symbolic);",
+            "a formation's symbolic supervisor is a supervisor",
+            "S",
+        ),
+        ("supervisor S = supcon(V, engine symbolic);", "expected", ""),
+    ] {
+        let es = rejected(&with_pair(&format!("{bad}\n")));
+        assert_eq!(es.len(), 1, "{bad}: {}", es.join("\n"));
+        assert!(es[0].contains(message), "{bad}: {}", es[0]);
+        // The mark is under the mistake: the source line, then a line
+        // whose `─┬` run is as long as the marked text and starts under it.
+        let lines: Vec<Vec<char>> = es[0].lines().map(|l| l.chars().collect()).collect();
+        let at = lines
+            .iter()
+            .position(|l| l.contains(&'┬'))
+            .unwrap_or_else(|| panic!("{bad}: no mark in {}", es[0]));
+        let col = lines[at]
+            .iter()
+            .position(|&c| c == '─' || c == '┬')
+            .expect("a mark");
+        let run = lines[at][col..]
+            .iter()
+            .take_while(|&&c| c == '─' || c == '┬')
+            .count();
+        if !marked.is_empty() {
+            assert_eq!(run, marked.chars().count(), "{bad}: {}", es[0]);
+            let src: String = lines[at - 1][col..].iter().collect();
+            assert!(src.starts_with(marked), "{bad}: {}", es[0]);
+        } else {
+            assert_eq!(run, 1, "{bad}: {}", es[0]);
+        }
+    }
+}

@@ -36,6 +36,7 @@ mod simulate_accuracy;
 mod simulate_cli;
 mod snapshots_lang;
 mod symbolic;
+mod symbolic_team;
 mod system_tools;
 mod team_codegen;
 mod team_figure;

@@ -284,9 +284,16 @@ mod team_specs {
     use sctc::formation::FormationModel;
     use std::sync::Arc;
 
+    /// The formation of a spec file, elaborated without its supervisors,
+    /// checks and scenarios (formation5.sct's symbolic synthesis and checks
+    /// take minutes; they are measured in docs/benchmarks.md).
     pub fn spec_model(file: &str) -> Arc<FormationModel> {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
-        let src = SourceFile::new(file, std::fs::read_to_string(&path).unwrap());
+        let mut text = std::fs::read_to_string(&path).unwrap();
+        if let Some(at) = text.find("\nsupervisor ") {
+            text.truncate(at + 1);
+        }
+        let src = SourceFile::new(file, text);
         let model = sctc::driver::elaborate(&src).unwrap_or_else(|d| panic!("{file}: {d:?}"));
         model.formations[0].model.clone()
     }
