@@ -152,7 +152,7 @@ pub struct Edge {
 /// instead of a 24-byte `String` header and an allocation per state. Empty
 /// means the states are anonymous.
 ///
-/// The names may carry a *tag* a state: a `u32` that the layer which made
+/// The names may carry a *tag* a state: a `u64` that the layer which made
 /// the automaton gives its states (a derived plant's: which region a state
 /// is in) and reads back, through every composition, restriction and
 /// single-member subset, without parsing a name. `des/` never interprets
@@ -162,7 +162,7 @@ pub struct StateNames {
     buf: String,
     ends: Vec<u32>,
     /// One a state, or empty for none.
-    tags: Vec<u32>,
+    tags: Vec<u64>,
 }
 
 impl StateNames {
@@ -191,13 +191,13 @@ impl StateNames {
     }
 
     /// Gives the states tags, one a state (see the type's header).
-    pub fn set_tags(&mut self, tags: Vec<u32>) {
+    pub fn set_tags(&mut self, tags: Vec<u64>) {
         assert_eq!(tags.len(), self.len(), "one tag a state");
         self.tags = tags;
     }
 
     /// The tag of state `i`, `None` for none (or 0).
-    pub fn tag(&self, i: usize) -> Option<u32> {
+    pub fn tag(&self, i: usize) -> Option<u64> {
         self.tags.get(i).copied().filter(|&t| t != 0)
     }
 
@@ -329,6 +329,12 @@ impl Subsets {
         (s[3] == 1).then_some(s[0])
     }
 
+    /// The first member of set `x` (its smallest state id), unless it is empty.
+    pub fn first(&self, x: StateId) -> Option<StateId> {
+        let s = self.shown.get(x as usize)?;
+        (s[3] >= 1).then_some(s[0])
+    }
+
     fn write(&self, x: StateId, buf: &mut String) {
         let [a, b, c, count, index] = self.shown[x as usize];
         if count == 1 {
@@ -412,7 +418,7 @@ impl StateLabels {
     /// The tag of state `x` (see [`StateNames`]): its own, that of the
     /// first component of a composed state that has one, or that of the
     /// only member of a one-member subset.
-    pub fn tag(&self, x: StateId) -> Option<u32> {
+    pub fn tag(&self, x: StateId) -> Option<u64> {
         match self {
             StateLabels::Names(n) => n.tag(x as usize),
             StateLabels::Tuples(t) if (x as usize) < t.len() => t
@@ -486,7 +492,7 @@ impl StateLabels {
         match self {
             StateLabels::Anonymous => 0,
             StateLabels::Names(n) => {
-                n.buf.capacity() + 4 * n.ends.capacity() + 4 * n.tags.capacity()
+                n.buf.capacity() + 4 * n.ends.capacity() + 8 * n.tags.capacity()
             }
             StateLabels::Tuples(t) => {
                 4 * t.data.capacity() + t.parts.capacity() * size_of::<StateLabels>()
@@ -1239,7 +1245,7 @@ impl Automaton {
 
     /// Tags the states (one a state; see [`StateNames`]). The states must
     /// have given names.
-    pub fn with_state_tags(mut self, tags: Vec<u32>) -> Self {
+    pub fn with_state_tags(mut self, tags: Vec<u64>) -> Self {
         let StateLabels::Names(n) = &mut self.labels else {
             panic!("only named states carry tags");
         };

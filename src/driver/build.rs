@@ -146,7 +146,7 @@ pub fn build(
             let (s, note) = svg::render_with_dot(
                 &m.automaton,
                 d.as_deref(),
-                partition,
+                m.partition.as_ref().or(partition),
                 &options.renderer,
                 &palette,
             );

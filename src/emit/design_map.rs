@@ -121,8 +121,11 @@ pub fn design_svg(
     let mut names = String::new();
     for region in p.regions() {
         let g = p.region(region.i, region.j);
-        // The region's outline: outer arc, ray, inner arc, ray.
-        let steps = 24;
+        // The region's outline: outer arc, ray, inner arc, ray; an arc in
+        // one straight piece per 1.5 px of its length (at most 24), so that
+        // the thousands of small regions of a fine partition stay a small
+        // file.
+        let steps = ((g.r_hi * (g.theta_hi - g.theta_lo) * k / 1.5).ceil() as usize).clamp(1, 24);
         let mut d = String::new();
         for s in 0..=steps {
             let t = g.theta_lo + (g.theta_hi - g.theta_lo) * s as f64 / steps as f64;
@@ -215,7 +218,14 @@ pub fn design_svg(
             let cell =
                 ((g.r_hi - g.r_lo).min((g.r_lo + g.r_hi) / 2.0 * (g.theta_hi - g.theta_lo))) * k;
             let len = cell * 0.3;
-            for lr in [0.2, 0.5, 0.8] {
+            // An arrow shorter than its own head would be a blot: regions
+            // that small show their field in report.html's panel only.
+            let field = if len >= 6.0 {
+                &[0.2, 0.5, 0.8][..]
+            } else {
+                &[]
+            };
+            for &lr in field {
                 for lt in [0.2, 0.5, 0.8] {
                     let r = g.r_lo + (g.r_hi - g.r_lo) * lr;
                     let t = g.theta_lo + (g.theta_hi - g.theta_lo) * lt;

@@ -6,10 +6,11 @@
 //! every label drawn on its own edge.
 //!
 //! Two placements: the layered layout of [`crate::emit::layout`] for any
-//! automaton, and, for a plant derived from a partition (every state, or a
-//! component of every composed state, a region or detection state of the
-//! plant, by the tag its plant gave it), the partition itself: each state
-//! in its region, arrows between neighbours.
+//! automaton, and, for an automaton derived from a partition (every state,
+//! or a component of every composed state, a state of a derived plant, by
+//! the tag its plant gave it), the partition itself: each state in its
+//! region, a follower in transit on the boundary it crosses, states in no
+//! region under the disc, arrows between them.
 //!
 //! The output is deterministic: numbers are printed with fixed precision,
 //! elements in state and edge order.
@@ -18,7 +19,7 @@ use crate::des::{Automaton, StateId, StateLabels};
 use crate::emit::dot::{compress_events, grouped_edges};
 use crate::emit::layout::{self, NodeBox};
 use crate::emit::palette::{COLOURS, MIXED, Palette, family_name};
-use crate::hybrid::{Partition, PlantState};
+use crate::hybrid::{Partition, PlantState, Region};
 use std::fmt::Write as _;
 
 const FONT: f64 = 14.0;
@@ -73,6 +74,8 @@ struct Placement {
     loop_dir: Vec<f64>,
     /// Direction the initial arrow comes from.
     init_dir: Vec<f64>,
+    /// Per edge: drawn short at one end (see [`Stub`]).
+    stubs: Vec<Option<Stub>>,
     /// No text label on the edges (a legend names the colours).
     legend_only: bool,
     font: f64,
@@ -123,6 +126,7 @@ pub fn automaton_svg(a: &Automaton, palette: &Palette) -> String {
         bend,
         loop_dir: vec![-std::f64::consts::FRAC_PI_2; n],
         init_dir: vec![std::f64::consts::PI; n],
+        stubs: vec![None; arrows.len()],
         legend_only: false,
         font: FONT,
         width: l.width,
@@ -171,114 +175,204 @@ fn title(a: &Automaton) -> String {
     )
 }
 
-/// Where a state of a partition-shaped plant goes: its region (i, j) and
-/// the text shown in its circle.
+/// Where a state of a partition-shaped automaton goes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Spot {
+    /// In a region: a follower at rest there, or a detection or warning
+    /// state of the region.
+    In(Region),
+    /// On the boundary between two regions: a follower in transit.
+    Across(Region, Region),
+    /// In no region: a follower not yet placed, or a set of plant states
+    /// (a subset construction's) in several regions. Drawn in a row under
+    /// the partition.
+    Off,
+}
+
+/// A state of a partition-shaped automaton: where it goes and the text
+/// shown in its circle.
 struct OnPlane {
-    i: usize,
-    j: usize,
+    spot: Spot,
     shown: String,
 }
 
-/// A partition-shaped plant: for each state, the region its plant
-/// component is in — a derived plant's states carry it as their tag
-/// (`hybrid::PlantState::tag`), and a composed state carries its
-/// components' — and the text shown: the kind of that state (`R`, `d`,
-/// `b`) and the names of the other components. `None` when some state has
-/// no region of `p`.
+/// What the components of state `x` say: the plant states among them (by
+/// the tags their plants gave them), whether one is a set of several plant
+/// states, and the names of the other components, in order.
+#[derive(Default, PartialEq)]
+struct Components {
+    plant: Vec<PlantState>,
+    several: bool,
+    others: Vec<String>,
+}
+
+fn components(labels: &StateLabels, x: StateId, out: &mut Components) {
+    let name = |out: &mut Components| {
+        let mut s = String::new();
+        labels.write(x, &mut s);
+        out.others.push(s);
+    };
+    match labels {
+        StateLabels::Names(n) => match n.tag(x as usize).and_then(PlantState::from_tag) {
+            Some(state) => out.plant.push(state),
+            None => name(out),
+        },
+        StateLabels::Tuples(t) => {
+            let parts: Vec<Components> = t
+                .parts()
+                .iter()
+                .zip(t.get(x))
+                .map(|(part, &y)| {
+                    let mut c = Components::default();
+                    components(part, y, &mut c);
+                    c
+                })
+                .collect();
+            // Equal halves (a supervisor's state: its plant's and its
+            // specification's, a restriction of the plant) are said once.
+            let same = parts.windows(2).all(|w| w[0] == w[1]);
+            for c in parts.into_iter().take(if same { 1 } else { usize::MAX }) {
+                out.plant.extend(c.plant);
+                out.several |= c.several;
+                out.others.extend(c.others);
+            }
+        }
+        StateLabels::Subsets(s) => match s.single(x) {
+            Some(m) => components(s.of(), m, out),
+            None if s.first(x).is_some_and(|m| s.of().tag(m).is_some()) => out.several = true,
+            None => name(out),
+        },
+        StateLabels::Anonymous => name(out),
+    }
+}
+
+/// The most characters shown in the circle of a state in no region (its
+/// tooltip has the whole name).
+const OFF_CHARS: usize = 18;
+
+/// A partition-shaped automaton: for each state, where its plant
+/// component is — a derived plant's states carry it as their tag
+/// (`hybrid::PlantState::tag`), and a composed, restricted or
+/// single-member-subset state carries its components' — and the text
+/// shown: the kind of that state (`R`, `d`, `b`, `T`, `U`) and the names of
+/// the other components. A composed state may hold several copies of one
+/// plant state (a supervisor synthesised against a restriction of its
+/// plant holds the plant's state and the specification's, which agree);
+/// they are one place. `None` when some state has no plant component, is
+/// in two places at once (a module of two followers: each has its own
+/// region), or is outside `p`.
 fn regions_of(a: &Automaton, p: &Partition) -> Option<Vec<OnPlane>> {
+    let inside = |r: Region| (1..=p.rings()).contains(&r.i) && (1..=p.sectors()).contains(&r.j);
     (0..a.num_states() as StateId)
         .map(|x| {
-            let (state, others) = placed(a.labels(), x)?;
-            let r = state.region().or(match state {
-                PlantState::Detect(r) => Some(r),
-                _ => None,
-            })?;
-            if !(1..=p.rings()).contains(&r.i) || !(1..=p.sectors()).contains(&r.j) {
+            let mut c = Components::default();
+            components(a.labels(), x, &mut c);
+            if c.several {
+                let name = a.state_name(x);
+                let shown = if name.chars().count() > OFF_CHARS {
+                    let cut: String = name.chars().take(OFF_CHARS - 1).collect();
+                    format!("{cut}…")
+                } else {
+                    name
+                };
+                return Some(OnPlane {
+                    spot: Spot::Off,
+                    shown,
+                });
+            }
+            let &state = c.plant.first()?;
+            if c.plant.iter().any(|&s| s != state) {
                 return None;
             }
-            let kind = match state {
-                PlantState::Rest(_) => "R",
-                PlantState::Detect(_) => "d",
-                _ => "b",
+            let (spot, kind) = match state {
+                PlantState::Rest(r) => (Spot::In(r), "R"),
+                PlantState::Detect(r) => (Spot::In(r), "d"),
+                PlantState::LeaderAhead(r) => (Spot::In(r), "b"),
+                PlantState::Transit { from, to } => (Spot::Across(from, to), "T"),
+                PlantState::Unplaced => (Spot::Off, "U"),
             };
+            match spot {
+                Spot::In(r) if !inside(r) => return None,
+                Spot::Across(r, t) if !inside(r) || !inside(t) => return None,
+                _ => {}
+            }
             let mut shown = vec![kind.to_string()];
-            shown.extend(others);
+            shown.extend(c.others);
             Some(OnPlane {
-                i: r.i,
-                j: r.j,
+                spot,
                 shown: shown.join("|"),
             })
         })
         .collect()
 }
 
-/// The plant state of `x` (from its tag) and the names of the other
-/// components of a composed state, in order.
-fn placed(labels: &StateLabels, x: StateId) -> Option<(PlantState, Vec<String>)> {
-    match labels {
-        StateLabels::Names(n) => Some((PlantState::from_tag(n.tag(x as usize)?)?, Vec::new())),
-        StateLabels::Tuples(t) => {
-            let tuple = t.get(x);
-            let (k, (state, inner)) = t
-                .parts()
-                .iter()
-                .zip(tuple)
-                .enumerate()
-                .find_map(|(k, (part, &y))| placed(part, y).map(|p| (k, p)))?;
-            let mut others = Vec::new();
-            for (m, (part, &y)) in t.parts().iter().zip(tuple).enumerate() {
-                if m == k {
-                    others.extend(inner.iter().cloned());
-                } else {
-                    let mut name = String::new();
-                    part.write(y, &mut name);
-                    others.push(name);
-                }
-            }
-            Some((state, others))
-        }
-        StateLabels::Subsets(s) => placed(s.of(), s.single(x)?),
-        StateLabels::Anonymous => None,
-    }
-}
-
-/// The SVG of a plant derived from `p` drawn on the partition: rings of
-/// equal width around a hole wide enough for the innermost sector's
-/// states, each state inside its region (`R` for a region state, `d` for
-/// a detection state, followed by the rest of a product state's name),
-/// transitions as arrows between them. `None` when a state is not named
-/// after a region of `p`.
+/// The SVG of an automaton derived from `p` drawn on the partition (a
+/// plant, a closed loop with it, a supervisor synthesised on it, a
+/// formation follower's module): rings of equal width around a hole wide
+/// enough for the innermost sector's states, each state inside its region
+/// (`R` for a region state, `d` for a detection state, `b` for a leader
+/// warning, followed by the other components' names), a follower in transit
+/// (`T`) on the boundary it crosses, states in no region (`U`, a follower
+/// not yet placed) in a row under the partition, with their arrows drawn
+/// short at the region end (a line across the plane to each would hide
+/// it). Transitions are arrows coloured by event family, named in a
+/// legend. `None` when the states are not all places of `p` (see
+/// [`regions_of`]) or none is in a region.
 pub fn partition_svg(a: &Automaton, p: &Partition, palette: &Palette) -> Option<String> {
-    let regions = regions_of(a, p)?;
+    let places = regions_of(a, p)?;
+    if places.iter().all(|s| s.spot == Spot::Off) {
+        return None;
+    }
     let n = a.num_states();
     let (rings, sectors) = (p.rings(), p.sectors());
     let mut members: Vec<Vec<usize>> = vec![Vec::new(); rings * sectors];
-    for (x, r) in regions.iter().enumerate() {
-        members[(r.i - 1) * sectors + (r.j - 1)].push(x);
+    for (x, r) in places.iter().enumerate() {
+        if let Spot::In(r) = r.spot {
+            members[(r.i - 1) * sectors + (r.j - 1)].push(x);
+        }
     }
+    let across = places.iter().any(|s| matches!(s.spot, Spot::Across(..)));
     // States of a region stack radially first (sectors are narrow near
     // the centre), in a grid of at least as many rows as columns.
     let most = members.iter().map(Vec::len).max().unwrap_or(1).max(1);
     let cols = (most as f64).sqrt().floor().max(1.0) as usize;
     let rows = most.div_ceil(cols);
     let font = 12.0;
-    let shown: Vec<String> = regions.into_iter().map(|r| r.shown).collect();
-    let r_node = shown
+    let on_plane = |s: &OnPlane| s.spot != Spot::Off;
+    let r_node = places
         .iter()
-        .map(|s| text_width(s, font) / 2.0 + 4.0)
+        .filter(|s| on_plane(s))
+        .map(|s| text_width(&s.shown, font) / 2.0 + 4.0)
         .fold(12.0, f64::max);
     let step = 2.0 * r_node + 34.0;
-    let ring_w = (rows as f64 * step + 24.0).max(90.0);
+    // A state in transit sits on the boundary it crosses: each ring then
+    // has room for one on either side of its grid, and beside the region's
+    // name on the boundary between two rings (`gap` from the middle).
+    let gap = r_node + 30.0;
+    let mut ring_w = (rows as f64 * step + 24.0).max(90.0);
+    if across {
+        ring_w = ring_w.max(rows as f64 * step + 2.0 * r_node + 12.0);
+    }
+    let mid = if across { 0.5 } else { 0.55 };
     let angles = p.angles();
     let min_sector = angles
         .windows(2)
         .map(|w| w[1] - w[0])
         .fold(f64::INFINITY, f64::min);
-    let hole = (ring_w * 0.6).max((cols as f64 * step + 24.0) / min_sector - ring_w / 2.0);
+    let mut hole = (ring_w * 0.6).max((cols as f64 * step + 24.0) / min_sector - ring_w / 2.0);
+    if across {
+        // Ring 1: its grid between two transits on its rays, and two
+        // transits with the region's name between them on its outer circle.
+        let inner = ring_w * mid - (r_node + 6.0);
+        hole = hole
+            .max(((cols - 1) as f64 * step + 4.0 * r_node + 24.0) / min_sector - inner)
+            .max((2.0 * (gap + r_node) + 24.0) / min_sector - ring_w);
+    }
     let outer = hole + rings as f64 * ring_w;
     let margin = 60.0;
     let c = outer + margin;
-    let (width, height) = (2.0 * c, 2.0 * c + 50.0);
+    let width = (2.0 * c).max(text_width(&title(a), FONT + 4.0) + 40.0);
+    let mut height = 2.0 * c + 50.0;
     let cy = c + 40.0;
     // Plane angle θ (counter-clockwise) at radius ρ → SVG point.
     let at = |rho: f64, theta: f64| [c + rho * theta.cos(), cy - rho * theta.sin()];
@@ -318,27 +412,105 @@ pub fn partition_svg(a: &Automaton, p: &Partition, palette: &Palette) -> Option<
     }
     // States: a grid in each region, in (radial, tangential) coordinates.
     let mut pos = vec![[0.0; 2]; n];
-    let mut outward = vec![0.0; n];
+    let mut outward = vec![-std::f64::consts::FRAC_PI_2; n];
+    let mut radius = vec![r_node; n];
+    let t_mid = |j: usize| (angles[j - 1] + angles[j]) / 2.0;
+    let rho_mid = |i: usize| hole + (i as f64 - 1.0 + mid) * ring_w;
     for i in 1..=rings {
         for j in 1..=sectors {
             let m = &members[(i - 1) * sectors + (j - 1)];
-            let t_mid = (angles[j - 1] + angles[j]) / 2.0;
-            let rho_mid = hole + (i as f64 - 0.55) * ring_w;
             let cols_here = cols.min(m.len()).max(1);
             let rows_here = m.len().div_ceil(cols_here);
             for (k, &x) in m.iter().enumerate() {
                 let (row, col) = (k / cols_here, k % cols_here);
                 let dr = (row as f64 - (rows_here as f64 - 1.0) / 2.0) * step;
                 let ds = (col as f64 - (cols_here as f64 - 1.0) / 2.0) * step;
-                let rho = rho_mid + dr;
-                pos[x] = at(rho, t_mid - ds / rho);
-                outward[x] = -(t_mid - ds / rho);
+                let rho = rho_mid(i) + dr;
+                pos[x] = at(rho, t_mid(j) - ds / rho);
+                outward[x] = -(t_mid(j) - ds / rho);
             }
         }
+    }
+    // Transits: on the shared boundary, the two directions side by side.
+    for (x, s) in places.iter().enumerate() {
+        let Spot::Across(from, to) = s.spot else {
+            continue;
+        };
+        let (theta, rho) = if from.j == to.j && from.i.abs_diff(to.i) == 1 {
+            let rho = hole + from.i.max(to.i) as f64 * ring_w - ring_w;
+            let side = if to.i > from.i { -1.0 } else { 1.0 };
+            (t_mid(from.j) + side * gap / rho, rho)
+        } else if from.i == to.i && (from.j % sectors + 1 == to.j || to.j % sectors + 1 == from.j) {
+            // The ray between them: angles[j] after sector j (the last
+            // sector's is the first ray, once round).
+            let counter = from.j % sectors + 1 == to.j;
+            let ray = if counter { from.j } else { to.j } % sectors;
+            let side = if counter { 1.0 } else { -1.0 };
+            (angles[ray], rho_mid(from.i) + side * (r_node + 6.0))
+        } else {
+            // Not neighbours: half-way between the two regions' middles.
+            let (a0, a1) = (
+                at(rho_mid(from.i), t_mid(from.j)),
+                at(rho_mid(to.i), t_mid(to.j)),
+            );
+            let q = scale(add(a0, a1), 0.5);
+            let (dx, dy) = (q[0] - c, cy - q[1]);
+            (dy.atan2(dx), dx.hypot(dy))
+        };
+        pos[x] = at(rho, theta);
+        outward[x] = -theta;
+    }
+    // States in no region: rows under the partition, each circle as wide
+    // as its own text.
+    let off: Vec<usize> = (0..n).filter(|&x| !on_plane(&places[x])).collect();
+    let shown: Vec<String> = places.into_iter().map(|r| r.shown).collect();
+    if !off.is_empty() {
+        let r_off = off
+            .iter()
+            .map(|&x| text_width(&shown[x], font) / 2.0 + 4.0)
+            .fold(12.0, f64::max);
+        let _ = writeln!(
+            bg,
+            "<text x=\"30\" y=\"{:.1}\" font-size=\"14\" fill=\"#1f2933\">In no region (their arrows are drawn short, from ○, at the region end):</text>",
+            height + 6.0
+        );
+        let (mut x0, mut y0) = (30.0, height + 34.0 + r_off);
+        for &x in &off {
+            let w = 2.0 * radius_of(&shown[x], font) + 40.0;
+            if x0 + w > width - 20.0 && x0 > 30.0 {
+                x0 = 30.0;
+                y0 += 2.0 * r_off + 40.0;
+            }
+            radius[x] = radius_of(&shown[x], font);
+            pos[x] = [x0 + radius[x] + 10.0, y0];
+            x0 += w;
+        }
+        height = y0 + r_off + 30.0;
     }
     let arrows = arrows(a, palette);
     let same = vec![false; arrows.len()];
     let bend = twin_bends(&arrows, &same, 10.0);
+    // An arrow between a state in no region and one on the plane is drawn
+    // short at the plane end, turned away from the state's other arrows.
+    let mut stubs_at = vec![0usize; n];
+    let stubs: Vec<Option<Stub>> = arrows
+        .iter()
+        .map(|ar| {
+            let (f, t) = (on_plane_at(&off, ar.from), on_plane_at(&off, ar.to));
+            let (at, incoming) = match (f, t) {
+                (false, true) => (ar.to, true),
+                (true, false) => (ar.from, false),
+                _ => return None,
+            };
+            let k = stubs_at[at];
+            stubs_at[at] += 1;
+            Some(Stub {
+                at,
+                dir: outward[at] - 0.75 - 0.35 * k as f64,
+                incoming,
+            })
+        })
+        .collect();
     // Arrows are coloured by event family (the build's palette, so a
     // family looks the same in every picture), named in a legend: a text
     // label on each of hundreds of short arrows would hide the plane. The
@@ -356,7 +528,7 @@ pub fn partition_svg(a: &Automaton, p: &Partition, palette: &Palette) -> Option<
     }
     families.sort();
     let legend_y = height;
-    let height = height + 30.0 + 22.0 * families.len() as f64;
+    height += 30.0 + 22.0 * families.len() as f64;
     for (k, (_, f, dashed, colour)) in families.iter().enumerate() {
         let y = legend_y + 16.0 + 22.0 * k as f64;
         let _ = writeln!(
@@ -373,19 +545,41 @@ pub fn partition_svg(a: &Automaton, p: &Partition, palette: &Palette) -> Option<
     }
     let p = Placement {
         pos,
-        radius: vec![r_node; n],
+        radius,
         shown,
         routes: vec![Vec::new(); arrows.len()],
         bend,
         loop_dir: outward.clone(),
         init_dir: outward.iter().map(|t| t + 0.6).collect(),
+        stubs,
         legend_only: true,
         font,
-        width: width.max(text_width(&title(a), FONT + 4.0) + 40.0),
+        width,
         height,
         background: bg,
     };
     Some(draw(a, &arrows, &p, &same))
+}
+
+/// The radius of a circle around `text`.
+fn radius_of(text: &str, font: f64) -> f64 {
+    (text_width(text, font) / 2.0 + 4.0).max(12.0)
+}
+
+/// Whether state `x` is on the plane (not in the sorted list `off`).
+fn on_plane_at(off: &[usize], x: usize) -> bool {
+    off.binary_search(&x).is_err()
+}
+
+/// An arrow drawn short at one end: between a state in no region and
+/// state `at` on the plane.
+#[derive(Clone, Copy, Debug)]
+struct Stub {
+    at: usize,
+    /// Its direction away from `at` (radians, SVG frame).
+    dir: f64,
+    /// Into `at` (else out of it).
+    incoming: bool,
 }
 
 fn pt(p: [f64; 2]) -> String {
@@ -474,6 +668,34 @@ fn draw(a: &Automaton, arrows: &[Arrow], p: &Placement, same_layer: &[bool]) -> 
         } else {
             ""
         };
+        if let Some(st) = p.stubs[k] {
+            // A short arrow at `st.at`, from (or to) a small circle.
+            let c = p.pos[st.at];
+            let d = [st.dir.cos(), st.dir.sin()];
+            let r = outer_r(st.at);
+            let near = add(c, scale(d, r + 1.0));
+            let far = add(c, scale(d, r + 30.0));
+            let (s0, e0) = if st.incoming {
+                (far, near)
+            } else {
+                (near, far)
+            };
+            let _ = writeln!(
+                out,
+                "<g class=\"edge stub\"><title>{} → {}: {}</title><circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3\" fill=\"white\" stroke=\"{}\" stroke-width=\"1.3\"/><path d=\"M{} L{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.3\"{dash} marker-end=\"url(#{})\"/></g>",
+                esc(&a.state_name(ar.from as u32)),
+                esc(&a.state_name(ar.to as u32)),
+                esc(&ar.label),
+                far[0],
+                far[1],
+                ar.colour,
+                pt(s0),
+                pt(e0),
+                ar.colour,
+                marker_id(ar.colour)
+            );
+            continue;
+        }
         let (path, anchors) = if ar.from == ar.to {
             let c = p.pos[ar.from];
             let r = outer_r(ar.from);

@@ -10,7 +10,10 @@
 //! order with the fewest crossings; vertical positions minimise the squared
 //! distance to the neighbours' mean under the minimum-separation
 //! constraints (isotonic regression by pool-adjacent-violators, exact and
-//! linear time). Every step is deterministic: ties break by index.
+//! linear time). A layer that would make the drawing a tall sliver (a state
+//! with hundreds of successors, as a formation's placements give) is
+//! staggered into columns, chosen for a screen's aspect. Every step is
+//! deterministic: ties break by index.
 
 /// A node to place: its half height and half width (pixels).
 #[derive(Clone, Copy, Debug)]
@@ -38,6 +41,10 @@ pub struct Layout {
 const DUMMY_BUDGET: usize = 40_000;
 const SWEEPS: usize = 8;
 const NODE_GAP: f64 = 22.0;
+/// Between the columns of a staggered layer.
+const COLUMN_GAP: f64 = 24.0;
+/// The aspect (width : height) a staggered drawing aims at: a screen's.
+const ASPECT: f64 = 1.5;
 const DUMMY_HALF: f64 = 12.0;
 
 /// Lays out `boxes.len()` nodes with edges `(from, to, label_width)`,
@@ -124,37 +131,67 @@ pub fn layered(boxes: &[NodeBox], edges: &[(usize, usize, f64)], roots: &[usize]
         let l = l.min(depth);
         gap_label[l] = gap_label[l].max(w);
     }
+    let sep = |a: usize, b: usize| half(a).half_h + half(b).above + NODE_GAP;
+    let hw: Vec<f64> = layers
+        .iter()
+        .map(|ly| ly.iter().map(|&v| half(v).half_w).fold(0.0, f64::max))
+        .collect();
+    // A layer far taller than the drawing is wide (a state with hundreds
+    // of successors) is staggered into columns: its k-th node goes to
+    // column k mod c, and consecutive nodes need only 1/c of the
+    // separation, since nodes c apart are a full separation apart and
+    // neighbours sit side by side.
+    let gaps: Vec<f64> = (0..=depth)
+        .map(|l| 50.0f64.max(gap_label[l] + 30.0))
+        .collect();
+    let full_sep: Vec<f64> = layers
+        .iter()
+        .map(|ly| {
+            let h = ly.iter().map(|&v| half(v).half_h).fold(0.0, f64::max);
+            let a = ly.iter().map(|&v| half(v).above).fold(0.0, f64::max);
+            h + a + NODE_GAP
+        })
+        .collect();
+    let cols = stagger(&layers, &hw, &gaps, &full_sep);
+    let col_w = |l: usize| 2.0 * hw[l] + COLUMN_GAP;
     let mut x_of = vec![0.0; depth];
     let mut x = 40.0;
     for l in 0..depth {
-        let hw = layers[l]
-            .iter()
-            .map(|&v| half(v).half_w)
-            .fold(0.0, f64::max);
         if l > 0 {
-            let prev = layers[l - 1]
-                .iter()
-                .map(|&v| half(v).half_w)
-                .fold(0.0, f64::max);
-            x += prev + 50.0f64.max(gap_label[l] + 30.0) + hw;
+            let prev_right = (cols[l - 1] - 1) as f64 * col_w(l - 1) + hw[l - 1];
+            x += prev_right + gaps[l] + hw[l];
         } else {
-            x += hw;
+            x += hw[l];
         }
         x_of[l] = x;
     }
-    let last_hw = layers.last().map_or(0.0, |ly| {
-        ly.iter().map(|&v| half(v).half_w).fold(0.0, f64::max)
-    });
-    let width = x + last_hw + 30.0f64.max(gap_label[depth] + 20.0) + 20.0;
+    let last_right = depth
+        .checked_sub(1)
+        .map_or(0.0, |l| (cols[l] - 1) as f64 * col_w(l) + hw[l]);
+    let width = x + last_right + 30.0f64.max(gap_label[depth] + 20.0) + 20.0;
+    // The column of each node within its layer.
+    let mut column = vec![0usize; nv];
+    for (l, ly) in layers.iter().enumerate() {
+        for (k, &v) in ly.iter().enumerate() {
+            column[v] = k % cols[l];
+        }
+    }
     // Vertical: stacked, then pulled towards the neighbours.
+    let seps_of = |l: usize, ly: &[usize]| -> Vec<f64> {
+        (0..ly.len())
+            .map(|k| match k {
+                0 => 0.0,
+                _ if cols[l] > 1 => full_sep[l] / cols[l] as f64,
+                _ => sep(ly[k - 1], ly[k]),
+            })
+            .collect()
+    };
     let mut y = vec![0.0; nv];
-    let sep = |a: usize, b: usize| half(a).half_h + half(b).above + NODE_GAP;
-    for ly in &layers {
+    for (l, ly) in layers.iter().enumerate() {
+        let seps = seps_of(l, ly);
         let mut acc = 0.0;
         for (k, &v) in ly.iter().enumerate() {
-            if k > 0 {
-                acc += sep(ly[k - 1], v);
-            }
+            acc += seps[k];
             y[v] = acc;
         }
         let mid = acc / 2.0;
@@ -163,7 +200,7 @@ pub fn layered(boxes: &[NodeBox], edges: &[(usize, usize, f64)], roots: &[usize]
         }
     }
     for _ in 0..6 {
-        for ly in &layers {
+        for (l, ly) in layers.iter().enumerate() {
             let desired: Vec<f64> = ly
                 .iter()
                 .map(|&v| {
@@ -175,9 +212,7 @@ pub fn layered(boxes: &[NodeBox], edges: &[(usize, usize, f64)], roots: &[usize]
                     }
                 })
                 .collect();
-            let seps: Vec<f64> = (0..ly.len())
-                .map(|k| if k == 0 { 0.0 } else { sep(ly[k - 1], ly[k]) })
-                .collect();
+            let seps = seps_of(l, ly);
             for (v, yy) in ly.iter().zip(constrained_fit(&desired, &seps)) {
                 y[*v] = yy;
             }
@@ -191,7 +226,10 @@ pub fn layered(boxes: &[NodeBox], edges: &[(usize, usize, f64)], roots: &[usize]
         .fold(f64::NEG_INFINITY, f64::max);
     let (top, bottom) = if nv == 0 { (0.0, 0.0) } else { (top, bottom) };
     let shift = 70.0 - top;
-    let pos_of = |v: usize| [x_of[vlayer[v]], y[v] + shift];
+    let pos_of = |v: usize| {
+        let l = vlayer[v];
+        [x_of[l] + column[v] as f64 * col_w(l), y[v] + shift]
+    };
     Layout {
         pos: (0..n).map(pos_of).collect(),
         routes: chains
@@ -202,6 +240,45 @@ pub fn layered(boxes: &[NodeBox], edges: &[(usize, usize, f64)], roots: &[usize]
         width,
         height: bottom - top + 110.0,
     }
+}
+
+/// The number of columns of each layer: 1 unless the drawing would be
+/// more than twice as tall as wide, else the staggering, chosen over every
+/// height the tallest layer can be cut to, whose aspect comes closest to
+/// [`ASPECT`]. `hw` is each layer's widest half node, `gaps[l]` the gap
+/// before layer `l`, `full_sep` a layer's separation of two nodes.
+fn stagger(layers: &[Vec<usize>], hw: &[f64], gaps: &[f64], full_sep: &[f64]) -> Vec<usize> {
+    let depth = layers.len();
+    let mut cols = vec![1usize; depth];
+    let height = |l: usize, c: usize| layers[l].len().div_ceil(c) as f64 * full_sep[l];
+    let tallest = (0..depth).map(|l| height(l, 1)).fold(0.0, f64::max);
+    let base_width: f64 = (0..depth).map(|l| 2.0 * hw[l] + gaps[l]).sum();
+    if tallest <= 2.0 * base_width {
+        return cols;
+    }
+    let most = layers.iter().map(Vec::len).max().unwrap_or(1);
+    let mut best = (f64::INFINITY, 1usize);
+    for c in 1..=most {
+        // Every layer cut to at most the tallest one's height in c columns.
+        let target = tallest / c as f64;
+        let (mut w, mut h) = (base_width, 0.0f64);
+        for l in 0..depth {
+            let need = ((layers[l].len() as f64 * full_sep[l]) / target).ceil() as usize;
+            let k = need.clamp(1, layers[l].len().max(1));
+            w += (k - 1) as f64 * (2.0 * hw[l] + COLUMN_GAP);
+            h = h.max(height(l, k));
+        }
+        let score = ((w / h) / ASPECT).ln().abs();
+        if score < best.0 {
+            best = (score, c);
+        }
+    }
+    let target = tallest / best.1 as f64;
+    for l in 0..depth {
+        let need = ((layers[l].len() as f64 * full_sep[l]) / target).ceil() as usize;
+        cols[l] = need.clamp(1, layers[l].len().max(1));
+    }
+    cols
 }
 
 /// Breadth-first depth from `roots`, then from each unreached node in index order.
@@ -419,5 +496,26 @@ mod tests {
         let mut ys: Vec<f64> = (1..=20).map(|k| l.pos[k][1]).collect();
         ys.sort_by(f64::total_cmp);
         assert!(ys.windows(2).all(|w| w[1] - w[0] >= 40.0 + NODE_GAP - 1e-9));
+    }
+
+    #[test]
+    fn a_wide_layer_is_staggered_to_a_readable_aspect_without_overlaps() {
+        // One state with 400 successors: a column 25 000 px tall, unwrapped.
+        let n = 401;
+        let edges: Vec<_> = (1..n).map(|k| (0, k, 30.0)).collect();
+        let l = layered(&vec![unit(); n], &edges, &[0]);
+        let aspect = l.width / l.height;
+        assert!(aspect > 0.75 && aspect < 3.0, "{} × {}", l.width, l.height);
+        for a in 0..n {
+            for b in a + 1..n {
+                let (p, q) = (l.pos[a], l.pos[b]);
+                let apart = (p[0] - q[0]).abs() >= 40.0 || (p[1] - q[1]).abs() >= 40.0;
+                assert!(apart, "{a} at {p:?} and {b} at {q:?} overlap");
+            }
+        }
+        // A layer that fits stays one column: the chain's nodes share a y.
+        let chain: Vec<_> = (0..5).map(|k| (k, k + 1, 10.0)).collect();
+        let l = layered(&[unit(); 6], &chain, &[0]);
+        assert!(l.pos.windows(2).all(|w| w[0][0] < w[1][0]));
     }
 }

@@ -3,9 +3,10 @@
 //! external DOT renderer the binary supplies (Graphviz's `dot`, run as a
 //! subprocess by the binary; the library starts no process).
 //!
-//! A plant derived from a partition is always drawn on the partition by
-//! sctc's own code: Graphviz's layered picture of it says less than the
-//! plane does.
+//! An automaton derived from a partition (a plant, a closed loop with it,
+//! a supervisor synthesised on it, a formation follower's module) is always
+//! drawn on the partition by sctc's own code: Graphviz's layered picture of
+//! it says less than the plane does.
 
 use crate::des::Automaton;
 use crate::emit::palette::Palette;
@@ -48,8 +49,9 @@ impl fmt::Debug for Renderer {
 
 /// The SVG of `a`, and a note when the picture is not what a reader would
 /// expect: a summary box past [`dot::SUMMARY_LIMIT`] states, or sctc's own
-/// drawing standing in for the chosen renderer. `partition` is the spec's partition, if any:
-/// automata whose states are its regions are drawn on it. Colours come
+/// drawing standing in for the chosen renderer. `partition` is the
+/// partition `a` was derived from, if any: an automaton whose states are
+/// places of it (by its plant components' tags) is drawn on it. Colours come
 /// from `a`'s own events; a build passes its palette to
 /// [`render_with_dot`] instead.
 pub fn render(

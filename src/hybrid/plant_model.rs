@@ -54,30 +54,42 @@ impl PlantState {
     /// The tag the plant's automaton carries for this state (see
     /// `des::StateNames`): where a drawing of the partition puts it, kept
     /// through every composition with other automata, so a composed state
-    /// is placed by its plant component's id, never by its name. 0 (no
-    /// tag) for states that are in no one region.
-    pub fn tag(self) -> u32 {
-        let (kind, r) = match self {
-            PlantState::Rest(r) => (1, r),
-            PlantState::Detect(r) => (2, r),
-            PlantState::LeaderAhead(r) => (3, r),
-            PlantState::Unplaced | PlantState::Transit { .. } => return 0,
+    /// is placed by its plant component's id, never by its name. Every
+    /// state has one (never 0): its kind in the top bits, then up to two
+    /// regions of 15 bits a coordinate (rings and sectors are at most
+    /// 20 000 each, the region limit), so [`PlantState::from_tag`] gives
+    /// the state back whole.
+    pub fn tag(self) -> u64 {
+        let r = |r: Region| {
+            debug_assert!(r.i < 1 << 15 && r.j < 1 << 15);
+            (r.i as u64) << 15 | r.j as u64
         };
-        // Rings and sectors are at most 20 000 each (the region limit).
-        debug_assert!(r.i < 1 << 15 && r.j < 1 << 15);
-        kind << 30 | (r.i as u32) << 15 | r.j as u32
+        let (kind, first, second) = match self {
+            PlantState::Rest(x) => (1, r(x), 0),
+            PlantState::Detect(x) => (2, r(x), 0),
+            PlantState::LeaderAhead(x) => (3, r(x), 0),
+            PlantState::Unplaced => (4, 0, 0),
+            PlantState::Transit { from, to } => (5, r(from), r(to)),
+        };
+        kind << 60 | first << 30 | second
     }
 
     /// The state of a [`PlantState::tag`].
-    pub fn from_tag(tag: u32) -> Option<PlantState> {
-        let r = Region {
-            i: ((tag >> 15) & 0x7fff) as usize,
-            j: (tag & 0x7fff) as usize,
+    pub fn from_tag(tag: u64) -> Option<PlantState> {
+        let r = |bits: u64| Region {
+            i: ((bits >> 15) & 0x7fff) as usize,
+            j: (bits & 0x7fff) as usize,
         };
-        match tag >> 30 {
-            1 => Some(PlantState::Rest(r)),
-            2 => Some(PlantState::Detect(r)),
-            3 => Some(PlantState::LeaderAhead(r)),
+        let (first, second) = (r(tag >> 30), r(tag));
+        match tag >> 60 {
+            1 => Some(PlantState::Rest(first)),
+            2 => Some(PlantState::Detect(first)),
+            3 => Some(PlantState::LeaderAhead(first)),
+            4 => Some(PlantState::Unplaced),
+            5 => Some(PlantState::Transit {
+                from: first,
+                to: second,
+            }),
             _ => None,
         }
     }
@@ -275,4 +287,33 @@ pub fn event_map(from: &Automaton, to: &Automaton) -> Vec<Option<EventId>> {
         .iter()
         .map(|(_, e)| to.alphabet().get(&e.name))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_state_comes_back_from_its_tag() {
+        let big = Region {
+            i: 20_000,
+            j: 20_000,
+        };
+        let r = Region { i: 3, j: 7 };
+        let states = [
+            PlantState::Rest(r),
+            PlantState::Detect(big),
+            PlantState::LeaderAhead(r),
+            PlantState::Unplaced,
+            PlantState::Transit { from: r, to: big },
+            PlantState::Transit { from: big, to: r },
+        ];
+        for s in states {
+            assert_ne!(s.tag(), 0, "{s}");
+            assert_eq!(PlantState::from_tag(s.tag()), Some(s), "{s}");
+        }
+        let tags: std::collections::BTreeSet<u64> = states.iter().map(|s| s.tag()).collect();
+        assert_eq!(tags.len(), states.len(), "distinct states, distinct tags");
+        assert_eq!(PlantState::from_tag(0), None);
+    }
 }

@@ -643,7 +643,12 @@ impl Elaborator {
                     "NOT "
                 }
             ));
-            parts.push((members, m.supervisor.clone()));
+            // One follower's module is drawn on that follower's partition.
+            let partition = match m.members[..] {
+                [k] => Some(fs[k].design.partition.clone()),
+                _ => None,
+            };
+            parts.push((members, m.supervisor.clone(), partition));
         }
         self.notes.push(format!(
             "modular({}): {} modules against their own plants: {}",
@@ -651,7 +656,7 @@ impl Elaborator {
             parts.len(),
             lines.join(", ")
         ));
-        let refs: Vec<&Automaton> = parts.iter().map(|(_, a)| a).collect();
+        let refs: Vec<&Automaton> = parts.iter().map(|(_, a, _)| a).collect();
         let product = match parallel_n_with(&refs, "modular", &self.limits()) {
             Ok(j) => j.automaton,
             Err(e) => return self.des_failed(e, span, "the product of the modules"),
@@ -661,7 +666,7 @@ impl Elaborator {
             self.formations
                 .modular
                 .insert(name.to_string(), spec.name.clone());
-            for (members, a) in parts {
+            for (members, a, partition) in parts {
                 let mname = format!("{name}_{members}");
                 let ident = ast::Ident {
                     name: mname.clone(),
@@ -674,6 +679,7 @@ impl Elaborator {
                     automaton: a.named(mname),
                     origin: format!("module of modular({})", id.name),
                     span: span.clone(),
+                    partition,
                 });
             }
         }

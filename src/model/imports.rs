@@ -301,6 +301,7 @@ impl Elaborator {
                 automaton: c.automaton.named(name),
                 origin: format!("import \"{}\"", decl.path),
                 span: ident.span,
+                partition: None,
             });
         }
         if failed { Err(super::Reported) } else { Ok(()) }

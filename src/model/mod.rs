@@ -46,6 +46,11 @@ pub struct ModelAutomaton {
     /// How it was obtained, e.g. `explicit`, `supcon(FACT, SPEC)`.
     pub origin: String,
     pub span: Span,
+    /// The partition its states are places of when that is not the
+    /// file's: a formation follower's module lies on the follower's own
+    /// partition. Its drawing is made on this one (else on the file's, when
+    /// its states fit there).
+    pub partition: Option<crate::hybrid::Partition>,
 }
 
 /// The outcome of one `check` statement.
@@ -594,6 +599,7 @@ impl Elaborator {
                             automaton: a.named(decl.name.name.clone()),
                             origin,
                             span: decl.name.span.clone(),
+                            partition: None,
                         });
                         Ok(())
                     }

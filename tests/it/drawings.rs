@@ -422,3 +422,113 @@ fn a_dot_renderer_is_not_given_automata_past_its_limit() {
     assert_draws_everything(a, &s);
     assert!(note.unwrap().contains("the DOT renderer failed (no)"));
 }
+
+/// The centre of every state circle of a drawing, by the state's name.
+fn state_centres(s: &str) -> Vec<(String, f64, f64)> {
+    s.lines()
+        .filter(|l| l.starts_with("<g class=\"state"))
+        .map(|line| {
+            let name = line.split("<title>").nth(1).unwrap();
+            let name = name.split("</title>").next().unwrap().to_string();
+            let num = |k: &str| -> f64 {
+                let at = line.find(&format!(" {k}=\"")).unwrap() + k.len() + 3;
+                line[at..].split('"').next().unwrap().parse().unwrap()
+            };
+            (name, num("cx"), num("cy"))
+        })
+        .collect()
+}
+
+#[test]
+fn a_followers_module_is_drawn_on_that_followers_partition() {
+    // A uses the file's 2 × 6 partition, B its own 3 × 8 one.
+    let m = model("tests/it/formations/designs.sct");
+    for (name, rings, sectors) in [("S_mod_A", 2, 6), ("S_mod_B", 3, 8)] {
+        let ma = m.automaton(name).unwrap();
+        let p = ma.partition.as_ref().expect("a module knows its partition");
+        assert_eq!((p.rings(), p.sectors()), (rings, sectors), "{name}");
+        let a = &ma.automaton;
+        let (s, note) = svg::render(a, Some(p), &Renderer::Builtin);
+        assert_eq!(note, None);
+        assert!(
+            s.contains("class=\"legend\""),
+            "{name} is not on its partition"
+        );
+        // Every transition is drawn: a full arrow, or a short one at the
+        // region end of an arrow from the unplaced state.
+        let edges = grouped_edges(a);
+        let stubs = count(&s, "<g class=\"edge stub\">");
+        assert_eq!(count(&s, "<path class=\"edge\"") + stubs, edges.len());
+        assert!(stubs > 0, "placements from U are drawn short");
+        assert_eq!(count(&s, "<g class=\"state"), a.num_states());
+        let l = s.lines().find(|l| l.starts_with("<circle cx=")).unwrap();
+        let num = |k: &str| -> f64 {
+            let at = l.find(&format!("{k}=\"")).unwrap() + k.len() + 2;
+            l[at..].split('"').next().unwrap().parse().unwrap()
+        };
+        let (cx, cy) = (num("cx"), num("cy"));
+        // The outermost ring's circle: the partition's edge.
+        let outer = s
+            .lines()
+            .filter(|l| l.starts_with("<circle cx="))
+            .filter_map(|l| {
+                l.split(" r=\"")
+                    .nth(1)?
+                    .split('"')
+                    .next()?
+                    .parse::<f64>()
+                    .ok()
+            })
+            .fold(0.0, f64::max);
+        let angle = |x: f64, y: f64| (cy - y).atan2(x - cx).rem_euclid(std::f64::consts::TAU);
+        let inside = |t: f64, j: usize| t > p.angles()[j - 1] - 1e-9 && t < p.angles()[j] + 1e-9;
+        let (mut rest, mut transit, mut unplaced) = (0, 0, 0);
+        for (state, x, y) in state_centres(&s) {
+            // The module's states: plant and specification components
+            // agree, so the follower's own state names the place.
+            let plant = state.split('|').next().unwrap();
+            let region = |t: &str| -> (usize, usize) {
+                let (i, j) = t.split_once(',').unwrap();
+                (i.parse().unwrap(), j.parse().unwrap())
+            };
+            if plant == "U" {
+                unplaced += 1;
+                assert!(y > cy + outer, "{state} is under the partition");
+            } else if let Some(r) = plant.strip_prefix("R[") {
+                rest += 1;
+                let (_, j) = region(r.trim_end_matches(']'));
+                assert!(inside(angle(x, y), j), "{state} in its sector");
+                assert!((x - cx).hypot(y - cy) < outer, "{state} inside");
+            } else if let Some(t) = plant.strip_prefix("T[") {
+                transit += 1;
+                let (from, to) = t.trim_end_matches(']').split_once('>').unwrap();
+                let ((_, j0), (_, j1)) = (region(from), region(to));
+                // On the boundary it crosses: in the sector of both ends
+                // (their shared ray) or, moving radially, in their sector.
+                let t = angle(x, y);
+                assert!(inside(t, j0) || inside(t, j1), "{state} at {t}");
+            } else {
+                panic!("{state}: not a follower's state");
+            }
+        }
+        assert_eq!(unplaced, 1);
+        // One state a region the module lets the follower rest in.
+        assert!(rest > 0 && rest <= rings * sectors, "{name}: {rest}");
+        assert!(transit > 0);
+    }
+    // A module of two followers has two places a state: drawn layered, at
+    // a readable aspect although most of its states follow the placements.
+    let pair = &m.automaton("S_mod_AB").unwrap().automaton;
+    let (s, _) = svg::render(
+        pair,
+        m.automaton("S_mod_AB").unwrap().partition.as_ref(),
+        &Renderer::Builtin,
+    );
+    assert!(!s.contains("class=\"legend\""));
+    let size = |k: &str| -> f64 {
+        let at = s.find(&format!("{k}=\"")).unwrap() + k.len() + 2;
+        s[at..].split('"').next().unwrap().parse().unwrap()
+    };
+    let (w, h) = (size("width"), size("height"));
+    assert!(w / h > 0.5 && w / h < 3.0, "{w} × {h}");
+}

@@ -2,7 +2,8 @@
 //! .ci/run) loads the page from disk. The page must load with no console
 //! message at all (errors, CSP violations from any attempted fetch), make
 //! no resource request, hold every section, show a region's certificates
-//! when linked, and render to a screenshot that is not blank.
+//! when linked, draw its pictures at their natural size in frames that pan
+//! and zoom, and render to a screenshot that is not blank.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -62,7 +63,16 @@ fn report_loads_in_chromium_with_every_section_and_no_network() {
         assert!(!html.contains(bad), "{bad}");
     }
     let url = format!("file://{}#region-R%5B2%2C1%5D", page.display());
-    let (dom, log) = chromium("load", &["--dump-dom"], &url);
+    // Time for the drawings in view to be made (they are drawn lazily).
+    let (dom, log) = chromium(
+        "load",
+        &[
+            "--window-size=1280,2000",
+            "--virtual-time-budget=5000",
+            "--dump-dom",
+        ],
+        &url,
+    );
     let console: Vec<&str> = log.lines().filter(|l| l.contains(":CONSOLE")).collect();
     assert!(console.is_empty(), "console messages: {console:#?}");
     assert!(
@@ -92,8 +102,19 @@ fn report_loads_in_chromium_with_every_section_and_no_network() {
         dom.contains("0.500 certified, 0.707 sampled"),
         "loose bound shown"
     );
-    // Transition tables hold every row.
-    assert!(dom.contains("<td>d[1,1]</td><td class=\"unc\">O[1,1]</td><td>R[1,1]</td>"));
+    // The design map, put into the page when its frame came into view,
+    // with its regions; the first automaton's drawing made an image.
+    assert!(
+        dom.contains("<g class=\"region\" data-region=\"R[2,1]\">"),
+        "design map"
+    );
+    let g = dom.split("data-name=\"G.svg\"").nth(1).expect("G's frame");
+    let img = g.split("<img").nth(1).unwrap().split('>').next().unwrap();
+    assert!(img.contains("src=\"blob:"), "G's drawing: {img}");
+    // Natural size: the image keeps its own width, the frame does not
+    // shrink it.
+    assert!(img.contains("width=\"1413\""), "{img}");
+    assert!(g.contains("data-scale=\"1\""), "G's frame at 1:1");
 }
 
 #[test]
@@ -104,6 +125,7 @@ fn report_screenshot_is_not_blank() {
         "shot",
         &[
             "--hide-scrollbars",
+            "--virtual-time-budget=5000",
             "--window-size=1280,1600",
             &format!("--screenshot={}", shot.display()),
         ],
@@ -203,4 +225,143 @@ fn the_tables_filter_in_the_browser() {
         (1 + 36, 264 - 36),
         "header row + matches shown"
     );
+    // Tables hold every row once written (hidden or not).
+    assert!(dom.contains("<td>d[1,1]</td><td class=\"unc\">O[1,1]</td><td>R[1,1]</td>"));
+}
+
+/// Drives the pan and zoom of `name`'s frame in `page` the way a reader
+/// does — Ctrl + wheel at a point, keys, a button, a drag — from a script
+/// added to a copy of the page, and returns what the frame reported after
+/// each step: `step=scale,x,y` and the frame's size.
+fn zoom_probe(page: &Path, name: &str, tag: &str) -> String {
+    let html = std::fs::read_to_string(page).unwrap();
+    let probe = format!(
+        r#"<script>(function(){{
+var fig=document.querySelector('figure[data-name="{name}"]');
+var v=fig&&fig.querySelector('.zoom-view');
+var out=[];
+if(!v){{document.body.dataset.probe='no frame';return;}}
+function st(step){{out.push(step+'='+v.dataset.scale+','+v.dataset.x+','+v.dataset.y);}}
+var r=v.getBoundingClientRect();
+out.push('view='+v.clientWidth+','+v.clientHeight);
+out.push('shown='+Math.round(v.firstElementChild.getBoundingClientRect().width)+',0,0');
+st('start');
+v.dispatchEvent(new WheelEvent('wheel',{{deltaY:-300,ctrlKey:true,clientX:r.left+200,clientY:r.top+100,bubbles:true,cancelable:true}}));
+st('wheel');
+v.dispatchEvent(new KeyboardEvent('keydown',{{key:'0',bubbles:true,cancelable:true}}));
+st('reset');
+v.dispatchEvent(new PointerEvent('pointerdown',{{button:0,clientX:r.left+500,clientY:r.top+300,pointerId:7,bubbles:true}}));
+v.dispatchEvent(new PointerEvent('pointermove',{{clientX:r.left+400,clientY:r.top+250,pointerId:7,bubbles:true}}));
+v.dispatchEvent(new PointerEvent('pointerup',{{clientX:r.left+400,clientY:r.top+250,pointerId:7,bubbles:true}}));
+st('drag');
+v.dispatchEvent(new KeyboardEvent('keydown',{{key:'ArrowRight',bubbles:true,cancelable:true}}));
+st('right');
+fig.querySelector('button[data-zoom="reset"]').click();
+fig.querySelector('button[data-zoom="in"]').click();
+st('button');
+v.dispatchEvent(new KeyboardEvent('keydown',{{key:'f',bubbles:true,cancelable:true}}));
+st('fit');
+document.body.dataset.probe=out.join(' ');
+}})();</script></body>"#
+    );
+    let probed = page.with_file_name(format!("probe-{tag}.html"));
+    std::fs::write(&probed, html.replacen("</body>", &probe, 1)).unwrap();
+    let (dom, log) = chromium(
+        &format!("zoom-{tag}"),
+        &["--window-size=1280,1000", "--dump-dom"],
+        &format!("file://{}", probed.display()),
+    );
+    assert!(!log.contains(":CONSOLE"), "{log}");
+    dom.split("data-probe=\"")
+        .nth(1)
+        .and_then(|p| p.split('"').next())
+        .unwrap_or("no probe ran")
+        .to_string()
+}
+
+/// What a frame showing a `w` × `h` picture must report after the steps
+/// of [`zoom_probe`], or what it got wrong.
+fn check_zoom(probe: &str, w: f64, h: f64) -> Result<(), String> {
+    let get = |step: &str| -> Result<Vec<f64>, String> {
+        let v = probe
+            .split(' ')
+            .find_map(|p| p.strip_prefix(&format!("{step}=")))
+            .ok_or(format!("no {step} in `{probe}`"))?;
+        v.split(',')
+            .map(|x| {
+                x.parse::<f64>()
+                    .map_err(|_| format!("{step}: `{v}` in `{probe}`"))
+            })
+            .collect()
+    };
+    let view = get("view")?;
+    let (vw, vh) = (view[0], view[1]);
+    let near = |a: &[f64], b: [f64; 3], step: &str| {
+        // The scale to its three decimals, the offsets to the pixel.
+        let ok = a.len() == 3
+            && (a[0] - b[0]).abs() <= 0.0015
+            && (a[1] - b[1]).abs() <= 1.01
+            && (a[2] - b[2]).abs() <= 1.01;
+        if ok {
+            Ok(())
+        } else {
+            Err(format!("{step}: {a:?}, expected {b:?} ({probe})"))
+        }
+    };
+    // Natural size first; the wheel zooms about the cursor (200, 100).
+    near(&get("start")?, [1.0, 0.0, 0.0], "start")?;
+    // As wide as the picture, whatever the page's width.
+    let shown = get("shown")?;
+    if (shown[0] - w).abs() > 1.0 {
+        return Err(format!("drawn {} px wide, not its natural {w}", shown[0]));
+    }
+    let k = 1.0015f64.powf(300.0);
+    let k3 = (k * 1000.0).round() / 1000.0;
+    near(
+        &get("wheel")?,
+        [k3, 200.0 - 200.0 * k, 100.0 - 100.0 * k],
+        "wheel",
+    )?;
+    near(&get("reset")?, [1.0, 0.0, 0.0], "reset")?;
+    // A drag by (-100, -50) moves the picture with the pointer; the right
+    // arrow shows what lies to the right.
+    near(&get("drag")?, [1.0, -100.0, -50.0], "drag")?;
+    near(&get("right")?, [1.0, -180.0, -50.0], "right")?;
+    // The button zooms about the frame's middle.
+    let (cx, cy) = (vw / 2.0, vh / 2.0);
+    near(
+        &get("button")?,
+        [1.25, cx - cx * 1.25, cy - cy * 1.25],
+        "button",
+    )?;
+    // Fit: the whole picture in the frame.
+    let fit = (vw / w).min(vh / h);
+    near(
+        &get("fit")?,
+        [(fit * 1000.0).round() / 1000.0, 0.0, 0.0],
+        "fit",
+    )?;
+    if vw >= w || vh >= h {
+        return Err(format!(
+            "{w} × {h} fits the {vw} × {vh} frame: nothing to pan"
+        ));
+    }
+    Ok(())
+}
+
+#[test]
+fn drawings_pan_and_zoom_at_their_natural_size() {
+    let page = formation_report();
+    // G_cl: 3805 × 3995 px, drawn on the partition.
+    let probe = zoom_probe(&page, "G_cl.svg", "real");
+    check_zoom(&probe, 3805.0, 3995.0).unwrap();
+    // The same steps on the page without its pan and zoom script must be
+    // caught: the check is not one that passes whatever the page does.
+    let html = std::fs::read_to_string(&page).unwrap();
+    let call = "document.querySelectorAll('figure.zoom').forEach(Zoom);";
+    assert!(html.contains(call));
+    let bare = page.with_file_name("bare.html");
+    std::fs::write(&bare, html.replace(call, "")).unwrap();
+    let probe = zoom_probe(&bare, "G_cl.svg", "bare");
+    assert!(check_zoom(&probe, 3805.0, 3995.0).is_err(), "{probe}");
 }
