@@ -45,6 +45,8 @@ const NODE_GAP: f64 = 22.0;
 const COLUMN_GAP: f64 = 24.0;
 /// The aspect (width : height) a staggered drawing aims at: a screen's.
 const ASPECT: f64 = 1.5;
+/// A layer shorter than this is never staggered.
+const SCREEN_HEIGHT: f64 = 1000.0;
 const DUMMY_HALF: f64 = 12.0;
 
 /// Lays out `boxes.len()` nodes with edges `(from, to, label_width)`,
@@ -243,7 +245,8 @@ pub fn layered(boxes: &[NodeBox], edges: &[(usize, usize, f64)], roots: &[usize]
 }
 
 /// The number of columns of each layer: 1 unless the drawing would be
-/// more than twice as tall as wide, else the staggering, chosen over every
+/// more than twice as tall as wide and taller than a screen, else the
+/// staggering, chosen over every
 /// height the tallest layer can be cut to, whose aspect comes closest to
 /// [`ASPECT`]. `hw` is each layer's widest half node, `gaps[l]` the gap
 /// before layer `l`, `full_sep` a layer's separation of two nodes.
@@ -253,7 +256,8 @@ fn stagger(layers: &[Vec<usize>], hw: &[f64], gaps: &[f64], full_sep: &[f64]) ->
     let height = |l: usize, c: usize| layers[l].len().div_ceil(c) as f64 * full_sep[l];
     let tallest = (0..depth).map(|l| height(l, 1)).fold(0.0, f64::max);
     let base_width: f64 = (0..depth).map(|l| 2.0 * hw[l] + gaps[l]).sum();
-    if tallest <= 2.0 * base_width {
+    // A drawing a screen shows whole stays as it is.
+    if tallest <= (2.0 * base_width).max(SCREEN_HEIGHT) {
         return cols;
     }
     let most = layers.iter().map(Vec::len).max().unwrap_or(1);
@@ -493,7 +497,18 @@ mod tests {
         // A star: 0 -> 1..=20, all in layer 1.
         let edges: Vec<_> = (1..=20).map(|k| (0, k, 5.0)).collect();
         let l = layered(&[unit(); 21], &edges, &[0]);
-        let mut ys: Vec<f64> = (1..=20).map(|k| l.pos[k][1]).collect();
+        // 20 nodes stack to 1 240 px, taller than a screen: staggered, no
+        // two boxes overlapping.
+        for a in 1..=20 {
+            for b in a + 1..=20 {
+                let (p, q) = (l.pos[a], l.pos[b]);
+                assert!((p[0] - q[0]).abs() >= 40.0 || (p[1] - q[1]).abs() >= 40.0);
+            }
+        }
+        // 12 stack to 744 px: one column, a full separation apart.
+        let edges: Vec<_> = (1..=12).map(|k| (0, k, 5.0)).collect();
+        let l = layered(&[unit(); 13], &edges, &[0]);
+        let mut ys: Vec<f64> = (1..=12).map(|k| l.pos[k][1]).collect();
         ys.sort_by(f64::total_cmp);
         assert!(ys.windows(2).all(|w| w[1] - w[0] >= 40.0 + NODE_GAP - 1e-9));
     }

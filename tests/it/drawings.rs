@@ -429,7 +429,7 @@ fn state_centres(s: &str) -> Vec<(String, f64, f64)> {
         .filter(|l| l.starts_with("<g class=\"state"))
         .map(|line| {
             let name = line.split("<title>").nth(1).unwrap();
-            let name = name.split("</title>").next().unwrap().to_string();
+            let name = name.split("</title>").next().unwrap().replace("&gt;", ">");
             let num = |k: &str| -> f64 {
                 let at = line.find(&format!(" {k}=\"")).unwrap() + k.len() + 3;
                 line[at..].split('"').next().unwrap().parse().unwrap()

@@ -63,11 +63,12 @@ fn report_loads_in_chromium_with_every_section_and_no_network() {
         assert!(!html.contains(bad), "{bad}");
     }
     let url = format!("file://{}#region-R%5B2%2C1%5D", page.display());
-    // Time for the drawings in view to be made (they are drawn lazily).
+    // Frames are rendered, and time given, so that the drawings in view
+    // are made (lazily, as their frames come into view).
     let (dom, log) = chromium(
         "load",
         &[
-            "--window-size=1280,2000",
+            "--run-all-compositor-stages-before-draw",
             "--virtual-time-budget=5000",
             "--dump-dom",
         ],
@@ -102,17 +103,32 @@ fn report_loads_in_chromium_with_every_section_and_no_network() {
         dom.contains("0.500 certified, 0.707 sampled"),
         "loose bound shown"
     );
-    // The design map, put into the page when its frame came into view,
-    // with its regions; the first automaton's drawing made an image.
+    // The design map, near the top, was put into the page when its frame
+    // came into view, with its regions; a drawing far down the page (the
+    // last plot) is not made until a reader gets there.
     assert!(
         dom.contains("<g class=\"region\" data-region=\"R[2,1]\">"),
         "design map"
     );
-    let g = dom.split("data-name=\"G.svg\"").nth(1).expect("G's frame");
+    let last = dom
+        .rsplit("<figure class=\"zoom\" data-name=\"")
+        .next()
+        .unwrap();
+    assert!(last.starts_with("fig26_distance.svg"), "{}", &last[..40]);
+    let img = last
+        .split("<img")
+        .nth(1)
+        .unwrap()
+        .split('>')
+        .next()
+        .unwrap();
+    assert!(img.contains("data-svg=") && !img.contains("src="), "{img}");
+    // Natural size: G's image keeps its own width in a frame at 1:1.
+    let g = dom
+        .split("<figure class=\"zoom\" data-name=\"G.svg\"")
+        .nth(1)
+        .expect("G's frame");
     let img = g.split("<img").nth(1).unwrap().split('>').next().unwrap();
-    assert!(img.contains("src=\"blob:"), "G's drawing: {img}");
-    // Natural size: the image keeps its own width, the frame does not
-    // shrink it.
     assert!(img.contains("width=\"1413\""), "{img}");
     assert!(g.contains("data-scale=\"1\""), "G's frame at 1:1");
 }
