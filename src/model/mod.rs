@@ -654,6 +654,7 @@ impl Elaborator {
                             automaton: p.automaton.named(name.clone()),
                             origin: p.origin,
                             span: decl.name.span.clone(),
+                            partition: None,
                         }),
                         None => {
                             light.skipped.insert(name.clone());

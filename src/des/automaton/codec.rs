@@ -17,7 +17,7 @@ use std::sync::Arc;
 
 /// The first bytes of every encoding, with the format's version: a change
 /// of layout changes them, so an old cache entry is refused, not misread.
-const MAGIC: &[u8; 8] = b"SCTCAUT1";
+const MAGIC: &[u8; 8] = b"SCTCAUT2";
 
 /// How deep labels may nest (a composition of compositions ...), a bound
 /// on the reader's recursion against a crafted input.
@@ -161,7 +161,7 @@ fn put_labels(out: &mut Vec<u8>, l: &StateLabels) {
             out.push(NAMES);
             put_str(out, &n.buf);
             put_u32s(out, &n.ends);
-            put_u32s(out, &n.tags);
+            put_u64s(out, &n.tags);
         }
         StateLabels::Tuples(t) => {
             out.push(TUPLES);
@@ -208,7 +208,7 @@ fn read_labels(
         NAMES => {
             let buf = r.string()?;
             let ends = r.u32s()?;
-            let tags = r.u32s()?;
+            let tags = r.u64s()?;
             let mut start = 0usize;
             for &e in &ends {
                 let e = e as usize;
@@ -300,6 +300,14 @@ fn put_u32s(out: &mut Vec<u8>, xs: &[u32]) {
     }
 }
 
+fn put_u64s(out: &mut Vec<u8>, xs: &[u64]) {
+    put_u32(out, xs.len() as u32);
+    out.reserve(8 * xs.len());
+    for &x in xs {
+        out.extend_from_slice(&x.to_le_bytes());
+    }
+}
+
 /// Bytes being read, front to back.
 pub(crate) struct Reader<'a> {
     pub rest: &'a [u8],
@@ -342,6 +350,14 @@ impl<'a> Reader<'a> {
     pub fn string(&mut self) -> Result<String, DecodeError> {
         let n = self.count(1)?;
         String::from_utf8(self.take(n)?.to_vec()).map_err(|_| bad("a name is not UTF-8"))
+    }
+
+    pub fn u64s(&mut self) -> Result<Vec<u64>, DecodeError> {
+        let n = self.count(8)?;
+        let b = self.take(8 * n)?;
+        Ok(b.chunks_exact(8)
+            .map(|c| u64::from_le_bytes(c.try_into().expect("8 bytes")))
+            .collect())
     }
 
     pub fn u32s(&mut self) -> Result<Vec<u32>, DecodeError> {
