@@ -272,9 +272,9 @@ fn zoom_frame(
     inner: &str,
 ) {
     let label = esc(label);
-    let _ = write!(
+    let _ = writeln!(
         h,
-        "<figure class=\"zoom\" data-name=\"{}\" data-w=\"{w:.0}\" data-h=\"{ht:.0}\" style=\"width:min(100%,{:.0}px)\"><div class=\"zoom-bar\" role=\"toolbar\" aria-label=\"zoom {label}\"><button type=\"button\" data-zoom=\"in\" title=\"zoom in (+)\" aria-label=\"zoom in\">+</button><button type=\"button\" data-zoom=\"out\" title=\"zoom out (−)\" aria-label=\"zoom out\">−</button><button type=\"button\" data-zoom=\"fit\" title=\"fit the frame (f)\">fit</button><button type=\"button\" data-zoom=\"reset\" title=\"natural size (0)\">1:1</button><span class=\"zoom-level\">100%</span><span class=\"zoom-size\">{w:.0} × {ht:.0} px</span></div><div class=\"zoom-view\" tabindex=\"0\" role=\"group\" aria-label=\"{label}: drag or arrow keys to pan, + and − to zoom, 0 for natural size\" title=\"drag to pan; Ctrl + wheel, or the wheel once selected, to zoom\" style=\"height:min(75vh,{:.0}px)\"{view_attr}>{inner}</div></figure>\n",
+        "<figure class=\"zoom\" data-name=\"{}\" data-w=\"{w:.0}\" data-h=\"{ht:.0}\" style=\"width:min(100%,{:.0}px)\"><div class=\"zoom-bar\" role=\"toolbar\" aria-label=\"zoom {label}\"><button type=\"button\" data-zoom=\"in\" title=\"zoom in (+)\" aria-label=\"zoom in\">+</button><button type=\"button\" data-zoom=\"out\" title=\"zoom out (−)\" aria-label=\"zoom out\">−</button><button type=\"button\" data-zoom=\"fit\" title=\"fit the frame (f)\">fit</button><button type=\"button\" data-zoom=\"reset\" title=\"natural size (0)\">1:1</button><span class=\"zoom-level\">100%</span><span class=\"zoom-size\">{w:.0} × {ht:.0} px</span></div><div class=\"zoom-view\" tabindex=\"0\" role=\"group\" aria-label=\"{label}: drag or arrow keys to pan, + and − to zoom, 0 for natural size\" title=\"drag to pan; Ctrl + wheel, or the wheel once selected, to zoom\" style=\"height:min(75vh,{:.0}px)\"{view_attr}>{inner}</div></figure>",
         esc(name),
         (w + 2.0).max(300.0),
         ht.ceil()

@@ -381,3 +381,78 @@ fn drawings_pan_and_zoom_at_their_natural_size() {
     let probe = zoom_probe(&bare, "G_cl.svg", "bare");
     assert!(check_zoom(&probe, 3805.0, 3995.0).is_err(), "{probe}");
 }
+
+/// How long the page takes to open in Chromium, measured by the browser:
+/// a wrapper page loads it in a 1280 × 900 frame and, in the frame's load
+/// handler, forces the frame's layout and writes the time since the
+/// frame's navigation started (in the frame's own clock) and its section
+/// count into its own DOM, which `--dump-dom` prints once the wrapper has
+/// loaded. The median of three loads, in milliseconds, and the sections.
+fn open_time(page: &Path, name: &str) -> (f64, usize) {
+    let wrapper = page.with_file_name(format!("open-{name}.html"));
+    std::fs::write(
+        &wrapper,
+        format!(
+            "<!doctype html><html><body><script>
+const f = document.createElement('iframe');
+f.style.width = '1280px'; f.style.height = '900px';
+f.onload = () => {{
+  const w = f.contentWindow, d = f.contentDocument;
+  const laid = d.documentElement.getBoundingClientRect().height;
+  const p = document.createElement('pre');
+  p.textContent = 'OPEN ' + w.performance.now().toFixed(1) + ' ' + d.querySelectorAll('section').length + ' ' + (laid > 0 ? 1 : 0) + ' END';
+  document.body.appendChild(p);
+}};
+f.src = {:?};
+document.body.appendChild(f);
+</script></body></html>",
+            format!("file://{}", page.display())
+        ),
+    )
+    .unwrap();
+    let mut runs = Vec::new();
+    for i in 0..3 {
+        let (dom, log) = chromium(
+            &format!("open-{name}-{i}"),
+            &[
+                // The wrapper reads the frame's timing: both are files.
+                "--allow-file-access-from-files",
+                "--timeout=20000",
+                "--dump-dom",
+            ],
+            &format!("file://{}", wrapper.display()),
+        );
+        let line = dom
+            .split("<pre>OPEN ")
+            .nth(1)
+            .and_then(|s| s.split(" END").next())
+            .unwrap_or_else(|| panic!("no timing in the wrapper's DOM: {dom}\n{log}"));
+        let v: Vec<f64> = line
+            .split(' ')
+            .map(|x| x.parse().unwrap_or_else(|_| panic!("{line:?}")))
+            .collect();
+        assert_eq!(v[2], 1.0, "{name}: the frame was not laid out");
+        runs.push((v[0], v[1] as usize));
+    }
+    runs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    runs[1]
+}
+
+/// Issue 16: report.html at most 5 MB and open in Chromium in under 2 s,
+/// for the paper's partition and a 30 × 60 one (14.1 MB before the
+/// drawings and tables were made lazily). The time is the browser's own,
+/// from navigation to the page loaded and laid out, of a page read from
+/// disk; Chromium's start-up is not in it. An upper bound on a loaded
+/// machine.
+#[test]
+fn reports_are_small_and_open_in_under_two_seconds() {
+    let fine = built_from("fine", "tests/fixtures/formation_30x60.sct");
+    for (name, page) in [("formation", formation_report()), ("fine", fine)] {
+        let bytes = std::fs::metadata(&page).unwrap().len();
+        assert!(bytes <= 5_000_000, "{name}: report.html is {bytes} bytes");
+        let (open, sections) = open_time(&page, name);
+        eprintln!("{name}: {bytes} bytes, open in {open:.0} ms");
+        assert!(sections >= 4, "{name}: {sections} sections: not the report");
+        assert!(open < 2000.0, "{name}: opened in {open} ms");
+    }
+}
