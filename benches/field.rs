@@ -1,7 +1,8 @@
 //! ESCET's benchmark models through sctc's explicit engine (or, with
 //! `--symbolic`, the symbolic one).
 //!
-//! `cargo bench --bench field -- ESCET_DIR [--max-states N] [--only NAME]`
+//! `cargo bench --bench field -- ESCET_DIR [--max-states N] [--only NAME]
+//! [--symbolic [--full-domain]]`
 //! (or `SCTC_ESCET_DIR=ESCET_DIR`), where ESCET_DIR is a checkout of
 //! Eclipse ESCET (or its copy RobertB01/CIFsim) outside this repository.
 //! For every model of `cif/org.eclipse.escet.cif.examples/benchmarks/`
@@ -21,7 +22,10 @@
 //! MODEL.cif --engine symbolic` runs): the supervisor's reachable states,
 //! the controlled predicate's states (inside the product's reachable
 //! states), the wall-clock time of the synthesis and the process's CPU
-//! time for it, or the construct the engine refuses.
+//! time for it, or the construct the engine refuses. `--full-domain`
+//! synthesises on every valid state as CIF does (`sctc supcon --domain
+//! full`): the product's reachable states are then not computed ("—") and
+//! the predicate counts unreachable states too.
 
 #[path = "alloc.rs"]
 mod alloc;
@@ -78,6 +82,7 @@ fn main() {
     let mut max_states = 10_000_000usize;
     let mut only: Option<String> = None;
     let mut symbolic = false;
+    let mut domain = sctc::engine::Domain::Reachable;
     let mut root: Option<PathBuf> = std::env::var_os("SCTC_ESCET_DIR").map(PathBuf::from);
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -87,11 +92,14 @@ fn main() {
             }
             "--only" => only = it.next().cloned(),
             "--symbolic" => symbolic = true,
+            "--full-domain" => domain = sctc::engine::Domain::Full,
             _ => root = Some(PathBuf::from(a)),
         }
     }
     let Some(root) = root else {
-        eprintln!("usage: cargo bench --bench field -- ESCET_DIR [--max-states N] [--only NAME]");
+        eprintln!(
+            "usage: cargo bench --bench field -- ESCET_DIR [--max-states N] [--only NAME] [--symbolic [--full-domain]]"
+        );
         eprintln!("(or SCTC_ESCET_DIR=ESCET_DIR); ESCET_DIR is a checkout of Eclipse ESCET");
         std::process::exit(2);
     };
@@ -139,19 +147,26 @@ fn main() {
         let limits = Limits::new(max_states);
         if symbolic {
             let (c0, t1) = (cpu_seconds(), Instant::now());
-            let out =
-                sctc::engine::supcon_model(&system, &limits, sctc::engine::Engine::Symbolic, false);
+            let out = sctc::engine::supcon_model(
+                &system,
+                &limits,
+                sctc::engine::Engine::Symbolic,
+                domain,
+                false,
+            );
             let (wall, cpu) = (t1.elapsed().as_secs_f64(), cpu_seconds() - c0);
             match out {
                 Ok(o) => {
                     let st = &o.json["statistics"];
                     let n = |k: &str| st[k].as_f64().unwrap_or(f64::NAN);
+                    let product = st["product_reachable"]
+                        .as_f64()
+                        .map_or("—".to_string(), |p| format!("{p:.0}"));
                     println!(
-                        "| {name} | {} | {:.0} | {:.0} | {:.0} | {wall:.3} s | {cpu:.3} s | {cif} |",
+                        "| {name} | {} | {:.0} | {:.0} | {product} | {wall:.3} s | {cpu:.3} s | {cif} |",
                         system.components.len(),
                         n("supervisor_states"),
                         n("predicate_states"),
-                        n("product_reachable"),
                     );
                 }
                 Err(SystemError::Model(d)) => println!(

@@ -193,7 +193,12 @@ fn compositions(sizes: &[usize]) {
             "| {} | {:.3e} | {:.3e} | {} | {} | {:.3} | {} | {} | {} |",
             2 * n - 1,
             median(rows.iter().map(|r| r.0.product_bound).collect()),
-            median(rows.iter().map(|r| r.0.product_reachable).collect()),
+            // The default domain: the product's reachable states are computed.
+            median(
+                rows.iter()
+                    .map(|r| r.0.product_reachable.unwrap_or(f64::NAN))
+                    .collect()
+            ),
             states.join(", "),
             rows.iter().map(|r| r.0.peak_nodes).max().unwrap_or(0),
             secs,

@@ -28,6 +28,29 @@ pub enum Engine {
     Auto,
 }
 
+/// Where the symbolic engine's supcon looks for the supervisor (`supcon
+/// --domain`). Both give the same supervisor (its reachable states); they
+/// differ in the work and in the controlled predicate's count.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub enum Domain {
+    /// The product's reachable states, computed first (as the explicit
+    /// engine works; the predicate counts reachable states only).
+    #[default]
+    Reachable,
+    /// Every valid state, without the product's reachable states (CIF's
+    /// default; the predicate counts unreachable states too).
+    Full,
+}
+
+impl Domain {
+    fn options(self) -> Options {
+        Options {
+            full_domain: self == Domain::Full,
+            ..Options::default()
+        }
+    }
+}
+
 /// The most states `auto` lets the explicit engine build before it
 /// switches to the symbolic one: ten million, which the explicit engine
 /// composes in about a second and 1 GB on this project's machine.
@@ -108,12 +131,13 @@ pub fn diagnostic(
     }
 }
 
-fn system(plant: &Automaton, spec: Option<&Automaton>) -> Result<System, EngineError> {
+fn system(
+    plant: &Automaton,
+    spec: Option<&Automaton>,
+    options: Options,
+) -> Result<System, EngineError> {
     let specs: Vec<&Automaton> = spec.into_iter().collect();
-    Ok(System::new(
-        &Problem::new(&[plant], &specs),
-        Options::default(),
-    )?)
+    Ok(System::new(&Problem::new(&[plant], &specs), options)?)
 }
 
 /// A count as text: exact below 2^53, else in scientific notation.
@@ -125,19 +149,21 @@ fn count(n: f64) -> String {
     }
 }
 
-/// `supcon` on the chosen engine. `export`: build the explicit supervisor
-/// (for `-o`), within `limits.max_states`.
+/// `supcon` on the chosen engine (on the symbolic one, over `domain`).
+/// `export`: build the explicit supervisor (for `-o`), within
+/// `limits.max_states`.
 pub fn supcon(
     plant: &Automaton,
     spec: &Automaton,
     limits: &Limits,
     engine: Engine,
+    domain: Domain,
     export: bool,
 ) -> Result<Outcome, EngineError> {
     if let Some(done) = explicit_first(engine, limits, |l| commands::supcon(plant, spec, l)) {
         return done;
     }
-    let sys = system(plant, Some(spec))?;
+    let sys = system(plant, Some(spec), domain.options())?;
     let sup = sys.supcon()?;
     let subject = format!("{}, {}", plant.name, spec.name);
     let name = format!("supcon({},{})", plant.name, spec.name);
@@ -161,12 +187,15 @@ fn symbolic_supcon_outcome(
     export: Option<usize>,
 ) -> Result<Outcome, SymbolicError> {
     let stats = sup.stats();
+    let product = match stats.product_reachable {
+        Some(n) => format!("product {} reachable states", count(n)),
+        None => "full domain".to_string(),
+    };
     let _ = writeln!(
         text,
-        "supcon({subject}) [symbolic]: {} states (predicate {} states, product {} reachable states, {} fixpoint rounds, peak {} nodes, {:.3} s)",
+        "supcon({subject}) [symbolic]: {} states (predicate {} states, {product}, {} fixpoint rounds, peak {} nodes, {:.3} s)",
         count(stats.supervisor_states),
         count(stats.predicate_states),
-        count(stats.product_reachable),
         stats.rounds,
         stats.peak_nodes,
         stats.phases.iter().map(|p| p.1).sum::<f64>()
@@ -203,7 +232,7 @@ pub fn controllable(
     if let Some(done) = explicit_first(engine, limits, |l| commands::controllable(plant, spec, l)) {
         return done;
     }
-    let c = system(plant, Some(spec))?.is_controllable()?;
+    let c = system(plant, Some(spec), Options::default())?.is_controllable()?;
     let mut text = String::new();
     if c.controllable {
         let _ = writeln!(
@@ -243,7 +272,7 @@ pub fn nonblocking(g: &Automaton, limits: &Limits, engine: Engine) -> Result<Out
     if let Some(done) = explicit_first(engine, limits, |l| commands::nonblocking(g, l)) {
         return done;
     }
-    let nb = system(g, None)?.is_nonblocking()?;
+    let nb = system(g, None, Options::default())?.is_nonblocking()?;
     let text = match &nb.counterexample {
         Some(cx) => format!(
             "{} is blocking [symbolic]: {} reachable states cannot reach a marked state, e.g. {} after `{cx}`\n",
@@ -271,6 +300,7 @@ pub fn supcon_model(
     model: &crate::system::System,
     limits: &Limits,
     engine: Engine,
+    domain: Domain,
     export: bool,
 ) -> Result<Outcome, crate::system::SystemError> {
     use crate::diagnostics::Diagnostic;
@@ -358,7 +388,7 @@ pub fn supcon_model(
             EngineError::Symbolic(s) => Diagnostic::error(s.to_string()).into(),
         }
     };
-    let sys = System::new(&problem, Options::default()).map_err(symbolic)?;
+    let sys = System::new(&problem, domain.options()).map_err(symbolic)?;
     let sup = sys.supcon().map_err(symbolic)?;
     let header = format!(
         "{}: {} plant{}, {} requirement automat{}, {} state requirement{}\n",

@@ -87,6 +87,21 @@ impl From<EngineChoice> for sctc::engine::Engine {
     }
 }
 
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum DomainChoice {
+    Reachable,
+    Full,
+}
+
+impl From<DomainChoice> for sctc::engine::Domain {
+    fn from(d: DomainChoice) -> Self {
+        match d {
+            DomainChoice::Reachable => sctc::engine::Domain::Reachable,
+            DomainChoice::Full => sctc::engine::Domain::Full,
+        }
+    }
+}
+
 /// A `--max-states N`: a whole number of states (a negative one is taken
 /// as a value, so that it gets this message rather than clap's "unexpected
 /// argument").
@@ -210,6 +225,9 @@ pub enum Command {
         limits: LimitArgs,
         #[command(flatten)]
         engine: EngineArgs,
+        /// The symbolic engine's domain: the product's reachable states (computed first), or every valid state, as CIF does (the same supervisor; the predicate then counts unreachable states too).
+        #[arg(long, value_enum, default_value_t = DomainChoice::Reachable)]
+        domain: DomainChoice,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },

@@ -112,16 +112,21 @@ pub fn run(cli: Cli) -> ExitCode {
             out,
             limits,
             engine,
+            domain,
             format,
         } => {
             let export = out.is_some();
+            let domain = match domain_for(engine.engine, domain) {
+                Ok(d) => d,
+                Err(d) => return report_errors(&[d], format),
+            };
             model_command(
                 &plant,
                 out.as_deref(),
                 sctc::system::Kind::Supervisor,
                 format,
                 limits,
-                |s, l| sctc::engine::supcon_model(s, l, engine.engine.into(), export),
+                |s, l| sctc::engine::supcon_model(s, l, engine.engine.into(), domain, export),
             )
         }
         Command::Supcon {
@@ -130,16 +135,21 @@ pub fn run(cli: Cli) -> ExitCode {
             out,
             limits,
             engine,
+            domain,
             format,
         } => {
             let export = out.is_some();
+            let domain = match domain_for(engine.engine, domain) {
+                Ok(d) => d,
+                Err(d) => return report_errors(&[d], format),
+            };
             gen_command(
                 &[&plant, &spec],
                 out.as_deref(),
                 sctc::system::Kind::Supervisor,
                 format,
                 limits,
-                |a, l| sctc::engine::supcon(&a[0], &a[1], l, engine.engine.into(), export),
+                |a, l| sctc::engine::supcon(&a[0], &a[1], l, engine.engine.into(), domain, export),
             )
         }
         Command::Compose {
@@ -347,6 +357,22 @@ pub fn run(cli: Cli) -> ExitCode {
 }
 
 /// Shows diagnostics on stderr (text) or stdout (JSON) and returns exit code 2.
+/// `supcon --domain`: a choice of the symbolic engine, refused with
+/// `--engine explicit` (whose supervisor is always computed on the
+/// reachable states) rather than ignored.
+fn domain_for(
+    engine: super::args::EngineChoice,
+    domain: super::args::DomainChoice,
+) -> Result<sctc::engine::Domain, Diagnostic> {
+    if engine == super::args::EngineChoice::Explicit && domain == super::args::DomainChoice::Full {
+        return Err(Diagnostic::error(
+            "`--domain full` is the symbolic engine's: the explicit engine works on the product's reachable states",
+        )
+        .with_hint("use `--engine symbolic` (or `auto`) with `--domain full`, or leave `--domain` out"));
+    }
+    Ok(domain.into())
+}
+
 fn report_errors(diags: &[Diagnostic], format: Format) -> ExitCode {
     match format {
         Format::Text => {
@@ -395,6 +421,12 @@ fn gen_command<E: Into<sctc::engine::EngineError>>(
     limits: LimitArgs,
     op: impl FnOnce(&[Automaton], &sctc::des::Limits) -> Result<Outcome, E>,
 ) -> ExitCode {
+    // An `-o` sctc cannot write is refused before the work, not after it.
+    if let Some(path) = out
+        && let Err(d) = sctc::system::Format::require(&path.display().to_string())
+    {
+        return report_errors(&[d], format);
+    }
     let read: Vec<Result<(Automaton, Arc<SourceFile>), Diagnostic>> = std::thread::scope(|s| {
         let handles: Vec<_> = inputs
             .iter()
@@ -880,6 +912,12 @@ fn model_command(
         &sctc::des::Limits,
     ) -> Result<Outcome, sctc::system::SystemError>,
 ) -> ExitCode {
+    // An `-o` sctc cannot write is refused before the work, not after it.
+    if let Some(path) = out
+        && let Err(d) = sctc::system::Format::require(&path.display().to_string())
+    {
+        return report_errors(&[d], format);
+    }
     let (system, _) = match super::models::read_model(input, limits.max_states, read_file) {
         Ok(s) => s,
         Err(d) => return report_errors(&[d], format),

@@ -471,11 +471,21 @@ impl System {
     pub fn supcon(&self) -> Result<super::Supervisor<'_>, SymbolicError> {
         let dd = &self.dd;
         let mut phases = Phases::default();
-        let reach = phases.time("reach", || self.forward(&self.initial, &self.valid, false))?;
-        let domain = if self.options.full_domain {
-            self.valid.clone()
+        // On the full domain the product's reachable states are not
+        // needed: a state removed by either fixpoint is removed because of
+        // its successors, and every successor of a reachable state is
+        // reachable, so the supervisor's reachable part is the same on
+        // both domains (the predicate differs by unreachable states only).
+        // CIF synthesises this way; on cluster_tool the reachable states
+        // of the product cost most of the time.
+        let reach = if self.options.full_domain {
+            None
         } else {
-            reach.set.clone()
+            Some(phases.time("reach", || self.forward(&self.initial, &self.valid, false))?)
+        };
+        let domain = match &reach {
+            Some(r) => r.set.clone(),
+            None => self.valid.clone(),
         };
         let bad0 = dd.or(&self.forbidden_uncontrollable()?, &dd.not(&self.invariant)?)?;
         let mut good = dd.and_not(&domain, &bad0)?;
@@ -511,7 +521,11 @@ impl System {
             self.forward(&self.initial, &good, false)
         })?;
         let empty_reason = if sup.set == f {
-            Some(self.explain_empty(&reach.set, &bad0)?)
+            let reach = match &reach {
+                Some(r) => r.set.clone(),
+                None => self.forward(&self.initial, &self.valid, false)?.set,
+            };
+            Some(self.explain_empty(&reach, &bad0)?)
         } else {
             None
         };
@@ -521,7 +535,7 @@ impl System {
             predicate: good,
             reachable: sup.set,
             rounds,
-            product_reachable: reach.set,
+            product_reachable: reach.map(|r| r.set),
             empty_reason,
             phases,
             ranking: std::cell::OnceCell::new(),

@@ -24,7 +24,9 @@ pub struct Supervisor<'a> {
     pub reachable: Bdd,
     /// Rounds of the outer (controllability, nonblocking) fixpoint.
     pub rounds: usize,
-    pub(crate) product_reachable: Bdd,
+    /// The product's reachable states; `None` on the full domain, where
+    /// supcon does not compute them.
+    pub(crate) product_reachable: Option<Bdd>,
     /// Why the supervisor is empty, when it is.
     pub empty_reason: Option<String>,
     pub phases: Phases,
@@ -38,8 +40,9 @@ pub struct SupconStats {
     pub variables: u32,
     /// Π of the component state counts.
     pub product_bound: f64,
-    /// Reachable states of the uncontrolled product.
-    pub product_reachable: f64,
+    /// Reachable states of the uncontrolled product (not computed on the
+    /// full domain: `None`).
+    pub product_reachable: Option<f64>,
     /// States of the controlled predicate.
     pub predicate_states: f64,
     /// Reachable states of the controlled behaviour.
@@ -98,7 +101,7 @@ impl Supervisor<'_> {
                 .iter()
                 .map(|(_, a)| a.num_states() as f64)
                 .product(),
-            product_reachable: s.count(&self.product_reachable),
+            product_reachable: self.product_reachable.as_ref().map(|r| s.count(r)),
             predicate_states: s.count(&self.predicate),
             supervisor_states: s.count(&self.reachable),
             rounds: self.rounds,

@@ -27,6 +27,13 @@ impl Format {
             _ => None,
         }
     }
+
+    /// The format of a file name, or the error for a name whose format
+    /// sctc cannot read or write (asked before a command's work, so that
+    /// a long synthesis does not end in a refused `-o`).
+    pub fn require(name: &str) -> Result<Format, Diagnostic> {
+        Format::of(name).ok_or_else(|| unknown_format(name))
+    }
 }
 
 fn unknown_format(name: &str) -> Diagnostic {

@@ -92,6 +92,91 @@ fn a_bad_engine_name_is_one_clear_error() {
     assert!(err.contains("explicit, symbolic, auto"), "{err}");
 }
 
+/// `supcon --domain full` (CIF's way: every valid state, no product
+/// reachability first) gives the same supervisor as the default domain,
+/// says so, and is refused with `--engine explicit`; an `-o` sctc cannot
+/// write is one error before any work, and nothing is written.
+#[test]
+fn the_full_domain_gives_the_same_supervisor() {
+    let d = dir("domain");
+    let f = |n: &str| fixture(&format!("small_factory/{n}.gen"));
+    assert_eq!(
+        sctc(
+            &["compose", &f("mach1"), &f("mach2"), "-o", "plant.gen"],
+            &d
+        )
+        .0,
+        0
+    );
+    assert_eq!(
+        sctc(&["compose", &f("buf"), &f("br"), "-o", "spec.gen"], &d).0,
+        0
+    );
+    let mut texts = Vec::new();
+    for domain in ["reachable", "full"] {
+        let out = format!("sup_{domain}.gen");
+        let (code, text, err) = sctc(
+            &[
+                "supcon",
+                "plant.gen",
+                "spec.gen",
+                "--engine",
+                "symbolic",
+                "--domain",
+                domain,
+                "-o",
+                &out,
+            ],
+            &d,
+        );
+        assert_eq!(code, 0, "{domain}: {err}");
+        assert!(text.contains("12 states"), "{domain}: {text}");
+        assert_eq!(text.contains("full domain"), domain == "full", "{text}");
+        assert_eq!(
+            text.contains("reachable states,"),
+            domain == "reachable",
+            "{text}"
+        );
+        texts.push(text);
+    }
+    let (code, text, err) = sctc(&["langeq", "sup_reachable.gen", "sup_full.gen"], &d);
+    assert_eq!(code, 0, "{text}{err}");
+    let (code, text, err) = sctc(
+        &[
+            "supcon",
+            "plant.gen",
+            "spec.gen",
+            "--engine",
+            "explicit",
+            "--domain",
+            "full",
+        ],
+        &d,
+    );
+    assert_eq!(code, 2, "{text}");
+    assert_eq!(err.matches("error").count(), 1, "{err}");
+    assert!(
+        err.contains("`--domain full` is the symbolic engine's"),
+        "{err}"
+    );
+    for args in [
+        &["supcon", "plant.gen", "spec.gen", "-o", "sup.out"][..],
+        &[
+            "supcon",
+            &fixture("../models/small_factory.cif"),
+            "-o",
+            "sup.txt",
+        ][..],
+    ] {
+        let (code, text, err) = sctc(args, &d);
+        assert_eq!(code, 2, "{text}");
+        assert!(text.is_empty(), "no work was done: {text}");
+        assert_eq!(err.matches("error").count(), 1, "{err}");
+        assert!(err.contains("is not a model file sctc knows"), "{err}");
+        assert!(!d.join(args[args.len() - 1]).exists());
+    }
+}
+
 /// `supcon MODEL` on both engines: the same supervisor (languages, through
 /// `langeq`) for a model's plants, requirement automata and state
 /// requirements (forbidden states); the symbolic engine refuses what it does

@@ -70,6 +70,32 @@ fn agree(name: &str, plants: &[&Automaton], specs: &[&Automaton]) -> String {
         assert!(v.controllable && v.nonblocking && v.safe, "{name}: {v:?}");
     }
 
+    // supcon on the full domain (CIF's way, `--domain full`): the same
+    // supervisor, without the product's reachable states; its predicate
+    // holds the reachable domain's and perhaps unreachable states.
+    let full_sys = System::new(
+        &Problem::new(plants, specs),
+        Options {
+            full_domain: true,
+            ..Options::default()
+        },
+    )
+    .unwrap();
+    let full = full_sys.supcon().unwrap();
+    assert_eq!(full.empty_reason, sup.empty_reason, "{name}: full domain");
+    assert_eq!(full.states(), sup.states(), "{name}: full domain states");
+    let (fs, rs) = (full.stats(), sup.stats());
+    assert_eq!(fs.product_reachable, None, "{name}: not computed");
+    assert!(rs.product_reachable.is_some(), "{name}");
+    assert!(fs.predicate_states >= rs.predicate_states, "{name}");
+    if !full.is_empty() {
+        let a = full.to_automaton(1 << 20).unwrap();
+        let rel = des::compare(&a, &ex.supervisor);
+        assert_eq!(rel.generated, Relation::Equal, "{name}: full domain L");
+        assert_eq!(rel.marked, Relation::Equal, "{name}: full domain Lm");
+        assert_eq!(a.num_transitions(), ex.supervisor.num_transitions());
+    }
+
     // controllability of the requirements
     let ce = des::is_controllable(&g, &h).unwrap();
     let cs = sys.is_controllable().unwrap();
