@@ -765,6 +765,15 @@ pub const DENSE_POINTS: usize = 8;
 /// the step length when that exceeds 1 s).
 const ROOT_RESOLUTION: f64 = 1e-14;
 
+/// How far outside an edge (in m for the arcs, rad for the rays) a point
+/// may be and still count as on it, and so inside its closed region:
+/// rounding, not a crossing. A follower that starts on an edge and holds
+/// (C0 points inwards there) is, after a step of 10^-16 s (a teammate's
+/// crossing at once), still exactly on the edge in floating point; counting
+/// that as leaving reported "C under C0 left R[4,7] through E_r^-" at
+/// t = 10^-16 s for 279 of formation3's 1 464 corner start sets.
+const EDGE_ROUNDING: f64 = 1e-12;
+
 /// Within [a, b], where `d` is negative at a and positive at b, a point where
 /// it vanishes (to the last bit, by bisection).
 fn stationary_point(d: &impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
@@ -951,11 +960,12 @@ fn clearance_rates(p: [f64; 2], v: [f64; 2]) -> [f64; 4] {
 /// whole step stays inside.
 ///
 /// The step is cut into [`DENSE_POINTS`] equal parts, taken in time order.
-/// In each part an edge is crossed when its clearance is ≤ 0 at the part's
-/// end, or when the clearance has a local minimum inside the part (its
-/// derivative goes from negative to positive; the minimum is located by
-/// bisection on the derivative) at which it is ≤ 0: an excursion out and
-/// back. The first part with a crossing is searched by bisection on the
+/// In each part an edge is crossed when its clearance is below
+/// −[`EDGE_ROUNDING`] at the part's end (a point on the edge, or outside it
+/// by rounding, is inside), or when the clearance has a local minimum
+/// inside the part (its derivative goes from negative to positive; the
+/// minimum is located by bisection on the derivative) below it: an
+/// excursion out and back. The first part with a crossing is searched by bisection on the
 /// dense output for each crossed edge's first root; the earliest root wins,
 /// and roots within twice the resolution of each other are a corner, where
 /// the commanded `exit` is preferred (see [`integrate_segment`]). The start
@@ -987,11 +997,15 @@ fn first_crossing(
         // Each crossed edge with a bracket (a, hi] whose end is outside.
         let mut roots: Vec<(f64, Edge, [f64; 2])> = Vec::new();
         for (k, edge) in Edge::ALL.into_iter().enumerate() {
-            let bracket = if c_b[k] <= 0.0 {
+            // A region is closed: a point on its edge is inside it. (The
+            // clearance's rate cannot tell a point on the edge moving in
+            // from one moving out after a step of 10^-16 s: at that size
+            // the dense output's derivative is rounding.)
+            let bracket = if c_b[k] < -EDGE_ROUNDING {
                 Some((b, y_b))
             } else if prev_rates[k] < 0.0 && rates[k] > 0.0 {
                 let s_min = stationary_point(&|s| rate(s, k), a, b);
-                (clearance(s_min, k) <= 0.0).then(|| (s_min, dense.at_fraction(s_min)))
+                (clearance(s_min, k) < -EDGE_ROUNDING).then(|| (s_min, dense.at_fraction(s_min)))
             } else {
                 None
             };

@@ -337,3 +337,58 @@ fn main() {{
         "admitted, longest run, stalls"
     );
 }
+
+#[test]
+fn a_team_started_on_region_corners_flies_clean() {
+    // Each follower on a corner of its partition at r = 15 m (between rings
+    // 3 and 4) and θ = 30°·k: a follower that holds there sits on an edge,
+    // and one that moves may cross its exit edge at once. Before the
+    // simulator counted a point on an edge as inside its (closed) region,
+    // 279 of the 1 464 start sets it admits reported e.g. "C under C0 left
+    // R[4,1] through E_r^-" at t ≈ 10^-16 s. Every start set the supervisor
+    // admits must run clean and end in formation.
+    let model = model();
+    let spec = &model.formations[0];
+    let sup = &model.automaton("S_mono").unwrap().automaton;
+    let policy = spec.policy("S_mono", sup, false).unwrap();
+    let corner = |k: usize| {
+        let t = (30.0 * k as f64).to_radians();
+        // Rounded as a user types them: (0, 15), not (9e-16, 15).
+        let r = |x: f64| (x * 1e12).round() / 1e12 + 0.0;
+        [r(15.0 * t.cos()), r(15.0 * t.sin())]
+    };
+    let (mut flown, mut failures) = (0, Vec::new());
+    for a in 0..12 {
+        for b in 0..12 {
+            for c in 0..12 {
+                let sc = sctc::formation::TeamScenario {
+                    name: format!("{a},{b},{c}"),
+                    supervisor: "S_mono".into(),
+                    starts: vec![corner(a), corner(b), corner(c)],
+                    duration: 200.0,
+                    script: Vec::new(),
+                    until_formation: true,
+                };
+                // Start sets the supervisor refuses (or that are unsafe)
+                // are the planner's errors, not runs.
+                let Ok(run) =
+                    sctc::formation::simulate_team(&spec.model, &spec.certs, sup, &*policy, &sc)
+                else {
+                    continue;
+                };
+                flown += 1;
+                let formed = run.followers.iter().all(|f| f.in_goal());
+                if !run.clean() || !formed {
+                    failures.push(format!("{}: {:?}", sc.name, run.problems));
+                }
+            }
+        }
+    }
+    assert!(flown > 500, "only {flown} corner start sets admitted");
+    assert!(
+        failures.is_empty(),
+        "{} of {flown} corner start sets failed, e.g. {:?}",
+        failures.len(),
+        &failures[..failures.len().min(3)]
+    );
+}
