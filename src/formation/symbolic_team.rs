@@ -204,8 +204,8 @@ pub fn rank_layers(
     let mut crossing_ok: Vec<Bdd> = vec![dd.f(); n];
     loop {
         let mut by_command = dd.f();
-        for k in 0..n {
-            by_command = dd.or(&by_command, &sys.group_preimage(&last, &commands[k])?)?;
+        for group in &commands {
+            by_command = dd.or(&by_command, &sys.group_preimage(&last, group)?)?;
         }
         // Waiting becomes safe only where some crossing newly leads into
         // the ranked set: the candidates, tested on every follower.

@@ -355,7 +355,7 @@ fn convert_error(file: &Arc<SourceFile>, e: pest::error::Error<Rule>) -> Diagnos
     let takes = match enclosing_call(&file.text, start) {
         Some("supcon") => Some((
             "supcon",
-            "two arguments, `supcon(plant, specification)`",
+            "two automata, `supcon(plant, specification)`, or a formation, `supcon(V)`",
             "`,` and the specification",
         )),
         Some(call @ ("trim" | "minimize")) => Some((call, "one argument", "`)`")),
@@ -373,7 +373,7 @@ fn convert_error(file: &Arc<SourceFile>, e: pest::error::Error<Rule>) -> Diagnos
             .at(Span::new(file, start, start + 1))
             .with_label(label)
             .with_hint(if call == "supcon" {
-                "e.g. `supervisor S = supcon(G, H);`, the plant first"
+                "e.g. `supervisor S = supcon(G, H);`, the plant first; the engine comes last: `supcon(G, H, engine = symbolic)`"
             } else {
                 "compose several automata first: `trim(A || B)`"
             });

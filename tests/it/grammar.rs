@@ -285,10 +285,11 @@ fn parse_errors_name_the_mistake() {
             (2, 20),
         ),
         // The wrong number of arguments of a call.
-        ("S = supcon(G);", "`supcon` takes two arguments", (1, 13)),
+        // (`supcon(G)` parses: a formation's supervisor is `supcon(V)`; a
+        // `G` that is no formation is refused when elaborated.)
         (
             "S = supcon(G, H, K);",
-            "`supcon` takes two arguments",
+            "`supcon` takes two automata",
             (1, 16),
         ),
         ("S = trim(G, H);", "`trim` takes one argument", (1, 11)),

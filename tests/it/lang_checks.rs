@@ -276,7 +276,10 @@ fn one_mistake_gives_one_error() {
             "one_self_reference.sct",
             "`S` is used in its own definition",
         ),
-        ("one_supcon_arity.sct", "`supcon` takes two arguments"),
+        (
+            "one_supcon_arity.sct",
+            "`supcon` of one argument takes a formation",
+        ),
         ("one_undeclared_event_typo.sct", "undeclared event `Obb`"),
     ];
     let mut files: Vec<String> = std::fs::read_dir(&dir)
