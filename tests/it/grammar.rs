@@ -287,10 +287,12 @@ fn parse_errors_name_the_mistake() {
         // The wrong number of arguments of a call.
         // (`supcon(G)` parses: a formation's supervisor is `supcon(V)`; a
         // `G` that is no formation is refused when elaborated.)
+        // A third automaton: after the specification only the engine may
+        // come.
         (
             "S = supcon(G, H, K);",
-            "`supcon` takes two automata",
-            (1, 16),
+            "expected `engine`, found `K`",
+            (1, 18),
         ),
         ("S = trim(G, H);", "`trim` takes one argument", (1, 11)),
         // On one line the expected tokens are listed, without repeating
