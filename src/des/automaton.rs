@@ -503,14 +503,34 @@ impl StateLabels {
 /// automata derived from one another (a supervisor from its plant, a
 /// composition whose second operand adds no events) point at the same one,
 /// which matters when there is an observation event per region.
+///
+/// Its tables are shared too, never changed once built: a clone (every use
+/// of a declared automaton in a `.sct` file is one) copies no state or
+/// transition, so a check on two automata of 10^6 states each does not copy
+/// 10^8 bytes first; and a composition that has exactly one operand's
+/// transitions (a supervisor with its plant, `compose`) shares that
+/// operand's [`Rows`].
 #[derive(Clone, Debug)]
 pub struct Automaton {
     pub name: String,
     alphabet: Arc<Alphabet>,
     /// How states are named (see [`StateLabels`]).
     labels: StateLabels,
+    marks: Arc<Marks>,
+    rows: Arc<Rows>,
+}
+
+/// The initial and marked states of an automaton.
+#[derive(Debug)]
+struct Marks {
     initial: Vec<StateId>,
     marked: BitSet,
+}
+
+/// The transitions of an automaton in CSR form: the edges of state `x` are
+/// `edges[offsets[x]..offsets[x + 1]]`, sorted by (event, target).
+#[derive(Debug)]
+pub(crate) struct Rows {
     offsets: Vec<u32>,
     edges: Vec<Edge>,
 }
@@ -527,20 +547,25 @@ impl Automaton {
     }
 
     pub fn num_states(&self) -> usize {
-        self.offsets.len() - 1
+        self.rows.offsets.len() - 1
+    }
+
+    /// The transitions of the states before `x`: where `x`'s row starts.
+    pub(crate) fn edges_before(&self, x: StateId) -> usize {
+        self.rows.offsets[x as usize] as usize
     }
 
     pub fn num_transitions(&self) -> usize {
-        self.edges.len()
+        self.rows.edges.len()
     }
 
     /// Initial states, sorted and without duplicates.
     pub fn initial(&self) -> &[StateId] {
-        &self.initial
+        &self.marks.initial
     }
 
     pub fn is_marked(&self, x: StateId) -> bool {
-        self.marked.contains(x as usize)
+        self.marks.marked.contains(x as usize)
     }
 
     pub fn marked_states(&self) -> impl Iterator<Item = StateId> + '_ {
@@ -548,15 +573,15 @@ impl Automaton {
     }
 
     pub fn num_marked(&self) -> usize {
-        self.marked.count()
+        self.marks.marked.count()
     }
 
     /// Outgoing edges of `x`, sorted by (event, target).
     #[inline]
     pub fn edges(&self, x: StateId) -> &[Edge] {
-        let lo = self.offsets[x as usize] as usize;
-        let hi = self.offsets[x as usize + 1] as usize;
-        &self.edges[lo..hi]
+        let lo = self.rows.offsets[x as usize] as usize;
+        let hi = self.rows.offsets[x as usize + 1] as usize;
+        &self.rows.edges[lo..hi]
     }
 
     /// All transitions as (source, event, target), in storage order.
@@ -654,10 +679,10 @@ impl Automaton {
     /// shared alphabet and the parts of composed labels not counted): what
     /// a construction that keeps it alive must budget for.
     pub fn heap_bytes(&self) -> usize {
-        4 * self.offsets.capacity()
-            + size_of::<Edge>() * self.edges.capacity()
-            + 4 * self.initial.capacity()
-            + self.marked.words.capacity() * 8
+        4 * self.rows.offsets.capacity()
+            + size_of::<Edge>() * self.rows.edges.capacity()
+            + 4 * self.marks.initial.capacity()
+            + self.marks.marked.words.capacity() * 8
             + self.labels.heap_bytes()
     }
 
@@ -681,7 +706,7 @@ impl Automaton {
     /// True when every string leads to at most one state: a deterministic
     /// transition function and at most one initial state.
     pub fn is_language_deterministic(&self) -> bool {
-        self.initial.len() <= 1 && self.is_deterministic()
+        self.marks.initial.len() <= 1 && self.is_deterministic()
     }
 
     /// Adds a self-loop at every state for each event of `extra` that this
@@ -712,7 +737,7 @@ impl Automaton {
                 b.add_transition(x, e, x);
             }
         }
-        for &x in &self.initial {
+        for &x in &self.marks.initial {
             b.set_initial(x);
         }
         for x in self.marked_states() {
@@ -855,10 +880,11 @@ impl AutomatonBuilder {
             name: self.name,
             alphabet: self.alphabet,
             labels: StateLabels::names(self.state_names.into()),
-            initial,
-            marked,
-            offsets: new_offsets,
-            edges,
+            marks: Arc::new(Marks { initial, marked }),
+            rows: Arc::new(Rows {
+                offsets: new_offsets,
+                edges,
+            }),
         }
     }
 }
@@ -1122,6 +1148,11 @@ impl BitSet {
 /// into dropped states are dropped.
 pub fn restrict(a: &Automaton, keep: &BitSet) -> Automaton {
     let n = a.num_states();
+    // Keeping every state keeps the automaton (a supervisor that removes
+    // nothing from its product): share it rather than copy it.
+    if keep.count() == n {
+        return a.clone();
+    }
     let mut new_id = vec![u32::MAX; n];
     let mut count = 0u32;
     for x in keep.iter() {
@@ -1148,6 +1179,7 @@ pub fn restrict(a: &Automaton, keep: &BitSet) -> Automaton {
         }
     }
     let initial = a
+        .marks
         .initial
         .iter()
         .filter_map(|&x| Some(new_id[x as usize]).filter(|&t| t != u32::MAX))
@@ -1156,10 +1188,8 @@ pub fn restrict(a: &Automaton, keep: &BitSet) -> Automaton {
         name: a.name.clone(),
         alphabet: a.alphabet.clone(),
         labels: a.labels.restrict(keep),
-        initial,
-        marked,
-        offsets,
-        edges,
+        marks: Arc::new(Marks { initial, marked }),
+        rows: Arc::new(Rows { offsets, edges }),
     }
 }
 
@@ -1177,7 +1207,7 @@ impl Reverse {
             event: 0,
             target: 0,
         };
-        let (offsets, edges) = bucket_by(a.num_states(), a.edges.len(), blank, || {
+        let (offsets, edges) = bucket_by(a.num_states(), a.rows.edges.len(), blank, || {
             a.transitions().map(|(x, e, y)| {
                 (
                     y,
@@ -1222,10 +1252,14 @@ impl RawParts {
             name: self.name,
             alphabet: self.alphabet,
             labels: self.labels,
-            initial,
-            marked: self.marked,
-            offsets: self.offsets,
-            edges: self.edges,
+            marks: Arc::new(Marks {
+                initial,
+                marked: self.marked,
+            }),
+            rows: Arc::new(Rows {
+                offsets: self.offsets,
+                edges: self.edges,
+            }),
         }
     }
 }
@@ -1265,5 +1299,30 @@ impl Automaton {
     pub fn named(mut self, name: impl Into<String>) -> Self {
         self.name = name.into();
         self
+    }
+
+    /// An automaton with the transitions of `rows_of` (shared, not copied)
+    /// and its own name, events, labels and initial and marked states: one
+    /// state per state of `rows_of`, and `alphabet` must number the events
+    /// of the edges as `rows_of`'s does.
+    pub(crate) fn with_rows_of(
+        rows_of: &Automaton,
+        name: String,
+        alphabet: Arc<Alphabet>,
+        labels: StateLabels,
+        mut initial: Vec<StateId>,
+        marked: BitSet,
+    ) -> Automaton {
+        debug_assert_eq!(marked.len(), rows_of.num_states());
+        debug_assert_eq!(alphabet.len(), rows_of.alphabet.len());
+        initial.sort_unstable();
+        initial.dedup();
+        Automaton {
+            name,
+            alphabet,
+            labels,
+            marks: Arc::new(Marks { initial, marked }),
+            rows: rows_of.rows.clone(),
+        }
     }
 }

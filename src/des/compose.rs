@@ -9,10 +9,8 @@ use super::automaton::{
     Alphabet, Automaton, BitSet, Edge, EventId, RawParts, StateId, StateLabels,
 };
 use super::control::DesError;
-use super::limits::{
-    AllocFailed, Cost, Limits, map_bytes, try_extend, try_push, try_room, vec_bytes, with_growth,
-};
-use rustc_hash::FxHashMap;
+use super::index::TupleIndex;
+use super::limits::{AllocFailed, Cost, Limits, try_extend, try_push, vec_bytes, with_growth};
 use std::sync::Arc;
 
 const NONE: u32 = u32::MAX;
@@ -31,6 +29,9 @@ pub(crate) enum Sync {
 pub(crate) struct Composed {
     pub parts: RawParts,
     pub tuples: Vec<StateId>,
+    /// The operand whose transitions these are, when the composition has
+    /// exactly its transitions ([`covered`]): `parts` then has no rows.
+    pub rows_of: Option<Automaton>,
 }
 
 impl Composed {
@@ -44,9 +45,21 @@ impl Composed {
     /// `x|y` from `a`'s and `b`'s names when shown).
     pub(crate) fn into_automaton(self, a: &Automaton, b: &Automaton) -> Automaton {
         let mut parts = self.parts;
-        parts.labels =
-            StateLabels::tuples(vec![a.labels().clone(), b.labels().clone()], self.tuples);
-        parts.into_automaton()
+        let labels = StateLabels::tuples(vec![a.labels().clone(), b.labels().clone()], self.tuples);
+        match self.rows_of {
+            Some(s) => Automaton::with_rows_of(
+                &s,
+                parts.name,
+                parts.alphabet,
+                labels,
+                parts.initial,
+                parts.marked,
+            ),
+            None => {
+                parts.labels = labels;
+                parts.into_automaton()
+            }
+        }
     }
 }
 
@@ -158,10 +171,12 @@ impl<'a> SplitRows<'a> {
 }
 
 /// Product state numbering: a dense table when the full product is small
-/// enough (4 bytes a pair, no hashing), a hash map otherwise.
+/// enough (4 bytes a pair, no hashing), otherwise a [`TupleIndex`], which
+/// hashes the pairs until it finds that one side determines the other (a
+/// supervisor and its plant), and then looks them up by that side.
 enum PairIndex {
     Dense { table: Vec<StateId>, ny: usize },
-    Hash(FxHashMap<u64, StateId>),
+    Tuples(TupleIndex),
 }
 
 /// Largest |X|·|Y| for the dense table: 2^25 entries are 128 MiB.
@@ -176,6 +191,7 @@ const DENSE_SMALL_SIDE: usize = 256;
 
 impl PairIndex {
     fn new(nx: usize, ny: usize) -> Self {
+        let tuples = || PairIndex::Tuples(TupleIndex::new(&[nx as u64, ny as u64]));
         match nx.checked_mul(ny) {
             Some(n) if n <= DENSE_LIMIT && nx.min(ny) <= DENSE_SMALL_SIDE => {
                 let mut table = Vec::new();
@@ -183,10 +199,11 @@ impl PairIndex {
                     table.resize(n, NONE);
                     return PairIndex::Dense { table, ny };
                 }
-                // No room for the table: hash, and let the limits speak.
-                PairIndex::Hash(FxHashMap::default())
+                // No room for the table: the general index, and let the
+                // limits speak.
+                tuples()
             }
-            _ => PairIndex::Hash(FxHashMap::default()),
+            _ => tuples(),
         }
     }
 
@@ -199,27 +216,26 @@ impl PairIndex {
         y: StateId,
         tuples: &mut Vec<StateId>,
     ) -> Result<StateId, AllocFailed> {
-        let next = (tuples.len() / 2) as StateId;
-        let slot = match self {
-            PairIndex::Dense { table, ny } => &mut table[x as usize * *ny + y as usize],
-            PairIndex::Hash(map) => {
-                try_room(map)?;
-                map.entry((x as u64) << 32 | y as u64).or_insert(NONE)
+        match self {
+            PairIndex::Dense { table, ny } => {
+                let next = (tuples.len() / 2) as StateId;
+                let slot = &mut table[x as usize * *ny + y as usize];
+                if *slot == NONE {
+                    *slot = next;
+                    try_push(tuples, x)?;
+                    try_push(tuples, y)?;
+                }
+                Ok(*slot)
             }
-        };
-        if *slot == NONE {
-            *slot = next;
-            try_push(tuples, x)?;
-            try_push(tuples, y)?;
+            PairIndex::Tuples(index) => Ok(index.intern(&[x, y], tuples)?.0),
         }
-        Ok(*slot)
     }
 
     /// The heap bytes of the table.
     fn bytes(&self) -> usize {
         match self {
             PairIndex::Dense { table, .. } => vec_bytes(table),
-            PairIndex::Hash(map) => map_bytes(map),
+            PairIndex::Tuples(index) => index.bytes(),
         }
     }
 }
@@ -239,7 +255,147 @@ pub(crate) fn compose_raw(
     limits: &Limits,
     after: Cost,
 ) -> Result<Composed, DesError> {
+    if let Some(c) = covered(a, b, limits, after, &mut |_, _, _| false) {
+        return c;
+    }
     compose_pruned(a, b, mode, limits, after, |_, _, _| false)
+}
+
+/// The composition when one operand already determines it, built without
+/// an index: a supervisor synthesised from its plant (or any automaton `S`
+/// whose states follow the other's, `G`) composed with that plant.
+///
+/// It applies when both have the same events and one initial state each,
+/// and `S`'s events are numbered as in the composition; it is *checked*,
+/// state by state, never assumed: walking `S` from its initial state, each
+/// edge must be one `G` takes from the state that `S`'s state stands for
+/// (`φ(s)`), and a state reached twice must stand for the same state of
+/// `G` both times. Then the reachable pairs are exactly `(s, φ(s))` and the
+/// transitions exactly `S`'s. And when `S`'s states are numbered in the
+/// order the composition finds them (breadth first, rows in event order,
+/// which is how compositions and supcon number theirs), its numbering is
+/// the composition's, and the result shares `S`'s transitions instead of
+/// copying them. `None` as soon as anything differs: the general
+/// construction then runs, and gives the same automaton by another route.
+///
+/// `give_up(k, x, y)` is asked of every state (k, its pair): true ends the
+/// attempt (supcon asks whether the general construction would prune the
+/// state, which this one cannot).
+pub(crate) fn covered(
+    a: &Automaton,
+    b: &Automaton,
+    limits: &Limits,
+    after: Cost,
+    give_up: &mut dyn FnMut(usize, StateId, StateId) -> bool,
+) -> Option<Result<Composed, DesError>> {
+    let (alphabet, map_b) = union_alphabet(a.alphabet_arc(), b.alphabet());
+    if !Arc::ptr_eq(&alphabet, a.alphabet_arc())
+        || a.alphabet().len() != b.alphabet().len()
+        || a.initial().len() != 1
+        || b.initial().len() != 1
+    {
+        return None;
+    }
+    // b's events are numbered as in the union (a's): S may be b.
+    let b_as_union = map_b.iter().enumerate().all(|(i, &u)| u == i as EventId);
+    if b_as_union && let Some(r) = follow(a, b, &map_b, true, limits, after, give_up) {
+        return Some(r);
+    }
+    // S = a: its events are the union's; G = b is looked up by b's ids.
+    let mut a_to_b = vec![NONE; a.alphabet().len()];
+    for (i, &u) in map_b.iter().enumerate() {
+        a_to_b[u as usize] = i as EventId;
+    }
+    follow(b, a, &a_to_b, false, limits, after, give_up)
+}
+
+/// [`covered`] with `s` the determining operand (`b` when `s_is_b`, else
+/// `a`) and `g` the other; `to_g[e]` is `g`'s id of `s`'s event `e`.
+fn follow(
+    g: &Automaton,
+    s: &Automaton,
+    to_g: &[EventId],
+    s_is_b: bool,
+    limits: &Limits,
+    after: Cost,
+    give_up: &mut dyn FnMut(usize, StateId, StateId) -> bool,
+) -> Option<Result<Composed, DesError>> {
+    let (a, b) = if s_is_b { (g, s) } else { (s, g) };
+    let what = || format!("the composition of `{}` and `{}`", a.name, b.name);
+    let n = s.num_states();
+    if s.initial()[0] != 0 {
+        return None;
+    }
+    // The pairs, in (a, b) order; which side is S.
+    let (si, gi) = if s_is_b { (1, 0) } else { (0, 1) };
+    let mut tuples: Vec<StateId> = Vec::new();
+    tuples.try_reserve_exact(2 * n).ok()?;
+    let mut pair = [0; 2];
+    pair[si] = 0;
+    pair[gi] = g.initial()[0];
+    tuples.extend_from_slice(&pair);
+    let mut found = 1usize;
+    for k in 0..n {
+        // A state not found before its turn: S has states the walk does
+        // not reach in this order.
+        if k >= found {
+            return None;
+        }
+        let transitions = s.edges_before(k as StateId);
+        let bytes = vec_bytes(&tuples) + n / 8 + after.of(found, transitions);
+        if let Err(e) = limits.check(what, k, found, transitions, bytes) {
+            return Some(Err(e));
+        }
+        if give_up(k, tuples[2 * k], tuples[2 * k + 1]) {
+            return None;
+        }
+        let x = tuples[2 * k + gi];
+        let mut last = NONE;
+        for e in s.edges(k as StateId) {
+            if e.event == last {
+                return None; // S is nondeterministic
+            }
+            last = e.event;
+            let step = g.targets(x, to_g[e.event as usize]);
+            // G must take the edge, and only one way.
+            let [step] = step else {
+                return None;
+            };
+            let t = e.target as usize;
+            if t == found {
+                pair[si] = e.target;
+                pair[gi] = step.target;
+                tuples.extend_from_slice(&pair);
+                found += 1;
+            } else if t > found || tuples[2 * t + gi] != step.target {
+                return None;
+            }
+        }
+    }
+    let transitions = s.num_transitions();
+    let bytes = vec_bytes(&tuples) + n / 8 + after.of(n, transitions);
+    if let Err(e) = limits.check(what, 1, n, transitions, bytes) {
+        return Some(Err(e));
+    }
+    let mut marked = BitSet::new(n);
+    for k in 0..n {
+        if a.is_marked(tuples[2 * k]) && b.is_marked(tuples[2 * k + 1]) {
+            marked.insert(k);
+        }
+    }
+    Some(Ok(Composed {
+        parts: RawParts {
+            name: format!("{}||{}", a.name, b.name),
+            alphabet: a.alphabet_arc().clone(),
+            labels: StateLabels::Anonymous,
+            initial: vec![0],
+            marked,
+            offsets: Vec::new(),
+            edges: Vec::new(),
+        },
+        tuples,
+        rows_of: Some(s.clone()),
+    }))
 }
 
 /// The composition, except that a state for which `leaf(index, x, y)` says
@@ -412,6 +568,7 @@ pub(crate) fn compose_pruned(
             edges,
         },
         tuples,
+        rows_of: None,
     })
 }
 

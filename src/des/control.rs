@@ -15,7 +15,7 @@
 //! detection state, determinises at almost no cost.
 
 use super::automaton::{Alphabet, Automaton, BitSet, EventId, Reverse, StateId, restrict};
-use super::compose::{Sync, compose_pruned, compose_raw};
+use super::compose::{self, Sync, compose_pruned, compose_raw};
 use super::determinize::determinize_cow;
 use super::limits::{Cost, Limits};
 use super::reach::BfsTree;
@@ -465,23 +465,45 @@ pub fn supcon_with(
         ..Cost::default()
     };
     let mut refused = false;
-    let composed = compose_pruned(plant, spec, Sync::Parallel, limits, after, |k, x, y| {
-        // Grown fallibly, as the composition's own tables are: a refused
-        // allocation prunes the state and is reported below.
-        if cause.try_reserve(1).is_err() || worklist.try_reserve(1).is_err() {
-            refused = true;
-            return true;
+    // A spec whose states follow the plant's (a restriction of it) and that
+    // no state's leaf test would cut: the product is the spec's own states
+    // (`compose::covered`), every one alive.
+    let forbids = |x: StateId, y: StateId| {
+        guarded
+            .row(x)
+            .iter()
+            .any(|&(_, se)| spec.successor(y, se).is_none())
+    };
+    let covered = compose::covered(plant, spec, limits, after, &mut |_, x, y| forbids(x, y));
+    let composed = match covered {
+        Some(c) => {
+            let c = c?;
+            let n = c.tuples.len() / 2;
+            if cause.try_reserve_exact(n).is_err() {
+                refused = true;
+            } else {
+                cause.resize(n, Cause::Alive);
+            }
+            c
         }
-        cause.push(Cause::Alive);
-        for &(ev, se) in guarded.row(x) {
-            if spec.successor(y, se).is_none() {
-                cause[k] = Cause::SpecForbids(ev);
-                worklist.push(k as StateId);
+        None => compose_pruned(plant, spec, Sync::Parallel, limits, after, |k, x, y| {
+            // Grown fallibly, as the composition's own tables are: a refused
+            // allocation prunes the state and is reported below.
+            if cause.try_reserve(1).is_err() || worklist.try_reserve(1).is_err() {
+                refused = true;
                 return true;
             }
-        }
-        false
-    })?;
+            cause.push(Cause::Alive);
+            for &(ev, se) in guarded.row(x) {
+                if spec.successor(y, se).is_none() {
+                    cause[k] = Cause::SpecForbids(ev);
+                    worklist.push(k as StateId);
+                    return true;
+                }
+            }
+            false
+        })?,
+    };
     if refused {
         return Err(DesError::OutOfMemory {
             what: format!("the synthesis supcon({}, {})", plant.name, spec.name),

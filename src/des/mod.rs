@@ -8,6 +8,7 @@ pub mod control;
 pub mod determinize;
 pub mod graph;
 pub mod guarded;
+pub(crate) mod index;
 pub mod language;
 pub mod limits;
 pub mod minimize;

@@ -21,11 +21,10 @@ use super::automaton::{
 };
 use super::control::DesError;
 use super::determinize::determinize_cow;
-use super::limits::{
-    AllocFailed, Limits, map_bytes, try_extend, try_push, try_room, vec_bytes, with_growth,
-};
-use rustc_hash::FxHashMap;
+use super::index::TupleIndex;
+use super::limits::{AllocFailed, Limits, try_extend, try_push, vec_bytes, with_growth};
 use std::borrow::Cow;
+use std::sync::Arc;
 
 /// The composition; its states keep their component tuples
 /// ([`Automaton::state_tuple`], [`Joint::tuple`]) and are named
@@ -131,66 +130,8 @@ pub fn check_bound(components: &[&Automaton], what: &str, limits: &Limits) -> Re
     }
 }
 
-/// How composed states are looked up: a packed 128-bit key when the
-/// components' state counts fit, a boxed tuple otherwise.
-enum Index {
-    Packed {
-        shifts: Vec<u32>,
-        map: FxHashMap<u128, StateId>,
-    },
-    Boxed(FxHashMap<Box<[StateId]>, StateId>),
-}
-
-impl Index {
-    fn new(components: &[Cow<'_, Automaton>]) -> Index {
-        let mut shifts = Vec::with_capacity(components.len());
-        let mut total = 0u32;
-        for c in components {
-            let bits = usize::BITS - c.num_states().leading_zeros();
-            shifts.push(total);
-            total += bits.max(1);
-        }
-        if total <= 128 {
-            Index::Packed {
-                shifts,
-                map: FxHashMap::default(),
-            }
-        } else {
-            Index::Boxed(FxHashMap::default())
-        }
-    }
-
-    /// The id of `t`, inserting it with `fresh` when new; `true` when new.
-    fn get_or_insert(
-        &mut self,
-        t: &[StateId],
-        fresh: StateId,
-    ) -> Result<(StateId, bool), AllocFailed> {
-        Ok(match self {
-            Index::Packed { shifts, map } => {
-                let key = t
-                    .iter()
-                    .zip(shifts.iter())
-                    .fold(0u128, |k, (&x, &s)| k | (u128::from(x) << s));
-                try_room(map)?;
-                let e = map.entry(key).or_insert(fresh);
-                (*e, *e == fresh)
-            }
-            Index::Boxed(map) => {
-                try_room(map)?;
-                let e = map.entry(t.into()).or_insert(fresh);
-                (*e, *e == fresh)
-            }
-        })
-    }
-
-    fn bytes(&self, width: usize) -> usize {
-        match self {
-            Index::Packed { map, .. } => map_bytes(map),
-            Index::Boxed(map) => map_bytes(map) + map.len() * 4 * width,
-        }
-    }
-}
+/// The largest successor table of a component (entries of 4 bytes).
+const SUCCESSOR_TABLE: usize = 1 << 16;
 
 /// G1 ‖ G2 ‖ … ‖ Gn in one pass (see the module header). A state is marked
 /// when every component is. An empty list is an error of the caller.
@@ -231,12 +172,59 @@ pub fn parallel_n_with(
             owners[u as usize].push((ci, local as EventId));
         }
     }
+    // Each event is generated once, by its first owner: per component and
+    // local event, the union event and the other owners it must be taken
+    // by (`NO_EVENT` where the component is not the first owner). A
+    // component that generates nothing (a supervisor over its plants'
+    // events, an interlock) is not scanned at all.
+    const NO_EVENT: u32 = u32::MAX;
+    let generated: Vec<Vec<u32>> = local_to_union
+        .iter()
+        .enumerate()
+        .map(|(ci, ids)| {
+            ids.iter()
+                .map(|&u| {
+                    if owners[u as usize][0].0 == ci {
+                        u
+                    } else {
+                        NO_EVENT
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let generates: Vec<bool> = generated
+        .iter()
+        .map(|g| g.iter().any(|&u| u != NO_EVENT))
+        .collect();
+    // A small component's successors as a table (state × event; `NO_EVENT`
+    // where there is none): an interlock or a follower's plant is asked for
+    // a successor at almost every transition of the composition, and a
+    // table lookup beats a search of its row.
+    let succ_tables: Vec<Option<Vec<StateId>>> = comps
+        .iter()
+        .map(|c| {
+            let events = c.alphabet().len();
+            (c.num_states().saturating_mul(events) <= SUCCESSOR_TABLE).then(|| {
+                let mut t = vec![NO_EVENT; c.num_states() * events];
+                for (x, e, y) in c.transitions() {
+                    t[x as usize * events + e as usize] = y;
+                }
+                t
+            })
+        })
+        .collect();
+    let alphabet: Arc<Alphabet> = Arc::new(alphabet);
+    if let Some(j) = covered_n(&comps, name, &alphabet, &local_to_union, &owners, limits) {
+        return j;
+    }
     let parts: Vec<StateLabels> = comps.iter().map(|c| c.labels().clone()).collect();
     let mut tuples: Vec<StateId> = Vec::new();
     let mut offsets: Vec<u32> = vec![0];
     let mut edges: Vec<Edge> = Vec::new();
     let mut initial = Vec::new();
-    let mut index = Index::new(&comps);
+    let sizes: Vec<u64> = comps.iter().map(|c| c.num_states() as u64).collect();
+    let mut index = TupleIndex::new(&sizes);
     let mut build = |tuples: &mut Vec<StateId>,
                      offsets: &mut Vec<u32>,
                      edges: &mut Vec<Edge>|
@@ -245,8 +233,7 @@ pub fn parallel_n_with(
             return Ok(Ok(()));
         }
         let start: Vec<StateId> = comps.iter().map(|c| c.initial()[0]).collect();
-        index.get_or_insert(&start, 0)?;
-        try_extend(tuples, &start)?;
+        index.intern(&start, tuples)?;
         initial.push(0);
         let mut here = start.clone();
         let mut next = start;
@@ -256,7 +243,7 @@ pub fn parallel_n_with(
             let n = tuples.len() / width;
             let bytes = with_growth(&[
                 vec_bytes(tuples),
-                index.bytes(width),
+                index.bytes(),
                 vec_bytes(offsets),
                 vec_bytes(edges),
             ]) + n / 8;
@@ -266,33 +253,35 @@ pub fn parallel_n_with(
             here.copy_from_slice(&tuples[k * width..(k + 1) * width]);
             row.clear();
             for (ci, c) in comps.iter().enumerate() {
+                if !generates[ci] {
+                    continue;
+                }
                 for e in c.edges(here[ci]) {
-                    let u = local_to_union[ci][e.event as usize];
-                    let own = &owners[u as usize];
-                    // Each event is generated once, by its first owner.
-                    if own[0].0 != ci {
+                    let u = generated[ci][e.event as usize];
+                    if u == NO_EVENT {
                         continue;
                     }
+                    let own = &owners[u as usize];
                     next.copy_from_slice(&here);
                     next[ci] = e.target;
                     let mut ok = true;
                     for &(oi, local) in &own[1..] {
-                        match comps[oi].successor(here[oi], local) {
-                            Some(y) => next[oi] = y,
-                            None => {
-                                ok = false;
-                                break;
+                        let y = match &succ_tables[oi] {
+                            Some(t) => {
+                                t[here[oi] as usize * local_to_union[oi].len() + local as usize]
                             }
+                            None => comps[oi].successor(here[oi], local).unwrap_or(NO_EVENT),
+                        };
+                        if y == NO_EVENT {
+                            ok = false;
+                            break;
                         }
+                        next[oi] = y;
                     }
                     if !ok {
                         continue;
                     }
-                    let fresh = (tuples.len() / width) as StateId;
-                    let (id, new) = index.get_or_insert(&next, fresh)?;
-                    if new {
-                        try_extend(tuples, &next)?;
-                    }
+                    let (id, _) = index.intern(&next, tuples)?;
                     try_push(
                         &mut row,
                         Edge {
@@ -332,7 +321,7 @@ pub fn parallel_n_with(
     tuples.shrink_to_fit();
     let automaton = RawParts {
         name: name.to_string(),
-        alphabet: alphabet.into(),
+        alphabet,
         labels: StateLabels::tuples(parts, tuples),
         initial,
         marked,
@@ -341,6 +330,129 @@ pub fn parallel_n_with(
     }
     .into_automaton();
     Ok(Joint { automaton, width })
+}
+
+/// [`parallel_n_with`] when one component already determines the
+/// composition: a supervisor composed with the components of its plant
+/// (the closed loop of a formation). As `compose`'s covered case, checked
+/// state by state: the component `S` has every event of the composition,
+/// numbered as in it, and one initial state, as has every component; walking
+/// `S` from its initial state in its own order, each edge must be taken by
+/// every other component that has the event, in exactly one way, from the
+/// states `S`'s state stands for, and a state of `S` reached twice must
+/// stand for the same tuple. The composition is then `S`'s states and
+/// transitions with those tuples, numbered as the general construction
+/// numbers them (it finds a state's successors in the order of their union
+/// ids, which is `S`'s row order), and it shares `S`'s transitions. `None`
+/// when anything differs.
+fn covered_n(
+    comps: &[Cow<'_, Automaton>],
+    name: &str,
+    alphabet: &Arc<Alphabet>,
+    local_to_union: &[Vec<EventId>],
+    owners: &[Vec<(usize, EventId)>],
+    limits: &Limits,
+) -> Option<Result<Joint, DesError>> {
+    let width = comps.len();
+    if comps.iter().any(|c| c.initial().len() != 1) {
+        return None;
+    }
+    // Each component with every event, numbered as in the union, the last
+    // first (a supervisor is written after its plant).
+    (0..width)
+        .rev()
+        .filter(|&i| {
+            local_to_union[i].len() == alphabet.len()
+                && local_to_union[i]
+                    .iter()
+                    .enumerate()
+                    .all(|(l, &u)| u == l as EventId)
+        })
+        .find_map(|si| follow_n(comps, si, name, alphabet, owners, limits))
+}
+
+/// [`covered_n`] with component `si` as the one that determines the rest.
+fn follow_n(
+    comps: &[Cow<'_, Automaton>],
+    si: usize,
+    name: &str,
+    alphabet: &Arc<Alphabet>,
+    owners: &[Vec<(usize, EventId)>],
+    limits: &Limits,
+) -> Option<Result<Joint, DesError>> {
+    let width = comps.len();
+    let s = &comps[si];
+    let n = s.num_states();
+    if s.initial()[0] != 0 {
+        return None;
+    }
+    let what = || format!("the composition `{name}` of {width} automata");
+    let mut tuples: Vec<StateId> = Vec::new();
+    tuples.try_reserve_exact(width.checked_mul(n)?).ok()?;
+    tuples.extend(comps.iter().map(|c| c.initial()[0]));
+    let mut next: Vec<StateId> = vec![0; width];
+    let mut found = 1usize;
+    for k in 0..n {
+        if k >= found {
+            return None;
+        }
+        let transitions = s.edges_before(k as StateId);
+        let bytes = vec_bytes(&tuples) + n / 8;
+        if let Err(e) = limits.check(what, k, found, transitions, bytes) {
+            return Some(Err(e));
+        }
+        let mut last = u32::MAX;
+        for e in s.edges(k as StateId) {
+            if e.event == last {
+                return None; // S is nondeterministic
+            }
+            last = e.event;
+            next.copy_from_slice(&tuples[k * width..(k + 1) * width]);
+            for &(oi, local) in &owners[e.event as usize] {
+                if oi == si {
+                    continue;
+                }
+                let [step] = comps[oi].targets(next[oi], local) else {
+                    return None;
+                };
+                next[oi] = step.target;
+            }
+            next[si] = e.target;
+            let t = e.target as usize;
+            if t == found {
+                tuples.extend_from_slice(&next);
+                found += 1;
+            } else if t > found
+                || !tuples[t * width..(t + 1) * width]
+                    .iter()
+                    .zip(&next)
+                    .all(|(a, b)| a == b)
+            {
+                return None;
+            }
+        }
+    }
+    let transitions = s.num_transitions();
+    if let Err(e) = limits.check(what, 1, n, transitions, vec_bytes(&tuples) + n / 8) {
+        return Some(Err(e));
+    }
+    let mut marked = BitSet::new(n);
+    for k in 0..n {
+        let t = &tuples[k * width..(k + 1) * width];
+        if comps.iter().zip(t).all(|(c, &x)| c.is_marked(x)) {
+            marked.insert(k);
+        }
+    }
+    let parts: Vec<StateLabels> = comps.iter().map(|c| c.labels().clone()).collect();
+    let automaton = Automaton::with_rows_of(
+        s,
+        name.to_string(),
+        alphabet.clone(),
+        StateLabels::tuples(parts, tuples),
+        vec![0],
+        marked,
+    );
+    Some(Ok(Joint { automaton, width }))
 }
 
 #[cfg(test)]

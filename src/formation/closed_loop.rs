@@ -29,10 +29,13 @@
 use super::synth::Modules;
 use super::team::{FormationModel, Moves};
 use crate::des::automaton::Reverse;
+use crate::des::index::TupleIndex;
 use crate::des::multi::{Joint, parallel_n_with};
 use crate::des::{Automaton, BitSet, EventId, Limits, StateId};
 use crate::hybrid::geometry::{Label, Region};
 use crate::hybrid::plant_model::{PlantEvent, PlantState};
+use std::cell::RefCell;
+use std::sync::Arc;
 
 const NONE: u32 = u32::MAX;
 
@@ -178,11 +181,29 @@ fn step_of(role: Option<(usize, PlantEvent)>) -> Option<Step> {
 /// S ‖ G_1 ‖ … ‖ G_N ‖ Seq, composed.
 pub struct ExplicitLoop<'a> {
     model: &'a FormationModel,
-    cl: Joint,
+    cl: Arc<Joint>,
     roles: Vec<Option<(usize, PlantEvent)>>,
+    /// The step each event is, if it is one ([`step_of`] of its role).
+    steps: Vec<Option<Step>>,
     reverse: Reverse,
     /// Per follower, the closed loop's id of its C0.
     hold: Vec<Option<EventId>>,
+}
+
+/// The closed loop of `sup` with the team's joint plant, composed: G_1, …,
+/// G_N, Seq and `sup`, in that order (so a state's first N components are
+/// the followers' local states). What [`ExplicitLoop`] explores and
+/// `check safe(S, V)` checks; a caller that needs both composes it once.
+pub fn closed_loop(
+    model: &FormationModel,
+    sup: &Automaton,
+    limits: &Limits,
+) -> Result<Joint, crate::des::DesError> {
+    let all: Vec<usize> = (0..model.len()).collect();
+    let comps = model.joint_components(&all);
+    let mut refs: Vec<&Automaton> = comps.iter().collect();
+    refs.push(sup);
+    parallel_n_with(&refs, "closed loop", limits)
 }
 
 impl<'a> ExplicitLoop<'a> {
@@ -197,13 +218,20 @@ impl<'a> ExplicitLoop<'a> {
         sup: &Automaton,
         limits: &Limits,
     ) -> Result<Self, LoopError> {
-        let all: Vec<usize> = (0..model.len()).collect();
-        let comps = model.joint_components(&all);
-        let mut refs: Vec<&Automaton> = comps.iter().collect();
-        refs.push(sup);
-        let cl = parallel_n_with(&refs, "closed loop", limits)?;
+        let cl = closed_loop(model, sup, limits)?;
+        Self::of_closed_loop(model, &sup.name, Arc::new(cl))
+    }
+
+    /// The loop over `cl`, the [`closed_loop`] of the supervisor `name`.
+    pub fn of_closed_loop(
+        model: &'a FormationModel,
+        name: &str,
+        cl: Arc<Joint>,
+    ) -> Result<Self, LoopError> {
+        let n = model.len();
+        assert_eq!(cl.width, n + 2, "a closed loop of the followers, Seq and S");
         let roles = event_roles(model, &cl.automaton);
-        let hold = (0..model.len())
+        let hold = (0..n)
             .map(|k| {
                 roles
                     .iter()
@@ -211,19 +239,24 @@ impl<'a> ExplicitLoop<'a> {
                     .map(|e| e as EventId)
             })
             .collect();
-        let this = ExplicitLoop {
-            model,
-            reverse: Reverse::new(&cl.automaton),
-            cl,
-            roles,
-            hold,
-        };
         // The rule is keyed by the followers' local states: after placement
-        // no two closed-loop states may share them.
-        let n = model.len();
-        let mut seen: rustc_hash::FxHashMap<&[StateId], u32> = rustc_hash::FxHashMap::default();
-        for x in 0..this.cl.automaton.num_states() as u32 {
-            let loc = &this.cl.tuple(x)[..n];
+        // no two closed-loop states may share them. One bit per tuple of
+        // local states when their number is moderate (formation3: 10^7
+        // tuples, 1.3 MB), an index of the tuples seen otherwise.
+        let sizes: Vec<u64> = model
+            .plants
+            .iter()
+            .map(|p| p.automaton().num_states() as u64)
+            .collect();
+        let space = sizes
+            .iter()
+            .try_fold(1u64, |p, &n| p.checked_mul(n))
+            .filter(|&p| p <= 1 << 28);
+        let mut bits = space.map(|p| BitSet::new(p as usize));
+        let mut seen = TupleIndex::new(&sizes);
+        let mut locals: Vec<StateId> = Vec::new();
+        for x in 0..cl.automaton.num_states() as u32 {
+            let loc = &cl.tuple(x)[..n];
             if loc
                 .iter()
                 .enumerate()
@@ -231,11 +264,32 @@ impl<'a> ExplicitLoop<'a> {
             {
                 continue;
             }
-            if seen.insert(loc, x).is_some() {
-                return Err(LoopError::NotStateBased(sup.name.clone()));
+            let new = match &mut bits {
+                Some(bits) => {
+                    let key = loc
+                        .iter()
+                        .zip(&sizes)
+                        .fold(0u64, |k, (&s, &n)| k * n + u64::from(s));
+                    bits.insert(key as usize)
+                }
+                None => {
+                    seen.intern(loc, &mut locals)
+                        .map_err(|e| e.at("the closed loop's local states".into(), x as usize))?
+                        .1
+                }
+            };
+            if !new {
+                return Err(LoopError::NotStateBased(name.to_string()));
             }
         }
-        Ok(this)
+        Ok(ExplicitLoop {
+            model,
+            reverse: Reverse::new(&cl.automaton),
+            cl,
+            steps: roles.iter().map(|&r| step_of(r)).collect(),
+            roles,
+            hold,
+        })
     }
 
     /// The composed closed loop.
@@ -300,7 +354,7 @@ impl JointLoop for ExplicitLoop<'_> {
     fn successors(&self, x: u32, out: &mut Vec<(Step, u32)>) {
         out.clear();
         for e in self.cl.automaton.edges(x) {
-            if let Some(step) = step_of(self.roles[e.event as usize]) {
+            if let Some(step) = self.steps[e.event as usize] {
                 out.push((step, e.target));
             }
         }
@@ -309,7 +363,7 @@ impl JointLoop for ExplicitLoop<'_> {
     fn predecessors(&self, y: u32, out: &mut Vec<(Step, u32)>) {
         out.clear();
         for e in self.reverse.incoming(y) {
-            if let Some(step) = step_of(self.roles[e.event as usize]) {
+            if let Some(step) = self.steps[e.event as usize] {
                 out.push((step, e.target));
             }
         }
@@ -373,13 +427,9 @@ impl Mod<'_> {
         self.table[k]
     }
 
-    /// Does the module, at the team state `locals`, allow follower `f`'s
-    /// plant event `e`? (True when `f` is not a member.)
-    fn allows(&self, locals: &[StateId], f: usize, e: EventId) -> bool {
-        let Some(i) = self.members.iter().position(|&m| m == f) else {
-            return true;
-        };
-        let s = self.state(locals);
+    /// Does the module in state `s` (NONE: it has none there) allow its
+    /// `i`-th member's plant event `e`?
+    fn allows_at(&self, s: u32, i: usize, e: EventId) -> bool {
         if s == NONE {
             return false;
         }
@@ -580,6 +630,25 @@ pub struct ModularLoop<'a> {
     reverse: Vec<Reverse>,
     /// Per follower, its plant's id of C0.
     hold: Vec<Option<EventId>>,
+    /// Per follower, the modules it is a member of, with its position
+    /// among their members.
+    mods_of: Vec<Vec<(usize, usize)>>,
+    /// Buffers of the queries (the rule's computation asks a few per joint
+    /// state, 10^6 states), so that none allocates.
+    scratch: RefCell<Scratch>,
+}
+
+/// A query's buffers: a joint state's dense local states, a neighbour's,
+/// and both as plant states.
+#[derive(Default)]
+struct Scratch {
+    dense: Vec<(bool, u32)>,
+    other: Vec<(bool, u32)>,
+    loc: Vec<StateId>,
+    other_loc: Vec<StateId>,
+    steps: Vec<(Step, bool, u32)>,
+    /// Each module's state at `loc`.
+    mstates: Vec<u32>,
 }
 
 impl<'a> ModularLoop<'a> {
@@ -626,7 +695,6 @@ impl<'a> ModularLoop<'a> {
         Ok(ModularLoop {
             model,
             num,
-            mods,
             reverse: model
                 .plants
                 .iter()
@@ -637,14 +705,27 @@ impl<'a> ModularLoop<'a> {
                 .iter()
                 .map(|p| p.plant.event(PlantEvent::Command(Label::C0)))
                 .collect(),
+            mods_of: (0..model.len())
+                .map(|k| {
+                    mods.iter()
+                        .enumerate()
+                        .filter_map(|(m, md)| {
+                            md.members.iter().position(|&f| f == k).map(|i| (m, i))
+                        })
+                        .collect()
+                })
+                .collect(),
+            mods,
             locals,
+            scratch: RefCell::new(Scratch::default()),
         })
     }
 
-    fn dense(&self, x: u32) -> Vec<(bool, u32)> {
-        let mut d = vec![(false, 0u32); self.model.len()];
-        self.num.decode(u64::from(x), &mut d);
-        d
+    /// The dense local states of `x`, in `out`.
+    fn dense_into(&self, x: u32, out: &mut Vec<(bool, u32)>) {
+        out.clear();
+        out.resize(self.model.len(), (false, 0));
+        self.num.decode(u64::from(x), out);
     }
 
     fn plant_of(&self, dense: &[(bool, u32)], out: &mut Vec<StateId>) {
@@ -658,20 +739,56 @@ impl<'a> ModularLoop<'a> {
         }
     }
 
-    /// Every module allows follower `f`'s plant event `e` at `loc`.
+    /// Every module allows follower `f`'s plant event `e` at `loc` (a
+    /// module `f` is no member of does not restrict it).
     fn allowed(&self, loc: &[StateId], f: usize, e: EventId) -> bool {
-        self.mods.iter().all(|m| m.allows(loc, f, e))
+        self.mods_of[f]
+            .iter()
+            .all(|&(m, i)| self.mods[m].allows_at(self.mods[m].state(loc), i, e))
+    }
+
+    /// [`ModularLoop::allowed`] with every module's state at `loc` known.
+    fn allowed_in(&self, mstates: &[u32], f: usize, e: EventId) -> bool {
+        self.mods_of[f]
+            .iter()
+            .all(|&(m, i)| self.mods[m].allows_at(mstates[m], i, e))
+    }
+
+    fn module_states_into(&self, loc: &[StateId], out: &mut Vec<u32>) {
+        out.clear();
+        out.extend(self.mods.iter().map(|m| m.state(loc)));
     }
 
     /// The plant's steps of `x` (not C0, not placements), each with whether
     /// every module allows it, and the target.
     pub(crate) fn plant_steps(&self, x: u32, out: &mut Vec<(Step, bool, u32)>) {
+        let mut sc = self.scratch.borrow_mut();
+        let Scratch {
+            dense,
+            other,
+            loc,
+            mstates,
+            ..
+        } = &mut *sc;
+        self.steps_into(x, dense, other, loc, mstates, out);
+    }
+
+    fn steps_into(
+        &self,
+        x: u32,
+        dense: &mut Vec<(bool, u32)>,
+        next: &mut Vec<(bool, u32)>,
+        loc: &mut Vec<StateId>,
+        mstates: &mut Vec<u32>,
+        out: &mut Vec<(Step, bool, u32)>,
+    ) {
         out.clear();
-        let dense = self.dense(x);
-        let mut loc = Vec::new();
-        self.plant_of(&dense, &mut loc);
+        self.dense_into(x, dense);
+        self.plant_of(dense, loc);
+        self.module_states_into(loc, mstates);
         let mover = dense.iter().position(|d| d.0);
-        let mut next = dense.clone();
+        next.clear();
+        next.extend_from_slice(dense);
         for k in 0..self.model.len() {
             if mover.is_some_and(|m| m != k) {
                 continue;
@@ -684,10 +801,10 @@ impl<'a> ModularLoop<'a> {
                 let Some(step) = step_of(Some((k, fp.event(e.event)))) else {
                     continue;
                 };
-                next.copy_from_slice(&dense);
                 next[k] = self.locals[k].dense[e.target as usize];
-                let y = self.num.encode(&next) as u32;
-                out.push((step, self.allowed(&loc, k, e.event), y));
+                let y = self.num.encode(next) as u32;
+                next[k] = dense[k];
+                out.push((step, self.allowed_in(mstates, k, e.event), y));
             }
         }
     }
@@ -751,25 +868,41 @@ impl JointLoop for ModularLoop<'_> {
     }
 
     fn locals(&self, x: u32, out: &mut Vec<StateId>) {
-        let dense = self.dense(x);
-        self.plant_of(&dense, out);
+        let mut sc = self.scratch.borrow_mut();
+        self.dense_into(x, &mut sc.dense);
+        self.plant_of(&sc.dense, out);
     }
 
     fn successors(&self, x: u32, out: &mut Vec<(Step, u32)>) {
-        let mut steps = Vec::new();
-        self.plant_steps(x, &mut steps);
+        let mut sc = self.scratch.borrow_mut();
+        let Scratch {
+            dense,
+            other,
+            loc,
+            steps,
+            mstates,
+            ..
+        } = &mut *sc;
+        self.steps_into(x, dense, other, loc, mstates, steps);
         out.clear();
-        out.extend(steps.into_iter().filter(|s| s.1).map(|(s, _, y)| (s, y)));
+        out.extend(steps.iter().filter(|s| s.1).map(|&(s, _, y)| (s, y)));
     }
 
     fn predecessors(&self, y: u32, out: &mut Vec<(Step, u32)>) {
         out.clear();
-        let dense = self.dense(y);
-        let mut loc = Vec::new();
-        self.plant_of(&dense, &mut loc);
+        let mut sc = self.scratch.borrow_mut();
+        let Scratch {
+            dense,
+            other: prev,
+            loc,
+            other_loc: ploc,
+            ..
+        } = &mut *sc;
+        self.dense_into(y, dense);
+        self.plant_of(dense, loc);
         let mover = dense.iter().position(|d| d.0);
-        let mut prev = dense.clone();
-        let mut ploc = Vec::new();
+        prev.clear();
+        prev.extend_from_slice(dense);
         for k in 0..self.model.len() {
             if mover.is_some_and(|m| m != k) {
                 continue;
@@ -788,41 +921,54 @@ impl JointLoop for ModularLoop<'_> {
                 };
                 // A transit's predecessor is at rest; a rest state's is a
                 // transit, and only when nobody else is moving.
-                prev.copy_from_slice(&dense);
                 prev[k] = src;
-                if prev.iter().filter(|d| d.0).count() > 1 {
-                    continue;
+                if prev.iter().filter(|d| d.0).count() <= 1 {
+                    self.plant_of(prev, ploc);
+                    if self.allowed(ploc, k, e.event) {
+                        out.push((step, self.num.encode(prev) as u32));
+                    }
                 }
-                self.plant_of(&prev, &mut ploc);
-                if self.allowed(&ploc, k, e.event) {
-                    out.push((step, self.num.encode(&prev) as u32));
-                }
+                prev[k] = dense[k];
             }
         }
     }
 
+    /// One move at a time: the states numbered after the all-at-rest ones
+    /// have exactly one follower in transit.
+    fn pending(&self, x: u32) -> usize {
+        usize::from(u64::from(x) >= self.num.offsets.first().copied().unwrap_or(u64::MAX))
+    }
+
     fn is_target(&self, x: u32) -> bool {
-        let dense = self.dense(x);
+        let mut sc = self.scratch.borrow_mut();
+        let Scratch { dense, loc, .. } = &mut *sc;
+        self.dense_into(x, dense);
         if dense.iter().any(|d| d.0) {
             return false;
         }
-        let mut loc = Vec::new();
-        self.plant_of(&dense, &mut loc);
+        self.plant_of(dense, loc);
         loc.iter()
             .enumerate()
             .all(|(k, &s)| self.model.plants[k].automaton().is_marked(s))
-            && self.modules_marked(&loc)
+            && self.modules_marked(loc)
     }
 
     fn holds(&self, x: u32) -> bool {
-        let dense = self.dense(x);
-        let mut loc = Vec::new();
-        self.plant_of(&dense, &mut loc);
+        let mut sc = self.scratch.borrow_mut();
+        let Scratch {
+            dense,
+            loc,
+            mstates,
+            ..
+        } = &mut *sc;
+        self.dense_into(x, dense);
+        self.plant_of(dense, loc);
+        self.module_states_into(loc, mstates);
         (0..self.model.len()).all(|k| {
             dense[k].0
                 || self.hold[k].is_some_and(|c0| {
                     self.model.plants[k].automaton().successor(loc[k], c0) == Some(loc[k])
-                        && self.allowed(&loc, k, c0)
+                        && self.allowed_in(mstates, k, c0)
                 })
         })
     }

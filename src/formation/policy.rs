@@ -29,10 +29,9 @@
 //! keys sorted): the simulator and the generated team controller
 //! (`lower::team`, `emit::rust::team`) look their moves up in the same table.
 
-use rustc_hash::FxHashMap;
 use serde::Serialize;
 
-use super::closed_loop::{JointLoop, LoopError, Step, reachable};
+use super::closed_loop::{JointLoop, LoopError, Step};
 use crate::des::{BitSet, StateId};
 use crate::hybrid::geometry::{Label, Region};
 
@@ -102,10 +101,10 @@ impl TeamPolicy {
             radix.push(n);
         }
         let n = lp.num_states();
-        let reach = reachable(lp);
-        let rank = ranks(lp, &reach)?;
+        let steps = Steps::of(lp)?;
+        let reach = &steps.reach;
+        let rank = ranks(lp, &steps)?;
         let mut moves: Vec<(u64, (u16, Label))> = Vec::new();
-        let mut succ = Vec::new();
         let mut loc = Vec::new();
         let mut ranked = 0u64;
         for x in reach.iter() {
@@ -117,10 +116,9 @@ impl TeamPolicy {
             if r == 0 {
                 continue;
             }
-            lp.successors(x as u32, &mut succ);
-            let best = succ
-                .iter()
-                .filter_map(|&(s, y)| match s {
+            let best = steps
+                .successors(x as u32)
+                .filter_map(|(s, y)| match s {
                     Step::Command { follower, label } => {
                         Some((rank[y as usize], follower, label_order(label), label))
                     }
@@ -290,8 +288,121 @@ fn label_order(l: Label) -> usize {
         .unwrap_or(usize::MAX)
 }
 
+/// The steps of a closed loop between the states reachable from its
+/// admitted placements, asked of the loop once per state and kept as
+/// tables, forwards and backwards: the ranks and the rule read a state's
+/// successors up to three times and its predecessors once, and an implicit
+/// loop computes each from the plants and the modules (10^6 states).
+/// A step is kept as a code ([`Steps::code`]), 8 bytes with its target.
+struct Steps {
+    reach: BitSet,
+    /// Per state, its row of successors: `succ[start[x]..end[x]]`.
+    start: Vec<u32>,
+    end: Vec<u32>,
+    succ: Vec<(u32, u32)>,
+    /// Per state, its reachable predecessors: `pred[pred_off[y]..pred_off[y + 1]]`.
+    pred_off: Vec<u32>,
+    pred: Vec<(u32, u32)>,
+}
+
+impl Steps {
+    /// The states reachable from the admitted placements, and their steps.
+    fn of(lp: &dyn JointLoop) -> Result<Steps, PolicyError> {
+        let n = lp.num_states();
+        let mut reach = BitSet::new(n);
+        let mut start = vec![0u32; n];
+        let mut end = vec![0u32; n];
+        let mut succ: Vec<(u32, u32)> = Vec::new();
+        let mut stack: Vec<u32> = Vec::new();
+        for (_, x) in lp.admitted() {
+            if reach.insert(x as usize) {
+                stack.push(x);
+            }
+        }
+        let mut out = Vec::new();
+        while let Some(x) = stack.pop() {
+            lp.successors(x, &mut out);
+            start[x as usize] = Self::offset(succ.len())?;
+            for &(step, y) in &out {
+                succ.push((Self::code(step), y));
+                if reach.insert(y as usize) {
+                    stack.push(y);
+                }
+            }
+            end[x as usize] = Self::offset(succ.len())?;
+        }
+        let mut pred_off = vec![0u32; n + 1];
+        for &(_, y) in &succ {
+            pred_off[y as usize + 1] += 1;
+        }
+        for y in 0..n {
+            pred_off[y + 1] += pred_off[y];
+        }
+        let mut fill = pred_off.clone();
+        let mut pred = vec![(0u32, 0u32); succ.len()];
+        for x in reach.iter() {
+            for &(c, y) in &succ[start[x] as usize..end[x] as usize] {
+                let slot = &mut fill[y as usize];
+                pred[*slot as usize] = (c, x as u32);
+                *slot += 1;
+            }
+        }
+        Ok(Steps {
+            reach,
+            start,
+            end,
+            succ,
+            pred_off,
+            pred,
+        })
+    }
+
+    fn offset(len: usize) -> Result<u32, PolicyError> {
+        u32::try_from(len).map_err(|_| PolicyError::Loop(LoopError::TooLarge(len as u64)))
+    }
+
+    /// A step as a number: the follower times 8, plus 0 for its crossing or
+    /// 1 + the label's place in [`Label::ALL`] for a command.
+    fn code(step: Step) -> u32 {
+        match step {
+            Step::Observe { follower } => (follower as u32) << 3,
+            Step::Command { follower, label } => {
+                (follower as u32) << 3 | (1 + label_order(label) as u32)
+            }
+        }
+    }
+
+    fn step(code: u32) -> Step {
+        let follower = (code >> 3) as usize;
+        match code & 7 {
+            0 => Step::Observe { follower },
+            l => Step::Command {
+                follower,
+                label: Label::ALL[l as usize - 1],
+            },
+        }
+    }
+
+    /// The allowed steps of reachable state `x`, with their targets.
+    fn successors(&self, x: u32) -> impl Iterator<Item = (Step, u32)> + '_ {
+        let x = x as usize;
+        self.succ[self.start[x] as usize..self.end[x] as usize]
+            .iter()
+            .map(|&(c, y)| (Self::step(c), y))
+    }
+
+    /// The reachable states with a step to `y`, with that step.
+    fn predecessors(&self, y: u32) -> impl Iterator<Item = (Step, u32)> + '_ {
+        let y = y as usize;
+        self.pred[self.pred_off[y] as usize..self.pred_off[y + 1] as usize]
+            .iter()
+            .map(|&(c, x)| (Self::step(c), x))
+    }
+}
+
 /// The attractor ranks of the module header, over the reachable states.
-fn ranks(lp: &dyn JointLoop, reach: &BitSet) -> Result<Vec<u16>, PolicyError> {
+fn ranks(lp: &dyn JointLoop, steps: &Steps) -> Result<Vec<u16>, PolicyError> {
+    let reach = &steps.reach;
     const UNSET: u8 = u8::MAX;
     const NEVER: u8 = u8::MAX - 1;
     let n = lp.num_states();
@@ -309,8 +420,6 @@ fn ranks(lp: &dyn JointLoop, reach: &BitSet) -> Result<Vec<u16>, PolicyError> {
         rank[x as usize] = 0;
     }
     let mut level: u32 = 0;
-    let mut pred = Vec::new();
-    let mut succ = Vec::new();
     while !current.is_empty() {
         let next_rank = level + 1;
         if next_rank >= u32::from(UNRANKED) {
@@ -318,8 +427,7 @@ fn ranks(lp: &dyn JointLoop, reach: &BitSet) -> Result<Vec<u16>, PolicyError> {
         }
         let mut next = Vec::new();
         for &y in &current {
-            lp.predecessors(y, &mut pred);
-            for &(step, x) in &pred {
+            for (step, x) in steps.predecessors(y) {
                 let xi = x as usize;
                 if !reach.contains(xi) || rank[xi] != UNRANKED {
                     continue;
@@ -331,9 +439,8 @@ fn ranks(lp: &dyn JointLoop, reach: &BitSet) -> Result<Vec<u16>, PolicyError> {
                     }
                     Step::Observe { .. } => {
                         if left[xi] == UNSET {
-                            lp.successors(x, &mut succ);
-                            let allowed = succ
-                                .iter()
+                            let allowed = steps
+                                .successors(x)
                                 .filter(|(s, _)| matches!(s, Step::Observe { .. }))
                                 .count();
                             left[xi] = if lp.holds(x) && allowed == lp.pending(x) && allowed > 0 {
@@ -422,6 +529,44 @@ enum Visit {
     Fails,
 }
 
+/// Each joint state's [`Visit`], in a dense table (the states are
+/// `0..num_states()`), and how many states have one.
+struct Memo {
+    /// 0: not visited; 1: on the stack; 2: fails; 3 + d: reaches in d.
+    codes: Vec<u32>,
+    len: usize,
+}
+
+impl Memo {
+    fn new(n: usize) -> Memo {
+        Memo {
+            codes: vec![0; n],
+            len: 0,
+        }
+    }
+
+    fn get(&self, x: u32) -> Option<Visit> {
+        match self.codes[x as usize] {
+            0 => None,
+            1 => Some(Visit::OnStack),
+            2 => Some(Visit::Fails),
+            c => Some(Visit::Reaches(c - 3)),
+        }
+    }
+
+    fn insert(&mut self, x: u32, v: Visit) {
+        let slot = &mut self.codes[x as usize];
+        if *slot == 0 {
+            self.len += 1;
+        }
+        *slot = match v {
+            Visit::OnStack => 1,
+            Visit::Fails => 2,
+            Visit::Reaches(d) => d.saturating_add(3),
+        };
+    }
+}
+
 /// The children of `x` under `rule`, or why the rule fails at `x`; `Ok(None)`
 /// at the formation.
 fn expand(
@@ -483,7 +628,7 @@ pub fn verify(lp: &dyn JointLoop, rule: &dyn MoveRule) -> RuleCheck {
         depth: u32,
     }
     let admitted = lp.admitted();
-    let mut memo: FxHashMap<u32, Visit> = FxHashMap::default();
+    let mut memo = Memo::new(lp.num_states());
     let mut check = RuleCheck {
         placements: admitted.len(),
         failing: 0,
@@ -505,7 +650,7 @@ pub fn verify(lp: &dyn JointLoop, rule: &dyn MoveRule) -> RuleCheck {
         let mut todo: Option<(Option<Step>, u32)> = Some((None, *start));
         loop {
             if let Some((step, x)) = todo.take() {
-                match memo.get(&x).copied() {
+                match memo.get(x) {
                     Some(Visit::Reaches(d)) => match frames.last_mut() {
                         Some(top) => top.depth = top.depth.max(d + 1),
                         None => result = d,
@@ -591,6 +736,6 @@ pub fn verify(lp: &dyn JointLoop, rule: &dyn MoveRule) -> RuleCheck {
             check.longest = check.longest.max(result);
         }
     }
-    check.explored = memo.len();
+    check.explored = memo.len;
     check
 }

@@ -92,6 +92,16 @@ pub struct ModularProduct {
 /// Safety of a composition whose first `members.len()` components are the
 /// members' plants.
 pub fn safety(model: &FormationModel, members: &[usize], cl: &Joint) -> Safety {
+    // Every state of a composition is reachable: when all are safe, no
+    // search for the shortest way to an unsafe one is needed.
+    let n = cl.automaton.num_states() as StateId;
+    if (0..n).all(|k| model.joint_safe(members, &cl.tuple(k)[..members.len()])) {
+        return Safety {
+            safe: true,
+            counterexample: None,
+            state: None,
+        };
+    }
     let tree = BfsTree::new(&cl.automaton);
     for &k in &tree.order {
         let t = &cl.tuple(k)[..members.len()];

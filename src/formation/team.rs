@@ -141,7 +141,18 @@ pub struct FormationModel {
     /// Dense conflict tables: `conflict[(k,l)][a * n_l + b]`.
     tables: Vec<Vec<bool>>,
     forbidden: Vec<Vec<bool>>,
+    /// [`FormationModel::alone_safe`] of every local state of each follower,
+    /// and [`FormationModel::pair_safe`] of every pair of local states of
+    /// each pair of followers k < l (`x * n_l + y`, where the table is at
+    /// most [`SAFE_PAIRS`] entries; computed when asked otherwise): the
+    /// safety of a joint state is asked once per state of products of 10^6
+    /// states.
+    alone_ok: Vec<Vec<bool>>,
+    pair_ok: Vec<Option<Vec<bool>>>,
 }
+
+/// The largest table of safe local state pairs kept for a pair of followers.
+const SAFE_PAIRS: usize = 1 << 22;
 
 /// Why a formation or a start is rejected.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -413,7 +424,7 @@ impl FormationModel {
             forbidden_lists.push(list);
             leader_regions.push(p.regions_containing([-f.offset[0], -f.offset[1]]));
         }
-        Ok(FormationModel {
+        let mut model = FormationModel {
             formation,
             plants,
             conflicts,
@@ -421,7 +432,29 @@ impl FormationModel {
             leader_regions,
             tables,
             forbidden,
-        })
+            alone_ok: Vec::new(),
+            pair_ok: Vec::new(),
+        };
+        let states = |k: usize| model.plants[k].plant.states.as_slice();
+        let n = model.len();
+        let alone_ok = (0..n)
+            .map(|k| states(k).iter().map(|&s| model.alone_safe(k, s)).collect())
+            .collect();
+        let mut pair_ok = Vec::new();
+        for k in 0..n {
+            for l in k + 1..n {
+                let (sk, sl) = (states(k), states(l));
+                pair_ok.push((sk.len().saturating_mul(sl.len()) <= SAFE_PAIRS).then(|| {
+                    sk.iter()
+                        .flat_map(|&a| sl.iter().map(move |&b| (a, b)))
+                        .map(|(a, b)| model.pair_safe(k, a, l, b))
+                        .collect()
+                }));
+            }
+        }
+        model.alone_ok = alone_ok;
+        model.pair_ok = pair_ok;
+        Ok(model)
     }
 
     pub fn len(&self) -> usize {
@@ -641,22 +674,27 @@ impl FormationModel {
     /// Is the joint state (tuple of local plant states of `members`, first
     /// entries of a tuple) safe?
     pub fn joint_safe(&self, members: &[usize], tuple: &[StateId]) -> bool {
-        let locals: Vec<PlantState> = members
-            .iter()
-            .zip(tuple)
-            .map(|(&k, &x)| self.plants[k].state(x))
-            .collect();
         for (a, &k) in members.iter().enumerate() {
-            if !self.alone_safe(k, locals[a]) {
+            if !self.alone_ok[k][tuple[a] as usize] {
                 return false;
             }
             for (b, &l) in members.iter().enumerate().skip(a + 1) {
-                if !self.pair_safe(k, locals[a], l, locals[b]) {
+                if !self.local_pair_safe(k, tuple[a], l, tuple[b]) {
                     return false;
                 }
             }
         }
         true
+    }
+
+    /// [`FormationModel::pair_safe`] of the local states `x` of `k` and `y`
+    /// of `l` (state ids of their plants), from the table where there is one.
+    fn local_pair_safe(&self, k: usize, x: StateId, l: usize, y: StateId) -> bool {
+        let (k, x, l, y) = if k < l { (k, x, l, y) } else { (l, y, k, x) };
+        match &self.pair_ok[self.pair_slot(k, l)] {
+            Some(t) => t[x as usize * self.plants[l].plant.states.len() + y as usize],
+            None => self.pair_safe(k, self.plants[k].state(x), l, self.plants[l].state(y)),
+        }
     }
 
     /// The specification: the joint plant restricted to its safe states.

@@ -541,6 +541,10 @@ impl Elaborator {
         match &e.kind {
             AutExprKind::Ref(id) => Ok(self.lookup_automaton(id)?.named(result_name)),
             AutExprKind::Parallel(terms) => {
+                let key = super::memo::product_key(self, e);
+                if let Some(a) = key.as_ref().and_then(|k| self.memo.products.take(k)) {
+                    return Ok(a.named(result_name));
+                }
                 let mut parts = Vec::new();
                 let mut failed = false;
                 for t in terms {
@@ -555,7 +559,12 @@ impl Elaborator {
                 self.check_shared_controllability(&parts, e)?;
                 let refs: Vec<&Automaton> = parts.iter().collect();
                 match des::parallel_all_with(&refs, &self.limits()) {
-                    Ok(a) => Ok(a.named(result_name)),
+                    Ok(a) => {
+                        if let Some(k) = key {
+                            self.memo.products.put(k, &a);
+                        }
+                        Ok(a.named(result_name))
+                    }
                     Err(err) => self.des_failed(err, &e.span, "in this composition"),
                 }
             }

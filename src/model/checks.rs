@@ -95,33 +95,63 @@ impl Elaborator {
         };
         let span = crate::diagnostics::Span::new(&self.file, left.1.span.start, right.1.span.end);
         match relation {
-            Relation::Included => Ok(
-                match des::language::included_with(&a, &b, kind, &self.limits()) {
-                    Ok(None) => (true, None, format!("{lname}({an}) ⊆ {lname}({bn})")),
-                    Ok(Some(w)) => in_a_only(w),
-                    Err(e) => return self.des_failed(e, &span, "in this check"),
-                },
-            ),
-            Relation::Equal => Ok(
-                match des::language::relation_with(&a, &b, kind, &self.limits()) {
-                    Err(e) => return self.des_failed(e, &span, "in this check"),
-                    Ok(r) => match r {
-                        des::Relation::Equal => {
-                            (true, None, format!("{lname}({an}) = {lname}({bn})"))
-                        }
-                        des::Relation::Superset { witness: w }
-                        | des::Relation::Incomparable { only_in_a: w, .. } => in_a_only(w),
-                        des::Relation::Subset { witness: w } => (
-                            false,
-                            Some(w),
-                            format!(
-                                "{lname}({an}) ⊂ {lname}({bn}): this string is in {lname}({bn}) but not in {lname}({an})"
-                            ),
+            Relation::Included => Ok(match self.inclusions(&an, &a, &bn, &b).of(kind).clone() {
+                Ok(None) => (true, None, format!("{lname}({an}) ⊆ {lname}({bn})")),
+                Ok(Some(w)) => in_a_only(w),
+                Err(e) => return self.des_failed(e, &span, "in this check"),
+            }),
+            Relation::Equal => Ok(match self.relations(&an, &a, &bn, &b).of(kind).clone() {
+                Err(e) => return self.des_failed(e, &span, "in this check"),
+                Ok(r) => match r {
+                    des::Relation::Equal => (true, None, format!("{lname}({an}) = {lname}({bn})")),
+                    des::Relation::Superset { witness: w }
+                    | des::Relation::Incomparable { only_in_a: w, .. } => in_a_only(w),
+                    des::Relation::Subset { witness: w } => (
+                        false,
+                        Some(w),
+                        format!(
+                            "{lname}({an}) ⊂ {lname}({bn}): this string is in {lname}({bn}) but not in {lname}({an})"
                         ),
-                    },
+                    ),
                 },
-            ),
+            }),
         }
+    }
+
+    /// Both inclusions (L and Lm) of `a`, written `an`, in `b`, written
+    /// `bn`, from one search, once per elaboration: `L(A) == L(B)` and
+    /// `Lm(A) == Lm(B)` share them (`super::memo`).
+    fn inclusions(
+        &mut self,
+        an: &str,
+        a: &des::Automaton,
+        bn: &str,
+        b: &des::Automaton,
+    ) -> &des::language::Inclusions {
+        let key = (an.to_string(), bn.to_string());
+        let limits = self.limits();
+        self.memo
+            .inclusions
+            .entry(key)
+            .or_insert_with(|| des::language::inclusions_with(a, b, &limits))
+    }
+
+    /// Both relations (L and Lm) of `a`, written `an`, and `b`, written
+    /// `bn`, from one search each way, once per elaboration: `L(A) == L(B)`
+    /// and `Lm(A) == Lm(B)` share them (`super::memo`).
+    fn relations(
+        &mut self,
+        an: &str,
+        a: &des::Automaton,
+        bn: &str,
+        b: &des::Automaton,
+    ) -> &super::memo::Relations {
+        let key = (an.to_string(), bn.to_string());
+        let limits = self.limits();
+        self.memo.relations.entry(key).or_insert_with(|| {
+            let (generated, marked) = des::language::relations_with(a, b, &limits);
+            super::memo::Relations { generated, marked }
+        })
     }
 
     fn arity(

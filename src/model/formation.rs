@@ -112,6 +112,14 @@ impl FormationSpec {
         ModularLoop::new(&self.model, modules).map_err(|e| e.to_string())
     }
 
+    /// [`FormationSpec::modular_policy`], computed (when it is not yet
+    /// known) on `lp`, the loop of [`FormationSpec::modular_loop`].
+    pub fn modular_policy_on(&self, lp: &ModularLoop) -> Result<Arc<TeamPolicy>, String> {
+        self.modular_policy
+            .get_or_init(|| TeamPolicy::of(lp).map(Arc::new).map_err(|e| e.to_string()))
+            .clone()
+    }
+
     /// The move rule on the modular supervisor's closed loop, computed once.
     pub fn modular_policy(&self) -> Result<Arc<TeamPolicy>, String> {
         self.modular_policy
@@ -119,6 +127,17 @@ impl FormationSpec {
                 let lp = self.modular_loop()?;
                 TeamPolicy::of(&lp).map(Arc::new).map_err(|e| e.to_string())
             })
+            .clone()
+    }
+
+    /// The move rule under the supervisor `name` on its explicit closed
+    /// loop `lp`, computed there unless already known (once per name, as
+    /// [`FormationSpec::policy`]).
+    pub fn policy_on(&self, name: &str, lp: &ExplicitLoop) -> Result<Arc<TeamPolicy>, String> {
+        let mut cache = self.policies.lock().unwrap_or_else(|e| e.into_inner());
+        cache
+            .entry(name.to_string())
+            .or_insert_with(|| TeamPolicy::of(lp).map(Arc::new).map_err(|e| e.to_string()))
             .clone()
     }
 
@@ -563,6 +582,28 @@ impl Elaborator {
         matches!(self.symbols.get(name), Some((SymbolKind::Formation, _)))
     }
 
+    /// The closed loop of the supervisor `sn` (automaton `s`) with the joint
+    /// plant of `spec` ([`crate::formation::closed_loop::closed_loop`]),
+    /// composed once for the checks that use it (`super::memo`).
+    fn closed_loop(
+        &mut self,
+        spec: &FormationSpec,
+        sn: &str,
+        s: &Automaton,
+    ) -> Result<Arc<Joint>, des::DesError> {
+        let key = (spec.name.clone(), sn.to_string());
+        if let Some(cl) = self.memo.closed_loops.take(&key) {
+            return Ok(cl);
+        }
+        let cl = Arc::new(crate::formation::closed_loop::closed_loop(
+            &spec.model,
+            s,
+            &self.limits(),
+        )?);
+        self.memo.closed_loops.put(key, &cl);
+        Ok(cl)
+    }
+
     fn joint(&mut self, spec: &FormationSpec, span: &Span) -> Res<Arc<Joint>> {
         if let Some(j) = self.formations.joints.get(&spec.name) {
             return Ok(j.clone());
@@ -795,11 +836,8 @@ impl Elaborator {
                 r.reason
             ),
         };
-        let mut comps = spec.model.joint_components(&all);
-        comps.push(s);
-        let refs: Vec<&Automaton> = comps.iter().collect();
-        let cl = match parallel_n_with(&refs, "closed loop", &self.limits()) {
-            Ok(j) => j,
+        let cl = match self.closed_loop(&spec, &sn, &s) {
+            Ok(cl) => cl,
             Err(e) => return self.des_failed(e, &name.span, "in this check"),
         };
         let safety = synth::safety(&spec.model, &all, &cl);
@@ -872,22 +910,33 @@ impl Elaborator {
                 .with_label("this supervisor");
             el.error(d)
         };
-        let policy = match spec.policy(&sn, &s, modular) {
-            Ok(p) => p,
-            Err(e) => return fail(self, e),
-        };
         let (check, events) = if modular {
+            // One implicit loop for the rule and its check.
             let lp = match spec.modular_loop() {
                 Ok(lp) => lp,
+                Err(e) => return fail(self, e),
+            };
+            let policy = match spec.modular_policy_on(&lp) {
+                Ok(p) => p,
                 Err(e) => return fail(self, e),
             };
             let c = policy::verify(&lp, &*policy);
             let ev = c.failure.as_ref().map(|f| failure_events(&lp, f));
             (c, ev)
         } else {
-            let lp = match ExplicitLoop::with_limits(&spec.model, &s, &self.limits()) {
+            // One closed loop for the rule and its check (and for a
+            // `safe(S, V)` of the same supervisor).
+            let cl = match self.closed_loop(&spec, &sn, &s) {
+                Ok(cl) => cl,
+                Err(e) => return fail(self, e.to_string()),
+            };
+            let lp = match ExplicitLoop::of_closed_loop(&spec.model, &s.name, cl) {
                 Ok(lp) => lp,
                 Err(e) => return fail(self, e.to_string()),
+            };
+            let policy = match spec.policy_on(&sn, &lp) {
+                Ok(p) => p,
+                Err(e) => return fail(self, e),
             };
             let c = policy::verify(&lp, &*policy);
             let ev = c.failure.as_ref().map(|f| failure_events(&lp, f));

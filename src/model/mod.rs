@@ -21,6 +21,7 @@ pub use checks::not_controllable_because;
 mod design;
 pub mod formation;
 mod imports;
+mod memo;
 pub use imports::{Loader, MAX_IMPORTS};
 pub mod scenario;
 
@@ -277,6 +278,7 @@ impl Elaborator {
     /// Elaborates every statement, then what needs the whole file.
     fn finish(self, ast: &ast::File) -> Result<Model, Vec<Diagnostic>> {
         let mut el = self;
+        el.scan_uses(&ast.statements);
         for st in &ast.statements {
             // An error inside one statement has already been recorded; carry on
             // with the next one so independent mistakes are reported together.
@@ -418,6 +420,8 @@ pub(crate) struct Elaborator {
     pub forbidden: Vec<String>,
     /// Set for a light elaboration ([`elaborate_light`]).
     pub light: Option<Light>,
+    /// Results several statements use, computed once.
+    pub memo: memo::Memo,
 }
 
 /// A `supcon` whose result is empty: a failed result unless a check asks
@@ -461,6 +465,7 @@ impl Elaborator {
             import_failed: false,
             forbidden: Vec::new(),
             light: None,
+            memo: memo::Memo::default(),
         }
     }
 

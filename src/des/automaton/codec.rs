@@ -43,13 +43,13 @@ pub fn encode_into(a: &Automaton, out: &mut Vec<u8>) {
     }
     put_u32(out, a.num_states() as u32);
     put_labels(out, &a.labels);
-    put_u32s(out, &a.initial);
+    put_u32s(out, a.initial());
     let marked: Vec<StateId> = a.marked_states().collect();
     put_u32s(out, &marked);
-    put_u32s(out, &a.offsets);
-    put_u32(out, a.edges.len() as u32);
-    out.reserve(8 * a.edges.len());
-    for e in &a.edges {
+    put_u32s(out, &a.rows.offsets);
+    put_u32(out, a.rows.edges.len() as u32);
+    out.reserve(8 * a.rows.edges.len());
+    for e in &a.rows.edges {
         put_u32(out, e.event);
         put_u32(out, e.target);
     }
