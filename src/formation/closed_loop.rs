@@ -185,7 +185,10 @@ pub struct ExplicitLoop<'a> {
     roles: Vec<Option<(usize, PlantEvent)>>,
     /// The step each event is, if it is one ([`step_of`] of its role).
     steps: Vec<Option<Step>>,
-    reverse: Reverse,
+    /// The closed loop's incoming edges, built at the first
+    /// [`JointLoop::predecessors`] (the move rule reads its steps forwards
+    /// once and keeps them, `policy::Steps`; millions of edges to bucket).
+    reverse: std::sync::OnceLock<Reverse>,
     /// Per follower, the closed loop's id of its C0.
     hold: Vec<Option<EventId>>,
 }
@@ -284,7 +287,7 @@ impl<'a> ExplicitLoop<'a> {
         }
         Ok(ExplicitLoop {
             model,
-            reverse: Reverse::new(&cl.automaton),
+            reverse: std::sync::OnceLock::new(),
             cl,
             steps: roles.iter().map(|&r| step_of(r)).collect(),
             roles,
@@ -362,7 +365,10 @@ impl JointLoop for ExplicitLoop<'_> {
 
     fn predecessors(&self, y: u32, out: &mut Vec<(Step, u32)>) {
         out.clear();
-        for e in self.reverse.incoming(y) {
+        let reverse = self
+            .reverse
+            .get_or_init(|| Reverse::new(&self.cl.automaton));
+        for e in reverse.incoming(y) {
             if let Some(step) = self.steps[e.event as usize] {
                 out.push((step, e.target));
             }
