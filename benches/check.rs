@@ -7,26 +7,26 @@
 //! same file with the partition replaced by 3 × 8 and 5 × 16 (written to a
 //! scratch folder), so that the growth of the cost with the joint plant is
 //! visible; "growth" is log(t₂/t₁) / log(n₂/n₁) in the joint plant's states
-//! against the row above (1 linear, 2 quadratic). Every run must exit 0
-//! (every check of the file holds); the joint plant's size is read from the
-//! check's own table.
+//! against the row above (1 linear, 2 quadratic). Every run must exit 0 or
+//! 1 (a check fails: at 3 × 8 the modular supervisor conflicts, which the
+//! check reports), and the table gives the checks that hold; the joint
+//! plant's size is read from the check's own table.
 //!
-//! Then, in memory, each statement's share (`-- --statements` alone skips
-//! the binary): formation3.sct cut after its k-th declaration or check
-//! (scenarios left out) is checked through `driver::check` in this
-//! process, and a statement's CPU time is the prefix's minus the one
-//! before it: what adding that statement costs. Results a later statement
-//! shares with an earlier one (a product, a closed loop, the inclusions of
-//! `L(A) == L(B)` and `Lm(A) == Lm(B)`) count where first computed.
+//! Then, in memory, each statement's CPU time (`-- --statements` alone
+//! skips the binary): formation3.sct elaborated in this process, the
+//! process's CPU clock read after each statement. Results a later
+//! statement shares with an earlier one (a product, a closed loop, the
+//! inclusions of `L(A) == L(B)` and `Lm(A) == Lm(B)`) count where first
+//! computed.
 //!
 //! `-- --sctc PATH` measures another binary (an older build, for the
-//! before/after table); `-- --runs N` (default 3) runs each instance N times
+//! before/after table; the statements are then not timed); `-- --runs N` (default 3) runs each instance N times
 //! and reports the median CPU and wall time and the largest peak;
 //! `-- --quick` runs formation3 only; `-- --timeout S` gives up on an
 //! instance whose first run takes longer than S seconds (default 600).
 
 use sctc::diagnostics::SourceFile;
-use sctc::driver;
+use sctc::syntax::ast::Statement;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -52,7 +52,8 @@ fn run(sctc: &Path, file: &Path, timeout: u64) -> Result<Run, String> {
         .output()
         .map_err(|e| format!("cannot run /usr/bin/time: {e}"))?;
     match out.status.code() {
-        Some(0) => {}
+        // 1: a check fails, which the table says (3 × 8 has failing ones).
+        Some(0 | 1) => {}
         Some(124) => return Err(format!("did not finish in {timeout} s")),
         code => {
             return Err(format!(
@@ -79,6 +80,18 @@ fn run(sctc: &Path, file: &Path, timeout: u64) -> Result<Run, String> {
         rss: kb as u64 * 1024,
         stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
     })
+}
+
+/// The check's summary: "10 checks, 10 passed, 0 failed" → "10 / 10".
+fn passed(stdout: &str) -> String {
+    stdout
+        .lines()
+        .rev()
+        .find_map(|l| {
+            let w: Vec<&str> = l.split_whitespace().collect();
+            (w.len() >= 4 && w[1] == "checks,").then(|| format!("{} / {}", w[2], w[0]))
+        })
+        .unwrap_or_else(|| "?".into())
 }
 
 /// The states of the automaton `name` in the check's table.
@@ -118,64 +131,53 @@ fn cpu_seconds() -> f64 {
     (f.get(11).copied().unwrap_or(0.0) + f.get(12).copied().unwrap_or(0.0)) / 100.0
 }
 
-/// The one-line declarations and checks of `spec` (the statements after
-/// the formation), and the text before the first of them.
-fn statements(spec: &str) -> (String, Vec<String>) {
-    let starts = ["plant ", "spec ", "supervisor ", "check "];
-    let mut head = String::new();
-    let mut stmts = Vec::new();
-    for line in spec.lines() {
-        if starts.iter().any(|s| line.starts_with(s)) {
-            stmts.push(line.to_string());
-        } else if stmts.is_empty() {
-            head.push_str(line);
-            head.push('\n');
-        }
-    }
-    (head, stmts)
-}
-
-/// Each statement's CPU time in memory (module header), `runs` times, the
-/// median of each.
+/// Each statement's CPU time in memory (module header): formation3.sct
+/// parsed and elaborated in this process (`model::elaborate_observed`),
+/// the CPU clock read after each statement; `runs` times, the median of
+/// each statement.
 fn per_statement(spec: &str, runs: usize) {
-    let (head, stmts) = statements(spec);
-    let mut times: Vec<Vec<f64>> = vec![Vec::new(); stmts.len() + 1];
+    let file = SourceFile::new("formation3.sct", spec.to_string());
+    let ast = sctc::syntax::parse(&file).expect("specs/formation3.sct parses");
+    let mut times: Vec<Vec<f64>> = vec![Vec::new(); ast.statements.len()];
+    let mut totals = Vec::new();
     for _ in 0..runs {
-        for k in 0..=stmts.len() {
-            let mut text = head.clone();
-            for s in &stmts[..k] {
-                text.push_str(s);
-                text.push('\n');
-            }
-            let file = SourceFile::new("formation3.sct", text);
-            let c0 = cpu_seconds();
-            let report = driver::check(&file).unwrap_or_else(|d| panic!("prefix {k}: {d:?}"));
-            times[k].push(cpu_seconds() - c0);
-            assert!(
-                report.checks.iter().all(|c| c.passed),
-                "prefix {k}: a check fails"
-            );
-        }
+        let c0 = cpu_seconds();
+        let mut last = c0;
+        let model = sctc::model::elaborate_observed(
+            &file,
+            &ast,
+            sctc::des::Budget::default(),
+            &sctc::model::Loader::default(),
+            &mut |i| {
+                let now = cpu_seconds();
+                times[i].push(now - last);
+                last = now;
+            },
+        )
+        .unwrap_or_else(|d| panic!("formation3.sct: {d:?}"));
+        totals.push(cpu_seconds() - c0);
+        assert!(model.checks.iter().all(|c| c.passed), "every check holds");
     }
     let t: Vec<f64> = times.into_iter().map(median).collect();
     println!("\n## formation3 in memory: each statement's CPU time\n");
     println!("| statement | CPU (s) |");
     println!("| --- | ---: |");
-    println!(
-        "| the head (design, controllers, formation) | {:.2} |",
-        t[0]
-    );
-    for (k, s) in stmts.iter().enumerate() {
-        println!("| `{}` | {:.2} |", s.trim_end_matches(';'), t[k + 1] - t[k]);
+    let mut rest = 0.0;
+    for (st, t) in ast.statements.iter().zip(&t) {
+        match st {
+            Statement::Automaton(d) => {
+                let text = spec[d.span.start..d.span.end].split_whitespace();
+                println!("| `{}` | {t:.2} |", text.collect::<Vec<_>>().join(" "));
+            }
+            Statement::Check(c) => println!("| `check {}` | {t:.2} |", c.text),
+            _ => rest += t,
+        }
     }
+    println!("| the other statements (design, controllers, formation, scenario) | {rest:.2} |");
+    println!("| elaboration, all | {:.2} |", median(totals));
     println!(
-        "| all ({} statements) | {:.2} |",
-        stmts.len(),
-        t[stmts.len()]
-    );
-    println!(
-        "\n{runs} run(s) of each prefix, median; CPU of this process (user + system) \
-         from /proc/self/stat, 10 ms ticks."
+        "\n{runs} run(s), median of each; CPU of this process (user + system) \
+         from /proc/self/stat, 10 ms ticks, read after each statement."
     );
 }
 
@@ -218,9 +220,9 @@ fn main() {
     }
     println!("## `sctc check` of formation3 ({})\n", sctc.display());
     println!(
-        "| partition | joint plant states | supervisor states | CPU (s) | wall (s) | peak RSS (MB) | growth (CPU) |"
+        "| partition | joint plant states | supervisor states | checks passed | CPU (s) | wall (s) | peak RSS (MB) | growth (CPU) |"
     );
-    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: |");
+    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
     let mut prev: Option<(f64, f64)> = None;
     for (label, path) in instances {
         let mut measured = Vec::new();
@@ -239,7 +241,7 @@ fn main() {
             }
         }
         if let Some(e) = failure.filter(|_| measured.is_empty()) {
-            println!("| {label} | | | {e} | | | |");
+            println!("| {label} | | | | {e} | | | |");
             continue;
         }
         let out = &measured[0].stdout;
@@ -253,11 +255,16 @@ fn main() {
             None => "-".to_string(),
         };
         println!(
-            "| {label} | {joint} | {sup} | {cpu:.2} | {wall:.2} | {:.0} | {growth} |",
+            "| {label} | {joint} | {sup} | {} | {cpu:.2} | {wall:.2} | {:.0} | {growth} |",
+            passed(out),
             rss as f64 / 1e6
         );
         prev = Some((joint as f64, cpu));
     }
     println!("\n{runs} run(s) each: median CPU (user + system) and wall time, largest peak RSS.");
-    per_statement(&spec, runs);
+    // The statements are timed in this process, on this build's library:
+    // not a measure of another binary.
+    if value("--sctc").is_none() {
+        per_statement(&spec, runs);
+    }
 }

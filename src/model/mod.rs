@@ -227,10 +227,24 @@ pub fn elaborate_with(
     budget: crate::des::Budget,
     loader: &Loader,
 ) -> Result<Model, Vec<Diagnostic>> {
+    elaborate_observed(file, ast, budget, loader, &mut |_| {})
+}
+
+/// [`elaborate_with`], calling `after` with each statement's index in
+/// `ast.statements` once that statement is elaborated (its checks run):
+/// what lets a benchmark time each statement (`benches/check.rs`). The
+/// model is the one [`elaborate_with`] gives.
+pub fn elaborate_observed(
+    file: &Arc<SourceFile>,
+    ast: &ast::File,
+    budget: crate::des::Budget,
+    loader: &Loader,
+    after: &mut dyn FnMut(usize),
+) -> Result<Model, Vec<Diagnostic>> {
     let mut el = Elaborator::new(file);
     el.budget = budget;
     el.loader = loader.clone();
-    el.finish(ast)
+    el.finish(ast, after)
 }
 
 /// An automaton a light elaboration is given instead of computing it
@@ -264,7 +278,7 @@ pub fn elaborate_light(
         provided,
         skipped: HashSet::new(),
     });
-    el.finish(ast)
+    el.finish(ast, &mut |_| {})
 }
 
 /// What a light elaboration is given, and what it left out.
@@ -276,13 +290,19 @@ pub(crate) struct Light {
 
 impl Elaborator {
     /// Elaborates every statement, then what needs the whole file.
-    fn finish(self, ast: &ast::File) -> Result<Model, Vec<Diagnostic>> {
+    /// `after(i)` once statement `i` is elaborated.
+    fn finish(
+        self,
+        ast: &ast::File,
+        after: &mut dyn FnMut(usize),
+    ) -> Result<Model, Vec<Diagnostic>> {
         let mut el = self;
         el.scan_uses(&ast.statements);
-        for st in &ast.statements {
+        for (i, st) in ast.statements.iter().enumerate() {
             // An error inside one statement has already been recorded; carry on
             // with the next one so independent mistakes are reported together.
             let _ = el.statement(st);
+            after(i);
         }
         for id in std::mem::take(&mut el.scenario_supervisors) {
             if el.light.is_none() {
