@@ -406,25 +406,14 @@ pub fn run_scenario(
                         sc.name, sc.supervisor
                     ))
                 })?;
-            let scenario = crate::formation::TeamScenario {
-                name: sc.name.clone(),
-                supervisor: sc.supervisor.clone(),
-                starts: sc.starts.clone(),
-                duration: sc.duration,
-                script: Vec::new(),
-                until_formation: false,
-            };
             let run = crate::formation::simulate_team(
                 &f.model,
                 &f.certs,
                 &sup.automaton,
                 &*policy,
-                &scenario,
+                &team_scenario(sc),
             )
-            .map_err(|e| {
-                Diagnostic::error(e.to_string())
-                    .with_hint("each start is in its follower's own frame, inside its horizon")
-            })?;
+            .map_err(team_error)?;
             progress(run.end_time);
             Ok(run)
         }
@@ -443,22 +432,36 @@ fn run_symbolic(
     let f = model
         .formation(&s.formation)
         .ok_or_else(|| Diagnostic::error(format!("no formation `{}`", s.formation)))?;
-    let scenario = crate::formation::TeamScenario {
+    let run = crate::formation::simulate_team_with(
+        &f.model,
+        &f.certs,
+        &*s.team,
+        &*s.team,
+        &team_scenario(sc),
+    )
+    .map_err(team_error)?;
+    progress(run.end_time);
+    Ok(run)
+}
+
+/// A `.sct` team scenario as the formation simulator takes it: for its
+/// whole duration, under the move rule alone (no script).
+fn team_scenario(sc: &ScenarioSpec) -> crate::formation::TeamScenario {
+    crate::formation::TeamScenario {
         name: sc.name.clone(),
         supervisor: sc.supervisor.clone(),
         starts: sc.starts.clone(),
         duration: sc.duration,
         script: Vec::new(),
         until_formation: false,
-    };
-    let run =
-        crate::formation::simulate_team_with(&f.model, &f.certs, &*s.team, &*s.team, &scenario)
-            .map_err(|e| {
-                Diagnostic::error(e.to_string())
-                    .with_hint("each start is in its follower's own frame, inside its horizon")
-            })?;
-    progress(run.end_time);
-    Ok(run)
+    }
+}
+
+/// A team run the simulator refuses (starts, times, safety, admission),
+/// under either kind of supervisor.
+fn team_error(e: crate::formation::TeamSimError) -> Diagnostic {
+    Diagnostic::error(e.to_string())
+        .with_hint("each start is in its follower's own frame, inside its horizon")
 }
 
 /// Each follower's design, in follower order.

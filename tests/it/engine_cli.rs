@@ -20,22 +20,23 @@ fn fixture(rel: &str) -> String {
         .to_string()
 }
 
+/// Writes the small factory's plant (plant.gen) and specification
+/// (spec.gen) into `d`.
+fn small_factory(d: &Path) {
+    let f = |n: &str| fixture(&format!("small_factory/{n}.gen"));
+    for (parts, out) in [
+        (["mach1", "mach2"], "plant.gen"),
+        (["buf", "br"], "spec.gen"),
+    ] {
+        let (a, b) = (f(parts[0]), f(parts[1]));
+        assert_eq!(sctc(&["compose", &a, &b, "-o", out], d).0, 0, "{out}");
+    }
+}
+
 #[test]
 fn both_engines_answer_alike_on_the_small_factory() {
     let d = dir("small_factory");
-    let f = |n: &str| fixture(&format!("small_factory/{n}.gen"));
-    assert_eq!(
-        sctc(
-            &["compose", &f("mach1"), &f("mach2"), "-o", "plant.gen"],
-            &d
-        )
-        .0,
-        0
-    );
-    assert_eq!(
-        sctc(&["compose", &f("buf"), &f("br"), "-o", "spec.gen"], &d).0,
-        0
-    );
+    small_factory(&d);
     for engine in ["explicit", "symbolic", "auto"] {
         let out = format!("sup_{engine}.gen");
         let (code, text, err) = sctc(
@@ -99,19 +100,7 @@ fn a_bad_engine_name_is_one_clear_error() {
 #[test]
 fn the_full_domain_gives_the_same_supervisor() {
     let d = dir("domain");
-    let f = |n: &str| fixture(&format!("small_factory/{n}.gen"));
-    assert_eq!(
-        sctc(
-            &["compose", &f("mach1"), &f("mach2"), "-o", "plant.gen"],
-            &d
-        )
-        .0,
-        0
-    );
-    assert_eq!(
-        sctc(&["compose", &f("buf"), &f("br"), "-o", "spec.gen"], &d).0,
-        0
-    );
+    small_factory(&d);
     let mut texts = Vec::new();
     for domain in ["reachable", "full"] {
         let out = format!("sup_{domain}.gen");
