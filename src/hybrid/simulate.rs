@@ -965,12 +965,13 @@ fn clearance_rates(p: [f64; 2], v: [f64; 2]) -> [f64; 4] {
 /// by rounding, is inside), or when the clearance has a local minimum
 /// inside the part (its derivative goes from negative to positive; the
 /// minimum is located by bisection on the derivative) below it: an
-/// excursion out and back. The first part with a crossing is searched by bisection on the
-/// dense output for each crossed edge's first root; the earliest root wins,
-/// and roots within twice the resolution of each other are a corner, where
-/// the commanded `exit` is preferred (see [`integrate_segment`]). The start
-/// of the step counts as inside whatever its clearances: after a crossing
-/// the trajectory starts on an edge of the new region.
+/// excursion out and back. The first part with a crossing is searched by
+/// bisection on the dense output for each crossed edge's first root; the
+/// earliest root wins, and roots within twice the resolution of each other
+/// are a corner, where the commanded `exit` is preferred (see
+/// [`integrate_segment`]). The start of the step counts as inside whatever
+/// its clearances: after a crossing the trajectory starts on an edge of the
+/// new region.
 fn first_crossing(
     g: &RegionGeom,
     dense: &DenseOutput,
