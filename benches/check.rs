@@ -25,6 +25,10 @@
 //! `-- --quick` runs formation3 only; `-- --timeout S` gives up on an
 //! instance whose first run takes longer than S seconds (default 600).
 
+#[path = "cpu.rs"]
+mod cpu;
+use cpu::cpu_seconds;
+
 use sctc::diagnostics::SourceFile;
 use sctc::syntax::ast::Statement;
 use std::path::{Path, PathBuf};
@@ -115,20 +119,6 @@ fn variant(spec: &str, rings: usize, sectors: usize) -> String {
         from,
         &format!("    rings = {rings};\n    sectors = {sectors};\n"),
     )
-}
-
-/// The CPU time (user + system, all threads) this process has used, in
-/// seconds, from `/proc/self/stat` (clock ticks of 1/100 s).
-fn cpu_seconds() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    // The fields after the command name (which is in parentheses).
-    let rest = stat.rsplit(')').next().unwrap_or_default();
-    let f: Vec<f64> = rest
-        .split_whitespace()
-        .map(|v| v.parse().unwrap_or(0.0))
-        .collect();
-    // utime and stime are fields 14 and 15 of the line, 12 and 13 here.
-    (f.get(11).copied().unwrap_or(0.0) + f.get(12).copied().unwrap_or(0.0)) / 100.0
 }
 
 /// Each statement's CPU time in memory (module header): formation3.sct

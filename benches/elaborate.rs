@@ -29,6 +29,10 @@
 //! 2 quadratic. Results go to stdout as Markdown; `docs/benchmarks.md`
 //! records a measured table.
 
+#[path = "cpu.rs"]
+mod cpu;
+use cpu::cpu_seconds;
+
 use sctc::diagnostics::SourceFile;
 use sctc::driver;
 use sctc::emit::report::CheckReport;
@@ -56,20 +60,6 @@ fn tutorial(n: usize) -> String {
         .expect("specs/tutorial.sct");
     assert!(text.contains("\nconst n = 3;"));
     text.replace("\nconst n = 3;", &format!("\nconst n = {n};"))
-}
-
-/// The CPU time (user + system, all threads) this process has used, in
-/// seconds, from `/proc/self/stat` (clock ticks of 1/100 s).
-fn cpu_seconds() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    // The fields after the command name (which is in parentheses).
-    let rest = stat.rsplit(')').next().unwrap_or_default();
-    let f: Vec<f64> = rest
-        .split_whitespace()
-        .map(|v| v.parse().unwrap_or(0.0))
-        .collect();
-    // utime and stime are fields 14 and 15 of the line, 12 and 13 here.
-    (f.get(11).copied().unwrap_or(0.0) + f.get(12).copied().unwrap_or(0.0)) / 100.0
 }
 
 fn family(n: usize) -> String {

@@ -27,6 +27,10 @@
 //! full`): the product's reachable states are then not computed ("—") and
 //! the predicate counts unreachable states too.
 
+#[path = "cpu.rs"]
+mod cpu;
+use cpu::cpu_seconds;
+
 #[path = "alloc.rs"]
 mod alloc;
 
@@ -215,18 +219,4 @@ fn main() {
             ),
         }
     }
-}
-
-/// CPU seconds this process has used (user and system, from
-/// /proc/self/stat; the machine is shared, so wall-clock time overstates
-/// the work).
-fn cpu_seconds() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    // The fields after the command name (which may hold spaces).
-    let rest = stat.rsplit(')').next().unwrap_or("");
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
-    // utime and stime are fields 14 and 15 of the line, 11 and 12 counted
-    // from the state (field 3); in clock ticks, 100 a second on Linux.
-    (ticks(11) + ticks(12)) / 100.0
 }

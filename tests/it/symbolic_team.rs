@@ -76,14 +76,7 @@ fn formation3_decides_and_flies_as_the_table_does() {
     };
     let a = simulate_team(&spec.model, &spec.certs, s_mono, &policy, &scenario).unwrap();
     let b = simulate_team_with(&spec.model, &spec.certs, &team, &team, &scenario).unwrap();
-    assert_eq!(
-        sctc::emit::sim::events_csv(&a),
-        sctc::emit::sim::events_csv(&b)
-    );
-    assert_eq!(
-        sctc::emit::sim::trajectory_csv(&a),
-        sctc::emit::sim::trajectory_csv(&b)
-    );
+    assert_same_run(&a, &b);
     assert!(a.problems.is_empty(), "{:?}", a.problems);
 }
 
@@ -147,13 +140,19 @@ fn the_symbolic_supervisor_in_sct_checks_and_flies_as_the_explicit_one() {
         sctc::driver::simulate::run_scenario(&model, sc, &mut |_| {}).unwrap()
     };
     let (a, b) = (run("v"), run("v_sym"));
-    assert_eq!(
-        sctc::emit::sim::events_csv(&a),
-        sctc::emit::sim::events_csv(&b)
-    );
-    assert_eq!(
-        sctc::emit::sim::trajectory_csv(&a),
-        sctc::emit::sim::trajectory_csv(&b)
-    );
+    assert_same_run(&a, &b);
     assert!(b.problems.is_empty());
+}
+
+/// Two runs flew alike: the same events and the same trajectory, byte for
+/// byte.
+fn assert_same_run(a: &sctc::hybrid::Run, b: &sctc::hybrid::Run) {
+    assert_eq!(
+        sctc::emit::sim::events_csv(a),
+        sctc::emit::sim::events_csv(b)
+    );
+    assert_eq!(
+        sctc::emit::sim::trajectory_csv(a),
+        sctc::emit::sim::trajectory_csv(b)
+    );
 }
