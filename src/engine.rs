@@ -381,6 +381,7 @@ pub fn supcon_model(
     let problem = Problem {
         components,
         invariants,
+        feedback: Vec::new(),
     };
     let symbolic = |e: SymbolicError| -> SystemError {
         match EngineError::from(e) {

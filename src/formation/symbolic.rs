@@ -7,12 +7,22 @@
 //! The safety predicate is `FormationModel::joint_safe` written over the
 //! followers' local states: per follower the states `alone_safe` admits,
 //! and per pair of followers the local-state pairs `pair_safe` refuses.
+//!
+//! The modular supervisor's closed loop ([`modular`]) is checked on the
+//! same encoding, its modules as guards (`symbolic::Feedback`): a module is
+//! synthesised on its members' plants and interlock, so its state is the
+//! state of those plants, and the interlock of its members is a function of
+//! the whole interlock's. Both are checked, module by module, before a
+//! module is written as a guard; a module for which either fails would be
+//! a requirement automaton of its own.
 
 use super::synth::Modules;
 use super::team::FormationModel;
 use crate::des::StateId;
+use crate::des::{Automaton, EventId};
 use crate::hybrid::plant_model::PlantState;
-use crate::symbolic::{self, Options, Predicate, Problem, Role, SymbolicError, System};
+use crate::symbolic::{self, Feedback, Options, Predicate, Problem, Role, SymbolicError, System};
+use std::collections::VecDeque;
 
 /// The formation as a symbolic problem: components G_1, …, G_N, Seq (in
 /// that order, as `FormationModel::joint_components`).
@@ -55,6 +65,7 @@ pub fn problem(model: &FormationModel) -> Problem {
     Problem {
         components,
         invariants,
+        feedback: Vec::new(),
     }
 }
 
@@ -119,6 +130,8 @@ pub struct SymbolicModular {
     pub safety: symbolic::Safety,
     /// L and Lm of the modular closed loop against the monolithic one.
     pub relation: symbolic::LoopRelation,
+    /// Modules written as guards (the others are requirement automata).
+    pub guarded: usize,
     pub seconds: f64,
 }
 
@@ -127,6 +140,8 @@ pub struct SymbolicModular {
 /// and compares its languages with the monolithic supervisor `mono`
 /// (computed on `mono.system`, whose components are G_1, …, G_N, Seq as
 /// [`problem`] lays them out), moved into the modular system's manager.
+/// Each module is a guard over its members' plants and the interlock
+/// ([`module_guard`]) where that is exact, else a requirement automaton.
 pub fn modular(
     model: &FormationModel,
     modules: &Modules,
@@ -134,27 +149,181 @@ pub fn modular(
     options: Options,
 ) -> Result<SymbolicModular, SymbolicError> {
     let t = std::time::Instant::now();
-    let mut p = problem(model);
-    let plants = p.components.len();
-    for m in &modules.modules {
-        p.components.push((Role::Requirement, m.supervisor.clone()));
-    }
+    let (p, guarded) = modular_problem(model, modules);
     let sys = System::new(&p, options)?;
     let controllable = sys.is_controllable()?;
     let nonconflicting = sys.is_nonblocking()?;
     let safety = sys.is_safe()?;
-    let table = mono
-        .system
-        .dd()
-        .table_of(std::slice::from_ref(&mono.reachable));
-    let map: Vec<usize> = (0..plants).collect();
-    let predicate = sys.import(&table, &mono.system.table_vars(), &map)?;
-    let relation = sys.compare_with_predicate(&predicate[0])?;
+    let relation = compare_with_monolithic(&sys, mono)?;
     Ok(SymbolicModular {
         controllable,
         nonconflicting,
         safety,
         relation,
+        guarded,
         seconds: t.elapsed().as_secs_f64(),
     })
+}
+
+/// The modular closed loop G ‖ Seq ‖ S_1 ‖ … as a symbolic problem: the
+/// components and safety of [`problem`], each module as feedback
+/// ([`module_guard`]) where that is exact, else a requirement automaton;
+/// with the number of modules written as feedback.
+pub fn modular_problem(model: &FormationModel, modules: &Modules) -> (Problem, usize) {
+    let mut p = problem(model);
+    let mut guarded = 0;
+    for (j, m) in modules.modules.iter().enumerate() {
+        match module_guard(model, &m.members, &m.supervisor) {
+            Some(mut g) => {
+                g.name = format!("module {j}");
+                p.feedback.push(g);
+                guarded += 1;
+            }
+            None => p.components.push((Role::Requirement, m.supervisor.clone())),
+        }
+    }
+    (p, guarded)
+}
+
+/// L and Lm of the closed loop `sys` (of [`modular_problem`]) against the
+/// monolithic supervisor `mono` (of [`problem`]: the same plants, first in
+/// both), whose states are moved into `sys`'s manager.
+pub fn compare_with_monolithic(
+    sys: &System,
+    mono: &symbolic::Supervisor<'_>,
+) -> Result<symbolic::LoopRelation, SymbolicError> {
+    let table = mono
+        .system
+        .dd()
+        .table_of(std::slice::from_ref(&mono.reachable));
+    let map: Vec<usize> = (0..mono.system.components().len()).collect();
+    let predicate = sys.import(&table, &mono.system.table_vars(), &map)?;
+    sys.compare_with_predicate(&predicate[0])
+}
+
+/// A module as a guard over the components of [`problem`] (G_1, …, G_N,
+/// Seq): exact when the module's state is a function of its members'
+/// plant states and their interlock's (checked here: the module walked in
+/// step with its joint plant reaches each plant state with one module
+/// state at most, and back), and the members' interlock state a function
+/// of the whole interlock's (Seq walked in step with it). Then, in G ‖ Seq
+/// ‖ module, the module is in the state that the members' locations and
+/// the interlock's determine, and it enables an event exactly where that
+/// state does. `None` when either map is not a function.
+pub fn module_guard(
+    model: &FormationModel,
+    members: &[usize],
+    module: &Automaton,
+) -> Option<Feedback> {
+    let n = model.len();
+    let joint = model.joint_plant(members);
+    let plant = &joint.automaton;
+    // φ: module state → joint plant state, one-to-one.
+    let phi = lockstep(module, plant, true)?;
+    // ψ: Seq state → the members' interlock state (the last component).
+    let all: Vec<usize> = (0..n).collect();
+    let seq = model.joint_components(&all).pop()?;
+    let sub = model.joint_components(members).pop()?;
+    let psi = lockstep(&seq, &sub, false)?;
+    // The Seq states over each state of the members' interlock.
+    let mut over: Vec<Vec<StateId>> = vec![Vec::new(); sub.num_states()];
+    for (q, image) in psi.iter().enumerate() {
+        if let Some(r) = image {
+            over[*r as usize].push(q as StateId);
+        }
+    }
+    let mut components: Vec<usize> = members.to_vec();
+    components.push(n);
+    // The tuples (members' locations, Seq's) of the module states `keep`.
+    let tuples = |keep: &dyn Fn(StateId) -> bool| -> Vec<Vec<StateId>> {
+        let mut out = Vec::new();
+        for (m, image) in phi.iter().enumerate() {
+            let Some(x) = image else { continue };
+            if !keep(m as StateId) {
+                continue;
+            }
+            let t = joint.tuple(*x);
+            let (locals, interlock) = t.split_at(members.len());
+            for &q in &over[interlock[0] as usize] {
+                let mut v = locals.to_vec();
+                v.push(q);
+                out.push(v);
+            }
+        }
+        out
+    };
+    let mut enabled = Vec::new();
+    for (e, ev) in module.alphabet().iter() {
+        let has = |m: StateId| module.successor(m, e).is_some();
+        enabled.push((
+            ev.name.clone(),
+            Predicate::Tuples {
+                components: components.clone(),
+                tuples: tuples(&has),
+            },
+        ));
+    }
+    let marked = Predicate::Tuples {
+        components: components.clone(),
+        tuples: tuples(&|m| module.is_marked(m)),
+    };
+    let initial = Predicate::Const(!module.initial().is_empty());
+    Some(Feedback {
+        name: module.name.clone(),
+        enabled,
+        marked,
+        initial,
+    })
+}
+
+/// `a` walked in step with `b` from their initial states (each
+/// deterministic, one initial state; the events of `a` that `b` does not
+/// have move `a` alone, and `b`'s that `a` lacks are not taken, since only
+/// `a`'s runs matter): the state of `b` that each reachable state of `a`
+/// is reached with, or `None` when one is reached with two (not a
+/// function), when `a` takes an event of `b` that `b` cannot (when
+/// `into`: `a` is then not inside `b`), or when `into` and two states of
+/// `a` meet one of `b` (not one-to-one).
+fn lockstep(a: &Automaton, b: &Automaton, into: bool) -> Option<Vec<Option<StateId>>> {
+    let mut map: Vec<Option<StateId>> = vec![None; a.num_states()];
+    let (&[x0], &[y0]) = (a.initial(), b.initial()) else {
+        // No state of `a` is reachable: the map is empty.
+        return (a.initial().is_empty()).then(|| map.clone());
+    };
+    let events: Vec<Option<EventId>> = a
+        .alphabet()
+        .iter()
+        .map(|(_, ev)| b.alphabet().get(&ev.name))
+        .collect();
+    let mut queue = VecDeque::from([(x0, y0)]);
+    map[x0 as usize] = Some(y0);
+    while let Some((x, y)) = queue.pop_front() {
+        for edge in a.edges(x) {
+            let y2 = match events[edge.event as usize] {
+                None => y,
+                Some(f) => match b.successor(y, f) {
+                    Some(y2) => y2,
+                    None if into => return None,
+                    None => continue,
+                },
+            };
+            match map[edge.target as usize] {
+                Some(seen) if seen != y2 => return None,
+                Some(_) => {}
+                None => {
+                    map[edge.target as usize] = Some(y2);
+                    queue.push_back((edge.target, y2));
+                }
+            }
+        }
+    }
+    if into {
+        let mut hit = vec![false; b.num_states()];
+        for y in map.iter().flatten() {
+            if std::mem::replace(&mut hit[*y as usize], true) {
+                return None;
+            }
+        }
+    }
+    Some(map)
 }

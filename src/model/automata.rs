@@ -615,8 +615,11 @@ impl Elaborator {
             AutExprKind::FormationSafe(id) => {
                 Ok(self.formation_safe(id, &e.span)?.named(result_name))
             }
-            AutExprKind::Modular(id) => Ok(self
-                .formation_modular(id, name, &e.span)?
+            AutExprKind::Modular {
+                formation: id,
+                engine,
+            } => Ok(self
+                .formation_modular(id, engine.as_ref(), name, &e.span)?
                 .named(result_name)),
             AutExprKind::Derive { partition, leader } => {
                 match self.derive(partition, leader.as_ref(), &e.span) {

@@ -77,6 +77,9 @@ impl Elaborator {
                     .with_hint("compare `L(A)` with `L(B)`, or `Lm(A)` with `Lm(B)`");
             return self.error(d);
         }
+        if let Some(v) = self.symbolic_language_check(left, relation, right) {
+            return v;
+        }
         let a = self.aut_expr(&left.1, None);
         let b = self.aut_expr(&right.1, None);
         let (a, b) = (a?, b?);
@@ -188,7 +191,10 @@ impl Elaborator {
                 .with_label("`leader = ...` only applies to `collision_free`");
             return self.error(d);
         }
-        if let Some(v) = self.symbolic_check(name, args) {
+        if let Some(v) = self
+            .symbolic_check(name, args)
+            .or_else(|| self.symbolic_modular_check(name, args))
+        {
             return v;
         }
         match name.name.as_str() {

@@ -650,13 +650,56 @@ impl Elaborator {
     /// pair with conflicts) acting together, i.e. their synchronous
     /// product. When it names a declaration `S`, each module is declared
     /// too, as `S_A`, `S_AB`, ... (a supervisor each, so build writes them),
-    /// and the note calls each module by that name.
+    /// and the note calls each module by that name. `engine = symbolic`
+    /// (or `auto` past the cut) is a declaration of its own
+    /// (`super::symbolic_modular`).
     pub(super) fn formation_modular(
+        &mut self,
+        id: &ast::Ident,
+        engine: Option<&ast::Ident>,
+        name: Option<&str>,
+        span: &Span,
+    ) -> Res<Automaton> {
+        if engine.is_some() {
+            let spec = self.formation_spec(id)?;
+            if self.formation_engine(&spec, engine, span)? == crate::engine::Engine::Symbolic {
+                let d = Diagnostic::error(
+                    "a formation's modular supervisor on the symbolic engine is declared by itself",
+                )
+                .at(span.clone())
+                .with_label("checked on the symbolic engine here")
+                .with_hint(format!(
+                    "declare it, `supervisor S_mod = modular({}, engine = symbolic);`, and use `S_mod` in checks; or write `engine = explicit`",
+                    id.name
+                ));
+                return self.error(d);
+            }
+        }
+        let parts = self.formation_modules(id, name, span)?;
+        let refs: Vec<&Automaton> = parts.iter().collect();
+        let product = match parallel_n_with(&refs, "modular", &self.limits()) {
+            Ok(j) => j.automaton,
+            Err(e) => return self.des_failed(e, span, "the product of the modules"),
+        };
+        self.adopt_events(product.alphabet(), span)?;
+        if let Some(name) = name {
+            let spec = self.formation_spec(id)?;
+            self.formations
+                .modular
+                .insert(name.to_string(), spec.name.clone());
+        }
+        Ok(product)
+    }
+
+    /// The modules of `modular(V)`, synthesised (refused before any is
+    /// built when one's plant would pass the state limit), noted, and,
+    /// when the result is named `S`, declared as `S_A`, `S_AB`, ...
+    pub(super) fn formation_modules(
         &mut self,
         id: &ast::Ident,
         name: Option<&str>,
         span: &Span,
-    ) -> Res<Automaton> {
+    ) -> Res<Vec<Automaton>> {
         let spec = self.formation_spec(id)?;
         // Each module is synthesised on its own joint plant (a follower
         // alone, or a pair with conflicts): refused before any is built
@@ -725,16 +768,11 @@ impl Elaborator {
             parts.len(),
             lines.join(", ")
         ));
-        let refs: Vec<&Automaton> = parts.iter().map(|(_, a, _)| a).collect();
-        let product = match parallel_n_with(&refs, "modular", &self.limits()) {
-            Ok(j) => j.automaton,
-            Err(e) => return self.des_failed(e, span, "the product of the modules"),
-        };
-        self.adopt_events(product.alphabet(), span)?;
+        for (_, a, _) in &parts {
+            self.adopt_events(a.alphabet(), span)?;
+        }
+        let automata = parts.iter().map(|(_, a, _)| a.clone()).collect();
         if let Some(name) = name {
-            self.formations
-                .modular
-                .insert(name.to_string(), spec.name.clone());
             for (members, a, partition) in parts {
                 let mname = format!("{name}_{members}");
                 let ident = ast::Ident {
@@ -752,7 +790,7 @@ impl Elaborator {
                 });
             }
         }
-        Ok(product)
+        Ok(automata)
     }
 
     /// `check safe(S, V)` and `check nonconflicting(A, B, ...)`.

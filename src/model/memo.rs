@@ -107,7 +107,7 @@ impl Elaborator {
                     name,
                     def:
                         AutomatonDef::Expr(ast::AutExpr {
-                            kind: AutExprKind::Modular(v),
+                            kind: AutExprKind::Modular { formation: v, .. },
                             ..
                         }),
                     ..
@@ -175,7 +175,7 @@ impl Elaborator {
             | AutExprKind::Derive { .. }
             | AutExprKind::Quotient { .. }
             | AutExprKind::FormationSafe(_)
-            | AutExprKind::Modular(_) => {}
+            | AutExprKind::Modular { .. } => {}
         }
     }
 }

@@ -25,6 +25,7 @@ mod memo;
 pub use imports::{Loader, MAX_IMPORTS};
 pub mod scenario;
 pub mod symbolic;
+mod symbolic_modular;
 pub use symbolic::SymbolicSupervisor;
 
 /// The longest simulation a scenario may ask for, in seconds.
@@ -615,6 +616,9 @@ impl Elaborator {
         if self.symbolic.public.contains_key(&name.name) {
             return self.symbolic_used_as_automaton(name);
         }
+        if self.symbolic.modular.contains_key(&name.name) {
+            return self.symbolic_modular_used_as_automaton(name);
+        }
         let d = match self.symbols.get(&name.name) {
             // Statements are elaborated in order, so an automaton that is
             // declared but not yet built is the one being defined.
@@ -700,7 +704,10 @@ impl Elaborator {
                     }
                     return Ok(());
                 }
-                if let Some(r) = self.symbolic_decl(decl) {
+                if let Some(r) = self
+                    .symbolic_decl(decl)
+                    .or_else(|| self.symbolic_modular_decl(decl))
+                {
                     if r.is_err() {
                         self.poisoned.insert(decl.name.name.clone());
                     }
@@ -978,7 +985,7 @@ fn infer_kind(def: &ast::AutomatonDef) -> AutomatonKind {
     match def {
         ast::AutomatonDef::Explicit(_) => AutomatonKind::Automaton,
         ast::AutomatonDef::Expr(e) => match &e.kind {
-            ast::AutExprKind::Supcon { .. } | ast::AutExprKind::Modular(_) => {
+            ast::AutExprKind::Supcon { .. } | ast::AutExprKind::Modular { .. } => {
                 AutomatonKind::Supervisor
             }
             ast::AutExprKind::FormationSafe(_) | ast::AutExprKind::Forbid(..) => {

@@ -53,7 +53,7 @@ impl std::fmt::Debug for SymbolicSupervisor {
 /// What the elaboration keeps of a symbolic supervisor while it runs: the
 /// live manager, for the checks (dropped with the elaborator).
 pub(crate) struct LiveSupervisor {
-    live: Live,
+    pub(super) live: Live,
     team: Arc<SymbolicTeam>,
     /// The closed loop's checks, computed by the first check that needs them.
     verification: Option<Verification>,
@@ -63,7 +63,10 @@ pub(crate) struct LiveSupervisor {
 #[derive(Default)]
 pub(crate) struct Symbolic {
     pub public: BTreeMap<String, SymbolicSupervisor>,
-    live: BTreeMap<String, LiveSupervisor>,
+    pub(super) live: BTreeMap<String, LiveSupervisor>,
+    /// Modular supervisors checked on the symbolic engine
+    /// (`super::symbolic_modular`).
+    pub(super) modular: BTreeMap<String, super::symbolic_modular::LiveModular>,
 }
 
 /// A count of states as text.
@@ -153,7 +156,7 @@ impl Elaborator {
     /// the joint plant's size is known in advance (`des::multi::check_bound`
     /// is exact on it), so the explicit construction's stop at the cut is
     /// decided before anything is built.
-    fn formation_engine(
+    pub(super) fn formation_engine(
         &mut self,
         spec: &super::formation::FormationSpec,
         engine: Option<&ast::Ident>,

@@ -23,6 +23,7 @@ use super::dd::{Bdd, DdError};
 use super::system::{Role, SymbolicError, System};
 use crate::des::{Counterexample, EventId, StateId};
 use oxidd::BooleanFunction;
+use std::collections::BTreeMap;
 use std::time::Instant;
 
 /// A string of events and the state (component tuple) it reaches.
@@ -377,6 +378,16 @@ impl System {
         self.forward(&self.initial, &self.valid, true)
     }
 
+    /// The reachable states of the product of every component, by a
+    /// chained search, computed once: the checks of one system share them.
+    pub fn reachable_set(&self) -> Result<Bdd, DdError> {
+        if let Some(r) = self.reach_memo.get() {
+            return Ok(r.clone());
+        }
+        let r = self.forward(&self.initial, &self.valid, false)?.set;
+        Ok(self.reach_memo.get_or_init(|| r).clone())
+    }
+
     /// A shortest string from the initial state to `target` inside
     /// `within`, if `target` has a state: the layers are computed only
     /// then, so a check that holds pays for a chained search alone.
@@ -392,7 +403,7 @@ impl System {
     /// to the plants (`des::is_controllable` for sets of components)?
     pub fn is_controllable(&self) -> Result<Controllability, SymbolicError> {
         let mut phases = Phases::default();
-        let reach = phases.time("reach", || self.forward(&self.initial, &self.valid, false))?;
+        let reach = phases.time("reach", || self.reachable_set())?;
         let dd = &self.dd;
         let mut offending_pairs = 0.0;
         let mut any = dd.f();
@@ -401,7 +412,7 @@ impl System {
                 continue;
             }
             let b = dd.and(
-                &reach.set,
+                &reach,
                 &dd.and_not(&ev.plant_enabled, &ev.requirement_enabled)?,
             )?;
             offending_pairs += self.count(&b);
@@ -426,7 +437,7 @@ impl System {
             controllable: counterexample.is_none(),
             counterexample,
             offending_pairs,
-            reachable_states: self.count(&reach.set),
+            reachable_states: self.count(&reach),
             phases,
         })
     }
@@ -435,11 +446,11 @@ impl System {
     /// state reaches a marked one)?
     pub fn is_nonblocking(&self) -> Result<Nonblocking, SymbolicError> {
         let mut phases = Phases::default();
-        let reach = phases.time("reach", || self.forward(&self.initial, &self.valid, false))?;
+        let reach = phases.time("reach", || self.reachable_set())?;
         let co = phases.time("coreach", || {
-            self.backward(&self.marked, &reach.set, Events::All, false)
+            self.backward(&self.marked, &reach, Events::All, false)
         })?;
-        let blocking = self.dd.and_not(&reach.set, &co.set)?;
+        let blocking = self.dd.and_not(&reach, &co.set)?;
         let counterexample = self
             .witness(&self.valid, &blocking)?
             .map(|(s, t)| self.counterexample(s, Some(self.state_name(&t))));
@@ -447,15 +458,15 @@ impl System {
             nonblocking: counterexample.is_none(),
             counterexample,
             blocking_states: self.count(&blocking),
-            reachable_states: self.count(&reach.set),
+            reachable_states: self.count(&reach),
             phases,
         })
     }
 
     /// Does every reachable state satisfy the state requirements?
     pub fn is_safe(&self) -> Result<Safety, SymbolicError> {
-        let reach = self.forward(&self.initial, &self.valid, false)?;
-        let bad = self.dd.and_not(&reach.set, &self.invariant)?;
+        let reach = self.reachable_set()?;
+        let bad = self.dd.and_not(&reach, &self.invariant)?;
         let counterexample = self
             .witness(&self.valid, &bad)?
             .map(|(s, t)| self.counterexample(s, Some(self.state_name(&t))));
@@ -546,6 +557,9 @@ impl System {
     fn explain_empty(&self, reach: &Bdd, bad0: &Bdd) -> Result<String, DdError> {
         let dd = &self.dd;
         let f = dd.f();
+        if let Some(g) = self.guards_without_start.first() {
+            return Ok(format!("the specification `{g}` has no initial state"));
+        }
         for (r, a) in &self.components {
             if a.initial().is_empty() {
                 return Ok(match r {
@@ -655,7 +669,9 @@ pub struct Safety {
 pub struct LoopRelation {
     /// L equal: at every jointly reached state the two enable the same events.
     pub generated_equal: bool,
-    /// Lm equal: L equal and the two mark the same jointly reached states.
+    /// Lm equal: computed on the two loops' trim parts when L differs
+    /// ([`System::compare_with_predicate`]), where a blocking loop may
+    /// still mark the same strings.
     pub marked_equal: bool,
     /// Jointly reached states.
     pub joint_states: f64,
@@ -676,17 +692,9 @@ impl System {
     /// (and mark alike).
     pub fn compare_with_predicate(&self, predicate: &Bdd) -> Result<LoopRelation, SymbolicError> {
         let dd = &self.dd;
-        let joint = self.forward(&self.initial, predicate, true)?;
-        let mut plant_marked = dd.t();
-        let mut req_marked = dd.t();
-        for (c, (r, a)) in self.components.iter().enumerate() {
-            let m: Vec<u128> = a.marked_states().map(u128::from).collect();
-            let set = super::system::set_of(dd, &self.bits[c], &m)?;
-            match r {
-                Role::Plant => plant_marked = dd.and(&plant_marked, &set)?,
-                Role::Requirement => req_marked = dd.and(&req_marked, &set)?,
-            }
-        }
+        // A chained search; the layers only for a counterexample.
+        let joint = self.forward(&self.initial, predicate, false)?;
+        let (plant_marked, req_marked) = (&self.plant_marked, &self.requirement_marked);
         let mut differ = dd.f();
         for (e, ev) in self.events.iter().enumerate() {
             let in_predicate = self.event_preimage(predicate, e as EventId, true)?;
@@ -696,14 +704,23 @@ impl System {
             differ = dd.or(&differ, &dd.and(&joint.set, &one)?)?;
         }
         let generated_equal = super::dd::is_false(&differ);
-        let marks_differ = dd.and(&joint.set, &dd.and_not(&plant_marked, &req_marked)?)?;
-        let marked_equal = generated_equal && super::dd::is_false(&marks_differ);
+        let marks_differ = dd.and(&joint.set, &dd.and_not(plant_marked, req_marked)?)?;
+        let marked_equal = if generated_equal {
+            super::dd::is_false(&marks_differ)
+        } else {
+            self.trim_marked_equal(predicate)?
+        };
         let target = if generated_equal {
             &marks_differ
         } else {
             &differ
         };
-        let counterexample = match self.shortest_to(&joint.layers, target, Events::All)? {
+        let layers = if super::dd::is_false(target) {
+            Vec::new()
+        } else {
+            self.forward(&self.initial, predicate, true)?.layers
+        };
+        let counterexample = match self.shortest_to(&layers, target, Events::All)? {
             None => None,
             Some((string, tuple)) => {
                 let event = (!generated_equal).then(|| {
@@ -730,5 +747,66 @@ impl System {
             joint_states: self.count(&joint.set),
             counterexample,
         })
+    }
+
+    /// Lm of the two closed loops of [`System::compare_with_predicate`]
+    /// when their L differ: Lm is the marked language of the trim part
+    /// (the states that can reach a marked one), and two deterministic
+    /// trim automata mark the same strings exactly when they generate the
+    /// same ones and mark alike where both are. So the comparison of L is
+    /// made again on the trim parts: this closed loop's coreachable states
+    /// (its own relations), the predicate's (the plants' relations inside
+    /// it, to the plants' marked states).
+    fn trim_marked_equal(&self, predicate: &Bdd) -> Result<bool, SymbolicError> {
+        let dd = &self.dd;
+        let co_a = self
+            .backward(&self.marked, &self.valid, Events::All, false)?
+            .set;
+        // The plants' relations per cluster: the predicate's loop moves by
+        // the plants alone.
+        let mut parts: BTreeMap<usize, Bdd> = BTreeMap::new();
+        for ev in &self.events {
+            let r = match parts.remove(&ev.cluster) {
+                Some(r) => dd.or(&r, &ev.plant_relation)?,
+                None => ev.plant_relation.clone(),
+            };
+            parts.insert(ev.cluster, r);
+        }
+        let mut co_b = dd.and(&self.plant_marked, predicate)?;
+        loop {
+            let mut next = co_b.clone();
+            for (&k, rel) in &parts {
+                let c = &self.clusters[k];
+                let p = dd.rename(&co_b, &c.to_next)?;
+                let pre = dd.and_exists(&p, rel, &c.cube_next)?;
+                next = dd.or(&next, &dd.and(&pre, predicate)?)?;
+            }
+            if next == co_b {
+                break;
+            }
+            co_b = next;
+            dd.sample();
+        }
+        let f = dd.f();
+        let starts_a = dd.and(&self.initial, &co_a)? != f;
+        let starts_b = dd.and(&self.initial, &co_b)? != f;
+        if starts_a != starts_b {
+            return Ok(false);
+        }
+        if !starts_a {
+            return Ok(true);
+        }
+        let both = dd.and(&co_a, &co_b)?;
+        let joint = self.forward(&self.initial, &both, false)?.set;
+        for (e, ev) in self.events.iter().enumerate() {
+            let a = self.event_preimage(&co_a, e as EventId, false)?;
+            let b = self.event_preimage(&co_b, e as EventId, true)?;
+            let one = dd.or(&dd.and_not(&a, &b)?, &dd.and_not(&b, &a)?)?;
+            if dd.and(&joint, &dd.and(&ev.plant_enabled, &one)?)? != f {
+                return Ok(false);
+            }
+        }
+        let marks_differ = dd.and_not(&self.plant_marked, &self.requirement_marked)?;
+        Ok(dd.and(&joint, &marks_differ)? == f)
     }
 }

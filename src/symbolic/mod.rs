@@ -26,7 +26,7 @@ pub use dd::{DEFAULT_MAX_NODES, DdError, NodeTable, OpCounts, TableNode};
 pub use fixpoint::{Controllability, LoopRelation, Nonblocking, Phases, Safety, Search};
 pub use supervisor::{Guard, SupconStats, Supervisor, Verification};
 pub use system::{
-    EventGroup, Options, OrderChoice, Predicate, Problem, Role, SymbolicError, System,
+    EventGroup, Feedback, Options, OrderChoice, Predicate, Problem, Role, SymbolicError, System,
 };
 
 #[cfg(test)]

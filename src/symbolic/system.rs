@@ -18,6 +18,18 @@
 //! cluster (a disjunction of relations over the same variables) for the
 //! fixpoints; the per-event relations stay for counterexamples and guards.
 //! No relation over all the variables is ever built.
+//!
+//! Feedback. A requirement may also be given by its enabling condition, a
+//! [`Feedback`]: per event a predicate over the components' current
+//! locations, conjoined into that event's requirement enabling and
+//! relation. It has no bits of its own: it is what a requirement automaton
+//! amounts to when its state is a function of the other components'
+//! locations (a formation's module, whose state is its members' plant
+//! state), and encoding such an automaton by its own state numbers makes
+//! the reachable sets' diagrams tie those numbers to the plant's bits, which
+//! is what made the modular closed loop of three followers take minutes.
+//! A guard may read components the event does not move; a cluster records
+//! them (`reads`), so that the chained searches run it again when they move.
 
 use super::dd::{Bdd, Dd, DdError, Renaming};
 use super::order;
@@ -69,13 +81,29 @@ impl Predicate {
     }
 }
 
-/// A problem: plants, requirement automata, and state requirements
+/// A problem: plants, requirement automata, state requirements
 /// (`invariants`: every state of the controlled behaviour satisfies each;
-/// CIF's `requirement invariant`, a formation's safety).
+/// CIF's `requirement invariant`, a formation's safety), and requirements
+/// given by their enabling conditions (`feedback`).
 #[derive(Clone, Debug, Default)]
 pub struct Problem {
     pub components: Vec<(Role, Automaton)>,
     pub invariants: Vec<Predicate>,
+    pub feedback: Vec<Feedback>,
+}
+
+/// A requirement as state feedback (module header, "Feedback"): event
+/// `enabled[i].0` may occur only where `enabled[i].1` holds; the events it
+/// does not name it leaves alone. Its marking and its start are predicates
+/// too: a state of the closed loop is marked only where `marked` holds, and
+/// only an initial state where `initial` holds (`Const(false)`: the
+/// requirement has no initial state).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Feedback {
+    pub name: String,
+    pub enabled: Vec<(String, Predicate)>,
+    pub marked: Predicate,
+    pub initial: Predicate,
 }
 
 impl Problem {
@@ -93,6 +121,7 @@ impl Problem {
         Problem {
             components,
             invariants: Vec::new(),
+            feedback: Vec::new(),
         }
     }
 
@@ -151,6 +180,8 @@ pub enum SymbolicError {
     BadComponent(usize),
     #[error("component `{0}` has more than 2^31 states")]
     TooManyStates(String),
+    #[error("the requirement `{guard}` guards the event `{event}`, which no plant has")]
+    UnknownGuardEvent { guard: String, event: String },
 }
 
 const NONE: EventId = u32::MAX;
@@ -166,6 +197,9 @@ pub(crate) struct EventData {
     pub plant_relation: Bdd,
     /// Plants and requirements.
     pub relation: Bdd,
+    /// The guards' condition on it (module header, "Feedback"), also in
+    /// `requirement_enabled` and `relation`; `None` when no guard names it.
+    pub guard: Option<Bdd>,
     pub cluster: usize,
 }
 
@@ -174,9 +208,11 @@ pub(crate) struct Cluster {
     pub controllable: bool,
     /// The components its events move.
     pub participants: Vec<usize>,
-    /// The other clusters that share a participant with it: the only ones
-    /// whose images can change when it adds states, in an unrestricted
-    /// search (`fixpoint.rs`, `System::saturate`).
+    /// Components its guards read but its events do not move.
+    pub reads: Vec<usize>,
+    /// The other clusters that move or read a component it moves: the
+    /// only ones whose images can change when it adds states, in an
+    /// unrestricted search (`fixpoint.rs`, `System::saturate`).
     pub dependents: Vec<usize>,
     pub relation: Bdd,
     /// Current bits of the participants, as a cube.
@@ -206,9 +242,17 @@ pub struct System {
     pub(crate) chain_order: Vec<usize>,
     pub(crate) initial: Bdd,
     pub(crate) marked: Bdd,
+    /// Where every plant is marked, and where every requirement (automaton
+    /// or guard) is: `marked` is their conjunction.
+    pub(crate) plant_marked: Bdd,
+    pub(crate) requirement_marked: Bdd,
+    /// The guards whose `initial` admits no initial state of the components.
+    pub(crate) guards_without_start: Vec<String>,
     pub(crate) valid: Bdd,
     pub(crate) invariant: Bdd,
     pub(crate) options: Options,
+    /// [`System::reachable_set`], once computed.
+    pub(crate) reach_memo: std::cell::OnceCell<Bdd>,
     /// Seconds spent encoding.
     pub encode_seconds: f64,
 }
@@ -297,6 +341,38 @@ impl System {
             s.dedup();
             predicate_edges.push(s);
         }
+        let guard_predicates = problem.feedback.iter().flat_map(|g| {
+            g.enabled
+                .iter()
+                .map(|(_, p)| p)
+                .chain([&g.marked, &g.initial])
+        });
+        for p in guard_predicates {
+            let mut s = Vec::new();
+            p.support(&mut s);
+            if let Some(&c) = s.iter().find(|&&c| c >= n) {
+                return Err(SymbolicError::BadComponent(c));
+            }
+            s.sort_unstable();
+            s.dedup();
+            if s.len() > 1 {
+                predicate_edges.push(s);
+            }
+        }
+        // Per union event, the guards' conditions on it and the components
+        // they read.
+        let mut guard_of: Vec<Vec<&Predicate>> = vec![Vec::new(); alphabet.len()];
+        for g in &problem.feedback {
+            for (name, p) in &g.enabled {
+                let Some(e) = alphabet.get(name) else {
+                    return Err(SymbolicError::UnknownGuardEvent {
+                        guard: g.name.clone(),
+                        event: name.clone(),
+                    });
+                };
+                guard_of[e as usize].push(p);
+            }
+        }
         let widths: Vec<u32> = components
             .iter()
             .map(|(_, a)| width(a.num_states()))
@@ -322,15 +398,32 @@ impl System {
 
         let mut valid = dd.t();
         let mut initial = dd.t();
-        let mut marked = dd.t();
-        for (c, (_, a)) in components.iter().enumerate() {
+        let mut plant_marked = dd.t();
+        let mut requirement_marked = dd.t();
+        for (c, (r, a)) in components.iter().enumerate() {
             let all: Vec<u128> = (0..a.num_states() as u128).collect();
             valid = dd.and(&valid, &set_of(&dd, &bits[c], &all)?)?;
             let init: Vec<u128> = a.initial().iter().map(|&x| u128::from(x)).collect();
             initial = dd.and(&initial, &set_of(&dd, &bits[c], &init)?)?;
             let m: Vec<u128> = a.marked_states().map(u128::from).collect();
-            marked = dd.and(&marked, &set_of(&dd, &bits[c], &m)?)?;
+            let m = set_of(&dd, &bits[c], &m)?;
+            match r {
+                Role::Plant => plant_marked = dd.and(&plant_marked, &m)?,
+                Role::Requirement => requirement_marked = dd.and(&requirement_marked, &m)?,
+            }
         }
+        let mut guards_without_start = Vec::new();
+        for g in &problem.feedback {
+            let start = predicate(&dd, &bits, &order, &g.initial)?;
+            let both = dd.and(&initial, &start)?;
+            if both == dd.f() && initial != dd.f() {
+                guards_without_start.push(g.name.clone());
+            }
+            initial = both;
+            let m = predicate(&dd, &bits, &order, &g.marked)?;
+            requirement_marked = dd.and(&requirement_marked, &m)?;
+        }
+        let marked = dd.and(&plant_marked, &requirement_marked)?;
         let mut invariant = dd.t();
         for p in &problem.invariants {
             let b = predicate(&dd, &bits, &order, p)?;
@@ -381,6 +474,18 @@ impl System {
                     }
                 }
             }
+            let mut guard = None;
+            for p in &guard_of[e as usize] {
+                let b = predicate(&dd, &bits, &order, p)?;
+                guard = Some(match guard {
+                    None => b,
+                    Some(g) => dd.and(&g, &b)?,
+                });
+            }
+            if let Some(g) = &guard {
+                requirement_enabled = dd.and(&requirement_enabled, g)?;
+                req_relation = dd.and(&req_relation, g)?;
+            }
             let relation = dd.and(&plant_relation, &req_relation)?;
             let key = (ev.controllable, participants[e as usize].clone());
             let k = match cluster_of.get(&key) {
@@ -396,6 +501,7 @@ impl System {
                     clusters.push(Cluster {
                         controllable: ev.controllable,
                         participants: key.1.clone(),
+                        reads: Vec::new(),
                         dependents: Vec::new(),
                         relation: relation.clone(),
                         cube: dd.cube(&cur)?,
@@ -407,23 +513,37 @@ impl System {
                     clusters.len() - 1
                 }
             };
+            let mut read = Vec::new();
+            for p in &guard_of[e as usize] {
+                p.support(&mut read);
+            }
+            let c = &mut clusters[k];
+            for r in read {
+                if !c.participants.contains(&r) && !c.reads.contains(&r) {
+                    c.reads.push(r);
+                }
+            }
+            c.reads.sort_unstable();
             events.push(EventData {
                 participants: participants[e as usize].clone(),
                 plant_enabled,
                 requirement_enabled,
                 plant_relation,
                 relation,
+                guard,
                 cluster: k,
             });
         }
         for k in 0..clusters.len() {
+            let moved = &clusters[k].participants;
             let dependents = (0..clusters.len())
                 .filter(|&j| {
                     j != k
                         && clusters[j]
                             .participants
                             .iter()
-                            .any(|c| clusters[k].participants.contains(c))
+                            .chain(&clusters[j].reads)
+                            .any(|c| moved.contains(c))
                 })
                 .collect();
             clusters[k].dependents = dependents;
@@ -453,9 +573,13 @@ impl System {
             clusters,
             initial,
             marked,
+            plant_marked,
+            requirement_marked,
+            guards_without_start,
             valid,
             invariant,
             options,
+            reach_memo: std::cell::OnceCell::new(),
             encode_seconds: start.elapsed().as_secs_f64(),
         })
     }
@@ -531,8 +655,14 @@ impl System {
     /// every component (plants and requirements), if all that have it can
     /// take it.
     pub fn successor(&self, tuple: &[StateId], e: EventId) -> Option<Vec<StateId>> {
+        let ev = &self.events[e as usize];
+        if let Some(g) = &ev.guard
+            && !self.contains(g, tuple)
+        {
+            return None;
+        }
         let mut next = tuple.to_vec();
-        for &c in &self.events[e as usize].participants {
+        for &c in &ev.participants {
             let a = &self.components[c].1;
             next[c] = a.successor(tuple[c], self.local[c][e as usize])?;
         }

@@ -339,8 +339,12 @@ pub enum AutExprKind {
     },
     /// A formation's safe-state specification `safe(V)`.
     FormationSafe(Ident),
-    /// A formation's modular supervisor `modular(V)`.
-    Modular(Ident),
+    /// A formation's modular supervisor `modular(V)`, with the engine its
+    /// closed loop is checked on (`modular(V, engine = symbolic)`).
+    Modular {
+        formation: Ident,
+        engine: Option<Ident>,
+    },
     Trim(Box<AutExpr>),
     Minimize(Box<AutExpr>),
     /// A state requirement `forbid(A, R[2,5], ...)`: A without the states

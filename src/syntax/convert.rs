@@ -491,6 +491,18 @@ fn aut_stmt(cx: &Ctx, p: Pair<Rule>) -> R<AutStmt> {
     })
 }
 
+/// The engine an `engine_arg` names (`engine = symbolic`).
+fn engine_name(cx: &Ctx, p: Pair<Rule>) -> Ident {
+    let name = p
+        .into_inner()
+        .nth(1)
+        .expect("the grammar gives an engine name");
+    Ident {
+        name: name.as_str().to_string(),
+        span: cx.span(&name),
+    }
+}
+
 fn aut_expr(cx: &Ctx, p: Pair<Rule>) -> R<AutExpr> {
     let q = p.clone();
     cx.nested(1, &q, move || aut_expr_inner(cx, p))
@@ -545,12 +557,7 @@ fn aut_term(cx: &Ctx, p: Pair<Rule>) -> R<AutExpr> {
             let mut engine = None;
             for p in it {
                 if p.as_rule() == Rule::engine_arg {
-                    let mut ei = p.into_inner();
-                    let name = ei.nth(1).expect("the grammar gives an engine name");
-                    engine = Some(Ident {
-                        name: name.as_str().to_string(),
-                        span: cx.span(&name),
-                    });
+                    engine = Some(engine_name(cx, p));
                 } else {
                     spec = Some(Box::new(aut_expr(cx, p)?));
                 }
@@ -562,7 +569,10 @@ fn aut_term(cx: &Ctx, p: Pair<Rule>) -> R<AutExpr> {
             }
         }
         Rule::safe_spec => AutExprKind::FormationSafe(cx.ident(next(&mut it, &span, "formation")?)),
-        Rule::modular => AutExprKind::Modular(cx.ident(next(&mut it, &span, "formation")?)),
+        Rule::modular => AutExprKind::Modular {
+            formation: cx.ident(next(&mut it, &span, "formation")?),
+            engine: it.next().map(|p| engine_name(cx, p)),
+        },
         Rule::trim => {
             AutExprKind::Trim(Box::new(aut_expr(cx, next(&mut it, &span, "automaton")?)?))
         }

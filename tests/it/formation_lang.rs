@@ -267,6 +267,65 @@ simulate w {{
 }
 
 #[test]
+fn a_modular_supervisor_on_the_symbolic_engine_checks_as_the_explicit_one() {
+    // modular(V) on the symbolic engine: its modules declared as on the
+    // explicit one, its closed loop never built; each check's verdict and
+    // counts those of the explicit S_mod's checks.
+    let text = format!(
+        "{PAIR}\
+supervisor S_s = supcon(V, engine = symbolic);
+supervisor S_ms = modular(V, engine = symbolic);
+check controllable(S_ms, derive(V));
+check nonconflicting(S_ms, derive(V));
+check nonblocking(S_ms || derive(V));
+check safe(S_ms, V);
+check L(S_ms || derive(V)) == L(S_s || derive(V));
+check Lm(S_s || derive(V)) == Lm(S_ms || derive(V));
+"
+    );
+    let report = crate::common::holds(&text);
+    let model = driver::elaborate(&SourceFile::new("t.sct", text)).unwrap();
+    for m in ["S_ms_A", "S_ms_B", "S_ms_AB"] {
+        let ours = model.automaton(m).unwrap_or_else(|| panic!("{m} declared"));
+        let theirs = model.automaton(&m.replace("S_ms", "S_mod")).unwrap();
+        assert_eq!(ours.automaton.num_states(), theirs.automaton.num_states());
+    }
+    assert!(
+        model.automaton("S_ms").is_none(),
+        "its product is never built"
+    );
+    let detail = |name: &str| {
+        report
+            .checks
+            .iter()
+            .find(|c| c.name == name)
+            .unwrap_or_else(|| panic!("no check {name}"))
+            .detail
+            .clone()
+    };
+    // The explicit closed loop's states, from the explicit check's sentence.
+    let states = |d: String| {
+        let end = d.find(" states)").unwrap();
+        d[d[..end].rfind('(').unwrap() + 1..end].to_string()
+    };
+    assert_eq!(
+        states(detail("nonconflicting(S_ms, derive(V))")),
+        states(detail("nonconflicting(S_mod, G_V)"))
+    );
+    let admits = |d: String| {
+        d[d.find("it admits ").unwrap() + 10..]
+            .split(' ')
+            .next()
+            .unwrap()
+            .to_string()
+    };
+    assert_eq!(
+        admits(detail("safe(S_ms, V)")),
+        admits(detail("safe(S_mod, V)"))
+    );
+}
+
+#[test]
 fn engine_mistakes_give_one_error_each_with_a_caret() {
     for (bad, message, marked) in [
         (
@@ -305,6 +364,36 @@ fn engine_mistakes_give_one_error_each_with_a_caret() {
             "S",
         ),
         ("supervisor S = supcon(V, engine symbolic);", "expected", ""),
+        (
+            "supervisor S = modular(V, engine = quick);",
+            "unknown engine `quick`",
+            "quick",
+        ),
+        (
+            "supervisor S = modular(V, engine = symbolic);\nsupervisor T = S || derive(V);",
+            "`S` is checked on the symbolic engine: its modules' product is never built",
+            "S",
+        ),
+        (
+            "supervisor S = modular(V, engine = symbolic);\ncheck reaches(S, V);",
+            "checked on the symbolic engine: this check does not apply to it",
+            "reaches",
+        ),
+        (
+            "supervisor S = modular(V, engine = symbolic);\nsupervisor M = supcon(V, engine = symbolic);\ncheck L(S || derive(V)) <= L(M || derive(V));",
+            "compares a formation's modular closed loop with its monolithic one",
+            "S || derive(V)) <= L(M || derive(V)",
+        ),
+        (
+            "supervisor S = trim(modular(V, engine = symbolic));",
+            "a formation's modular supervisor on the symbolic engine is declared by itself",
+            "modular(V, engine = symbolic)",
+        ),
+        (
+            "plant S = modular(V, engine = symbolic);",
+            "a formation's modular supervisor is a supervisor",
+            "S",
+        ),
     ] {
         let es = rejected(&with_pair(&format!("{bad}\n")));
         assert_eq!(es.len(), 1, "{bad}: {}", es.join("\n"));

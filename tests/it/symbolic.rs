@@ -306,6 +306,7 @@ mod formations {
 }
 
 mod team_specs {
+    use super::{compose, replay};
     use sctc::diagnostics::SourceFile;
     use sctc::formation::FormationModel;
     use std::sync::Arc;
@@ -314,14 +315,7 @@ mod team_specs {
     /// checks and scenarios (formation5.sct's symbolic synthesis and checks
     /// take minutes; they are measured in docs/benchmarks.md).
     pub fn spec_model(file: &str) -> Arc<FormationModel> {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
-        let mut text = std::fs::read_to_string(&path).unwrap();
-        if let Some(at) = text.find("\nsupervisor ") {
-            text.truncate(at + 1);
-        }
-        let src = SourceFile::new(file, text);
-        let model = sctc::driver::elaborate(&src).unwrap_or_else(|d| panic!("{file}: {d:?}"));
-        model.formations[0].model.clone()
+        spec_model_edited(file, str::to_string)
     }
 
     /// The pairs with conflicting regions, by name, and the followers whose
@@ -356,6 +350,147 @@ mod team_specs {
         let (safe, _) = m.count_safe_placements();
         assert_eq!(symbolic::admitted(&sup, 4).unwrap(), safe as f64);
         assert_eq!(sup.states(), SUPERVISOR4);
+    }
+
+    /// The modular closed loop on the symbolic engine (its modules as
+    /// feedback, `formation::symbolic::modular`) against the explicit one
+    /// (`synth::modular_product`, `synth::relation`): the five answers and
+    /// the loop's states, on formation3.sct and on formation3.sct at 3 × 8,
+    /// where the modules conflict (so the answers are not all `true`).
+    #[test]
+    fn the_modular_loop_agrees_with_the_explicit_one() {
+        use sctc::des::Relation;
+        use sctc::formation::{self, symbolic};
+        use sctc::symbolic::{Options, System};
+        let v = spec_model("specs/formation3.sct");
+        let coarse = spec_model_edited("specs/formation3.sct", |t| {
+            t.replace("rings = 4;", "rings = 3;")
+                .replace("sectors = 12;", "sectors = 8;")
+        });
+        let mut answers = Vec::new();
+        for m in [v, coarse] {
+            let modules = formation::modules(&m).unwrap();
+            let sys = System::new(&symbolic::problem(&m), Options::default()).unwrap();
+            let sup = sys.supcon().unwrap();
+            let md = symbolic::modular(&m, &modules, &sup, Options::default()).unwrap();
+            assert_eq!(
+                md.guarded,
+                modules.modules.len(),
+                "every module is feedback"
+            );
+            let ex = formation::modular_product(&m, &modules).unwrap();
+            let mono = formation::monolithic(&m).unwrap();
+            let rel = formation::synth::relation(&ex, &mono);
+            let explicit = [
+                ex.checks.controllable.controllable,
+                ex.checks.nonblocking.nonblocking,
+                ex.checks.safety.safe,
+                rel.generated == Relation::Equal,
+                rel.marked == Relation::Equal,
+            ];
+            let sym = [
+                md.controllable.controllable,
+                md.nonconflicting.nonblocking,
+                md.safety.safe,
+                md.relation.generated_equal,
+                md.relation.marked_equal,
+            ];
+            assert_eq!(sym, explicit);
+            if !md.relation.generated_equal {
+                assert!(md.relation.counterexample.is_some());
+            }
+            answers.push(explicit);
+        }
+        assert_eq!(answers[0], [true; 5]);
+        assert_ne!(answers[1], [true; 5], "3 × 8 should conflict");
+    }
+
+    /// The same at 3 × 8 through `.sct`: `modular(V, engine = symbolic)`
+    /// checked as the explicit `S_mod` is, verdict by verdict (three fail),
+    /// and the string that the symbolic L check gives is in exactly one of
+    /// the two closed loops' languages once its event is appended.
+    #[test]
+    fn a_conflicting_modular_supervisor_fails_alike_on_both_engines() {
+        let text = include_str!("../../specs/formation3.sct")
+            .replace("rings = 4;", "rings = 3;")
+            .replace("sectors = 12;", "sectors = 8;")
+            + "
+supervisor S_sym = supcon(V, engine = symbolic);
+supervisor S_msym = modular(V, engine = symbolic);
+check controllable(S_msym, derive(V));
+check nonconflicting(S_msym, derive(V));
+check safe(S_msym, V);
+check L(S_msym || derive(V)) == L(S_sym || derive(V));
+check Lm(S_msym || derive(V)) == Lm(S_sym || derive(V));
+";
+        let model = sctc::driver::elaborate(&SourceFile::new("f3.sct", text))
+            .unwrap_or_else(|ds| panic!("{}", ds[0].render()));
+        let check = |name: &str| {
+            model
+                .checks
+                .iter()
+                .find(|c| c.name == name)
+                .unwrap_or_else(|| panic!("no check {name}"))
+        };
+        let pairs = [
+            (
+                "controllable(S_mod, G_V)",
+                "controllable(S_msym, derive(V))",
+            ),
+            (
+                "nonconflicting(S_mod, G_V)",
+                "nonconflicting(S_msym, derive(V))",
+            ),
+            ("safe(S_mod, V)", "safe(S_msym, V)"),
+            (
+                "L(S_mod || G_V) == L(S_mono || G_V)",
+                "L(S_msym || derive(V)) == L(S_sym || derive(V))",
+            ),
+            (
+                "Lm(S_mod || G_V) == Lm(S_mono || G_V)",
+                "Lm(S_msym || derive(V)) == Lm(S_sym || derive(V))",
+            ),
+        ];
+        let mut failed = 0;
+        for (explicit, symbolic) in pairs {
+            let (e, s) = (check(explicit), check(symbolic));
+            assert_eq!(
+                e.passed, s.passed,
+                "{symbolic}: {} / {}",
+                e.detail, s.detail
+            );
+            if !s.passed {
+                failed += 1;
+                assert!(s.counterexample.is_some(), "{symbolic}: {}", s.detail);
+            }
+        }
+        assert!(failed >= 2, "3 × 8 should conflict");
+        // The L counterexample: its string then its event, in one loop only.
+        let l = check(pairs[3].1);
+        assert!(!l.passed);
+        let ce = l.counterexample.as_ref().unwrap();
+        let mut string = ce.string.clone();
+        string.push(ce.uncontrollable_event.expect("the differing event"));
+        let g = &model.automaton("G_V").unwrap().automaton;
+        let modular = compose(&[&model.automaton("S_mod").unwrap().automaton, g]);
+        let mono = &model.automaton("S_mono").unwrap().automaton;
+        let in_modular = replay(&modular, &ce.alphabet, &string).is_some();
+        let in_mono = replay(mono, &ce.alphabet, &string).is_some();
+        assert_ne!(in_modular, in_mono, "{}", l.detail);
+        assert!(replay(&modular, &ce.alphabet, &ce.string).is_some());
+        assert!(replay(mono, &ce.alphabet, &ce.string).is_some());
+    }
+
+    /// [`spec_model`] of the file as `edit` changes it.
+    pub fn spec_model_edited(file: &str, edit: impl Fn(&str) -> String) -> Arc<FormationModel> {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
+        let mut text = edit(&std::fs::read_to_string(&path).unwrap());
+        if let Some(at) = text.find("\nsupervisor ") {
+            text.truncate(at + 1);
+        }
+        let src = SourceFile::new(file, text);
+        let model = sctc::driver::elaborate(&src).unwrap_or_else(|d| panic!("{file}: {d:?}"));
+        model.formations[0].model.clone()
     }
 
     /// The states of formation4.sct's monolithic supervisor (as measured by
