@@ -26,6 +26,9 @@ pub fn not_controllable_because(ce: &des::Counterexample, plant: &str, spec: &st
     )
 }
 
+/// The checks that take `engine = E`.
+const ENGINE_CHECKS: &[&str] = &["controllable", "nonblocking", "nonconflicting"];
+
 const PROPERTIES: &str = "controllable(H, G), nonblocking(A), deterministic(A), empty(A), collision_free(S, leader = L), safe(S, V), reaches(S, V), nonconflicting(A, B, ...)";
 
 impl Elaborator {
@@ -37,9 +40,12 @@ impl Elaborator {
                 relation,
                 right,
             } => self.language_check(left, *relation, right)?,
-            CheckKind::Property { name, args, leader } => {
-                self.property_check(name, args, leader.as_ref(), c)?
-            }
+            CheckKind::Property {
+                name,
+                args,
+                leader,
+                engine,
+            } => self.property_check(name, args, leader.as_ref(), engine.as_ref(), c)?,
         };
         // The automaton a passing `controllable(H, G)` shows controllable,
         // when H is a name: a scenario may then run H as its supervisor.
@@ -178,11 +184,26 @@ impl Elaborator {
         self.error(d)
     }
 
+    /// A check's `engine = E`: only on the checks that have two engines.
+    fn check_engine(&mut self, name: &ast::Ident, e: &ast::Ident) -> Res<crate::engine::Engine> {
+        if !ENGINE_CHECKS.contains(&name.name.as_str()) {
+            let d = Diagnostic::error(format!("`{}` has one engine", name.name))
+                .at(e.span.clone())
+                .with_label("no engine to choose here")
+                .with_hint(
+                    "`engine = ...` applies to `controllable`, `nonblocking` and `nonconflicting`",
+                );
+            return self.error(d);
+        }
+        self.engine(Some(e))
+    }
+
     fn property_check(
         &mut self,
         name: &ast::Ident,
         args: &[ast::AutExpr],
         leader: Option<&ast::Ident>,
+        engine: Option<&ast::Ident>,
         c: &ast::CheckDecl,
     ) -> Res<Verdict> {
         if leader.is_some() && name.name != "collision_free" {
@@ -191,11 +212,25 @@ impl Elaborator {
                 .with_label("`leader = ...` only applies to `collision_free`");
             return self.error(d);
         }
-        if let Some(v) = self
+        let engine = match engine {
+            Some(e) => Some(self.check_engine(name, e)?),
+            None => None,
+        };
+        let on_symbolic = self
             .symbolic_check(name, args)
-            .or_else(|| self.symbolic_modular_check(name, args))
-        {
+            .or_else(|| self.symbolic_modular_check(name, args));
+        if let Some(v) = on_symbolic {
+            if engine == Some(crate::engine::Engine::Explicit) {
+                let d = Diagnostic::error("this check is of a supervisor on the symbolic engine")
+                    .at(name.span.clone())
+                    .with_label("computed on decision diagrams")
+                    .with_hint("write `engine = symbolic`, or no engine");
+                return self.error(d);
+            }
             return v;
+        }
+        if engine == Some(crate::engine::Engine::Symbolic) {
+            return self.symbolic_automata_check(name, args);
         }
         match name.name.as_str() {
             "controllable" => {

@@ -126,6 +126,11 @@ impl Elaborator {
                         self.scan_expr(&left.1);
                         self.scan_expr(&right.1);
                     }
+                    // A check on the symbolic engine composes its operands on
+                    // decision diagrams: it uses no product.
+                    CheckKind::Property {
+                        engine: Some(e), ..
+                    } if e.name == "symbolic" => {}
                     CheckKind::Property { name, args, .. } => {
                         for a in args {
                             self.scan_expr(a);

@@ -528,6 +528,122 @@ impl Elaborator {
         })
     }
 
+    /// `controllable(H, G, engine = symbolic)`, `nonblocking(A, engine =
+    /// symbolic)` and `nonconflicting(A, B, ..., engine = symbolic)` of
+    /// automata: each operand of a composition elaborated alone and the
+    /// composition encoded on decision diagrams (G's operands as plants,
+    /// H's as requirements), so no product is built; the explicit checks'
+    /// sentences.
+    pub(super) fn symbolic_automata_check(
+        &mut self,
+        name: &ast::Ident,
+        args: &[AutExpr],
+    ) -> Res<Verdict> {
+        let (want, usage) = match name.name.as_str() {
+            "controllable" => (Some(2), "`controllable(SPEC, PLANT, engine = symbolic)`"),
+            "nonblocking" => (Some(1), "`nonblocking(A, engine = symbolic)`"),
+            _ => (None, "`nonconflicting(A, B, ..., engine = symbolic)`"),
+        };
+        if want.is_some_and(|n| args.len() != n) || (want.is_none() && args.len() < 2) {
+            let d = Diagnostic::error(format!(
+                "`{}` takes {} automat{}",
+                name.name,
+                match want {
+                    Some(1) => "one".to_string(),
+                    Some(n) => format!("{n}"),
+                    None => "at least two".to_string(),
+                },
+                if want == Some(1) { "on" } else { "a" }
+            ))
+            .at(name.span.clone())
+            .with_label(format!("expected {usage}"));
+            return self.error(d);
+        }
+        // The operands of each argument's composition.
+        let mut groups: Vec<Vec<Automaton>> = Vec::new();
+        for a in args {
+            let parts: Vec<&AutExpr> = match &a.kind {
+                AutExprKind::Parallel(t) => t.iter().collect(),
+                _ => vec![a],
+            };
+            let mut g = Vec::new();
+            for p in parts {
+                g.push(self.aut_expr(p, None)?);
+            }
+            groups.push(g);
+        }
+        let texts: Vec<String> = args.iter().map(|a| self.expr_text(a)).collect();
+        let (plants, requirements): (Vec<&Automaton>, Vec<&Automaton>) = match name.name.as_str() {
+            "controllable" => (groups[1].iter().collect(), groups[0].iter().collect()),
+            _ => (groups.iter().flatten().collect(), Vec::new()),
+        };
+        let system = match System::new(&Problem::new(&plants, &requirements), Options::default()) {
+            Ok(s) => s,
+            Err(e) => return self.symbolic_failed(e, &name.span),
+        };
+        let r = match name.name.as_str() {
+            "controllable" => system.is_controllable().map(|c| {
+                let (hn, gn) = (&texts[0], &texts[1]);
+                match &c.counterexample {
+                    None => (
+                        true,
+                        None,
+                        format!("L({hn}) is controllable with respect to L({gn})"),
+                    ),
+                    Some(ce) => (
+                        false,
+                        Some(ce.clone()),
+                        format!(
+                            "{} ({} offending (state, event) pair{})",
+                            super::not_controllable_because(ce, gn, hn),
+                            count(c.offending_pairs),
+                            if c.offending_pairs == 1.0 { "" } else { "s" }
+                        ),
+                    ),
+                }
+            }),
+            which => system.is_nonblocking().map(|nb| {
+                let an = if which == "nonblocking" {
+                    format!("`{}`", texts[0])
+                } else {
+                    format!("`{}`", texts.join(" || "))
+                };
+                let blocking = || {
+                    format!(
+                        "state `{}` of {an} is reachable but cannot reach a marked state ({} blocking state{})",
+                        nb.counterexample
+                            .as_ref()
+                            .and_then(|c| c.state.clone())
+                            .unwrap_or_default(),
+                        count(nb.blocking_states),
+                        if nb.blocking_states == 1.0 { "" } else { "s" }
+                    )
+                };
+                match (which, nb.nonblocking) {
+                    ("nonblocking", true) => (
+                        true,
+                        None,
+                        format!("every reachable state of {an} can reach a marked state"),
+                    ),
+                    (_, true) => (
+                        true,
+                        None,
+                        format!(
+                            "{} are nonconflicting: every reachable state of {an} ({} states) can reach a state where all are marked",
+                            texts.join(", "),
+                            count(nb.reachable_states)
+                        ),
+                    ),
+                    (_, false) => (false, nb.counterexample.clone(), blocking()),
+                }
+            }),
+        };
+        match r {
+            Ok(v) => Ok(v),
+            Err(e) => self.symbolic_failed(e, &name.span),
+        }
+    }
+
     /// The formation `id` names (an error when it names none).
     fn formation_spec_of(&mut self, id: &ast::Ident) -> Res<Arc<super::formation::FormationSpec>> {
         self.formation_spec(id)

@@ -388,6 +388,9 @@ pub enum CheckKind {
         name: Ident,
         args: Vec<AutExpr>,
         leader: Option<Ident>,
+        /// `engine = E`, last (`controllable`, `nonblocking` and
+        /// `nonconflicting` of automata).
+        engine: Option<Ident>,
     },
 }
 

@@ -231,14 +231,21 @@ fn statement(cx: &Ctx, p: Pair<Rule>) -> R<Statement> {
                     let name = cx.ident(next(&mut ci, &cspan, "property")?);
                     let mut args = Vec::new();
                     let mut leader = None;
+                    let mut engine = None;
                     for a in ci {
                         match a.as_rule() {
                             Rule::aut_expr => args.push(aut_expr(cx, a)?),
                             Rule::ident => leader = Some(cx.ident(a)),
+                            Rule::engine_arg => engine = Some(engine_name(cx, a)),
                             _ => return Err(cx.bug(&a, "a property")),
                         }
                     }
-                    CheckKind::Property { name, args, leader }
+                    CheckKind::Property {
+                        name,
+                        args,
+                        leader,
+                        engine,
+                    }
                 }
                 _ => return Err(cx.bug(&c, "a check")),
             };

@@ -394,6 +394,21 @@ fn engine_mistakes_give_one_error_each_with_a_caret() {
             "a formation's modular supervisor is a supervisor",
             "S",
         ),
+        (
+            "plant G = derive(V);\ncheck safe(G, V, engine = symbolic);",
+            "`safe` has one engine",
+            "symbolic",
+        ),
+        (
+            "plant G = derive(V);\ncheck nonblocking(G, engine = turbo);",
+            "unknown engine `turbo`",
+            "turbo",
+        ),
+        (
+            "supervisor S = supcon(V, engine = symbolic);\ncheck controllable(S, derive(V), engine = explicit);",
+            "this check is of a supervisor on the symbolic engine",
+            "controllable",
+        ),
     ] {
         let es = rejected(&with_pair(&format!("{bad}\n")));
         assert_eq!(es.len(), 1, "{bad}: {}", es.join("\n"));

@@ -39,6 +39,46 @@ fn check(src: &str, expected: &[(&str, bool, Option<&str>)]) {
 }
 
 #[test]
+fn checks_on_the_symbolic_engine_agree_with_the_explicit_ones() {
+    // `engine = symbolic` composes the operands on decision diagrams; the
+    // verdicts and shortest counterexamples are the explicit engine's.
+    check(
+        "controllable a, b; uncontrollable u;
+         plant G { initial 0; marked 0; 0 -a-> 1; 1 -u-> 2; 2 -a-> 0; }
+         plant G2 { initial 0; marked 0; 0 -b-> 0; }
+         spec H { alphabet u; initial 0; marked 0; 0 -a-> 1; }
+         plant B { initial 0; marked 2; 0 -a-> 1; 0 -u-> 2; }
+         plant C { initial 0; marked 1; 0 -a-> 1; 1 -a-> 1; }
+         check controllable(H, G, engine = symbolic);
+         check controllable(H, G || G2, engine = symbolic);
+         check controllable(G, G, engine = symbolic);
+         check nonblocking(B, engine = symbolic);
+         check nonblocking(G || G2, engine = symbolic);
+         check nonconflicting(B, C, engine = symbolic);
+         check nonconflicting(B, C);
+         check nonconflicting(G, G2, engine = explicit);",
+        &[
+            (
+                "controllable(H, G, engine = symbolic)",
+                false,
+                Some("a then u"),
+            ),
+            (
+                "controllable(H, G || G2, engine = symbolic)",
+                false,
+                Some("a then u"),
+            ),
+            ("controllable(G, G, engine = symbolic)", true, None),
+            ("nonblocking(B, engine = symbolic)", false, Some("a")),
+            ("nonblocking(G || G2, engine = symbolic)", true, None),
+            ("nonconflicting(B, C, engine = symbolic)", false, Some("ε")),
+            ("nonconflicting(B, C)", false, Some("ε")),
+            ("nonconflicting(G, G2, engine = explicit)", true, None),
+        ],
+    );
+}
+
+#[test]
 fn failing_checks_give_shortest_counterexamples() {
     check(
         "controllable a; uncontrollable u;
