@@ -62,7 +62,8 @@ impl LimitArgs {
     }
 }
 
-/// `--engine`, on every synthesis and check of `.gen` files.
+/// `--engine`, on every synthesis and check of `.gen` files (`sctc check`
+/// of a `.sct` file has its own, with its own help).
 #[derive(clap::Args, Clone, Copy)]
 pub struct EngineArgs {
     /// Explicit states, decision diagrams, or explicit until its construction passes 10^7 states, then decision diagrams.
@@ -125,6 +126,9 @@ pub enum Command {
         file: PathBuf,
         #[command(flatten)]
         limits: LimitArgs,
+        /// The engine of every `supcon(G, H)` and of every `controllable`, `nonblocking` and `nonconflicting` check of a .sct file that names none (a formation's `supcon(V)` and `modular(V)` keep `auto`).
+        #[arg(long, value_enum, default_value_t = EngineChoice::Auto)]
+        engine: EngineChoice,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },

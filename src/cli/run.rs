@@ -46,19 +46,30 @@ pub fn run(cli: Cli) -> ExitCode {
             file,
             limits,
             format,
-        } if is_model_file(&file) => model_command(
-            &file,
-            None,
-            sctc::system::Kind::None,
-            format,
-            limits,
-            sctc::commands::check_system,
-        ),
+            engine,
+        } if is_model_file(&file) => {
+            if engine != super::args::EngineChoice::Auto {
+                let d = sctc::diagnostics::Diagnostic::error(
+                    "`--engine` chooses the engine of a .sct file's syntheses and checks",
+                )
+                .with_hint("for a model file, `sctc supcon`, `sctc controllable` and `sctc nonblocking` take `--engine`");
+                return report_errors(&[d], format);
+            }
+            model_command(
+                &file,
+                None,
+                sctc::system::Kind::None,
+                format,
+                limits,
+                sctc::commands::check_system,
+            )
+        }
         Command::Check {
             file,
             limits,
             format,
-        } => run_check(&file, limits, format),
+            engine,
+        } => run_check(&file, limits, engine.into(), format),
         Command::Build {
             file,
             out,
@@ -587,13 +598,19 @@ fn verdict(report: &sctc::driver::CheckReport) -> ExitCode {
     exit_code(report.all_passed())
 }
 
-fn run_check(path: &Path, limits: LimitArgs, format: Format) -> ExitCode {
+fn run_check(
+    path: &Path,
+    limits: LimitArgs,
+    engine: sctc::engine::Engine,
+    format: Format,
+) -> ExitCode {
     let budget = limits.budget();
-    let report =
-        match read_source(path).and_then(|f| sctc::driver::check_with(&f, &budget, &loader())) {
-            Ok(r) => r,
-            Err(d) => return report_errors(&d, format),
-        };
+    let report = match read_source(path)
+        .and_then(|f| sctc::driver::check_on(&f, &budget, &loader(), engine))
+    {
+        Ok(r) => r,
+        Err(d) => return report_errors(&d, format),
+    };
     match format {
         Format::Text => out!("{}", report.to_text()),
         Format::Json => out!("{}", report.to_json()),

@@ -85,7 +85,22 @@ pub fn check_with(
     budget: &Budget,
     loader: &Loader,
 ) -> Result<CheckReport, Vec<Diagnostic>> {
-    Ok(CheckReport::of(&elaborate_with(file, budget, loader)?))
+    check_on(file, budget, loader, crate::engine::Engine::Auto)
+}
+
+/// [`check_with`] with `engine` where a synthesis or check names none
+/// (`sctc check --engine`; `model::elaborate_on`).
+pub fn check_on(
+    file: &Arc<SourceFile>,
+    budget: &Budget,
+    loader: &Loader,
+    engine: crate::engine::Engine,
+) -> Result<CheckReport, Vec<Diagnostic>> {
+    let model = on_elaboration_stack(|| {
+        let ast = crate::syntax::parse(file)?;
+        model::elaborate_on(file, &ast, *budget, loader, engine)
+    })?;
+    Ok(CheckReport::of(&model))
 }
 
 /// The stable text form of every automaton of a model, for snapshots.

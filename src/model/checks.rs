@@ -229,7 +229,12 @@ impl Elaborator {
             }
             return v;
         }
-        if engine == Some(crate::engine::Engine::Symbolic) {
+        let engine = match engine {
+            Some(e) => e,
+            None if ENGINE_CHECKS.contains(&name.name.as_str()) => self.engine(None)?,
+            None => crate::engine::Engine::Auto,
+        };
+        if engine == crate::engine::Engine::Symbolic {
             return self.symbolic_automata_check(name, args);
         }
         match name.name.as_str() {

@@ -259,6 +259,25 @@ pub fn elaborate_observed(
     el.finish(ast, after)
 }
 
+/// [`elaborate_with`] with `engine` for every synthesis `supcon(G, H)` and
+/// every check with two engines (`controllable`, `nonblocking`,
+/// `nonconflicting`) that names none: `sctc check --engine`. A formation's
+/// `supcon(V)` and `modular(V)` keep `auto`: there the engine decides
+/// whether the declared name is an automaton.
+pub fn elaborate_on(
+    file: &Arc<SourceFile>,
+    ast: &ast::File,
+    budget: crate::des::Budget,
+    loader: &Loader,
+    engine: crate::engine::Engine,
+) -> Result<Model, Vec<Diagnostic>> {
+    let mut el = Elaborator::new(file);
+    el.budget = budget;
+    el.loader = loader.clone();
+    el.default_engine = engine;
+    el.finish(ast, &mut |_| {})
+}
+
 /// An automaton a light elaboration is given instead of computing it
 /// (see [`elaborate_light`]).
 #[derive(Clone, Debug)]
@@ -441,6 +460,9 @@ pub(crate) struct Elaborator {
     pub formations: formation::Formations,
     /// The state and memory limits of every construction.
     pub budget: crate::des::Budget,
+    /// The engine of a synthesis `supcon(G, H)` and of the checks with two
+    /// engines when they name none: `auto`, or `sctc check --engine`.
+    pub(crate) default_engine: crate::engine::Engine,
     /// Reads the files of `import`s.
     pub loader: Loader,
     /// The model files read so far (resolved paths), each imported once.
@@ -495,6 +517,7 @@ impl Elaborator {
             scenario_supervisors: Vec::new(),
             formations: formation::Formations::default(),
             budget: crate::des::Budget::default(),
+            default_engine: crate::engine::Engine::Auto,
             loader: Loader::default(),
             imported: Vec::new(),
             import_failed: false,

@@ -75,10 +75,11 @@ fn count(n: f64) -> String {
 }
 
 impl Elaborator {
-    /// The engine a synthesis names; `auto` when it names none.
+    /// The engine a synthesis or check names; the file's default (`auto`,
+    /// or the command line's `--engine`) when it names none.
     pub(super) fn engine(&mut self, engine: Option<&ast::Ident>) -> Res<Engine> {
         let Some(id) = engine else {
-            return Ok(Engine::Auto);
+            return Ok(self.default_engine);
         };
         match id.name.as_str() {
             "explicit" => Ok(Engine::Explicit),
@@ -162,7 +163,12 @@ impl Elaborator {
         engine: Option<&ast::Ident>,
         span: &Span,
     ) -> Res<Engine> {
-        let engine = self.engine(engine)?;
+        // The default engine does not apply here: the engine decides what
+        // the declared name is (an automaton, or decision diagrams).
+        let engine = match engine {
+            Some(_) => self.engine(engine)?,
+            None => Engine::Auto,
+        };
         let all: Vec<usize> = (0..spec.model.len()).collect();
         let comps = spec.model.joint_components(&all);
         let refs: Vec<&Automaton> = comps.iter().collect();
@@ -639,7 +645,16 @@ impl Elaborator {
             }),
         };
         match r {
-            Ok(v) => Ok(v),
+            Ok((passed, mut ce, mut detail)) => {
+                // The state named as the explicit product names it.
+                if let Some(c) = &mut ce
+                    && let Some(n) = product_name(&system, &c.string)
+                    && let Some(old) = c.state.replace(n.clone())
+                {
+                    detail = detail.replace(&format!("`{old}`"), &format!("`{n}`"));
+                }
+                Ok((passed, ce, detail))
+            }
             Err(e) => self.symbolic_failed(e, &name.span),
         }
     }
@@ -693,4 +708,24 @@ fn reaches_verdict(
             )
         }
     }
+}
+
+/// The state of `system` that `string` (ids of its alphabet) reaches,
+/// named as `des::parallel` names a product's states: `(a, b, ...)`, or a
+/// single component's own name.
+fn product_name(system: &System, string: &[des::EventId]) -> Option<String> {
+    let mut t = system.initial_tuple()?;
+    for &e in string {
+        t = system.successor(&t, e)?;
+    }
+    let names: Vec<String> = system
+        .components()
+        .iter()
+        .zip(&t)
+        .map(|((_, a), &x)| a.state_name(x))
+        .collect();
+    Some(match names.as_slice() {
+        [one] => one.clone(),
+        _ => format!("({})", names.join(", ")),
+    })
 }

@@ -266,3 +266,68 @@ fn auto_runs_the_explicit_engine_where_the_product_is_small() {
     assert_eq!(code, 0, "{err}");
     assert!(text.contains("[symbolic]"), "{text}");
 }
+
+/// `sctc check FILE.sct --engine E`: the engine of every `supcon(G, H)`
+/// and two-engine check that names none. Both engines give the same
+/// verdicts, the same exit code and the same counterexamples; a check that
+/// names its engine keeps it; a model file refuses the flag.
+#[test]
+fn check_of_a_spec_file_takes_an_engine() {
+    let d = dir("check_sct");
+    std::fs::write(
+        d.join("small.sct"),
+        "controllable a, b; uncontrollable u;
+plant G { initial 0; marked 0; 0 -a-> 1; 1 -u-> 2; 2 -a-> 0; 0 -b-> 3; }
+spec H { alphabet u; initial 0; marked 0; 0 -a-> 1; }
+plant B { initial 0; marked 2; 0 -a-> 1; 0 -u-> 2; }
+supervisor S = supcon(G, H);
+check controllable(H, G);
+check nonblocking(B);
+check nonblocking(S || G);
+check nonconflicting(S, G, engine = explicit);
+",
+    )
+    .unwrap();
+    let run = |engine: &str| {
+        let (code, text, err) = sctc(
+            &["check", "small.sct", "--engine", engine, "--format", "json"],
+            &d,
+        );
+        assert_eq!(code, 1, "{engine}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let checks: Vec<(String, bool, String)> = v["checks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| {
+                (
+                    c["name"].as_str().unwrap().to_string(),
+                    c["passed"].as_bool().unwrap(),
+                    c["counterexample"].to_string(),
+                )
+            })
+            .collect();
+        (checks, v["automata"].to_string())
+    };
+    let explicit = run("explicit");
+    assert_eq!(run("symbolic"), explicit);
+    assert_eq!(run("auto"), explicit);
+    assert_eq!(
+        explicit.0.iter().map(|c| c.1).collect::<Vec<_>>(),
+        [false, false, true, true]
+    );
+    // The symbolic run computed them on decision diagrams: its sentence
+    // counts (state, event) pairs.
+    let (_, text, _) = sctc(&["check", "small.sct", "--engine", "symbolic"], &d);
+    assert!(text.contains("offending (state, event) pair"), "{text}");
+    let (_, text, _) = sctc(&["check", "small.sct"], &d);
+    assert!(!text.contains("(state, event)"), "{text}");
+    // A model file: the flag belongs to the .gen commands.
+    let f = fixture("small_factory/mach1.gen");
+    let (code, _, err) = sctc(&["check", &f, "--engine", "symbolic"], &d);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("`--engine` chooses the engine of a .sct file"),
+        "{err}"
+    );
+}
