@@ -9,11 +9,11 @@
 //! and per pair of followers the local-state pairs `pair_safe` refuses.
 //!
 //! The modular supervisor's closed loop ([`modular`]) is checked on the
-//! same encoding, its modules as guards (`symbolic::Feedback`): a module is
+//! same encoding, its modules as feedback (`symbolic::Feedback`): a module is
 //! synthesised on its members' plants and interlock, so its state is the
 //! state of those plants, and the interlock of its members is a function of
 //! the whole interlock's. Both are checked, module by module, before a
-//! module is written as a guard; a module for which either fails would be
+//! module is written as feedback; a module for which either fails would be
 //! a requirement automaton of its own.
 
 use super::synth::Modules;
@@ -130,8 +130,8 @@ pub struct SymbolicModular {
     pub safety: symbolic::Safety,
     /// L and Lm of the modular closed loop against the monolithic one.
     pub relation: symbolic::LoopRelation,
-    /// Modules written as guards (the others are requirement automata).
-    pub guarded: usize,
+    /// Modules written as feedback (the others are requirement automata).
+    pub as_feedback: usize,
     pub seconds: f64,
 }
 
@@ -140,8 +140,8 @@ pub struct SymbolicModular {
 /// and compares its languages with the monolithic supervisor `mono`
 /// (computed on `mono.system`, whose components are G_1, …, G_N, Seq as
 /// [`problem`] lays them out), moved into the modular system's manager.
-/// Each module is a guard over its members' plants and the interlock
-/// ([`module_guard`]) where that is exact, else a requirement automaton.
+/// Each module is feedback over its members' plants and the interlock
+/// ([`module_feedback`]) where that is exact, else a requirement automaton.
 pub fn modular(
     model: &FormationModel,
     modules: &Modules,
@@ -149,7 +149,7 @@ pub fn modular(
     options: Options,
 ) -> Result<SymbolicModular, SymbolicError> {
     let t = std::time::Instant::now();
-    let (p, guarded) = modular_problem(model, modules);
+    let (p, as_feedback) = modular_problem(model, modules);
     let sys = System::new(&p, options)?;
     let controllable = sys.is_controllable()?;
     let nonconflicting = sys.is_nonblocking()?;
@@ -160,29 +160,29 @@ pub fn modular(
         nonconflicting,
         safety,
         relation,
-        guarded,
+        as_feedback,
         seconds: t.elapsed().as_secs_f64(),
     })
 }
 
 /// The modular closed loop G ‖ Seq ‖ S_1 ‖ … as a symbolic problem: the
 /// components and safety of [`problem`], each module as feedback
-/// ([`module_guard`]) where that is exact, else a requirement automaton;
+/// ([`module_feedback`]) where that is exact, else a requirement automaton;
 /// with the number of modules written as feedback.
 pub fn modular_problem(model: &FormationModel, modules: &Modules) -> (Problem, usize) {
     let mut p = problem(model);
-    let mut guarded = 0;
+    let mut as_feedback = 0;
     for (j, m) in modules.modules.iter().enumerate() {
-        match module_guard(model, &m.members, &m.supervisor) {
+        match module_feedback(model, &m.members, &m.supervisor) {
             Some(mut g) => {
                 g.name = format!("module {j}");
                 p.feedback.push(g);
-                guarded += 1;
+                as_feedback += 1;
             }
             None => p.components.push((Role::Requirement, m.supervisor.clone())),
         }
     }
-    (p, guarded)
+    (p, as_feedback)
 }
 
 /// L and Lm of the closed loop `sys` (of [`modular_problem`]) against the
@@ -201,7 +201,7 @@ pub fn compare_with_monolithic(
     sys.compare_with_predicate(&predicate[0])
 }
 
-/// A module as a guard over the components of [`problem`] (G_1, …, G_N,
+/// A module as feedback over the components of [`problem`] (G_1, …, G_N,
 /// Seq): exact when the module's state is a function of its members'
 /// plant states and their interlock's (checked here: the module walked in
 /// step with its joint plant reaches each plant state with one module
@@ -210,7 +210,7 @@ pub fn compare_with_monolithic(
 /// ‖ module, the module is in the state that the members' locations and
 /// the interlock's determine, and it enables an event exactly where that
 /// state does. `None` when either map is not a function.
-pub fn module_guard(
+pub fn module_feedback(
     model: &FormationModel,
     members: &[usize],
     module: &Automaton,

@@ -660,10 +660,8 @@ impl Elaborator {
         name: Option<&str>,
         span: &Span,
     ) -> Res<Automaton> {
-        if engine.is_some() {
-            let spec = self.formation_spec(id)?;
-            if self.formation_engine(&spec, engine, span)? == crate::engine::Engine::Symbolic {
-                let d = Diagnostic::error(
+        if engine.is_some() && self.engine(engine)? == crate::engine::Engine::Symbolic {
+            let d = Diagnostic::error(
                     "a formation's modular supervisor on the symbolic engine is declared by itself",
                 )
                 .at(span.clone())
@@ -672,8 +670,7 @@ impl Elaborator {
                     "declare it, `supervisor S_mod = modular({}, engine = symbolic);`, and use `S_mod` in checks; or write `engine = explicit`",
                     id.name
                 ));
-                return self.error(d);
-            }
+            return self.error(d);
         }
         let parts = self.formation_modules(id, name, span)?;
         let refs: Vec<&Automaton> = parts.iter().collect();

@@ -157,7 +157,7 @@ impl Elaborator {
     /// the joint plant's size is known in advance (`des::multi::check_bound`
     /// is exact on it), so the explicit construction's stop at the cut is
     /// decided before anything is built.
-    pub(super) fn formation_engine(
+    fn formation_engine(
         &mut self,
         spec: &super::formation::FormationSpec,
         engine: Option<&ast::Ident>,

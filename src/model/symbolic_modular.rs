@@ -66,10 +66,29 @@ impl Elaborator {
             Ok(s) => s,
             Err(r) => return Some(Err(r)),
         };
-        match self.formation_engine(&spec, engine.as_ref(), &e.span) {
-            Ok(crate::engine::Engine::Symbolic) => {}
-            Ok(_) => return None,
-            Err(r) => return Some(Err(r)),
+        // `auto` by the joint plant's size alone: the explicit modular
+        // supervisor never builds the joint plant, so a `--max-states`
+        // below it is no reason for the symbolic engine.
+        let chosen = match engine {
+            Some(_) => match self.engine(engine.as_ref()) {
+                Ok(e) => e,
+                Err(r) => return Some(Err(r)),
+            },
+            None => crate::engine::Engine::Auto,
+        };
+        let symbolic = match chosen {
+            crate::engine::Engine::Symbolic => true,
+            crate::engine::Engine::Explicit => false,
+            crate::engine::Engine::Auto => {
+                let all: Vec<usize> = (0..spec.model.len()).collect();
+                let comps = spec.model.joint_components(&all);
+                let refs: Vec<&des::Automaton> = comps.iter().collect();
+                des::multi::product_bound(&refs)
+                    .is_some_and(|b| b > crate::engine::AUTO_LIMIT as u128)
+            }
+        };
+        if !symbolic {
+            return None;
         }
         if let Some(kind) = decl.kind
             && kind != ast::AutomatonKind::Supervisor

@@ -557,7 +557,7 @@ impl System {
     fn explain_empty(&self, reach: &Bdd, bad0: &Bdd) -> Result<String, DdError> {
         let dd = &self.dd;
         let f = dd.f();
-        if let Some(g) = self.guards_without_start.first() {
+        if let Some(g) = self.feedback_without_start.first() {
             return Ok(format!("the specification `{g}` has no initial state"));
         }
         for (r, a) in &self.components {

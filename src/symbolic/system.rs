@@ -28,7 +28,7 @@
 //! state), and encoding such an automaton by its own state numbers makes
 //! the reachable sets' diagrams tie those numbers to the plant's bits, which
 //! is what made the modular closed loop of three followers take minutes.
-//! A guard may read components the event does not move; a cluster records
+//! A condition may read components the event does not move; a cluster records
 //! them (`reads`), so that the chained searches run it again when they move.
 
 use super::dd::{Bdd, Dd, DdError, Renaming};
@@ -180,8 +180,8 @@ pub enum SymbolicError {
     BadComponent(usize),
     #[error("component `{0}` has more than 2^31 states")]
     TooManyStates(String),
-    #[error("the requirement `{guard}` guards the event `{event}`, which no plant has")]
-    UnknownGuardEvent { guard: String, event: String },
+    #[error("the requirement `{requirement}` restricts the event `{event}`, which no plant has")]
+    UnknownFeedbackEvent { requirement: String, event: String },
 }
 
 const NONE: EventId = u32::MAX;
@@ -197,8 +197,9 @@ pub(crate) struct EventData {
     pub plant_relation: Bdd,
     /// Plants and requirements.
     pub relation: Bdd,
-    /// The guards' condition on it (module header, "Feedback"), also in
-    /// `requirement_enabled` and `relation`; `None` when no guard names it.
+    /// The feedback requirements' condition on it (module header,
+    /// "Feedback"), also in `requirement_enabled` and `relation`; `None`
+    /// when none names it.
     pub guard: Option<Bdd>,
     pub cluster: usize,
 }
@@ -208,7 +209,7 @@ pub(crate) struct Cluster {
     pub controllable: bool,
     /// The components its events move.
     pub participants: Vec<usize>,
-    /// Components its guards read but its events do not move.
+    /// Components its feedback conditions read but its events do not move.
     pub reads: Vec<usize>,
     /// The other clusters that move or read a component it moves: the
     /// only ones whose images can change when it adds states, in an
@@ -243,11 +244,12 @@ pub struct System {
     pub(crate) initial: Bdd,
     pub(crate) marked: Bdd,
     /// Where every plant is marked, and where every requirement (automaton
-    /// or guard) is: `marked` is their conjunction.
+    /// or feedback) is: `marked` is their conjunction.
     pub(crate) plant_marked: Bdd,
     pub(crate) requirement_marked: Bdd,
-    /// The guards whose `initial` admits no initial state of the components.
-    pub(crate) guards_without_start: Vec<String>,
+    /// The feedback requirements whose `initial` admits no initial state
+    /// of the components.
+    pub(crate) feedback_without_start: Vec<String>,
     pub(crate) valid: Bdd,
     pub(crate) invariant: Bdd,
     pub(crate) options: Options,
@@ -341,13 +343,13 @@ impl System {
             s.dedup();
             predicate_edges.push(s);
         }
-        let guard_predicates = problem.feedback.iter().flat_map(|g| {
+        let feedback_predicates = problem.feedback.iter().flat_map(|g| {
             g.enabled
                 .iter()
                 .map(|(_, p)| p)
                 .chain([&g.marked, &g.initial])
         });
-        for p in guard_predicates {
+        for p in feedback_predicates {
             let mut s = Vec::new();
             p.support(&mut s);
             if let Some(&c) = s.iter().find(|&&c| c >= n) {
@@ -359,14 +361,14 @@ impl System {
                 predicate_edges.push(s);
             }
         }
-        // Per union event, the guards' conditions on it and the components
+        // Per union event, the feedback conditions on it and the components
         // they read.
         let mut guard_of: Vec<Vec<&Predicate>> = vec![Vec::new(); alphabet.len()];
         for g in &problem.feedback {
             for (name, p) in &g.enabled {
                 let Some(e) = alphabet.get(name) else {
-                    return Err(SymbolicError::UnknownGuardEvent {
-                        guard: g.name.clone(),
+                    return Err(SymbolicError::UnknownFeedbackEvent {
+                        requirement: g.name.clone(),
                         event: name.clone(),
                     });
                 };
@@ -412,12 +414,12 @@ impl System {
                 Role::Requirement => requirement_marked = dd.and(&requirement_marked, &m)?,
             }
         }
-        let mut guards_without_start = Vec::new();
+        let mut feedback_without_start = Vec::new();
         for g in &problem.feedback {
             let start = predicate(&dd, &bits, &order, &g.initial)?;
             let both = dd.and(&initial, &start)?;
             if both == dd.f() && initial != dd.f() {
-                guards_without_start.push(g.name.clone());
+                feedback_without_start.push(g.name.clone());
             }
             initial = both;
             let m = predicate(&dd, &bits, &order, &g.marked)?;
@@ -575,7 +577,7 @@ impl System {
             marked,
             plant_marked,
             requirement_marked,
-            guards_without_start,
+            feedback_without_start,
             valid,
             invariant,
             options,

@@ -374,7 +374,7 @@ mod team_specs {
             let sup = sys.supcon().unwrap();
             let md = symbolic::modular(&m, &modules, &sup, Options::default()).unwrap();
             assert_eq!(
-                md.guarded,
+                md.as_feedback,
                 modules.modules.len(),
                 "every module is feedback"
             );
