@@ -543,6 +543,23 @@ pub fn report_html(
         );
     }
     h.push_str("</tbody></table>\n");
+    if !report.symbolic_supervisors.is_empty() {
+        h.push_str("<p>Supervisors on the symbolic engine (decision diagrams, never an explicit automaton, so neither drawn nor tabulated):</p><table><thead><tr><th>supervisor</th><th>formation</th><th>states</th><th>BDD nodes</th><th>admitted placements</th><th>rank layers</th><th>origin</th></tr></thead><tbody>\n");
+        for s in &report.symbolic_supervisors {
+            let _ = writeln!(
+                h,
+                "<tr><td>{}</td><td>{}</td><td>{:.0}</td><td>{}</td><td>{:.0}</td><td>{}</td><td>{}</td></tr>",
+                esc(&s.name),
+                esc(&s.formation),
+                s.states,
+                s.bdd_nodes,
+                s.admitted_placements,
+                s.rank_layers,
+                esc(&s.origin)
+            );
+        }
+        h.push_str("</tbody></table>\n");
+    }
     for n in &report.notes {
         let _ = writeln!(h, "<p>Note: {}</p>", esc(n));
     }

@@ -240,6 +240,41 @@ impl DesignSummary {
     }
 }
 
+/// A formation's supervisor on the symbolic engine (never an explicit
+/// automaton, so not among the automata): what its synthesis counted.
+#[derive(Clone, Debug, Serialize)]
+pub struct SymbolicSummary {
+    pub name: String,
+    pub formation: String,
+    /// The synthesis as written.
+    pub origin: String,
+    /// Reachable states of the controlled behaviour, and of the controlled
+    /// predicate (exact below 2^53).
+    pub states: f64,
+    pub predicate_states: f64,
+    /// Nodes of the decision diagram of its reachable states.
+    pub bdd_nodes: usize,
+    pub admitted_placements: f64,
+    /// Layers of the move rule's ranks.
+    pub rank_layers: usize,
+}
+
+impl SymbolicSummary {
+    pub fn of(s: &crate::model::symbolic::SymbolicSupervisor) -> Self {
+        let f = &s.team.figures;
+        SymbolicSummary {
+            name: s.name.clone(),
+            formation: s.formation.clone(),
+            origin: s.origin.clone(),
+            states: f.stats.supervisor_states,
+            predicate_states: f.stats.predicate_states,
+            bdd_nodes: f.stats.supervisor_nodes,
+            admitted_placements: f.admitted,
+            rank_layers: s.team.layers(),
+        }
+    }
+}
+
 /// What `sctc check` reports.
 #[derive(Clone, Debug, Serialize)]
 pub struct CheckReport {
@@ -251,6 +286,9 @@ pub struct CheckReport {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub design: Option<DesignSummary>,
     pub automata: Vec<AutomatonSummary>,
+    /// Supervisors on the symbolic engine, by name.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub symbolic_supervisors: Vec<SymbolicSummary>,
     pub checks: Vec<CheckOutcome>,
     pub scenarios: Vec<ScenarioSpec>,
     /// Simulation runs (only `build` runs the scenarios), in the shape of
@@ -274,6 +312,7 @@ impl CheckReport {
                 .iter()
                 .map(|m| AutomatonSummary::of(&m.automaton, m.kind.as_str(), &m.origin))
                 .collect(),
+            symbolic_supervisors: model.symbolic.values().map(SymbolicSummary::of).collect(),
             checks: model.checks.clone(),
             scenarios: model.scenarios.clone(),
             simulations: Vec::new(),
@@ -361,6 +400,33 @@ impl CheckReport {
                 a.events.len(),
                 origin
             );
+        }
+        if !self.symbolic_supervisors.is_empty() {
+            let w = self
+                .symbolic_supervisors
+                .iter()
+                .map(|s| s.name.len())
+                .max()
+                .unwrap_or(0)
+                .max(19);
+            let _ = writeln!(
+                out,
+                "\n  {:<w$}  {:<9}  {:>13}  {:>9}  {:>10}  {:>5}  origin",
+                "symbolic supervisor", "formation", "states", "BDD nodes", "placements", "ranks"
+            );
+            for s in &self.symbolic_supervisors {
+                let _ = writeln!(
+                    out,
+                    "  {:<w$}  {:<9}  {:>13}  {:>9}  {:>10}  {:>5}  {}",
+                    s.name,
+                    s.formation,
+                    format!("{:.0}", s.states),
+                    s.bdd_nodes,
+                    format!("{:.0}", s.admitted_placements),
+                    s.rank_layers,
+                    s.origin
+                );
+            }
         }
         if !self.checks.is_empty() {
             let _ = writeln!(out);

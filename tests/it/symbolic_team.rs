@@ -105,6 +105,24 @@ fn the_symbolic_supervisor_in_sct_checks_and_flies_as_the_explicit_one() {
         .unwrap_or_else(|ds| panic!("{}", ds[0].render()));
     assert!(model.symbolic.contains_key("S_sym"));
     assert!(model.automaton("S_sym").is_none(), "never made explicit");
+    // The report lists it beside the automata, with its synthesis's counts.
+    let report = sctc::emit::report::CheckReport::of(&model);
+    let s = &report.symbolic_supervisors;
+    assert_eq!(s.len(), 1);
+    assert_eq!(
+        (s[0].name.as_str(), s[0].formation.as_str()),
+        ("S_sym", "V")
+    );
+    assert_eq!(s[0].states, 897_936.0);
+    let row = report
+        .to_text()
+        .lines()
+        .find(|l| l.trim_start().starts_with("S_sym "))
+        .map(str::to_string)
+        .unwrap_or_default();
+    assert!(row.contains(" 897936 "), "{row}");
+    let json: serde_json::Value = serde_json::from_str(&report.to_json()).unwrap();
+    assert_eq!(json["symbolic_supervisors"][0]["states"], 897_936.0);
     let check = |name: &str| {
         let c = model.checks.iter().find(|c| c.name == name).unwrap();
         assert!(c.passed, "{name}: {}", c.detail);
