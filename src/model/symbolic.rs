@@ -352,15 +352,7 @@ impl Elaborator {
         name: &ast::Ident,
         args: &[AutExpr],
     ) -> Option<Res<Verdict>> {
-        let sup_ref = |a: &AutExpr| match &a.kind {
-            AutExprKind::Ref(id) => Some(id.clone()),
-            AutExprKind::Parallel(t) => match t.first().map(|x| &x.kind) {
-                Some(AutExprKind::Ref(id)) => Some(id.clone()),
-                _ => None,
-            },
-            _ => None,
-        };
-        let sid = sup_ref(args.first()?)?;
+        let sid = super::symbolic_modular::first_ref(args.first()?)?;
         if !self.symbolic.public.contains_key(&sid.name) {
             return None;
         }
@@ -375,7 +367,7 @@ impl Elaborator {
     ) -> Res<Verdict> {
         let formation = self.symbolic.public[&sid.name].formation.clone();
         let sn = sid.name.clone();
-        let is_derive = |a: &AutExpr| matches!(&a.kind, AutExprKind::Derive { partition, leader: None } if partition.name == formation);
+        let is_derive = |a: &AutExpr| super::symbolic_modular::is_derive_of(a, &formation);
         let is_formation =
             |a: &AutExpr| matches!(&a.kind, AutExprKind::Ref(id) if id.name == formation);
         let shape_ok = match (name.name.as_str(), args) {
@@ -452,25 +444,7 @@ impl Elaborator {
         };
         Ok(match name.name.as_str() {
             "controllable" => {
-                let (hn, gn) = (&texts[0], &texts[1]);
-                if v.controllable {
-                    (
-                        true,
-                        None,
-                        format!("L({hn}) is controllable with respect to L({gn})"),
-                    )
-                } else {
-                    let c = ce("controllable");
-                    let s = c.as_ref().map(|c| des::show_string(&c.names()));
-                    (
-                        false,
-                        c,
-                        format!(
-                            "after `{}`, the plant `{gn}` can take an uncontrollable event that `{hn}` forbids",
-                            s.unwrap_or_default()
-                        ),
-                    )
-                }
+                controllable_verdict(v.controllable, ce("controllable"), &texts[0], &texts[1])
             }
             "nonblocking" => {
                 let an = &texts[0];
@@ -663,6 +637,32 @@ impl Elaborator {
     fn formation_spec_of(&mut self, id: &ast::Ident) -> Res<Arc<super::formation::FormationSpec>> {
         self.formation_spec(id)
     }
+}
+
+/// `controllable(S, derive(V))` of a supervisor on the symbolic engine
+/// (monolithic or modular), from its verdict and counterexample.
+pub(super) fn controllable_verdict(
+    holds: bool,
+    ce: Option<des::Counterexample>,
+    hn: &str,
+    gn: &str,
+) -> Verdict {
+    if holds {
+        return (
+            true,
+            None,
+            format!("L({hn}) is controllable with respect to L({gn})"),
+        );
+    }
+    let s = ce.as_ref().map(|c| des::show_string(&c.names()));
+    (
+        false,
+        ce,
+        format!(
+            "after `{}`, the plant `{gn}` can take an uncontrollable event that `{hn}` forbids",
+            s.unwrap_or_default()
+        ),
+    )
 }
 
 /// `reaches(S, V)` on the symbolic supervisor: every admitted placement has

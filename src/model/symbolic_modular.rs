@@ -261,25 +261,12 @@ impl Elaborator {
                         *controllable = Some(sys.is_controllable()?);
                     }
                     let c = controllable.as_ref().expect("computed");
-                    let (hn, gn) = (&texts[0], &texts[1]);
-                    if c.controllable {
-                        (
-                            true,
-                            None,
-                            format!("L({hn}) is controllable with respect to L({gn})"),
-                        )
-                    } else {
-                        let ce = c.counterexample.clone();
-                        let s = ce.as_ref().map(|c| des::show_string(&c.names()));
-                        (
-                            false,
-                            ce,
-                            format!(
-                                "after `{}`, the plant `{gn}` can take an uncontrollable event that `{hn}` forbids",
-                                s.unwrap_or_default()
-                            ),
-                        )
-                    }
+                    super::symbolic::controllable_verdict(
+                        c.controllable,
+                        c.counterexample.clone(),
+                        &texts[0],
+                        &texts[1],
+                    )
                 }
                 "nonconflicting" => {
                     if nonblocking.is_none() {
@@ -499,12 +486,12 @@ impl Elaborator {
 }
 
 /// `derive(V)` of the formation `formation`, without a leader.
-fn is_derive_of(a: &AutExpr, formation: &str) -> bool {
+pub(super) fn is_derive_of(a: &AutExpr, formation: &str) -> bool {
     matches!(&a.kind, AutExprKind::Derive { partition, leader: None } if partition.name == formation)
 }
 
 /// The name a check's argument starts with: `S` in `S` and `S || G`.
-fn first_ref(a: &AutExpr) -> Option<ast::Ident> {
+pub(super) fn first_ref(a: &AutExpr) -> Option<ast::Ident> {
     match &a.kind {
         AutExprKind::Ref(id) => Some(id.clone()),
         AutExprKind::Parallel(t) => match t.first().map(|x| &x.kind) {

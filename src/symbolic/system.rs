@@ -332,8 +332,8 @@ impl System {
         let participants: Vec<Vec<usize>> = (0..alphabet.len())
             .map(|e| (0..n).filter(|&c| local[c][e] != NONE).collect())
             .collect();
-        let mut predicate_edges = Vec::new();
-        for p in &problem.invariants {
+        // The components each predicate reads, for the order heuristic.
+        let support = |p: &Predicate| -> Result<Vec<usize>, SymbolicError> {
             let mut s = Vec::new();
             p.support(&mut s);
             if let Some(&c) = s.iter().find(|&&c| c >= n) {
@@ -341,7 +341,11 @@ impl System {
             }
             s.sort_unstable();
             s.dedup();
-            predicate_edges.push(s);
+            Ok(s)
+        };
+        let mut predicate_edges = Vec::new();
+        for p in &problem.invariants {
+            predicate_edges.push(support(p)?);
         }
         let feedback_predicates = problem.feedback.iter().flat_map(|g| {
             g.enabled
@@ -350,13 +354,7 @@ impl System {
                 .chain([&g.marked, &g.initial])
         });
         for p in feedback_predicates {
-            let mut s = Vec::new();
-            p.support(&mut s);
-            if let Some(&c) = s.iter().find(|&&c| c >= n) {
-                return Err(SymbolicError::BadComponent(c));
-            }
-            s.sort_unstable();
-            s.dedup();
+            let s = support(p)?;
             if s.len() > 1 {
                 predicate_edges.push(s);
             }

@@ -211,6 +211,17 @@ fn a_team_scenario_field_given_twice_is_one_error() {
     );
 }
 
+/// The detail sentence of the check `name` of `report`.
+fn check_detail(report: &sctc::emit::report::CheckReport, name: &str) -> String {
+    report
+        .checks
+        .iter()
+        .find(|c| c.name == name)
+        .unwrap_or_else(|| panic!("no check {name}"))
+        .detail
+        .clone()
+}
+
 #[test]
 fn a_formation_supervisor_on_each_engine_is_the_same_and_checked() {
     // supcon(V) on the explicit engine is supcon(derive(V), safe(V)); on
@@ -239,15 +250,7 @@ simulate w {{
 "
     );
     let report = crate::common::holds(&text);
-    let detail = |name: &str| {
-        report
-            .checks
-            .iter()
-            .find(|c| c.name == name)
-            .unwrap_or_else(|| panic!("no check {name}"))
-            .detail
-            .clone()
-    };
+    let detail = |name: &str| check_detail(&report, name);
     let admits = |d: String| {
         d[d.find("it admits").unwrap()..]
             .split(';')
@@ -294,15 +297,7 @@ check Lm(S_s || derive(V)) == Lm(S_ms || derive(V));
         model.automaton("S_ms").is_none(),
         "its product is never built"
     );
-    let detail = |name: &str| {
-        report
-            .checks
-            .iter()
-            .find(|c| c.name == name)
-            .unwrap_or_else(|| panic!("no check {name}"))
-            .detail
-            .clone()
-    };
+    let detail = |name: &str| check_detail(&report, name);
     // The explicit closed loop's states, from the explicit check's sentence.
     let states = |d: String| {
         let end = d.find(" states)").unwrap();
