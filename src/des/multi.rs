@@ -391,6 +391,26 @@ fn follow_n(
     tuples.try_reserve_exact(width.checked_mul(n)?).ok()?;
     tuples.extend(comps.iter().map(|c| c.initial()[0]));
     let mut next: Vec<StateId> = vec![0; width];
+    // The small components' targets as tables, as in `parallel_n_with`
+    // (`NO_TARGET`: none, `MANY`: more than one); each of S's transitions
+    // asks them, 10^6–10^7 times for a formation's closed loop.
+    const NO_TARGET: StateId = StateId::MAX;
+    const MANY: StateId = StateId::MAX - 1;
+    let tables: Vec<Option<Vec<StateId>>> = comps
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let events = c.alphabet().len();
+            (i != si && c.num_states().saturating_mul(events) <= SUCCESSOR_TABLE).then(|| {
+                let mut t = vec![NO_TARGET; c.num_states() * events];
+                for (x, e, y) in c.transitions() {
+                    let slot = &mut t[x as usize * events + e as usize];
+                    *slot = if *slot == NO_TARGET { y } else { MANY };
+                }
+                t
+            })
+        })
+        .collect();
     let mut found = 1usize;
     for k in 0..n {
         if k >= found {
@@ -412,10 +432,21 @@ fn follow_n(
                 if oi == si {
                     continue;
                 }
-                let [step] = comps[oi].targets(next[oi], local) else {
-                    return None;
+                next[oi] = match &tables[oi] {
+                    Some(t) => {
+                        let events = comps[oi].alphabet().len();
+                        match t[next[oi] as usize * events + local as usize] {
+                            NO_TARGET | MANY => return None,
+                            y => y,
+                        }
+                    }
+                    None => {
+                        let [step] = comps[oi].targets(next[oi], local) else {
+                            return None;
+                        };
+                        step.target
+                    }
                 };
-                next[oi] = step.target;
             }
             next[si] = e.target;
             let t = e.target as usize;

@@ -98,12 +98,36 @@ pub trait JointLoop {
             .count()
     }
 
+    /// [`JointLoop::successors`] of `x` with its [`Facts`]: the move rule's
+    /// computation asks for both at every reachable state (10^6 of them),
+    /// and a loop finds them together for about the cost of the steps.
+    fn successors_with_facts(&self, x: u32, out: &mut Vec<(Step, u32)>) -> Facts {
+        self.successors(x, out);
+        Facts {
+            target: self.is_target(x),
+            holds: self.holds(x),
+            pending: self.pending(x),
+        }
+    }
+
     /// The joint state as text: `A:R[2,3] B:T[1,2>1,3]`.
     fn describe(&self, x: u32) -> String {
         let mut loc = Vec::new();
         self.locals(x, &mut loc);
         describe_locals(self.model(), &loc)
     }
+}
+
+/// What the move rule's ranks read of a joint state besides its steps
+/// ([`JointLoop::successors_with_facts`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Facts {
+    /// [`JointLoop::is_target`].
+    pub target: bool,
+    /// [`JointLoop::holds`].
+    pub holds: bool,
+    /// [`JointLoop::pending`].
+    pub pending: usize,
 }
 
 /// Local states as text: `A:R[2,3] B:T[1,2>1,3]`.
@@ -191,6 +215,8 @@ pub struct ExplicitLoop<'a> {
     reverse: std::sync::OnceLock<Reverse>,
     /// Per follower, the closed loop's id of its C0.
     hold: Vec<Option<EventId>>,
+    /// Per event, the follower whose C0 it is (`NONE`: nobody's).
+    hold_of: Vec<u32>,
 }
 
 /// The closed loop of `sup` with the team's joint plant, composed: G_1, …,
@@ -234,7 +260,7 @@ impl<'a> ExplicitLoop<'a> {
         let n = model.len();
         assert_eq!(cl.width, n + 2, "a closed loop of the followers, Seq and S");
         let roles = event_roles(model, &cl.automaton);
-        let hold = (0..n)
+        let hold: Vec<Option<EventId>> = (0..n)
             .map(|k| {
                 roles
                     .iter()
@@ -242,6 +268,12 @@ impl<'a> ExplicitLoop<'a> {
                     .map(|e| e as EventId)
             })
             .collect();
+        let mut hold_of = vec![NONE; roles.len()];
+        for (k, c0) in hold.iter().enumerate() {
+            if let Some(c0) = *c0 {
+                hold_of[c0 as usize] = k as u32;
+            }
+        }
         // The rule is keyed by the followers' local states: after placement
         // no two closed-loop states may share them. One bit per tuple of
         // local states when their number is moderate (formation3: 10^7
@@ -292,6 +324,7 @@ impl<'a> ExplicitLoop<'a> {
             steps: roles.iter().map(|&r| step_of(r)).collect(),
             roles,
             hold,
+            hold_of,
         })
     }
 
@@ -360,6 +393,54 @@ impl JointLoop for ExplicitLoop<'_> {
             if let Some(step) = self.steps[e.event as usize] {
                 out.push((step, e.target));
             }
+        }
+    }
+
+    /// One pass over the row of `x` and its tuple: a C0 is seen in the row
+    /// (as [`Automaton::successor`] sees it: the first edge of the event).
+    fn successors_with_facts(&self, x: u32, out: &mut Vec<(Step, u32)>) -> Facts {
+        let n = self.model.len();
+        if n > 64 {
+            self.successors(x, out);
+            return Facts {
+                target: self.is_target(x),
+                holds: self.holds(x),
+                pending: self.pending(x),
+            };
+        }
+        out.clear();
+        // Followers whose C0 has been seen, and those whose C0 loops at x.
+        let (mut seen, mut held) = (0u64, 0u64);
+        for e in self.cl.automaton.edges(x) {
+            if let Some(step) = self.steps[e.event as usize] {
+                out.push((step, e.target));
+            } else {
+                let k = self.hold_of[e.event as usize];
+                if k != NONE && seen & (1 << k) == 0 {
+                    seen |= 1 << k;
+                    if e.target == x {
+                        held |= 1 << k;
+                    }
+                }
+            }
+        }
+        let (mut holds, mut home, mut pending) = (true, true, 0);
+        for (k, &s) in self.cl.tuple(x)[..n].iter().enumerate() {
+            match self.model.plants[k].state(s) {
+                PlantState::Rest(r) => {
+                    holds &= held & (1 << k) != 0;
+                    home &= r.i == 1;
+                }
+                st => {
+                    home = false;
+                    pending += usize::from(st.is_moving());
+                }
+            }
+        }
+        Facts {
+            target: home && self.cl.automaton.is_marked(x),
+            holds,
+            pending,
         }
     }
 
@@ -894,6 +975,38 @@ impl JointLoop for ModularLoop<'_> {
         out.extend(steps.iter().filter(|s| s.1).map(|&(s, _, y)| (s, y)));
     }
 
+    /// The steps, and the facts from the same local and module states.
+    fn successors_with_facts(&self, x: u32, out: &mut Vec<(Step, u32)>) -> Facts {
+        let mut sc = self.scratch.borrow_mut();
+        let Scratch {
+            dense,
+            other,
+            loc,
+            steps,
+            mstates,
+            ..
+        } = &mut *sc;
+        self.steps_into(x, dense, other, loc, mstates, steps);
+        out.clear();
+        out.extend(steps.iter().filter(|s| s.1).map(|&(s, _, y)| (s, y)));
+        let moving = dense.iter().any(|d| d.0);
+        let target = !moving
+            && loc
+                .iter()
+                .enumerate()
+                .all(|(k, &s)| self.model.plants[k].automaton().is_marked(s))
+            && self
+                .mods
+                .iter()
+                .zip(mstates.iter())
+                .all(|(m, &s)| s != NONE && m.sup.is_marked(s));
+        Facts {
+            target,
+            holds: self.holds_in(dense, loc, mstates),
+            pending: self.pending(x),
+        }
+    }
+
     fn predecessors(&self, y: u32, out: &mut Vec<(Step, u32)>) {
         out.clear();
         let mut sc = self.scratch.borrow_mut();
@@ -970,6 +1083,14 @@ impl JointLoop for ModularLoop<'_> {
         self.dense_into(x, dense);
         self.plant_of(dense, loc);
         self.module_states_into(loc, mstates);
+        self.holds_in(dense, loc, mstates)
+    }
+}
+
+impl ModularLoop<'_> {
+    /// [`JointLoop::holds`] at the dense local states `dense`, plant states
+    /// `loc` and module states `mstates` of one joint state.
+    fn holds_in(&self, dense: &[(bool, u32)], loc: &[StateId], mstates: &[u32]) -> bool {
         (0..self.model.len()).all(|k| {
             dense[k].0
                 || self.hold[k].is_some_and(|c0| {

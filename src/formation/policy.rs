@@ -101,9 +101,9 @@ impl TeamPolicy {
             radix.push(n);
         }
         let n = lp.num_states();
-        let steps = Steps::of(lp)?;
+        let mut steps = Steps::of(lp)?;
+        let rank = ranks(lp, &mut steps)?;
         let reach = &steps.reach;
-        let rank = ranks(lp, &steps)?;
         let mut moves: Vec<(u64, (u16, Label))> = Vec::new();
         let mut loc = Vec::new();
         let mut ranked = 0u64;
@@ -294,8 +294,17 @@ fn label_order(l: Label) -> usize {
 /// successors up to three times and its predecessors once, and an implicit
 /// loop computes each from the plants and the modules (10^6 states).
 /// A step is kept as a code ([`Steps::code`]), 8 bytes with its target.
+/// The facts the ranks read of each state are asked with its steps
+/// ([`JointLoop::successors_with_facts`]) and kept too.
 struct Steps {
     reach: BitSet,
+    /// The reachable targets where every follower may hold: rank 0.
+    targets: BitSet,
+    /// Per reachable state, its pending crossings while none is known to
+    /// lead into the attractor (the ranks' `left`): its allowed crossings
+    /// when waiting is safe there (it holds, every pending crossing is
+    /// allowed, and there is one), `NEVER` otherwise.
+    wait: Vec<u8>,
     /// Per state, its row of successors: `succ[start[x]..end[x]]`.
     start: Vec<u32>,
     end: Vec<u32>,
@@ -310,6 +319,8 @@ impl Steps {
     fn of(lp: &dyn JointLoop) -> Result<Steps, PolicyError> {
         let n = lp.num_states();
         let mut reach = BitSet::new(n);
+        let mut targets = BitSet::new(n);
+        let mut wait = vec![NEVER; n];
         let mut start = vec![0u32; n];
         let mut end = vec![0u32; n];
         let mut succ: Vec<(u32, u32)> = Vec::new();
@@ -321,15 +332,23 @@ impl Steps {
         }
         let mut out = Vec::new();
         while let Some(x) = stack.pop() {
-            lp.successors(x, &mut out);
+            let facts = lp.successors_with_facts(x, &mut out);
             start[x as usize] = Self::offset(succ.len())?;
+            let mut allowed = 0usize;
             for &(step, y) in &out {
+                allowed += usize::from(matches!(step, Step::Observe { .. }));
                 succ.push((Self::code(step), y));
                 if reach.insert(y as usize) {
                     stack.push(y);
                 }
             }
             end[x as usize] = Self::offset(succ.len())?;
+            if facts.target && facts.holds {
+                targets.insert(x as usize);
+            }
+            if facts.holds && allowed == facts.pending && allowed > 0 {
+                wait[x as usize] = u8::try_from(allowed).unwrap_or(NEVER).min(NEVER - 1);
+            }
         }
         let mut pred_off = vec![0u32; n + 1];
         for &(_, y) in &succ {
@@ -349,6 +368,8 @@ impl Steps {
         }
         Ok(Steps {
             reach,
+            targets,
+            wait,
             start,
             end,
             succ,
@@ -400,22 +421,19 @@ impl Steps {
     }
 }
 
+/// A state where waiting is not safe ([`Steps::wait`]).
+const NEVER: u8 = u8::MAX - 1;
+
 /// The attractor ranks of the module header, over the reachable states.
-fn ranks(lp: &dyn JointLoop, steps: &Steps) -> Result<Vec<u16>, PolicyError> {
-    let reach = &steps.reach;
-    const UNSET: u8 = u8::MAX;
-    const NEVER: u8 = u8::MAX - 1;
+fn ranks(lp: &dyn JointLoop, steps: &mut Steps) -> Result<Vec<u16>, PolicyError> {
     let n = lp.num_states();
     let mut rank = vec![UNRANKED; n];
     // Pending crossings of a waiting state not yet known to lead into the
-    // attractor (UNSET before its first one is seen; NEVER when waiting is
-    // not safe there).
-    let mut left = vec![UNSET; n];
-    let mut current: Vec<u32> = reach
-        .iter()
-        .filter(|&x| lp.is_target(x as u32) && lp.holds(x as u32))
-        .map(|x| x as u32)
-        .collect();
+    // attractor (NEVER when waiting is not safe there).
+    let mut left = std::mem::take(&mut steps.wait);
+    let steps = &*steps;
+    let reach = &steps.reach;
+    let mut current: Vec<u32> = steps.targets.iter().map(|x| x as u32).collect();
     for &x in &current {
         rank[x as usize] = 0;
     }
@@ -438,17 +456,6 @@ fn ranks(lp: &dyn JointLoop, steps: &Steps) -> Result<Vec<u16>, PolicyError> {
                         next.push(x);
                     }
                     Step::Observe { .. } => {
-                        if left[xi] == UNSET {
-                            let allowed = steps
-                                .successors(x)
-                                .filter(|(s, _)| matches!(s, Step::Observe { .. }))
-                                .count();
-                            left[xi] = if lp.holds(x) && allowed == lp.pending(x) && allowed > 0 {
-                                u8::try_from(allowed).unwrap_or(NEVER).min(NEVER - 1)
-                            } else {
-                                NEVER
-                            };
-                        }
                         if left[xi] != NEVER {
                             left[xi] -= 1;
                             if left[xi] == 0 {
