@@ -489,8 +489,13 @@ struct Mod<'a> {
     /// Dense table over the members' plant states (row-major in member order).
     table: Vec<u32>,
     sizes: Vec<usize>,
-    /// `events[i][e]`: the module's id of member i's plant event e.
-    events: Vec<Vec<EventId>>,
+    /// Which of its members' plant events the module allows in each of its
+    /// states: bit `s · row + first[i] + e` for member i's plant event e.
+    /// The move rule's computation asks this for every step of 10^6 joint
+    /// states; one bit read beats a search of the module's row.
+    allows: BitSet,
+    row: usize,
+    first: Vec<usize>,
     /// The module's state after its placement events, over the members'
     /// rest indices (row-major); NONE where it refuses the placement.
     placed: Vec<u32>,
@@ -520,8 +525,8 @@ impl Mod<'_> {
         if s == NONE {
             return false;
         }
-        let me = self.events[i][e as usize];
-        me != NONE && self.sup.successor(s, me).is_some()
+        self.allows
+            .contains(s as usize * self.row + self.first[i] + e as usize)
     }
 }
 
@@ -584,7 +589,7 @@ fn module_table<'a>(
             }
         }
     }
-    let events = members
+    let events: Vec<Vec<EventId>> = members
         .iter()
         .map(|&k| {
             let a = model.plants[k].automaton().alphabet();
@@ -634,12 +639,37 @@ fn module_table<'a>(
             *slot = x;
         }
     }
+    let mut first = Vec::with_capacity(events.len());
+    let mut row = 0usize;
+    for ev in &events {
+        first.push(row);
+        row += ev.len();
+    }
+    // The module's events back to (member, plant event).
+    let mut back: Vec<Option<usize>> = vec![None; sup.alphabet().len()];
+    for (i, ev) in events.iter().enumerate() {
+        for (e, &me) in ev.iter().enumerate() {
+            if me != NONE {
+                back[me as usize] = Some(first[i] + e);
+            }
+        }
+    }
+    let mut allows = BitSet::new(sup.num_states() * row);
+    for s in 0..sup.num_states() {
+        for e in sup.edges(s as StateId) {
+            if let Some(bit) = back[e.event as usize] {
+                allows.insert(s * row + bit);
+            }
+        }
+    }
     Ok(Mod {
         sup,
         members: members.to_vec(),
         table,
         sizes,
-        events,
+        allows,
+        row,
+        first,
         placed,
         rest_sizes,
     })
@@ -652,6 +682,10 @@ struct Numbering {
     rests: Vec<u64>,
     /// Offset of "follower k moving".
     offsets: Vec<u64>,
+    /// Per follower k, the product of the others' rest counts: the stride of
+    /// its transit index when it is the one moving (kept, not divided out
+    /// at every query: the rule's computation asks 10^7 of them).
+    others: Vec<u64>,
     total: u64,
 }
 
@@ -659,15 +693,17 @@ impl Numbering {
     fn new(locals: &[Locals]) -> Numbering {
         let rests: Vec<u64> = locals.iter().map(|l| l.rest.len() as u64).collect();
         let all: u64 = rests.iter().product();
+        let others: Vec<u64> = rests.iter().map(|&r| all / r).collect();
         let mut offsets = Vec::new();
         let mut total = all;
         for (k, l) in locals.iter().enumerate() {
             offsets.push(total);
-            total += l.transit.len() as u64 * all / rests[k];
+            total += l.transit.len() as u64 * others[k];
         }
         Numbering {
             rests,
             offsets,
+            others,
             total,
         }
     }
@@ -683,10 +719,7 @@ impl Numbering {
         }
         match mover {
             None => rank,
-            Some(m) => {
-                let others: u64 = self.rests.iter().product::<u64>() / self.rests[m];
-                self.offsets[m] + u64::from(dense[m].1) * others + rank
-            }
+            Some(m) => self.offsets[m] + u64::from(dense[m].1) * self.others[m] + rank,
         }
     }
 
@@ -695,7 +728,7 @@ impl Numbering {
         let mover = (0..n).rev().find(|&k| x >= self.offsets[k]);
         if let Some(m) = mover {
             x -= self.offsets[m];
-            let others: u64 = self.rests.iter().product::<u64>() / self.rests[m];
+            let others = self.others[m];
             out[m] = (true, (x / others) as u32);
             x %= others;
         }
@@ -935,8 +968,17 @@ impl JointLoop for ModularLoop<'_> {
         let mut dense = vec![(false, 0u32); n];
         let mut loc: Vec<StateId> = Vec::with_capacity(n);
         let mut out = Vec::new();
-        for x in 0..rest_total {
-            self.num.decode(x, &mut dense);
+        if rest_total == 0 {
+            return out;
+        }
+        // The rest states in placement order (the first follower slowest),
+        // so that the sort below finds them sorted, or nearly.
+        let mut digits = vec![0u32; n];
+        'all: loop {
+            for (d, &i) in dense.iter_mut().zip(&digits) {
+                *d = (false, i);
+            }
+            let x = self.num.encode(&dense);
             self.plant_of(&dense, &mut loc);
             if self.mods.iter().all(|m| {
                 let p = m.placed(&dense);
@@ -948,6 +990,18 @@ impl JointLoop for ModularLoop<'_> {
                     .map(|(k, &s)| self.meaning(k, s).region().expect("at rest"))
                     .collect();
                 out.push((placement, x as u32));
+            }
+            let mut k = n;
+            loop {
+                if k == 0 {
+                    break 'all;
+                }
+                k -= 1;
+                digits[k] += 1;
+                if u64::from(digits[k]) < self.num.rests[k] {
+                    break;
+                }
+                digits[k] = 0;
             }
         }
         out.sort();

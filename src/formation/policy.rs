@@ -101,7 +101,8 @@ impl TeamPolicy {
             radix.push(n);
         }
         let n = lp.num_states();
-        let mut steps = Steps::of(lp)?;
+        let admitted = lp.admitted();
+        let mut steps = Steps::of(lp, &admitted)?;
         let rank = ranks(lp, &mut steps)?;
         let reach = &steps.reach;
         let mut moves: Vec<(u64, (u16, Label))> = Vec::new();
@@ -137,8 +138,7 @@ impl TeamPolicy {
         if moves.windows(2).any(|w| w[0].0 == w[1].0) {
             return Err(LoopError::NotStateBased("the closed loop".into()).into());
         }
-        let longest = lp
-            .admitted()
+        let longest = admitted
             .iter()
             .map(|&(_, x)| rank[x as usize])
             .filter(|&r| r != UNRANKED)
@@ -314,9 +314,45 @@ struct Steps {
     pred: Vec<(u32, u32)>,
 }
 
+/// The tables [`Steps::of`] fills, row by row.
+struct Rows<'a> {
+    start: &'a mut Vec<u32>,
+    end: &'a mut Vec<u32>,
+    succ: &'a mut Vec<(u32, u32)>,
+    targets: &'a mut BitSet,
+    wait: &'a mut Vec<u8>,
+}
+
+impl Rows<'_> {
+    /// Asks `lp` for the steps and facts of `x` and records them.
+    fn fill(
+        &mut self,
+        lp: &dyn JointLoop,
+        x: u32,
+        out: &mut Vec<(Step, u32)>,
+    ) -> Result<(), PolicyError> {
+        let facts = lp.successors_with_facts(x, out);
+        let x = x as usize;
+        self.start[x] = Steps::offset(self.succ.len())?;
+        let mut allowed = 0usize;
+        for &(step, y) in out.iter() {
+            allowed += usize::from(matches!(step, Step::Observe { .. }));
+            self.succ.push((Steps::code(step), y));
+        }
+        self.end[x] = Steps::offset(self.succ.len())?;
+        if facts.target && facts.holds {
+            self.targets.insert(x);
+        }
+        if facts.holds && allowed == facts.pending && allowed > 0 {
+            self.wait[x] = u8::try_from(allowed).unwrap_or(NEVER).min(NEVER - 1);
+        }
+        Ok(())
+    }
+}
+
 impl Steps {
     /// The states reachable from the admitted placements, and their steps.
-    fn of(lp: &dyn JointLoop) -> Result<Steps, PolicyError> {
+    fn of(lp: &dyn JointLoop, admitted: &[(Vec<Region>, u32)]) -> Result<Steps, PolicyError> {
         let n = lp.num_states();
         let mut reach = BitSet::new(n);
         let mut targets = BitSet::new(n);
@@ -325,40 +361,39 @@ impl Steps {
         let mut end = vec![0u32; n];
         let mut succ: Vec<(u32, u32)> = Vec::new();
         let mut stack: Vec<u32> = Vec::new();
-        for (_, x) in lp.admitted() {
+        for &(_, x) in admitted {
             if reach.insert(x as usize) {
                 stack.push(x);
             }
         }
         let mut out = Vec::new();
+        let mut rows = Rows {
+            start: &mut start,
+            end: &mut end,
+            succ: &mut succ,
+            targets: &mut targets,
+            wait: &mut wait,
+        };
         while let Some(x) = stack.pop() {
-            let facts = lp.successors_with_facts(x, &mut out);
-            start[x as usize] = Self::offset(succ.len())?;
-            let mut allowed = 0usize;
-            for &(step, y) in &out {
-                allowed += usize::from(matches!(step, Step::Observe { .. }));
-                succ.push((Self::code(step), y));
+            rows.fill(lp, x, &mut out)?;
+            let x = x as usize;
+            for &(_, y) in &rows.succ[rows.start[x] as usize..rows.end[x] as usize] {
                 if reach.insert(y as usize) {
                     stack.push(y);
                 }
             }
-            end[x as usize] = Self::offset(succ.len())?;
-            if facts.target && facts.holds {
-                targets.insert(x as usize);
-            }
-            if facts.holds && allowed == facts.pending && allowed > 0 {
-                wait[x as usize] = u8::try_from(allowed).unwrap_or(NEVER).min(NEVER - 1);
-            }
         }
         let mut pred_off = vec![0u32; n + 1];
-        for &(_, y) in &succ {
-            pred_off[y as usize + 1] += 1;
+        for x in reach.iter() {
+            for &(_, y) in &succ[start[x] as usize..end[x] as usize] {
+                pred_off[y as usize + 1] += 1;
+            }
         }
         for y in 0..n {
             pred_off[y + 1] += pred_off[y];
         }
         let mut fill = pred_off.clone();
-        let mut pred = vec![(0u32, 0u32); succ.len()];
+        let mut pred = vec![(0u32, 0u32); pred_off[n] as usize];
         for x in reach.iter() {
             for &(c, y) in &succ[start[x] as usize..end[x] as usize] {
                 let slot = &mut fill[y as usize];
@@ -583,15 +618,17 @@ fn expand(
     loc: &mut Vec<StateId>,
     succ: &mut Vec<(Step, u32)>,
 ) -> Result<Option<Vec<(Step, u32)>>, RuleFailureKind> {
-    if lp.is_target(x) {
-        return if lp.holds(x) {
+    // One query for the steps and facts (a modular loop computes each
+    // from the modules' states at x).
+    let facts = lp.successors_with_facts(x, succ);
+    if facts.target {
+        return if facts.holds {
             Ok(None)
         } else {
             Err(RuleFailureKind::CannotHold)
         };
     }
     lp.locals(x, loc);
-    lp.successors(x, succ);
     match rule.decide(loc) {
         Some((follower, label)) => {
             let step = Step::Command { follower, label };
@@ -601,10 +638,10 @@ fn expand(
             }
         }
         None => {
-            if !lp.holds(x) {
+            if !facts.holds {
                 return Err(RuleFailureKind::CannotHold);
             }
-            let pending = lp.pending(x);
+            let pending = facts.pending;
             if pending == 0 {
                 return Err(RuleFailureKind::Stall);
             }
