@@ -107,7 +107,7 @@ impl Elaborator {
                     name,
                     def:
                         AutomatonDef::Expr(ast::AutExpr {
-                            kind: AutExprKind::Modular(v),
+                            kind: AutExprKind::Modular { formation: v, .. },
                             ..
                         }),
                     ..
@@ -126,6 +126,11 @@ impl Elaborator {
                         self.scan_expr(&left.1);
                         self.scan_expr(&right.1);
                     }
+                    // A check on the symbolic engine composes its operands on
+                    // decision diagrams: it uses no product.
+                    CheckKind::Property {
+                        engine: Some(e), ..
+                    } if e.name == "symbolic" => {}
                     CheckKind::Property { name, args, .. } => {
                         for a in args {
                             self.scan_expr(a);
@@ -175,7 +180,7 @@ impl Elaborator {
             | AutExprKind::Derive { .. }
             | AutExprKind::Quotient { .. }
             | AutExprKind::FormationSafe(_)
-            | AutExprKind::Modular(_) => {}
+            | AutExprKind::Modular { .. } => {}
         }
     }
 }

@@ -25,6 +25,7 @@ mod memo;
 pub use imports::{Loader, MAX_IMPORTS};
 pub mod scenario;
 pub mod symbolic;
+mod symbolic_modular;
 pub use symbolic::SymbolicSupervisor;
 
 /// The longest simulation a scenario may ask for, in seconds.
@@ -258,6 +259,25 @@ pub fn elaborate_observed(
     el.finish(ast, after)
 }
 
+/// [`elaborate_with`] with `engine` for every synthesis `supcon(G, H)` and
+/// every check with two engines (`controllable`, `nonblocking`,
+/// `nonconflicting`) that names none: `sctc check --engine`. A formation's
+/// `supcon(V)` and `modular(V)` keep `auto`: there the engine decides
+/// whether the declared name is an automaton.
+pub fn elaborate_on(
+    file: &Arc<SourceFile>,
+    ast: &ast::File,
+    budget: crate::des::Budget,
+    loader: &Loader,
+    engine: crate::engine::Engine,
+) -> Result<Model, Vec<Diagnostic>> {
+    let mut el = Elaborator::new(file);
+    el.budget = budget;
+    el.loader = loader.clone();
+    el.default_engine = engine;
+    el.finish(ast, &mut |_| {})
+}
+
 /// An automaton a light elaboration is given instead of computing it
 /// (see [`elaborate_light`]).
 #[derive(Clone, Debug)]
@@ -440,6 +460,9 @@ pub(crate) struct Elaborator {
     pub formations: formation::Formations,
     /// The state and memory limits of every construction.
     pub budget: crate::des::Budget,
+    /// The engine of a synthesis `supcon(G, H)` and of the checks with two
+    /// engines when they name none: `auto`, or `sctc check --engine`.
+    pub(crate) default_engine: crate::engine::Engine,
     /// Reads the files of `import`s.
     pub loader: Loader,
     /// The model files read so far (resolved paths), each imported once.
@@ -494,6 +517,7 @@ impl Elaborator {
             scenario_supervisors: Vec::new(),
             formations: formation::Formations::default(),
             budget: crate::des::Budget::default(),
+            default_engine: crate::engine::Engine::Auto,
             loader: Loader::default(),
             imported: Vec::new(),
             import_failed: false,
@@ -615,6 +639,9 @@ impl Elaborator {
         if self.symbolic.public.contains_key(&name.name) {
             return self.symbolic_used_as_automaton(name);
         }
+        if self.symbolic.modular.contains_key(&name.name) {
+            return self.symbolic_modular_used_as_automaton(name);
+        }
         let d = match self.symbols.get(&name.name) {
             // Statements are elaborated in order, so an automaton that is
             // declared but not yet built is the one being defined.
@@ -700,7 +727,10 @@ impl Elaborator {
                     }
                     return Ok(());
                 }
-                if let Some(r) = self.symbolic_decl(decl) {
+                if let Some(r) = self
+                    .symbolic_decl(decl)
+                    .or_else(|| self.symbolic_modular_decl(decl))
+                {
                     if r.is_err() {
                         self.poisoned.insert(decl.name.name.clone());
                     }
@@ -978,7 +1008,7 @@ fn infer_kind(def: &ast::AutomatonDef) -> AutomatonKind {
     match def {
         ast::AutomatonDef::Explicit(_) => AutomatonKind::Automaton,
         ast::AutomatonDef::Expr(e) => match &e.kind {
-            ast::AutExprKind::Supcon { .. } | ast::AutExprKind::Modular(_) => {
+            ast::AutExprKind::Supcon { .. } | ast::AutExprKind::Modular { .. } => {
                 AutomatonKind::Supervisor
             }
             ast::AutExprKind::FormationSafe(_) | ast::AutExprKind::Forbid(..) => {
