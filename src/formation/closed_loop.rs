@@ -98,12 +98,36 @@ pub trait JointLoop {
             .count()
     }
 
+    /// [`JointLoop::successors`] of `x` with its [`Facts`]: the move rule's
+    /// computation asks for both at every reachable state (10^6 of them),
+    /// and a loop finds them together for about the cost of the steps.
+    fn successors_with_facts(&self, x: u32, out: &mut Vec<(Step, u32)>) -> Facts {
+        self.successors(x, out);
+        Facts {
+            target: self.is_target(x),
+            holds: self.holds(x),
+            pending: self.pending(x),
+        }
+    }
+
     /// The joint state as text: `A:R[2,3] B:T[1,2>1,3]`.
     fn describe(&self, x: u32) -> String {
         let mut loc = Vec::new();
         self.locals(x, &mut loc);
         describe_locals(self.model(), &loc)
     }
+}
+
+/// What the move rule's ranks read of a joint state besides its steps
+/// ([`JointLoop::successors_with_facts`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Facts {
+    /// [`JointLoop::is_target`].
+    pub target: bool,
+    /// [`JointLoop::holds`].
+    pub holds: bool,
+    /// [`JointLoop::pending`].
+    pub pending: usize,
 }
 
 /// Local states as text: `A:R[2,3] B:T[1,2>1,3]`.
@@ -191,6 +215,8 @@ pub struct ExplicitLoop<'a> {
     reverse: std::sync::OnceLock<Reverse>,
     /// Per follower, the closed loop's id of its C0.
     hold: Vec<Option<EventId>>,
+    /// Per event, the follower whose C0 it is (`NONE`: nobody's).
+    hold_of: Vec<u32>,
 }
 
 /// The closed loop of `sup` with the team's joint plant, composed: G_1, …,
@@ -234,7 +260,7 @@ impl<'a> ExplicitLoop<'a> {
         let n = model.len();
         assert_eq!(cl.width, n + 2, "a closed loop of the followers, Seq and S");
         let roles = event_roles(model, &cl.automaton);
-        let hold = (0..n)
+        let hold: Vec<Option<EventId>> = (0..n)
             .map(|k| {
                 roles
                     .iter()
@@ -242,6 +268,12 @@ impl<'a> ExplicitLoop<'a> {
                     .map(|e| e as EventId)
             })
             .collect();
+        let mut hold_of = vec![NONE; roles.len()];
+        for (k, c0) in hold.iter().enumerate() {
+            if let Some(c0) = *c0 {
+                hold_of[c0 as usize] = k as u32;
+            }
+        }
         // The rule is keyed by the followers' local states: after placement
         // no two closed-loop states may share them. One bit per tuple of
         // local states when their number is moderate (formation3: 10^7
@@ -292,6 +324,7 @@ impl<'a> ExplicitLoop<'a> {
             steps: roles.iter().map(|&r| step_of(r)).collect(),
             roles,
             hold,
+            hold_of,
         })
     }
 
@@ -363,6 +396,54 @@ impl JointLoop for ExplicitLoop<'_> {
         }
     }
 
+    /// One pass over the row of `x` and its tuple: a C0 is seen in the row
+    /// (as [`Automaton::successor`] sees it: the first edge of the event).
+    fn successors_with_facts(&self, x: u32, out: &mut Vec<(Step, u32)>) -> Facts {
+        let n = self.model.len();
+        if n > 64 {
+            self.successors(x, out);
+            return Facts {
+                target: self.is_target(x),
+                holds: self.holds(x),
+                pending: self.pending(x),
+            };
+        }
+        out.clear();
+        // Followers whose C0 has been seen, and those whose C0 loops at x.
+        let (mut seen, mut held) = (0u64, 0u64);
+        for e in self.cl.automaton.edges(x) {
+            if let Some(step) = self.steps[e.event as usize] {
+                out.push((step, e.target));
+            } else {
+                let k = self.hold_of[e.event as usize];
+                if k != NONE && seen & (1 << k) == 0 {
+                    seen |= 1 << k;
+                    if e.target == x {
+                        held |= 1 << k;
+                    }
+                }
+            }
+        }
+        let (mut holds, mut home, mut pending) = (true, true, 0);
+        for (k, &s) in self.cl.tuple(x)[..n].iter().enumerate() {
+            match self.model.plants[k].state(s) {
+                PlantState::Rest(r) => {
+                    holds &= held & (1 << k) != 0;
+                    home &= r.i == 1;
+                }
+                st => {
+                    home = false;
+                    pending += usize::from(st.is_moving());
+                }
+            }
+        }
+        Facts {
+            target: home && self.cl.automaton.is_marked(x),
+            holds,
+            pending,
+        }
+    }
+
     fn predecessors(&self, y: u32, out: &mut Vec<(Step, u32)>) {
         out.clear();
         let reverse = self
@@ -408,8 +489,13 @@ struct Mod<'a> {
     /// Dense table over the members' plant states (row-major in member order).
     table: Vec<u32>,
     sizes: Vec<usize>,
-    /// `events[i][e]`: the module's id of member i's plant event e.
-    events: Vec<Vec<EventId>>,
+    /// Which of its members' plant events the module allows in each of its
+    /// states: bit `s · row + first[i] + e` for member i's plant event e.
+    /// The move rule's computation asks this for every step of 10^6 joint
+    /// states; one bit read beats a search of the module's row.
+    allows: BitSet,
+    row: usize,
+    first: Vec<usize>,
     /// The module's state after its placement events, over the members'
     /// rest indices (row-major); NONE where it refuses the placement.
     placed: Vec<u32>,
@@ -439,8 +525,8 @@ impl Mod<'_> {
         if s == NONE {
             return false;
         }
-        let me = self.events[i][e as usize];
-        me != NONE && self.sup.successor(s, me).is_some()
+        self.allows
+            .contains(s as usize * self.row + self.first[i] + e as usize)
     }
 }
 
@@ -503,7 +589,7 @@ fn module_table<'a>(
             }
         }
     }
-    let events = members
+    let events: Vec<Vec<EventId>> = members
         .iter()
         .map(|&k| {
             let a = model.plants[k].automaton().alphabet();
@@ -553,12 +639,37 @@ fn module_table<'a>(
             *slot = x;
         }
     }
+    let mut first = Vec::with_capacity(events.len());
+    let mut row = 0usize;
+    for ev in &events {
+        first.push(row);
+        row += ev.len();
+    }
+    // The module's events back to (member, plant event).
+    let mut back: Vec<Option<usize>> = vec![None; sup.alphabet().len()];
+    for (i, ev) in events.iter().enumerate() {
+        for (e, &me) in ev.iter().enumerate() {
+            if me != NONE {
+                back[me as usize] = Some(first[i] + e);
+            }
+        }
+    }
+    let mut allows = BitSet::new(sup.num_states() * row);
+    for s in 0..sup.num_states() {
+        for e in sup.edges(s as StateId) {
+            if let Some(bit) = back[e.event as usize] {
+                allows.insert(s * row + bit);
+            }
+        }
+    }
     Ok(Mod {
         sup,
         members: members.to_vec(),
         table,
         sizes,
-        events,
+        allows,
+        row,
+        first,
         placed,
         rest_sizes,
     })
@@ -571,6 +682,10 @@ struct Numbering {
     rests: Vec<u64>,
     /// Offset of "follower k moving".
     offsets: Vec<u64>,
+    /// Per follower k, the product of the others' rest counts: the stride of
+    /// its transit index when it is the one moving (kept, not divided out
+    /// at every query: the rule's computation asks 10^7 of them).
+    others: Vec<u64>,
     total: u64,
 }
 
@@ -578,15 +693,17 @@ impl Numbering {
     fn new(locals: &[Locals]) -> Numbering {
         let rests: Vec<u64> = locals.iter().map(|l| l.rest.len() as u64).collect();
         let all: u64 = rests.iter().product();
+        let others: Vec<u64> = rests.iter().map(|&r| all / r).collect();
         let mut offsets = Vec::new();
         let mut total = all;
         for (k, l) in locals.iter().enumerate() {
             offsets.push(total);
-            total += l.transit.len() as u64 * all / rests[k];
+            total += l.transit.len() as u64 * others[k];
         }
         Numbering {
             rests,
             offsets,
+            others,
             total,
         }
     }
@@ -602,10 +719,7 @@ impl Numbering {
         }
         match mover {
             None => rank,
-            Some(m) => {
-                let others: u64 = self.rests.iter().product::<u64>() / self.rests[m];
-                self.offsets[m] + u64::from(dense[m].1) * others + rank
-            }
+            Some(m) => self.offsets[m] + u64::from(dense[m].1) * self.others[m] + rank,
         }
     }
 
@@ -614,7 +728,7 @@ impl Numbering {
         let mover = (0..n).rev().find(|&k| x >= self.offsets[k]);
         if let Some(m) = mover {
             x -= self.offsets[m];
-            let others: u64 = self.rests.iter().product::<u64>() / self.rests[m];
+            let others = self.others[m];
             out[m] = (true, (x / others) as u32);
             x %= others;
         }
@@ -854,8 +968,17 @@ impl JointLoop for ModularLoop<'_> {
         let mut dense = vec![(false, 0u32); n];
         let mut loc: Vec<StateId> = Vec::with_capacity(n);
         let mut out = Vec::new();
-        for x in 0..rest_total {
-            self.num.decode(x, &mut dense);
+        if rest_total == 0 {
+            return out;
+        }
+        // The rest states in placement order (the first follower slowest),
+        // so that the sort below finds them sorted, or nearly.
+        let mut digits = vec![0u32; n];
+        'all: loop {
+            for (d, &i) in dense.iter_mut().zip(&digits) {
+                *d = (false, i);
+            }
+            let x = self.num.encode(&dense);
             self.plant_of(&dense, &mut loc);
             if self.mods.iter().all(|m| {
                 let p = m.placed(&dense);
@@ -867,6 +990,18 @@ impl JointLoop for ModularLoop<'_> {
                     .map(|(k, &s)| self.meaning(k, s).region().expect("at rest"))
                     .collect();
                 out.push((placement, x as u32));
+            }
+            let mut k = n;
+            loop {
+                if k == 0 {
+                    break 'all;
+                }
+                k -= 1;
+                digits[k] += 1;
+                if u64::from(digits[k]) < self.num.rests[k] {
+                    break;
+                }
+                digits[k] = 0;
             }
         }
         out.sort();
@@ -892,6 +1027,38 @@ impl JointLoop for ModularLoop<'_> {
         self.steps_into(x, dense, other, loc, mstates, steps);
         out.clear();
         out.extend(steps.iter().filter(|s| s.1).map(|&(s, _, y)| (s, y)));
+    }
+
+    /// The steps, and the facts from the same local and module states.
+    fn successors_with_facts(&self, x: u32, out: &mut Vec<(Step, u32)>) -> Facts {
+        let mut sc = self.scratch.borrow_mut();
+        let Scratch {
+            dense,
+            other,
+            loc,
+            steps,
+            mstates,
+            ..
+        } = &mut *sc;
+        self.steps_into(x, dense, other, loc, mstates, steps);
+        out.clear();
+        out.extend(steps.iter().filter(|s| s.1).map(|&(s, _, y)| (s, y)));
+        let moving = dense.iter().any(|d| d.0);
+        let target = !moving
+            && loc
+                .iter()
+                .enumerate()
+                .all(|(k, &s)| self.model.plants[k].automaton().is_marked(s))
+            && self
+                .mods
+                .iter()
+                .zip(mstates.iter())
+                .all(|(m, &s)| s != NONE && m.sup.is_marked(s));
+        Facts {
+            target,
+            holds: self.holds_in(dense, loc, mstates),
+            pending: self.pending(x),
+        }
     }
 
     fn predecessors(&self, y: u32, out: &mut Vec<(Step, u32)>) {
@@ -970,6 +1137,14 @@ impl JointLoop for ModularLoop<'_> {
         self.dense_into(x, dense);
         self.plant_of(dense, loc);
         self.module_states_into(loc, mstates);
+        self.holds_in(dense, loc, mstates)
+    }
+}
+
+impl ModularLoop<'_> {
+    /// [`JointLoop::holds`] at the dense local states `dense`, plant states
+    /// `loc` and module states `mstates` of one joint state.
+    fn holds_in(&self, dense: &[(bool, u32)], loc: &[StateId], mstates: &[u32]) -> bool {
         (0..self.model.len()).all(|k| {
             dense[k].0
                 || self.hold[k].is_some_and(|c0| {
