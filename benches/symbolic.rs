@@ -15,9 +15,16 @@ use sctc::symbolic::{Options, Problem, System};
 use std::time::Instant;
 
 /// The formation of a spec file, elaborated by the library.
+/// The formation of a spec file, elaborated without its supervisors,
+/// checks and scenarios: formation4.sct and formation5.sct declare theirs
+/// on the symbolic engine, whose elaboration (synthesis, ranks, every
+/// check) would run before the measurement and take minutes.
 fn spec_model(file: &str) -> std::sync::Arc<FormationModel> {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
-    let text = std::fs::read_to_string(&path).expect("spec file");
+    let mut text = std::fs::read_to_string(&path).expect("spec file");
+    if let Some(at) = text.find("\nsupervisor ") {
+        text.truncate(at + 1);
+    }
     let src = sctc::diagnostics::SourceFile::new(file, text);
     let model = sctc::driver::elaborate(&src).unwrap_or_else(|d| panic!("{file}: {d:?}"));
     model.formations[0].model.clone()
