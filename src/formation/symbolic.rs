@@ -278,13 +278,22 @@ pub fn module_feedback(
 
 /// `a` walked in step with `b` from their initial states (each
 /// deterministic, one initial state; the events of `a` that `b` does not
-/// have move `a` alone, and `b`'s that `a` lacks are not taken, since only
-/// `a`'s runs matter): the state of `b` that each reachable state of `a`
-/// is reached with, or `None` when one is reached with two (not a
-/// function), when `a` takes an event of `b` that `b` cannot (when
-/// `into`: `a` is then not inside `b`), or when `into` and two states of
-/// `a` meet one of `b` (not one-to-one).
+/// have move `a` alone): the state of `b` that each reachable state of `a`
+/// is reached with. `None` when `b` has an event `a` lacks (it would move
+/// `b` alone, so `b`'s state would not follow `a`'s), when a state of `a`
+/// is reached with two (not a function), when `into` and `a` takes an
+/// event of `b` that `b` cannot (`a` is then not inside `b`), or when
+/// `into` and two states of `a` meet one of `b` (not one-to-one). Without
+/// `into`, an event of `b` that `b` cannot take where `a` can is not
+/// followed: in the closed loop the module, inside `b`'s product, refuses
+/// it.
 fn lockstep(a: &Automaton, b: &Automaton, into: bool) -> Option<Vec<Option<StateId>>> {
+    if b.alphabet()
+        .iter()
+        .any(|(_, ev)| a.alphabet().get(&ev.name).is_none())
+    {
+        return None;
+    }
     let mut map: Vec<Option<StateId>> = vec![None; a.num_states()];
     let (&[x0], &[y0]) = (a.initial(), b.initial()) else {
         // No state of `a` is reachable: the map is empty.
@@ -326,4 +335,49 @@ fn lockstep(a: &Automaton, b: &Automaton, into: bool) -> Option<Vec<Option<State
         }
     }
     Some(map)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::lockstep;
+    use crate::des::{Automaton, AutomatonBuilder};
+
+    /// An automaton over `events` (all controllable) with the given
+    /// transitions between states named by number, 0 initial.
+    fn aut(events: &[&str], edges: &[(u32, &str, u32)]) -> Automaton {
+        let mut b = AutomatonBuilder::new("t");
+        let ids: Vec<_> = events.iter().map(|e| b.add_event(e, true)).collect();
+        let n = edges.iter().map(|&(x, _, y)| x.max(y)).max().unwrap_or(0) + 1;
+        let states: Vec<_> = (0..n).map(|k| b.state(&k.to_string())).collect();
+        b.set_initial(states[0]);
+        for &(x, e, y) in edges {
+            let k = events.iter().position(|n| *n == e).unwrap();
+            b.add_transition(states[x as usize], ids[k], states[y as usize]);
+        }
+        b.build()
+    }
+
+    #[test]
+    fn lockstep_maps_only_what_is_a_function() {
+        let plant = aut(&["a", "b"], &[(0, "a", 1), (1, "b", 0)]);
+        // A copy: one-to-one.
+        let m = aut(&["a", "b"], &[(0, "a", 1), (1, "b", 0)]);
+        assert_eq!(lockstep(&m, &plant, true), Some(vec![Some(0), Some(1)]));
+        // Two module states over one plant state: not one-to-one.
+        let m2 = aut(&["a", "b"], &[(0, "a", 1), (1, "b", 2), (2, "a", 1)]);
+        assert_eq!(lockstep(&m2, &plant, true), None);
+        // The plant has an event the module lacks: it would move alone.
+        let m3 = aut(&["a"], &[(0, "a", 1)]);
+        assert_eq!(lockstep(&m3, &plant, true), None);
+        // The module takes what the plant cannot: not inside it.
+        let m4 = aut(&["a", "b"], &[(0, "b", 1)]);
+        assert_eq!(lockstep(&m4, &plant, true), None);
+        // Without `into`, such a step is not followed, and an event of the
+        // first alone moves it alone.
+        let seq = aut(&["a", "b", "c"], &[(0, "a", 1), (1, "c", 2), (2, "b", 0)]);
+        assert_eq!(
+            lockstep(&seq, &plant, false),
+            Some(vec![Some(0), Some(1), Some(1)])
+        );
+    }
 }
