@@ -87,12 +87,14 @@ impl Elaborator {
                     .is_some_and(|b| b > crate::engine::AUTO_LIMIT as u128)
             }
         };
-        if !symbolic {
+        // Only a supervisor is kept symbolically: another kind of automaton
+        // is `auto`'s explicit product, as before; asked for by name, the
+        // symbolic engine is one error.
+        let kind = decl.kind.filter(|&k| k != ast::AutomatonKind::Supervisor);
+        if !symbolic || (kind.is_some() && engine.is_none()) {
             return None;
         }
-        if let Some(kind) = decl.kind
-            && kind != ast::AutomatonKind::Supervisor
-        {
+        if kind.is_some() {
             let d = Diagnostic::error("a formation's modular supervisor is a supervisor")
                 .at(decl.name.span.clone())
                 .with_label("declared as another kind of automaton")
