@@ -446,7 +446,7 @@ fn run_symbolic(
 
 /// A `.sct` team scenario as the formation simulator takes it: for its
 /// whole duration, under the move rule alone (no script).
-fn team_scenario(sc: &ScenarioSpec) -> crate::formation::TeamScenario {
+pub fn team_scenario(sc: &ScenarioSpec) -> crate::formation::TeamScenario {
     crate::formation::TeamScenario {
         name: sc.name.clone(),
         supervisor: sc.supervisor.clone(),

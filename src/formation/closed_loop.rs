@@ -893,6 +893,22 @@ impl<'a> ModularLoop<'a> {
         self.steps_into(x, dense, other, loc, mstates, out);
     }
 
+    /// The steps the modules allow from `x` into `out`, leaving `x`'s
+    /// local and module states in `sc`.
+    fn allowed_steps(&self, x: u32, sc: &mut Scratch, out: &mut Vec<(Step, u32)>) {
+        let Scratch {
+            dense,
+            other,
+            loc,
+            steps,
+            mstates,
+            ..
+        } = sc;
+        self.steps_into(x, dense, other, loc, mstates, steps);
+        out.clear();
+        out.extend(steps.iter().filter(|s| s.1).map(|&(s, _, y)| (s, y)));
+    }
+
     fn steps_into(
         &self,
         x: u32,
@@ -1015,34 +1031,19 @@ impl JointLoop for ModularLoop<'_> {
     }
 
     fn successors(&self, x: u32, out: &mut Vec<(Step, u32)>) {
-        let mut sc = self.scratch.borrow_mut();
-        let Scratch {
-            dense,
-            other,
-            loc,
-            steps,
-            mstates,
-            ..
-        } = &mut *sc;
-        self.steps_into(x, dense, other, loc, mstates, steps);
-        out.clear();
-        out.extend(steps.iter().filter(|s| s.1).map(|&(s, _, y)| (s, y)));
+        self.allowed_steps(x, &mut self.scratch.borrow_mut(), out);
     }
 
     /// The steps, and the facts from the same local and module states.
     fn successors_with_facts(&self, x: u32, out: &mut Vec<(Step, u32)>) -> Facts {
         let mut sc = self.scratch.borrow_mut();
+        self.allowed_steps(x, &mut sc, out);
         let Scratch {
             dense,
-            other,
             loc,
-            steps,
             mstates,
             ..
-        } = &mut *sc;
-        self.steps_into(x, dense, other, loc, mstates, steps);
-        out.clear();
-        out.extend(steps.iter().filter(|s| s.1).map(|&(s, _, y)| (s, y)));
+        } = &*sc;
         let moving = dense.iter().any(|d| d.0);
         let target = !moving
             && loc

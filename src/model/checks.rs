@@ -163,7 +163,7 @@ impl Elaborator {
         })
     }
 
-    fn arity(
+    pub(super) fn arity(
         &mut self,
         name: &ast::Ident,
         args: &[ast::AutExpr],
@@ -216,10 +216,7 @@ impl Elaborator {
             Some(e) => Some(self.check_engine(name, e)?),
             None => None,
         };
-        let on_symbolic = self
-            .symbolic_check(name, args)
-            .or_else(|| self.symbolic_modular_check(name, args));
-        if let Some(v) = on_symbolic {
+        if let Some(v) = self.symbolic_check(name, args) {
             if engine == Some(crate::engine::Engine::Explicit) {
                 let d = Diagnostic::error("this check is of a supervisor on the symbolic engine")
                     .at(name.span.clone())

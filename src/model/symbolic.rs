@@ -70,7 +70,7 @@ pub(crate) struct Symbolic {
 }
 
 /// A count of states as text.
-fn count(n: f64) -> String {
+pub(super) fn count(n: f64) -> String {
     format!("{n:.0}")
 }
 
@@ -126,7 +126,7 @@ impl Elaborator {
                     });
                 match r {
                     Ok(x) => x,
-                    Err(err) => return self.symbolic_failed(err, &e.span),
+                    Err(err) => return self.symbolic_failed(err, &e.span, "synthesis"),
                 }
             }
         };
@@ -141,13 +141,21 @@ impl Elaborator {
         Ok(supervisor.named(result_name))
     }
 
-    fn symbolic_failed<T>(&mut self, e: SymbolicError, span: &Span) -> Res<T> {
+    /// A failure of the symbolic engine in a `place` ("synthesis" or
+    /// "check"): the explicit engine's located error when it is one of
+    /// those (alphabets, limits), else the engine's own.
+    pub(super) fn symbolic_failed<T>(
+        &mut self,
+        e: SymbolicError,
+        span: &Span,
+        place: &str,
+    ) -> Res<T> {
         match e {
-            SymbolicError::Des(d) => self.des_failed(d, span, "in this synthesis"),
+            SymbolicError::Des(d) => self.des_failed(d, span, &format!("in this {place}")),
             other => {
                 let d = Diagnostic::error(other.to_string())
                     .at(span.clone())
-                    .with_label("in this synthesis on the symbolic engine");
+                    .with_label(format!("in this {place} on the symbolic engine"));
                 self.error(d)
             }
         }
@@ -276,7 +284,7 @@ impl Elaborator {
         });
         let (live, team) = match r {
             Ok(x) => x,
-            Err(err) => return Some(self.symbolic_failed(err, &e.span)),
+            Err(err) => return Some(self.symbolic_failed(err, &e.span, "synthesis")),
         };
         let f = &team.figures;
         if let Some(reason) = &f.empty_reason {
@@ -345,18 +353,22 @@ impl Elaborator {
         self.error(d)
     }
 
-    /// A check on a symbolic supervisor, or `None` when the check names
-    /// none (it is elaborated as any other).
+    /// A check on a supervisor on the symbolic engine (monolithic or
+    /// modular), or `None` when the check names none (it is elaborated as
+    /// any other).
     pub(super) fn symbolic_check(
         &mut self,
         name: &ast::Ident,
         args: &[AutExpr],
     ) -> Option<Res<Verdict>> {
         let sid = super::symbolic_modular::first_ref(args.first()?)?;
-        if !self.symbolic.public.contains_key(&sid.name) {
-            return None;
+        if self.symbolic.public.contains_key(&sid.name) {
+            Some(self.symbolic_check_of(name, &sid, args))
+        } else if self.symbolic.modular.contains_key(&sid.name) {
+            Some(self.symbolic_modular_check_of(name, &sid, args))
+        } else {
+            None
         }
-        Some(self.symbolic_check_of(name, &sid, args))
     }
 
     fn symbolic_check_of(
@@ -431,7 +443,7 @@ impl Elaborator {
         if live.verification.is_none() {
             match live.live.supervisor().verify() {
                 Ok(v) => live.verification = Some(v),
-                Err(e) => return self.symbolic_failed(e, &name.span),
+                Err(e) => return self.symbolic_failed(e, &name.span, "check"),
             }
         }
         let live = &self.symbolic.live[&sn];
@@ -519,25 +531,21 @@ impl Elaborator {
         name: &ast::Ident,
         args: &[AutExpr],
     ) -> Res<Verdict> {
-        let (want, usage) = match name.name.as_str() {
-            "controllable" => (Some(2), "`controllable(SPEC, PLANT, engine = symbolic)`"),
-            "nonblocking" => (Some(1), "`nonblocking(A, engine = symbolic)`"),
-            _ => (None, "`nonconflicting(A, B, ..., engine = symbolic)`"),
-        };
-        if want.is_some_and(|n| args.len() != n) || (want.is_none() && args.len() < 2) {
-            let d = Diagnostic::error(format!(
-                "`{}` takes {} automat{}",
-                name.name,
-                match want {
-                    Some(1) => "one".to_string(),
-                    Some(n) => format!("{n}"),
-                    None => "at least two".to_string(),
-                },
-                if want == Some(1) { "on" } else { "a" }
-            ))
-            .at(name.span.clone())
-            .with_label(format!("expected {usage}"));
-            return self.error(d);
+        match name.name.as_str() {
+            "controllable" => self.arity(
+                name,
+                args,
+                2,
+                "`controllable(SPEC, PLANT, engine = symbolic)`",
+            )?,
+            "nonblocking" => self.arity(name, args, 1, "`nonblocking(A, engine = symbolic)`")?,
+            _ if args.len() < 2 => {
+                let d = Diagnostic::error("`nonconflicting` takes at least two automata")
+                    .at(name.span.clone())
+                    .with_label("expected `nonconflicting(A, B, ..., engine = symbolic)`");
+                return self.error(d);
+            }
+            _ => {}
         }
         // The operands of each argument's composition.
         let mut groups: Vec<Vec<Automaton>> = Vec::new();
@@ -559,7 +567,7 @@ impl Elaborator {
         };
         let system = match System::new(&Problem::new(&plants, &requirements), Options::default()) {
             Ok(s) => s,
-            Err(e) => return self.symbolic_failed(e, &name.span),
+            Err(e) => return self.symbolic_failed(e, &name.span, "check"),
         };
         let r = match name.name.as_str() {
             "controllable" => system.is_controllable().map(|c| {
@@ -629,7 +637,7 @@ impl Elaborator {
                 }
                 Ok((passed, ce, detail))
             }
-            Err(e) => self.symbolic_failed(e, &name.span),
+            Err(e) => self.symbolic_failed(e, &name.span, "check"),
         }
     }
 

@@ -14,6 +14,7 @@
 
 use std::collections::BTreeMap;
 
+use super::symbolic::count;
 use super::{Elaborator, Res};
 use crate::des;
 use crate::diagnostics::{Diagnostic, Span};
@@ -41,11 +42,6 @@ pub(crate) struct LiveModular {
     safety: Option<(Safety, f64, f64)>,
     /// L and Lm against a monolithic supervisor, by its name.
     relations: BTreeMap<String, LoopRelation>,
-}
-
-/// A count of states as text.
-fn count(n: f64) -> String {
-    format!("{n:.0}")
 }
 
 impl Elaborator {
@@ -180,32 +176,12 @@ impl Elaborator {
                 self.symbolic.modular.get_mut(sn).expect("declared").system = Some(sys);
                 Ok(())
             }
-            Err(e) => self.modular_failed(e, span),
+            Err(e) => self.symbolic_failed(e, span, "check"),
         }
     }
 
-    fn modular_failed<T>(&mut self, e: SymbolicError, span: &Span) -> Res<T> {
-        let d = Diagnostic::error(e.to_string())
-            .at(span.clone())
-            .with_label("in this check on the symbolic engine");
-        self.error(d)
-    }
-
-    /// A property check on a symbolic modular supervisor, or `None` when
-    /// its first argument names none.
-    pub(super) fn symbolic_modular_check(
-        &mut self,
-        name: &ast::Ident,
-        args: &[AutExpr],
-    ) -> Option<Res<Verdict>> {
-        let sid = first_ref(args.first()?)?;
-        if !self.symbolic.modular.contains_key(&sid.name) {
-            return None;
-        }
-        Some(self.symbolic_modular_check_of(name, &sid, args))
-    }
-
-    fn symbolic_modular_check_of(
+    /// A property check on the symbolic modular supervisor `sid`.
+    pub(super) fn symbolic_modular_check_of(
         &mut self,
         name: &ast::Ident,
         sid: &ast::Ident,
@@ -334,7 +310,7 @@ impl Elaborator {
         })();
         match r {
             Ok(v) => Ok(v),
-            Err(e) => self.modular_failed(e, &name.span),
+            Err(e) => self.symbolic_failed(e, &name.span, "check"),
         }
     }
 
@@ -441,7 +417,7 @@ impl Elaborator {
                         .relations
                         .insert(mono.clone(), r);
                 }
-                Err(e) => return self.modular_failed(e, &span),
+                Err(e) => return self.symbolic_failed(e, &span, "check"),
             }
         }
         let r = &self.symbolic.modular[&md].relations[&mono];

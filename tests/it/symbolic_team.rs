@@ -8,8 +8,8 @@
 use sctc::des::StateId;
 use sctc::formation::symbolic_team::Live;
 use sctc::formation::{
-    ExplicitLoop, FormationModel, JointLoop, MoveRule, SymbolicTeam, TeamPolicy, TeamScenario,
-    closed_loop, monolithic, simulate_team, simulate_team_with,
+    ExplicitLoop, FormationModel, JointLoop, MoveRule, SymbolicTeam, TeamPolicy, closed_loop,
+    monolithic, simulate_team, simulate_team_with,
 };
 use sctc::hybrid::PlantState;
 use sctc::symbolic::Options;
@@ -66,14 +66,7 @@ fn formation3_decides_and_flies_as_the_table_does() {
     let s_mono = &model.automaton("S_mono").unwrap().automaton;
     let (team, policy) = same_rule(&spec.model, s_mono);
     let sc = &model.scenarios[0];
-    let scenario = TeamScenario {
-        name: sc.name.clone(),
-        supervisor: sc.supervisor.clone(),
-        starts: sc.starts.clone(),
-        duration: sc.duration,
-        script: Vec::new(),
-        until_formation: false,
-    };
+    let scenario = sctc::driver::simulate::team_scenario(sc);
     let a = simulate_team(&spec.model, &spec.certs, s_mono, &policy, &scenario).unwrap();
     let b = simulate_team_with(&spec.model, &spec.certs, &team, &team, &scenario).unwrap();
     assert_same_run(&a, &b);
