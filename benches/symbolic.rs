@@ -216,6 +216,87 @@ fn compositions(sizes: &[usize]) {
     }
 }
 
+/// Language relations of the production lines' closed loops, on decision
+/// diagrams (`symbolic::language::compare`): plants ‖ requirements against
+/// the same composed in the reverse order (equal: the whole search, no
+/// witness) and against plants ‖ all requirements but the last (L and Lm
+/// differ: the search, then its layers for shortest witnesses). The
+/// explicit engine (composition and `des::compare`) where the product bound
+/// is at most 5·10^7, with the same relations and witness lengths asserted.
+fn languages(sizes: &[usize]) {
+    use sctc::des::{LanguageRelation, Limits, Relation};
+    println!(
+        "| automata | product bound (median) | searched states, equal (median) | symbolic equal s (median) | growth | symbolic differ s (median) | explicit equal + differ s (median) |"
+    );
+    println!("|---:|---:|---:|---:|---:|---:|---:|");
+    let shape = |r: &Relation| -> (String, Vec<usize>) {
+        let l = |w: &des::Counterexample| w.string.len();
+        match r {
+            Relation::Equal => ("=".into(), vec![]),
+            Relation::Subset { witness } => ("⊂".into(), vec![l(witness)]),
+            Relation::Superset { witness } => ("⊃".into(), vec![l(witness)]),
+            Relation::Incomparable {
+                only_in_a,
+                only_in_b,
+            } => ("≠".into(), vec![l(only_in_a), l(only_in_b)]),
+        }
+    };
+    let both = |r: &LanguageRelation| (shape(&r.generated), shape(&r.marked));
+    let mut last: Option<f64> = None;
+    for &n in sizes {
+        let mut rows = Vec::new();
+        for seed in 0..SEEDS {
+            let (plants, reqs) = chain(n, 1000 * n as u64 + seed);
+            let a: Vec<&Automaton> = plants.iter().chain(&reqs).collect();
+            let reversed: Vec<&Automaton> = a.iter().rev().copied().collect();
+            let fewer: Vec<&Automaton> = a[..a.len() - 1].to_vec();
+            let run = |b: &[&Automaton]| {
+                let t = Instant::now();
+                let c = sctc::symbolic::language::compare(&a, b, Options::default(), &Limits::NONE)
+                    .expect("symbolic comparison");
+                (c, t.elapsed().as_secs_f64())
+            };
+            let (eq, eq_secs) = run(&reversed);
+            let (df, df_secs) = run(&fewer);
+            assert_eq!(both(&eq.relation).0.0, "=", "a composition equals itself");
+            let bound: f64 = a.iter().map(|x| x.num_states() as f64).product();
+            let explicit = (bound <= 5e7).then(|| {
+                let t = Instant::now();
+                let whole = des::parallel_all(&a);
+                let e_eq = des::compare(&whole, &des::parallel_all(&reversed));
+                let e_df = des::compare(&whole, &des::parallel_all(&fewer));
+                let secs = t.elapsed().as_secs_f64();
+                assert_eq!(both(&e_eq), both(&eq.relation), "the engines disagree");
+                assert_eq!(both(&e_df), both(&df.relation), "the engines disagree");
+                secs
+            });
+            rows.push((bound, eq.searched_states, eq_secs, df_secs, explicit));
+        }
+        let median = |mut v: Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        let secs = median(rows.iter().map(|r| r.2).collect());
+        let growth = last.map_or("–".to_string(), |l| format!("×{:.2}", secs / l));
+        last = Some(secs);
+        let explicit = if rows.iter().all(|r| r.4.is_some()) {
+            format!("{:.3}", median(rows.iter().map(|r| r.4.unwrap()).collect()))
+        } else {
+            "not run (bound > 5·10^7)".into()
+        };
+        println!(
+            "| {} | {:.3e} | {:.3e} | {:.3} | {} | {:.3} | {} |",
+            2 * n - 1,
+            median(rows.iter().map(|r| r.0).collect()),
+            median(rows.iter().map(|r| r.1).collect()),
+            secs,
+            growth,
+            median(rows.iter().map(|r| r.3).collect()),
+            explicit
+        );
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let max_n: usize = args
@@ -235,7 +316,15 @@ fn main() {
         Ok(v) => v.split(',').map(|x| x.parse().unwrap()).collect(),
         Err(_) => sizes,
     };
+    if args.iter().any(|a| a == "--languages-only") {
+        println!("Language relations of the same closed loops:");
+        languages(&sizes);
+        return;
+    }
     compositions(&sizes);
+    println!();
+    println!("Language relations of the same closed loops:");
+    languages(&sizes);
     if args.iter().any(|a| a == "--compositions-only") {
         return;
     }

@@ -20,6 +20,12 @@
 //! - an error (`ERROR:` in `X.run.err`, `X.err`) by sctc's own analogue of
 //!   one of the causes ESCET gives (the table in [`ANALOGUES`]).
 //!
+//! `--engine=symbolic` (or `auto`) runs the synthesis, nonconflicting and
+//! language-equivalence cases on that engine instead of the explicit one
+//! (the default), against the same recorded answers; a model the symbolic
+//! engine does not take (guards, state-event requirements) is then not
+//! applicable, with its reason.
+//!
 //! A case is not applicable when sctc has no such operation, or when ESCET
 //! refuses an input that sctc deliberately reads ([`DIVERGENCES`]); the
 //! reasons are printed. The last lines are the per-folder table of
@@ -33,6 +39,13 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 const TESTS: &str = "cif/org.eclipse.escet.cif.tests/tests/event_based";
+
+/// The engine of the cases that have two (`--engine=E`).
+static ENGINE: std::sync::OnceLock<sctc::engine::Engine> = std::sync::OnceLock::new();
+
+fn engine() -> sctc::engine::Engine {
+    *ENGINE.get().unwrap_or(&sctc::engine::Engine::Explicit)
+}
 
 /// The folders, and the ESCET tool each one tests.
 const FOLDERS: &[(&str, &str)] = &[
@@ -223,6 +236,10 @@ fn run_tool(folder: &str, sys: &System, options: &[String]) -> Result<Outcome, D
     let l = &limits;
     let one = |s: &System| s.automaton(l).map_err(diag);
     match folder {
+        "supervisor_synthesis" if engine() != sctc::engine::Engine::Explicit => {
+            sctc::engine::supcon_model(sys, l, engine(), sctc::engine::Domain::Reachable, true)
+                .map_err(diag)
+        }
         "supervisor_synthesis" => commands::supcon_system(sys, l).map_err(diag),
         "controllability_check" => commands::check_system(sys, l).map_err(diag),
         "nonconflicting_check" => {
@@ -235,9 +252,10 @@ fn run_tool(folder: &str, sys: &System, options: &[String]) -> Result<Outcome, D
                     if comps.len() == 1 { "on" } else { "a" }
                 )));
             }
-            commands::nonconflicting(&comps, l).map_err(|e| commands::diagnostic(e, None))
+            sctc::engine::nonconflicting(&comps, l, engine())
+                .map_err(|e| sctc::engine::diagnostic(e, None))
         }
-        "lang_equiv" => commands::langeq_system(sys, l).map_err(diag),
+        "lang_equiv" => sctc::engine::langeq_model(sys, l, engine()).map_err(diag),
         "nfa_to_dfa" => {
             commands::determinize(&one(sys)?, l).map_err(|e| commands::diagnostic(e, None))
         }
@@ -381,6 +399,11 @@ fn run_case(root: &Path, folder: &str, case: &str) -> Verdict {
             warnings: Vec::new(),
         },
     };
+    if let Err(d) = &run.result
+        && d.message.contains("the symbolic engine does not take")
+    {
+        return Verdict::NotApplicable(d.message.clone());
+    }
     if let Some(causes) = causes {
         for (cause, analogue) in ANALOGUES {
             if !causes.contains(cause) {
@@ -509,7 +532,8 @@ fn run_case(root: &Path, folder: &str, case: &str) -> Verdict {
                     .lines()
                     .filter(|l| l.trim().starts_with("state "))
                     .count();
-                let ours = outcome.json["blocking_states"].as_u64().unwrap_or(0) as usize;
+                // The symbolic engine counts in f64.
+                let ours = outcome.json["blocking_states"].as_f64().unwrap_or(0.0) as usize;
                 if escet != ours {
                     return Verdict::Fail(format!(
                         "conflicting states: ESCET {escet}, sctc {ours}"
@@ -540,13 +564,25 @@ fn run_case(root: &Path, folder: &str, case: &str) -> Verdict {
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let verbose = args.iter().any(|a| a == "-v" || a == "--verbose");
+    if let Some(e) = args.iter().find_map(|a| a.strip_prefix("--engine=")) {
+        let e = match e {
+            "explicit" => sctc::engine::Engine::Explicit,
+            "symbolic" => sctc::engine::Engine::Symbolic,
+            "auto" => sctc::engine::Engine::Auto,
+            other => {
+                eprintln!("unknown engine `{other}`: explicit, symbolic or auto");
+                std::process::exit(2);
+            }
+        };
+        ENGINE.set(e).expect("set once");
+    }
     let root: PathBuf = args
         .iter()
         .find(|a| !a.starts_with('-'))
         .map(PathBuf::from)
         .or_else(|| std::env::var_os("SCTC_ESCET_DIR").map(PathBuf::from))
         .unwrap_or_else(|| {
-            eprintln!("usage: cargo run --release --example conformance -- ESCET_DIR [-v]  (or SCTC_ESCET_DIR=ESCET_DIR)");
+            eprintln!("usage: cargo run --release --example conformance -- ESCET_DIR [-v] [--engine=explicit|symbolic|auto]  (or SCTC_ESCET_DIR=ESCET_DIR)");
             std::process::exit(2);
         });
     if !root.join(TESTS).is_dir() {

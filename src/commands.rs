@@ -273,34 +273,43 @@ pub fn nonblocking(g: &Automaton, limits: &Limits) -> Result<Outcome, DesError> 
 
 pub fn langeq(a: &Automaton, b: &Automaton, limits: &Limits) -> Result<Outcome, DesError> {
     let r = des::compare_with(a, b, limits)?;
+    Ok(langeq_outcome(&a.name, &b.name, &r, "", json!(r)))
+}
+
+/// `langeq`'s outcome for A, named `an`, and B, named `bn`, on either
+/// engine: one line per language, each ending in `tag`.
+pub(crate) fn langeq_outcome(
+    an: &str,
+    bn: &str,
+    r: &des::LanguageRelation,
+    tag: &str,
+    json: serde_json::Value,
+) -> Outcome {
     let mut text = String::new();
     for (lang, rel) in [("L", &r.generated), ("Lm", &r.marked)] {
         let line = match rel {
-            Relation::Equal => format!("{lang}({}) = {lang}({})", a.name, b.name),
-            Relation::Subset { witness } => format!(
-                "{lang}({}) ⊂ {lang}({}): `{}` is only in {}",
-                a.name, b.name, witness, b.name
-            ),
-            Relation::Superset { witness } => format!(
-                "{lang}({}) ⊃ {lang}({}): `{}` is only in {}",
-                a.name, b.name, witness, a.name
-            ),
+            Relation::Equal => format!("{lang}({an}) = {lang}({bn})"),
+            Relation::Subset { witness } => {
+                format!("{lang}({an}) ⊂ {lang}({bn}): `{witness}` is only in {bn}")
+            }
+            Relation::Superset { witness } => {
+                format!("{lang}({an}) ⊃ {lang}({bn}): `{witness}` is only in {an}")
+            }
             Relation::Incomparable {
                 only_in_a,
                 only_in_b,
             } => format!(
-                "{lang}({}) and {lang}({}) are incomparable: `{}` is only in {}, `{}` only in {}",
-                a.name, b.name, only_in_a, a.name, only_in_b, b.name
+                "{lang}({an}) and {lang}({bn}) are incomparable: `{only_in_a}` is only in {an}, `{only_in_b}` only in {bn}"
             ),
         };
-        let _ = writeln!(text, "{line}");
+        let _ = writeln!(text, "{line}{tag}");
     }
-    Ok(Outcome {
+    Outcome {
         holds: r.generated == Relation::Equal && r.marked == Relation::Equal,
         text,
-        json: json!(r),
+        json,
         automaton: None,
-    })
+    }
 }
 
 // ------------------------------------------------------------ model files
@@ -547,14 +556,15 @@ pub fn nonconflicting(components: &[Automaton], limits: &Limits) -> Result<Outco
     })
 }
 
-/// `sctc langeq MODEL`: the two automata of one model file, compared as
-/// [`langeq`] does, with what other tools refuse stated as warnings (an
-/// automaton without an initial state has empty languages; different
-/// alphabets are compared as languages over their union).
-pub fn langeq_system(
+/// `sctc langeq MODEL`: the two automata of one model file, to be compared
+/// as [`langeq`] does (`crate::engine::langeq_model`), with what other
+/// tools refuse stated as warnings (an automaton without an initial state
+/// has empty languages; different alphabets are compared as languages over
+/// their union).
+pub fn langeq_operands(
     system: &crate::system::System,
     limits: &Limits,
-) -> Result<Outcome, crate::system::SystemError> {
+) -> Result<(Automaton, Automaton, String), crate::system::SystemError> {
     let n = system.components.len();
     if n != 2 {
         return Err(crate::system::SystemError::Model(
@@ -597,7 +607,5 @@ pub fn langeq_system(
             names(&b).join(", ")
         );
     }
-    let mut out = langeq(&a, &b, limits)?;
-    out.text = warnings + &out.text;
-    Ok(out)
+    Ok((a, b, warnings))
 }

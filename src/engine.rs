@@ -1,8 +1,9 @@
 //! Which engine answers a synthesis or a check (`--engine
 //! explicit|symbolic|auto`), and the `.gen` commands `supcon`,
-//! `controllable` and `nonblocking` on the symbolic engine, returning the
-//! same [`Outcome`] as their explicit twins in `commands.rs` (whether the
-//! property holds, text, JSON, the automaton to write).
+//! `controllable`, `nonblocking`, `nonconflicting` and `langeq` on the
+//! symbolic engine, returning the same [`Outcome`] as their explicit twins
+//! in `commands.rs` (whether the property holds, text, JSON, the automaton
+//! to write).
 //!
 //! `auto` runs the explicit engine within [`AUTO_LIMIT`] states and
 //! switches to the symbolic engine when the explicit construction passes
@@ -290,6 +291,90 @@ pub fn nonblocking(g: &Automaton, limits: &Limits, engine: Engine) -> Result<Out
     })
 }
 
+/// `nonconflicting A B ...` on the chosen engine: is the composition of
+/// the automata nonblocking? On the symbolic engine each is one component
+/// and the composition is never built.
+pub fn nonconflicting(
+    components: &[Automaton],
+    limits: &Limits,
+    engine: Engine,
+) -> Result<Outcome, EngineError> {
+    if let Some(done) = explicit_first(engine, limits, |l| commands::nonconflicting(components, l))
+    {
+        return done;
+    }
+    let refs: Vec<&Automaton> = components.iter().collect();
+    let names: Vec<&str> = components.iter().map(|a| a.name.as_str()).collect();
+    let nb = System::new(&Problem::new(&refs, &[]), Options::default())?.is_nonblocking()?;
+    // The explicit command's sentences, tagged.
+    let text = match &nb.counterexample {
+        Some(cx) => format!(
+            "{} are conflicting [symbolic]: {} is blocking: {} reachable states cannot reach a marked state, e.g. {} after `{cx}`\n",
+            names.join(", "),
+            names.join(" || "),
+            count(nb.blocking_states),
+            cx.state.as_deref().unwrap_or_default(),
+        ),
+        None => format!("{} are nonconflicting [symbolic]\n", names.join(", ")),
+    };
+    Ok(Outcome {
+        holds: nb.nonblocking,
+        json: json!({"engine": "symbolic", "nonblocking": nb.nonblocking, "counterexample": nb.counterexample, "blocking_states": nb.blocking_states, "reachable_states": nb.reachable_states}),
+        text,
+        automaton: None,
+    })
+}
+
+/// `langeq A B` on the chosen engine: L and Lm of A and B compared, with a
+/// shortest witness each way (`symbolic::language` on the symbolic one).
+pub fn langeq(
+    a: &Automaton,
+    b: &Automaton,
+    limits: &Limits,
+    engine: Engine,
+) -> Result<Outcome, EngineError> {
+    if let Some(done) = explicit_first(engine, limits, |l| commands::langeq(a, b, l)) {
+        return done;
+    }
+    let c = crate::symbolic::language::compare(&[a], &[b], Options::default(), limits)?;
+    let json = json!({
+        "engine": "symbolic",
+        "generated": c.relation.generated,
+        "marked": c.relation.marked,
+        "searched_states": c.searched_states,
+        "peak_nodes": c.peak_nodes,
+        "phases": c.phases,
+    });
+    Ok(commands::langeq_outcome(
+        &a.name,
+        &b.name,
+        &c.relation,
+        " [symbolic]",
+        json,
+    ))
+}
+
+/// `langeq MODEL` (a model of exactly two automata) on the chosen engine,
+/// with [`commands::langeq_operands`]' warnings first.
+pub fn langeq_model(
+    model: &crate::system::System,
+    limits: &Limits,
+    engine: Engine,
+) -> Result<Outcome, crate::system::SystemError> {
+    let (a, b, warnings) = commands::langeq_operands(model, limits)?;
+    let mut out = langeq(&a, &b, limits, engine).map_err(system_error)?;
+    out.text = warnings + &out.text;
+    Ok(out)
+}
+
+/// An engine's error as a model command's.
+pub fn system_error(e: EngineError) -> crate::system::SystemError {
+    match e {
+        EngineError::Des(d) => crate::system::SystemError::Des(d),
+        EngineError::Symbolic(s) => crate::diagnostics::Diagnostic::error(s.to_string()).into(),
+    }
+}
+
 /// `supcon MODEL` (a CIF, Waters or `.gen` model: its plants against its
 /// requirements) on the chosen engine. The symbolic engine takes plants,
 /// requirement automata and state requirements (`requirement invariant`);
@@ -383,12 +468,7 @@ pub fn supcon_model(
         invariants,
         feedback: Vec::new(),
     };
-    let symbolic = |e: SymbolicError| -> SystemError {
-        match EngineError::from(e) {
-            EngineError::Des(d) => SystemError::Des(d),
-            EngineError::Symbolic(s) => Diagnostic::error(s.to_string()).into(),
-        }
-    };
+    let symbolic = |e: SymbolicError| system_error(e.into());
     let sys = System::new(&problem, domain.options()).map_err(symbolic)?;
     let sup = sys.supcon().map_err(symbolic)?;
     let header = format!(

@@ -280,6 +280,8 @@ pub enum Command {
         b: Option<PathBuf>,
         #[command(flatten)]
         limits: LimitArgs,
+        #[command(flatten)]
+        engine: EngineArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -358,6 +360,8 @@ pub enum Command {
         automata: Vec<PathBuf>,
         #[command(flatten)]
         limits: LimitArgs,
+        #[command(flatten)]
+        engine: EngineArgs,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },

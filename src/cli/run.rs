@@ -210,6 +210,7 @@ pub fn run(cli: Cli) -> ExitCode {
             a,
             b: None,
             limits,
+            engine,
             format,
         } => model_command(
             &a,
@@ -217,12 +218,13 @@ pub fn run(cli: Cli) -> ExitCode {
             sctc::system::Kind::None,
             format,
             limits,
-            sctc::commands::langeq_system,
+            |s, l| sctc::engine::langeq_model(s, l, engine.engine.into()),
         ),
         Command::Langeq {
             a,
             b: Some(b),
             limits,
+            engine,
             format,
         } => gen_command(
             &[&a, &b],
@@ -230,7 +232,7 @@ pub fn run(cli: Cli) -> ExitCode {
             sctc::system::Kind::None,
             format,
             limits,
-            |g, l| sctc::commands::langeq(&g[0], &g[1], l),
+            |g, l| sctc::engine::langeq(&g[0], &g[1], l, engine.engine.into()),
         ),
         Command::Info {
             automaton,
@@ -317,6 +319,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Nonconflicting {
             automata,
             limits,
+            engine,
             format,
         } if automata.len() == 1 => model_command(
             &automata[0],
@@ -339,12 +342,14 @@ pub fn run(cli: Cli) -> ExitCode {
                     ))
                     .into());
                 }
-                Ok(sctc::commands::nonconflicting(&comps, l)?)
+                sctc::engine::nonconflicting(&comps, l, engine.engine.into())
+                    .map_err(sctc::engine::system_error)
             },
         ),
         Command::Nonconflicting {
             automata,
             limits,
+            engine,
             format,
         } => {
             let paths: Vec<&Path> = automata.iter().map(PathBuf::as_path).collect();
@@ -354,7 +359,7 @@ pub fn run(cli: Cli) -> ExitCode {
                 sctc::system::Kind::None,
                 format,
                 limits,
-                sctc::commands::nonconflicting,
+                |a, l| sctc::engine::nonconflicting(a, l, engine.engine.into()),
             )
         }
         Command::Completions { shell } => {

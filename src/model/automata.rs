@@ -697,7 +697,11 @@ impl Elaborator {
     }
 
     /// Components of a composition must agree on whether shared events are controllable.
-    fn check_shared_controllability(&mut self, parts: &[Automaton], e: &AutExpr) -> Res<()> {
+    pub(super) fn check_shared_controllability(
+        &mut self,
+        parts: &[Automaton],
+        e: &AutExpr,
+    ) -> Res<()> {
         let mut seen: HashMap<&str, (bool, &str)> = HashMap::new();
         for a in parts {
             for (_, ev) in a.alphabet().iter() {

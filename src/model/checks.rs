@@ -39,7 +39,8 @@ impl Elaborator {
                 left,
                 relation,
                 right,
-            } => self.language_check(left, *relation, right)?,
+                engine,
+            } => self.language_check(left, *relation, right, engine.as_ref())?,
             CheckKind::Property {
                 name,
                 args,
@@ -74,6 +75,7 @@ impl Elaborator {
         left: &(LangKind, ast::AutExpr),
         relation: Relation,
         right: &(LangKind, ast::AutExpr),
+        engine: Option<&ast::Ident>,
     ) -> Res<Verdict> {
         if left.0 != right.0 {
             let d =
@@ -83,12 +85,20 @@ impl Elaborator {
                     .with_hint("compare `L(A)` with `L(B)`, or `Lm(A)` with `Lm(B)`");
             return self.error(d);
         }
+        let named = match engine {
+            Some(e) => Some(self.engine(Some(e))?),
+            None => None,
+        };
         if let Some(v) = self.symbolic_language_check(left, relation, right) {
+            if let (Some(crate::engine::Engine::Explicit), Some(e)) = (named, engine) {
+                return self.explicit_on_symbolic_supervisor(e);
+            }
             return v;
         }
-        let a = self.aut_expr(&left.1, None);
-        let b = self.aut_expr(&right.1, None);
-        let (a, b) = (a?, b?);
+        let engine = match named {
+            Some(e) => e,
+            None => self.engine(None)?,
+        };
         let (kind, lname) = match left.0 {
             LangKind::Generated => (Lang::Generated, "L"),
             LangKind::Marked => (Lang::Marked, "Lm"),
@@ -102,28 +112,57 @@ impl Elaborator {
                 format!("this string is in {lname}({an}) but not in {lname}({bn})"),
             )
         };
+        // The verdict of `==`, or of `<=` from both directions.
+        let of_relation = |r: des::Relation| match (r, relation) {
+            (des::Relation::Equal, Relation::Equal) => {
+                (true, None, format!("{lname}({an}) = {lname}({bn})"))
+            }
+            (des::Relation::Equal | des::Relation::Subset { .. }, Relation::Included) => {
+                (true, None, format!("{lname}({an}) ⊆ {lname}({bn})"))
+            }
+            (
+                des::Relation::Superset { witness: w }
+                | des::Relation::Incomparable { only_in_a: w, .. },
+                _,
+            ) => in_a_only(w),
+            (des::Relation::Subset { witness: w }, Relation::Equal) => (
+                false,
+                Some(w),
+                format!(
+                    "{lname}({an}) ⊂ {lname}({bn}): this string is in {lname}({bn}) but not in {lname}({an})"
+                ),
+            ),
+        };
         let span = crate::diagnostics::Span::new(&self.file, left.1.span.start, right.1.span.end);
+        let symbolic = engine == crate::engine::Engine::Symbolic
+            || (engine == crate::engine::Engine::Auto
+                && self.auto_goes_symbolic(&[&left.1, &right.1])?);
+        if symbolic {
+            let (r, searched) = self.symbolic_language_relation(&left.1, &right.1, &span)?;
+            let (passed, w, detail) = of_relation(match kind {
+                Lang::Generated => r.generated,
+                Lang::Marked => r.marked,
+            });
+            // Which engine decided it, since its sentence is the explicit one.
+            let detail = format!(
+                "{detail} (on decision diagrams: {} states searched)",
+                super::symbolic::count(searched)
+            );
+            return Ok((passed, w, detail));
+        }
+        let a = self.aut_expr(&left.1, None);
+        let b = self.aut_expr(&right.1, None);
+        let (a, b) = (a?, b?);
         match relation {
             Relation::Included => Ok(match self.inclusions(&an, &a, &bn, &b).of(kind).clone() {
                 Ok(None) => (true, None, format!("{lname}({an}) ⊆ {lname}({bn})")),
                 Ok(Some(w)) => in_a_only(w),
                 Err(e) => return self.des_failed(e, &span, "in this check"),
             }),
-            Relation::Equal => Ok(match self.relations(&an, &a, &bn, &b).of(kind).clone() {
-                Err(e) => return self.des_failed(e, &span, "in this check"),
-                Ok(r) => match r {
-                    des::Relation::Equal => (true, None, format!("{lname}({an}) = {lname}({bn})")),
-                    des::Relation::Superset { witness: w }
-                    | des::Relation::Incomparable { only_in_a: w, .. } => in_a_only(w),
-                    des::Relation::Subset { witness: w } => (
-                        false,
-                        Some(w),
-                        format!(
-                            "{lname}({an}) ⊂ {lname}({bn}): this string is in {lname}({bn}) but not in {lname}({an})"
-                        ),
-                    ),
-                },
-            }),
+            Relation::Equal => match self.relations(&an, &a, &bn, &b).of(kind).clone() {
+                Err(e) => self.des_failed(e, &span, "in this check"),
+                Ok(r) => Ok(of_relation(r)),
+            },
         }
     }
 
@@ -184,6 +223,16 @@ impl Elaborator {
         self.error(d)
     }
 
+    /// `engine = explicit` on a check of a supervisor that has no explicit
+    /// automaton.
+    fn explicit_on_symbolic_supervisor<T>(&mut self, at: &ast::Ident) -> Res<T> {
+        let d = Diagnostic::error("this check is of a supervisor on the symbolic engine")
+            .at(at.span.clone())
+            .with_label("computed on decision diagrams")
+            .with_hint("write `engine = symbolic`, or no engine");
+        self.error(d)
+    }
+
     /// A check's `engine = E`: only on the checks that have two engines.
     fn check_engine(&mut self, name: &ast::Ident, e: &ast::Ident) -> Res<crate::engine::Engine> {
         if !ENGINE_CHECKS.contains(&name.name.as_str()) {
@@ -218,11 +267,7 @@ impl Elaborator {
         };
         if let Some(v) = self.symbolic_check(name, args) {
             if engine == Some(crate::engine::Engine::Explicit) {
-                let d = Diagnostic::error("this check is of a supervisor on the symbolic engine")
-                    .at(name.span.clone())
-                    .with_label("computed on decision diagrams")
-                    .with_hint("write `engine = symbolic`, or no engine");
-                return self.error(d);
+                return self.explicit_on_symbolic_supervisor(name);
             }
             return v;
         }
@@ -231,7 +276,12 @@ impl Elaborator {
             None if ENGINE_CHECKS.contains(&name.name.as_str()) => self.engine(None)?,
             None => crate::engine::Engine::Auto,
         };
-        if engine == crate::engine::Engine::Symbolic {
+        let engine_check = ENGINE_CHECKS.contains(&name.name.as_str());
+        if engine == crate::engine::Engine::Symbolic
+            || (engine_check
+                && engine == crate::engine::Engine::Auto
+                && self.auto_goes_symbolic(&args.iter().collect::<Vec<_>>())?)
+        {
             return self.symbolic_automata_check(name, args);
         }
         match name.name.as_str() {

@@ -76,6 +76,8 @@ pub(crate) struct Memo {
     pub inclusions: HashMap<(String, String), Inclusions>,
     /// The relations of A and B by (A, B) as written, likewise.
     pub relations: HashMap<(String, String), Relations>,
+    /// The same on the symbolic engine, with the states its search visited.
+    pub symbolic_relations: HashMap<(String, String), (crate::des::LanguageRelation, f64)>,
 }
 
 /// L(A) against L(B) and Lm(A) against Lm(B)
@@ -122,12 +124,15 @@ impl Elaborator {
                     ..
                 }) => self.scan_expr(e),
                 Statement::Check(c) => match &c.kind {
+                    // A check on the symbolic engine composes its operands on
+                    // decision diagrams: it uses no product.
+                    CheckKind::Language {
+                        engine: Some(e), ..
+                    } if e.name == "symbolic" => {}
                     CheckKind::Language { left, right, .. } => {
                         self.scan_expr(&left.1);
                         self.scan_expr(&right.1);
                     }
-                    // A check on the symbolic engine composes its operands on
-                    // decision diagrams: it uses no product.
                     CheckKind::Property {
                         engine: Some(e), ..
                     } if e.name == "symbolic" => {}

@@ -641,6 +641,101 @@ impl Elaborator {
         }
     }
 
+    /// `auto` on a check of automata (`controllable`, `nonblocking`,
+    /// `nonconflicting`, a language relation), by `crate::engine`'s rule:
+    /// explicit while each composition of names among `exprs` stays within
+    /// [`crate::engine::AUTO_LIMIT`] states, symbolic when one passes it
+    /// (and the user's `--max-states` is above the cut: below it, the
+    /// explicit engine's limit is the user's, and its error the answer).
+    /// A composition that fits is kept for the explicit check
+    /// (`super::memo`), so the probe costs nothing then. Only compositions
+    /// of names are probed: any other term would be evaluated twice (and an
+    /// empty synthesis inside recorded twice).
+    pub(super) fn auto_goes_symbolic(&mut self, exprs: &[&AutExpr]) -> Res<bool> {
+        let limits = self.limits();
+        if limits.max_states <= crate::engine::AUTO_LIMIT {
+            return Ok(false);
+        }
+        for e in exprs {
+            let (AutExprKind::Parallel(terms), Some(key)) =
+                (&e.kind, super::memo::product_key(self, e))
+            else {
+                continue;
+            };
+            let mut parts = Vec::with_capacity(terms.len());
+            for t in terms {
+                parts.push(self.aut_expr(t, None)?);
+            }
+            let bound: f64 = parts.iter().map(|a| a.num_states() as f64).product();
+            if bound <= crate::engine::AUTO_LIMIT as f64 {
+                continue;
+            }
+            // The explicit composition's rule first: a product kept here
+            // skips it there.
+            self.check_shared_controllability(&parts, e)?;
+            let refs: Vec<&Automaton> = parts.iter().collect();
+            let within = des::Limits {
+                max_states: crate::engine::AUTO_LIMIT,
+                ..limits
+            };
+            match des::parallel_all_with(&refs, &within) {
+                Err(DesError::StateLimit { .. }) => return Ok(true),
+                Ok(a) => self.memo.products.put(key, &a.named(self.expr_text(e))),
+                // The explicit check reports it.
+                Err(_) => {}
+            }
+        }
+        Ok(false)
+    }
+
+    /// L and Lm of two automata expressions on the symbolic engine: each
+    /// side's composition operands elaborated alone and compared by
+    /// `symbolic::language::compare`, so neither product is built; once per
+    /// pair of sides as written (`super::memo`). With the states the
+    /// search visited.
+    pub(super) fn symbolic_language_relation(
+        &mut self,
+        left: &AutExpr,
+        right: &AutExpr,
+        span: &Span,
+    ) -> Res<(des::LanguageRelation, f64)> {
+        let key = (self.expr_text(left), self.expr_text(right));
+        if let Some(r) = self.memo.symbolic_relations.get(&key) {
+            return Ok(r.clone());
+        }
+        let mut sides: Vec<Vec<Automaton>> = Vec::with_capacity(2);
+        for e in [left, right] {
+            let terms: Vec<&AutExpr> = match &e.kind {
+                AutExprKind::Parallel(t) => t.iter().collect(),
+                _ => vec![e],
+            };
+            let mut parts = Vec::with_capacity(terms.len());
+            let mut failed = false;
+            for t in terms {
+                match self.aut_expr(t, None) {
+                    Ok(a) => parts.push(a),
+                    Err(_) => failed = true,
+                }
+            }
+            if failed {
+                return Err(super::Reported);
+            }
+            // The explicit composition's rule, with its error.
+            self.check_shared_controllability(&parts, e)?;
+            sides.push(parts);
+        }
+        let a: Vec<&Automaton> = sides[0].iter().collect();
+        let b: Vec<&Automaton> = sides[1].iter().collect();
+        match crate::symbolic::language::compare(&a, &b, Options::default(), &self.limits()) {
+            Ok(c) => {
+                let r = (c.relation, c.searched_states);
+                self.memo.symbolic_relations.insert(key, r.clone());
+                Ok(r)
+            }
+            Err(e) => self.symbolic_failed(e, span, "check"),
+        }
+    }
+
     /// The formation `id` names (an error when it names none).
     fn formation_spec_of(&mut self, id: &ast::Ident) -> Res<Arc<super::formation::FormationSpec>> {
         self.formation_spec(id)

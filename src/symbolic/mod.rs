@@ -10,6 +10,8 @@
 //!   per event over its participants only, clustered by participants);
 //! - `fixpoint.rs`: chained searches by clusters for sets, breadth-first
 //!   ones for layers, supcon, the checks, shortest counterexamples;
+//! - `language.rs`: inclusion and equality of the languages of two
+//!   compositions, both directions in one search over completed operands;
 //! - `supervisor.rs`: what a symbolic supervisor answers (counts, checks,
 //!   enabledness, rank, guards) and its export to an explicit automaton.
 //!
@@ -18,12 +20,14 @@
 pub mod controller;
 pub mod dd;
 pub mod fixpoint;
+pub mod language;
 pub mod order;
 pub mod supervisor;
 pub mod system;
 
 pub use dd::{DEFAULT_MAX_NODES, DdError, NodeTable, OpCounts, TableNode};
 pub use fixpoint::{Controllability, LoopRelation, Nonblocking, Phases, Safety, Search};
+pub use language::LanguageComparison;
 pub use supervisor::{Guard, SupconStats, Supervisor, Verification};
 pub use system::{
     EventGroup, Feedback, Options, OrderChoice, Predicate, Problem, Role, SymbolicError, System,

@@ -383,6 +383,8 @@ pub enum CheckKind {
         left: (LangKind, AutExpr),
         relation: Relation,
         right: (LangKind, AutExpr),
+        /// `, engine = E` after the relation.
+        engine: Option<Ident>,
     },
     Property {
         name: Ident,

@@ -219,10 +219,12 @@ fn statement(cx: &Ctx, p: Pair<Rule>) -> R<Statement> {
                         _ => Relation::Included,
                     };
                     let right = language(cx, next(&mut ci, &cspan, "language")?)?;
+                    let engine = ci.next().map(|e| engine_name(cx, e));
                     CheckKind::Language {
                         left,
                         relation,
                         right,
+                        engine,
                     }
                 }
                 Rule::property => {

@@ -331,3 +331,149 @@ check nonconflicting(S, G, engine = explicit);
         "{err}"
     );
 }
+
+/// `langeq` and `nonconflicting` on both engines: the same relations,
+/// witness lengths and exit codes, of two files and of a model of two
+/// automata; the symbolic engine says it ran.
+#[test]
+fn langeq_and_nonconflicting_take_an_engine() {
+    let d = dir("langeq");
+    let f = |n: &str| fixture(&format!("small_factory/{n}.gen"));
+    let pairs = [
+        (f("mach1"), f("mach2")),
+        (f("mach1"), f("mach1")),
+        (f("buf"), f("br")),
+    ];
+    // The relations and witness lengths of a `langeq --format json`.
+    let shape = |v: &serde_json::Value| -> String {
+        ["generated", "marked"]
+            .iter()
+            .map(|l| {
+                let r = &v[l];
+                let len = |k: &str| r[k]["string"].as_array().map_or(0, Vec::len);
+                format!(
+                    "{} {} {} {}",
+                    r["relation"],
+                    len("witness"),
+                    len("only_in_a"),
+                    len("only_in_b")
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
+    for (a, b) in &pairs {
+        let mut answers = Vec::new();
+        for engine in ["explicit", "symbolic", "auto"] {
+            let (code, text, err) = sctc(
+                &["langeq", a, b, "--engine", engine, "--format", "json"],
+                &d,
+            );
+            assert!(code <= 1, "{engine}: {err}");
+            let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+            assert_eq!(v["engine"] == "symbolic", engine == "symbolic", "{text}");
+            answers.push((code, shape(&v)));
+        }
+        assert!(
+            answers.iter().all(|x| *x == answers[0]),
+            "{a} {b}: {answers:?}"
+        );
+    }
+    let (code, text, _) = sctc(
+        &["langeq", &f("mach1"), &f("mach2"), "--engine", "symbolic"],
+        &d,
+    );
+    assert_eq!(code, 1);
+    assert!(
+        text.contains("are incomparable: `11` is only in MACH1, `21` only in MACH2 [symbolic]"),
+        "{text}"
+    );
+    // A model of two automata over different alphabets, with its warning;
+    // and a conflicting pair.
+    std::fs::write(
+        d.join("two.cif"),
+        "controllable a, b;
+plant P:
+  location x: initial; marked; edge a goto y;
+  location y: edge b goto x;
+end
+plant Q:
+  location x: initial; marked; edge a goto y;
+  location y;
+end
+",
+    )
+    .unwrap();
+    let mut texts = Vec::new();
+    for engine in ["explicit", "symbolic"] {
+        let (code, text, err) = sctc(&["langeq", "two.cif", "--engine", engine], &d);
+        assert_eq!(code, 1, "{engine}: {err}");
+        assert!(text.contains("different alphabets"), "{text}");
+        texts.push(text.replace(" [symbolic]", ""));
+        let (code, text, err) = sctc(&["nonconflicting", "two.cif", "--engine", engine], &d);
+        assert_eq!(code, 1, "{engine}: {err}");
+        assert!(text.contains("P, Q are conflicting"), "{text}");
+        assert_eq!(text.contains("[symbolic]"), engine == "symbolic", "{text}");
+    }
+    assert_eq!(texts[0], texts[1]);
+    for engine in ["explicit", "symbolic"] {
+        let args = [f("mach1"), f("mach2"), f("buf")];
+        let (code, text, err) = sctc(
+            &[
+                "nonconflicting",
+                &args[0],
+                &args[1],
+                &args[2],
+                "--engine",
+                engine,
+            ],
+            &d,
+        );
+        assert_eq!(code, 0, "{engine}: {err}");
+        assert_eq!(text.contains("[symbolic]"), engine == "symbolic", "{text}");
+        assert!(
+            text.contains("MACH1, MACH2, BUF are nonconflicting"),
+            "{text}"
+        );
+    }
+}
+
+/// `auto` past the cut: 26 two-state automata over their own events have
+/// 2^26 ≈ 6.7·10^7 joint states; the explicit construction stops at 10^7
+/// and the symbolic engine answers, for `nonconflicting` and for a `.sct`
+/// language check of the same composition.
+#[test]
+fn auto_goes_symbolic_past_the_cut() {
+    let d = dir("auto_cut");
+    let mut names = Vec::new();
+    let mut sct = String::new();
+    for i in 0..26 {
+        let text = format!(
+            "<Generator name=\"T{i}\">\n<Alphabet>\n\"a{i}\" +C+\n\"b{i}\"\n</Alphabet>\n<States>\n\"0\"\n\"1\"\n</States>\n<TransRel>\n\"0\" \"a{i}\" \"1\"\n\"1\" \"b{i}\" \"0\"\n</TransRel>\n<InitStates>\n\"0\"\n</InitStates>\n<MarkedStates>\n\"0\"\n</MarkedStates>\n</Generator>\n"
+        );
+        std::fs::write(d.join(format!("t{i}.gen")), text).unwrap();
+        names.push(format!("t{i}.gen"));
+        sct += &format!(
+            "controllable a{i}; uncontrollable b{i};\nplant T{i} {{ initial 0; marked 0; 0 -a{i}-> 1; 1 -b{i}-> 0; }}\n"
+        );
+    }
+    let mut args: Vec<&str> = vec!["nonconflicting"];
+    args.extend(names.iter().map(String::as_str));
+    let (code, text, err) = sctc(&args, &d);
+    assert_eq!(code, 0, "{err}");
+    assert!(text.contains("are nonconflicting [symbolic]"), "{text}");
+    let forward: Vec<String> = (0..26).map(|i| format!("T{i}")).collect();
+    let backward: Vec<String> = forward.iter().rev().cloned().collect();
+    sct += &format!(
+        "check L({}) == L({});\n",
+        forward.join(" || "),
+        backward.join(" || ")
+    );
+    std::fs::write(d.join("toggles.sct"), sct).unwrap();
+    let (code, text, err) = sctc(&["check", "toggles.sct"], &d);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        text.contains("(on decision diagrams: 67108864 states searched)"),
+        "{text}"
+    );
+}

@@ -404,6 +404,21 @@ fn engine_mistakes_give_one_error_each_with_a_caret() {
             "this check is of a supervisor on the symbolic engine",
             "controllable",
         ),
+        (
+            "plant G = derive(V);\ncheck L(G) <= L(G), engine = warp;",
+            "unknown engine `warp`",
+            "warp",
+        ),
+        (
+            "supervisor S = modular(V, engine = symbolic);\nsupervisor M = supcon(V, engine = symbolic);\ncheck L(S || derive(V)) == L(M || derive(V)), engine = explicit;",
+            "this check is of a supervisor on the symbolic engine",
+            "explicit",
+        ),
+        (
+            "plant G = derive(V);\ncheck L(G || Nope) == L(G), engine = symbolic;",
+            "Nope",
+            "Nope",
+        ),
     ] {
         let es = rejected(&with_pair(&format!("{bad}\n")));
         assert_eq!(es.len(), 1, "{bad}: {}", es.join("\n"));

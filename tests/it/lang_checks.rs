@@ -78,6 +78,95 @@ fn checks_on_the_symbolic_engine_agree_with_the_explicit_ones() {
     );
 }
 
+/// `L(..) <= / == L(..), engine = symbolic`: the operands of each side
+/// composed on decision diagrams, both directions in one search. The
+/// verdicts and sentences are the explicit engine's (with the engine named);
+/// the shortest witnesses have the explicit ones' length and are in the
+/// language they are said to be in (`symbolic::language`'s unit test
+/// replays them).
+#[test]
+fn language_checks_on_the_symbolic_engine_agree_with_the_explicit_ones() {
+    let automata = "controllable a, b; uncontrollable u;
+         plant G { initial 0; marked 0; 0 -a-> 1; 1 -u-> 2; 2 -a-> 0; }
+         plant G2 { initial 0; marked 0; 0 -b-> 0; }
+         spec H { alphabet u; initial 0; marked 0; 0 -a-> 1; }
+         plant B { initial 0; marked 2; 0 -a-> 1; 0 -u-> 2; }
+         plant N { initial 0; marked 1; 0 -a-> 1; 1 -u-> 0; 1 -b-> 1; }
+         ";
+    // Each relation with its verdict.
+    let relations = [
+        ("L(H) <= L(G)", true),
+        ("L(G) <= L(H)", false),
+        ("Lm(G) == Lm(G)", true),
+        ("L(G || G2) == L(G2 || G)", true),
+        ("Lm(G || B) <= Lm(G)", true),
+        ("Lm(G) <= Lm(G || B)", false),
+        ("L(B) == L(G || G2)", false),
+        ("Lm(B) == Lm(G || G2)", false),
+        ("L(N) == L(G || G2)", false),
+        ("Lm(N || G) == Lm(N)", false),
+        // G2's `b` is always enabled: adding it changes nothing.
+        ("L(N || B) <= L(B || N || G2)", true),
+        // `a` marks N but not G.
+        ("Lm(N || G2) <= Lm(G || N)", false),
+    ];
+    let run = |engine: &str| {
+        let checks: String = relations
+            .iter()
+            .map(|(r, _)| format!("check {r}{engine};\n"))
+            .collect();
+        let file = SourceFile::new("case.sct", format!("{automata}{checks}"));
+        driver::check(&file)
+            .unwrap_or_else(|ds| panic!("{}", ds.iter().map(|d| d.render()).collect::<String>()))
+    };
+    let explicit = run("");
+    let symbolic = run(", engine = symbolic");
+    for ((e, s), (_, verdict)) in explicit.checks.iter().zip(&symbolic.checks).zip(relations) {
+        assert_eq!((e.passed, s.passed), (verdict, verdict), "{}", s.name);
+        assert_eq!(
+            format!("{} (on decision diagrams:", e.detail),
+            s.detail[..e.detail.len() + " (on decision diagrams:".len()],
+            "{}",
+            s.name
+        );
+        let len = |c: &sctc::model::CheckOutcome| c.counterexample.as_ref().map(|w| w.string.len());
+        assert_eq!(len(e), len(s), "{}", s.name);
+    }
+    assert_eq!(symbolic.checks.len(), relations.len());
+}
+
+/// The refined plant against the plant on the symbolic engine: G starts in
+/// every detection state (48 initial states), so each side is
+/// determinised before it is encoded; the answers are the explicit ones.
+#[test]
+fn the_refined_plant_relates_alike_on_both_engines() {
+    let run = |engine: &str| {
+        let src = format!(
+            "{DESIGN}
+             plant G_ref = quotient G {{ final = R[1,*]; middle = R[2..3,*]; last = R[4,*]; detect = d[*,*]; }}
+             check L(G) <= L(G_ref){engine};
+             check L(G) == L(G_ref){engine};
+             check Lm(G_ref) <= Lm(G){engine};"
+        );
+        driver::check(&SourceFile::new("case.sct", src))
+            .unwrap()
+            .checks
+    };
+    let (e, s) = (run(""), run(", engine = symbolic"));
+    let verdicts = |c: &[sctc::model::CheckOutcome]| -> Vec<(bool, Option<usize>)> {
+        c.iter()
+            .map(|c| (c.passed, c.counterexample.as_ref().map(|w| w.string.len())))
+            .collect()
+    };
+    assert_eq!(verdicts(&s), verdicts(&e));
+    assert!(e[0].passed && !e[1].passed && e[1].counterexample.is_some());
+    assert!(
+        s[1].detail.contains("in L(G_ref) but not in L(G)"),
+        "{}",
+        s[1].detail
+    );
+}
+
 #[test]
 fn failing_checks_give_shortest_counterexamples() {
     check(
