@@ -545,18 +545,7 @@ impl Elaborator {
                 if let Some(a) = key.as_ref().and_then(|k| self.memo.products.take(k)) {
                     return Ok(a.named(result_name));
                 }
-                let mut parts = Vec::new();
-                let mut failed = false;
-                for t in terms {
-                    match self.aut_expr(t, None) {
-                        Ok(a) => parts.push(a),
-                        Err(_) => failed = true,
-                    }
-                }
-                if failed {
-                    return Err(super::Reported);
-                }
-                self.check_shared_controllability(&parts, e)?;
+                let parts = self.operands(terms, e)?;
                 let refs: Vec<&Automaton> = parts.iter().collect();
                 match des::parallel_all_with(&refs, &self.limits()) {
                     Ok(a) => {
@@ -697,11 +686,27 @@ impl Elaborator {
     }
 
     /// Components of a composition must agree on whether shared events are controllable.
-    pub(super) fn check_shared_controllability(
-        &mut self,
-        parts: &[Automaton],
-        e: &AutExpr,
-    ) -> Res<()> {
+    /// The operands `terms` of the composition `e`, each elaborated (every
+    /// error reported, not only the first), under the composition's rule
+    /// that an event has one controllability: what the explicit product is
+    /// built from, and what the symbolic engine encodes instead.
+    pub(super) fn operands(&mut self, terms: &[AutExpr], e: &AutExpr) -> Res<Vec<Automaton>> {
+        let mut parts = Vec::with_capacity(terms.len());
+        let mut failed = false;
+        for t in terms {
+            match self.aut_expr(t, None) {
+                Ok(a) => parts.push(a),
+                Err(_) => failed = true,
+            }
+        }
+        if failed {
+            return Err(super::Reported);
+        }
+        self.check_shared_controllability(&parts, e)?;
+        Ok(parts)
+    }
+
+    fn check_shared_controllability(&mut self, parts: &[Automaton], e: &AutExpr) -> Res<()> {
         let mut seen: HashMap<&str, (bool, &str)> = HashMap::new();
         for a in parts {
             for (_, ev) in a.alphabet().iter() {

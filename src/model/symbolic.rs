@@ -550,15 +550,7 @@ impl Elaborator {
         // The operands of each argument's composition.
         let mut groups: Vec<Vec<Automaton>> = Vec::new();
         for a in args {
-            let parts: Vec<&AutExpr> = match &a.kind {
-                AutExprKind::Parallel(t) => t.iter().collect(),
-                _ => vec![a],
-            };
-            let mut g = Vec::new();
-            for p in parts {
-                g.push(self.aut_expr(p, None)?);
-            }
-            groups.push(g);
+            groups.push(self.operands_of(a)?);
         }
         let texts: Vec<String> = args.iter().map(|a| self.expr_text(a)).collect();
         let (plants, requirements): (Vec<&Automaton>, Vec<&Automaton>) = match name.name.as_str() {
@@ -662,17 +654,13 @@ impl Elaborator {
             else {
                 continue;
             };
-            let mut parts = Vec::with_capacity(terms.len());
-            for t in terms {
-                parts.push(self.aut_expr(t, None)?);
-            }
+            // With the explicit composition's rule: a product kept here
+            // skips it there.
+            let parts = self.operands(terms, e)?;
             let bound: f64 = parts.iter().map(|a| a.num_states() as f64).product();
             if bound <= crate::engine::AUTO_LIMIT as f64 {
                 continue;
             }
-            // The explicit composition's rule first: a product kept here
-            // skips it there.
-            self.check_shared_controllability(&parts, e)?;
             let refs: Vec<&Automaton> = parts.iter().collect();
             let within = des::Limits {
                 max_states: crate::engine::AUTO_LIMIT,
@@ -705,24 +693,7 @@ impl Elaborator {
         }
         let mut sides: Vec<Vec<Automaton>> = Vec::with_capacity(2);
         for e in [left, right] {
-            let terms: Vec<&AutExpr> = match &e.kind {
-                AutExprKind::Parallel(t) => t.iter().collect(),
-                _ => vec![e],
-            };
-            let mut parts = Vec::with_capacity(terms.len());
-            let mut failed = false;
-            for t in terms {
-                match self.aut_expr(t, None) {
-                    Ok(a) => parts.push(a),
-                    Err(_) => failed = true,
-                }
-            }
-            if failed {
-                return Err(super::Reported);
-            }
-            // The explicit composition's rule, with its error.
-            self.check_shared_controllability(&parts, e)?;
-            sides.push(parts);
+            sides.push(self.operands_of(e)?);
         }
         let a: Vec<&Automaton> = sides[0].iter().collect();
         let b: Vec<&Automaton> = sides[1].iter().collect();
@@ -733,6 +704,15 @@ impl Elaborator {
                 Ok(r)
             }
             Err(e) => self.symbolic_failed(e, span, "check"),
+        }
+    }
+
+    /// The operands of `e` if it is a composition (`Elaborator::operands`),
+    /// else `e` itself, elaborated.
+    fn operands_of(&mut self, e: &AutExpr) -> Res<Vec<Automaton>> {
+        match &e.kind {
+            AutExprKind::Parallel(terms) => self.operands(terms, e),
+            _ => Ok(vec![self.aut_expr(e, None)?]),
         }
     }
 
