@@ -20,8 +20,8 @@
 //! - an error (`ERROR:` in `X.run.err`, `X.err`) by sctc's own analogue of
 //!   one of the causes ESCET gives (the table in [`ANALOGUES`]).
 //!
-//! `--engine=symbolic` (or `auto`) runs the synthesis, nonconflicting and
-//! language-equivalence cases on that engine instead of the explicit one
+//! `--engine=symbolic` (or `auto`) runs the synthesis, controllability,
+//! nonconflicting and language-equivalence cases on that engine instead of the explicit one
 //! (the default), against the same recorded answers; a model the symbolic
 //! engine does not take (guards, state-event requirements) is then not
 //! applicable, with its reason.
@@ -241,7 +241,7 @@ fn run_tool(folder: &str, sys: &System, options: &[String]) -> Result<Outcome, D
                 .map_err(diag)
         }
         "supervisor_synthesis" => commands::supcon_system(sys, l).map_err(diag),
-        "controllability_check" => commands::check_system(sys, l).map_err(diag),
+        "controllability_check" => sctc::engine::check_model(sys, l, engine()).map_err(diag),
         "nonconflicting_check" => {
             let comps = components(sys)?;
             if comps.len() < 2 {
@@ -512,12 +512,17 @@ fn run_case(root: &Path, folder: &str, case: &str) -> Verdict {
                     .into_iter()
                     .flatten()
                     .flat_map(|s| {
-                        s["controllable"]["offenders"]
-                            .as_array()
-                            .cloned()
-                            .unwrap_or_default()
+                        let c = &s["controllable"];
+                        // The explicit engine lists offending pairs, the
+                        // symbolic one the events they disable.
+                        let explicit = c["offenders"].as_array().into_iter().flatten();
+                        let symbolic = c["disabled_events"].as_array().into_iter().flatten();
+                        explicit
+                            .filter_map(|o| o["event"].as_str())
+                            .chain(symbolic.filter_map(|e| e.as_str()))
+                            .map(str::to_string)
+                            .collect::<Vec<_>>()
                     })
-                    .filter_map(|o| o["event"].as_str().map(str::to_string))
                     .collect();
                 ours.sort();
                 ours.dedup();

@@ -362,6 +362,48 @@ pub fn check_system(
     system: &crate::system::System,
     limits: &Limits,
 ) -> Result<Outcome, crate::system::SystemError> {
+    let (plants, sups) = check_operands(system)?;
+    let g = system
+        .compose(&plants, &format!("{}_plant", system.name), limits)?
+        .automaton;
+    let mut holds = true;
+    let mut text = String::new();
+    let mut results = Vec::new();
+    for &s in &sups {
+        let mut with = plants.clone();
+        with.push(s);
+        let sup = system
+            .compose(&[s], &system.components[s].automaton.name, limits)?
+            .automaton;
+        let c = controllable(&g, &sup, limits)?;
+        let closed = system
+            .compose(&with, &format!("{}_closed_loop", system.name), limits)?
+            .automaton;
+        let nb = nonblocking(&closed, limits)?;
+        holds &= c.holds && nb.holds;
+        text.push_str(&c.text);
+        text.push_str(&nb.text);
+        results.push(json!({
+            "supervisor": sup.name,
+            "controllable": c.json,
+            "nonblocking": nb.json,
+        }));
+    }
+    Ok(Outcome {
+        holds,
+        text,
+        json: json!({ "holds": holds, "supervisors": results }),
+        automaton: None,
+    })
+}
+
+/// What `sctc check MODEL` checks, on either engine: the model's plants
+/// and its supervisors (component indices), after its preconditions (both
+/// kinds present, nothing else, controllability declared, plants' guards
+/// over plants only).
+pub(crate) fn check_operands(
+    system: &crate::system::System,
+) -> Result<(Vec<usize>, Vec<usize>), crate::system::SystemError> {
     use crate::system::Kind;
     let plants = system.of_kind(Kind::Plant);
     let sups = system.of_kind(Kind::Supervisor);
@@ -403,38 +445,7 @@ pub fn check_system(
             ),
         )));
     }
-    let g = system
-        .compose(&plants, &format!("{}_plant", system.name), limits)?
-        .automaton;
-    let mut holds = true;
-    let mut text = String::new();
-    let mut results = Vec::new();
-    for &s in &sups {
-        let mut with = plants.clone();
-        with.push(s);
-        let sup = system
-            .compose(&[s], &system.components[s].automaton.name, limits)?
-            .automaton;
-        let c = controllable(&g, &sup, limits)?;
-        let closed = system
-            .compose(&with, &format!("{}_closed_loop", system.name), limits)?
-            .automaton;
-        let nb = nonblocking(&closed, limits)?;
-        holds &= c.holds && nb.holds;
-        text.push_str(&c.text);
-        text.push_str(&nb.text);
-        results.push(json!({
-            "supervisor": sup.name,
-            "controllable": c.json,
-            "nonblocking": nb.json,
-        }));
-    }
-    Ok(Outcome {
-        holds,
-        text,
-        json: json!({ "holds": holds, "supervisors": results }),
-        automaton: None,
-    })
+    Ok((plants, sups))
 }
 
 /// The trim part of G: accessible and coaccessible.

@@ -325,6 +325,120 @@ pub fn nonconflicting(
     })
 }
 
+/// `check MODEL` (a model's supervisors against its plants: each
+/// controllable and its closed loop nonblocking) on the chosen engine. On
+/// the symbolic one the plants and each supervisor are encoded apart, so
+/// neither the plant nor a closed loop is built; a model with guards or
+/// marker and initial predicates is refused there, as by `supcon_model`.
+pub fn check_model(
+    model: &crate::system::System,
+    limits: &Limits,
+    engine: Engine,
+) -> Result<Outcome, crate::system::SystemError> {
+    use crate::system::SystemError;
+    if let Some(done) = explicit_or_cut(
+        engine,
+        limits,
+        |l| commands::check_system(model, l),
+        |e| matches!(e, SystemError::Des(DesError::StateLimit { .. })),
+    ) {
+        return done;
+    }
+    let (plants, sups) = commands::check_operands(model)?;
+    refuse_unencodable(model, plants.iter().chain(&sups).copied())?;
+    let plant_automata: Vec<&Automaton> = plants
+        .iter()
+        .map(|&c| &model.components[c].automaton)
+        .collect();
+    let plant_name = format!("{}_plant", model.name);
+    let closed_name = format!("{}_closed_loop", model.name);
+    let symbolic = |e: SymbolicError| system_error(e.into());
+    let mut holds = true;
+    let mut text = String::new();
+    let mut results = Vec::new();
+    for &s in &sups {
+        let sup = &model.components[s].automaton;
+        let sys = System::new(&Problem::new(&plant_automata, &[sup]), Options::default())
+            .map_err(symbolic)?;
+        let c = sys.is_controllable().map_err(symbolic)?;
+        let nb = sys.is_nonblocking().map_err(symbolic)?;
+        holds &= c.controllable && nb.nonblocking;
+        if c.controllable {
+            let _ = writeln!(
+                text,
+                "{} is controllable with respect to {plant_name} [symbolic]",
+                sup.name
+            );
+        } else {
+            let _ = writeln!(
+                text,
+                "{} is not controllable with respect to {plant_name} [symbolic]",
+                sup.name
+            );
+            if let Some(cx) = &c.counterexample {
+                let _ = writeln!(
+                    text,
+                    "{}",
+                    crate::model::not_controllable_because(cx, &plant_name, &sup.name)
+                );
+            }
+            let _ = writeln!(
+                text,
+                "{} offending (state, event) pairs",
+                count(c.offending_pairs)
+            );
+        }
+        match &nb.counterexample {
+            Some(cx) => {
+                let _ = writeln!(
+                    text,
+                    "{closed_name} is blocking [symbolic]: {} reachable states cannot reach a marked state, e.g. {} after `{cx}`",
+                    count(nb.blocking_states),
+                    cx.state.as_deref().unwrap_or_default(),
+                );
+            }
+            None => {
+                let _ = writeln!(text, "{closed_name} is nonblocking [symbolic]");
+            }
+        }
+        results.push(json!({
+            "supervisor": sup.name,
+            "controllable": {"engine": "symbolic", "controllable": c.controllable, "counterexample": c.counterexample, "offending_pairs": c.offending_pairs, "disabled_events": c.disabled_events},
+            "nonblocking": {"engine": "symbolic", "nonblocking": nb.nonblocking, "counterexample": nb.counterexample, "blocking_states": nb.blocking_states},
+        }));
+    }
+    Ok(Outcome {
+        holds,
+        text,
+        json: json!({ "engine": "symbolic", "holds": holds, "supervisors": results }),
+        automaton: None,
+    })
+}
+
+/// What the symbolic engine cannot encode of a model's `members` yet:
+/// guarded edges, marker and initial predicates (the explicit engine takes
+/// them).
+fn refuse_unencodable(
+    model: &crate::system::System,
+    mut members: impl Iterator<Item = usize>,
+) -> Result<(), crate::system::SystemError> {
+    let refuse = |what: &str| -> crate::system::SystemError {
+        crate::diagnostics::Diagnostic::error(format!(
+            "the symbolic engine does not take {what} yet (`{}`)",
+            model.name
+        ))
+        .with_hint("`--engine explicit` takes this model")
+        .into()
+    };
+    if members.any(|c| !model.components[c].guards.is_empty()) {
+        return Err(refuse("guarded edges"));
+    }
+    if !model.marked.is_empty() || !model.initial.is_empty() {
+        return Err(refuse("marker or initial predicates"));
+    }
+    Ok(())
+}
+
 /// `langeq A B` on the chosen engine: L and Lm of A and B compared, with a
 /// shortest witness each way (`symbolic::language` on the symbolic one).
 pub fn langeq(
@@ -403,6 +517,7 @@ pub fn supcon_model(
         return done;
     }
     model.check_for_synthesis()?;
+    refuse_unencodable(model, members.iter().copied())?;
     let refuse = |what: &str| -> SystemError {
         Diagnostic::error(format!(
             "the symbolic engine does not take {what} yet (`{}`)",
@@ -411,15 +526,6 @@ pub fn supcon_model(
         .with_hint("`--engine explicit` synthesises this model")
         .into()
     };
-    if members
-        .iter()
-        .any(|&c| !model.components[c].guards.is_empty())
-    {
-        return Err(refuse("guarded edges"));
-    }
-    if !model.marked.is_empty() || !model.initial.is_empty() {
-        return Err(refuse("marker or initial predicates"));
-    }
     // The problem's component of each model component, plants first.
     let mut slot = vec![usize::MAX; model.components.len()];
     for (k, &c) in members.iter().enumerate() {

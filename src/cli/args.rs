@@ -126,7 +126,7 @@ pub enum Command {
         file: PathBuf,
         #[command(flatten)]
         limits: LimitArgs,
-        /// The engine of every `supcon(G, H)` and of every `controllable`, `nonblocking` and `nonconflicting` check of a .sct file that names none (a formation's `supcon(V)` and `modular(V)` keep `auto`).
+        /// The engine of every `supcon(G, H)` and of every `controllable`, `nonblocking`, `nonconflicting` and language check of a .sct file that names none (a formation's `supcon(V)` and `modular(V)` keep `auto`); of a model file, the engine its supervisors are checked on.
         #[arg(long, value_enum, default_value_t = EngineChoice::Auto)]
         engine: EngineChoice,
         #[arg(long, value_enum, default_value_t = Format::Text)]

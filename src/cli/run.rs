@@ -47,23 +47,14 @@ pub fn run(cli: Cli) -> ExitCode {
             limits,
             format,
             engine,
-        } if is_model_file(&file) => {
-            if engine != super::args::EngineChoice::Auto {
-                let d = sctc::diagnostics::Diagnostic::error(
-                    "`--engine` chooses the engine of a .sct file's syntheses and checks",
-                )
-                .with_hint("for a model file, `sctc supcon`, `sctc controllable` and `sctc nonblocking` take `--engine`");
-                return report_errors(&[d], format);
-            }
-            model_command(
-                &file,
-                None,
-                sctc::system::Kind::None,
-                format,
-                limits,
-                sctc::commands::check_system,
-            )
-        }
+        } if is_model_file(&file) => model_command(
+            &file,
+            None,
+            sctc::system::Kind::None,
+            format,
+            limits,
+            |s, l| sctc::engine::check_model(s, l, engine.into()),
+        ),
         Command::Check {
             file,
             limits,

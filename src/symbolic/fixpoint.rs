@@ -406,6 +406,7 @@ impl System {
         let reach = phases.time("reach", || self.reachable_set())?;
         let dd = &self.dd;
         let mut offending_pairs = 0.0;
+        let mut disabled_events = Vec::new();
         let mut any = dd.f();
         for (e, ev) in self.events.iter().enumerate() {
             if self.alphabet.is_controllable(e as EventId) {
@@ -415,7 +416,10 @@ impl System {
                 &reach,
                 &dd.and_not(&ev.plant_enabled, &ev.requirement_enabled)?,
             )?;
-            offending_pairs += self.count(&b);
+            if !super::dd::is_false(&b) {
+                offending_pairs += self.count(&b);
+                disabled_events.push(self.alphabet.name(e as EventId).to_string());
+            }
             any = dd.or(&any, &b)?;
         }
         let counterexample = match self.witness(&self.valid, &any)? {
@@ -437,6 +441,7 @@ impl System {
             controllable: counterexample.is_none(),
             counterexample,
             offending_pairs,
+            disabled_events,
             reachable_states: self.count(&reach),
             phases,
         })
@@ -638,6 +643,9 @@ pub struct Controllability {
     pub counterexample: Option<Counterexample>,
     /// Reachable (state, uncontrollable event) pairs that offend.
     pub offending_pairs: f64,
+    /// The uncontrollable events some offending pair disables, in the
+    /// alphabet's order (what CIF's controllability check lists).
+    pub disabled_events: Vec<String>,
     pub reachable_states: f64,
     pub phases: Phases,
 }

@@ -322,12 +322,71 @@ check nonconflicting(S, G, engine = explicit);
     assert!(text.contains("offending (state, event) pair"), "{text}");
     let (_, text, _) = sctc(&["check", "small.sct"], &d);
     assert!(!text.contains("(state, event)"), "{text}");
-    // A model file: the flag belongs to the .gen commands.
-    let f = fixture("small_factory/mach1.gen");
-    let (code, _, err) = sctc(&["check", &f, "--engine", "symbolic"], &d);
+    // A model file: its supervisors checked against its plants on either
+    // engine, one controllable and nonblocking, one neither.
+    std::fs::write(
+        d.join("sups.cif"),
+        "controllable a; uncontrollable u;
+plant P:
+  location x: initial; marked; edge a goto y;
+  location y: edge u goto x;
+end
+supervisor Good:
+  location s: initial; marked; edge a goto t;
+  location t: edge u goto s;
+end
+supervisor Bad:
+  alphabet a, u;
+  location s: initial; marked; edge a goto t;
+  location t;
+end
+",
+    )
+    .unwrap();
+    let mut answers = Vec::new();
+    for engine in ["explicit", "symbolic", "auto"] {
+        let (code, text, err) = sctc(&["check", "sups.cif", "--engine", engine], &d);
+        assert_eq!(code, 1, "{engine}: {text}{err}");
+        assert_eq!(text.contains("[symbolic]"), engine == "symbolic", "{text}");
+        assert!(
+            text.contains("Good is controllable")
+                && text.contains("Bad is not controllable")
+                && text.contains("after `a`, the plant `sups_plant` can take the uncontrollable event `u` but `Bad` forbids it"),
+            "{engine}: {text}"
+        );
+        answers.push(text.replace(" [symbolic]", ""));
+    }
+    // The same verdicts and counterexamples; the engines count offenders
+    // differently (state pairs, (state, event) pairs).
+    let verdicts = |t: &str| -> Vec<String> {
+        t.lines()
+            .filter(|l| !l.contains("offending") && !l.starts_with("  "))
+            .map(str::to_string)
+            .collect()
+    };
+    assert_eq!(verdicts(&answers[0]), verdicts(&answers[1]));
+    assert_eq!(verdicts(&answers[0]).len(), 5, "{}", answers[0]);
+    assert_eq!(answers[0], answers[2]);
+    // A guarded model is the explicit engine's.
+    std::fs::write(
+        d.join("guarded_sup.cif"),
+        "controllable a;
+plant P:
+  location x: initial; marked; edge a when Q.x goto x;
+end
+plant Q:
+  location x: initial; marked;
+end
+supervisor S:
+  location s: initial; marked; edge a goto s;
+end
+",
+    )
+    .unwrap();
+    let (code, _, err) = sctc(&["check", "guarded_sup.cif", "--engine", "symbolic"], &d);
     assert_eq!(code, 2, "{err}");
     assert!(
-        err.contains("`--engine` chooses the engine of a .sct file"),
+        err.contains("the symbolic engine does not take guarded edges"),
         "{err}"
     );
 }
