@@ -270,7 +270,8 @@ fn auto_runs_the_explicit_engine_where_the_product_is_small() {
 /// `sctc check FILE.sct --engine E`: the engine of every `supcon(G, H)`
 /// and two-engine check that names none. Both engines give the same
 /// verdicts, the same exit code and the same counterexamples; a check that
-/// names its engine keeps it; a model file refuses the flag.
+/// names its engine keeps it; a model file's supervisors are checked on
+/// the engine given.
 #[test]
 fn check_of_a_spec_file_takes_an_engine() {
     let d = dir("check_sct");
