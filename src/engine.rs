@@ -98,6 +98,21 @@ fn explicit_first<T>(
     .map(|r| r.map_err(EngineError::from))
 }
 
+/// [`explicit_or_cut`] for the model commands, whose errors are
+/// `SystemError`s.
+fn explicit_model_first(
+    engine: Engine,
+    limits: &Limits,
+    explicit: impl FnOnce(&Limits) -> Result<Outcome, crate::system::SystemError>,
+) -> Option<Result<Outcome, crate::system::SystemError>> {
+    explicit_or_cut(engine, limits, explicit, |e| {
+        matches!(
+            e,
+            crate::system::SystemError::Des(DesError::StateLimit { .. })
+        )
+    })
+}
+
 /// Why a command failed on either engine.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum EngineError {
@@ -234,24 +249,28 @@ pub fn controllable(
         return done;
     }
     let c = system(plant, Some(spec), Options::default())?.is_controllable()?;
+    Ok(controllable_outcome(&c, &plant.name, &spec.name))
+}
+
+/// The symbolic controllability check's outcome: the explicit command's
+/// sentences, tagged, and the engine's counts.
+fn controllable_outcome(c: &crate::symbolic::Controllability, plant: &str, spec: &str) -> Outcome {
     let mut text = String::new();
     if c.controllable {
         let _ = writeln!(
             text,
-            "{} is controllable with respect to {} [symbolic]",
-            spec.name, plant.name
+            "{spec} is controllable with respect to {plant} [symbolic]"
         );
     } else {
         let _ = writeln!(
             text,
-            "{} is not controllable with respect to {} [symbolic]",
-            spec.name, plant.name
+            "{spec} is not controllable with respect to {plant} [symbolic]"
         );
         if let Some(cx) = &c.counterexample {
             let _ = writeln!(
                 text,
                 "{}",
-                crate::model::not_controllable_because(cx, &plant.name, &spec.name)
+                crate::model::not_controllable_because(cx, plant, spec)
             );
         }
         let _ = writeln!(
@@ -260,12 +279,12 @@ pub fn controllable(
             count(c.offending_pairs)
         );
     }
-    Ok(Outcome {
+    Outcome {
         holds: c.controllable,
-        json: json!({"engine": "symbolic", "controllable": c.controllable, "counterexample": c.counterexample, "offending_pairs": c.offending_pairs}),
+        json: json!({"engine": "symbolic", "controllable": c.controllable, "counterexample": c.counterexample, "offending_pairs": c.offending_pairs, "disabled_events": c.disabled_events}),
         text,
         automaton: None,
-    })
+    }
 }
 
 /// `nonblocking` on the chosen engine.
@@ -274,21 +293,26 @@ pub fn nonblocking(g: &Automaton, limits: &Limits, engine: Engine) -> Result<Out
         return done;
     }
     let nb = system(g, None, Options::default())?.is_nonblocking()?;
+    Ok(nonblocking_outcome(&nb, &g.name))
+}
+
+/// The symbolic nonblocking check's outcome for the automaton `name`: the
+/// explicit command's sentence, tagged.
+fn nonblocking_outcome(nb: &crate::symbolic::Nonblocking, name: &str) -> Outcome {
     let text = match &nb.counterexample {
         Some(cx) => format!(
-            "{} is blocking [symbolic]: {} reachable states cannot reach a marked state, e.g. {} after `{cx}`\n",
-            g.name,
+            "{name} is blocking [symbolic]: {} reachable states cannot reach a marked state, e.g. {} after `{cx}`\n",
             count(nb.blocking_states),
             cx.state.as_deref().unwrap_or_default(),
         ),
-        None => format!("{} is nonblocking [symbolic]\n", g.name),
+        None => format!("{name} is nonblocking [symbolic]\n"),
     };
-    Ok(Outcome {
+    Outcome {
         holds: nb.nonblocking,
         json: json!({"engine": "symbolic", "nonblocking": nb.nonblocking, "counterexample": nb.counterexample, "blocking_states": nb.blocking_states}),
         text,
         automaton: None,
-    })
+    }
 }
 
 /// `nonconflicting A B ...` on the chosen engine: is the composition of
@@ -335,13 +359,7 @@ pub fn check_model(
     limits: &Limits,
     engine: Engine,
 ) -> Result<Outcome, crate::system::SystemError> {
-    use crate::system::SystemError;
-    if let Some(done) = explicit_or_cut(
-        engine,
-        limits,
-        |l| commands::check_system(model, l),
-        |e| matches!(e, SystemError::Des(DesError::StateLimit { .. })),
-    ) {
+    if let Some(done) = explicit_model_first(engine, limits, |l| commands::check_system(model, l)) {
         return done;
     }
     let (plants, sups) = commands::check_operands(model)?;
@@ -360,51 +378,19 @@ pub fn check_model(
         let sup = &model.components[s].automaton;
         let sys = System::new(&Problem::new(&plant_automata, &[sup]), Options::default())
             .map_err(symbolic)?;
-        let c = sys.is_controllable().map_err(symbolic)?;
-        let nb = sys.is_nonblocking().map_err(symbolic)?;
-        holds &= c.controllable && nb.nonblocking;
-        if c.controllable {
-            let _ = writeln!(
-                text,
-                "{} is controllable with respect to {plant_name} [symbolic]",
-                sup.name
-            );
-        } else {
-            let _ = writeln!(
-                text,
-                "{} is not controllable with respect to {plant_name} [symbolic]",
-                sup.name
-            );
-            if let Some(cx) = &c.counterexample {
-                let _ = writeln!(
-                    text,
-                    "{}",
-                    crate::model::not_controllable_because(cx, &plant_name, &sup.name)
-                );
-            }
-            let _ = writeln!(
-                text,
-                "{} offending (state, event) pairs",
-                count(c.offending_pairs)
-            );
-        }
-        match &nb.counterexample {
-            Some(cx) => {
-                let _ = writeln!(
-                    text,
-                    "{closed_name} is blocking [symbolic]: {} reachable states cannot reach a marked state, e.g. {} after `{cx}`",
-                    count(nb.blocking_states),
-                    cx.state.as_deref().unwrap_or_default(),
-                );
-            }
-            None => {
-                let _ = writeln!(text, "{closed_name} is nonblocking [symbolic]");
-            }
-        }
+        let c = controllable_outcome(
+            &sys.is_controllable().map_err(symbolic)?,
+            &plant_name,
+            &sup.name,
+        );
+        let nb = nonblocking_outcome(&sys.is_nonblocking().map_err(symbolic)?, &closed_name);
+        holds &= c.holds && nb.holds;
+        text.push_str(&c.text);
+        text.push_str(&nb.text);
         results.push(json!({
             "supervisor": sup.name,
-            "controllable": {"engine": "symbolic", "controllable": c.controllable, "counterexample": c.counterexample, "offending_pairs": c.offending_pairs, "disabled_events": c.disabled_events},
-            "nonblocking": {"engine": "symbolic", "nonblocking": nb.nonblocking, "counterexample": nb.counterexample, "blocking_states": nb.blocking_states},
+            "controllable": c.json,
+            "nonblocking": nb.json,
         }));
     }
     Ok(Outcome {
@@ -508,12 +494,8 @@ pub fn supcon_model(
     let plants = model.of_kind(Kind::Plant);
     let requirements = model.of_kind(Kind::Requirement);
     let members: Vec<usize> = plants.iter().chain(&requirements).copied().collect();
-    if let Some(done) = explicit_or_cut(
-        engine,
-        limits,
-        |l| commands::supcon_system(model, l),
-        |e| matches!(e, SystemError::Des(DesError::StateLimit { .. })),
-    ) {
+    if let Some(done) = explicit_model_first(engine, limits, |l| commands::supcon_system(model, l))
+    {
         return done;
     }
     model.check_for_synthesis()?;
